@@ -14,18 +14,10 @@
 #include <cstring>
 #include <ctime>
 
+#include "hal/backends/os/os_util.hpp"
 #include "hal/backends/socketcan/kernel_frame.hpp"
 
 namespace gk::hal::socketcan {
-namespace {
-
-TimeNs realtime_now_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
-}
-
-}  // namespace
 
 SocketCanBus::~SocketCanBus() { close(); }
 
@@ -35,11 +27,7 @@ void SocketCanBus::close() {
 }
 
 Status SocketCanBus::fail(Status s, const char* what, int err) {
-  if (err != 0) {
-    std::snprintf(error_text_, sizeof error_text_, "%s: %s", what, std::strerror(err));
-  } else {
-    std::snprintf(error_text_, sizeof error_text_, "%s", what);
-  }
+  os::format_os_error(error_text_, what, err);
   close();
   return s;
 }
@@ -180,7 +168,7 @@ Status SocketCanBus::receive(CanFrame& out) {
         frame.timestamp_ns = static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
       }
     }
-    if (frame.timestamp_ns == 0) frame.timestamp_ns = realtime_now_ns();
+    if (frame.timestamp_ns == 0) frame.timestamp_ns = os::realtime_now_ns();
     if (frame.error) apply_error_frame(frame);
     counters_.rx_frames.inc();
     out = frame;

@@ -13,6 +13,8 @@
 #include <cstring>
 #include <ctime>
 
+#include "hal/backends/os/os_util.hpp"
+
 namespace gk::hal::udp {
 namespace {
 
@@ -32,12 +34,6 @@ void close_fd(int& fd) {
   fd = -1;
 }
 
-TimeNs realtime_now_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
-}
-
 }  // namespace
 
 UdpBus::~UdpBus() { close(); }
@@ -48,11 +44,7 @@ void UdpBus::close() {
 }
 
 Status UdpBus::fail(Status s, const char* what, int err) {
-  if (err != 0) {
-    std::snprintf(error_, sizeof error_, "%s: %s", what, std::strerror(err));
-  } else {
-    std::snprintf(error_, sizeof error_, "%s", what);
-  }
+  os::format_os_error(error_, what, err);
   close();
   return s;
 }
@@ -202,7 +194,7 @@ Status UdpBus::receive(CanFrame& out) {
         frame.timestamp_ns = static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
       }
     }
-    if (frame.timestamp_ns == 0) frame.timestamp_ns = realtime_now_ns();
+    if (frame.timestamp_ns == 0) frame.timestamp_ns = os::realtime_now_ns();
     if (frame.error) counters_.error_frames.inc();
     if (!filters_accept(std::span<const CanFilter>(filters_.data(), filters_.size()), frame)) {
       counters_.rx_filtered.inc();

@@ -40,9 +40,7 @@ ExplorePhase to_phase(FieldMode m) {
   }
 }
 
-constexpr double kPreshapeTimeS = 1.5;  // the pre-shape ends when reached or after this
 constexpr std::int32_t kReleaseFactor = 4;  // a contact ends after 4 x contact_debounce_ticks without touch
-constexpr double kCloseSettleS = 0.2;      // every used tip in contact this long ends the close
 
 bool is_exploring(ExplorePhase p) {
   return p == ExplorePhase::kExploring || p == ExplorePhase::kSmallReconfiguration ||
@@ -55,14 +53,6 @@ bool is_executing(ExplorePhase p) {
 }
 
 Vec3 v3(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
-
-bool inside(const Vec3& x, const ExploreParams& p) {
-  for (int k = 0; k < 3; ++k) {
-    const auto ks = static_cast<std::size_t>(k);
-    if (!(x(k) >= p.workspace_min_m[ks] && x(k) <= p.workspace_max_m[ks])) return false;
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -116,8 +106,7 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
   small_base_ = large_base_ = contacts_base_ = 0;
   touch_ticks_ = {};
   miss_ticks_ = {};
-  preshaped_ = false;
-  held_since_ns_ = -1;
+  execution_.configure(e);
   seen_ = {};
   have_streamed_ = {};
   queue_head_ = queue_count_ = 0;
@@ -210,22 +199,6 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
       return;
     }
     case hal::ExploreMode::kExecute: {
-      int used = 0;
-      Vec3 centre = Vec3::Zero();
-      for (const hal::FingerTarget& t : c.affordance.fingers) {
-        if (!t.used) continue;
-        if (!inside(to_vec3(t.position_m), params_)) return reject(c.id, ExploreReason::kTargetOutsideWorkspace);
-        centre += to_vec3(t.position_m);
-        ++used;
-      }
-      if (used == 0) return reject(c.id, ExploreReason::kNoFingerAssigned);
-      if (!params_.arm_enabled) return reject(c.id, ExploreReason::kLiftFailed);
-      centre /= static_cast<double>(used);
-      affordance_ = c.affordance;
-      grasp_centre_m_ = centre;
-      const Vec3 a = to_vec3(c.affordance.approach).normalized();
-      // The approach pose keeps the hand's present shape: the TCP goes where the used fingertips' centroid
-      // lands on the targets' centroid, approach_clearance_m back along the approach.
       std::array<Vec3, kRcpCount> x;
       if (have_out_) {
         x = out_.rcp_position_m;
@@ -237,23 +210,8 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         controller_.vmc().kinematics(in.arm_q, in.hand_q, &k);
         x = k.position;
       }
-      Vec3 tips = Vec3::Zero();
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        if (c.affordance.fingers[f].used) tips += x[f] / static_cast<double>(used);
-      }
-      tcp_goal_m_ = centre + (x[kRcpTcp] - tips) - a * params_.approach_clearance_m;
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        const Vec3 t = to_vec3(c.affordance.fingers[f].position_m);
-        Vec3 out = t - centre;
-        out -= a * out.dot(a);  // spread perpendicular to the approach
-        const double n = out.norm();
-        const Vec3 u = n > 1e-6 ? Vec3(out / n) : Vec3(-a);
-        preshape_m_[f] = t + u * params_.preshape_offset_m - a * params_.approach_clearance_m;
-        close_goal_m_[f] = t - u * params_.squeeze_depth_m;
-      }
-      preshaped_ = false;
-      held_since_ns_ = -1;
-      all_touch_since_ns_ = -1;
+      const ExploreReason r = execution_.start(c.affordance, x);
+      if (r != ExploreReason::kNone) return reject(c.id, r);
       status_.command_id = c.id;
       status_.lift_height_m = 0.0;
       finish(ExploreOutcome::kNone, ExploreReason::kNone);
@@ -290,17 +248,7 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
   }
   const Vec3 tcp = x[kRcpTcp];
   const double kp = params_.tcp_gain_per_s;
-  const double dt = tick.dt_s();
   for (bool& b : o.override_velocity) b = true;
-  auto all_fingers_move_with = [&](const Vec3& v) {
-    for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) o.velocity_m_s[f] = v;
-  };
-  // Light push of a touching fingertip towards the grasp centre: the PD reference keeps a squeeze.
-  auto push = [&](std::size_t f) -> Vec3 {
-    Vec3 d = grasp_centre_m_ - x[f];
-    const double n = d.norm();
-    return n > 1e-6 ? Vec3(d / n * 0.2 * params_.close_speed_m_s) : Vec3(Vec3::Zero());
-  };
   const double elapsed = to_seconds(tick.now_ns - phase_start_ns_);
   // The arm must not press a touching fingertip into the object: the TCP velocity loses its component
   // into the surface at every fingertip contact of the last tick (the field does the same for the tips).
@@ -331,90 +279,22 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
       }
       break;
     }
-    case ExplorePhase::kApproach: {
-      // 1. pre-shape: the used fingertips take their pre-shape positions relative to the palm (TCP still);
-      // 2. descent: the hand travels rigid to the approach pose.
-      o.run_field = false;
-      const bool descending = preshaped_;
-      Vec3 vt = Vec3::Zero();
-      if (descending) vt = tcp_tangential(p_law(tcp, tcp_goal_m_, kp, params_.tcp_max_speed_m_s));
-      o.velocity_m_s[kRcpTcp] = vt;
-      bool tips_there = true;
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        o.velocity_m_s[f] = vt;
-        if (!affordance_.fingers[f].used || descending) continue;
-        const Vec3 goal = preshape_m_[f] + (tcp - tcp_goal_m_);
-        o.velocity_m_s[f] = p_law(x[f], goal, kp, params_.fingertip_max_speed_m_s);
-        tips_there = tips_there && (x[f] - goal).norm() <= params_.approach_tolerance_m;
-      }
-      if (!descending && (tips_there || elapsed > kPreshapeTimeS)) preshaped_ = true;
-      if (descending && (tcp - tcp_goal_m_).norm() <= params_.approach_tolerance_m) {
-        enter(ExplorePhase::kClose, tick);
-      } else if (elapsed > params_.approach_timeout_s) {
-        finish(ExploreOutcome::kFailed, ExploreReason::kApproachTimeout);
-        enter(ExplorePhase::kIdle, tick);
-      }
-      break;
-    }
-    case ExplorePhase::kClose: {
-      o.run_field = false;
-      const Vec3 vt = tcp_tangential(p_law(tcp, tcp_goal_m_, kp, params_.tcp_max_speed_m_s));
-      o.velocity_m_s[kRcpTcp] = vt;
-      bool all = true;
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        if (!affordance_.fingers[f].used) {
-          o.velocity_m_s[f] = vt;
-          continue;
-        }
-        if (in_contact(f)) {
-          o.velocity_m_s[f] = vt + push(f);
-        } else {
-          all = false;
-          o.velocity_m_s[f] = vt + p_law(x[f], close_goal_m_[f], kp, params_.close_speed_m_s);
-        }
-      }
-      if (!all) all_touch_since_ns_ = -1;
-      if (all && all_touch_since_ns_ < 0) all_touch_since_ns_ = tick.now_ns;
-      if (all && to_seconds(tick.now_ns - all_touch_since_ns_) >= kCloseSettleS) {
-        lift_z0_m_ = tcp.z();
-        enter(ExplorePhase::kLift, tick);
-      } else if (elapsed > params_.close_timeout_s) {
-        finish(ExploreOutcome::kFailed, ExploreReason::kCloseTimeout);
-        enter(ExplorePhase::kIdle, tick);
-      }
-      break;
-    }
+    case ExplorePhase::kApproach:
+    case ExplorePhase::kClose:
     case ExplorePhase::kLift:
     case ExplorePhase::kHold: {
-      o.run_field = false;
-      const bool lifting = phase_ == ExplorePhase::kLift;
-      const Vec3 up = lifting ? Vec3(0.0, 0.0, params_.lift_speed_m_s) : Vec3(Vec3::Zero());
-      o.velocity_m_s[kRcpTcp] = up;
-      all_fingers_move_with(up);
-      bool all = true;
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        if (!affordance_.fingers[f].used) continue;
-        o.velocity_m_s[f] = up + push(f);
-        all = all && in_contact(f);
+      std::array<bool, kHandFingers> touching{};
+      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) touching[f] = in_contact(f);
+      const ExecutionTransition t =
+          execution_.step(phase_, tick.now_ns, elapsed, x, touching, have_out_ ? &out_ : nullptr, o);
+      if (phase_ == ExplorePhase::kLift || phase_ == ExplorePhase::kHold) {
+        status_.lift_height_m = execution_.lift_height_m();
       }
-      status_.lift_height_m = tcp.z() - lift_z0_m_;
-      if (!all && status_.outcome == ExploreOutcome::kNone) {
-        finish(ExploreOutcome::kLost, ExploreReason::kNone);
-        enter(ExplorePhase::kIdle, tick);
-      } else if (lifting && status_.lift_height_m >= affordance_.lift_height_m) {
-        held_since_ns_ = tick.now_ns;
-        enter(ExplorePhase::kHold, tick);
-      } else if (lifting && elapsed > params_.lift_timeout_s) {
-        finish(ExploreOutcome::kFailed, ExploreReason::kLiftFailed);
-        enter(ExplorePhase::kIdle, tick);
-      } else if (!lifting && status_.outcome == ExploreOutcome::kNone &&
-                 to_seconds(tick.now_ns - held_since_ns_) >= params_.hold_time_s) {
-        finish(ExploreOutcome::kHeld, ExploreReason::kNone);
-      }
+      if (t.finish) finish(t.outcome, t.reason);
+      if (t.change_phase) enter(t.phase, tick);
       break;
     }
   }
-  (void)dt;
 
   out_ = controller_.step(tick, in, o);
   have_out_ = true;

@@ -24,16 +24,9 @@
 //                (field descent, contact insertion, consumption, tangential motion in contact, small and
 //                large reconfigurations). The reconfiguration home is taken when the TCP reaches the station.
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
-//   kExecute     approach: first the used fingertips pre-shape relative to the palm (preshape_offset_m
-//                outside their targets, away from the targets' centroid; at most 1.5 s), then the hand
-//                travels rigid until the used fingertips' centroid is approach_clearance_m back along the
-//                approach from the targets' centroid (the hand keeps its shape; TCP by a P law, speed
-//                limited); close: used fingertips towards squeeze_depth_m inside their targets at
-//                close_speed_m_s, each stops advancing (keeps a light push) once in contact; when every
-//                used fingertip has been in contact for 0.2 s: lift (all RCPs up at lift_speed_m_s,
-//                the arm part through the arm stream) to lift_height_m, then hold. Outcome kHeld after
-//                hold_time_s with every used tip in contact; kLost when one loses contact during lift or
-//                hold; kFailed with the step's timeout reason. Unused fingers move with the palm.
+//   kExecute     the affordance is checked and executed by AffordanceExecution
+//                (firmware/runtime/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,
+//                kLost or kFailed with the step's reason.
 //   kStop        back to idle: zero RCP velocities, the PD holds the last reference.
 // A host Reset or a safety stop ends any activity (outcome kStopped / kFailed with kSafetyStop).
 // Not ready (hand or arm feedback stale or absent): zero torque, no stream, commands rejected
@@ -54,6 +47,7 @@
 #include <cstdint>
 
 #include "firmware/control/vmc.hpp"
+#include "firmware/runtime/affordance_execution.hpp"
 #include "firmware/runtime/module.hpp"
 #include "firmware/runtime/params.hpp"
 #include "firmware/runtime/topic.hpp"
@@ -84,6 +78,7 @@ class HandModule final : public Module {
   const hal::ExploreStatus& status() const { return status_; }
   const PotentialFieldController& controller() const { return controller_; }
   const PotentialFieldControllerOutputs& last_output() const { return out_; }
+  const AffordanceExecution& execution() const { return execution_; }
   std::uint32_t batches_sent() const { return batches_sent_; }
   std::uint32_t contacts_sent() const { return contacts_sent_; }
   std::uint32_t contacts_dropped() const { return contacts_dropped_; }
@@ -131,16 +126,7 @@ class HandModule final : public Module {
   std::array<std::int32_t, kHandFingers> touch_ticks_{};  // saturates at contact_debounce_ticks
   std::array<std::int32_t, kHandFingers> miss_ticks_{};
 
-  // Execution.
-  hal::AffordanceSpec affordance_{};
-  Vec3 grasp_centre_m_ = Vec3::Zero();
-  Vec3 tcp_goal_m_ = Vec3::Zero();
-  std::array<Vec3, kHandFingers> preshape_m_ = zero_array<Vec3, kHandFingers>();
-  std::array<Vec3, kHandFingers> close_goal_m_ = zero_array<Vec3, kHandFingers>();
-  double lift_z0_m_ = 0.0;
-  bool preshaped_ = false;
-  TimeNs held_since_ns_ = -1;
-  TimeNs all_touch_since_ns_ = -1;
+  AffordanceExecution execution_{};  // kExecute phases
 
   // Contact stream.
   std::array<TimeNs, kHandFingers> seen_{};

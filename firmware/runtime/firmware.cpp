@@ -167,6 +167,12 @@ ForceStopConfig force_stop_config(const Params& p) {
   return c;
 }
 
+// Configures one driver on `bus` and routes the frames `rx` receives to it (a full route table fails too).
+template <typename Driver, typename Config>
+bool attach_driver(Driver& driver, const Config& config, hal::CanBus& bus, hal::FrameDispatcher& rx) {
+  return driver.configure(config, bus) == Status::kOk && driver.add_routes(rx) == Status::kOk;
+}
+
 CollisionDetectorConfig collision_config(const Params& p) {
   CollisionDetectorConfig c;
   c.force_threshold_n = p.collision.force_threshold_n;
@@ -234,47 +240,29 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
   const std::uint32_t status_div = p.host.enabled ? rate_divider(base, p.host.status_rate_hz).value() : 1;
   const std::uint32_t hand_div = rate_divider(base, 1000.0 / p.hand.period_ms).value_or(1);
 
-  // Drivers and their routes.
-  if (p.arm.enabled) {
-    arm_rx_.bind(*buses.arm);
-    arm_rx_.clear_routes();
-    if (arm_.configure(arm_config(p, base_period_ns() * arm_div), *buses.arm) != Status::kOk)
-      return fail(error, "arm", "rejected by the CiA 402 driver");
-    arm_.add_routes(arm_rx_);
-    pump_.add(arm_rx_);
-  }
-  if (p.hand.enabled) {
-    hand_rx_.bind(*buses.hand);
-    hand_rx_.clear_routes();
-    if (hand_.configure(hand_config(p), *buses.hand) != Status::kOk)
-      return fail(error, "hand", "rejected by the Allegro driver");
-    hand_.add_routes(hand_rx_);
-    pump_.add(hand_rx_);
-  }
-  if (p.gripper.enabled || p.ft.enabled) {
-    tool_rx_.bind(*buses.tool);
-    tool_rx_.clear_routes();
-    if (p.gripper.enabled) {
-      if (gripper_.configure(gripper_config(p), *buses.tool) != Status::kOk)
-        return fail(error, "gripper", "rejected by the SMP driver");
-      gripper_.add_routes(tool_rx_);
-    }
-    if (p.ft.enabled) {
-      if (ft_.configure(ft_config(p), *buses.tool) != Status::kOk)
-        return fail(error, "ft", "rejected by the F/T driver (calibration?)");
-      ft_.add_routes(tool_rx_);
-    }
-    pump_.add(tool_rx_);
-  }
+  // Drivers and their routes: one dispatcher per bus, pumped every base tick.
+  auto open_rx = [this](hal::FrameDispatcher& rx, hal::CanBus& bus) {
+    rx.bind(bus);
+    rx.clear_routes();
+    return pump_.add(rx) == Status::kOk;
+  };
+  if (p.arm.enabled && !(open_rx(arm_rx_, *buses.arm) &&
+                         attach_driver(arm_, arm_config(p, base_period_ns() * arm_div), *buses.arm, arm_rx_)))
+    return fail(error, "arm", "rejected by the CiA 402 driver");
+  if (p.hand.enabled && !(open_rx(hand_rx_, *buses.hand) && attach_driver(hand_, hand_config(p), *buses.hand, hand_rx_)))
+    return fail(error, "hand", "rejected by the Allegro driver");
+  if ((p.gripper.enabled || p.ft.enabled) && !open_rx(tool_rx_, *buses.tool))
+    return fail(error, "tool", "no room for the tool bus");
+  if (p.gripper.enabled && !attach_driver(gripper_, gripper_config(p), *buses.tool, tool_rx_))
+    return fail(error, "gripper", "rejected by the SMP driver");
+  if (p.ft.enabled && !attach_driver(ft_, ft_config(p), *buses.tool, tool_rx_))
+    return fail(error, "ft", "rejected by the F/T driver (calibration?)");
   if (p.host.enabled) {
-    host_rx_.bind(*buses.host);
-    host_rx_.clear_routes();
     hal::HostLinkEndpointConfig hc;
     hc.rx_id = static_cast<std::uint32_t>(p.host.rx_id);
     hc.tx_id = static_cast<std::uint32_t>(p.host.tx_id);
-    if (host_.configure(hc, *buses.host) != Status::kOk) return fail(error, "host", "rejected by the host link");
-    host_.add_routes(host_rx_);
-    pump_.add(host_rx_);
+    if (!(open_rx(host_rx_, *buses.host) && attach_driver(host_, hc, *buses.host, host_rx_)))
+      return fail(error, "host", "rejected by the host link");
   }
 
   // Modules.
@@ -308,35 +296,36 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
   if (p.hand.enabled && hand_module_.configure(p, hand_, host_link(), arm(), topics_) != Status::kOk)
     return fail(error, "explore", "rejected by the potential-field controller");
 
-  // Schedule: registration order is run order within a tick.
-  auto add = [this](Module& m, std::uint32_t div, std::uint32_t phase) {
-    return executive_.add(m, div, div > 1 ? phase % div : 0);
+  // Schedule: registration order is run order within a tick. The first refusal is kept.
+  Status s = Status::kOk;
+  auto add = [this, &s](Module& m, std::uint32_t div, std::uint32_t phase) {
+    if (s == Status::kOk) s = executive_.add(m, div, div > 1 ? phase % div : 0);
   };
-  Status s = add(pump_, 1, 0);
+  add(pump_, 1, 0);
   if (p.host.enabled) {
-    s = s == Status::kOk ? add(host_step_, 1, 0) : s;
-    s = s == Status::kOk ? add(host_commands_, 1, 0) : s;
+    add(host_step_, 1, 0);
+    add(host_commands_, 1, 0);
   }
   if (p.ft.enabled) {
-    s = s == Status::kOk ? add(ft_step_, ft_div, 0) : s;
-    s = s == Status::kOk ? add(collision_module_, ft_div, 0) : s;
+    add(ft_step_, ft_div, 0);
+    add(collision_module_, ft_div, 0);
   }
-  s = s == Status::kOk ? add(safety_module_, 1, 0) : s;
+  add(safety_module_, 1, 0);
   if (p.arm.enabled) {
-    s = s == Status::kOk ? add(sequencer_module_, arm_div, 0) : s;
-    s = s == Status::kOk ? add(servo_module_, arm_div, 0) : s;
-    s = s == Status::kOk ? add(arm_module_, arm_div, 0) : s;
-    s = s == Status::kOk ? add(arm_step_, arm_div, 0) : s;
+    add(sequencer_module_, arm_div, 0);
+    add(servo_module_, arm_div, 0);
+    add(arm_module_, arm_div, 0);
+    add(arm_step_, arm_div, 0);
   }
   if (p.gripper.enabled) {
-    s = s == Status::kOk ? add(gripper_module_, gripper_div, 1) : s;
-    s = s == Status::kOk ? add(gripper_step_, gripper_div, 1) : s;
+    add(gripper_module_, gripper_div, 1);
+    add(gripper_step_, gripper_div, 1);
   }
   if (p.hand.enabled) {
-    s = s == Status::kOk ? add(hand_module_, hand_div, 2) : s;
-    s = s == Status::kOk ? add(hand_step_, hand_div, 2) : s;
+    add(hand_module_, hand_div, 2);
+    add(hand_step_, hand_div, 2);
   }
-  if (p.host.enabled) s = s == Status::kOk ? add(status_module_, status_div, 3) : s;
+  if (p.host.enabled) add(status_module_, status_div, 3);
   if (s != Status::kOk) return fail(error, "executive", "schedule does not fit");
   return Status::kOk;
 }

@@ -73,36 +73,32 @@ void report_iterations(benchmark::State& state, std::uint64_t iterations, std::u
   state.counters["iters/solve"] = static_cast<double>(iterations) / static_cast<double>(solves);
 }
 
-// A per-tick IK solve on a Cartesian path: 1 ms worth of motion from the previous solution.
-void BM_IkSolveWarm1ms(benchmark::State& state) {
-  const IkDls ik;
-  const auto cases = ik_cases(0.003, false);
+// Solves the cases round robin, one per iteration; reports iterations per solve and the converged share.
+void solve_cases(benchmark::State& state, const IkDls& ik, const std::vector<IkCase>& cases) {
   std::size_t k = 0;
-  std::uint64_t it = 0, n = 0;
+  std::uint64_t it = 0, n = 0, ok = 0;
   for (auto _ : state) {
     const IkCase& c = cases[k++ % cases.size()];
     const IkResult r = ik.solve(c.target, c.seed);
     benchmark::DoNotOptimize(r);
     it += r.iterations;
+    ok += r.status == Status::kOk;
     ++n;
   }
   report_iterations(state, it, n);
+  state.counters["converged%"] = 100.0 * static_cast<double>(ok) / static_cast<double>(n);
+}
+
+// A per-tick IK solve on a Cartesian path: 1 ms worth of motion from the previous solution.
+void BM_IkSolveWarm1ms(benchmark::State& state) {
+  const IkDls ik;
+  solve_cases(state, ik, ik_cases(0.003, false));
 }
 BENCHMARK(BM_IkSolveWarm1ms)->Unit(benchmark::kMicrosecond);
 
 void BM_IkSolveWarm0p3rad(benchmark::State& state) {
   const IkDls ik;
-  const auto cases = ik_cases(0.3, false);
-  std::size_t k = 0;
-  std::uint64_t it = 0, n = 0;
-  for (auto _ : state) {
-    const IkCase& c = cases[k++ % cases.size()];
-    const IkResult r = ik.solve(c.target, c.seed);
-    benchmark::DoNotOptimize(r);
-    it += r.iterations;
-    ++n;
-  }
-  report_iterations(state, it, n);
+  solve_cases(state, ik, ik_cases(0.3, false));
 }
 BENCHMARK(BM_IkSolveWarm0p3rad)->Unit(benchmark::kMicrosecond);
 
@@ -111,19 +107,7 @@ void BM_IkSolveColdFromHome(benchmark::State& state) {
   IkConfig c;
   c.restarts = static_cast<int>(state.range(0));
   const IkDls ik(c);
-  const auto cases = ik_cases(0.0, true);
-  std::size_t k = 0;
-  std::uint64_t it = 0, n = 0, ok = 0;
-  for (auto _ : state) {
-    const IkCase& cs = cases[k++ % cases.size()];
-    const IkResult r = ik.solve(cs.target, cs.seed);
-    benchmark::DoNotOptimize(r);
-    it += r.iterations;
-    ok += r.status == Status::kOk;
-    ++n;
-  }
-  report_iterations(state, it, n);
-  state.counters["converged%"] = 100.0 * static_cast<double>(ok) / static_cast<double>(n);
+  solve_cases(state, ik, ik_cases(0.0, true));
 }
 BENCHMARK(BM_IkSolveColdFromHome)->Arg(0)->Arg(kIkMaxRestarts)->Unit(benchmark::kMicrosecond);
 

@@ -202,6 +202,7 @@ PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick,
   }
   vmc_.kinematics(in.arm_q, in.hand_q, &kin_);
   out.rcp_position_m = kin_.position;
+  out.palm = kin_.palm;
 
   PotentialFieldInputs fin;
   for (int k = 0; k < kRcpCount; ++k) fin.rcp[static_cast<std::size_t>(k)].position_m = kin_.position[static_cast<std::size_t>(k)];
@@ -231,6 +232,7 @@ PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick,
     if (options.override_velocity[k]) cmd.rcp_velocity_m_s[k] = options.velocity_m_s[k];
   }
   cmd.arm_locked = options.arm_locked;
+  cmd.palm_angular_velocity_rad_s = options.palm_angular_velocity_rad_s;
   out.vmc = vmc_.solve(kin_, in.arm_q, in.hand_q, cmd, dt);
   out.arm_qdot = out.vmc.arm_qdot;
   out.hand_qdot = out.vmc.hand_qdot;

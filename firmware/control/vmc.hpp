@@ -167,6 +167,7 @@ struct PotentialFieldControllerOutputs {
   HandJointVec hand_q_ref = HandJointVec::Zero();
   HandJointVec hand_torque_nm = HandJointVec::Zero();
   std::array<Vec3, kRcpCount> rcp_position_m = zero_array<Vec3, kRcpCount>();
+  Mat4 palm = Mat4::Identity();  // base -> palm at the step's configuration
   std::array<ContactEstimate, kHandFingers> contacts{};
   PotentialFieldOutputs field{};
   VmcSolution vmc{};
@@ -178,6 +179,7 @@ struct ControllerStepOptions {
   std::array<bool, kRcpCount> override_velocity{};  // true: velocity_m_s[k] replaces the field's for RCP k
   std::array<Vec3, kRcpCount> velocity_m_s = zero_array<Vec3, kRcpCount>();
   bool arm_locked = false;                        // hand-only solve
+  Vec3 palm_angular_velocity_rad_s = Vec3::Zero();  // desired palm angular velocity, base frame (0: hold)
 };
 
 class PotentialFieldController {

@@ -194,6 +194,8 @@ constexpr ParamDesc kTable[] = {
     GK_PARAM(explore.lift_speed_m_s, "m/s", 0.001, 0.2, "lift speed"),
     GK_PARAM(explore.lift_timeout_s, "s", 0.1, 120, "lift step timeout"),
     GK_PARAM(explore.hold_time_s, "s", 0, 60, "hold time after the lift that makes a success"),
+    GK_PARAM(explore.grip_force_n, "N", 0, 20, "execute: thumb squeeze once in contact (fingers share it)"),
+    GK_PARAM(explore.approach_standoff_m, "m", 0, 0.3, "execute: descent start, back along the approach from the grasp pose"),
 };
 
 #undef GK_PARAM

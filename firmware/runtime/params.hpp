@@ -200,6 +200,9 @@ struct ExploreParams {
   double lift_speed_m_s = 0.03;
   double lift_timeout_s = 10.0;
   double hold_time_s = 2.0;                // lifted and every assigned tip in contact this long: held
+  double grip_force_n = 5.0;               // squeeze of the thumb (the fingers share it) once in contact; holds
+                                           // 0.35 kg at mu 0.5 with margin (J^T F feed-forward)
+  double approach_standoff_m = 0.06;       // the descent starts this far back along the approach from the grasp pose
 };
 
 struct Params {

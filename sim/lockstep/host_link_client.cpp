@@ -141,6 +141,7 @@ const char* to_string(hal::ExploreReason r) {
     case hal::ExploreReason::kLiftFailed: return "lift-failed";
     case hal::ExploreReason::kSafetyStop: return "safety-stop";
     case hal::ExploreReason::kInvalidInput: return "invalid-input";
+    case hal::ExploreReason::kTargetUnreachable: return "target-unreachable";
   }
   return "unknown";
 }

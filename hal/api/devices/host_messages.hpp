@@ -191,9 +191,10 @@ enum class ExploreReason : std::uint8_t {
   kCloseTimeout,           // not every assigned fingertip touched within the close timeout
   kLiftFailed,             // the arm could not lift (no arm, arm not operational, or the move failed)
   kSafetyStop,             // the safety supervisor stopped motion
-  kInvalidInput,           // non-finite hand feedback
+  kInvalidInput,           // non-finite hand feedback or affordance
+  kTargetUnreachable,      // execute: the thumb or every other used finger cannot reach its target
 };
-inline constexpr std::uint8_t kExploreReasonCount = 15;
+inline constexpr std::uint8_t kExploreReasonCount = 16;
 
 // The explorer's state, sent by the hand module at explore.status_period_ms and on every change of
 // phase, outcome or reason.

@@ -63,6 +63,7 @@ void PeriodicThread::loop() {
     }
     if (stop_.load(std::memory_order_relaxed)) break;
     const TimeNs woke = monotonic_ns();
+    wake_ns_ = woke;
     s.wake_latency.record(woke - deadline);
     body_(context_, Tick{deadline, period, index++});
     const TimeNs end = monotonic_ns();

@@ -62,6 +62,9 @@ class PeriodicThread {
 
   const RealtimeReport& realtime() const { return realtime_; }
   PeriodicStats snapshot() const;
+  // CLOCK_MONOTONIC ns read right after this tick's clock_nanosleep returned (the time its wake-up
+  // latency is measured at). Only from inside the body (the loop thread); real-time safe.
+  TimeNs wake_ns() const { return wake_ns_; }
 
  private:
   void loop();
@@ -74,6 +77,7 @@ class PeriodicThread {
   std::atomic<bool> stop_{false};
   std::atomic<bool> ready_{false};
   RealtimeReport realtime_{};
+  TimeNs wake_ns_ = 0;  // written and read by the loop thread only
   mutable std::mutex snapshot_mutex_;
   PeriodicStats snapshot_{};
 };

@@ -3,7 +3,9 @@
 // and reports (rather than fails) when SCHED_FIFO or mlockall are not permitted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -84,6 +86,41 @@ TEST(PeriodicThread, RunsTheBodyAtExactDeadlines) {
   EXPECT_GE(s.wake_latency.min_ns(), 0);
   EXPECT_EQ(s.first_deadline_ns, rec.ticks[0].now_ns);
   EXPECT_TRUE(t.realtime().ok());  // nothing asked, nothing refused
+}
+
+// wake_ns() is the wake-up time the thread measured its latency at: the body sees it after the deadline and
+// before its own clock read, and (wake_ns - deadline) over all ticks has the histogram's exact min and max.
+TEST(PeriodicThread, WakeTimeIsTheOneTheLatencyIsMeasuredAt) {
+  struct Ctx {
+    PeriodicThread* thread = nullptr;
+    DurationNs min_latency = INT64_MAX, max_latency = -1;
+    int bad_order = 0;
+    std::atomic<int> n{0};
+  } ctx;
+  PeriodicThread t;
+  ctx.thread = &t;
+  PeriodicConfig c;
+  c.period_ns = ms(1);
+  c.realtime.fifo = false;
+  ASSERT_EQ(t.start(c, [](void* p, const Tick& tick) {
+              auto* x = static_cast<Ctx*>(p);
+              const TimeNs woke = x->thread->wake_ns();
+              const TimeNs now = monotonic_ns();
+              if (woke < tick.now_ns || woke > now) ++x->bad_order;
+              x->min_latency = std::min(x->min_latency, woke - tick.now_ns);
+              x->max_latency = std::max(x->max_latency, woke - tick.now_ns);
+              x->n.fetch_add(1);
+            }, &ctx), Status::kOk);
+  while (ctx.n.load() < 100) {
+    timespec ts{0, 1'000'000};
+    nanosleep(&ts, nullptr);
+  }
+  t.request_stop();
+  t.join();
+  const PeriodicStats s = t.snapshot();
+  EXPECT_EQ(ctx.bad_order, 0);
+  EXPECT_EQ(s.wake_latency.min_ns(), ctx.min_latency);
+  EXPECT_EQ(s.wake_latency.max_ns(), ctx.max_latency);
 }
 
 TEST(PeriodicThread, RefusesABadConfiguration) {

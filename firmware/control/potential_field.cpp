@@ -100,7 +100,8 @@ Status PotentialField::configure(const PotentialFieldConfig& c) {
               finite_nonneg(c.cube_half_edge_m) && finite_nonneg(c.dither_speed_m_s) &&
               finite_nonneg(c.large_gain_per_s) && finite_positive(c.large_tolerance_m) &&
               finite_nonneg(c.unreachable_radius_m) && finite_nonneg(c.contact_clear_depth_m) &&
-              finite_nonneg(c.fingertip_repulsion_charge) && finite_nonneg(c.speed_window_s);
+              finite_nonneg(c.fingertip_repulsion_charge) && finite_nonneg(c.speed_window_s) &&
+              finite_nonneg(c.tcp_repulsion_scale) && finite_nonneg(c.tcp_follow) && finite_nonneg(c.floor_gain_per_s);
   for (int k = 0; k < kRcpCount; ++k) {
     good = good && finite_nonneg(c.gain[static_cast<std::size_t>(k)]) &&
            finite_nonneg(c.max_speed_m_s[static_cast<std::size_t>(k)]);
@@ -134,7 +135,13 @@ void PotentialField::clear() {
   for (std::size_t i = 0; i < m_; ++i) cx_[i] = cy_[i] = cz_[i] = kFar;
   m_ = 0;
   mode_ = FieldMode::kIdle;
+  tcp_floor_z_ = tip_floor_z_ = -1e30;
   reset_state();
+}
+
+void PotentialField::set_floors(double tcp_floor_z_m, double tip_floor_z_m) {
+  tcp_floor_z_ = std::isfinite(tcp_floor_z_m) ? tcp_floor_z_m : -1e30;
+  tip_floor_z_ = std::isfinite(tip_floor_z_m) ? tip_floor_z_m : -1e30;
 }
 
 Status PotentialField::start() {
@@ -634,8 +641,10 @@ PotentialFieldOutputs PotentialField::step(const Tick& tick, const PotentialFiel
   }
   out.mode = mode_;
 
-  // 5. Velocities.
+  // 5. Velocities (the fingertips first: the TCP follows their mean).
   const std::uint32_t dither_base = observer_.small_index() * static_cast<std::uint32_t>(kRcpCount);
+  Vec3 tip_mean = Vec3::Zero();
+  int tip_n = 0;
   for (int k = 0; k < kRcpCount; ++k) {
     const auto ks = static_cast<std::size_t>(k);
     Vec3 v = Vec3::Zero();
@@ -643,12 +652,14 @@ PotentialFieldOutputs PotentialField::step(const Tick& tick, const PotentialFiel
       out.velocity_m_s[ks] = v;
       continue;
     }
+    const bool is_tcp = k == kRcpTcp;
+    const double rs = is_tcp ? config_.tcp_repulsion_scale : 1.0;
     switch (mode_) {
       case FieldMode::kExplore:
-        v = config_.gain[ks] * (repel[ks] - attr[ks] + mutual[ks]);
+        v = config_.gain[ks] * (rs * repel[ks] - attr[ks] + mutual[ks]);
         break;
       case FieldMode::kSmallReconfiguration:
-        v = config_.gain[ks] * (repel[ks] + attr[ks]) +
+        v = config_.gain[ks] * (rs * repel[ks] + attr[ks]) +
             config_.dither_speed_m_s * spiral_direction(dither_base + static_cast<std::uint32_t>(k));
         break;
       case FieldMode::kLargeReconfiguration:
@@ -658,11 +669,33 @@ PotentialFieldOutputs PotentialField::step(const Tick& tick, const PotentialFiel
       case FieldMode::kExhausted:
         break;
     }
+    if (is_tcp && tip_n > 0 && (mode_ == FieldMode::kExplore || mode_ == FieldMode::kSmallReconfiguration)) {
+      v += config_.tcp_follow * tip_mean / tip_n;
+    }
     if (touching[ks]) {
       const double vn = v.dot(normal[ks]);
       if (vn < 0.0) v -= vn * normal[ks];
     }
+    if (is_tcp) {  // the arm never presses a touching fingertip into the surface
+      for (int f = 0; f < kRcpFingertips; ++f) {
+        const auto fs = static_cast<std::size_t>(f);
+        if (!touching[fs]) continue;
+        const double vn = v.dot(normal[fs]);
+        if (vn < 0.0) v -= vn * normal[fs];
+      }
+    }
+    const double floor = is_tcp ? tcp_floor_z_ : tip_floor_z_;
+    const double above = x[ks].z() - floor;
+    if (above <= 0.0) {
+      v.z() = std::fmax(v.z(), -config_.floor_gain_per_s * above);
+    } else if (v.z() < 0.0) {
+      v.z() = std::fmax(v.z(), -config_.floor_gain_per_s * above);
+    }
     out.velocity_m_s[ks] = clamp_speed(v, config_.max_speed_m_s[ks]);
+    if (!is_tcp) {
+      tip_mean += out.velocity_m_s[ks];
+      ++tip_n;
+    }
   }
   return out;
 }

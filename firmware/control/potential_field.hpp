@@ -33,7 +33,10 @@
 //      deleted (it was reached and nothing is there: "an attractive source with no contact nearby is
 //      deleted"). Explore mode only.
 //   While an RCP is in contact, the component of its velocity into the surface (along -normal) is
-//   removed: motion is tangential, lifting off stays allowed.
+//   removed: motion is tangential, lifting off stays allowed. The TCP (explore and small
+//   reconfiguration) adds tcp_follow x the fingertips' mean velocity and loses its component into the
+//   surface of every touching fingertip (the arm never presses a tip into the object).
+//   Floors (set_floors): no RCP descends below its floor (TCP; fingertip centres), see the config.
 // Initial field: init_from_box() puts attractors on a uniform grid over the exploration box (rough
 //   object pose and size), grid_total_charge shared between them so that the field strength does not
 //   depend on the resolution. The spacing grows (bounded loop) until the grid fits max_grid_attractors.
@@ -134,6 +137,14 @@ struct PotentialFieldConfig {
   std::array<double, kRcpCount> max_speed_m_s{0.05, 0.05, 0.05, 0.05, 0.02};
   std::array<bool, kRcpCount> senses_contact{true, true, true, true, false};
   double fingertip_repulsion_charge = 0.002;  // fingertips repel each other (explore mode), 0: off
+  // The TCP as a control point (explore and small reconfiguration): v = gain[4] (tcp_repulsion_scale
+  // x repulsion - attraction) + tcp_follow x the fingertips' mean velocity (the arm carries the
+  // fingers where the field pulls them), without the component into a touching fingertip's surface.
+  double tcp_repulsion_scale = 1.0;
+  double tcp_follow = 0.0;
+  // Floors (set_floors): below its floor an RCP is pushed up at floor_gain_per_s x depth; above it,
+  // descent is limited to floor_gain_per_s x height (it slows down onto the floor).
+  double floor_gain_per_s = 5.0;
   // Updates.
   double consume_radius_m = 0.012;
   double contact_clear_radius_m = 0.01;
@@ -231,6 +242,9 @@ class PotentialField {
   Status set_host_attractors(const Vec3* points, std::size_t count);
   // Initial configuration for large reconfigurations (otherwise the first step's positions).
   void set_home(const std::array<Vec3, kRcpCount>& positions);
+  // Lowest base-frame z of the TCP and of the fingertip centres (keeps the hand off the table).
+  // Default (and after clear()): none. Non-finite values switch a floor off.
+  void set_floors(double tcp_floor_z_m, double tip_floor_z_m);
 
   PotentialFieldOutputs step(const Tick& tick, const PotentialFieldInputs& in);
 
@@ -293,6 +307,8 @@ class PotentialField {
   ReconfigurationObserver observer_{};
   bool home_set_ = false;
   std::array<Vec3, kRcpCount> home_ = zero_array<Vec3, kRcpCount>();
+  double tcp_floor_z_ = -1e30;
+  double tip_floor_z_ = -1e30;
   bool have_prev_ = false;
   std::array<Vec3, kRcpCount> prev_ = zero_array<Vec3, kRcpCount>();
   std::array<Vec3, kRcpCount> anchor_ = zero_array<Vec3, kRcpCount>();  // speed window start positions

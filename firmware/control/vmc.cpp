@@ -126,13 +126,20 @@ VmcSolution Vmc::solve(const RcpKinematics& k, const JointVec& q_arm, const Hand
   for (int j = 0; j < kVmcJoints; ++j) locked += w(j) == 0.0 ? 1 : 0;
   sol.locked_joints = static_cast<std::uint8_t>(locked);
 
-  double scale = 1.0;
-  for (int j = 0; j < kVmcJoints; ++j) {
-    const double a = std::abs(qdot(j));
-    if (a > vlim(j)) scale = std::fmin(scale, vlim(j) / a);
+  // Velocity limits per block (the arm, each finger): a saturating finger slows only itself.
+  double min_scale = 1.0;
+  for (int b = 0; b <= kHandFingers; ++b) {
+    const int j0 = b == 0 ? 0 : kNumJoints + kHandJointsPerFinger * (b - 1);
+    const int n = b == 0 ? kNumJoints : kHandJointsPerFinger;
+    double scale = 1.0;
+    for (int j = j0; j < j0 + n; ++j) {
+      const double a = std::abs(qdot(j));
+      if (a > vlim(j)) scale = std::fmin(scale, vlim(j) / a);
+    }
+    qdot.segment(j0, n) *= scale;
+    min_scale = std::fmin(min_scale, scale);
   }
-  qdot *= scale;
-  sol.velocity_scale = scale;
+  sol.velocity_scale = min_scale;
 
   const VmcTaskVec achieved = k.jacobian * qdot;
   double res2 = 0.0;

@@ -10,8 +10,9 @@
 //                = hold the orientation; weight 0 leaves it free)
 // Damped least squares with joint weights W: qdot = W J^T (J W J^T + lambda^2 I)^-1 v. A joint whose step
 // q + qdot dt would leave its limits (or that sits inside limit_margin_rad of a limit moving outwards) is
-// locked (weight 0) and the solve repeats: at most kVmcMaxPasses passes. Then qdot is scaled uniformly
-// so that every joint respects its velocity limit (direction kept).
+// locked (weight 0) and the solve repeats: at most kVmcMaxPasses passes. Then each block of qdot (the
+// arm; each finger) is scaled uniformly so that its joints respect their velocity limits: a finger whose
+// demand saturates slows only itself (its direction kept), not the arm and the other fingers.
 // Hand torques (Allegro torque frames): a joint PD on a reference q_ref that integrates the commanded
 // hand qdot and stays within max_tracking_error_rad of the measured q (anti wind-up) and within the
 // joint limits:  tau = kp (q_ref - q) + kd (qdot_cmd - qdot), |tau| <= torque_limit_nm.
@@ -85,7 +86,7 @@ struct VmcSolution {
   HandJointVec hand_qdot = HandJointVec::Zero();
   std::array<Vec3, kRcpCount> achieved_m_s = zero_array<Vec3, kRcpCount>();  // J qdot, per RCP
   double residual_m_s = 0.0;               // |J qdot - v| over the RCP rows
-  double velocity_scale = 1.0;             // <= 1 when a joint velocity limit scaled the solution
+  double velocity_scale = 1.0;             // smallest block scale (<= 1 when a velocity limit scaled a block)
   std::uint8_t passes = 0;
   std::uint8_t locked_joints = 0;
 };

@@ -192,6 +192,66 @@ TEST_F(PotentialFieldTest, ContactFromTcpIsTangentialButNotInserted) {
   EXPECT_GE(out.velocity_m_s[kRcpTcp].z(), -1e-12);
 }
 
+TEST_F(PotentialFieldTest, TcpFollowsTheFingertipsMeanAndNeverPressesATouchingTip) {
+  PotentialFieldConfig c = plain();
+  c.gain[kRcpTcp] = 0.0;  // only the follow term moves the TCP
+  c.tcp_follow = 1.0;
+  ASSERT_EQ(field->configure(c), Status::kOk);
+  // The attractor pulls fingertip 0 along +x and down; the other tips are parked far away (no pull).
+  ASSERT_EQ(field->add_source(Vec3(0.05, 0.0, -0.02), 0.05, SourceKind::kUserAttractor), Status::kOk);
+  ASSERT_EQ(field->start(), Status::kOk);
+  auto x = parked();
+  x[0] = Vec3(0.0, 0.0, 0.014);
+  x[kRcpTcp] = Vec3(0.0, 0.0, 0.15);
+  const PotentialFieldOutputs free = field->step(next(), inputs(x));
+  // Mean of the four tips: tip 0's velocity / 4 (the parked ones feel almost nothing).
+  EXPECT_LT((free.velocity_m_s[kRcpTcp] - free.velocity_m_s[0] / 4.0).norm(), 1e-3 * free.velocity_m_s[0].norm());
+  EXPECT_LT(free.velocity_m_s[kRcpTcp].z(), 0.0);
+  // Tip 0 touches a plane (normal +z): neither it nor the TCP moves into the plane, both still slide in +x.
+  PotentialFieldInputs in = inputs(x);
+  in.rcp[0].contact = true;
+  in.rcp[0].contact_point_m = Vec3::Zero();
+  in.rcp[0].contact_normal = Vec3::UnitZ();
+  const PotentialFieldOutputs touch = field->step(next(), in);
+  EXPECT_GE(touch.velocity_m_s[0].z(), -1e-12);
+  EXPECT_GE(touch.velocity_m_s[kRcpTcp].z(), -1e-12);
+  EXPECT_GT(touch.velocity_m_s[kRcpTcp].x(), 1e-5);
+  // Off (the default): the TCP's velocity does not depend on the tips.
+  ASSERT_EQ(field->configure(plain()), Status::kOk);
+  EXPECT_EQ(field->config().tcp_follow, 0.0);
+}
+
+TEST_F(PotentialFieldTest, FloorsStopTheTcpAndTheFingertipsAboveTheTable) {
+  ASSERT_EQ(field->configure(plain()), Status::kOk);
+  // An attractor on the "table" (z = 0) right below both RCPs.
+  ASSERT_EQ(field->add_source(Vec3(0.0, 0.0, 0.0), 0.5, SourceKind::kUserAttractor), Status::kOk);
+  ASSERT_EQ(field->start(), Status::kOk);
+  field->set_floors(0.12, 0.02);
+  auto x = parked();
+  x[0] = Vec3(0.0, 0.0, 0.08);
+  x[kRcpTcp] = Vec3(0.001, 0.0, 0.2);
+  double lowest_tip = 1.0, lowest_tcp = 1.0;
+  for (int i = 0; i < 4000; ++i) {
+    const PotentialFieldOutputs out = field->step(next(), inputs(x));
+    for (int k : {0, kRcpTcp}) x[static_cast<std::size_t>(k)] += out.velocity_m_s[static_cast<std::size_t>(k)] * 0.003;
+    lowest_tip = std::fmin(lowest_tip, x[0].z());
+    lowest_tcp = std::fmin(lowest_tcp, x[kRcpTcp].z());
+  }
+  EXPECT_GE(lowest_tip, 0.02 - 1e-6);
+  EXPECT_GE(lowest_tcp, 0.12 - 1e-6);
+  EXPECT_LT(x[0].z(), 0.021);  // it did go down to the floor
+  EXPECT_LT(x[kRcpTcp].z(), 0.121);
+  // Below a floor (started there): pushed back up.
+  x[0].z() = 0.01;
+  EXPECT_GT(field->step(next(), inputs(x)).velocity_m_s[0].z(), 0.0);
+  // clear() removes the floors: the tip goes on down.
+  field->clear();
+  ASSERT_EQ(field->add_source(Vec3(0.0, 0.0, 0.0), 0.5, SourceKind::kUserAttractor), Status::kOk);
+  ASSERT_EQ(field->start(), Status::kOk);
+  x[0].z() = 0.02;
+  EXPECT_LT(field->step(next(), inputs(x)).velocity_m_s[0].z(), 0.0);
+}
+
 TEST_F(PotentialFieldTest, AttractorReachedWithoutContactIsDeletedWithContactItStays) {
   ASSERT_EQ(field->configure(plain()), Status::kOk);
   const Vec3 a(0.0, 0.0, 0.0);

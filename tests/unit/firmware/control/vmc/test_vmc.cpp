@@ -121,6 +121,17 @@ TEST_F(VmcTest, VelocityLimitsScaleTheSolutionAndLimitsLockJoints) {
   // Achieved velocity keeps the commanded direction.
   EXPECT_GT(sol.achieved_m_s[1].normalized().dot(Vec3::UnitX()), 0.95);
 
+  // The scaling is per block: the saturating finger does not slow the TCP nor the other fingers.
+  cmd.rcp_velocity_m_s[kRcpTcp] = Vec3(0.0, 0.0, -0.02);
+  cmd.rcp_velocity_m_s[0] = Vec3(0.0, 0.0, -0.02);
+  sol = vmc.solve(k, qa, qh, cmd, 0.003);
+  ASSERT_EQ(sol.status, Status::kOk);
+  EXPECT_LT(sol.velocity_scale, 1.0);
+  EXPECT_LT((sol.achieved_m_s[kRcpTcp] - cmd.rcp_velocity_m_s[kRcpTcp]).norm(), 0.02 * 0.02);
+  EXPECT_LT((sol.achieved_m_s[0] - cmd.rcp_velocity_m_s[0]).norm(), 0.05 * 0.02);
+  cmd.rcp_velocity_m_s[kRcpTcp] = Vec3::Zero();
+  cmd.rcp_velocity_m_s[0] = Vec3::Zero();
+
   // The middle finger's proximal joint at its upper limit: a flexing command may not push it further.
   qh(4 + 1) = vmc.hand().upper_limits()(4 + 1);
   vmc.kinematics(qa, qh, &k);

@@ -15,13 +15,15 @@ struct LoopOptions {
   int duration_s = 60;          // ours and cyclictest each run this long (interleaved segments)
   int priority = 80;            // SCHED_FIFO priority (0: SCHED_OTHER)
   int cpu = -1;                 // pin both to this CPU (-1: not pinned)
-  double segment_s = 5.0;       // A/B segment length
+  double segment_s = 1.0;       // segment length (each series runs this long once per segment)
   std::string scenario = "pick-box";
   std::string config;           // firmware parameter file ("" = gripkit run's default)
   double record_s = 0.0;        // virtual seconds recorded (0 = the scenario's duration)
   std::string cyclictest = "cyclictest";
   std::uint32_t histogram_max_us = 0;  // 0: max(10 x period, 10000 us)
   bool baseline = false;        // also run the same thread without the firmware (a third interleaved series)
+  bool control = true;          // also run a second cyclictest series: the A/A noise floor of the ratio
+  int resamples = 2000;         // bootstrap resamples of the segments for the 95 % intervals
   int catch_up = 0;             // hal::PeriodicConfig::max_catch_up_periods (0: skip missed deadlines, as cyclictest)
   std::string json_out;
   std::string png_out;

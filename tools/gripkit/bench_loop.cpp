@@ -1,6 +1,8 @@
 // gripkit bench loop: wake-up latency of the firmware's periodic loop against cyclictest, same period,
-// priority and duration, in interleaved segments (ours, cyclictest, cyclictest, ours, ours, ...: ABBA
-// pairs, so that slow drifts of the machine's load hit both alike). See docs/benchmarks.md.
+// priority and duration, in short interleaved segments (ours, cyclictest, cyclictest, ours, ...: ABBA, so
+// that slow drifts of the machine's load hit both alike), with an A/A control (cyclictest against a second
+// cyclictest series) and optionally the bare thread, and bootstrap intervals over the segments.
+// See docs/benchmarks.md.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hal/platform/clock.hpp"
@@ -50,12 +53,14 @@ json latency_json(const UsHistogram& h, int period_us) {
           {"histogram", h.to_json()}};
 }
 
-// One segment of our loop on hal::PeriodicThread: the body reads the clock first (wake-up latency against
-// the deadline the thread passes in the Tick, the same 1 us truncation as cyclictest), ticks the replayed
+// One segment of our loop on hal::PeriodicThread: the body takes the wake-up time the thread read right after
+// clock_nanosleep returned (PeriodicThread::wake_ns(), as cyclictest reads the clock first), records its
+// latency against the deadline in the Tick (the same 1 us truncation as cyclictest), ticks the replayed
 // firmware, and stops the thread after `periods` ticks.
 struct Segment {
   ReplayFirmware* replay = nullptr;  // nullptr: the baseline, the same thread with no work
   UsHistogram* latency = nullptr;
+  UsHistogram* first = nullptr;  // the first kStartPeriods latencies of the segment (start effect)
   std::vector<double>* work_us = nullptr;
   hal::PeriodicThread* thread = nullptr;
   std::uint64_t periods = 0;
@@ -64,14 +69,17 @@ struct Segment {
   std::uint64_t allocations = 0;
   rusage usage_first{}, usage_last{};  // the thread's faults and context switches, first to last tick
 
+  static constexpr std::uint64_t kStartPeriods = 20;
+
   static void body(void* ctx, const Tick& tick) {
     auto* s = static_cast<Segment*>(ctx);
-    const TimeNs woke = hal::monotonic_ns();
+    const TimeNs woke = s->thread->wake_ns();
+    s->latency->add_ns(woke - tick.now_ns);
+    if (s->done < kStartPeriods) s->first->add_ns(woke - tick.now_ns);
     if (s->done == 0) {
       getrusage(RUSAGE_THREAD, &s->usage_first);
       s->guard.emplace();
     }
-    s->latency->add_ns(woke - tick.now_ns);
     if (s->replay) s->replay->tick();
     s->work_us->push_back(static_cast<double>(hal::monotonic_ns() - woke) * 1e-3);  // reserved: no allocation
     if (++s->done == s->periods) {
@@ -82,6 +90,57 @@ struct Segment {
     }
   }
 };
+
+struct Usage {
+  long minor_faults = 0, major_faults = 0, involuntary_switches = 0, voluntary_switches = 0;
+  void add(const rusage& a, const rusage& b) {
+    minor_faults += b.ru_minflt - a.ru_minflt;
+    major_faults += b.ru_majflt - a.ru_majflt;
+    involuntary_switches += b.ru_nivcsw - a.ru_nivcsw;
+    voluntary_switches += b.ru_nvcsw - a.ru_nvcsw;
+  }
+  json to_json() const {
+    return {{"minor_page_faults", minor_faults}, {"major_page_faults", major_faults},
+            {"involuntary_context_switches", involuntary_switches}, {"voluntary_context_switches", voluntary_switches}};
+  }
+};
+
+// One interleaved series: ours (the firmware on hal::PeriodicThread), cyclictest, the baseline (the same
+// thread and body without the firmware) or the control (a second, independent cyclictest series: the A/A
+// comparison that shows how far the ratio of two identical programs strays from 1 in this run).
+enum class Kind { kOurs, kCyclictest, kBaseline, kControl };
+
+struct Series {
+  Kind kind;
+  std::string name;  // in the segment order text
+  UsHistogram pooled;
+  UsHistogram first;  // ours/baseline: the first Segment::kStartPeriods periods of every segment
+  std::vector<UsHistogram> segments;
+  std::vector<double> work_us;
+  std::uint64_t deadline_overruns = 0, skipped = 0;  // ours/baseline (hal::PeriodicThread's count)
+  Usage usage;
+  Series(Kind k, std::string n, std::uint32_t hist_max) : kind(k), name(std::move(n)), pooled(hist_max), first(hist_max) {}
+  bool is_cyclictest() const { return kind == Kind::kCyclictest || kind == Kind::kControl; }
+  // The overrun count compared across series (see kOverrunDefinition).
+  std::uint64_t overruns(int period_us) const {
+    return is_cyclictest() ? pooled.count_at_or_above(static_cast<std::uint64_t>(period_us)) : deadline_overruns;
+  }
+};
+
+constexpr const char* kOverrunDefinition =
+    "a period whose next deadline had passed when the loop went back to sleep (it is lost: both skip the deadlines "
+    "that passed instead of running late periods back to back). Ours: hal::PeriodicThread's deadline overruns "
+    "(wake-up latency + work > period). cyclictest goes back to sleep right after reading the clock (its bookkeeping, "
+    "well under 1 us, is not timed), so its count is its late wake-ups (latency >= period, its skip rule)";
+
+constexpr double kTarget = 1.2;
+
+std::string verdict(const RatioSpread& r) {
+  if (r.resamples == 0 || r.segments < 4) return "too few segments to tell";
+  if (r.pooled_ci_high <= kTarget) return "met beyond noise: the whole 95 % interval is at or below 1.2";
+  if (r.pooled_ci_low > kTarget) return "missed beyond noise: the whole 95 % interval is above 1.2";
+  return "within noise: 1.2 lies inside the 95 % interval";
+}
 
 void say(bool quiet, const char* fmt, auto... args) {
   if (quiet) return;
@@ -127,46 +186,41 @@ void run_bench_loop(const LoopOptions& o) {
   const auto seg_periods = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(o.segment_s * 1e6 / o.period_us)));
   const std::uint64_t segments = (total_periods + seg_periods - 1) / seg_periods;
 
-  UsHistogram ours(hist_max), theirs(hist_max);
-  std::vector<double> work_us;
-  work_us.reserve(total_periods);
-  struct {
-    std::uint64_t overruns = 0, skipped = 0;
-  } our_stats;
+  // The interleaved series; their index is what segment_order() permutes.
+  std::vector<Series> series;
+  series.emplace_back(Kind::kOurs, "ours", hist_max);
+  series.emplace_back(Kind::kCyclictest, "cyclictest", hist_max);
+  if (o.baseline) series.emplace_back(Kind::kBaseline, "baseline", hist_max);
+  if (o.control) series.emplace_back(Kind::kControl, "control", hist_max);
+  auto find = [&](Kind k) -> Series* {
+    for (Series& x : series)
+      if (x.kind == k) return &x;
+    return nullptr;
+  };
+  Series& ours = *find(Kind::kOurs);
+  Series& theirs = *find(Kind::kCyclictest);
+  Series* idle = find(Kind::kBaseline);
+  Series* control = find(Kind::kControl);
+  ours.work_us.reserve(total_periods);
+  if (idle) idle->work_us.reserve(total_periods);
+
   std::uint64_t allocations = 0;
   bool dma_all = true;
   hal::RealtimeReport rt;
-  std::vector<double> seg_ratio;
   json seg_json = json::array();
   json ct_meta;
   std::string ct_stderr;
 
-  // Returns the segment's overruns (the body ended after the next deadline).
-  struct Usage {
-    long minor_faults = 0, major_faults = 0, involuntary_switches = 0, voluntary_switches = 0;
-    void add(const rusage& a, const rusage& b) {
-      minor_faults += b.ru_minflt - a.ru_minflt;
-      major_faults += b.ru_majflt - a.ru_majflt;
-      involuntary_switches += b.ru_nivcsw - a.ru_nivcsw;
-      voluntary_switches += b.ru_nvcsw - a.ru_nvcsw;
-    }
-    json to_json() const {
-      return {{"minor_page_faults", minor_faults}, {"major_page_faults", major_faults},
-              {"involuntary_context_switches", involuntary_switches}, {"voluntary_context_switches", voluntary_switches}};
-    }
-  } ours_usage, idle_usage;
-  UsHistogram idle(hist_max);
-  std::vector<double> idle_work_us;
-  if (o.baseline) idle_work_us.reserve(total_periods);
-  std::uint64_t idle_overruns = 0;
-  auto run_ours = [&](std::uint64_t n, UsHistogram& seg, bool with_work) -> std::uint64_t {
+  // One segment of ours or the baseline into `seg`.
+  auto run_ours = [&](Series& x, std::uint64_t n, UsHistogram& seg) {
     DmaLatencyRequest dma;
     dma_all = dma_all && dma.held();
     hal::PeriodicThread thread;
     Segment ctx;
-    ctx.replay = with_work ? &replay : nullptr;
+    ctx.replay = x.kind == Kind::kOurs ? &replay : nullptr;
     ctx.latency = &seg;
-    ctx.work_us = with_work ? &work_us : &idle_work_us;
+    ctx.first = &x.first;
+    ctx.work_us = &x.work_us;
     ctx.thread = &thread;
     ctx.periods = n;
     hal::PeriodicConfig pc;
@@ -179,17 +233,13 @@ void run_bench_loop(const LoopOptions& o) {
     thread.join();
     rt = thread.realtime();
     const hal::PeriodicStats st = thread.snapshot();
-    (with_work ? ours_usage : idle_usage).add(ctx.usage_first, ctx.usage_last);
-    if (!with_work) {
-      idle_overruns += st.overruns;
-      return st.overruns;
-    }
-    allocations += ctx.allocations;
-    our_stats.overruns += st.overruns;
-    our_stats.skipped += st.skipped;
-    return st.overruns;
+    x.usage.add(ctx.usage_first, ctx.usage_last);
+    x.deadline_overruns += st.overruns;
+    x.skipped += st.skipped;
+    if (x.kind == Kind::kOurs) allocations += ctx.allocations;
   };
-  auto run_theirs = [&](std::uint64_t n) {
+  // One cyclictest run of n periods into `seg`.
+  auto run_theirs = [&](std::uint64_t n, UsHistogram& seg) {
     CyclictestOptions co;
     co.program = o.cyclictest;
     co.priority = o.priority;
@@ -209,73 +259,82 @@ void run_bench_loop(const LoopOptions& o) {
       ct_meta = {{"version", r.result.version}, {"command", cmd}, {"realtime_kernel", r.result.realtime_kernel}};
     }
     if (!r.stderr_text.empty() && ct_stderr.empty()) ct_stderr = r.stderr_text.substr(0, r.stderr_text.find('\n'));
-    return r;
+    seg = r.result.histogram;
   };
 
-  say(o.quiet, "bench loop: %llu segments of %llu periods of %d us, %s\n", static_cast<unsigned long long>(segments),
-      static_cast<unsigned long long>(seg_periods), o.period_us,
-      o.baseline ? "ours, cyclictest and the baseline rotating" : "ours and cyclictest interleaved (ABBA)");
+  std::string names;
+  for (const Series& x : series) names += (names.empty() ? "" : ", ") + x.name;
+  say(o.quiet, "bench loop: %llu segments of %llu periods of %d us; series %s in balanced rotating order\n",
+      static_cast<unsigned long long>(segments), static_cast<unsigned long long>(seg_periods), o.period_us, names.c_str());
   out["load_before"] = load_snapshot();
   for (std::uint64_t i = 0; i < segments; ++i) {
     const std::uint64_t n = std::min(seg_periods, total_periods - i * seg_periods);
-    // ABBA without the baseline; with it, the three rotate (ours, cyclictest, idle), (cyclictest, idle, ours), ...
-    UsHistogram seg_ours(hist_max), seg_idle(hist_max);
-    std::optional<CyclictestRun> ct;
-    std::uint64_t seg_overruns = 0;
-    std::vector<int> order = {0, 1};
-    if (o.baseline) {
-      order = {0, 1, 2};
-      std::rotate(order.begin(), order.begin() + static_cast<long>(i % 3), order.end());
-    } else if (i % 2) {
-      order = {1, 0};
-    }
+    const std::vector<int> order = segment_order(static_cast<int>(series.size()), i);
     const json before = load_snapshot();
     std::string order_text;
+    const std::uint64_t ours_overruns_before = ours.deadline_overruns;
     for (int which : order) {
-      if (which == 0) seg_overruns = run_ours(n, seg_ours, true);
-      if (which == 1) ct = run_theirs(n);
-      if (which == 2) run_ours(n, seg_idle, false);
-      order_text += std::string(order_text.empty() ? "" : ",") + (which == 0 ? "ours" : which == 1 ? "cyclictest" : "idle");
+      Series& x = series[static_cast<std::size_t>(which)];
+      UsHistogram seg(hist_max);
+      if (x.is_cyclictest()) {
+        run_theirs(n, seg);
+      } else {
+        run_ours(x, n, seg);
+      }
+      x.pooled.merge(seg);
+      x.segments.push_back(std::move(seg));
+      order_text += (order_text.empty() ? "" : ",") + x.name;
     }
-    idle.merge(seg_idle);
-    ours.merge(seg_ours);
-    theirs.merge(ct->result.histogram);
-    const double p99_o = seg_ours.percentile_us(0.99), p99_t = ct->result.histogram.percentile_us(0.99);
-    seg_ratio.push_back(ratio(p99_o, p99_t));
-    seg_json.push_back({{"order", order_text},
-                        {"periods", n},
-                        {"ours_p99_us", p99_o},
-                        {"ours_max_us", seg_ours.max_us()},
-                        {"ours_deadline_overruns", seg_overruns},
-                        {"cyclictest_p99_us", p99_t},
-                        {"cyclictest_max_us", ct->result.histogram.max_us()},
-                        {"p99_ratio", std::round(seg_ratio.back() * 1000.0) / 1000.0},
-                        {"load_before", before},
-                        {"load", load_snapshot()}});
-    if (o.baseline) seg_json.back()["idle_p99_us"] = seg_idle.percentile_us(0.99);
-    say(o.quiet, "bench loop: segment %llu/%llu  ours p99 %.0f us max %llu  cyclictest p99 %.0f us max %llu\n",
+    const UsHistogram& so_seg = ours.segments.back();
+    const UsHistogram& st_seg = theirs.segments.back();
+    const double p99_o = so_seg.percentile_us(0.99), p99_t = st_seg.percentile_us(0.99);
+    json sj = {{"order", order_text},
+               {"periods", n},
+               {"ours_p99_us", p99_o},
+               {"ours_max_us", so_seg.max_us()},
+               {"ours_deadline_overruns", ours.deadline_overruns - ours_overruns_before},
+               {"cyclictest_p99_us", p99_t},
+               {"cyclictest_max_us", st_seg.max_us()},
+               {"cyclictest_overruns", st_seg.count_at_or_above(static_cast<std::uint64_t>(o.period_us))},
+               {"p99_ratio", std::round(ratio(p99_o, p99_t) * 1000.0) / 1000.0},
+               {"load_before", before},
+               {"load", load_snapshot()}};
+    if (idle) sj["idle_p99_us"] = idle->segments.back().percentile_us(0.99);
+    if (control) {
+      const double p99_c = control->segments.back().percentile_us(0.99);
+      sj["control_p99_us"] = p99_c;
+      sj["control_p99_ratio"] = std::round(ratio(p99_t, p99_c) * 1000.0) / 1000.0;
+    }
+    seg_json.push_back(sj);
+    say(o.quiet, "bench loop: segment %llu/%llu  ours p99 %.0f us max %llu  cyclictest p99 %.0f us max %llu%s\n",
         static_cast<unsigned long long>(i + 1), static_cast<unsigned long long>(segments), p99_o,
-        static_cast<unsigned long long>(seg_ours.max_us()), p99_t,
-        static_cast<unsigned long long>(ct->result.histogram.max_us()));
+        static_cast<unsigned long long>(so_seg.max_us()), p99_t, static_cast<unsigned long long>(st_seg.max_us()),
+        control ? ("  control p99 " + std::to_string(static_cast<long>(control->segments.back().percentile_us(0.99))) + " us").c_str() : "");
   }
   out["load_after"] = load_snapshot();
 
-  const Summary so = ours.summary(), st = theirs.summary();
-  const std::uint64_t ct_late = theirs.count_at_or_above(static_cast<std::uint64_t>(o.period_us));
+  const Summary so = ours.pooled.summary(), st = theirs.pooled.summary();
+  const std::uint64_t ct_overruns = theirs.overruns(o.period_us);
   out["config"] = {{"period_us", o.period_us},
                    {"duration_s", o.duration_s},
                    {"priority", o.priority},
                    {"cpu", o.cpu},
                    {"segment_periods", seg_periods},
                    {"segments", segments},
+                   {"series", names},
                    {"histogram_max_us", hist_max},
                    {"catch_up_periods", o.catch_up},
+                   {"bootstrap_resamples", o.resamples},
+                   {"start_periods", Segment::kStartPeriods},
                    {"method",
-                    "sequential interleaved segments, ABBA order (ours first in even segments); ours is "
-                    "hal::PeriodicThread (the gripkit-fw thread), cyclictest its own; both use "
-                    "clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME), one thread, the same SCHED_FIFO priority, "
-                    "mlockall and /dev/cpu_dma_latency=0; latency = CLOCK_MONOTONIC after wake-up minus the "
-                    "deadline, truncated to whole us; percentiles nearest-rank on the same 1 us histogram"}};
+                    "sequential interleaved segments; in each segment every series runs once, in an order rotated by "
+                    "one per segment and reversed every other round (two series: ABBA); ours is hal::PeriodicThread "
+                    "(the gripkit-fw thread), cyclictest its own; both use clock_nanosleep(CLOCK_MONOTONIC, "
+                    "TIMER_ABSTIME), one thread, the same SCHED_FIFO priority, mlockall and /dev/cpu_dma_latency=0; "
+                    "latency = CLOCK_MONOTONIC read right after the sleep returns minus the deadline, truncated to "
+                    "whole us; percentiles nearest-rank on the same 1 us histogram; intervals: bootstrap over whole "
+                    "segments (paired), 95 %"},
+                   {"overrun_definition", kOverrunDefinition}};
   out["workload"] = {{"scenario", rec.scenario},
                      {"firmware_config", rec.firmware_config},
                      {"recorded_ticks", rec.tick_ns.size()},
@@ -295,16 +354,26 @@ void run_bench_loop(const LoopOptions& o) {
     m["name"] = replay.module_name(i);
     modules.push_back(m);
   }
-  std::vector<double> work = work_us;
+  // The first periods of each fresh thread against all of them.
+  auto start_json = [&](const Series& x) {
+    return json{{"first_periods_per_segment", Segment::kStartPeriods},
+                {"first_p50_us", x.first.percentile_us(0.5)},
+                {"first_p99_us", x.first.percentile_us(0.99)},
+                {"first_max_us", x.first.max_us()},
+                {"all_p50_us", x.pooled.percentile_us(0.5)},
+                {"all_p99_us", x.pooled.percentile_us(0.99)}};
+  };
+  std::vector<double> work = ours.work_us;
   const Summary sw = summarize(work);
-  out["ours"] = latency_json(ours, o.period_us);
-  out["ours"]["deadline_overruns"] = our_stats.overruns;
-  out["ours"]["missed_periods"] = our_stats.skipped;
+  out["ours"] = latency_json(ours.pooled, o.period_us);
+  out["ours"]["deadline_overruns"] = ours.deadline_overruns;
+  out["ours"]["missed_periods"] = ours.skipped;
   out["ours"]["work_per_period_us"] = to_json(sw);
   out["ours"]["firmware_tick_us"] = cost_json(replay.tick_cost());
   out["ours"]["modules"] = modules;
   out["ours"]["heap_allocations_in_loop"] = allocations;
-  out["ours"]["thread_usage"] = ours_usage.to_json();
+  out["ours"]["thread_usage"] = ours.usage.to_json();
+  out["ours"]["start_effect"] = start_json(ours);
   out["ours"]["sched_fifo_granted"] = rt.fifo;
   out["ours"]["sched_fifo_priority"] = rt.priority;
   out["ours"]["mlockall_granted"] = mem.memory_locked;
@@ -312,15 +381,16 @@ void run_bench_loop(const LoopOptions& o) {
   out["ours"]["dma_latency_held"] = dma_all;
   out["ours"]["pinned_cpu"] = rt.pinned ? o.cpu : -1;
   out["ours"]["periodic_thread"] = "hal::PeriodicThread (hal/platform/periodic_thread.hpp), as gripkit-fw";
-  if (o.baseline) {
-    std::vector<double> iw = idle_work_us;
-    out["baseline"] = latency_json(idle, o.period_us);
-    out["baseline"]["deadline_overruns"] = idle_overruns;
-    out["baseline"]["thread_usage"] = idle_usage.to_json();
+  if (idle) {
+    std::vector<double> iw = idle->work_us;
+    out["baseline"] = latency_json(idle->pooled, o.period_us);
+    out["baseline"]["deadline_overruns"] = idle->deadline_overruns;
+    out["baseline"]["thread_usage"] = idle->usage.to_json();
     out["baseline"]["work_per_period_us"] = to_json(summarize(iw));
+    out["baseline"]["start_effect"] = start_json(*idle);
     out["baseline"]["what"] = "the same hal::PeriodicThread and body with no firmware tick: separates the thread from its work";
   }
-  out["cyclictest"] = latency_json(theirs, o.period_us);
+  out["cyclictest"] = latency_json(theirs.pooled, o.period_us);
   out["cyclictest"].update(ct_meta);
   out["cyclictest"]["first_stderr_line"] = ct_stderr;
   // cyclictest warns on stderr when it cannot set its policy or lock its memory.
@@ -328,31 +398,55 @@ void run_bench_loop(const LoopOptions& o) {
                          ct_stderr.find("ermission") != std::string::npos || ct_stderr.find("not permitted") != std::string::npos;
   out["cyclictest"]["sched_fifo_granted"] = o.priority > 0 && !ct_warned;
   out["cyclictest"]["mlockall_granted"] = !ct_warned;
-  const double p99_ratio = ratio(so.p99, st.p99);
+
+  const RatioSpread main_spread = ratio_spread(ours.segments, theirs.segments, 0.99, o.resamples, 1);
+  const double p99_ratio = main_spread.pooled;
   out["comparison"] = {{"p99_ratio", std::round(p99_ratio * 1000.0) / 1000.0},
-                       {"p99_ratio_segment_median", std::round(median(seg_ratio) * 1000.0) / 1000.0},
+                       {"p99_ratio_segment_median", std::round(main_spread.segment_median * 1000.0) / 1000.0},
+                       {"p99_ratio_spread", to_json(main_spread)},
                        {"p99_9_ratio", std::round(ratio(so.p999, st.p999) * 1000.0) / 1000.0},
                        {"max_ratio", std::round(ratio(so.max, st.max) * 1000.0) / 1000.0},
-                       {"ours_overruns", our_stats.overruns},
-                       {"cyclictest_overruns", ct_late},
+                       {"ours_overruns", ours.overruns(o.period_us)},
+                       {"ours_late_wakeups", ours.pooled.count_at_or_above(static_cast<std::uint64_t>(o.period_us))},
+                       {"cyclictest_overruns", ct_overruns},
                        {"target", "ours p99 <= 1.2 x cyclictest p99, no more overruns"},
-                       {"target_met", p99_ratio <= 1.2 && our_stats.overruns <= ct_late}};
-  if (o.baseline) {
-    out["comparison"]["idle_p99_ratio"] = std::round(ratio(idle.percentile_us(0.99), st.p99) * 1000.0) / 1000.0;
-    out["comparison"]["idle_p50_ratio"] = std::round(ratio(idle.percentile_us(0.5), st.p50) * 1000.0) / 1000.0;
+                       {"target_met", p99_ratio <= kTarget && ours.overruns(o.period_us) <= ct_overruns},
+                       {"p99_verdict", verdict(main_spread)}};
+  if (idle) {
+    const RatioSpread is = ratio_spread(idle->segments, theirs.segments, 0.99, o.resamples, 2);
+    const RatioSpread oi = ratio_spread(ours.segments, idle->segments, 0.99, o.resamples, 3);
+    out["comparison"]["idle_p99_ratio"] = std::round(is.pooled * 1000.0) / 1000.0;
+    out["comparison"]["idle_p99_ratio_spread"] = to_json(is);
+    out["comparison"]["idle_p50_ratio"] = std::round(ratio(idle->pooled.percentile_us(0.5), st.p50) * 1000.0) / 1000.0;
+    out["comparison"]["ours_vs_idle_p99_ratio_spread"] = to_json(oi);
   }
   out["comparison"]["p50_ratio"] = std::round(ratio(so.p50, st.p50) * 1000.0) / 1000.0;
+  if (control) {
+    const RatioSpread cs = ratio_spread(theirs.segments, control->segments, 0.99, o.resamples, 4);
+    out["control"] = latency_json(control->pooled, o.period_us);
+    out["control"]["what"] =
+        "A/A control: a second, independent cyclictest series in the same rotation; cyclictest against it shows how "
+        "far the p99 ratio of two identical programs strays from 1 on this machine in this run (the noise floor)";
+    out["control"]["overruns"] = control->overruns(o.period_us);
+    out["control"]["p99_ratio"] = std::round(cs.pooled * 1000.0) / 1000.0;
+    out["control"]["p99_ratio_segment_median"] = std::round(cs.segment_median * 1000.0) / 1000.0;
+    out["control"]["p99_ratio_spread"] = to_json(cs);
+    out["control"]["p50_ratio"] = std::round(ratio(st.p50, control->pooled.percentile_us(0.5)) * 1000.0) / 1000.0;
+  }
   out["segments"] = seg_json;
 
   if (!o.png_out.empty()) {
+    char aa[48] = "";
+    if (control) std::snprintf(aa, sizeof aa, " (A/A %.2f)", out["control"]["p99_ratio"].get<double>());
     char title[256];
-    std::snprintf(title, sizeof title, "gripkit bench loop: %d us period, SCHED_FIFO %d%s, %d s each, %s workload",
-                  o.period_us, o.priority, rt.fifo ? "" : " (not granted)", o.duration_s, rec.scenario.c_str());
+    std::snprintf(title, sizeof title, "bench loop %d us, FIFO %d%s, %d s/series, %s: p99 ratio %.2f%s", o.period_us,
+                  o.priority, rt.fifo ? "" : " (not granted)", o.duration_s, rec.scenario.c_str(), p99_ratio, aa);
     try {
-      std::vector<HistogramSeries> series = {{"gripkit firmware loop", &ours, {200, 80, 20}},
-                                             {"cyclictest", &theirs, {30, 120, 240}}};
-      if (o.baseline) series.push_back({"same thread, no firmware (baseline)", &idle, {120, 170, 60}});
-      write_latency_png(o.png_out, title, series, o.period_us);
+      std::vector<HistogramSeries> hs = {{"gripkit firmware loop", &ours.pooled, {200, 80, 20}},
+                                         {"cyclictest", &theirs.pooled, {30, 120, 240}}};
+      if (idle) hs.push_back({"same thread, no firmware (baseline)", &idle->pooled, {120, 170, 60}});
+      if (control) hs.push_back({"cyclictest again (A/A control)", &control->pooled, {160, 60, 200}});
+      write_latency_png(o.png_out, title, hs, o.period_us);
     } catch (const std::exception& e) {
       throw Failure(std::string("bench loop: ") + e.what());
     }
@@ -360,9 +454,12 @@ void run_bench_loop(const LoopOptions& o) {
   write_output(o.json_out, out.dump(2) + "\n");
   say(o.quiet,
       "bench loop: ours p50 %.0f p99 %.0f p99.9 %.0f max %.0f us, overruns %llu | cyclictest p50 %.0f p99 %.0f p99.9 %.0f "
-      "max %.0f us, late %llu | p99 ratio %.2f | firmware tick p99 %.1f us | %llu allocations | replay mismatches %llu\n",
-      so.p50, so.p99, so.p999, so.max, static_cast<unsigned long long>(our_stats.overruns), st.p50, st.p99,
-      st.p999, st.max, static_cast<unsigned long long>(ct_late), p99_ratio,
+      "max %.0f us, overruns %llu | p99 ratio %.2f [95%% %.2f..%.2f], segment median %.2f IQR %.2f..%.2f%s | firmware "
+      "tick p99 %.1f us | %llu allocations | replay mismatches %llu\n",
+      so.p50, so.p99, so.p999, so.max, static_cast<unsigned long long>(ours.overruns(o.period_us)), st.p50, st.p99,
+      st.p999, st.max, static_cast<unsigned long long>(ct_overruns), p99_ratio, main_spread.pooled_ci_low,
+      main_spread.pooled_ci_high, main_spread.segment_median, main_spread.segment_p25, main_spread.segment_p75,
+      control ? (" | A/A control p99 ratio " + out["control"]["p99_ratio"].dump()).c_str() : "",
       static_cast<double>(replay.tick_cost().percentile_ns(0.99)) * 1e-3, static_cast<unsigned long long>(allocations),
       static_cast<unsigned long long>(replay.tx_mismatches()));
 }

@@ -130,7 +130,7 @@ void write_latency_png(const std::string& path, const std::string& title, const 
     const std::string legend = series[i].label + fmt(": n %.0f", static_cast<double>(s.count)) + fmt(", p50 %.0f", s.p50) +
                                fmt(", p99 %.0f (dashed)", s.p99) + fmt(", p99.9 %.0f", s.p999) + fmt(", max %.0f us", s.max);
     // Legend below the plot (the tail, right, is where the data that matters is).
-    const int ly = kH - 30 + static_cast<int>(i) * 20 - static_cast<int>(series.size() - 1) * 10 + 8;
+    const int ly = kH - 8 - static_cast<int>(series.size() - 1 - i) * 16;
     cv::line(img, {kLeft, ly - 5}, {kLeft + 30, ly - 5}, c, 3);
     text(img, legend, {kLeft + 38, ly}, 0.45);
   }

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <numeric>
+#include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace gk::tools::bench {
 
@@ -183,6 +185,132 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::vector<int> segment_order(int series, std::uint64_t segment) {
+  std::vector<int> order(static_cast<std::size_t>(std::max(series, 0)));
+  if (order.empty()) return order;
+  const auto k = static_cast<std::uint64_t>(series);
+  for (std::uint64_t j = 0; j < k; ++j) order[j] = static_cast<int>((j + segment % k) % k);
+  if ((segment / k) % 2 == 1) std::reverse(order.begin(), order.end());
+  return order;
+}
+
+namespace {
+
+// A segment's histogram as its non-empty bins; overflow samples sit at the segment's max_us().
+struct SparseSegment {
+  std::vector<std::pair<std::uint32_t, std::uint64_t>> bins;
+  std::uint64_t count = 0;
+  std::uint64_t max_us = 0;
+};
+
+SparseSegment sparse_of(const UsHistogram& h) {
+  SparseSegment s;
+  for (std::size_t us = 0; us < h.bins().size(); ++us) {
+    if (h.bins()[us]) s.bins.emplace_back(static_cast<std::uint32_t>(us), h.bins()[us]);
+  }
+  s.count = h.count();
+  s.max_us = h.max_us();
+  return s;
+}
+
+// The p-quantile of the merge of the picked segments, by UsHistogram::percentile_us's rule.
+double pooled_quantile(const std::vector<SparseSegment>& segs, const std::vector<std::size_t>& pick, double p,
+                       std::vector<std::uint64_t>& dense) {
+  std::fill(dense.begin(), dense.end(), 0);
+  std::uint64_t count = 0, max_us = 0;
+  for (std::size_t i : pick) {
+    for (const auto& [us, c] : segs[i].bins) dense[us] += c;
+    count += segs[i].count;
+    max_us = std::max(max_us, segs[i].max_us);
+  }
+  if (count == 0) return 0.0;
+  if (p >= 1.0) return static_cast<double>(max_us);
+  const std::uint64_t rank = rank_of(p, count);
+  std::uint64_t seen = 0;
+  for (std::size_t us = 0; us < dense.size(); ++us) {
+    seen += dense[us];
+    if (seen >= rank) return static_cast<double>(us);
+  }
+  return static_cast<double>(max_us);
+}
+
+double percentile_sorted(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return nearest_rank(v, p);
+}
+
+}  // namespace
+
+RatioSpread ratio_spread(const std::vector<UsHistogram>& a, const std::vector<UsHistogram>& b, double p, int resamples,
+                         std::uint64_t seed) {
+  if (a.size() != b.size()) throw std::invalid_argument("ratio_spread: series with different segment counts");
+  RatioSpread r;
+  if (a.empty()) return r;
+  std::vector<SparseSegment> sa, sb;
+  std::uint32_t bound = 1;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sa.push_back(sparse_of(a[i]));
+    sb.push_back(sparse_of(b[i]));
+    bound = std::max({bound, a[i].max_us_bound(), b[i].max_us_bound()});
+  }
+  std::vector<std::uint64_t> dense(bound, 0);
+  std::vector<double> seg_ratio(a.size(), -1.0);  // -1: no ratio in this segment
+  std::vector<double> valid;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double qb = b[i].percentile_us(p);
+    if (qb > 0.0) {
+      seg_ratio[i] = a[i].percentile_us(p) / qb;
+      valid.push_back(seg_ratio[i]);
+    }
+  }
+  std::vector<std::size_t> all(a.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  r.pooled = ratio(pooled_quantile(sa, all, p, dense), pooled_quantile(sb, all, p, dense));
+  r.segments = valid.size();
+  if (!valid.empty()) {
+    r.segment_median = median(valid);
+    r.segment_p25 = percentile_sorted(valid, 0.25);
+    r.segment_p75 = percentile_sorted(valid, 0.75);
+    r.segment_min = *std::min_element(valid.begin(), valid.end());
+    r.segment_max = *std::max_element(valid.begin(), valid.end());
+  }
+  if (resamples <= 0) return r;
+  r.resamples = resamples;
+  std::mt19937_64 rng(seed);
+  std::vector<double> pooled_rep, median_rep;
+  pooled_rep.reserve(static_cast<std::size_t>(resamples));
+  std::vector<std::size_t> pick(a.size());
+  std::vector<double> picked_ratios;
+  for (int k = 0; k < resamples; ++k) {
+    picked_ratios.clear();
+    for (std::size_t& i : pick) {
+      i = static_cast<std::size_t>(rng() % a.size());
+      if (seg_ratio[i] >= 0.0) picked_ratios.push_back(seg_ratio[i]);
+    }
+    pooled_rep.push_back(ratio(pooled_quantile(sa, pick, p, dense), pooled_quantile(sb, pick, p, dense)));
+    if (!picked_ratios.empty()) median_rep.push_back(median(picked_ratios));
+  }
+  r.pooled_ci_low = percentile_sorted(pooled_rep, 0.025);
+  r.pooled_ci_high = percentile_sorted(pooled_rep, 0.975);
+  if (!median_rep.empty()) {
+    r.median_ci_low = percentile_sorted(median_rep, 0.025);
+    r.median_ci_high = percentile_sorted(median_rep, 0.975);
+  }
+  return r;
+}
+
+nlohmann::json to_json(const RatioSpread& r) {
+  auto r3 = [](double v) { return round_to(v, 3); };
+  return {{"pooled", r3(r.pooled)},
+          {"pooled_ci95", {r3(r.pooled_ci_low), r3(r.pooled_ci_high)}},
+          {"segment_median", r3(r.segment_median)},
+          {"segment_median_ci95", {r3(r.median_ci_low), r3(r.median_ci_high)}},
+          {"segment_iqr", {r3(r.segment_p25), r3(r.segment_p75)}},
+          {"segment_range", {r3(r.segment_min), r3(r.segment_max)}},
+          {"segments", r.segments},
+          {"bootstrap_resamples", r.resamples}};
 }
 
 }  // namespace gk::tools::bench

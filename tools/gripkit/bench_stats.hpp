@@ -95,4 +95,30 @@ inline double ratio(double a, double b) { return b != 0.0 ? a / b : 0.0; }
 // Median of values (copied); 0 for none.
 double median(std::vector<double> values);
 
+// Order of `series` interleaved series in segment `segment` (indices 0..series-1): a rotation by
+// segment % series, reversed in every other round of `series` segments. For two series: AB BA BA AB
+// (ABBA). In segments 2nk .. 2nk + 2n - 1 (n = series) each series holds each position exactly twice.
+std::vector<int> segment_order(int series, std::uint64_t segment);
+
+// How a ratio of p-quantiles of two series, measured in the same segments, spreads over those segments.
+// a[i] and b[i] belong to segment i (paired). Segments where b's quantile is 0 have no ratio and are left
+// out of the per-segment figures (not of the pooled one).
+struct RatioSpread {
+  double pooled = 0.0;                               // quantile(all of a) / quantile(all of b): p99_ratio
+  double segment_median = 0.0;                       // median of the per-segment ratios
+  double segment_p25 = 0.0, segment_p75 = 0.0;       // their interquartile range (nearest rank)
+  double segment_min = 0.0, segment_max = 0.0;
+  double pooled_ci_low = 0.0, pooled_ci_high = 0.0;  // 95 % bootstrap interval of `pooled`
+  double median_ci_low = 0.0, median_ci_high = 0.0;  // 95 % bootstrap interval of `segment_median`
+  std::uint64_t segments = 0;                        // with a per-segment ratio
+  int resamples = 0;
+};
+// The bootstrap resamples whole segments with replacement (the pair a[i], b[i] together, so a slow
+// minute of the machine stays paired), `resamples` times from `seed` (deterministic); intervals are the
+// 2.5 % and 97.5 % nearest-rank values of the resampled statistic. Quantiles as UsHistogram (an overflow
+// sample counts at its segment's max_us()). Throws std::invalid_argument when the sizes differ.
+RatioSpread ratio_spread(const std::vector<UsHistogram>& a, const std::vector<UsHistogram>& b, double p,
+                         int resamples = 2000, std::uint64_t seed = 1);
+nlohmann::json to_json(const RatioSpread& r);
+
 }  // namespace gk::tools::bench

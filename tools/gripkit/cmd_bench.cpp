@@ -48,7 +48,8 @@ void add_bench(CLI::App& app) {
   loop->add_option("--priority", lo->priority, "SCHED_FIFO priority of both, 0 = SCHED_OTHER (default 80)")
       ->check(CLI::Range(0, 99));
   loop->add_option("--cpu", lo->cpu, "pin both to this CPU (default: not pinned)");
-  loop->add_option("--segment-s", lo->segment_s, "length of one A/B segment in seconds (default 5)");
+  loop->add_option("--segment-s", lo->segment_s,
+                   "length of one segment in seconds; every series runs this long once per segment (default 1)");
   loop->add_option("--scenario", lo->scenario, "scenario whose firmware workload is replayed (default pick-box)");
   loop->add_option("--config", lo->config, "firmware parameters (default: as gripkit run)");
   loop->add_option("--record-s", lo->record_s, "virtual seconds recorded; the stream wraps (default: the scenario's)");
@@ -61,8 +62,13 @@ void add_bench(CLI::App& app) {
   loop->add_flag("--baseline", lo->baseline,
                  "also run the same periodic thread with no firmware work, interleaved as a third series (separates "
                  "the thread from its work; takes 3 x the duration)");
+  loop->add_flag("--control,!--no-control", lo->control,
+                 "A/A control: also run a second cyclictest series in the same rotation, so that the report states how "
+                 "far the ratio of two identical programs strays from 1 in this run (default on; takes 1 x the duration)");
+  loop->add_option("--resamples", lo->resamples, "bootstrap resamples for the 95 % intervals (default 2000)")
+      ->check(CLI::Range(0, 100000));
   loop->add_option("--json", lo->json_out, "write the figures as JSON to OUT (default stdout)")->type_name("OUT");
-  loop->add_option("--png", lo->png_out, "write both latency histograms (log counts) as PNG")->type_name("OUT");
+  loop->add_option("--png", lo->png_out, "write the latency histograms (log counts) as PNG")->type_name("OUT");
   loop->add_flag("-q,--quiet", lo->quiet, "no progress on stderr");
   loop->callback([lo] {
     if (lo->cpu < -1) throw gk::tools::UsageError("bench loop: --cpu must be >= 0");

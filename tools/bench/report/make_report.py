@@ -6,7 +6,7 @@
 Each input is one `gripkit bench <kind> --json` file; its "benchmark" field says which. Sections for
 kinds that are not given are left out (and said so). Figures (PNG) are referenced when they exist next
 to the output, in docs/img/bench-*.png. Exit status 2 for an input that is not a bench JSON.
-tools/bench/report/run_all.sh measures everything and then runs this.
+tools/bench/report/run_all.sh builds gripkit, measures everything and then runs this (the one command).
 """
 import argparse
 import json
@@ -57,6 +57,15 @@ def yes(b):
     return "**yes**" if b else "**no**"
 
 
+def interval(pair, nd=2):
+    return f"{num(float(pair[0]), nd)}–{num(float(pair[1]), nd)}"
+
+
+def loaded(f):
+    """True when the 1-minute load average before any bench exceeded 1 (others were using the CPUs)."""
+    return any(j.get("load_before", {}).get("loadavg_1m", 0) > 1.0 for j in f.values())
+
+
 def table(header, rows):
     out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     for r in rows:
@@ -92,9 +101,17 @@ def section_summary(f):
     if "loop" in f:
         c = f["loop"]["comparison"]
         o, t = f["loop"]["ours"], f["loop"]["cyclictest"]
+        sp = c.get("p99_ratio_spread")
+        ctl = f["loop"].get("control")
         rows.append(["loop wake-up p99 vs cyclictest (same run)", "ours ≤ 1.2 × cyclictest",
-                     f"{num(o['p99_us'])} vs {num(t['p99_us'])} µs = **{num(c['p99_ratio'], 2)}×** "
-                     f"(segment median {num(c['p99_ratio_segment_median'], 2)}×)", yes(c["p99_ratio"] <= 1.2)])
+                     f"{num(o['p99_us'])} vs {num(t['p99_us'])} µs = **{num(c['p99_ratio'], 2)}×**"
+                     + (f" (95 % interval {interval(sp['pooled_ci95'])}; segment median "
+                        f"{num(sp['segment_median'], 2)}×, IQR {interval(sp['segment_iqr'])})" if sp else
+                        f" (segment median {num(c['p99_ratio_segment_median'], 2)}×)")
+                     + (f"; A/A control (cyclictest against cyclictest) **{num(ctl['p99_ratio'], 2)}×** "
+                        f"(95 % interval {interval(ctl['p99_ratio_spread']['pooled_ci95'])})" if ctl else "")
+                     + (f"; {c['p99_verdict']}" if "p99_verdict" in c else ""),
+                     yes(c["p99_ratio"] <= 1.2)])
         base = f["loop"].get("baseline")
         rows.append(["loop overruns", "ours ≤ cyclictest's",
                      f"{c['ours_overruns']} vs {c['cyclictest_overruns']} of {o['samples']} periods"
@@ -180,19 +197,60 @@ def section_loop(f, out_dir):
         rows.append(["same thread, no firmware (baseline)", b["samples"], num(b["min_us"]), num(b["p50_us"]),
                      num(b["p99_us"]), num(b["p99_9_us"]), num(b["max_us"]), b["late_wakeups"], b["deadline_overruns"],
                      num(o["sched_fifo_granted"]), num(o["mlockall_granted"])])
+    ctl = j.get("control")
+    if ctl:
+        rows.append(["cyclictest again (A/A control)", ctl["samples"], num(ctl["min_us"]), num(ctl["p50_us"]),
+                     num(ctl["p99_us"]), num(ctl["p99_9_us"]), num(ctl["max_us"]), ctl["late_wakeups"], ctl["overruns"],
+                     num(t["sched_fifo_granted"]), num(t["mlockall_granted"])])
     out.append(table(["", "periods", "min µs", "p50 µs", "p99 µs", "p99.9 µs", "max µs", "late wake-ups (≥ period)",
                       "overruns", "SCHED_FIFO granted", "mlockall granted"], rows))
     out.append("")
-    out.append(f"**p99_ratio = our p99 / cyclictest p99 = {num(c['p99_ratio'], 2)}** (median of the per-segment "
-               f"ratios {num(c['p99_ratio_segment_median'], 2)}; p99.9 ratio {num(c['p99_9_ratio'], 2)}, "
-               f"max ratio {num(c['max_ratio'], 2)}). Target (ours ≤ 1.2 × cyclictest, no more overruns): "
-               f"{yes(c['target_met'])}." + (
-                   f" The baseline (our thread without the firmware) against cyclictest: p50 ratio "
-                   f"{num(c['idle_p50_ratio'], 2)}, p99 ratio {num(c['idle_p99_ratio'], 2)}; ours with the firmware: "
-                   f"p50 ratio {num(c['p50_ratio'], 2)}." if "idle_p99_ratio" in c else ""))
+    if "overrun_definition" in cfg:
+        out.append(f"*Overruns*, the same definition on every row: {cfg['overrun_definition']}.")
+        out.append("")
+    sp = c.get("p99_ratio_spread")
+    out.append(f"**p99_ratio = our p99 / cyclictest p99 = {num(c['p99_ratio'], 2)}**"
+               + (f", 95 % interval {interval(sp['pooled_ci95'])} (bootstrap over the {sp['segments']} segments, "
+                  f"{sp['bootstrap_resamples']} resamples); per-segment ratios: median {num(sp['segment_median'], 2)} "
+                  f"(95 % interval {interval(sp['segment_median_ci95'])}), IQR {interval(sp['segment_iqr'])}, "
+                  f"range {interval(sp['segment_range'])}" if sp else
+                  f" (median of the per-segment ratios {num(c['p99_ratio_segment_median'], 2)}")
+               + f"; p99.9 ratio {num(c['p99_9_ratio'], 2)}, max ratio {num(c['max_ratio'], 2)}"
+               + (")" if not sp else "")
+               + f". Target (ours ≤ 1.2 × cyclictest, no more overruns): {yes(c['target_met'])}"
+               + (f"; against the noise: **{c['p99_verdict']}**." if "p99_verdict" in c else "."))
     out.append("")
-    out.append(f"Period {cfg['period_us']} µs, priority {cfg['priority']}, {cfg['duration_s']} s for each side, "
-               f"in {cfg['segments']} segments of {cfg['segment_periods']} periods, "
+    if ctl:
+        cs = ctl["p99_ratio_spread"]
+        out.append(f"**A/A control: cyclictest p99 / cyclictest-again p99 = {num(ctl['p99_ratio'], 2)}**, 95 % interval "
+                   f"{interval(cs['pooled_ci95'])}; per-segment median {num(cs['segment_median'], 2)}, IQR "
+                   f"{interval(cs['segment_iqr'])}, range {interval(cs['segment_range'])} (p50 ratio "
+                   f"{num(ctl['p50_ratio'], 2)}). Two runs of the same program differ by this much in this run: it is "
+                   "the noise floor a difference between ours and cyclictest has to clear.")
+        out.append("")
+    if "idle_p99_ratio" in c:
+        isp = c.get("idle_p99_ratio_spread")
+        oi = c.get("ours_vs_idle_p99_ratio_spread")
+        out.append(f"The baseline (our thread without the firmware) against cyclictest: p50 ratio "
+                   f"{num(c['idle_p50_ratio'], 2)}, p99 ratio {num(c['idle_p99_ratio'], 2)}"
+                   + (f" (95 % interval {interval(isp['pooled_ci95'])})" if isp else "")
+                   + f"; ours with the firmware: p50 ratio {num(c['p50_ratio'], 2)}"
+                   + (f"; ours against the baseline (what the firmware's work adds): p99 ratio {num(oi['pooled'], 2)} "
+                      f"(95 % interval {interval(oi['pooled_ci95'])})" if oi else "") + ".")
+        out.append("")
+    if "start_effect" in o:
+        se = o["start_effect"]
+        out.append(f"Start of a segment (every segment is a fresh thread, as every cyclictest run is a fresh process): "
+                   f"the first {se['first_periods_per_segment']} periods of ours have p50 {num(se['first_p50_us'])} and "
+                   f"p99 {num(se['first_p99_us'])} µs against p50 {num(se['all_p50_us'])} and p99 "
+                   f"{num(se['all_p99_us'])} µs over all periods"
+                   + (f" (baseline: {num(b['start_effect']['first_p50_us'])} / {num(b['start_effect']['first_p99_us'])} "
+                      f"against {num(b['start_effect']['all_p50_us'])} / {num(b['start_effect']['all_p99_us'])} µs)"
+                      if b and "start_effect" in b else "") + ".")
+        out.append("")
+    out.append(f"Period {cfg['period_us']} µs, priority {cfg['priority']}, {cfg['duration_s']} s for each series "
+               f"({cfg.get('series', 'ours, cyclictest')}), in {cfg['segments']} segments of {cfg['segment_periods']} "
+               "periods each, "
                f"{'pinned to CPU ' + str(cfg['cpu']) if cfg['cpu'] >= 0 else 'not pinned'}; "
                f"/dev/cpu_dma_latency held at 0 by ours: {num(o.get('dma_latency_held'))} (cyclictest does the same).")
     out.append("")
@@ -222,6 +280,7 @@ def section_loop(f, out_dir):
     seg = j.get("segments", [])
     if seg:
         has_idle = "idle_p99_us" in seg[0]
+        has_ctl = "control_p99_us" in seg[0]
 
         def rt_others(sg):
             names = sorted(set(sg.get("load_before", {}).get("other_rt_threads", []) +
@@ -231,10 +290,13 @@ def section_loop(f, out_dir):
         out.append("<details><summary>Per segment (order as run)</summary>\n")
         out.append(table(["#", "order", "ours p99 µs", "ours max µs", "ours overruns", "cyclictest p99 µs",
                           "cyclictest max µs", "p99 ratio"] + (["baseline p99 µs"] if has_idle else [])
+                         + (["control p99 µs", "A/A p99 ratio"] if has_ctl else [])
                          + ["load 1 min", "other SCHED_FIFO/RR user threads (before, after)"],
                          [[i + 1, s["order"], num(s["ours_p99_us"]), num(s["ours_max_us"]), s["ours_deadline_overruns"],
                            num(s["cyclictest_p99_us"]), num(s["cyclictest_max_us"]), num(s["p99_ratio"], 2)]
-                          + ([num(s["idle_p99_us"])] if has_idle else []) + [num(s["load"]["loadavg_1m"], 2), rt_others(s)]
+                          + ([num(s["idle_p99_us"])] if has_idle else [])
+                          + ([num(s["control_p99_us"]), num(s["control_p99_ratio"], 2)] if has_ctl else [])
+                          + [num(s["load"]["loadavg_1m"], 2), rt_others(s)]
                           for i, s in enumerate(seg)]))
         out.append("\n</details>")
     return "\n".join(out)
@@ -345,13 +407,24 @@ and `/dev/cpu_dma_latency` at 0, for the same number of periods, truncated to wh
 the same 1 µs histogram, and their percentiles are computed by the same nearest-rank code. They run one after
 the other, not at the same time: running both at once on 2 CPUs would make each the other's noise (two
 SCHED_FIFO threads, the compilers of the other engineers pushed onto whatever is left). Run sequentially,
-they see different moments of a machine whose load changes by the minute, so the run is cut into short
-segments in ABBA order (ours, cyclictest, cyclictest, ours, ...) and both sides pool the same stretch of
-time (with `--baseline`, the three series rotate instead). The per-segment ratios show how much of the
-difference is the machine's noise. With `--baseline` a
-third series runs the same `hal::PeriodicThread` and measurement body without the firmware tick, so that a
-difference between ours and cyclictest can be put on the thread (baseline differs too) or on the work
-(only ours differs: the tick evicts the kernel's wake-up path from the caches).
+they see different moments of a machine whose load changes by the second, so the run is cut into short
+segments (1 s by default); in each segment every series runs once, in an order rotated by one per segment
+and reversed every other round (with two series: ours, cyclictest, cyclictest, ours, ...: ABBA), so every
+series holds every position equally often and all pool the same stretch of time.
+
+**The A/A control.** A second, independent cyclictest series runs in the same rotation. cyclictest against
+itself can only differ by chance (the machine's load in its time slots), so its p99 ratio and interval are
+the noise floor of the ratio in that same run: a difference between ours and cyclictest means something only
+where it clears that floor. With `--baseline` another series runs the same `hal::PeriodicThread` and
+measurement body without the firmware tick, so that a difference can be put on the thread (the baseline
+differs from cyclictest too) or on the work (only ours differs from the baseline: the tick evicts the kernel's
+wake-up path from the caches).
+
+**The statistics.** `p99_ratio` is, as the issue defines it, our pooled p99 over all periods divided by
+cyclictest's pooled p99. The pooled p99 is owned by the few slowest segments, so the report also gives the
+ratio of each segment's p99s (median and interquartile range) and 95 % intervals from a bootstrap that
+resamples whole segments with replacement, ours and cyclictest of the same segment together (2000 resamples,
+fixed seed). A target of 1.2 inside the interval means one run on this machine cannot tell whether it is met.
 
 **The workload** in each of our periods is the real `Firmware::tick()` with every module of the configuration
 (bus pump, host link, host commands, F/T driver, collision detector, safety supervisor, sequencer, arm
@@ -362,9 +435,27 @@ the plant. Because the firmware is deterministic, the replay does the same work 
 the count of sent frames that differ from the recording (reported with the workload above) checks
 that.
 
-**Overruns.** For cyclictest, a late wake-up (latency ≥ period) is a period lost. For ours, an overrun is a
-period whose wake-up latency plus work ended after the next deadline; that includes the late wake-ups, so
-it is the stricter count. Both skip deadlines that have passed instead of running late ticks back to back.
+**Overruns**, one definition for both: a period whose next deadline had passed when the loop went back to
+sleep. Both then skip the deadlines that passed (cyclictest advances its next deadline past the time it woke;
+`hal::PeriodicThread` with `--catch-up 0`, the default here, past the time its body ended) instead of running
+late periods back to back. For ours the count is `hal::PeriodicThread`'s deadline overruns (wake-up latency +
+firmware work > period). cyclictest reads the clock and goes back to sleep; its bookkeeping in between (well
+under 1 µs) is not timed, so its count is its late wake-ups (latency ≥ period). Ours' late wake-ups alone are
+in the table too: the difference between the two columns of ours is periods that the firmware's work pushed
+over the deadline.
+
+**Systematic differences between the two loops, checked.** (1) *Where the clock is read:* both read
+CLOCK_MONOTONIC first thing after `clock_nanosleep` returns; ours used to read it again inside the body, after
+the thread's own bookkeeping, which added that bookkeeping (cold after the sleep) to every sample; it now uses
+the thread's own wake-up time (`PeriodicThread::wake_ns()`). (2) *Skip rule:* as above, the same up to the work.
+(3) *A fresh thread per segment:* each of our segments starts a new thread, as each cyclictest segment starts a
+new process; the report gives the first periods of ours separately (start effect). (4) *Memory locking:* both
+mlockall (ours locks the whole process, about 260 MB with the recording, before the first segment; no page
+faults in the loop, see the thread usage). (5) *Timer slack:* none for either under SCHED_FIFO (the kernel gives
+real-time tasks zero slack), which is how both run here. (6) *Pinning:* neither is
+pinned unless `--cpu` is given, then both are (`-a`). (7) *The other threads:* during our segment the process
+has two threads, the loop and the main thread blocked in `join()`; cyclictest's main thread wakes every 10 ms
+to check whether its thread is done.
 
 **Why the tail is what it is here.** {machine_sentence} Three things then bound the tail, and none of them
 is in gripkit's control:
@@ -410,21 +501,51 @@ def section_limits(f):
     if "loop" in f:
         j = f["loop"]
         seg = [s["p99_ratio"] for s in j.get("segments", [])]
-        if seg:
+        c = j["comparison"]
+        sp, ctl = c.get("p99_ratio_spread"), j.get("control")
+
+        def overlap(a, b):
+            return a[0] <= b[1] and b[0] <= a[1]
+
+        def holds(iv, v):
+            return iv[0] <= v <= iv[1]
+
+        if sp and ctl:
+            cs = ctl["p99_ratio_spread"]
+            out.append(f"- **Noise against effect.** Two identical cyclictest series in this run differ by a p99 ratio "
+                       f"of {ctl['p99_ratio']:.2f} (95 % interval {interval(cs['pooled_ci95'])}, per-segment IQR "
+                       f"{interval(cs['segment_iqr'])}); ours against cyclictest: {c['p99_ratio']:.2f} (95 % interval "
+                       f"{interval(sp['pooled_ci95'])}, per-segment IQR {interval(sp['segment_iqr'])}). "
+                       + ("The two intervals overlap: in this run the difference between ours and cyclictest is not "
+                          "distinguishable from the difference between cyclictest and itself."
+                          if overlap(sp["pooled_ci95"], cs["pooled_ci95"]) else
+                          "The intervals do not overlap: the difference between ours and cyclictest is larger than the "
+                          "difference between cyclictest and itself.")
+                       + (" The target 1.2 lies inside ours' interval: one run on this machine can neither confirm nor "
+                          "refute it." if holds(sp["pooled_ci95"], 1.2) else ""))
+        elif seg:
             out.append(f"- **Noise is larger than the effect.** Per-segment p99 ratios range from {min(seg):.2f} to "
-                       f"{max(seg):.2f} around the pooled {j['comparison']['p99_ratio']:.2f}: on this machine a "
+                       f"{max(seg):.2f} around the pooled {c['p99_ratio']:.2f}: on this machine a "
                        "difference of ±20 % between ours and cyclictest is within the noise of one run.")
         base = j.get("baseline")
-        c = j["comparison"]
         if base:
-            out.append(f"- **Where a difference comes from.** Ours had {c['ours_overruns']} overruns and p99 "
-                       f"{j['ours']['p99_us']:.0f} µs, the same thread without the firmware {base['deadline_overruns']} and "
-                       f"{base['p99_us']:.0f} µs, cyclictest {c['cyclictest_overruns']} and {j['cyclictest']['p99_us']:.0f} µs: "
-                       "what separates ours from cyclictest is shared by the bare thread, so it lies in the periodic "
-                       "thread or its process (or in chance), not in the firmware's work. Its largest outliers are single "
-                       f"events (ours max {j['ours']['max_us']:.0f} µs, cyclictest max {j['cyclictest']['max_us']:.0f} µs) "
-                       "during which the thread took no page fault and was not preempted inside the guest (see the thread "
-                       "usage above); their cause was not found.")
+            isp, oi = c.get("idle_p99_ratio_spread"), c.get("ours_vs_idle_p99_ratio_spread")
+            text = (f"- **Thread or work.** Ours had {c['ours_overruns']} overruns and p99 {j['ours']['p99_us']:.0f} µs, "
+                    f"the same thread without the firmware {base['deadline_overruns']} and {base['p99_us']:.0f} µs, "
+                    f"cyclictest {c['cyclictest_overruns']} and {j['cyclictest']['p99_us']:.0f} µs.")
+            if isp and oi:
+                text += (" The bare thread against cyclictest: p99 ratio "
+                         f"{isp['pooled']:.2f} ({interval(isp['pooled_ci95'])}, "
+                         + ("1 inside: no difference the noise can resolve" if holds(isp["pooled_ci95"], 1.0) else
+                            "1 outside: the thread or its process differs") + "); ours against the bare thread: "
+                         f"{oi['pooled']:.2f} ({interval(oi['pooled_ci95'])}, "
+                         + ("1 inside: the firmware's work adds nothing the noise can resolve" if holds(oi["pooled_ci95"], 1.0)
+                            else "1 outside: the firmware's work changes the wake-up latency") + ").")
+            out.append(text)
+        if j["ours"]["max_us"] > 10 * max(j["cyclictest"]["max_us"], 1):
+            out.append(f"- **Single outliers.** Ours' maximum {j['ours']['max_us']:.0f} µs against cyclictest's "
+                       f"{j['cyclictest']['max_us']:.0f} µs is one event; the thread usage above says whether the thread "
+                       "took a page fault or was preempted inside the guest in it.")
         out.append("- **Sequential, not simultaneous.** Ours and cyclictest never run at the same moment; ABBA/rotating "
                    "segments spread the machine's drift over both, but a burst of load (someone's link step) lands in "
                    "one series only.")
@@ -468,18 +589,29 @@ def main():
            "<!-- Generated by tools/bench/report/make_report.py from the JSON figures of `gripkit bench`; do not edit. -->",
            "",
            "The figures of DESIGN section 7 (firmware tick cost, loop wake-up latency against cyclictest in the same "
-           "run, heap allocations after configure, bus load, plant real-time factor), measured by `gripkit bench` "
-           "and turned into this page by one command:",
+           "run, heap allocations after configure, bus load, plant real-time factor), measured by `gripkit bench`. "
+           "**One command, from the repository root, rebuilds `gripkit`, measures every JSON and figure, and "
+           "regenerates this page:**",
            "",
            "```sh",
-           "tools/bench/report/run_all.sh            # measures: build/bench/{loop,tick,bus,plant}.json, docs/img/bench-*.png",
-           "python3 tools/bench/report/make_report.py build/bench/*.json > docs/benchmarks.md",
+           "tools/bench/report/run_all.sh",
            "```",
            "",
-           "**Load conditions, honestly:** these figures were measured on a 2-CPU virtual machine while about eight "
-           "other engineers were compiling and testing on it (see the load averages below). Latency tails and cost "
-           "maxima are the machine's; medians and the ours-to-cyclictest ratio are the meaningful part. Targets are "
-           "reported here, never asserted in tests.",
+           "It builds the `gripkit` target in `build/h-bench` (unless `GRIPKIT=path/to/gripkit` is given), writes "
+           "`build/bench/{loop,tick,bus,plant}.json` (`OUT=dir` to change) and `docs/img/bench-{loop,pf}.png`, and "
+           "then runs `python3 tools/bench/report/make_report.py OUT/*.json > docs/benchmarks.md`. `DURATION=s` "
+           "(default 60) is the length of each of the four loop series (ours, cyclictest, the bare thread, the A/A "
+           "cyclictest), so the loop bench takes about 4 × DURATION plus the recording; `PRIORITY=n` (default 80).",
+           "",
+           ("**Load conditions, honestly:** these figures were measured on a 2-CPU virtual machine while other "
+            "engineers were compiling and testing on it (a 1-minute load average above 1 before a bench; see the "
+            "load averages below). Latency tails and cost maxima are the machine's; medians and the ours-to-cyclictest "
+            "ratio, read against the A/A control, are the meaningful part."
+            if loaded(f) else
+            "**Load conditions:** measured on a 2-CPU virtual machine with a 1-minute load average at or below 1 "
+            "before each bench (see below), i.e. without other users' builds. The tails are still the "
+            "hypervisor's and the kernel's (see *What the numbers mean*).")
+           + " Targets are reported here, never asserted in tests.",
            "",
            "## Summary", "", section_summary(f), "",
            "## Machine", "", section_machine(f), ""]
@@ -505,8 +637,8 @@ def main():
     sentence = (f"This machine is {kind} (CPUID hypervisor flag {num(v.get('cpuid_hypervisor_flag'))}, clock source "
                 f"`{v.get('clocksource')}`) running kernel {m.get('kernel_release')} built "
                 f"{'/'.join('`' + p + '`' for p in preempt) or 'with an unknown preemption model'}, "
-                f"{'with' if m.get('preempt_rt') else 'not'} PREEMPT_RT, with {m.get('cpus_online')} CPUs shared by "
-                "about eight engineers compiling C++ at the same time.")
+                f"{'with' if m.get('preempt_rt') else 'not'} PREEMPT_RT, with {m.get('cpus_online')} CPUs"
+                + (" shared with other engineers compiling C++ at the same time." if loaded(f) else "."))
     out.append(EXPLANATION.replace("{machine_sentence}", sentence))
     sys.stdout.write("\n".join(out))
 

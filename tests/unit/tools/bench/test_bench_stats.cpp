@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -15,6 +16,9 @@ using gk::tools::bench::median;
 using gk::tools::bench::nearest_rank;
 using gk::tools::bench::parse_cyclictest;
 using gk::tools::bench::ratio;
+using gk::tools::bench::ratio_spread;
+using gk::tools::bench::RatioSpread;
+using gk::tools::bench::segment_order;
 using gk::tools::bench::summarize;
 using gk::tools::bench::Summary;
 using gk::tools::bench::UsHistogram;
@@ -178,6 +182,91 @@ TEST(BenchStats, MedianAndRatio) {
   EXPECT_EQ(median({4, 1, 3, 2}), 2.5);
   EXPECT_EQ(ratio(3, 2), 1.5);
   EXPECT_EQ(ratio(3, 0), 0);
+}
+
+TEST(BenchStats, SegmentOrderIsAbbaForTwoAndBalancedForMore) {
+  EXPECT_EQ(segment_order(2, 0), (std::vector<int>{0, 1}));
+  EXPECT_EQ(segment_order(2, 1), (std::vector<int>{1, 0}));
+  EXPECT_EQ(segment_order(2, 2), (std::vector<int>{1, 0}));
+  EXPECT_EQ(segment_order(2, 3), (std::vector<int>{0, 1}));
+  EXPECT_EQ(segment_order(2, 4), (std::vector<int>{0, 1}));
+  EXPECT_TRUE(segment_order(0, 3).empty());
+  for (int k = 1; k <= 4; ++k) {
+    std::vector<std::vector<int>> at(static_cast<std::size_t>(k), std::vector<int>(static_cast<std::size_t>(k), 0));
+    for (std::uint64_t seg = 0; seg < static_cast<std::uint64_t>(2 * k); ++seg) {
+      const std::vector<int> o = segment_order(k, seg);
+      ASSERT_EQ(o.size(), static_cast<std::size_t>(k));
+      std::vector<int> sorted = o;
+      std::sort(sorted.begin(), sorted.end());
+      for (int i = 0; i < k; ++i) EXPECT_EQ(sorted[static_cast<std::size_t>(i)], i) << "a permutation";
+      for (int pos = 0; pos < k; ++pos) ++at[static_cast<std::size_t>(o[static_cast<std::size_t>(pos)])][static_cast<std::size_t>(pos)];
+    }
+    for (const auto& series : at)
+      for (int n : series) EXPECT_EQ(n, 2) << "each series twice in each position, k = " << k;
+  }
+}
+
+// Segment i of a series: `n` samples spread 10..10+n-1 us scaled by `scale`, plus `tail` samples at `tail_us`.
+UsHistogram segment(int n, double scale, int tail = 0, std::uint64_t tail_us = 0) {
+  UsHistogram h(1000);
+  for (int i = 0; i < n; ++i) h.add_us(static_cast<std::uint64_t>(std::lround((10 + i) * scale)));
+  h.add_us(tail_us, static_cast<std::uint64_t>(tail));
+  return h;
+}
+
+TEST(BenchStats, RatioSpreadOfASeriesAgainstItselfIsOne) {
+  std::vector<UsHistogram> a;
+  for (int i = 0; i < 10; ++i) a.push_back(segment(200, 1.0 + 0.1 * i));
+  const RatioSpread r = ratio_spread(a, a, 0.99, 500, 7);
+  EXPECT_EQ(r.pooled, 1.0);
+  EXPECT_EQ(r.segment_median, 1.0);
+  EXPECT_EQ(r.segment_p25, 1.0);
+  EXPECT_EQ(r.segment_p75, 1.0);
+  EXPECT_EQ(r.pooled_ci_low, 1.0);
+  EXPECT_EQ(r.pooled_ci_high, 1.0);
+  EXPECT_EQ(r.segments, 10u);
+  EXPECT_EQ(r.resamples, 500);
+}
+
+TEST(BenchStats, RatioSpreadPoolsLikeMergedHistogramsAndBracketsIt) {
+  // b: the same segments every time; a: twice b's latencies in 3 of 12 segments, b's in the others.
+  std::vector<UsHistogram> a, b;
+  for (int i = 0; i < 12; ++i) {
+    b.push_back(segment(300, 1.0));
+    a.push_back(segment(300, i % 4 == 0 ? 2.0 : 1.0));
+  }
+  UsHistogram ma(1000), mb(1000);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ma.merge(a[i]);
+    mb.merge(b[i]);
+  }
+  const RatioSpread r = ratio_spread(a, b, 0.99, 1000, 3);
+  EXPECT_DOUBLE_EQ(r.pooled, ma.percentile_us(0.99) / mb.percentile_us(0.99));
+  EXPECT_GT(r.pooled, 1.5) << "the slow segments own the pooled tail";
+  EXPECT_EQ(r.segment_median, 1.0) << "but not the median segment";
+  EXPECT_EQ(r.segment_p25, 1.0);
+  EXPECT_NEAR(r.segment_max, 2.0, 0.02);
+  EXPECT_LE(r.pooled_ci_low, r.pooled);
+  EXPECT_GE(r.pooled_ci_high, r.pooled);
+  EXPECT_LT(r.pooled_ci_low, r.pooled_ci_high) << "resampling which segments were slow moves the pooled ratio";
+  EXPECT_LT(r.pooled_ci_low, r.pooled) << "resamples with fewer slow segments";
+  // Deterministic for a seed.
+  const RatioSpread again = ratio_spread(a, b, 0.99, 1000, 3);
+  EXPECT_EQ(again.pooled_ci_low, r.pooled_ci_low);
+  EXPECT_EQ(again.pooled_ci_high, r.pooled_ci_high);
+  EXPECT_EQ(again.median_ci_high, r.median_ci_high);
+}
+
+TEST(BenchStats, RatioSpreadHandlesOverflowEmptyAndMismatch) {
+  // A tail in the overflow bucket: the quantile is the segment's maximum, as UsHistogram says.
+  std::vector<UsHistogram> a = {segment(10, 1.0, 5, 5000)}, b = {segment(10, 1.0, 5, 2500)};
+  const RatioSpread r = ratio_spread(a, b, 0.99, 100, 1);
+  EXPECT_DOUBLE_EQ(r.pooled, a[0].percentile_us(0.99) / b[0].percentile_us(0.99));
+  EXPECT_DOUBLE_EQ(r.pooled, 2.0);
+  EXPECT_EQ(ratio_spread({}, {}, 0.99).segments, 0u);
+  std::vector<UsHistogram> zero = {UsHistogram(1000)};
+  EXPECT_EQ(ratio_spread(a, zero, 0.99, 10).segments, 0u) << "no ratio against an empty segment";
+  EXPECT_THROW(ratio_spread(a, {}, 0.99), std::invalid_argument);
 }
 
 }  // namespace

@@ -49,6 +49,42 @@ class MakeReport(unittest.TestCase):
             self.assertIn(f"| {name} | {report.num(b['frames_per_s'], 1)} | {report.num(b['load_percent'], 1)} |", md)
         self.assertIn(json.load(open(fixture("plant")))["machine"]["kernel_release"], md)
 
+    def test_loop_reports_the_spread_and_the_a_a_control(self):
+        r = run(fixture("loop"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        md = r.stdout
+        loop = json.load(open(fixture("loop")))
+        sp, ctl = loop["comparison"]["p99_ratio_spread"], loop["control"]
+        self.assertIn(f"95 % interval {report.interval(sp['pooled_ci95'])}", md)
+        self.assertIn(f"IQR {report.interval(sp['segment_iqr'])}", md)
+        self.assertIn(f"**A/A control: cyclictest p99 / cyclictest-again p99 = {ctl['p99_ratio']:.2f}**", md)
+        self.assertIn(f"| cyclictest again (A/A control) | {ctl['samples']} |", md)
+        self.assertIn(loop["comparison"]["p99_verdict"], md)
+        self.assertIn("*Overruns*, the same definition on every row", md)
+        self.assertIn("| A/A p99 ratio |", md)
+        a, b = sp["pooled_ci95"], ctl["p99_ratio_spread"]["pooled_ci95"]
+        self.assertIn("The two intervals overlap" if a[0] <= b[1] and b[0] <= a[1] else "The intervals do not overlap", md)
+
+    def test_an_older_loop_json_without_control_still_reports(self):
+        r = run(os.path.join(FIX, "loop-v1.json"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        old = json.load(open(os.path.join(FIX, "loop-v1.json")))
+        self.assertIn(f"**{old['comparison']['p99_ratio']:.2f}×**", r.stdout)
+        self.assertNotIn("**A/A control:", r.stdout)
+        self.assertNotIn("cyclictest again (A/A control)", r.stdout)
+
+    def test_load_condition_follows_the_load_average(self):
+        loop = json.load(open(fixture("loop")))
+        with tempfile.TemporaryDirectory() as d:
+            for load, words in ((5.0, "while other engineers were compiling"), (0.3, "without other users' builds")):
+                loop["load_before"]["loadavg_1m"] = load
+                p = os.path.join(d, "loop.json")
+                with open(p, "w") as f:
+                    json.dump(loop, f)
+                r = run(p)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertIn(words, r.stdout)
+
     def test_leaves_out_what_was_not_measured(self):
         r = run(fixture("bus"))
         self.assertEqual(r.returncode, 0, r.stderr)

@@ -115,7 +115,9 @@ def section_summary(f):
         base = f["loop"].get("baseline")
         rows.append(["loop overruns", "ours ≤ cyclictest's",
                      f"{c['ours_overruns']} vs {c['cyclictest_overruns']} of {o['samples']} periods"
-                     + (f" (the same thread without the firmware: {base['deadline_overruns']})" if base else ""),
+                     + (f" (the same thread without the firmware: {base['deadline_overruns']})" if base else "")
+                     + (f"; A/A control: cyclictest {c['cyclictest_overruns']} vs cyclictest again {ctl['overruns']}"
+                        if ctl and "overruns" in ctl else ""),
                      yes(c["ours_overruns"] <= c["cyclictest_overruns"])])
     if "tick" in f:
         for cfg in f["tick"]["configurations"]:
@@ -446,8 +448,9 @@ over the deadline.
 
 **Systematic differences between the two loops, checked.** (1) *Where the clock is read:* both read
 CLOCK_MONOTONIC first thing after `clock_nanosleep` returns; ours used to read it again inside the body, after
-the thread's own bookkeeping, which added that bookkeeping (cold after the sleep) to every sample; it now uses
-the thread's own wake-up time (`PeriodicThread::wake_ns()`). (2) *Skip rule:* as above, the same up to the work.
+the thread's own bookkeeping; it now uses the thread's own wake-up time (`PeriodicThread::wake_ns()`). The bias
+was small: a one-off probe (10000 periods at SCHED_FIFO 80, loaded machine) put the body's first clock read
+90 ns (median), 0.23 µs (p99) and at most 0.52 µs after the thread's, so it never moved a p99 by more than 1 µs. (2) *Skip rule:* as above, the same up to the work.
 (3) *A fresh thread per segment:* each of our segments starts a new thread, as each cyclictest segment starts a
 new process; the report gives the first periods of ours separately (start effect). (4) *Memory locking:* both
 mlockall (ours locks the whole process, about 260 MB with the recording, before the first segment; no page
@@ -523,6 +526,17 @@ def section_limits(f):
                           "difference between cyclictest and itself.")
                        + (" The target 1.2 lies inside ours' interval: one run on this machine can neither confirm nor "
                           "refute it." if holds(sp["pooled_ci95"], 1.2) else ""))
+            half = (cs["pooled_ci95"][1] - cs["pooled_ci95"][0]) / 2
+            n = cs.get("segments", 0)
+            if half > 0.1 and n:
+                need = int(n * (half / 0.1) ** 2 + 0.999)
+                out.append(f"- **How long a run would resolve ±0.1.** The A/A interval is ±{half:.2f} wide with {n} "
+                           f"segments; intervals narrow about as 1/√segments, so at this noise about {need} segments "
+                           f"(`DURATION={need * j['config']['segment_periods'] * j['config']['period_us'] // 1000000}`, "
+                           "per series) would be needed. A quiet machine needs far fewer.")
+            out.append(f"- **Overruns are noisy too.** cyclictest against itself: {c['cyclictest_overruns']} against "
+                       f"{ctl['overruns']} overruns; ours {c['ours_overruns']}. A difference between ours and cyclictest "
+                       "smaller than the A/A difference says nothing.")
         elif seg:
             out.append(f"- **Noise is larger than the effect.** Per-segment p99 ratios range from {min(seg):.2f} to "
                        f"{max(seg):.2f} around the pooled {c['p99_ratio']:.2f}: on this machine a "
@@ -537,10 +551,14 @@ def section_limits(f):
                 text += (" The bare thread against cyclictest: p99 ratio "
                          f"{isp['pooled']:.2f} ({interval(isp['pooled_ci95'])}, "
                          + ("1 inside: no difference the noise can resolve" if holds(isp["pooled_ci95"], 1.0) else
-                            "1 outside: the thread or its process differs") + "); ours against the bare thread: "
+                            f"1 outside: in this run the bare thread was {'slower' if isp['pooled'] > 1 else 'faster'} "
+                            "than cyclictest") + "); ours against the bare thread: "
                          f"{oi['pooled']:.2f} ({interval(oi['pooled_ci95'])}, "
                          + ("1 inside: the firmware's work adds nothing the noise can resolve" if holds(oi["pooled_ci95"], 1.0)
-                            else "1 outside: the firmware's work changes the wake-up latency") + ").")
+                            else f"1 outside: in this run ours with the firmware was "
+                                 f"{'slower' if oi['pooled'] > 1 else 'faster'} than the bare thread") + "). "
+                         "These intervals are per comparison; with three comparisons in one run, one of them "
+                         "excluding 1 by chance is not rare.")
             out.append(text)
         if j["ours"]["max_us"] > 10 * max(j["cyclictest"]["max_us"], 1):
             out.append(f"- **Single outliers.** Ours' maximum {j['ours']['max_us']:.0f} µs against cyclictest's "

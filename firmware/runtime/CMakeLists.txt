@@ -9,6 +9,7 @@ gk_library(gk_fw_runtime FIRMWARE
     arm_module.cpp
     servo_module.cpp
     gripper_module.cpp
+    affordance_plan.cpp
     affordance_execution.cpp
     hand_module.cpp
     status_module.cpp

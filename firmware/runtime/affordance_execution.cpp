@@ -1,5 +1,8 @@
 #include "firmware/runtime/affordance_execution.hpp"
 
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include "firmware/runtime/conversions.hpp"
 
 namespace gk::fw {
@@ -9,8 +12,13 @@ using hal::ExploreOutcome;
 using hal::ExplorePhase;
 using hal::ExploreReason;
 
-constexpr double kPreshapeTimeS = 1.5;  // the pre-shape ends when reached or after this
-constexpr double kCloseSettleS = 0.2;   // every used tip in contact this long ends the close
+constexpr double kCloseSettleS = 0.2;     // every used tip in contact this long (and gripping) ends the close
+constexpr double kGripRampS = 0.3;        // a tip's grip force ramps in over this after its contact
+constexpr double kGripReady = 0.7;        // the lift may begin once every used tip's grip is this far in
+constexpr double kMaxPalmRateRadS = 0.6;  // palm rotation speed limit
+constexpr double kOrientedRad = 0.05;     // orientation reached (~3 deg)
+constexpr double kOrientTimeS = 4.0;      // orient stage: go on after this when within 2 x kOrientedRad
+constexpr double kHoldInsideM = 0.003;    // lift/hold: tips held this far inside where they touched
 
 Vec3 p_law(const Vec3& x, const Vec3& goal, double gain_per_s, double max_speed) {
   Vec3 v = gain_per_s * (goal - x);
@@ -25,6 +33,12 @@ bool inside(const Vec3& x, const ExploreParams& p) {
     if (!(x(k) >= p.workspace_min_m[ks] && x(k) <= p.workspace_max_m[ks])) return false;
   }
   return true;
+}
+
+// Rotation vector of R_goal * R^T (base frame), |.| = the angle.
+Vec3 rotation_error(const Mat3& goal, const Mat3& now) {
+  const Eigen::AngleAxisd e(Mat3(goal * now.transpose()));
+  return e.axis() * e.angle();
 }
 
 ExecutionTransition fail(ExploreReason reason) {
@@ -46,47 +60,62 @@ ExecutionTransition go(ExplorePhase p) {
 
 }  // namespace
 
-void AffordanceExecution::configure(const ExploreParams& params) {
+const char* to_string(ApproachStage s) {
+  switch (s) {
+    case ApproachStage::kClear: return "clear";
+    case ApproachStage::kOrient: return "orient";
+    case ApproachStage::kDescend: return "descend";
+    case ApproachStage::kDone: return "done";
+  }
+  return "unknown";
+}
+
+void AffordanceExecution::configure(const ExploreParams& params, const HandKinematics& hand) {
   params_ = params;
-  preshaped_ = false;
+  hand_ = &hand;
+  const Mat4& t = hand.config().tcp_to_palm;
+  tcp_to_palm_m_ = t.block<3, 3>(0, 0).transpose() * t.block<3, 1>(0, 3);
   held_ = false;
   held_since_ns_ = -1;
   all_touch_since_ns_ = -1;
   lift_height_m_ = 0.0;
+  grip_tau_.setZero();
+  stage_ = ApproachStage::kClear;
 }
 
-ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const std::array<Vec3, kRcpCount>& x) {
+ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat4& palm,
+                                         const std::array<Vec3, kRcpCount>& x) {
+  if (hand_ == nullptr) return ExploreReason::kHandNotReady;
   int used = 0;
-  Vec3 centre = Vec3::Zero();
   for (const hal::FingerTarget& t : a.fingers) {
     if (!t.used) continue;
     if (!inside(to_vec3(t.position_m), params_)) return ExploreReason::kTargetOutsideWorkspace;
-    centre += to_vec3(t.position_m);
     ++used;
   }
   if (used == 0) return ExploreReason::kNoFingerAssigned;
   if (!params_.arm_enabled) return ExploreReason::kLiftFailed;
-  centre /= static_cast<double>(used);
+  const Mat3 R = palm.block<3, 3>(0, 0);
+  const Vec3 p = palm.block<3, 1>(0, 3);
+  std::array<Vec3, kHandFingers> tips = zero_array<Vec3, kHandFingers>();
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) tips[f] = R.transpose() * (x[f] - p);
+  AffordancePlanConfig pc;
+  pc.opening_m = params_.preshape_offset_m;
+  pc.squeeze_m = params_.squeeze_depth_m;
+  pc.clearance_m = params_.approach_clearance_m;
+  const AffordancePlan plan = plan_affordance(a, R, tips, *hand_, pc);
+  if (plan.reason != ExploreReason::kNone) return plan.reason;
+
   affordance_ = a;
-  grasp_centre_m_ = centre;
-  const Vec3 ap = to_vec3(a.approach).normalized();
-  // The approach pose keeps the hand's present shape: the TCP goes where the used fingertips' centroid
-  // lands on the targets' centroid, approach_clearance_m back along the approach.
-  Vec3 tips = Vec3::Zero();
-  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-    if (a.fingers[f].used) tips += x[f] / static_cast<double>(used);
-  }
-  tcp_goal_m_ = centre + (x[kRcpTcp] - tips) - ap * params_.approach_clearance_m;
-  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-    const Vec3 t = to_vec3(a.fingers[f].position_m);
-    Vec3 out = t - centre;
-    out -= ap * out.dot(ap);  // spread perpendicular to the approach
-    const double n = out.norm();
-    const Vec3 u = n > 1e-6 ? Vec3(out / n) : Vec3(-ap);
-    preshape_m_[f] = t + u * params_.preshape_offset_m - ap * params_.approach_clearance_m;
-    close_goal_m_[f] = t - u * params_.squeeze_depth_m;
-  }
-  preshaped_ = false;
+  plan_ = plan;
+  start_palm_ = tips;
+  tcp_goal_m_ = plan_.palm_position_m - plan_.palm_rotation * tcp_to_palm_m_;
+  const double back = params_.approach_standoff_m + (plan_.opposition ? kClearM : 0.0);
+  tcp_clear_m_ = tcp_goal_m_ - plan_.approach * back;
+  stage_ = ApproachStage::kClear;
+  stage_start_ns_ = -1;
+  last_step_ns_ = -1;
+  grip_ramp_ = {};
+  grip_tau_.setZero();
   held_ = false;
   held_since_ns_ = -1;
   all_touch_since_ns_ = -1;
@@ -94,21 +123,48 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const std
   return ExploreReason::kNone;
 }
 
-ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns, double elapsed_s,
+void AffordanceExecution::grip(const PotentialFieldControllerInputs& in, const Mat4& palm,
+                               const std::array<bool, kHandFingers>& in_contact, double dt_s, bool keep) {
+  (void)palm;
+  grip_tau_.setZero();
+  if (!plan_.opposition) return;  // no opposing thumb: no squeeze to balance
+  int fingers = 0;
+  for (std::size_t f = 0; f < 3; ++f) fingers += plan_.used[f] ? 1 : 0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
+    if (!plan_.used[f]) continue;
+    if (in_contact[f]) {
+      grip_ramp_[f] = std::fmin(1.0, grip_ramp_[f] + dt_s / kGripRampS);
+    } else if (!keep) {
+      grip_ramp_[f] = std::fmax(0.0, grip_ramp_[f] - 2.0 * dt_s / kGripRampS);  // closing: fades without contact
+    }
+    if (grip_ramp_[f] <= 0.0) continue;
+    const int fi = static_cast<int>(f);
+    // The thumb squeezes with grip_force_n and the other used fingers share it (without the thumb too).
+    const double force = fi == kThumb ? params_.grip_force_n : params_.grip_force_n / static_cast<double>(fingers);
+    const auto b = static_cast<Eigen::Index>(kHandJointsPerFinger * fi);
+    const FingerJointVec q = in.hand_q.segment<kHandJointsPerFinger>(b);
+    const FingertipKinematics k = hand_->fingertip(fi, q);
+    grip_tau_.segment<kHandJointsPerFinger>(b) = k.jacobian.transpose() * (grip_ramp_[f] * force * plan_.inward_palm[f]);
+  }
+}
+
+ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns, double elapsed_s, const Mat4& palm,
                                               const std::array<Vec3, kRcpCount>& x,
+                                              const PotentialFieldControllerInputs& in,
                                               const std::array<bool, kHandFingers>& in_contact,
-                                              const PotentialFieldControllerOutputs* last,
-                                              ControllerStepOptions& o) {
+                                              const PotentialFieldControllerOutputs* last, ControllerStepOptions& o) {
   o.run_field = false;
   for (bool& b : o.override_velocity) b = true;
+  const Mat3 R = palm.block<3, 3>(0, 0);
+  const Vec3 p = palm.block<3, 1>(0, 3);
   const Vec3 tcp = x[kRcpTcp];
   const double kp = params_.tcp_gain_per_s;
-  // Light push of a touching fingertip towards the grasp centre: the PD reference keeps a squeeze.
-  auto push = [&](std::size_t f) -> Vec3 {
-    Vec3 d = grasp_centre_m_ - x[f];
-    const double n = d.norm();
-    return n > 1e-6 ? Vec3(d / n * 0.2 * params_.close_speed_m_s) : Vec3(Vec3::Zero());
-  };
+  const double dt = last_step_ns_ >= 0 && now_ns > last_step_ns_ ? to_seconds(now_ns - last_step_ns_) : 0.0;
+  last_step_ns_ = now_ns;
+  const double tol = params_.approach_tolerance_m;
+  if (stage_start_ns_ < 0) stage_start_ns_ = now_ns;
+  const double stage_s = to_seconds(now_ns - stage_start_ns_);
+
   // The arm must not press a touching fingertip into the object: the TCP velocity loses its component
   // into the surface at every fingertip contact of the last tick.
   auto tcp_tangential = [&](Vec3 v) {
@@ -120,49 +176,99 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
     }
     return v;
   };
+  // Light push of a touching fingertip towards the targets' centroid (no thumb).
+  auto push = [&](std::size_t f) -> Vec3 {
+    const Vec3 d = plan_.centre_m - x[f];
+    const double n = d.norm();
+    return n > 1e-6 ? Vec3(d / n * 0.2 * params_.close_speed_m_s) : Vec3(Vec3::Zero());
+  };
+  const Vec3 rot_err = rotation_error(plan_.palm_rotation, R);
+  Vec3 w = kp * rot_err;
+  if (w.norm() > kMaxPalmRateRadS) w *= kMaxPalmRateRadS / w.norm();
+  // Every RCP moves with the palm (v_tcp, w) plus a P law towards its palm-frame goal.
+  auto drive = [&](const Vec3& v_tcp, const Vec3& omega, const std::array<Vec3, kHandFingers>& goal_palm,
+                   double tip_speed) {
+    o.velocity_m_s[kRcpTcp] = v_tcp;
+    o.palm_angular_velocity_rad_s = omega;
+    double worst = 0.0;
+    for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
+      const Vec3 g = p + R * goal_palm[f];
+      o.velocity_m_s[f] = v_tcp + omega.cross(x[f] - tcp) + p_law(x[f], g, kp, tip_speed);
+      worst = std::fmax(worst, (x[f] - g).norm());
+    }
+    return worst;
+  };
 
   switch (phase) {
     case ExplorePhase::kApproach: {
-      // 1. pre-shape: the used fingertips take their pre-shape positions relative to the palm (TCP still);
-      // 2. descent: the hand travels rigid to the approach pose.
-      const bool descending = preshaped_;
-      Vec3 vt = Vec3::Zero();
-      if (descending) vt = tcp_tangential(p_law(tcp, tcp_goal_m_, kp, params_.tcp_max_speed_m_s));
-      o.velocity_m_s[kRcpTcp] = vt;
-      bool tips_there = true;
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        o.velocity_m_s[f] = vt;
-        if (!affordance_.fingers[f].used || descending) continue;
-        const Vec3 goal = preshape_m_[f] + (tcp - tcp_goal_m_);
-        o.velocity_m_s[f] = p_law(x[f], goal, kp, params_.fingertip_max_speed_m_s);
-        tips_there = tips_there && (x[f] - goal).norm() <= params_.approach_tolerance_m;
-      }
-      if (!descending && (tips_there || elapsed_s > kPreshapeTimeS)) preshaped_ = true;
-      if (descending && (tcp - tcp_goal_m_).norm() <= params_.approach_tolerance_m) return go(ExplorePhase::kClose);
+      grip_tau_.setZero();
       if (elapsed_s > params_.approach_timeout_s) return fail(ExploreReason::kApproachTimeout);
+      auto next = [&](ApproachStage s) {
+        stage_ = s;
+        stage_start_ns_ = now_ns;
+      };
+      switch (stage_) {
+        case ApproachStage::kClear: {
+          const Vec3 v = tcp_tangential(p_law(tcp, tcp_clear_m_, kp, params_.tcp_max_speed_m_s));
+          (void)drive(v, Vec3::Zero(), start_palm_, params_.fingertip_max_speed_m_s);
+          if ((tcp - tcp_clear_m_).norm() <= tol) next(ApproachStage::kOrient);
+          return {};
+        }
+        case ApproachStage::kOrient: {
+          const Vec3 v = p_law(tcp, tcp_clear_m_, kp, params_.tcp_max_speed_m_s);
+          const double tips = drive(v, w, plan_.open_palm, params_.fingertip_max_speed_m_s);
+          const double e = rot_err.norm();
+          const bool there = (tcp - tcp_clear_m_).norm() <= tol;
+          if (there && ((e <= kOrientedRad && tips <= 2.0 * tol) || (stage_s > kOrientTimeS && e <= 2.0 * kOrientedRad))) {
+            next(ApproachStage::kDescend);
+          }
+          return {};
+        }
+        case ApproachStage::kDescend:
+        case ApproachStage::kDone: {
+          const Vec3 v = tcp_tangential(p_law(tcp, tcp_goal_m_, kp, params_.tcp_max_speed_m_s));
+          const double tips = drive(v, w, plan_.open_palm, params_.fingertip_max_speed_m_s);
+          if ((tcp - tcp_goal_m_).norm() <= 0.5 * tol && tips <= 2.0 * tol) {
+            stage_ = ApproachStage::kDone;
+            return go(ExplorePhase::kClose);
+          }
+          return {};
+        }
+      }
       return {};
     }
     case ExplorePhase::kClose: {
-      const Vec3 vt = tcp_tangential(p_law(tcp, tcp_goal_m_, kp, params_.tcp_max_speed_m_s));
-      o.velocity_m_s[kRcpTcp] = vt;
+      const Vec3 v = tcp_tangential(p_law(tcp, tcp_goal_m_, kp, params_.tcp_max_speed_m_s));
+      o.velocity_m_s[kRcpTcp] = v;
+      o.palm_angular_velocity_rad_s = w;
       bool all = true;
+      bool gripping = true;
       for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        if (!affordance_.fingers[f].used) {
-          o.velocity_m_s[f] = vt;
+        const Vec3 rigid = v + w.cross(x[f] - tcp);
+        if (!plan_.used[f]) {
+          o.velocity_m_s[f] = rigid + p_law(x[f], p + R * plan_.open_palm[f], kp, params_.fingertip_max_speed_m_s);
           continue;
         }
         if (in_contact[f]) {
-          o.velocity_m_s[f] = vt + push(f);
+          // Stops advancing; the grip torque squeezes (without the thumb: a light push towards the centre
+          // keeps the PD reference squeezing).
+          o.velocity_m_s[f] = plan_.opposition ? rigid : Vec3(rigid + push(f));
         } else {
           all = false;
-          o.velocity_m_s[f] = vt + p_law(x[f], close_goal_m_[f], kp, params_.close_speed_m_s);
+          o.velocity_m_s[f] = rigid + p_law(x[f], p + R * plan_.squeeze_palm[f], kp, params_.close_speed_m_s);
         }
+        gripping = gripping && (!plan_.opposition || grip_ramp_[f] >= kGripReady);
       }
+      grip(in, palm, in_contact, dt, false);
       if (!all) all_touch_since_ns_ = -1;
       if (all && all_touch_since_ns_ < 0) all_touch_since_ns_ = now_ns;
-      if (all && to_seconds(now_ns - all_touch_since_ns_) >= kCloseSettleS) {
+      if (all && gripping && to_seconds(now_ns - all_touch_since_ns_) >= kCloseSettleS) {
         lift_z0_m_ = tcp.z();
         lift_height_m_ = 0.0;
+        for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
+          hold_palm_[f] = plan_.used[f] ? Vec3(R.transpose() * (x[f] - p) + kHoldInsideM * plan_.inward_palm[f])
+                                        : plan_.open_palm[f];
+        }
         return go(ExplorePhase::kLift);
       }
       if (elapsed_s > params_.close_timeout_s) return fail(ExploreReason::kCloseTimeout);
@@ -172,18 +278,25 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
     case ExplorePhase::kHold: {
       const bool lifting = phase == ExplorePhase::kLift;
       const Vec3 up = lifting ? Vec3(0.0, 0.0, params_.lift_speed_m_s) : Vec3(Vec3::Zero());
-      for (std::size_t k = 0; k < static_cast<std::size_t>(kRcpCount); ++k) o.velocity_m_s[k] = up;
-      bool all = true;
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-        if (!affordance_.fingers[f].used) continue;
-        o.velocity_m_s[f] = up + push(f);
-        all = all && in_contact[f];
+      (void)drive(up, w, hold_palm_, params_.fingertip_max_speed_m_s);
+      if (!plan_.opposition) {
+        for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
+          if (plan_.used[f]) o.velocity_m_s[f] = up + push(f);
+        }
       }
+      grip(in, palm, in_contact, dt, true);
+      // The grasp holds while the thumb (if used) and at least one other used finger touch: a finger that
+      // slips off alone is tolerated (ExploreStatus::fingers_in_contact shows it).
+      bool thumb_ok = !plan_.used[kThumb] || in_contact[kThumb];
+      bool finger_ok = false;
+      for (std::size_t f = 0; f < 3; ++f) finger_ok = finger_ok || (plan_.used[f] && in_contact[f]);
+      if (!plan_.used[0] && !plan_.used[1] && !plan_.used[2]) finger_ok = true;
       lift_height_m_ = tcp.z() - lift_z0_m_;
-      if (!all && !held_) {
+      if (!(thumb_ok && finger_ok) && !held_) {
         ExecutionTransition t = go(ExplorePhase::kIdle);
         t.finish = true;
         t.outcome = ExploreOutcome::kLost;
+        grip_tau_.setZero();
         return t;
       }
       if (lifting && lift_height_m_ >= affordance_.lift_height_m) {
@@ -201,6 +314,7 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
       return {};
     }
     default:
+      grip_tau_.setZero();
       return {};
   }
 }

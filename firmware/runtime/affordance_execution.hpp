@@ -1,26 +1,40 @@
 #pragma once
 // Execution of a grasp affordance (ExploreCommand kExecute) for the HandModule: the phases kApproach,
-// kClose, kLift and kHold as fingertip/TCP velocity overrides of the potential-field controller's step
+// kClose, kLift and kHold as fingertip/TCP/palm-rotation velocity overrides of the potential-field
+// controller's step, plus a grip torque the module adds to the hand torques
 // (docs/tactile-exploration.md "Execution").
 //
-//   approach  first the used fingertips pre-shape relative to the palm (preshape_offset_m outside their
-//             targets, away from the targets' centroid; at most 1.5 s), then the hand travels rigid until
-//             the used fingertips' centroid is approach_clearance_m back along the approach from the
-//             targets' centroid (TCP by a P law, speed limited).
-//   close     used fingertips towards squeeze_depth_m inside their targets at close_speed_m_s; each stops
-//             advancing (keeps a light push) once in contact; every used tip in contact for 0.2 s -> lift.
-//   lift      all RCPs up at lift_speed_m_s (the arm part through the arm stream) to lift_height_m.
-//   hold      outcome kHeld after hold_time_s with every used tip in contact; kLost when one loses contact
-//             during lift or hold; kFailed with the step's timeout reason. Unused fingers move with the palm.
+// start()   plans the grasp (firmware/runtime/affordance_plan.hpp): palm orientation (thumb opposition:
+//           palm x = approach, palm z = grasp axis thumb -> fingers), palm position from per-finger IK,
+//           fingers that cannot reach their targets dropped; rejected kTargetUnreachable when the thumb or
+//           every other finger is dropped.
+//   approach  three stages, all within approach_timeout_s:
+//             clear   the TCP goes to the clear point (approach_standoff_m + kClearM back along the
+//                     approach from the grasp pose); the hand keeps its shape;
+//             orient  at the clear point the palm turns to the grasp orientation (P law, <= 0.6 rad/s)
+//                     and the fingertips take their open goals (opening outside their targets, palm frame);
+//             descend the hand travels rigid along the approach to the grasp pose.
+//             Timeout -> kFailed kApproachTimeout (approach_stage() says where it stopped).
+//   close     used fingertips towards their squeeze goals (palm frame) at close_speed_m_s; a tip in contact
+//             stops advancing and its grip force ramps in (J^T F, F along its inward direction; the thumb
+//             grip_force_n, the fingers share it). Every used tip in contact for 0.2 s and the grip
+//             ramped in -> lift; close_timeout_s -> kFailed kCloseTimeout.
+//   lift      the TCP rises at lift_speed_m_s (the arm stream) to lift_height_m; the tips hold their
+//             palm-frame positions (a little inside) with the grip.
+//   hold      kHeld after hold_time_s with the grasp intact (then keeps holding); kLost when it breaks
+//             during lift or hold: the thumb (if used) or every other used finger out of contact (one finger
+//             slipping off alone is tolerated); lift_timeout_s -> kFailed kLiftFailed.
 //
 // The HandModule owns one AffordanceExecution, keeps the phase, the status and the contact debounce, and
-// applies the returned ExecutionTransition (finish, then enter).
-// Units: m, s, base frame. Real-time: start() and step() are allocation-free, no clock reads, O(fingers);
-// called at the hand rate (333 Hz) while the phase is an execution phase.
+// applies the returned ExecutionTransition (finish, then enter) and grip_torque_nm().
+// Units: m, s, rad, N, N m, base frame unless named palm. Real-time: step() is allocation-free, clock-free,
+// O(fingers); start() is bounded (the plan's IK grid, ~0.5 ms). Called at the hand rate (333 Hz).
 
 #include <array>
+#include <cstdint>
 
 #include "firmware/control/vmc.hpp"
+#include "firmware/runtime/affordance_plan.hpp"
 #include "firmware/runtime/params.hpp"
 #include "hal/api/devices/host_messages.hpp"
 #include "hal/base/time.hpp"
@@ -36,35 +50,58 @@ struct ExecutionTransition {
   hal::ExplorePhase phase = hal::ExplorePhase::kIdle;
 };
 
+enum class ApproachStage : std::uint8_t { kClear, kOrient, kDescend, kDone };
+const char* to_string(ApproachStage s);
+
 class AffordanceExecution {
  public:
-  void configure(const ExploreParams& params);
+  static constexpr double kClearM = 0.08;  // clear point: this much further back than the descent start
 
-  // Checks and arms an affordance. `x`: RCP positions now (fingertips 0..3, TCP 4), base frame.
+  // `hand`: the controller's hand kinematics (must outlive this object). Configure-time.
+  void configure(const ExploreParams& params, const HandKinematics& hand);
+
+  // Checks and plans an affordance. `palm`: base -> palm now; `x`: RCP positions now (fingertips, TCP).
   // kNone when armed (the caller enters kApproach), else the rejection reason (nothing changes).
-  hal::ExploreReason start(const hal::AffordanceSpec& affordance, const std::array<Vec3, kRcpCount>& x);
+  hal::ExploreReason start(const hal::AffordanceSpec& affordance, const Mat4& palm, const std::array<Vec3, kRcpCount>& x);
 
   // One hand tick in `phase` (kApproach, kClose, kLift or kHold), `elapsed_s` since the phase began.
-  // `x`: RCP positions of the last tick; `in_contact`: debounced fingertip contact; `last`: the last
-  // controller output (null on the first tick). Fills the velocity overrides of `o` (run_field false).
-  ExecutionTransition step(hal::ExplorePhase phase, TimeNs now_ns, double elapsed_s,
-                           const std::array<Vec3, kRcpCount>& x, const std::array<bool, kHandFingers>& in_contact,
+  // `palm`, `x`: kinematics of the last tick; `in`: this tick's inputs (hand q, pad forces);
+  // `in_contact`: debounced fingertip contact; `last`: the last controller output (null on the first tick).
+  // Fills `o` (velocity overrides, palm angular velocity, run_field false) and grip_torque_nm().
+  ExecutionTransition step(hal::ExplorePhase phase, TimeNs now_ns, double elapsed_s, const Mat4& palm,
+                           const std::array<Vec3, kRcpCount>& x, const PotentialFieldControllerInputs& in,
+                           const std::array<bool, kHandFingers>& in_contact,
                            const PotentialFieldControllerOutputs* last, ControllerStepOptions& o);
 
+  // Hand joint torques to add to the PD's this tick (grip feed-forward; zero outside close/lift/hold).
+  const HandJointVec& grip_torque_nm() const { return grip_tau_; }
   // TCP rise since the start of the lift (0 before).
   double lift_height_m() const { return lift_height_m_; }
+  const AffordancePlan& plan() const { return plan_; }
+  ApproachStage approach_stage() const { return stage_; }
   const hal::AffordanceSpec& affordance() const { return affordance_; }
 
  private:
+  void grip(const PotentialFieldControllerInputs& in, const Mat4& palm, const std::array<bool, kHandFingers>& in_contact,
+            double dt_s, bool keep);  // keep: a tip out of contact keeps its grip (lift, hold)
+
   ExploreParams params_{};
+  const HandKinematics* hand_ = nullptr;
   hal::AffordanceSpec affordance_{};
-  Vec3 grasp_centre_m_ = Vec3::Zero();
-  Vec3 tcp_goal_m_ = Vec3::Zero();
-  std::array<Vec3, kHandFingers> preshape_m_ = zero_array<Vec3, kHandFingers>();
-  std::array<Vec3, kHandFingers> close_goal_m_ = zero_array<Vec3, kHandFingers>();
+  AffordancePlan plan_{};
+  Mat3 tcp_rotation_goal_ = Mat3::Identity();
+  Vec3 tcp_goal_m_ = Vec3::Zero();   // TCP at the grasp pose
+  Vec3 tcp_clear_m_ = Vec3::Zero();  // TCP at the clear point
+  Vec3 tcp_to_palm_m_ = Vec3::Zero();  // palm origin - TCP, TCP frame
+  std::array<Vec3, kHandFingers> start_palm_ = zero_array<Vec3, kHandFingers>();  // tips at start, palm frame
+  std::array<Vec3, kHandFingers> hold_palm_ = zero_array<Vec3, kHandFingers>();   // tips at lift start
+  std::array<double, kHandFingers> grip_ramp_{};  // 0..1 per finger
+  HandJointVec grip_tau_ = HandJointVec::Zero();
+  ApproachStage stage_ = ApproachStage::kClear;
+  TimeNs stage_start_ns_ = 0;
+  TimeNs last_step_ns_ = -1;
   double lift_z0_m_ = 0.0;
   double lift_height_m_ = 0.0;
-  bool preshaped_ = false;
   bool held_ = false;  // kHeld reported
   TimeNs held_since_ns_ = -1;
   TimeNs all_touch_since_ns_ = -1;

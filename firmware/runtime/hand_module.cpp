@@ -106,7 +106,7 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
   small_base_ = large_base_ = contacts_base_ = 0;
   touch_ticks_ = {};
   miss_ticks_ = {};
-  execution_.configure(e);
+  execution_.configure(e, controller_.vmc().hand());
   seen_ = {};
   have_streamed_ = {};
   queue_head_ = queue_count_ = 0;
@@ -200,8 +200,10 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
     }
     case hal::ExploreMode::kExecute: {
       std::array<Vec3, kRcpCount> x;
+      Mat4 palm;
       if (have_out_) {
         x = out_.rcp_position_m;
+        palm = out_.palm;
       } else {
         RcpKinematics k;
         PotentialFieldControllerInputs in;
@@ -209,8 +211,9 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         for (std::size_t j = 0; j < hal::kHandJoints; ++j) in.hand_q(static_cast<Eigen::Index>(j)) = fb.position_rad[j];
         controller_.vmc().kinematics(in.arm_q, in.hand_q, &k);
         x = k.position;
+        palm = k.palm;
       }
-      const ExploreReason r = execution_.start(c.affordance, x);
+      const ExploreReason r = execution_.start(c.affordance, palm, x);
       if (r != ExploreReason::kNone) return reject(c.id, r);
       status_.command_id = c.id;
       status_.lift_height_m = 0.0;
@@ -239,12 +242,15 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
   o.arm_locked = !params_.arm_enabled;
   // RCP positions of the last tick (one hand period old); FK now on the first tick.
   std::array<Vec3, kRcpCount> x;
+  Mat4 palm;
   if (have_out_) {
     x = out_.rcp_position_m;
+    palm = out_.palm;
   } else {
     RcpKinematics k;
     controller_.vmc().kinematics(in.arm_q, in.hand_q, &k);
     x = k.position;
+    palm = k.palm;
   }
   const Vec3 tcp = x[kRcpTcp];
   const double kp = params_.tcp_gain_per_s;
@@ -286,7 +292,7 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
       std::array<bool, kHandFingers> touching{};
       for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) touching[f] = in_contact(f);
       const ExecutionTransition t =
-          execution_.step(phase_, tick.now_ns, elapsed, x, touching, have_out_ ? &out_ : nullptr, o);
+          execution_.step(phase_, tick.now_ns, elapsed, palm, x, in, touching, have_out_ ? &out_ : nullptr, o);
       if (phase_ == ExplorePhase::kLift || phase_ == ExplorePhase::kHold) {
         status_.lift_height_m = execution_.lift_height_m();
       }
@@ -314,7 +320,13 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
     }
   }
   hal::HandJoints tau{};
-  for (std::size_t j = 0; j < hal::kHandJoints; ++j) tau[j] = out_.hand_torque_nm(static_cast<Eigen::Index>(j));
+  const bool gripping = is_executing(phase_);  // the execution's grip feed-forward, within the torque limit
+  const double limit = controller_.vmc().config().torque_limit_nm;
+  for (std::size_t j = 0; j < hal::kHandJoints; ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    const double t = out_.hand_torque_nm(i) + (gripping ? execution_.grip_torque_nm()(i) : 0.0);
+    tau[j] = std::fmin(std::fmax(t, -limit), limit);
+  }
   (void)hand_->set_torques(tau);
   if (arm_ && params_.arm_enabled && phase_ != ExplorePhase::kIdle) {
     topics_->arm_stream.publish(ArmStream{true, out_.arm_qdot, tick.now_ns}, tick.now_ns);

@@ -3,6 +3,7 @@
 // that slow drifts of the machine's load hit both alike), with an A/A control (cyclictest against a second
 // cyclictest series) and optionally the bare thread, and bootstrap intervals over the segments.
 // See docs/benchmarks.md.
+#include <sched.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -69,13 +70,30 @@ struct Segment {
   std::uint64_t allocations = 0;
   rusage usage_first{}, usage_last{};  // the thread's faults and context switches, first to last tick
 
+  // The CPU the thread woke on (sched_getcpu: rseq/vDSO, no system call): migrations, and where the largest
+  // latency of the segment happened.
+  int cpu = -1;
+  std::uint64_t migrations = 0;
+  DurationNs max_latency_ns = -1;
+  std::uint64_t max_period = 0;
+  int max_cpu = -1;
+
   static constexpr std::uint64_t kStartPeriods = 20;
 
   static void body(void* ctx, const Tick& tick) {
     auto* s = static_cast<Segment*>(ctx);
     const TimeNs woke = s->thread->wake_ns();
-    s->latency->add_ns(woke - tick.now_ns);
-    if (s->done < kStartPeriods) s->first->add_ns(woke - tick.now_ns);
+    const DurationNs lat = woke - tick.now_ns;
+    s->latency->add_ns(lat);
+    if (s->done < kStartPeriods) s->first->add_ns(lat);
+    const int cpu = sched_getcpu();
+    if (s->done > 0 && cpu != s->cpu) ++s->migrations;
+    s->cpu = cpu;
+    if (lat > s->max_latency_ns) {
+      s->max_latency_ns = lat;
+      s->max_period = s->done;
+      s->max_cpu = cpu;
+    }
     if (s->done == 0) {
       getrusage(RUSAGE_THREAD, &s->usage_first);
       s->guard.emplace();
@@ -119,6 +137,8 @@ struct Series {
   std::vector<double> work_us;
   std::uint64_t deadline_overruns = 0, skipped = 0;  // ours/baseline (hal::PeriodicThread's count)
   Usage usage;
+  std::uint64_t migrations = 0;  // ours/baseline: periods woken on another CPU than the one before
+  json max_event;                // ours/baseline: where the largest latency happened
   Series(Kind k, std::string n, std::uint32_t hist_max) : kind(k), name(std::move(n)), pooled(hist_max), first(hist_max) {}
   bool is_cyclictest() const { return kind == Kind::kCyclictest || kind == Kind::kControl; }
   // The overrun count compared across series (see kOverrunDefinition).
@@ -234,6 +254,10 @@ void run_bench_loop(const LoopOptions& o) {
     rt = thread.realtime();
     const hal::PeriodicStats st = thread.snapshot();
     x.usage.add(ctx.usage_first, ctx.usage_last);
+    x.migrations += ctx.migrations;
+    if (x.max_event.is_null() || ctx.max_latency_ns > x.max_event["latency_ns"].get<DurationNs>())
+      x.max_event = {{"segment", x.segments.size() + 1}, {"period", ctx.max_period}, {"latency_ns", ctx.max_latency_ns},
+                     {"cpu", ctx.max_cpu}};
     x.deadline_overruns += st.overruns;
     x.skipped += st.skipped;
     if (x.kind == Kind::kOurs) allocations += ctx.allocations;
@@ -374,6 +398,8 @@ void run_bench_loop(const LoopOptions& o) {
   out["ours"]["heap_allocations_in_loop"] = allocations;
   out["ours"]["thread_usage"] = ours.usage.to_json();
   out["ours"]["start_effect"] = start_json(ours);
+  out["ours"]["cpu_migrations"] = ours.migrations;
+  out["ours"]["max_event"] = ours.max_event;
   out["ours"]["sched_fifo_granted"] = rt.fifo;
   out["ours"]["sched_fifo_priority"] = rt.priority;
   out["ours"]["mlockall_granted"] = mem.memory_locked;
@@ -388,6 +414,8 @@ void run_bench_loop(const LoopOptions& o) {
     out["baseline"]["thread_usage"] = idle->usage.to_json();
     out["baseline"]["work_per_period_us"] = to_json(summarize(iw));
     out["baseline"]["start_effect"] = start_json(*idle);
+    out["baseline"]["cpu_migrations"] = idle->migrations;
+    out["baseline"]["max_event"] = idle->max_event;
     out["baseline"]["what"] = "the same hal::PeriodicThread and body with no firmware tick: separates the thread from its work";
   }
   out["cyclictest"] = latency_json(theirs.pooled, o.period_us);

@@ -271,6 +271,14 @@ def section_loop(f, out_dir):
                   + (f" (baseline: {b['thread_usage']['minor_page_faults']}/{b['thread_usage']['major_page_faults']} and "
                      f"{b['thread_usage']['involuntary_context_switches']})" if b and "thread_usage" in b else "") + "."))
     out.append("")
+    if "max_event" in o:
+        def ev(d):
+            e = d["max_event"]
+            return (f"{e['latency_ns'] / 1000:.0f} µs in segment {e['segment']}, period {e['period']}, on CPU {e['cpu']}; "
+                    f"{d['cpu_migrations']} CPU migrations between periods")
+        out.append(f"Largest wake-up latency of ours: {ev(o)}" + (f" (baseline: {ev(b)})" if b and "max_event" in b else "")
+                   + ". cyclictest reports neither.")
+        out.append("")
     out.append(f"Workload: the `{w['scenario']}` scenario recorded in lockstep ({w['recorded_ticks']} ticks, "
                f"{w['recorded_frames']} frames at the firmware's ports, "
                + (f"grasp outcome `{w['recorded_grasp_outcome']}` at {num(w['recorded_grasp_outcome_time_s'], 2)} s"

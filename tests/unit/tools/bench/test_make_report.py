@@ -62,6 +62,9 @@ class MakeReport(unittest.TestCase):
         self.assertIn(loop["comparison"]["p99_verdict"], md)
         self.assertIn("*Overruns*, the same definition on every row", md)
         self.assertIn("| A/A p99 ratio |", md)
+        ev = loop["ours"]["max_event"]
+        self.assertIn(f"Largest wake-up latency of ours: {ev['latency_ns'] / 1000:.0f} µs in segment {ev['segment']}, "
+                      f"period {ev['period']}, on CPU {ev['cpu']}", md)
         a, b = sp["pooled_ci95"], ctl["p99_ratio_spread"]["pooled_ci95"]
         self.assertIn("The two intervals overlap" if a[0] <= b[1] and b[0] <= a[1] else "The intervals do not overlap", md)
 

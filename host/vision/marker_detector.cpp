@@ -77,37 +77,73 @@ cv::Mat mask_from_hsv(const cv::Mat& hsv, const MarkerDetectorConfig& c) {
   return mask;
 }
 
-// Sub-pixel refinement: weighted centroid of a soft colour-dominance map over the enclosing circle (+3 px
-// for blur).
-void refine(const cv::Mat& bgr, const MarkerDetectorConfig& c, MarkerDetection* d) {
-  const int r = static_cast<int>(std::ceil(d->radius_px)) + 3;
-  const cv::Rect roi = cv::Rect(static_cast<int>(d->centre_px.x) - r, static_cast<int>(d->centre_px.y) - r,
-                                2 * r + 1, 2 * r + 1) &
+cv::Vec3d sample(const cv::Mat& bgr, double x, double y) {
+  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, bgr.cols - 2);
+  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, bgr.rows - 2);
+  const double fx = std::clamp(x - x0, 0.0, 1.0), fy = std::clamp(y - y0, 0.0, 1.0);
+  const cv::Vec3b a = bgr.at<cv::Vec3b>(y0, x0), b = bgr.at<cv::Vec3b>(y0, x0 + 1);
+  const cv::Vec3b c = bgr.at<cv::Vec3b>(y0 + 1, x0), d = bgr.at<cv::Vec3b>(y0 + 1, x0 + 1);
+  cv::Vec3d out;
+  for (int k = 0; k < 3; ++k) {
+    out[k] = (1 - fy) * ((1 - fx) * a[k] + fx * b[k]) + fy * ((1 - fx) * c[k] + fx * d[k]);
+  }
+  return out;
+}
+
+// Sub-pixel refinement: centroid of the ball's coverage. Inside radius - band: 1; outside radius + band: 0;
+// in the edge band each pixel is unmixed along its ray from the centre between the ball's colour (sampled
+// band px inside the edge) and whatever lies beyond it (band px outside): coverage = (p - out).(in - out) /
+// |in - out|^2. The centroid is then independent of the ball's shading and of the neighbour's colour
+// (a blurred edge is a linear mix of the two).
+// One pass around (c0, r0); returns the coverage sum (the disc's area, px^2), 0 when nothing was covered.
+double refine_pass(const cv::Mat& bgr, const MarkerDetectorConfig& c, double r0, MarkerDetection* d) {
+  const double band = c.refine_band_px;
+  const cv::Point2d c0 = d->centre_px;
+  const int r = static_cast<int>(std::ceil(r0 + band)) + 1;
+  const cv::Rect roi = cv::Rect(static_cast<int>(c0.x) - r, static_cast<int>(c0.y) - r, 2 * r + 1, 2 * r + 1) &
                        cv::Rect(0, 0, bgr.cols, bgr.rows);
   double sw = 0.0, sx = 0.0, sy = 0.0;
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
     for (int x = roi.x; x < roi.x + roi.width; ++x) {
-      const double dx = x - d->centre_px.x, dy = y - d->centre_px.y;
-      if (dx * dx + dy * dy > static_cast<double>(r * r)) continue;
-      const cv::Vec3b p = row[x];
-      double dom = 255.0, other = 0.0;
-      for (int ch = 0; ch < 3; ++ch) {
-        const double v = static_cast<double>(p[ch]);
-        if (c.dominant_channels & (1 << ch)) {
-          dom = std::min(dom, v);
+      const double dx = x - c0.x, dy = y - c0.y;
+      const double dist = std::sqrt(dx * dx + dy * dy);
+      double w = 0.0;
+      if (dist <= r0 - band) {
+        w = 1.0;
+      } else if (dist < r0 + band) {
+        const double ux = dx / std::max(dist, 1e-9), uy = dy / std::max(dist, 1e-9);
+        const cv::Vec3d in = sample(bgr, c0.x + ux * (r0 - band), c0.y + uy * (r0 - band));
+        const cv::Vec3d out = sample(bgr, c0.x + ux * (r0 + band), c0.y + uy * (r0 + band));
+        const cv::Vec3d diff = in - out;
+        const double n2 = diff.dot(diff);
+        if (n2 < 1.0) {
+          w = dist <= r0 ? 1.0 : 0.0;
         } else {
-          other = std::max(other, v);
+          const cv::Vec3d p(row[x][0], row[x][1], row[x][2]);
+          w = std::clamp((p - out).dot(diff) / n2, 0.0, 1.0);
         }
+      } else {
+        continue;
       }
-      const double w = dom - other;
-      if (w <= 20.0) continue;
       sw += w;
       sx += w * x;
       sy += w * y;
     }
   }
   if (sw > 0.0) d->centre_px = {sx / sw, sy / sw};
+  return sw;
+}
+
+// Two passes: the second around the first's centre and with the radius of its covered area (the contour's
+// centre and area are off by a fraction of a pixel where a neighbour's colour passes the mask).
+void refine(const cv::Mat& bgr, const MarkerDetectorConfig& c, MarkerDetection* d) {
+  double r0 = std::sqrt(std::max(d->area_px, 1.0) / CV_PI) + 0.5;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double covered = refine_pass(bgr, c, r0, d);
+    if (covered <= 0.0) return;
+    r0 = std::sqrt(covered / CV_PI);
+  }
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ struct MarkerDetectorConfig {
   double min_circularity = 0.70;
   double min_circle_fill = 0.60;  // contour area / area of its minimum enclosing circle
   bool reject_at_border = true;   // a blob touching the image border is cut (its centre is biased)
+  double refine_band_px = 2.5;    // half-width of the edge band unmixed by the sub-pixel refinement
 };
 
 struct MarkerDetection {

@@ -36,10 +36,12 @@ cv::Point2d project_right(const StereoCalibration& calib, const Eigen::Vector3d&
   return project(calib.right, calib.right_from_left.apply(p_left_m));
 }
 
-Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& left_px, const cv::Point2d& right_px) {
+namespace {
+
+// DLT triangulation of normalised (undistorted) image points; the reprojection error against the pixels.
+Triangulation triangulate_normalised(const StereoCalibration& calib, const cv::Point2d& nl, const cv::Point2d& nr,
+                                     const cv::Point2d& left_px, const cv::Point2d& right_px) {
   Triangulation t;
-  const cv::Point2d nl = undistort_normalised(calib.left, left_px);
-  const cv::Point2d nr = undistort_normalised(calib.right, right_px);
   cv::Matx34d pl = cv::Matx34d::eye();
   cv::Matx34d pr;
   for (int r = 0; r < 3; ++r) {
@@ -60,6 +62,46 @@ Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& lef
   const cv::Point2d el = project_left(calib, p) - left_px;
   const cv::Point2d er = project_right(calib, p) - right_px;
   t.reprojection_error_px = std::max(std::hypot(el.x, el.y), std::hypot(er.x, er.y));
+  return t;
+}
+
+}  // namespace
+
+cv::Point2d sphere_centre_normalised(const cv::Point2d& silhouette_centre, double radius_m, double distance_m) {
+  const double rho = std::hypot(silhouette_centre.x, silhouette_centre.y);
+  if (rho < 1e-12 || !(distance_m > radius_m) || radius_m <= 0.0) return silhouette_centre;
+  const double alpha = std::asin(radius_m / distance_m);
+  // The silhouette is the section of the cone of half-angle alpha around the centre ray (angle theta off
+  // the axis): its centre is at (tan(theta + alpha) + tan(theta - alpha)) / 2 from the axis. Newton for theta.
+  double theta = std::atan(rho);
+  for (int i = 0; i < 4; ++i) {
+    const double a = theta + alpha, b = theta - alpha;
+    const double g = 0.5 * (std::tan(a) + std::tan(b)) - rho;
+    const double dg = 0.5 * (1.0 / (std::cos(a) * std::cos(a)) + 1.0 / (std::cos(b) * std::cos(b)));
+    theta -= g / dg;
+  }
+  const double scale = std::tan(theta) / rho;
+  return {silhouette_centre.x * scale, silhouette_centre.y * scale};
+}
+
+Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& left_px, const cv::Point2d& right_px) {
+  return triangulate_normalised(calib, undistort_normalised(calib.left, left_px),
+                                undistort_normalised(calib.right, right_px), left_px, right_px);
+}
+
+Triangulation triangulate_sphere(const StereoCalibration& calib, const cv::Point2d& left_px,
+                                 const cv::Point2d& right_px, double radius_m) {
+  const cv::Point2d nl = undistort_normalised(calib.left, left_px);
+  const cv::Point2d nr = undistort_normalised(calib.right, right_px);
+  Triangulation t = triangulate_normalised(calib, nl, nr, left_px, right_px);
+  for (int i = 0; i < 2 && t.valid && radius_m > 0.0; ++i) {
+    const double dl = t.point_left_m.norm();
+    const double dr = calib.right_from_left.apply(t.point_left_m).norm();
+    const Triangulation c = triangulate_normalised(calib, sphere_centre_normalised(nl, radius_m, dl),
+                                                   sphere_centre_normalised(nr, radius_m, dr), left_px, right_px);
+    if (!c.valid) break;
+    t = c;
+  }
   return t;
 }
 

@@ -23,6 +23,18 @@ struct Triangulation {
 
 Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& left_px, const cv::Point2d& right_px);
 
+// The same for a ball of known radius whose silhouette centres (area centroids) were measured: under
+// perspective a sphere's silhouette is an ellipse whose centre lies further from the principal point than
+// the projected ball centre (by about tan(theta) sin^2(alpha) / cos^2(theta), alpha = the ball's angular
+// radius: ~0.03 px for a 16 mm ball at 1 m, 100 px off axis, which is a depth bias of ~0.3 mm through the
+// disparity). Corrects both views (two passes, the distance from the previous estimate), then triangulates.
+// The reprojection error is against the given pixels.
+Triangulation triangulate_sphere(const StereoCalibration& calib, const cv::Point2d& left_px,
+                                 const cv::Point2d& right_px, double radius_m);
+// A sphere's centre direction (normalised image coordinates, z = 1) from its silhouette centre, radius and
+// the distance of its centre from the camera (m). Unchanged on the optical axis or for radius <= 0.
+cv::Point2d sphere_centre_normalised(const cv::Point2d& silhouette_centre, double radius_m, double distance_m);
+
 // Projects a left-camera-frame point into the left/right image (with distortion).
 cv::Point2d project_left(const StereoCalibration& calib, const Eigen::Vector3d& p_left_m);
 cv::Point2d project_right(const StereoCalibration& calib, const Eigen::Vector3d& p_left_m);

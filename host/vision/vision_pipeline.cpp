@@ -147,7 +147,7 @@ VisionPipeline::ConstellationFit VisionPipeline::fit_constellation(const Constel
     double best = config_.max_reprojection_error_px;
     for (const MarkerDetection& a : bl) {
       for (const MarkerDetection& b : br) {
-        const Triangulation t = triangulate(calib_, a.centre_px, b.centre_px);
+        const Triangulation t = triangulate_sphere(calib_, a.centre_px, b.centre_px, markers[i].radius_m);
         if (!t.valid || t.reprojection_error_px > best) continue;
         if (t.point_left_m.z() < config_.min_depth_m || t.point_left_m.z() > config_.max_depth_m) continue;
         best = t.reprojection_error_px;

@@ -1,10 +1,14 @@
 #pragma once
-// Simulated stereo camera: renders the plant (table, objects with flat shading, the red wrist marker ball and
-// a constellation of further coloured balls fixed to the flange, so the hand's orientation is measurable)
-// into a left and a right BGR image at a fixed rate (30 Hz by default) with OpenCV rasterisation, then applies
-// a sensor model: optical blur (Gaussian), a per-frame exposure gain (log-normal-ish, 1 + N(0, sigma)),
-// and per-pixel Gaussian read noise. The arm links and the tool are not drawn (the marker is what the vision
-// side tracks); hidden surfaces are resolved by painting triangles far to near (the table first).
+// Simulated stereo camera: renders the plant (table, objects with flat shading, coarse arm links as flat-shaded
+// cylinders, the red wrist marker ball and a constellation of further coloured balls fixed to the flange, so
+// the hand's orientation is measurable) into a left and a right BGR image at a fixed rate (30 Hz by default),
+// then applies a sensor model: optical blur (Gaussian), a per-frame exposure gain (1 + N(0, sigma)), and
+// per-pixel Gaussian read noise.
+// Rendering: a depth buffer at supersample x supersample samples per pixel (box-filtered down, so edges are
+// anti-aliased with sub-pixel coverage); triangles are rasterised with perspective-correct depth, marker
+// balls are exact spheres (ray-sphere per sample: true silhouette, per-sample Lambert shading), so every
+// surface occludes every other by depth (links hide markers behind them, a ball in front of a face stays
+// whole). Pixel centres are at integer coordinates (u = fx x / z + cx).
 //
 // Frames: camera frames are OpenCV's (x right, y down, z forward). world_from_left places the left camera in
 // the plant's world frame; x_right = right_from_left * x_left. Intrinsics are pinhole without distortion.
@@ -63,7 +67,8 @@ struct StereoCameraConfig {
   double blur_sigma_px = 0.8;     // 0: none
   double exposure_sigma = 0.05;   // relative gain spread per frame (0: fixed exposure)
   double noise_sigma = 2.0;       // read noise, 8-bit digital numbers
-  double near_m = 0.05;           // triangles closer than this are not drawn
+  double near_m = 0.05;           // triangles / balls closer than this are not drawn
+  int supersample = 3;            // samples per pixel along each axis (1..4)
   std::uint64_t seed = 1;
   // Colours (BGR, 0..255) and lighting.
   cv::Scalar background{70, 70, 75};
@@ -75,6 +80,8 @@ struct StereoCameraConfig {
   double marker_ambient = 0.75; // the marker is lit almost evenly (keeps it saturated red all over)
   std::vector<FlangeMarker> flange_markers = default_flange_markers();
   bool draw_markers = true;     // false: neither the red ball nor the constellation (occlusion)
+  bool draw_arm = false;        // coarse arm links (cylinders between the DH frame origins)
+  cv::Scalar arm_colour{150, 150, 155};  // grey: below every marker detector's saturation threshold
   std::vector<ObjectMarker> object_markers;  // default none; drawn regardless of draw_markers
 };
 
@@ -97,10 +104,21 @@ struct CameraScene {
     std::array<Eigen::Vector3d, 3> world;
     cv::Scalar colour;
     double ambient = 0.4;
-    bool underlay = false;  // drawn before everything else (the table)
+    bool underlay = false;  // the table: loses depth ties (an object standing on it is drawn over it)
+  };
+  struct Sphere {  // a marker ball
+    Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();
+    double radius_m = 0.01;
+    cv::Scalar colour;
+    double ambient = 0.75;
   };
   std::vector<Triangle> triangles;
+  std::vector<Sphere> spheres;
 };
+
+// The real arm's DH frames 0..6 in the world (frame 0 = the arm base, frame 6 = the flange), from the plant's
+// encoder readings and its configured calibration error (true angle = reading + offset, scaled lengths).
+std::array<Eigen::Isometry3d, 7> arm_dh_frames(const Plant& plant);
 
 class StereoCamera {
  public:

@@ -157,5 +157,58 @@ TEST(StereoTriangulation, MismatchedBlobsAreRejected) {
   EXPECT_GT(m.reprojection_error_px, 2.0);
 }
 
+// A sphere's silhouette centre lies outward of its projected centre; sphere_centre_normalised undoes that.
+TEST(SphereSilhouette, CentreCorrectionInvertsThePerspectiveOffset) {
+  const double r = 0.016, dist = 1.0, alpha = std::asin(r / dist);
+  for (double theta : {0.0, 0.05, 0.2, 0.4}) {
+    for (double phi : {0.0, 1.0, 2.5}) {
+      const double rho_s = 0.5 * (std::tan(theta + alpha) + std::tan(theta - alpha));
+      const cv::Point2d sil(rho_s * std::cos(phi), rho_s * std::sin(phi));
+      const cv::Point2d c = sphere_centre_normalised(sil, r, dist);
+      EXPECT_NEAR(c.x, std::tan(theta) * std::cos(phi), 1e-10) << theta;
+      EXPECT_NEAR(c.y, std::tan(theta) * std::sin(phi), 1e-10) << theta;
+      if (theta >= 0.2) {
+        EXPECT_GT(800.0 * (rho_s - std::tan(theta)), 0.04);  // px at f = 800: it matters
+      }
+    }
+  }
+  EXPECT_EQ(sphere_centre_normalised({0.1, 0.0}, 0.0, 1.0).x, 0.1);
+}
+
+// A shaded red disc straddling two backgrounds, one of them reddish (brown table), blurred: the detected
+// centre is the disc's, neither pulled to its lit side nor towards the neighbour whose colour bleeds into
+// its edge.
+TEST(MarkerDetector, CentreIgnoresShadingAndTheNeighbourColour) {
+  const cv::Point2d centre(320.37, 240.61);
+  const double radius = 13.2;
+  cv::Mat img(480, 640, CV_32FC3);
+  constexpr int kSub = 4;
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      cv::Vec3f acc(0, 0, 0);
+      for (int sy = 0; sy < kSub; ++sy) {
+        for (int sx = 0; sx < kSub; ++sx) {
+          const double px = x - 0.5 + (sx + 0.5) / kSub, py = y - 0.5 + (sy + 0.5) / kSub;
+          const double dx = px - centre.x, dy = py - centre.y;
+          if (dx * dx + dy * dy <= radius * radius) {
+            const double shade = 0.75 + 0.25 * (0.5 - 0.5 * dy / radius) * (0.5 - 0.5 * dx / radius);  // lit top-left
+            acc += cv::Vec3f(35.0f, 30.0f, 210.0f) * static_cast<float>(shade);
+          } else {
+            acc += px < centre.x ? cv::Vec3f(60, 90, 140) : cv::Vec3f(110, 115, 120);
+          }
+        }
+      }
+      img.at<cv::Vec3f>(y, x) = acc / static_cast<float>(kSub * kSub);
+    }
+  }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.8);
+  cv::Mat bgr;
+  img.convertTo(bgr, CV_8UC3);
+  const MarkerDetection d = detect_marker(bgr, MarkerDetectorConfig{});
+  ASSERT_TRUE(d.found);
+  EXPECT_NEAR(d.centre_px.x, centre.x, 0.04);
+  EXPECT_NEAR(d.centre_px.y, centre.y, 0.04);
+}
+
 }  // namespace
 }  // namespace gk::host

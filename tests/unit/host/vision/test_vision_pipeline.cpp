@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "host/vision/hand_pose.hpp"
+#include "host/vision/stereo_triangulation.hpp"
 #include "host/vision/vision_pipeline.hpp"
 #include "sim/devices/stereo_camera.hpp"
 #include "sim/plant/objects.hpp"
@@ -159,7 +160,8 @@ TEST(VisionPipeline, HandPoseMatchesPlantGroundTruth) {
   std::printf("constellation hand pose, %d frames, 5 arm poses, head-like views: position mean %.2f mm worst %.2f mm, "
               "orientation mean %.2f deg worst %.2f deg\n",
               frames, 1e3 * pos_sum / frames, 1e3 * pos_worst, kDeg * ang_sum / frames, kDeg * ang_worst);
-  EXPECT_LT(kDeg * ang_sum / frames, 0.8);
+  EXPECT_LT(kDeg * ang_sum / frames, 0.3);
+  EXPECT_LT(1e3 * pos_sum / frames, 0.5);
 }
 
 class PipelineFailures : public ::testing::Test {
@@ -250,6 +252,8 @@ TEST_F(PipelineFailures, ADecoyBlobOfAMarkerColourIsNotUsed) {
   ASSERT_TRUE(d.ok) << d.detail;
   EXPECT_LT((d.base_from_hand.translation() - good.base_from_hand.translation()).norm(), 0.002);
 }
+
+const char* r_name(std::size_t i) { return i == 0 ? "orange" : i == 1 ? "magenta" : "violet"; }
 
 // The servo-calib-error scene: its arm start, its camera, the zwieback box and its object markers.
 const std::vector<Eigen::Vector3d> kBoxMarkers = {{-0.06, 0.085, 0.03}, {-0.06, 0.0, 0.135}, {-0.135, 0.0, 0.03}};
@@ -347,7 +351,53 @@ TEST(VisionPipeline, ObjectPoseMatchesPlantGroundTruth) {
   std::printf("object-marker pose, %d frames, 5 box poses: position mean %.2f mm worst %.2f mm, orientation mean "
               "%.2f deg worst %.2f deg; target (20 cm above the object origin) worst %.2f mm\n",
               n, 1e3 * pos_sum / n, 1e3 * pos_worst, kDeg * ang_sum / n, kDeg * ang_worst, 1e3 * tgt_worst);
-  EXPECT_LT(kDeg * ang_sum / n, 1.0);
+  EXPECT_LT(kDeg * ang_sum / n, 0.45);
+  EXPECT_LT(1e3 * tgt_worst, 2.0);
+}
+
+// Per object marker in the servo-calib-error scene (the violet ball in front of the box's end, the orange
+// beside its long side, the magenta above it): the detected silhouette centre against the projected true
+// centre in each image, and the triangulated centre against the true one, averaged over noisy frames. The
+// steady bias these used to have (shading-weighted centroids, the box's colour blurred into the edge,
+// faceted balls, the perspective offset of a sphere's silhouette) was what biased the object pose.
+TEST(VisionPipeline, ObjectMarkerCentresAreUnbiased) {
+  sim::Plant plant(box_scene(Eigen::Translation3d(0.487, 0.109, 0.0) * Eigen::AngleAxisd(1.5708, Eigen::Vector3d::UnitZ())));
+  const sim::StereoCameraConfig cfg = box_camera({0.0, -0.7, 0.95}, {0.46, 0.1, 0.28}, 17);
+  sim::StereoCamera cam(cfg);
+  VisionPipelineConfig pc;
+  pc.object = object_constellation(kBoxMarkers, 0.016);
+  const StereoCalibration calib = to_host(cfg, plant.config().arm.base_pose);
+  VisionPipeline pipe(calib, pc);
+  const Eigen::Isometry3d left_from_world = cfg.world_from_left.inverse();
+  constexpr int kFrames = 12;
+  std::array<Eigen::Vector3d, 3> err3{};
+  std::array<Eigen::Vector4d, 3> err_px{};
+  double ang = 0.0;
+  for (int k = 0; k < kFrames; ++k) {
+    const sim::StereoFrame f = cam.render(plant, 0.0);
+    const VisionFrameResult r = pipe.process(f.left, f.right);
+    ASSERT_TRUE(r.object_measured) << r.detail;
+    ang += rotation_angle_rad(r.left_from_object.linear(), (left_from_world * plant.object_pose(0)).linear());
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Eigen::Vector3d truth = left_from_world * (plant.object_pose(0) * kBoxMarkers[i]);
+      const MarkerObservation& o = r.object_markers[i];
+      ASSERT_TRUE(o.used);
+      err3[i] += (o.position_left_m - truth) / kFrames;
+      const cv::Point2d el = o.left_px - project_left(calib, truth), er = o.right_px - project_right(calib, truth);
+      err_px[i] += Eigen::Vector4d(el.x, el.y, er.x, er.y) / kFrames;
+    }
+  }
+  for (std::size_t i = 0; i < 3; ++i) {
+    std::printf("%-8s silhouette centre - projected centre: left (%+.3f, %+.3f) right (%+.3f, %+.3f) px; "
+                "triangulated - true (%+.2f, %+.2f, %+.2f) mm\n",
+                r_name(i), err_px[i][0], err_px[i][1], err_px[i][2], err_px[i][3], 1e3 * err3[i].x(), 1e3 * err3[i].y(),
+                1e3 * err3[i].z());
+    // Silhouette centres lie ~0.03 px outward of the projected centres (perspective); beyond that, no bias.
+    EXPECT_LT(err_px[i].cwiseAbs().maxCoeff(), 0.12) << r_name(i);
+    // Disparity bias 0.1 px is ~1 mm in depth here.
+    EXPECT_LT(err3[i].norm(), 0.0006) << r_name(i);
+  }
+  EXPECT_LT(kDeg * ang / kFrames, 0.3);
 }
 
 TEST(VisionPipeline, MissingObjectMarkersAreCountedAndGiveNoMeasurement) {

@@ -460,13 +460,21 @@ the thread's own bookkeeping; it now uses the thread's own wake-up time (`Period
 was small: a one-off probe (10000 periods at SCHED_FIFO 80, loaded machine) put the body's first clock read
 90 ns (median), 0.23 µs (p99) and at most 0.52 µs after the thread's, so it never moved a p99 by more than 1 µs. (2) *Skip rule:* as above, the same up to the work.
 (3) *A fresh thread per segment:* each of our segments starts a new thread, as each cyclictest segment starts a
-new process; the report gives the first periods of ours separately (start effect). (4) *Memory locking:* both
+new process; the report gives the first periods of ours separately (start effect). (4) *Memory locking and process size:* both
 mlockall (ours locks the whole process, about 260 MB with the recording, before the first segment; no page
-faults in the loop, see the thread usage). (5) *Timer slack:* none for either under SCHED_FIFO (the kernel gives
-real-time tasks zero slack), which is how both run here. (6) *Pinning:* neither is
-pinned unless `--cpu` is given, then both are (`-a`). (7) *The other threads:* during our segment the process
-has two threads, the loop and the main thread blocked in `join()`; cyclictest's main thread wakes every 10 ms
-to check whether its thread is done.
+faults in the loop, see the thread usage). A one-off probe (the bare `hal::PeriodicThread` in a small process
+against the same in a process with 260 MB locked and touched, 24 × 1 s ABBA, loaded machine) gave a p99 ratio
+of 0.98 (per-segment median 1.15, IQR 0.57–1.70): no effect of the process size that the noise resolves.
+(5) *Timer slack:* none for either under SCHED_FIFO (the kernel gives real-time tasks zero slack;
+`prctl(PR_GET_TIMERSLACK)` in our loop thread returns 0). (6) *Pinning:* neither is pinned unless `--cpu` is
+given, then both are (`-a`); the report counts our thread's CPU migrations (sched_getcpu every period).
+(7) *The other threads:* during our segment the process has two threads, the loop and the main thread blocked
+in `join()`; cyclictest's main thread wakes every 10 ms to check whether its thread is done (about 100
+voluntary switches a second, seen in /proc). *Not resolved:* the bare thread tends to a higher p99 than
+cyclictest: the baseline series gave 1.22, 1.40 and 1.33 × cyclictest in three loaded runs, and a one-off
+probe of the bare thread in a small process against cyclictest (24 × 1 s ABBA) 1.09 pooled, per-segment
+median 1.24 (IQR 0.95–1.69). The two loops differ only in their bookkeeping between wake-ups; whether this is
+real or the machine's noise needs the quiet-machine run (the baseline and control rows above).
 
 **Why the tail is what it is here.** {machine_sentence} Three things then bound the tail, and none of them
 is in gripkit's control:

@@ -41,17 +41,17 @@ void add_sphere(const Eigen::Vector3d& centre, double radius, const cv::Scalar& 
 // Coarse links: a cylinder from each DH frame origin to the next (skipped when shorter than 1 cm), radii
 // about the UR5's housings, thinner towards the wrist.
 void add_arm(const Plant& plant, const StereoCameraConfig& c, std::vector<Triangle>* out) {
-  static constexpr std::array<double, 6> kRadius = {0.06, 0.05, 0.04, 0.035, 0.035, 0.03};
   const std::array<Eigen::Isometry3d, 7> f = arm_dh_frames(plant);
   for (std::size_t i = 1; i < f.size(); ++i) {
     const Eigen::Vector3d a = f[i - 1].translation(), b = f[i].translation();
     const double len = (b - a).norm();
-    if (len < 0.01) continue;
+    const double radius = c.arm_link_radius_m[i - 1];
+    if (len < 0.01 || radius <= 0.0) continue;
     const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a) / len);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = q.toRotationMatrix();
     pose.translation() = 0.5 * (a + b);
-    add_mesh(make_cylinder_mesh(kRadius[i - 1], len, 0.05), pose, c.arm_colour, c.ambient, false, out);
+    add_mesh(make_cylinder_mesh(radius, len, 0.05), pose, c.arm_colour, c.ambient, false, out);
   }
 }
 

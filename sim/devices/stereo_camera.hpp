@@ -81,6 +81,8 @@ struct StereoCameraConfig {
   std::vector<FlangeMarker> flange_markers = default_flange_markers();
   bool draw_markers = true;     // false: neither the red ball nor the constellation (occlusion)
   bool draw_arm = false;        // coarse arm links (cylinders between the DH frame origins)
+  // Cylinder radius per link 1..6 (from DH frame i-1's origin to frame i's); 0: that link is not drawn.
+  std::array<double, 6> arm_link_radius_m{0.06, 0.05, 0.04, 0.035, 0.035, 0.03};
   cv::Scalar arm_colour{150, 150, 155};  // grey: below every marker detector's saturation threshold
   std::vector<ObjectMarker> object_markers;  // default none; drawn regardless of draw_markers
 };

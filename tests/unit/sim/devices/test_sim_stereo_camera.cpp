@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "host/vision/marker_detector.hpp"
 #include "host/vision/stereo_calibration.hpp"
 #include "host/vision/stereo_triangulation.hpp"
 #include "sim/devices/stereo_camera.hpp"
@@ -137,6 +138,64 @@ TEST(StereoCamera, MarkerOutOfViewIsNotFound) {
   const double v = cfg.left.fy * in_cam.y() / in_cam.z() + cfg.left.cy;
   ASSERT_TRUE(in_cam.z() < 0.0 || u < -20 || u > 660 || v < -20 || v > 500) << u << " " << v;
   EXPECT_FALSE(m.found);
+}
+
+// The arm's DH frames match the plant's own flange (calibration error included), and links hide what is
+// behind them by depth: a camera looking at the wrist marker past the forearm's middle loses the marker
+// only when the links are drawn.
+TEST(StereoCamera, ArmLinksFollowThePlantAndOccludeByDepth) {
+  PlantConfig pc = scene_config();
+  pc.arm.calibration.joint_offset_rad = {0.012, -0.009, 0.015, 0.006, -0.011, 0.008};
+  pc.arm.calibration.link_length_scale = {1.0, 1.01, 0.99, 1.0, 1.0, 1.0};
+  Plant plant(pc);
+  const std::array<Eigen::Isometry3d, 7> f = arm_dh_frames(plant);
+  EXPECT_LT((f[6].matrix() - plant.end_effector_pose().matrix()).norm(), 1e-9);
+  EXPECT_LT((f[0].matrix() - pc.arm.base_pose.matrix()).norm(), 1e-12);
+  const Eigen::Vector3d marker = plant.wrist_marker_center();
+  const Eigen::Vector3d mid = 0.5 * (f[2].translation() + f[3].translation());  // forearm middle
+  StereoCameraConfig cfg;
+  cfg.noise_sigma = 0.0;
+  cfg.exposure_sigma = 0.0;
+  cfg.right_from_left = Eigen::Isometry3d(Eigen::Translation3d(-0.01, 0.0, 0.0));  // both views behind the link
+  cfg.world_from_left = look_at(mid + 0.3 * (mid - marker).normalized(), marker);
+  const host::StereoCalibration calib = to_host(cfg);
+  StereoCamera open(cfg);
+  EXPECT_TRUE(host::track_marker(calib, open.render(plant, 0.0).left, open.render(plant, 0.0).right).found);
+  cfg.draw_arm = true;
+  StereoCamera with_arm(cfg);
+  const StereoFrame fr = with_arm.render(plant, 0.0);
+  EXPECT_FALSE(host::track_marker(calib, fr.left, fr.right).found);
+  const cv::Vec3b centre = fr.left.at<cv::Vec3b>(cfg.left.height / 2, cfg.left.width / 2);
+  EXPECT_LT(std::abs(centre[0] - centre[2]), 40) << "grey link in front";
+}
+
+// A ball just in front of a large face is drawn whole (a painter's algorithm drew the face over the part of
+// the ball in its far half): its red area matches the projected disc.
+TEST(StereoCamera, BallInFrontOfAFaceIsWhole) {
+  PlantConfig pc;
+  ObjectConfig wall;
+  wall.name = "wall";
+  ShapeConfig part;
+  part.kind = ShapeKind::kBox;
+  part.size = Eigen::Vector3d(0.4, 0.02, 0.4);
+  wall.parts = {part};
+  wall.pose = Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.4, 0.25));
+  pc.objects.push_back(wall);
+  Plant plant(pc);
+  StereoCameraConfig cfg;
+  cfg.noise_sigma = 0.0;
+  cfg.exposure_sigma = 0.0;
+  cfg.blur_sigma_px = 0.0;
+  cfg.draw_markers = false;
+  const Eigen::Vector3d ball(0.5, 0.4 - 0.01 - 0.021, 0.25);  // 1 mm off the face
+  cfg.object_markers.push_back({0, ball - wall.pose.translation(), 0.02, cv::Scalar(35, 30, 210)});
+  cfg.world_from_left = look_at(ball + Eigen::Vector3d(0.3, -0.8, 0.1), ball);
+  StereoCamera cam(cfg);
+  const StereoFrame fr = cam.render(plant, 0.0);
+  const cv::Mat mask = host::colour_mask(fr.left, host::red_marker_config());
+  const double dist = (cfg.world_from_left.inverse() * ball).norm();
+  const double disc = 3.14159265 * std::pow(cfg.left.fx * 0.02 / dist, 2);
+  EXPECT_NEAR(cv::countNonZero(mask) / disc, 1.0, 0.06);
 }
 
 }  // namespace

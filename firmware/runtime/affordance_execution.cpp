@@ -14,8 +14,9 @@ using hal::ExploreReason;
 
 constexpr double kCloseSettleS = 0.2;     // every used tip in contact this long (and gripping) ends the close
 constexpr double kGripRampS = 0.3;        // a tip's grip force ramps in over this after its contact
+constexpr double kDropAfterS = 1.0;       // close: a finger still not touching this long after the grip: dropped
 constexpr double kGripReady = 0.7;        // the lift may begin once every used tip's grip is this far in
-constexpr double kMaxPalmRateRadS = 0.6;  // palm rotation speed limit
+constexpr double kMaxPalmRateRadS = 1.0;  // palm rotation speed limit
 constexpr double kOrientedRad = 0.05;     // orientation reached (~3 deg)
 constexpr double kOrientTimeS = 4.0;      // orient stage: go on after this when within 2 x kOrientedRad
 constexpr double kHoldInsideM = 0.003;    // lift/hold: tips held this far inside where they touched
@@ -119,6 +120,7 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat
   held_ = false;
   held_since_ns_ = -1;
   all_touch_since_ns_ = -1;
+  opposed_since_ns_ = -1;
   lift_height_m_ = 0.0;
   return ExploreReason::kNone;
 }
@@ -202,7 +204,8 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
   switch (phase) {
     case ExplorePhase::kApproach: {
       grip_tau_.setZero();
-      if (elapsed_s > params_.approach_timeout_s) return fail(ExploreReason::kApproachTimeout);
+      (void)elapsed_s;
+      if (stage_s > params_.approach_timeout_s) return fail(ExploreReason::kApproachTimeout);  // per stage
       auto next = [&](ApproachStage s) {
         stage_ = s;
         stage_start_ns_ = now_ns;
@@ -262,6 +265,25 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
       grip(in, palm, in_contact, dt, false);
       if (!all) all_touch_since_ns_ = -1;
       if (all && all_touch_since_ns_ < 0) all_touch_since_ns_ = now_ns;
+      // The thumb and at least one finger gripping: a finger that has not touched kDropAfterS later is
+      // dropped (its target is off the object as it lies now) and the lift goes on with the rest.
+      bool opposed = plan_.opposition && in_contact[kThumb] && grip_ramp_[kThumb] >= kGripReady;
+      bool one_finger = false;
+      for (std::size_t f = 0; f < 3; ++f) one_finger = one_finger || (plan_.used[f] && in_contact[f] && grip_ramp_[f] >= kGripReady);
+      opposed = opposed && one_finger;
+      if (!opposed) opposed_since_ns_ = -1;
+      if (opposed && opposed_since_ns_ < 0) opposed_since_ns_ = now_ns;
+      if (!all && opposed && to_seconds(now_ns - opposed_since_ns_) >= kDropAfterS) {
+        for (std::size_t f = 0; f < 3; ++f) {
+          if (plan_.used[f] && !in_contact[f]) {
+            plan_.used[f] = false;
+            plan_.dropped = static_cast<std::uint8_t>(plan_.dropped | (1u << f));
+          }
+        }
+        all = true;
+        gripping = true;
+        all_touch_since_ns_ = now_ns - from_seconds(kCloseSettleS);
+      }
       if (all && gripping && to_seconds(now_ns - all_touch_since_ns_) >= kCloseSettleS) {
         lift_z0_m_ = tcp.z();
         lift_height_m_ = 0.0;

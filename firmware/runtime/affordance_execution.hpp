@@ -8,17 +8,19 @@
 //           palm x = approach, palm z = grasp axis thumb -> fingers), palm position from per-finger IK,
 //           fingers that cannot reach their targets dropped; rejected kTargetUnreachable when the thumb or
 //           every other finger is dropped.
-//   approach  three stages, all within approach_timeout_s:
+//   approach  three stages, each within approach_timeout_s:
 //             clear   the TCP goes to the clear point (approach_standoff_m + kClearM back along the
 //                     approach from the grasp pose); the hand keeps its shape;
-//             orient  at the clear point the palm turns to the grasp orientation (P law, <= 0.6 rad/s)
+//             orient  at the clear point the palm turns to the grasp orientation (P law, <= 1 rad/s)
 //                     and the fingertips take their open goals (opening outside their targets, palm frame);
 //             descend the hand travels rigid along the approach to the grasp pose.
 //             Timeout -> kFailed kApproachTimeout (approach_stage() says where it stopped).
 //   close     used fingertips towards their squeeze goals (palm frame) at close_speed_m_s; a tip in contact
 //             stops advancing and its grip force ramps in (J^T F, F along its inward direction; the thumb
 //             grip_force_n, the fingers share it). Every used tip in contact for 0.2 s and the grip
-//             ramped in -> lift; close_timeout_s -> kFailed kCloseTimeout.
+//             ramped in -> lift. With the thumb and at least one finger gripping, a used finger that has
+//             not touched 1 s later is dropped (plan().dropped) and the lift goes on with the rest;
+//             close_timeout_s -> kFailed kCloseTimeout.
 //   lift      the TCP rises at lift_speed_m_s (the arm stream) to lift_height_m; the tips hold their
 //             palm-frame positions (a little inside) with the grip.
 //   hold      kHeld after hold_time_s with the grasp intact (then keeps holding); kLost when it breaks
@@ -105,6 +107,7 @@ class AffordanceExecution {
   bool held_ = false;  // kHeld reported
   TimeNs held_since_ns_ = -1;
   TimeNs all_touch_since_ns_ = -1;
+  TimeNs opposed_since_ns_ = -1;
 };
 
 }  // namespace gk::fw

@@ -10,10 +10,14 @@ namespace {
 
 constexpr double kIkDamping = 0.01;     // lambda, m
 constexpr double kIkMaxStepRad = 0.3;   // per iteration, per finger (norm)
+constexpr double kIkLimitMarginRad = 0.0;  // IK goals this far inside the joint limits (0.04 > the VMC's
+                                            // limit margin stalled the fingerless-thumb sphere close; open)
 constexpr int kCoarseX = 7;             // m_x 0.02 .. 0.14
 constexpr int kCoarseZ = 9;             // m_z -0.04 .. 0.12
 constexpr double kCoarseStep = 0.02;
 constexpr double kFineStep = 0.007;     // refine: 3 x 3 x 3 around the coarse best
+constexpr double kStandoffPreference = 0.0;  // cost per m of palm-to-centre distance (palm x); 0.03 gave
+                                             // more finger clearance over a box top but a weaker carton grip
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 
@@ -27,8 +31,9 @@ Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 FingerIkResult finger_ik(const HandKinematics& hand, int finger, const Vec3& target, const FingerJointVec& seed,
                          int iterations) {
   FingerIkResult r;
-  const HandJointVec lo = hand.lower_limits();
-  const HandJointVec hi = hand.upper_limits();
+  // Inside the limits by kIkLimitMarginRad.
+  const HandJointVec lo = hand.lower_limits().array() + kIkLimitMarginRad;
+  const HandJointVec hi = hand.upper_limits().array() - kIkLimitMarginRad;
   const int base = kHandJointsPerFinger * finger;
   FingerJointVec q = seed;
   for (int j = 0; j < kHandJointsPerFinger; ++j) q(j) = std::fmin(std::fmax(q(j), lo(base + j)), hi(base + j));
@@ -162,7 +167,9 @@ AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_no
       if (out) (*out)[f] = ik;
       c += (fi == kThumb ? 2.0 : 1.0) * ik.residual_m;
     }
-    return c;
+    // Among reachable placements prefer the palm further from the grasp centre: the curled fingers then
+    // pass over the object with more clearance (1 cm of distance weighs 0.3 mm of residual).
+    return c - kStandoffPreference * m.x();
   };
   Vec3 best = Vec3(0.08, 0.0, 0.04);
   double best_cost = 1e9;

@@ -676,7 +676,7 @@ PotentialFieldOutputs PotentialField::step(const Tick& tick, const PotentialFiel
       const double vn = v.dot(normal[ks]);
       if (vn < 0.0) v -= vn * normal[ks];
     }
-    if (is_tcp) {  // the arm never presses a touching fingertip into the surface
+    if (is_tcp && config_.tcp_tangential_to_tips) {  // the arm never presses a touching tip into the surface
       for (int f = 0; f < kRcpFingertips; ++f) {
         const auto fs = static_cast<std::size_t>(f);
         if (!touching[fs]) continue;

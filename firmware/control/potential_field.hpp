@@ -142,6 +142,8 @@ struct PotentialFieldConfig {
   // fingers where the field pulls them), without the component into a touching fingertip's surface.
   double tcp_repulsion_scale = 1.0;
   double tcp_follow = 0.0;
+  bool tcp_tangential_to_tips = true;  // false: the TCP may move into a touching tip's surface (the VMC
+                                       // flexes that finger instead)
   // Floors (set_floors): below its floor an RCP is pushed up at floor_gain_per_s x depth; above it,
   // descent is limited to floor_gain_per_s x height (it slows down onto the floor).
   double floor_gain_per_s = 5.0;

@@ -11,13 +11,6 @@ using hal::ExploreOutcome;
 using hal::ExplorePhase;
 using hal::ExploreReason;
 
-Vec3 p_law(const Vec3& x, const Vec3& goal, double gain_per_s, double max_speed) {
-  Vec3 v = gain_per_s * (goal - x);
-  const double n = v.norm();
-  if (n > max_speed && n > 0.0) v *= max_speed / n;
-  return v;
-}
-
 ExploreReason to_reason(BoxReason r) {
   switch (r) {
     case BoxReason::kOk: return ExploreReason::kNone;
@@ -41,6 +34,12 @@ ExplorePhase to_phase(FieldMode m) {
 }
 
 constexpr std::int32_t kReleaseFactor = 4;  // a contact ends after 4 x contact_debounce_ticks without touch
+
+// Exploring with the TCP in the field (to become explore.* parameters; tuned on the explore scenarios).
+constexpr double kTcpFieldGain = 5e-4;      // TCP v = -gain grad(Phi) (+ follow), m/s per (charge/m^2)
+constexpr double kTcpFollow = 1.0;          // x the fingertips' mean field velocity
+constexpr double kTcpFloorHeightM = 0.155;  // TCP floor above the box bottom (fingers ~0.13 m long)
+constexpr double kTipFloorHeightM = 0.025;  // fingertip-centre floor above the box bottom (tip radius 14 mm)
 
 bool is_exploring(ExplorePhase p) {
   return p == ExplorePhase::kExploring || p == ExplorePhase::kSmallReconfiguration ||
@@ -70,7 +69,11 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
     c.field.gain[k] = e.fingertip_gain;
     c.field.max_speed_m_s[k] = e.fingertip_max_speed_m_s;
   }
-  c.field.gain[kRcpTcp] = 0.0;  // the TCP follows its station (P law), not the field
+  // The TCP is a control point of the field (kTcpFieldGain), carries the fingers (follows their mean
+  // velocity) and stays above its floor; the fingertips stay above theirs.
+  c.field.gain[kRcpTcp] = kTcpFieldGain;
+  c.field.tcp_follow = kTcpFollow;
+  c.field.tcp_tangential_to_tips = false;
   c.field.max_speed_m_s[kRcpTcp] = e.tcp_max_speed_m_s;
   c.field.reconfiguration.stall_time_s = e.stall_time_s;
   c.field.reconfiguration.small_duration_s = e.small_duration_s;
@@ -172,6 +175,12 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         top = std::fmax(top, (box.centre_m + R * s.cwiseProduct(box.size_m)).z());
       }
       station_m_ = Vec3(box.centre_m.x(), box.centre_m.y(), top + params_.station_height_m);
+      double bottom = 1e9;
+      for (int i = 0; i < 8; ++i) {
+        const Vec3 s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
+        bottom = std::fmin(bottom, (box.centre_m + R * s.cwiseProduct(box.size_m)).z());
+      }
+      controller_.field().set_floors(bottom + kTcpFloorHeightM, bottom + kTipFloorHeightM);
       station_reached_ = false;
       field_started_ = true;
       const PotentialField& f = controller_.field();
@@ -252,21 +261,8 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
     x = k.position;
     palm = k.palm;
   }
-  const Vec3 tcp = x[kRcpTcp];
-  const double kp = params_.tcp_gain_per_s;
   for (bool& b : o.override_velocity) b = true;
   const double elapsed = to_seconds(tick.now_ns - phase_start_ns_);
-  // The arm must not press a touching fingertip into the object: the TCP velocity loses its component
-  // into the surface at every fingertip contact of the last tick (the field does the same for the tips).
-  auto tcp_tangential = [&](Vec3 v) {
-    if (!have_out_) return v;
-    for (const ContactEstimate& ce : out_.contacts) {
-      if (!ce.valid) continue;
-      const double into = v.dot(ce.normal);
-      if (into < 0.0) v -= into * ce.normal;
-    }
-    return v;
-  };
 
   switch (phase_) {
     case ExplorePhase::kIdle:
@@ -278,11 +274,7 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
     case ExplorePhase::kExhausted: {
       o.run_field = true;
       for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) o.override_velocity[f] = false;
-      o.velocity_m_s[kRcpTcp] = tcp_tangential(p_law(tcp, station_m_, kp, params_.tcp_max_speed_m_s));
-      if (!station_reached_ && (tcp - station_m_).norm() <= params_.approach_tolerance_m) {
-        station_reached_ = true;
-        controller_.field().set_home(x);
-      }
+      o.override_velocity[kRcpTcp] = false;  // the TCP follows the field (floors, follow: see configure)
       break;
     }
     case ExplorePhase::kApproach:

@@ -19,10 +19,11 @@
 //
 // Modes (ExploreCommand::mode):
 //   kStart       the box is checked (empty, inverted, outside explore.workspace_* -> rejected with the
-//                reason); the field is laid over it. The TCP goes to its station (station_height_m above
-//                the box top, over its centre) by a P law and stays there; the fingertips follow the field
-//                (field descent, contact insertion, consumption, tangential motion in contact, small and
-//                large reconfigurations). The reconfiguration home is taken when the TCP reaches the station.
+//                reason); the field is laid over it. The TCP and the fingertips follow the field (field
+//                descent, contact insertion, consumption, tangential motion in contact, small and large
+//                reconfigurations); the TCP also follows the fingertips' mean velocity and stays above a
+//                floor (kTcpFloorHeightM over the box bottom; tips above kTipFloorHeightM), see
+//                hand_module.cpp. The reconfiguration home is the configuration at the Start.
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
 //   kExecute     the affordance is checked and executed by AffordanceExecution
 //                (firmware/runtime/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,

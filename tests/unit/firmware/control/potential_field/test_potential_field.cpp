@@ -216,6 +216,16 @@ TEST_F(PotentialFieldTest, TcpFollowsTheFingertipsMeanAndNeverPressesATouchingTi
   EXPECT_GE(touch.velocity_m_s[0].z(), -1e-12);
   EXPECT_GE(touch.velocity_m_s[kRcpTcp].z(), -1e-12);
   EXPECT_GT(touch.velocity_m_s[kRcpTcp].x(), 1e-5);
+  // tcp_tangential_to_tips off: the TCP may move into the touching tip's surface (the finger flexes).
+  c.tcp_tangential_to_tips = false;
+  c.gain[kRcpTcp] = 1e-3;  // the TCP's own pull is down into the plane
+  ASSERT_EQ(field->configure(c), Status::kOk);
+  ASSERT_EQ(field->add_source(Vec3(0.05, 0.0, -0.02), 0.05, SourceKind::kUserAttractor), Status::kOk);
+  ASSERT_EQ(field->start(), Status::kOk);
+  (void)field->step(next(), inputs(x));
+  const PotentialFieldOutputs flex = field->step(next(), in);
+  EXPECT_GE(flex.velocity_m_s[0].z(), -1e-12);   // the tip itself stays tangential
+  EXPECT_LT(flex.velocity_m_s[kRcpTcp].z(), 0.0);  // the TCP still descends
   // Off (the default): the TCP's velocity does not depend on the tips.
   ASSERT_EQ(field->configure(plain()), Status::kOk);
   EXPECT_EQ(field->config().tcp_follow, 0.0);

@@ -128,6 +128,7 @@ SequencerConfig sequencer_config(const Params& p) {
   c.close_timeout_s = p.sequencer.close_timeout_s;
   c.visual_servo_enabled = p.servo.enabled;
   c.refine_timeout_s = p.servo.refine_timeout_s;
+  c.refine_standoff_m = p.servo.refine_standoff_m;
   return c;
 }
 

@@ -144,6 +144,7 @@ constexpr ParamDesc kTable[] = {
 
     GK_PARAM(servo.enabled, "", 0, 1, "refine the grasp pose with the visual servo before closing"),
     GK_PARAM(servo.refine_timeout_s, "s", 0.1, 120, "refine step timeout"),
+    GK_PARAM(servo.refine_standoff_m, "m", 0, 0.2, "pinch: the approach stops this short of the grasp pose; the refine aligns there, then goes in (0: refine at the grasp pose)"),
     GK_PARAM(servo.gain_at_goal, "1/s", 0.01, 50, "servo gain at zero error"),
     GK_PARAM(servo.gain_far, "1/s", 0.01, 50, "servo gain far from the goal"),
     GK_PARAM(servo.gain_slope, "1/(s m)", 0, 10000, "gain slope at zero error"),

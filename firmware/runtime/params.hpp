@@ -144,6 +144,7 @@ struct SequencerParams {
 struct ServoParams {
   bool enabled = false;                    // refine with the visual servo between approach and close
   double refine_timeout_s = 5.0;           // sequencer: refine step timeout
+  double refine_standoff_m = 0.06;         // pinch: the approach stops this short; refine aligns there, then goes in
   double gain_at_goal = 1.5;               // 1/s
   double gain_far = 4.0;                   // 1/s
   double gain_slope = 30.0;                // 1/(s m)

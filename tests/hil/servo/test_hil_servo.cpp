@@ -91,7 +91,7 @@ enum class Producer { kNone, kTruth, kCamera };
 
 struct ServoRun {
   ServoRun(bool servo, Producer producer, const TruthOptions& vo = {}, double duration_s = 12.0,
-           bool without_object = false) {
+           bool without_object = false, double refine_standoff_m = -1.0) {
     scenario = sim::load_scenario("servo-calib-error");
     if (without_object) {
       scenario.plant.objects.clear();  // the open-loop approach would put the jaws on the box
@@ -101,6 +101,7 @@ struct ServoRun {
     o.params = cell_params();
     EXPECT_FALSE(o.params.servo.enabled);  // off in the cell config
     o.params.servo.enabled = servo;
+    if (refine_standoff_m >= 0.0) o.params.servo.refine_standoff_m = refine_standoff_m;
     o.duration_s = duration_s;
     o.stop_at_outcome = false;
     o.hooks = &hooks;
@@ -132,7 +133,7 @@ struct ServoRun {
   double standoff_error_m() {
     const Eigen::Vector3d g = scenario.grasp.grasp.translation();
     const Eigen::Vector3d dir = (g - scenario.grasp.pre_grasp.translation()).normalized();
-    const Eigen::Vector3d standoff = g - fw().params().servo.enabled * 0.06 * dir;
+    const Eigen::Vector3d standoff = g - fw().params().servo.enabled * fw().params().servo.refine_standoff_m * dir;
     return (session->sim().plant().tcp_pose().translation() - standoff).norm();
   }
   double error_rad() {
@@ -239,6 +240,25 @@ TEST_P(HilServoConverges, ToWithin3mmAnd2degIn3sThenPicks) {
 INSTANTIATE_TEST_SUITE_P(Vision, HilServoConverges,
                          ::testing::Values(ServoCase{"clean", 0.0, 0.0}, ServoCase{"drops10_latency50ms", 0.10, 0.050}),
                          [](const auto& p) { return std::string(p.param.name); });
+
+// servo.refine_standoff_m reaches the sequencer: an 80 mm standoff stops the approach 80 mm short (within the
+// open-loop error), stage 1 aims there, and the grasp still converges and picks.
+TEST(HilServo, RefineStandoffIsAParameter) {
+  ServoRun run(true, Producer::kTruth, {}, 12.0, false, 0.08);
+  ASSERT_TRUE(run.step_until(fw::SequencerPhase::kRefine));
+  const fw::SequencerOutput& s = run.fw().topics().sequencer.latest();
+  EXPECT_EQ(s.refine.stage, 1);
+  EXPECT_NEAR(s.refine.target_offset_m.norm(), 0.08, 1e-9);
+  const double short_m = (run.session->sim().plant().tcp_pose().translation() - run.scenario.grasp.grasp.translation()).norm();
+  EXPECT_GT(short_m, 0.08 - 0.016);
+  EXPECT_LT(short_m, 0.08 + 0.016);
+  EXPECT_LT(run.standoff_error_m(), 0.016);
+  run.step_while(fw::SequencerPhase::kRefine);
+  EXPECT_EQ(run.phase(), fw::SequencerPhase::kClose);
+  EXPECT_LE(run.error_m(), 0.003);
+  const sim::HilResult r = run.finish();
+  EXPECT_EQ(r.outcome, hal::GraspOutcome::kStable) << r.reason_name;
+}
 
 // The real vision pipeline: the plant rendered by the stereo head, markers tracked by host/vision.
 TEST(HilServo, RealVisionPipelineConvergesToo) {

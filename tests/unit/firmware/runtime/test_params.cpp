@@ -113,6 +113,16 @@ TEST(Params, ValidateNamesFieldAndReason) {
   EXPECT_STREQ(validate(p).field, "safety.arm_timeout_ms");
 
   p = Params{};
+  p.servo.refine_standoff_m = 0.25;
+  e = validate(p);
+  EXPECT_STREQ(e.field, "servo.refine_standoff_m");
+  EXPECT_STREQ(e.reason, "above maximum");
+  p.servo.refine_standoff_m = -0.01;
+  EXPECT_STREQ(validate(p).field, "servo.refine_standoff_m");
+  p.servo.refine_standoff_m = 0.0;  // refine straight at the grasp pose
+  EXPECT_TRUE(validate(p).ok());
+
+  p = Params{};
   p.gripper.max_current_a = -1;
   e = validate(p);
   EXPECT_STREQ(e.field, "gripper.max_current_a");

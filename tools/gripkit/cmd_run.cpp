@@ -3,7 +3,7 @@
 // the host link (ISO-TP on the host bus) and waits for the outcome. See docs/hil.md.
 //
 //   gripkit run --scenario pick-box --json out.json [--fault SPEC]... [--seed N] [--duration S]
-//               [--log-dir DIR] [--config FIRMWARE.json] [--progress S] [-q]
+//               [--log-dir DIR] [--config FIRMWARE.json] [--servo auto|on|off] [--progress S] [-q]
 //   gripkit run --list-scenarios | --list-faults
 // Exit status: 0 the run completed (whatever the grasp outcome; read the JSON), 1 run-time failure,
 // 2 bad input (unknown scenario, bad fault spec, refused firmware parameters...).
@@ -63,6 +63,7 @@ struct RunArgs {
   std::string json_out;
   std::string log_dir;
   std::string config;
+  std::string servo = "auto";
   double progress_s = 1.0;
   bool quiet = false;
   bool list_scenarios = false;
@@ -158,7 +159,10 @@ void run(const RunArgs& a) {
     const gk::fw::LoadResult r = gk::fw::load_params_file(config.c_str(), opt.params);
     if (!r.ok) throw UsageError(std::string("run: --config ") + config + ": " + r.message.data());
   }
-  gk::tools::enable_servo_for(scenario, opt.params);  // issue 6: camera scenarios refine with the servo
+  // issue 6: camera scenarios refine with the servo, unless --config or --servo says otherwise.
+  if (const std::string e = gk::tools::apply_servo_mode(a.servo, !a.config.empty(), scenario, opt.params); !e.empty()) {
+    throw UsageError("run: " + e);
+  }
   opt.sim.seed = a.seed;
   opt.sim.log_dir = a.log_dir;
   opt.duration_s = a.duration;
@@ -264,6 +268,7 @@ void run(const RunArgs& a) {
   j["plant_fault"] = session->sim().plant_faulted() ? session->sim().plant_fault() : "";
   j["warnings"] = session->sim().warnings();
   if (vision) j["vision"] = vision->to_json(true);
+  j["servo_enabled"] = opt.params.servo.enabled;
   if (servo_report) servo_report->write(j);
 
   std::ofstream out(a.json_out);
@@ -299,6 +304,9 @@ void add_run(CLI::App& app) {
   cmd->add_option("--log-dir", a->log_dir, "write every bus as a candump -L log DIR/<bus>.log");
   cmd->add_option("--config", a->config, "firmware parameters (JSON, as gripkit-fw --config; default: "
                   "$GRIPKIT_FIRMWARE_CONFIG or config/firmware/sim-cell.json)");
+  cmd->add_option("--servo", a->servo, "visual servo: auto (on for camera scenarios with a grasp, unless --config "
+                  "is given: then its servo.enabled), on, off (e.g. the open-loop baseline)")
+      ->type_name("auto|on|off");
   cmd->add_option("--progress", a->progress_s, "progress line every S virtual seconds (0: none)");
   cmd->add_flag("--no-grasp", a->no_grasp, "bring up and reset only; do not send the scenario's grasp");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress or summary output");

@@ -8,6 +8,20 @@ void enable_servo_for(const sim::Scenario& scenario, fw::Params& params) {
   if (scenario.camera.present && scenario.grasp.present) params.servo.enabled = true;
 }
 
+std::string apply_servo_mode(const std::string& mode, bool explicit_config, const sim::Scenario& scenario,
+                             fw::Params& params) {
+  if (mode == "on") {
+    params.servo.enabled = true;
+  } else if (mode == "off") {
+    params.servo.enabled = false;
+  } else if (mode == "auto") {
+    if (!explicit_config) enable_servo_for(scenario, params);
+  } else {
+    return "--servo: '" + mode + "' is not one of auto, on, off";
+  }
+  return "";
+}
+
 ServoReport::ServoReport(sim::HilSession& session) : session_(session) {
   previous_ = session.loop().host_task();
   session.loop().set_host_task(this);

@@ -17,6 +17,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -29,6 +30,12 @@ namespace gk::tools {
 
 // Scenarios with a camera block and a grasp get the firmware's visual servo (params.servo.enabled).
 void enable_servo_for(const sim::Scenario& scenario, fw::Params& params);
+
+// gripkit run --servo MODE: "auto" (the default) = enable_servo_for() unless the firmware parameters came
+// from an explicit --config (then its servo.enabled stands); "on" / "off" force the servo either way (the
+// open-loop baseline of a camera scenario: --servo off). Returns "" or a one-line error naming the mode.
+std::string apply_servo_mode(const std::string& mode, bool explicit_config, const sim::Scenario& scenario,
+                             fw::Params& params);
 
 class ServoReport final : public sim::HostTask {
  public:

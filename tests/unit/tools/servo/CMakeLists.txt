@@ -1,0 +1,4 @@
+# gripkit run --servo: which firmware servo setting a camera scenario runs with (auto / on / off, explicit --config).
+if(TARGET gk_servo_report)
+  gk_test(test_servo_mode SOURCES test_servo_mode.cpp DEPS gk_servo_report LABELS tools)
+endif()

@@ -7,8 +7,9 @@
 //   gripkit vision --camera unix:/tmp/gk-cam --scenario servo-calib-error --record DIR   (frames -> PNGs)
 //
 // Calibration: --calibration FILE (host/vision/stereo_calibration.hpp JSON), else the scenario's camera block.
-// Target pose (flange, arm base frame): --target x,y,z,qw,qx,qy,qz, else the scenario's grasp (as gripkit
-// run sends it). Clock: the firmware - CLOCK_MONOTONIC offset from StatusReport receive times (the largest
+// Target pose (flange, arm base frame): --target x,y,z,qw,qx,qy,qz; else, for a scenario whose camera block
+// has object_markers, the measured object pose (object constellation) * the planned object->grasp transform
+// (as gripkit run's producer: "target_source": "object-markers"); else the scenario's grasp. Clock: the firmware - CLOCK_MONOTONIC offset from StatusReport receive times (the largest
 // of the last 64, the least delayed); capture times of DIR frames are start + index / --rate.
 // Exit: 0 done, 2 bad input (unknown source, calibration refused with the field named), 1 I/O failure.
 #include <algorithm>
@@ -113,7 +114,10 @@ json pose_json(const gk::hal::Pose& p) {
 
 class Sender {
  public:
-  Sender(const std::string& spec, const gk::hal::Pose& target) : target_(target) {
+  // object_from_target set: the target is the measured object pose * object_from_target (frames without the
+  // object constellation send nothing); else the fixed `target`.
+  Sender(const std::string& spec, const gk::hal::Pose& target, std::optional<Eigen::Isometry3d> object_from_target)
+      : target_(target), object_from_target_(object_from_target) {
     if (spec.rfind("host=", 0) != 0) throw UsageError("vision: --bus: expected host=URI");
     gk::hal::BusOptions o;
     o.name = "host";
@@ -141,7 +145,8 @@ class Sender {
       ++no_clock_;
       return false;
     }
-    const auto m = gk::host::to_measurement(r, capture_mono_ns + *offset_, target_);
+    const auto m = object_from_target_ ? gk::host::to_measurement(r, capture_mono_ns + *offset_, *object_from_target_)
+                                       : gk::host::to_measurement(r, capture_mono_ns + *offset_, target_);
     if (m && client_->send(*m)) ++sent_;
     return true;
   }
@@ -151,6 +156,7 @@ class Sender {
 
  private:
   gk::hal::Pose target_;
+  std::optional<Eigen::Isometry3d> object_from_target_;
   gk::hal::OpenedBus opened_;
   std::unique_ptr<gk::sim::HostLinkClient> client_;
   gk::TimeNs last_status_ = -1;
@@ -189,10 +195,9 @@ void run_vision(const VisionArgs& a) {
   if (const std::string e = gk::host::check_pipeline_calibration(calib); !e.empty()) {
     throw UsageError("vision: calibration refused: " + e);
   }
-  gk::host::VisionPipeline pipeline(calib);
-
   gk::hal::Pose target;
   bool have_target = false;
+  std::optional<Eigen::Isometry3d> object_from_target;  // measured-object target (scenario object markers)
   if (!a.target.empty()) {
     target = parse_target(a.target);
     have_target = true;
@@ -200,11 +205,15 @@ void run_vision(const VisionArgs& a) {
     const gk::sim::Plant plant(scenario->plant);
     target = gk::sim::grasp_command_for(*scenario, plant, 1).grasp;
     have_target = true;
+    object_from_target = gk::tools::planned_object_from_target(*scenario, target);
   }
+  // The object constellation is searched when the target comes from it (as gripkit run's producer does).
+  gk::host::VisionPipeline pipeline(calib, object_from_target ? gk::tools::pipeline_config_for(*scenario)
+                                                              : gk::host::VisionPipelineConfig{});
   std::unique_ptr<Sender> sender;
   if (!a.bus.empty()) {
     if (!have_target) throw UsageError("vision: --bus needs a target: --target or a --scenario with a grasp");
-    sender = std::make_unique<Sender>(a.bus, target);
+    sender = std::make_unique<Sender>(a.bus, target, object_from_target);
   }
 
   // Source.
@@ -282,6 +291,10 @@ void run_vision(const VisionArgs& a) {
     if (r.ok) {
       fj["hand"] = pose_json(gk::host::to_hal_pose(r.base_from_hand));
       fj["quality"] = r.quality;
+      if (r.object_measured) {
+        fj["object"] = pose_json(gk::host::to_hal_pose(r.base_from_object));
+        if (object_from_target) fj["target"] = pose_json(gk::host::to_hal_pose(r.base_from_object * *object_from_target));
+      }
       fj["markers_used"] = r.markers_used;
       fj["fit_rms_mm"] = 1e3 * r.fit_rms_m;
       fj["sent"] = sent;
@@ -330,6 +343,7 @@ void run_vision(const VisionArgs& a) {
   j["sent"] = sender ? sender->sent() : 0;
   j["no_clock"] = sender ? sender->no_clock() : 0;
   if (have_target) j["target"] = pose_json(target);
+  j["target_source"] = !a.target.empty() ? "--target" : object_from_target ? "object-markers" : have_target ? "grasp" : "none";
   j["per_frame"] = frames;
   if (!a.json_out.empty()) {
     std::ofstream out(a.json_out);

@@ -123,6 +123,7 @@ const sim::Scenario& require_camera(const sim::Scenario& s) {
   if (!s.camera.present) throw std::invalid_argument("scenario " + s.name + ": no camera block (vision needs one)");
   return s;
 }
+}  // namespace
 
 host::VisionPipelineConfig pipeline_config_for(const sim::Scenario& s) {
   host::VisionPipelineConfig p;
@@ -131,7 +132,16 @@ host::VisionPipelineConfig pipeline_config_for(const sim::Scenario& s) {
   }
   return p;
 }
-}  // namespace
+
+std::optional<Eigen::Isometry3d> planned_object_from_target(const sim::Scenario& s, const hal::Pose& grasp) {
+  if (s.camera.object_markers.empty() || !s.grasp.present) return std::nullopt;
+  for (const auto& o : s.plant.objects) {
+    if (o.name != s.grasp.object) continue;
+    const Eigen::Isometry3d base_from_object0 = s.plant.arm.base_pose.inverse() * o.pose;
+    return base_from_object0.inverse() * host::from_hal_pose(grasp);
+  }
+  return std::nullopt;
+}
 
 VisionProducer::VisionProducer(const sim::Scenario& scenario, const sim::Plant& plant, const VisionFaults& faults,
                                std::uint64_t seed)
@@ -323,11 +333,7 @@ std::unique_ptr<VisionProducer> attach_vision(sim::HilSession& session, const Vi
     p->set_target(session.grasp_command().grasp);
     if (p->has_object_markers()) {
       // The plan: grasp pose relative to the object's initial (scenario) pose; fixed for the run.
-      for (const auto& o : s.plant.objects) {
-        if (o.name != s.grasp.object) continue;
-        const Eigen::Isometry3d base_from_object0 = s.plant.arm.base_pose.inverse() * o.pose;
-        p->set_object_from_target(base_from_object0.inverse() * host::from_hal_pose(session.grasp_command().grasp));
-      }
+      if (const auto t = planned_object_from_target(s, session.grasp_command().grasp)) p->set_object_from_target(*t);
     }
   }
   p->attach(session.loop());

@@ -68,6 +68,12 @@ int parse_vision_fault(const std::string& spec, VisionFaults& faults, std::strin
 // (base_from_left relative to the arm base).
 sim::StereoCameraConfig camera_config_for(const sim::Scenario& scenario, std::uint64_t seed);
 host::StereoCalibration calibration_for(const sim::Scenario& scenario, const sim::StereoCameraConfig& camera);
+// The pipeline for a scenario's camera block: the wrist constellation, plus the object constellation when
+// the block has object_markers.
+host::VisionPipelineConfig pipeline_config_for(const sim::Scenario& scenario);
+// The planned grasp in the grasp object's frame: (base_from_object at the object's INITIAL scenario pose)^-1
+// * grasp (flange, base frame). Empty without object_markers, a grasp, or the named object.
+std::optional<Eigen::Isometry3d> planned_object_from_target(const sim::Scenario& scenario, const hal::Pose& grasp);
 
 struct VisionTrackSample {
   double t_s = 0.0;            // capture, plant time

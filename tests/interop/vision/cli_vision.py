@@ -44,6 +44,14 @@ with tempfile.TemporaryDirectory() as tmp:
     xs = [f["hand"]["position_m"] for f in ok]
     spread = max(max(abs(a[i] - b[i]) for i in range(3)) for a in xs for b in xs) if xs else 1.0
     check(spread < 0.01, f"socket: hand positions spread {spread:.4f} m")
+    # servo-calib-error has object markers: the target is the measured object pose * the planned
+    # object->grasp transform, within a few mm of the planned grasp (the box has not moved).
+    check(s["target_source"] == "object-markers", f"socket: target_source {s['target_source']}")
+    planned = s["target"]["position_m"]
+    for f in ok:
+        check("object" in f and "target" in f, f"socket frame {f['frame']}: no object / target")
+        e = max(abs(f["target"]["position_m"][i] - planned[i]) for i in range(3))
+        check(e < 0.004, f"socket frame {f['frame']}: measured target {e * 1e3:.2f} mm off the planned grasp")
 
     # Re-read from the directory; break one left image and remove one right image.
     names = sorted(n for n in os.listdir(rec) if n.startswith("left_"))

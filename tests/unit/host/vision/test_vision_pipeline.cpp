@@ -370,8 +370,10 @@ TEST(VisionPipeline, ObjectMarkerCentresAreUnbiased) {
   VisionPipeline pipe(calib, pc);
   const Eigen::Isometry3d left_from_world = cfg.world_from_left.inverse();
   constexpr int kFrames = 12;
-  std::array<Eigen::Vector3d, 3> err3{};
-  std::array<Eigen::Vector4d, 3> err_px{};
+  std::array<Eigen::Vector3d, 3> err3;
+  std::array<Eigen::Vector4d, 3> err_px;
+  for (auto& e : err3) e.setZero();  // Eigen does not zero on {}
+  for (auto& e : err_px) e.setZero();
   double ang = 0.0;
   for (int k = 0; k < kFrames; ++k) {
     const sim::StereoFrame f = cam.render(plant, 0.0);

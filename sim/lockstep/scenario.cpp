@@ -536,7 +536,7 @@ void read_grasp(const Reader& r, Scenario& s) {
 
 void read_camera(const Reader& r, Scenario& s) {
   r.expect_object({"eye", "target", "width", "height", "fx", "fy", "cx", "cy", "baseline_m", "rate_hz",
-                   "blur_sigma_px", "exposure_sigma", "noise_sigma", "object_markers", "object_marker_radius_m"});
+                   "blur_sigma_px", "exposure_sigma", "noise_sigma", "object_markers", "object_marker_radius_m", "draw_arm"});
   CameraSpec& c = s.camera;
   c.present = true;
   if (r.has("eye")) {
@@ -567,6 +567,7 @@ void read_camera(const Reader& r, Scenario& s) {
   r.opt("exposure_sigma", c.exposure_sigma, 0.0, 1.0);
   r.opt("noise_sigma", c.noise_sigma, 0.0, 100.0);
   r.opt("object_marker_radius_m", c.object_marker_radius_m, 0.003, 0.05);
+  r.opt("draw_arm", c.draw_arm);
   if (r.has("object_markers")) {
     const Reader m = r.at("object_markers");
     if (s.grasp.object.empty()) m.fail("needs grasp.object (the markers sit on the grasp object)");

@@ -104,6 +104,7 @@ struct CameraSpec {
   // orange, magenta and violet balls of radius object_marker_radius_m fixed to grasp.object; empty = none.
   std::vector<Eigen::Vector3d> object_markers;
   double object_marker_radius_m = 0.012;
+  bool draw_arm = false;  // coarse arm links in the images (sim::StereoCameraConfig::draw_arm)
 };
 
 struct Scenario {

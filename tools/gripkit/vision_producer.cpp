@@ -83,6 +83,7 @@ sim::StereoCameraConfig camera_config_for(const sim::Scenario& s, std::uint64_t 
   cfg.exposure_sigma = c.exposure_sigma;
   cfg.noise_sigma = c.noise_sigma;
   cfg.seed = seed;
+  cfg.draw_arm = c.draw_arm;
   if (!c.object_markers.empty()) {
     int index = -1;
     for (std::size_t i = 0; i < s.plant.objects.size(); ++i) {

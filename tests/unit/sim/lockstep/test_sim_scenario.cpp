@@ -221,6 +221,9 @@ TEST(SimScenario, CameraObjectMarkersAreOptionalAndChecked) {
   EXPECT_NEAR(s.camera.object_markers[2].z(), 0.06, 1e-12);
   EXPECT_DOUBLE_EQ(s.camera.object_marker_radius_m, 0.015);
   EXPECT_TRUE(parse_scenario(R"({"camera": {}})", "y.json").camera.object_markers.empty());
+  EXPECT_FALSE(parse_scenario(R"({"camera": {}})", "y.json").camera.draw_arm);
+  EXPECT_TRUE(parse_scenario(R"({"camera": {"draw_arm": true}})", "y.json").camera.draw_arm);
+  EXPECT_NE(error_of(R"({"camera": {"draw_arm": 1}})").find("camera.draw_arm"), std::string::npos);
   EXPECT_EQ(error_of(R"({"camera": {"object_markers": [[0, 0, 0], [0, 0, 1], [1, 0, 0]]}})"),
             "x.json: camera.object_markers: needs grasp.object (the markers sit on the grasp object)");
   EXPECT_NE(error_of(R"({"objects": [{"name": "b", "sphere": 0.04}], "grasp": {"object": "b", "pre_grasp": {}, "grasp": {}},

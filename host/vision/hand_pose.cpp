@@ -10,10 +10,10 @@ namespace gk::host {
 Constellation default_constellation() {
   Constellation c;
   c.markers = {
-      {"red", Eigen::Vector3d(0.0, 0.07, 0.0), 0.02, red_marker_config()},
-      {"green", Eigen::Vector3d(0.08, 0.05, 0.0), 0.015, green_marker_config()},
-      {"blue", Eigen::Vector3d(-0.08, 0.05, 0.0), 0.015, blue_marker_config()},
-      {"yellow", Eigen::Vector3d(0.0, 0.09, -0.08), 0.015, yellow_marker_config()},
+      {"red", Eigen::Vector3d(0.028, -0.106, 0.02), 0.02, red_marker_config()},
+      {"green", Eigen::Vector3d(0.07, 0.0, -0.025), 0.015, green_marker_config()},
+      {"blue", Eigen::Vector3d(0.106, 0.028, 0.02), 0.015, blue_marker_config()},
+      {"yellow", Eigen::Vector3d(-0.023, -0.087, -0.025), 0.015, yellow_marker_config()},
   };
   return c;
 }

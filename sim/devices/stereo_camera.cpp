@@ -219,9 +219,9 @@ cv::Mat sensor(const cv::Mat& ideal, double gain, const StereoCameraConfig& c, N
 
 std::vector<FlangeMarker> default_flange_markers() {
   return {
-      {Eigen::Vector3d(0.08, 0.05, 0.0), 0.015, cv::Scalar(40, 190, 40)},     // green
-      {Eigen::Vector3d(-0.08, 0.05, 0.0), 0.015, cv::Scalar(220, 50, 40)},    // blue
-      {Eigen::Vector3d(0.0, 0.09, -0.08), 0.015, cv::Scalar(40, 210, 220)},   // yellow
+      {Eigen::Vector3d(0.07, 0.0, -0.025), 0.015, cv::Scalar(40, 190, 40)},     // green
+      {Eigen::Vector3d(0.106, 0.028, 0.02), 0.015, cv::Scalar(220, 50, 40)},    // blue
+      {Eigen::Vector3d(-0.023, -0.087, -0.025), 0.015, cv::Scalar(40, 210, 220)},  // yellow
   };
 }
 

@@ -41,8 +41,9 @@ struct FlangeMarker {
   cv::Scalar colour{0, 0, 0};  // BGR
 };
 
-// The default constellation beside the plant's red ball (offset (0, 0.07, 0), r 0.02): green, blue and
-// yellow balls 8..12 cm from it, not coplanar with the flange origin.
+// The default constellation beside the plant's red ball (offset (0.028, -0.106, 0.02), r 0.02): green, blue
+// and yellow balls on the side of the wrist away from the wrist links (so the coarse arm links hide none from
+// the servo-calib-error camera), at flange heights -0.025 and +0.02 m (not coplanar).
 std::vector<FlangeMarker> default_flange_markers();
 
 // A ball fixed to a plant object (object frame), drawn by the camera only: the object-marker

@@ -143,7 +143,7 @@ enum class ToolKind { kGripper, kHand, kNone };
 
 // A red ball on the wrist for the stereo camera.
 struct WristMarkerConfig {
-  Eigen::Vector3d offset_in_flange = Eigen::Vector3d(0.0, 0.07, 0.0);  // m, in DH frame 6
+  Eigen::Vector3d offset_in_flange = Eigen::Vector3d(0.028, -0.106, 0.02);  // m, in DH frame 6
   double radius_m = 0.02;
 };
 

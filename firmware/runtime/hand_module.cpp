@@ -36,10 +36,6 @@ ExplorePhase to_phase(FieldMode m) {
 constexpr std::int32_t kReleaseFactor = 4;  // a contact ends after 4 x contact_debounce_ticks without touch
 
 // Exploring with the TCP in the field (to become explore.* parameters; tuned on the explore scenarios).
-constexpr double kTcpFieldGain = 5e-4;      // TCP v = -gain grad(Phi) (+ follow), m/s per (charge/m^2)
-constexpr double kTcpFollow = 1.0;          // x the fingertips' mean field velocity
-constexpr double kTcpFloorHeightM = 0.155;  // TCP floor above the box bottom (fingers ~0.13 m long)
-constexpr double kTipFloorHeightM = 0.025;  // fingertip-centre floor above the box bottom (tip radius 14 mm)
 
 bool is_exploring(ExplorePhase p) {
   return p == ExplorePhase::kExploring || p == ExplorePhase::kSmallReconfiguration ||
@@ -69,10 +65,10 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
     c.field.gain[k] = e.fingertip_gain;
     c.field.max_speed_m_s[k] = e.fingertip_max_speed_m_s;
   }
-  // The TCP is a control point of the field (kTcpFieldGain), carries the fingers (follows their mean
+  // The TCP is a control point of the field (explore.tcp_field_gain), carries the fingers (follows their mean
   // velocity) and stays above its floor; the fingertips stay above theirs.
-  c.field.gain[kRcpTcp] = kTcpFieldGain;
-  c.field.tcp_follow = kTcpFollow;
+  c.field.gain[kRcpTcp] = e.tcp_field_gain;
+  c.field.tcp_follow = e.tcp_follow;
   c.field.tcp_tangential_to_tips = false;
   c.field.max_speed_m_s[kRcpTcp] = e.tcp_max_speed_m_s;
   c.field.reconfiguration.stall_time_s = e.stall_time_s;
@@ -103,7 +99,6 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
   status_dirty_ = true;
   last_status_ns_ = 0;
   field_started_ = false;
-  station_reached_ = false;
   have_out_ = false;
   out_ = PotentialFieldControllerOutputs{};
   small_base_ = large_base_ = contacts_base_ = 0;
@@ -168,20 +163,13 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         if (is_exploring(phase_)) enter(ExplorePhase::kIdle, tick);
         return reject(c.id, to_reason(r.reason));
       }
-      double top = -1e9;
       const Mat3 R = box.orientation.normalized().toRotationMatrix();
-      for (int i = 0; i < 8; ++i) {
-        const Vec3 s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
-        top = std::fmax(top, (box.centre_m + R * s.cwiseProduct(box.size_m)).z());
-      }
-      station_m_ = Vec3(box.centre_m.x(), box.centre_m.y(), top + params_.station_height_m);
       double bottom = 1e9;
       for (int i = 0; i < 8; ++i) {
         const Vec3 s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
         bottom = std::fmin(bottom, (box.centre_m + R * s.cwiseProduct(box.size_m)).z());
       }
-      controller_.field().set_floors(bottom + kTcpFloorHeightM, bottom + kTipFloorHeightM);
-      station_reached_ = false;
+      controller_.field().set_floors(bottom + params_.tcp_floor_height_m, bottom + params_.tip_floor_height_m);
       field_started_ = true;
       const PotentialField& f = controller_.field();
       small_base_ = f.observer().small_count();

@@ -22,8 +22,8 @@
 //                reason); the field is laid over it. The TCP and the fingertips follow the field (field
 //                descent, contact insertion, consumption, tangential motion in contact, small and large
 //                reconfigurations); the TCP also follows the fingertips' mean velocity and stays above a
-//                floor (kTcpFloorHeightM over the box bottom; tips above kTipFloorHeightM), see
-//                hand_module.cpp. The reconfiguration home is the configuration at the Start.
+//                floor (explore.tcp_floor_height_m over the box bottom; tips above
+//                explore.tip_floor_height_m); TCP gain explore.tcp_field_gain, follow explore.tcp_follow. The reconfiguration home is the configuration at the Start.
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
 //   kExecute     the affordance is checked and executed by AffordanceExecution
 //                (firmware/runtime/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,
@@ -116,8 +116,6 @@ class HandModule final : public Module {
   bool status_dirty_ = true;
   TimeNs last_status_ns_ = 0;
   bool field_started_ = false;
-  bool station_reached_ = false;
-  Vec3 station_m_ = Vec3::Zero();
   TimeNs phase_start_ns_ = 0;
   PotentialFieldControllerOutputs out_{};
   bool have_out_ = false;

@@ -178,7 +178,10 @@ struct ExploreParams {
                                            // fingertip motion, the arm mainly carries the TCP
   double joint_kp_nm_per_rad = 0.5;        // hand joint PD on the VMC reference
   double joint_kd_nm_s_per_rad = 0.005;    // (the velocity is a finite difference at the hand rate: keep small)
-  double station_height_m = 0.03;          // exploring: TCP held this far above the box top, over its centre
+  double tcp_field_gain = 5e-4;            // exploring: TCP v = -gain grad(Phi) (+ follow), m/s per (charge/m^2)
+  double tcp_follow = 1.0;                 // exploring: the TCP also moves with this x the tips' mean field velocity
+  double tcp_floor_height_m = 0.155;       // exploring: TCP floor above the box bottom (fingers ~0.13 m long)
+  double tip_floor_height_m = 0.025;       // exploring: fingertip-centre floor above the box bottom (tip r 14 mm)
   double tcp_gain_per_s = 2.0;             // P gain of the TCP towards its station / approach pose
   double tcp_max_speed_m_s = 0.05;
   double stall_time_s = 0.4;               // reconfiguration observer (firmware/control/reconfiguration.hpp)

@@ -8,55 +8,27 @@
 
 namespace gk::host {
 
+namespace {
+
+// The default detector with another hue band (OpenCV hue, 0..180) and dominant-channel mask.
+MarkerDetectorConfig hue_band(int hue_min, int hue_max, int dominant_channels) {
+  MarkerDetectorConfig c;
+  c.hue_min = hue_min;
+  c.hue_max = hue_max;
+  c.dominant_channels = dominant_channels;
+  return c;
+}
+
+}  // namespace
+
 MarkerDetectorConfig red_marker_config() { return MarkerDetectorConfig{}; }
 
-MarkerDetectorConfig green_marker_config() {
-  MarkerDetectorConfig c;
-  c.hue_min = 45;
-  c.hue_max = 75;
-  c.dominant_channels = 2;
-  return c;
-}
-
-MarkerDetectorConfig blue_marker_config() {
-  MarkerDetectorConfig c;
-  c.hue_min = 108;
-  c.hue_max = 130;
-  c.dominant_channels = 1;
-  return c;
-}
-
-MarkerDetectorConfig yellow_marker_config() {
-  MarkerDetectorConfig c;
-  c.hue_min = 22;
-  c.hue_max = 36;
-  c.dominant_channels = 6;
-  return c;
-}
-
-MarkerDetectorConfig orange_marker_config() {
-  MarkerDetectorConfig c;
-  c.hue_min = 11;
-  c.hue_max = 19;
-  c.dominant_channels = 4;
-  return c;
-}
-
-MarkerDetectorConfig magenta_marker_config() {
-  MarkerDetectorConfig c;
-  c.hue_min = 144;
-  c.hue_max = 162;
-  c.dominant_channels = 5;
-  return c;
-}
-
-MarkerDetectorConfig violet_marker_config() {
-  MarkerDetectorConfig c;
-  c.hue_min = 131;
-  c.hue_max = 141;
-  c.dominant_channels = 1;
-  return c;
-}
+MarkerDetectorConfig green_marker_config() { return hue_band(45, 75, 2); }
+MarkerDetectorConfig blue_marker_config() { return hue_band(108, 130, 1); }
+MarkerDetectorConfig yellow_marker_config() { return hue_band(22, 36, 6); }
+MarkerDetectorConfig orange_marker_config() { return hue_band(11, 19, 4); }
+MarkerDetectorConfig magenta_marker_config() { return hue_band(144, 162, 5); }
+MarkerDetectorConfig violet_marker_config() { return hue_band(131, 141, 1); }
 
 namespace {
 

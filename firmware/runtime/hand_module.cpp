@@ -71,6 +71,8 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
   c.field.tcp_follow = e.tcp_follow;
   c.field.tcp_tangential_to_tips = false;
   c.field.max_speed_m_s[kRcpTcp] = e.tcp_max_speed_m_s;
+  c.field.reconfiguration.stall_tcp_speed_m_s = e.stall_speed_m_s;
+  c.field.reconfiguration.stall_rcp_speed_m_s = e.stall_speed_m_s;
   c.field.reconfiguration.stall_time_s = e.stall_time_s;
   c.field.reconfiguration.small_duration_s = e.small_duration_s;
   c.field.speed_window_s = e.stall_window_s;

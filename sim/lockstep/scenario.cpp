@@ -580,7 +580,7 @@ void read_camera(const Reader& r, Scenario& s) {
 }
 
 void read_explore(const Reader& r, Scenario& s) {
-  r.expect_object({"object", "box", "steps", "interval_steps", "release_after_explore", "hold_s"});
+  r.expect_object({"object", "box", "steps", "step_s", "interval_steps", "release_after_explore", "hold_s"});
   ExploreSpec& e = s.explore;
   e.present = true;
   if (r.has("object")) e.object = r.at("object").string();
@@ -607,6 +607,7 @@ void read_explore(const Reader& r, Scenario& s) {
   e.box_size_m = Eigen::Vector3d(sz[0], sz[1], sz[2]);
   r.opt_uint("steps", e.steps, 10'000'000);
   r.opt_uint("interval_steps", e.interval_steps, 10'000'000);
+  r.opt("step_s", e.step_s, 0.001, 1.0);
   if (e.steps == 0) r.at("steps").fail("must be > 0");
   if (e.interval_steps == 0) r.at("interval_steps").fail("must be > 0");
   r.opt("release_after_explore", e.release_after_explore);

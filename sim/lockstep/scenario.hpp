@@ -74,13 +74,14 @@ struct GraspSpec {
 // Tactile exploration (issue 7; host side in tools/explore): the rough object box the host starts the
 // firmware's exploration with (base = world frame of the plant here: the arm base sits at the origin unless
 // robot.base_pose moves it; the host converts), the budget and the supervisor's interval in control steps
-// (hand-rate ticks), and whether the fixed object is released after exploration so a grasp can lift it.
+// (of step_s virtual seconds each: DESIGN 8E's T = 0.04 s), and whether the fixed object is released after exploration so a grasp can lift it.
 struct ExploreSpec {
   bool present = false;
   std::string object;                                     // object explored and grasped (may be empty)
   Eigen::Isometry3d box = Eigen::Isometry3d::Identity();  // box centre and axes, world frame
   Eigen::Vector3d box_size_m = Eigen::Vector3d::Zero();   // edge lengths along the box axes
   std::uint32_t steps = 2000;                             // exploration budget, control steps
+  double step_s = 0.04;                                   // one control step of the firmware-in-loop run, virtual s
   std::uint32_t interval_steps = 100;                     // between two attractor updates
   bool release_after_explore = false;                     // unfix the object before the grasp
   double hold_s = 2.0;                                    // lifted and held this long = success

@@ -58,6 +58,7 @@ nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& opti
   j["mode"] = to_string(r.mode);
   j["steps"] = r.steps;
   j["steps_run"] = r.steps_run;
+  j["step_s"] = r.step_s;
 
   const host::ExploreFlow& flow = *r.flow;
   const auto& cs = flow.contacts();

@@ -14,6 +14,8 @@
 namespace gk::explore {
 namespace {
 
+constexpr double kSettleS = 0.3;  // firmware mode: from Stop (and the release 50 ms after it) to Execute
+
 int explored_index(const sim::Scenario& s) {
   for (std::size_t i = 0; i < s.plant.objects.size(); ++i) {
     if (s.explore.object.empty() || s.plant.objects[i].name == s.explore.object) return static_cast<int>(i);
@@ -124,6 +126,7 @@ ExploreRunResult run_kinematic(const sim::Scenario& s, const ExploreRunOptions& 
                                        : "no executable face pair in the contact set";
   }
   r.outcome.hold_required_s = s.explore.hold_s;
+  r.step_s = o.kinematic_dt_s;
   r.sim_s = static_cast<double>(r.steps_run) * o.kinematic_dt_s;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.real_time_factor = r.wall_s > 0.0 ? r.sim_s / r.wall_s : 0.0;
@@ -149,6 +152,8 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
   r.object_pose_base = base_inv * oc.pose;
   host::ExploreFlowConfig fc = flow_config(s, o, base_inv);
   fc.prior_contacts = std::move(prior);
+  const double step_s = o.step_s.value_or(s.explore.step_s);
+  fc.settle_steps = static_cast<std::uint32_t>(std::max(1.0, std::ceil(kSettleS / step_s)));
   r.flow = std::make_shared<host::ExploreFlow>(fc);
 
   sim::SimulatorOptions so;
@@ -157,12 +162,12 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
   sim::FirmwareInLoop loop(simulator, sim::firmware_params_for(s, o.params));
   loop.set_hooks(o.hooks);
   ExploreTaskConfig tc;
-  tc.control_period_ns = from_seconds(o.control_period_s);
+  tc.control_period_ns = from_seconds(step_s);
   ExploreHostTask task(tc, *r.flow);
   loop.set_host_task(&task);
   sim::Plant& plant = simulator.plant();
 
-  const double budget_s = static_cast<double>(fc.steps + fc.settle_steps) * o.control_period_s;
+  const double budget_s = static_cast<double>(fc.steps + fc.settle_steps) * step_s;
   const TimeNs end_ns = from_seconds(o.duration_s.value_or(5.0 + budget_s + o.execute_timeout_s + s.explore.hold_s));
   double z0 = plant.object_pose(obj).translation().z();
   TimeNs held_since = -1;  // -1: not lifted and held now
@@ -283,6 +288,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
   const ObjectSurface surface(oc, oc.pose, base_inv);
   ground_truth(r, surface);
   r.firmware_ticks = loop.firmware_ticks();
+  r.step_s = step_s;
   r.sim_s = to_seconds(simulator.now());
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.real_time_factor = r.wall_s > 0.0 ? r.sim_s / r.wall_s : 0.0;

@@ -41,7 +41,7 @@ struct ExploreRunOptions {
   std::optional<std::uint64_t> seed;
   std::optional<std::uint32_t> steps;      // exploration budget override (control steps)
   std::optional<double> duration_s;        // virtual-time limit (default: bring-up + budget + execution)
-  double control_period_s = 0.003;         // kFirmware: one control step (the firmware's hand period)
+  std::optional<double> step_s;            // kFirmware: one control step, virtual s (default: the scenario's step_s)
   double kinematic_dt_s = 0.01;            // kKinematic: one control step (the kinematic studies' 10 ms)
   double lift_threshold_m = 0.02;
   double hold_drift_m = 0.01;
@@ -84,6 +84,7 @@ struct ExploreRunResult {
   ExploreMode mode = ExploreMode::kFirmware;
   std::uint32_t steps = 0;             // budget
   std::uint64_t steps_run = 0;         // control steps until Stop (or the end)
+  double step_s = 0.0;                 // virtual seconds per control step
   std::shared_ptr<host::ExploreFlow> flow;
   std::vector<SentCommand> sent;
   std::vector<ExploreStatusChange> status_changes;

@@ -15,6 +15,7 @@ namespace {
 struct ExploreCli {
   std::string mode = "firmware";
   std::optional<std::uint32_t> steps;
+  std::optional<double> step_s;
   std::string png;
   std::string prior;
 };
@@ -30,6 +31,9 @@ void add_run_explore_options(CLI::App* run) {
       ->check(CLI::IsMember({"firmware", "kinematic"}));
   run->add_option("--explore-steps", cli().steps, "explore scenarios: exploration budget in control steps")
       ->check(CLI::Range(1u, 10'000'000u));
+  run->add_option("--explore-step-s", cli().step_s, "explore scenarios, firmware mode: virtual seconds per control "
+                  "step (default: the scenario's explore.step_s, 0.04 = DESIGN 8E's T)")
+      ->check(CLI::Range(0.001, 1.0));
   run->add_option("--explore-png", cli().png, "explore scenarios: draw cloud, faces and chosen affordance to FILE")
       ->type_name("FILE");
   run->add_option("--explore-prior", cli().prior, "explore scenarios, firmware mode: 'kinematic' starts the host's "
@@ -46,6 +50,7 @@ void run_explore(const sim::Scenario& scenario, const fw::Params& params, const 
   o.params = params;
   o.seed = args.seed;
   o.steps = cli().steps;
+  o.step_s = cli().step_s;
   o.kinematic_prior = cli().prior == "kinematic";
   o.duration_s = args.duration_s;
   o.hooks = hooks;

@@ -5,6 +5,7 @@
 // Options it adds to `gripkit run`:
 //   --explore-mode firmware|kinematic   firmware in the loop (default) or the kinematic explorer
 //   --explore-steps N                   exploration budget in control steps (default: the scenario's)
+//   --explore-step-s S                  firmware mode: virtual seconds per control step (default: scenario)
 //   --explore-png FILE                  also draw the cloud, faces and chosen affordance
 //   --explore-prior kinematic           firmware mode: start the host's contact set with a kinematic run's
 // Errors: sim::ScenarioError/SimError become tools::UsageError (bad input) or tools::Failure.

@@ -110,8 +110,10 @@ TEST(HilExplore, SphereContactsLieOnTheSurfaceInTheBaseFrame) {
   EXPECT_LT(worst, 0.004);
   EXPECT_LT(sum / double(on_sphere), 0.0015);
   EXPECT_GE(st.contacts, 10u);
-  // Every contact inserted a repulsive source in the field.
-  EXPECT_EQ(rig.fw().hand_module().controller().field().repulsor_count(), st.contacts);
+  // Every contact inserted a repulsive source in the field (the module's own status: the last one the host
+  // received may be a tick older).
+  EXPECT_EQ(rig.fw().hand_module().controller().field().repulsor_count(), rig.fw().hand_module().status().contacts);
+  EXPECT_LE(st.contacts, rig.fw().hand_module().status().contacts);
   EXPECT_EQ(st.contacts_sent, host.contacts().size());
   EXPECT_EQ(st.contacts_dropped, 0u);
 }

@@ -38,6 +38,7 @@ ExploreRunOptions cell_options(AllocationCounter* hooks) {
   const fw::LoadResult lr = fw::load_params_file((kSource + "/config/firmware/sim-cell.json").c_str(), o.params);
   EXPECT_TRUE(lr.ok) << lr.message.data();
   o.hooks = hooks;
+  o.step_s = 0.003;  // one hand tick per control step: these runs are short (the scenarios' 0.04 s is the bench's)
   return o;
 }
 

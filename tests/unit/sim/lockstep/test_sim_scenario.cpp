@@ -190,9 +190,10 @@ TEST(SimScenario, ExploreSectionGivesBoxBudgetAndRelease) {
   const Scenario s = parse_scenario(R"({
     "objects": [{"name": "ball", "sphere": 0.04, "pose": {"xyz": [0.5, 0.1, 0.0]}, "fixed": true}],
     "explore": {"object": "ball", "box": {"xyz": [0.5, 0.1, 0.04], "rpy": [0, 0, 1.5707963], "size": [0.1, 0.09, 0.08]},
-                "steps": 500, "interval_steps": 50, "release_after_explore": true, "hold_s": 1.5}
+                "steps": 500, "step_s": 0.02, "interval_steps": 50, "release_after_explore": true, "hold_s": 1.5}
   })", "x.json");
   ASSERT_TRUE(s.explore.present);
+  EXPECT_DOUBLE_EQ(s.explore.step_s, 0.02);
   EXPECT_EQ(s.explore.object, "ball");
   EXPECT_NEAR(s.explore.box.translation().z(), 0.04, 1e-12);
   EXPECT_NEAR((s.explore.box.linear() * Eigen::Vector3d::UnitX()).y(), 1.0, 1e-6);
@@ -202,6 +203,9 @@ TEST(SimScenario, ExploreSectionGivesBoxBudgetAndRelease) {
   EXPECT_TRUE(s.explore.release_after_explore);
   EXPECT_DOUBLE_EQ(s.explore.hold_s, 1.5);
   EXPECT_FALSE(parse_scenario("{}", "y.json").explore.present);
+  EXPECT_DOUBLE_EQ(parse_scenario(R"({"explore": {"box": {"size": [0.1, 0.1, 0.1]}}})", "z.json").explore.step_s, 0.04);
+  EXPECT_NE(error_of(R"({"explore": {"box": {"size": [0.1, 0.1, 0.1]}, "step_s": 0}})").find("explore.step_s"),
+            std::string::npos);
 
   EXPECT_NE(error_of(R"({"explore": {"steps": 10}})").find("explore: needs a box"), std::string::npos);
   EXPECT_NE(error_of(R"({"explore": {"box": {"size": [0.1, 0, 0.1]}}})").find("explore.box.size: edges"), std::string::npos);

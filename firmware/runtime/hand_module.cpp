@@ -311,7 +311,18 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
   }
   (void)hand_->set_torques(tau);
   if (arm_ && params_.arm_enabled && phase_ != ExplorePhase::kIdle) {
-    topics_->arm_stream.publish(ArmStream{true, out_.arm_qdot, tick.now_ns}, tick.now_ns);
+    JointVec qd = out_.arm_qdot;
+    if (is_exploring(phase_)) {
+      // Anti wind-up: the trajectory integrates the stream into its own target. A blocked arm (hand resting on
+      // the object or the table) let that target run ahead of the measured joints, and the arm's stiff servo
+      // pressed the hand with the lead (ft-collision at 60-120 N). Pull the target back to the measured joints:
+      // a blocked arm then leads by |qdot| / gain only.
+      const TrajectoryOutput& tr = topics_->trajectory.latest();
+      if (tr.valid && tr.phase == TrajectoryPhase::kStreaming) {
+        qd += params_.arm_windup_gain_per_s * (in.arm_q - tr.q_target);
+      }
+    }
+    topics_->arm_stream.publish(ArmStream{true, qd, tick.now_ns}, tick.now_ns);
   }
 }
 

@@ -180,6 +180,7 @@ constexpr ParamDesc kTable[] = {
     GK_PARAM(explore.tip_floor_height_m, "m", 0, 1, "exploring: fingertip-centre floor above the box bottom"),
     GK_PARAM(explore.tcp_gain_per_s, "1/s", 0, 20, "TCP P gain towards its station or approach pose"),
     GK_PARAM(explore.tcp_max_speed_m_s, "m/s", 0.001, 0.5, "TCP speed limit"),
+    GK_PARAM(explore.arm_windup_gain_per_s, "1/s", 0, 100, "exploring: arm stream gain pulling the trajectory target to the measured joints"),
     GK_PARAM(explore.stall_speed_m_s, "m/s", 0, 0.1, "stall when the TCP and the mean fingertip speed are both below this"),
     GK_PARAM(explore.stall_time_s, "s", 0.01, 60, "stall time before a reconfiguration"),
     GK_PARAM(explore.stall_window_s, "s", 0, 5, "window of the displacement speeds of the stall test (0: per step)"),

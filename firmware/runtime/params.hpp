@@ -184,6 +184,8 @@ struct ExploreParams {
   double tip_floor_height_m = 0.025;       // exploring: fingertip-centre floor above the box bottom (tip r 14 mm)
   double tcp_gain_per_s = 2.0;             // P gain of the TCP towards its station / approach pose
   double tcp_max_speed_m_s = 0.05;
+  double arm_windup_gain_per_s = 10.0;     // exploring: the arm stream pulls the trajectory's target back to the
+                                           // measured joints (a blocked arm must not press the hand with the lead)
   double stall_speed_m_s = 0.006;          // stall: windowed TCP and mean fingertip speeds both below this
   double stall_time_s = 0.4;               // reconfiguration observer (firmware/control/reconfiguration.hpp)
   double small_duration_s = 0.5;

@@ -6,7 +6,7 @@ find_package(assimp REQUIRED CONFIG)
 # The translation units that include Simbody.h. Keep them few: the headers are heavy.
 set(GK_PLANT_SIMBODY_SOURCES plant.cpp plant_build.cpp plant_forces.cpp)
 gk_library(gk_sim_plant
-  SOURCES surface_mesh.cpp mesh_file.cpp objects.cpp ${GK_PLANT_SIMBODY_SOURCES}
+  SOURCES surface_mesh.cpp mesh_file.cpp objects.cpp ellipsoid_nearest.cpp ${GK_PLANT_SIMBODY_SOURCES}
   DEPS SimTKsimbody SimTKmath SimTKcommon assimp::assimp
   PUBLIC_DEPS gk_hal_base Eigen3::Eigen)
 # Simbody 3.7's headers do not compile as C++20 (ambiguous reversed operator== on its index types), and

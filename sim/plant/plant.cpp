@@ -204,6 +204,9 @@ Status Plant::step(double dt) noexcept {
     m.contact_probes->post_step(s);
   } catch (const std::exception& e) {
     m.fault = one_line(e.what());
+    const std::string cause = one_line(m.contact_probes->first_error());
+    if (!cause.empty() && m.fault.find(cause) == std::string::npos)
+      m.fault += " (contact force evaluation failed: " + cause + ")";
     return Status::kFault;
   } catch (...) {
     m.fault = "unknown exception in the integrator";

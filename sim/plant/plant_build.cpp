@@ -487,7 +487,7 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
           part.stiffness = oc.material.hertz_modulus_Pa;
           part.mesh = make_ellipsoid_mesh(s);
           t.kind = detail::TargetKind::kEllipsoid;
-          t.geometry = std::make_shared<ContactGeometry>(part.geometry);
+          t.size = to_vec3(s);
           t.bound_radius = s.maxCoeff();
           break;
         }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sim/plant/detail/model.hpp"
+#include "sim/plant/ellipsoid_nearest.hpp"
 
 namespace gk::sim::detail {
 
@@ -255,7 +256,13 @@ Vec3 ProbeContactForce::nearest(const Target& t, const Vec3& p, bool& inside, Un
       normal = UnitVec3(p - q);
       return q;
     }
-    case TargetKind::kEllipsoid:
+    case TargetKind::kEllipsoid: {  // not Simbody's: it throws for some points (ellipsoid_nearest.hpp)
+      const EllipsoidNearest e = nearest_point_on_ellipsoid(Eigen::Vector3d(t.size[0], t.size[1], t.size[2]),
+                                                            Eigen::Vector3d(p[0], p[1], p[2]));
+      inside = e.inside;
+      normal = UnitVec3(Vec3(e.normal.x(), e.normal.y(), e.normal.z()), true);
+      return Vec3(e.point.x(), e.point.y(), e.point.z());
+    }
     case TargetKind::kMesh:
       return t.geometry->findNearestPoint(p, inside, normal);
   }
@@ -362,6 +369,16 @@ Vec3 ProbeContactForce::friction(const Anchors& a, const ContactSample& c) const
 }
 
 void ProbeContactForce::calcForce(const State& s, Vector_<SpatialVec>& body_forces, Vector_<Vec3>&, Vector&) const {
+  try {
+    add_forces(s, body_forces);
+  } catch (const std::exception& e) {
+    // The integrator turns this into ever smaller steps and then "Unable to advance time": keep the cause.
+    if (first_error_.empty()) first_error_ = e.what();
+    throw;
+  }
+}
+
+void ProbeContactForce::add_forces(const State& s, Vector_<SpatialVec>& body_forces) const {
   const Anchors& a = anchors(s);
   for_each_contact(s, [&](const ContactSample& c) {
     const Target& t = targets_[static_cast<std::size_t>(c.target)];

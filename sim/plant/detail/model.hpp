@@ -160,8 +160,9 @@ struct Target {
   SimTK::MobilizedBodyIndex body;
   int slot = 0;  // index into the force element's body list
   SimTK::Transform X_BS;      // shape frame in the body frame
-  SimTK::Vec3 size = SimTK::Vec3(0);  // half extents (box), radius (sphere, x), (radius, radius, half length) (cylinder)
-  std::shared_ptr<const SimTK::ContactGeometry> geometry;  // ellipsoid and mesh queries
+  SimTK::Vec3 size = SimTK::Vec3(0);  // half extents (box), radius (sphere, x), (radius, radius, half length) (cylinder),
+                                      // semi-axes (ellipsoid)
+  std::shared_ptr<const SimTK::ContactGeometry> geometry;  // mesh queries
   SimTK::Vec3 bound_centre_S = SimTK::Vec3(0);  // bounding sphere (not used for the plane)
   double bound_radius = 0;
   double mu_s = 0, mu_d = 0, mu_v = 0;
@@ -204,6 +205,8 @@ class ProbeContactForce : public SimTK::Force::Custom::Implementation {
 
   TactileReading tactile(const SimTK::State& s, int finger, const SimTK::Transform& X_G_tip) const;
   double pad_normal_force(const SimTK::State& s) const;  // mean over the two jaws
+  // What the first failed force evaluation threw (empty if none), for the plant's fault reason.
+  const std::string& first_error() const { return first_error_; }
   const std::vector<Probe>& probes() const { return probes_; }
   const std::vector<Target>& targets() const { return targets_; }
 
@@ -214,6 +217,7 @@ class ProbeContactForce : public SimTK::Force::Custom::Implementation {
 
  private:
   const Anchors& anchors(const SimTK::State& s) const;
+  void add_forces(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces) const;
   // Pose and velocity of every body that carries probes or targets, fetched once per pass.
   struct Kinematics {
     SimTK::Transform X_GB;
@@ -245,6 +249,7 @@ class ProbeContactForce : public SimTK::Force::Custom::Implementation {
   std::vector<SimTK::MobilizedBodyIndex> bodies_;
   mutable std::vector<Kinematics> kinematics_;  // scratch, one per entry of bodies_
   mutable SimTK::DiscreteVariableIndex anchors_ix_;
+  mutable std::string first_error_;
 };
 
 // ---------------------------------------------------------------------------------------------------

@@ -225,6 +225,45 @@ hal::ExploreCommand sphere_affordance(Rig& rig, std::uint32_t id) {
 
 // Executing an affordance on the fixed sphere: approach, close until every assigned fingertip touches
 // (tactile, over the link), then the lift starts (the fixed sphere cannot follow: contact is lost).
+// Exploring the fixed carton of explore-box: the hand rests on it and slides down its sides, the arm is often
+// blocked. The wrist F/T stays far below the safety limit (120 N, 10 N*m) and the trajectory's target never
+// runs ahead of the measured arm (before the anti wind-up of the arm stream: 60-104 N within 20 s, lead up to
+// 25 mrad, ft-collision at 36 s).
+TEST(HilExplore, CartonExplorationStaysLightOnTheWrist) {
+  Rig rig("explore-box", {}, 22.0, false);
+  wait_ready(rig);
+  ASSERT_TRUE(rig.session->host().send(start_for(rig.scenario, 5)));
+  ASSERT_TRUE(until_status(rig, [](const hal::ExploreStatus& s) { return s.command_id == 5; }));
+  const double t0 = rig.t();
+  double max_force = 0.0, max_torque = 0.0, max_lead = 0.0;
+  rig.run_until([&] {
+    const fw::CollisionOutput& c = rig.fw().topics().collision.latest();
+    max_force = std::fmax(max_force, c.force_magnitude_n);
+    max_torque = std::fmax(max_torque, c.torque_magnitude_nm);
+    const fw::TrajectoryOutput& tr = rig.fw().topics().trajectory.latest();
+    const hal::ArmFeedback& a = rig.fw().arm_driver().feedback();
+    if (tr.valid && tr.phase == fw::TrajectoryPhase::kStreaming) {
+      for (int j = 0; j < 6; ++j) {
+        max_lead = std::fmax(max_lead, std::fabs(tr.q_target(j) - a.position_rad[static_cast<std::size_t>(j)]));
+      }
+    }
+    return false;
+  });
+  const sim::HilResult r = rig.finish();
+  expect_long_clean_run(rig, r);
+  EXPECT_TRUE(r.faults.empty());
+  const hal::ExploreStatus st = *rig.session->host().last_explore_status();
+  std::printf("explore-box %.1f s: wrist |F| <= %.1f N (the hand weighs ~10 N), |T| <= %.2f N*m, arm target lead <= %.1f "
+              "mrad, %u field contacts, %zu streamed, reconfigurations %u/%u, phase %u\n",
+              rig.t() - t0, max_force, max_torque, 1e3 * max_lead, st.contacts, rig.session->host().contacts().size(),
+              st.small_reconfigurations, st.large_reconfigurations, static_cast<unsigned>(st.phase));
+  EXPECT_NE(st.outcome, hal::ExploreOutcome::kFailed);
+  EXPECT_GE(st.contacts, 10u);  // it did touch the carton
+  EXPECT_LT(max_force, 40.0);
+  EXPECT_LT(max_torque, 5.0);
+  EXPECT_LT(max_lead, 0.012);
+}
+
 TEST(HilExplore, ExecuteClosesUntilEveryAssignedFingertipTouches) {
   Rig rig("explore-sphere", {}, 10.0, false);
   wait_ready(rig);

@@ -147,5 +147,42 @@ TEST(HilExploreHost, BoxAffordanceIsSentForExecutionAndTheFirmwareRunsIt) {
   EXPECT_EQ(allocations.count(), 0u);
 }
 
+TEST(HilExploreHost, FirmwareExplorationOfTheCartonAloneGivesSideContactsAndAValidPair) {
+  // explore-box with the firmware's own contacts only (no prior), 600 control steps of 40 ms (24 s): the hand
+  // slides down both x side faces without a safety fault and the host finds the +-x pair (60 mm).
+  const sim::Scenario s = sim::load_scenario_file(kSource + "/config/scenarios/explore-box.json");
+  AllocationCounter allocations;
+  ExploreRunOptions o = cell_options(&allocations);
+  o.step_s = 0.04;
+  o.steps = 600;
+  o.execute_timeout_s = 0.5;  // the grasp itself is tests/hil/explore_exec's
+  const ExploreRunResult r = run_exploration(s, o);
+  const nlohmann::json j = explore_json(r, ReportOptions{false, 100});
+  EXPECT_TRUE(r.faults.empty()) << r.faults.front();
+  ASSERT_TRUE(s.plant.arm.base_pose.isApprox(Eigen::Isometry3d::Identity()));
+  const Eigen::Vector3d c0 = s.plant.objects[0].pose.translation();  // carton 60 x 100 x 80 mm on its bottom centre
+  std::size_t plus_x = 0, minus_x = 0, low = 0;
+  for (const auto& c : r.flow->contacts().points()) {
+    const Eigen::Vector3d d = c.position - c0;
+    if (std::abs(std::abs(d.x()) - 0.03) < 0.004 && std::abs(c.normal.x()) > 0.9) {
+      ++(d.x() > 0 ? plus_x : minus_x);
+      if (d.z() < 0.055) ++low;  // 25 mm or more down a side (the 80 mm carton)
+    }
+  }
+  std::printf("carton, firmware alone, %u steps: %zu contacts (+x %zu, -x %zu, %zu of them >= 25 mm below the top), %zu faces, "
+              "reconfigurations %u/%u\n", r.steps, r.flow->contacts().size(), plus_x, minus_x, low, j["faces"].size(),
+              r.small_reconfigurations, r.large_reconfigurations);
+  EXPECT_GE(plus_x, 10u);
+  EXPECT_GE(minus_x, 10u);
+  EXPECT_GE(low, 5u);
+  EXPECT_GE(r.small_reconfigurations, 1u);
+  ASSERT_NE(r.flow->executed(), nullptr) << j["analysis"].dump();
+  const host::GraspAffordance& a = *r.flow->executed();
+  EXPECT_TRUE(a.valid);
+  EXPECT_GE(a.score, 4.0);
+  EXPECT_NEAR(a.width_m, 0.06, 0.006);
+  EXPECT_EQ(allocations.count(), 0u);
+}
+
 }  // namespace
 }  // namespace gk::explore

@@ -18,6 +18,7 @@ constexpr double kDropAfterS = 1.0;       // close: a finger still not touching 
 constexpr double kGripReady = 0.7;        // the lift may begin once every used tip's grip is this far in
 constexpr double kMaxPalmRateRadS = 1.0;  // palm rotation speed limit
 constexpr double kOrientedRad = 0.05;     // orientation reached (~3 deg)
+constexpr double kTurnedRad = 0.2;        // orient: the TCP goes down to the clear point within this
 constexpr double kOrientTimeS = 4.0;      // orient stage: go on after this when within 2 x kOrientedRad
 constexpr double kHoldInsideM = 0.003;    // lift/hold: tips held this far inside where they touched
 
@@ -63,6 +64,7 @@ ExecutionTransition go(ExplorePhase p) {
 
 const char* to_string(ApproachStage s) {
   switch (s) {
+    case ApproachStage::kPlan: return "plan";
     case ApproachStage::kClear: return "clear";
     case ApproachStage::kOrient: return "orient";
     case ApproachStage::kDescend: return "descend";
@@ -81,7 +83,7 @@ void AffordanceExecution::configure(const ExploreParams& params, const HandKinem
   all_touch_since_ns_ = -1;
   lift_height_m_ = 0.0;
   grip_tau_.setZero();
-  stage_ = ApproachStage::kClear;
+  stage_ = ApproachStage::kPlan;
 }
 
 ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat4& palm,
@@ -103,16 +105,13 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat
   pc.opening_m = params_.preshape_offset_m;
   pc.squeeze_m = params_.squeeze_depth_m;
   pc.clearance_m = params_.approach_clearance_m;
-  const AffordancePlan plan = plan_affordance(a, R, tips, *hand_, pc);
-  if (plan.reason != ExploreReason::kNone) return plan.reason;
+  const ExploreReason r = planner_.begin(a, R, tips, *hand_, pc);
+  if (r != ExploreReason::kNone) return r;
 
   affordance_ = a;
-  plan_ = plan;
+  plan_ = planner_.plan();
   start_palm_ = tips;
-  tcp_goal_m_ = plan_.palm_position_m - plan_.palm_rotation * tcp_to_palm_m_;
-  const double back = params_.approach_standoff_m + (plan_.opposition ? kClearM : 0.0);
-  tcp_clear_m_ = tcp_goal_m_ - plan_.approach * back;
-  stage_ = ApproachStage::kClear;
+  stage_ = ApproachStage::kPlan;
   stage_start_ns_ = -1;
   last_step_ns_ = -1;
   grip_ramp_ = {};
@@ -211,14 +210,35 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
         stage_start_ns_ = now_ns;
       };
       switch (stage_) {
+        case ApproachStage::kPlan: {
+          // The hand holds still while the palm search runs, kPlanCandidatesPerTick candidates a tick.
+          (void)drive(Vec3::Zero(), Vec3::Zero(), start_palm_, params_.fingertip_max_speed_m_s);
+          if (!planner_.step(kPlanCandidatesPerTick)) return {};
+          plan_ = planner_.plan();
+          if (plan_.reason != ExploreReason::kNone) return fail(plan_.reason);
+          tcp_goal_m_ = plan_.palm_position_m - plan_.palm_rotation * tcp_to_palm_m_;
+          const double back = params_.approach_standoff_m + (plan_.opposition ? kClearM : 0.0);
+          tcp_clear_m_ = tcp_goal_m_ - plan_.approach * back;
+          next(ApproachStage::kClear);
+          return {};
+        }
         case ApproachStage::kClear: {
-          const Vec3 v = tcp_tangential(p_law(tcp, tcp_clear_m_, kp, params_.tcp_max_speed_m_s));
+          // Never down in the hand's start shape (its fingertips would land on the object's top): rise
+          // first when below the clear point, else go across at the present height; the orient stage
+          // goes down.
+          const bool below = tcp.z() < tcp_clear_m_.z() - tol;
+          const Vec3 goal = below ? Vec3(tcp.x(), tcp.y(), tcp_clear_m_.z())
+                                  : Vec3(tcp_clear_m_.x(), tcp_clear_m_.y(), tcp.z());
+          const Vec3 v = tcp_tangential(p_law(tcp, goal, kp, params_.tcp_max_speed_m_s));
           (void)drive(v, Vec3::Zero(), start_palm_, params_.fingertip_max_speed_m_s);
-          if ((tcp - tcp_clear_m_).norm() <= tol) next(ApproachStage::kOrient);
+          if (!below && (tcp - goal).norm() <= tol) next(ApproachStage::kOrient);
           return {};
         }
         case ApproachStage::kOrient: {
-          const Vec3 v = p_law(tcp, tcp_clear_m_, kp, params_.tcp_max_speed_m_s);
+          // Down to the clear point only once nearly turned (kTurnedRad).
+          const Vec3 goal = rot_err.norm() > kTurnedRad ? Vec3(tcp_clear_m_.x(), tcp_clear_m_.y(), std::fmax(tcp.z(), tcp_clear_m_.z()))
+                                                        : tcp_clear_m_;
+          const Vec3 v = p_law(tcp, goal, kp, params_.tcp_max_speed_m_s);
           const double tips = drive(v, w, plan_.open_palm, params_.fingertip_max_speed_m_s);
           const double e = rot_err.norm();
           const bool there = (tcp - tcp_clear_m_).norm() <= tol;

@@ -4,15 +4,20 @@
 // controller's step, plus a grip torque the module adds to the hand torques
 // (docs/tactile-exploration.md "Execution").
 //
-// start()   plans the grasp (firmware/runtime/affordance_plan.hpp): palm orientation (thumb opposition:
-//           palm x = approach, palm z = grasp axis thumb -> fingers), palm position from per-finger IK,
-//           fingers that cannot reach their targets dropped; rejected kTargetUnreachable when the thumb or
-//           every other finger is dropped.
-//   approach  three stages, each within approach_timeout_s:
+// start()   checks the affordance and begins the plan (firmware/runtime/affordance_plan.hpp
+//           AffordancePlanner: palm orientation (thumb opposition: palm x = approach, palm z = grasp axis
+//           thumb -> fingers), palm position from per-finger IK, fingers that cannot reach their targets
+//           dropped); cheap (no IK). Rejects what the checks find (invalid input, no finger, workspace).
+//   approach  four stages, each within approach_timeout_s:
+//             plan    the hand holds still while the palm search runs kPlanCandidatesPerTick candidates
+//                     per tick (~0.1-0.3 ms a tick, ~16 ticks); kFailed kTargetUnreachable when the thumb
+//                     or every other finger is dropped;
 //             clear   the TCP goes to the clear point (approach_standoff_m + kClearM back along the
-//                     approach from the grasp pose); the hand keeps its shape;
-//             orient  at the clear point the palm turns to the grasp orientation (P law, <= 1 rad/s)
-//                     and the fingertips take their open goals (opening outside their targets, palm frame);
+//                     approach from the grasp pose) in its start shape, never down: straight up while
+//                     below the clear point, else across at the present height;
+//             orient  the palm turns to the grasp orientation (P law, <= 1 rad/s) and the fingertips take
+//                     their open goals (opening outside their targets, palm frame); the TCP goes down to
+//                     the clear point once turned within 0.2 rad;
 //             descend the hand travels rigid along the approach to the grasp pose.
 //             Timeout -> kFailed kApproachTimeout (approach_stage() says where it stopped).
 //   close     used fingertips towards their squeeze goals (palm frame) at close_speed_m_s; a tip in contact
@@ -30,7 +35,8 @@
 // The HandModule owns one AffordanceExecution, keeps the phase, the status and the contact debounce, and
 // applies the returned ExecutionTransition (finish, then enter) and grip_torque_nm().
 // Units: m, s, rad, N, N m, base frame unless named palm. Real-time: step() is allocation-free, clock-free,
-// O(fingers); start() is bounded (the plan's IK grid, ~0.5 ms). Called at the hand rate (333 Hz).
+// O(fingers) plus, in the plan stage, kPlanCandidatesPerTick palm candidates; start() is O(fingers).
+// Called at the hand rate (333 Hz).
 
 #include <array>
 #include <cstdint>
@@ -52,12 +58,13 @@ struct ExecutionTransition {
   hal::ExplorePhase phase = hal::ExplorePhase::kIdle;
 };
 
-enum class ApproachStage : std::uint8_t { kClear, kOrient, kDescend, kDone };
+enum class ApproachStage : std::uint8_t { kPlan, kClear, kOrient, kDescend, kDone };
 const char* to_string(ApproachStage s);
 
 class AffordanceExecution {
  public:
   static constexpr double kClearM = 0.08;  // clear point: this much further back than the descent start
+  static constexpr int kPlanCandidatesPerTick = 6;  // palm candidates per hand tick in the plan stage
 
   // `hand`: the controller's hand kinematics (must outlive this object). Configure-time.
   void configure(const ExploreParams& params, const HandKinematics& hand);
@@ -79,6 +86,7 @@ class AffordanceExecution {
   const HandJointVec& grip_torque_nm() const { return grip_tau_; }
   // TCP rise since the start of the lift (0 before).
   double lift_height_m() const { return lift_height_m_; }
+  // The plan; complete once approach_stage() is past kPlan.
   const AffordancePlan& plan() const { return plan_; }
   ApproachStage approach_stage() const { return stage_; }
   const hal::AffordanceSpec& affordance() const { return affordance_; }
@@ -90,6 +98,7 @@ class AffordanceExecution {
   ExploreParams params_{};
   const HandKinematics* hand_ = nullptr;
   hal::AffordanceSpec affordance_{};
+  AffordancePlanner planner_{};
   AffordancePlan plan_{};
   Mat3 tcp_rotation_goal_ = Mat3::Identity();
   Vec3 tcp_goal_m_ = Vec3::Zero();   // TCP at the grasp pose
@@ -99,7 +108,7 @@ class AffordanceExecution {
   std::array<Vec3, kHandFingers> hold_palm_ = zero_array<Vec3, kHandFingers>();   // tips at lift start
   std::array<double, kHandFingers> grip_ramp_{};  // 0..1 per finger
   HandJointVec grip_tau_ = HandJointVec::Zero();
-  ApproachStage stage_ = ApproachStage::kClear;
+  ApproachStage stage_ = ApproachStage::kPlan;
   TimeNs stage_start_ns_ = 0;
   TimeNs last_step_ns_ = -1;
   double lift_z0_m_ = 0.0;

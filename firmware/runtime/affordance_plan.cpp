@@ -12,12 +12,14 @@ constexpr double kIkDamping = 0.01;     // lambda, m
 constexpr double kIkMaxStepRad = 0.3;   // per iteration, per finger (norm)
 constexpr double kIkLimitMarginRad = 0.0;  // IK goals this far inside the joint limits (0.04 > the VMC's
                                             // limit margin stalled the fingerless-thumb sphere close; open)
-constexpr int kCoarseX = 7;             // m_x 0.02 .. 0.14
-constexpr int kCoarseZ = 9;             // m_z -0.04 .. 0.12
+constexpr int kCoarseZ = 9;             // m_z -0.04 .. 0.12 (kPlanCoarseCandidates / 9 = 7: m_x 0.02 .. 0.14)
 constexpr double kCoarseStep = 0.02;
 constexpr double kFineStep = 0.007;     // refine: 3 x 3 x 3 around the coarse best
-constexpr double kStandoffPreference = 0.0;  // cost per m of palm-to-centre distance (palm x); 0.03 gave
-                                             // more finger clearance over a box top but a weaker carton grip
+// Among reachable placements prefer the grasp centre kPreferredPalmDistanceM in front of the palm (palm x):
+// the search's first zero-residual candidate used to be the nearest one (m_x ~0.04), which put the palm
+// on a carton's top (safety stop); 1 cm off costs as much as 0.3 mm of residual.
+constexpr double kPreferredPalmDistanceM = 0.075;
+constexpr double kPalmDistanceWeight = 0.03;
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 
@@ -64,12 +66,19 @@ FingerJointVec finger_ik_seed(int finger) {
   return q;
 }
 
-AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_now,
-                               const std::array<Vec3, kHandFingers>& tips_now_palm, const HandKinematics& hand,
-                               const AffordancePlanConfig& config) {
-  AffordancePlan p;
+hal::ExploreReason AffordancePlanner::begin(const hal::AffordanceSpec& a, const Mat3& palm_now,
+                                            const std::array<Vec3, kHandFingers>& tips_now_palm,
+                                            const HandKinematics& hand, const AffordancePlanConfig& config) {
+  hand_ = &hand;
+  config_ = config;
+  tips_now_palm_ = tips_now_palm;
+  stage_ = Stage::kDone;
+  index_ = 0;
+  evaluated_ = 0;
+  AffordancePlan& p = plan_;
+  p = AffordancePlan{};
   const double r_tip = hand.config().fingertip_radius_m;
-  int used = 0;
+  used_ = 0;
   int used_fingers = 0;
   Vec3 centre = Vec3::Zero();
   Vec3 fingers_centre = Vec3::Zero();
@@ -79,10 +88,10 @@ AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_no
     if (!p.used[f]) continue;
     if (!finite(p.target_m[f])) {
       p.reason = hal::ExploreReason::kInvalidInput;
-      return p;
+      return p.reason;
     }
     centre += p.target_m[f];
-    ++used;
+    ++used_;
     if (static_cast<int>(f) != kThumb) {
       fingers_centre += p.target_m[f];
       ++used_fingers;
@@ -91,22 +100,22 @@ AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_no
   const Vec3 approach_raw = to_vec3(a.approach);
   if (!finite(approach_raw) || approach_raw.norm() < 1e-9) {
     p.reason = hal::ExploreReason::kInvalidInput;
-    return p;
+    return p.reason;
   }
-  if (used == 0) {
+  if (used_ == 0) {
     p.reason = hal::ExploreReason::kNoFingerAssigned;
-    return p;
+    return p.reason;
   }
-  centre /= static_cast<double>(used);
+  centre /= static_cast<double>(used_);
   p.centre_m = centre;
   p.approach = approach_raw.normalized();
-  const bool thumb = p.used[kThumb];
+  thumb_ = p.used[kThumb];
   const auto th = static_cast<std::size_t>(kThumb);
 
   // Grasp frame.
   p.opposition = false;
   p.palm_rotation = palm_now;
-  if (thumb && used_fingers > 0) {
+  if (thumb_ && used_fingers > 0) {
     fingers_centre /= static_cast<double>(used_fingers);
     Vec3 g = fingers_centre - p.target_m[th];
     g -= p.approach * g.dot(p.approach);
@@ -154,91 +163,125 @@ AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_no
   }
 
   // Touch points relative to the centre, palm frame (add m for the palm-frame goal).
-  std::array<Vec3, kHandFingers> rel = zero_array<Vec3, kHandFingers>();
+  rel_ = zero_array<Vec3, kHandFingers>();
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-    if (p.used[f]) rel[f] = R.transpose() * (p.target_m[f] - centre) - r_tip * p.inward_palm[f];
+    if (p.used[f]) rel_[f] = R.transpose() * (p.target_m[f] - centre) - r_tip * p.inward_palm[f];
   }
-  auto cost = [&](const Vec3& m, std::array<FingerIkResult, kHandFingers>* out) {
-    double c = 0.0;
-    for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-      if (!p.used[f]) continue;
-      const int fi = static_cast<int>(f);
-      const FingerIkResult ik = finger_ik(hand, fi, rel[f] + m, finger_ik_seed(fi));
-      if (out) (*out)[f] = ik;
-      c += (fi == kThumb ? 2.0 : 1.0) * ik.residual_m;
-    }
-    // Among reachable placements prefer the palm further from the grasp centre: the curled fingers then
-    // pass over the object with more clearance (1 cm of distance weighs 0.3 mm of residual).
-    return c - kStandoffPreference * m.x();
-  };
-  Vec3 best = Vec3(0.08, 0.0, 0.04);
-  double best_cost = 1e9;
+  best_ = Vec3(0.08, 0.0, 0.04);
+  best_cost_ = 1e9;
   if (!p.opposition) {
     // No thumb: the hand keeps its shape; the used tips' centroid lands clearance_m back along the approach
     // from the targets' centroid.
     Vec3 tips = Vec3::Zero();
     for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-      if (p.used[f]) tips += tips_now_palm[f] / static_cast<double>(used);
+      if (p.used[f]) tips += tips_now_palm[f] / static_cast<double>(used_);
     }
-    best = tips + config.clearance_m * (R.transpose() * p.approach);
+    best_ = tips + config.clearance_m * (R.transpose() * p.approach);
+    stage_ = Stage::kFinish;
+  } else {
+    stage_ = Stage::kCoarse;
   }
-  for (int ix = 0; ix < kCoarseX && p.opposition; ++ix) {
-    for (int iz = 0; iz < kCoarseZ; ++iz) {
+  p.reason = hal::ExploreReason::kNone;
+  return p.reason;
+}
+
+double AffordancePlanner::cost(const Vec3& m, std::array<FingerIkResult, kHandFingers>* out) const {
+  double c = 0.0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
+    if (!plan_.used[f]) continue;
+    const int fi = static_cast<int>(f);
+    const FingerIkResult ik = finger_ik(*hand_, fi, rel_[f] + m, finger_ik_seed(fi));
+    if (out) (*out)[f] = ik;
+    c += (fi == kThumb ? 2.0 : 1.0) * ik.residual_m;
+  }
+  return c + kPalmDistanceWeight * std::fabs(m.x() - kPreferredPalmDistanceM);
+}
+
+bool AffordancePlanner::step(int max_candidates) {
+  for (int n = 0; n < max_candidates && stage_ != Stage::kDone; ++n) {
+    ++evaluated_;
+    if (stage_ == Stage::kCoarse) {
+      const int ix = index_ / kCoarseZ;
+      const int iz = index_ % kCoarseZ;
       const Vec3 m(0.02 + kCoarseStep * ix, 0.0, -0.04 + kCoarseStep * iz);
       const double c = cost(m, nullptr);
-      if (c < best_cost) {
-        best_cost = c;
-        best = m;
+      if (c < best_cost_) {
+        best_cost_ = c;
+        best_ = m;
       }
+      if (++index_ >= kPlanCoarseCandidates) {
+        coarse_ = best_;
+        index_ = 0;
+        stage_ = Stage::kFine;
+      }
+    } else if (stage_ == Stage::kFine) {
+      const int ix = index_ / 9 - 1;
+      const int iy = (index_ / 3) % 3 - 1;
+      const int iz = index_ % 3 - 1;
+      const Vec3 m = coarse_ + kFineStep * Vec3(ix, iy, iz);
+      const double c = cost(m, nullptr);
+      if (c < best_cost_) {
+        best_cost_ = c;
+        best_ = m;
+      }
+      if (++index_ >= kPlanFineCandidates) stage_ = Stage::kFinish;
+    } else {
+      finish();
+      stage_ = Stage::kDone;
     }
   }
-  const Vec3 coarse = best;
-  for (int ix = -1; ix <= 1 && p.opposition; ++ix) {
-    for (int iy = -1; iy <= 1; ++iy) {
-      for (int iz = -1; iz <= 1; ++iz) {
-        const Vec3 m = coarse + kFineStep * Vec3(ix, iy, iz);
-        const double c = cost(m, nullptr);
-        if (c < best_cost) {
-          best_cost = c;
-          best = m;
-        }
-      }
-    }
-  }
+  return stage_ == Stage::kDone;
+}
+
+void AffordancePlanner::finish() {
+  AffordancePlan& p = plan_;
+  const HandKinematics& hand = *hand_;
   std::array<FingerIkResult, kHandFingers> ik{};
-  (void)cost(best, &ik);
-  p.centre_in_palm_m = best;
-  p.palm_position_m = centre - R * best;
+  (void)cost(best_, &ik);
+  const Mat3& R = p.palm_rotation;
+  p.centre_in_palm_m = best_;
+  p.palm_position_m = p.centre_m - R * best_;
 
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
     if (!p.used[f]) continue;
     p.residual_m[f] = ik[f].residual_m;
-    if (p.opposition && ik[f].residual_m > config.reach_tolerance_m) {
+    if (p.opposition && ik[f].residual_m > config_.reach_tolerance_m) {
       p.used[f] = false;
       p.dropped = static_cast<std::uint8_t>(p.dropped | (1u << f));
     }
   }
+  const auto th = static_cast<std::size_t>(kThumb);
   int left_fingers = 0;
   for (std::size_t f = 0; f < 3; ++f) left_fingers += p.used[f] ? 1 : 0;
-  if ((thumb && !p.used[th]) || (p.opposition && left_fingers == 0) || (!thumb && left_fingers == 0)) {
+  if ((thumb_ && !p.used[th]) || (p.opposition && left_fingers == 0) || (!thumb_ && left_fingers == 0)) {
     p.reason = hal::ExploreReason::kTargetUnreachable;
-    return p;
+    return;
   }
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
     const int fi = static_cast<int>(f);
     if (p.used[f]) {
       // With the thumb the reached point (within reach_tolerance_m); without, the wanted one (best effort).
-      p.touch_palm[f] = p.opposition ? ik[f].position_m : Vec3(rel[f] + best);
-      const FingerIkResult open = finger_ik(hand, fi, p.touch_palm[f] - config.opening_m * p.inward_palm[f], ik[f].q);
+      p.touch_palm[f] = p.opposition ? ik[f].position_m : Vec3(rel_[f] + best_);
+      const FingerIkResult open =
+          finger_ik(hand, fi, p.touch_palm[f] - config_.opening_m * p.inward_palm[f], ik[f].q);
       p.open_palm[f] = open.position_m;
-      p.squeeze_palm[f] = p.touch_palm[f] + config.squeeze_m * p.inward_palm[f];
+      p.squeeze_palm[f] = p.touch_palm[f] + config_.squeeze_m * p.inward_palm[f];
     } else if (fi != kThumb) {
       p.open_palm[f] = p.touch_palm[f] = p.squeeze_palm[f] = hand.fingertip_position(fi, FingerJointVec::Zero());
     } else {
-      p.open_palm[f] = p.touch_palm[f] = p.squeeze_palm[f] = tips_now_palm[f];
+      p.open_palm[f] = p.touch_palm[f] = p.squeeze_palm[f] = tips_now_palm_[f];
     }
   }
-  return p;
+}
+
+AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_now,
+                               const std::array<Vec3, kHandFingers>& tips_now_palm, const HandKinematics& hand,
+                               const AffordancePlanConfig& config) {
+  AffordancePlanner planner;
+  if (planner.begin(a, palm_now, tips_now_palm, hand, config) == hal::ExploreReason::kNone) {
+    (void)planner.step(kPlanMaxCandidates);
+  }
+  return planner.plan();
 }
 
 }  // namespace gk::fw

@@ -12,7 +12,9 @@
 //
 // Palm position. The grasp centre (the used targets' centroid) sits at m in the palm frame; m is chosen
 // (without the thumb: where the present hand shape puts the used tips' centroid clearance_m back along
-// the approach from the targets' centroid) on a grid (coarse, then refined) minimising the sum of the used fingertips' IK residuals to their touch
+// the approach from the targets' centroid) on a grid (coarse, then refined) minimising the sum of the used
+// fingertips' IK residuals (thumb x 2) plus 0.03 x |m_x - 0.075 m| (the centre 75 mm in front of the palm is
+// preferred, so that the palm stays off an object's top) to their touch
 // points (tip sphere centre one fingertip radius outside the target along the face's outward normal,
 // +-grasp axis). With the thumb, a finger whose residual stays above reach_tolerance_m is dropped (not
 // used); the plan fails (kTargetUnreachable) when the thumb or every other finger is dropped. Without the
@@ -22,10 +24,13 @@
 // normal), touch, squeeze (squeeze_m inside). Unused fingers 0..2 go straight (q = 0: clear of the
 // object, along the grasp axis at the palm); an unused thumb keeps its position.
 //
-// Units: m, rad. Real-time: allocation-free, no clock; bounded (kPlanCandidates x used fingers x
-// kIkIterations fingertip FK+Jacobian, about 0.5 ms once per kExecute command).
+// Units: m, rad. Real-time: allocation-free, no clock; bounded. The palm search is kPlanMaxCandidates
+// evaluations (each: one IK of kIkIterations fingertip FK+Jacobian per used finger, ~25-45 us); the
+// AffordancePlanner spreads them over calls of step(n) (n candidates each), so a hand tick can plan
+// a slice; plan_affordance() runs them all at once (2-4 ms: tests and tools only).
 
 #include <array>
+#include <cstdint>
 
 #include "firmware/control/hand_kinematics.hpp"
 #include "firmware/control/math_types.hpp"
@@ -35,6 +40,9 @@
 namespace gk::fw {
 
 inline constexpr int kIkIterations = 16;
+inline constexpr int kPlanCoarseCandidates = 63;  // 7 (palm x) x 9 (palm z), 20 mm apart
+inline constexpr int kPlanFineCandidates = 27;    // 3 x 3 x 3, 7 mm apart, around the coarse best
+inline constexpr int kPlanMaxCandidates = kPlanCoarseCandidates + kPlanFineCandidates + 1;  // + the final IKs
 
 struct FingerIkResult {
   FingerJointVec q = FingerJointVec::Zero();
@@ -76,7 +84,42 @@ struct AffordancePlan {
   std::uint8_t dropped = 0;                // bit f: finger f was assigned but cannot reach its target
 };
 
-// `palm_now`: base <- palm now; `tips_now_palm`: present tip centres in the palm frame (unused thumb).
+// Incremental planner: begin() checks the affordance and sets up the grasp frame (no IK; cheap);
+// step(n) evaluates up to n palm candidates (the last one of the search is the final IK and goals) and
+// returns true when the plan is complete; then plan().reason is final (kNone: a plan, or
+// kTargetUnreachable). A failed begin() leaves done() true with the reason in plan(). Bounded:
+// kPlanMaxCandidates steps at most. Allocation-free, clock-free; `hand` must outlive the planning.
+class AffordancePlanner {
+ public:
+  hal::ExploreReason begin(const hal::AffordanceSpec& a, const Mat3& palm_now,
+                           const std::array<Vec3, kHandFingers>& tips_now_palm, const HandKinematics& hand,
+                           const AffordancePlanConfig& config);
+  bool step(int max_candidates);
+  bool done() const { return stage_ == Stage::kDone; }
+  int evaluated() const { return evaluated_; }  // candidate steps so far
+  const AffordancePlan& plan() const { return plan_; }
+
+ private:
+  enum class Stage : std::uint8_t { kCoarse, kFine, kFinish, kDone };
+  double cost(const Vec3& m, std::array<FingerIkResult, kHandFingers>* out) const;
+  void finish();
+
+  const HandKinematics* hand_ = nullptr;
+  AffordancePlanConfig config_{};
+  AffordancePlan plan_{};
+  std::array<Vec3, kHandFingers> tips_now_palm_ = zero_array<Vec3, kHandFingers>();
+  std::array<Vec3, kHandFingers> rel_ = zero_array<Vec3, kHandFingers>();
+  Vec3 best_ = Vec3::Zero();
+  Vec3 coarse_ = Vec3::Zero();
+  double best_cost_ = 0.0;
+  Stage stage_ = Stage::kDone;
+  int index_ = 0;
+  int evaluated_ = 0;
+  int used_ = 0;
+  bool thumb_ = false;
+};
+
+// The whole plan in one call (begin + every step). `palm_now`: base <- palm now; `tips_now_palm`: present tip centres in the palm frame (unused thumb).
 // Fails with kNoFingerAssigned (nothing used), kTargetUnreachable (see above) or kInvalidInput
 // (non-finite targets or approach).
 AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_now,

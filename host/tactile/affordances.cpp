@@ -322,6 +322,52 @@ bool inside_face(const Face& f, const Eigen::Vector3d& x, double margin_m) {
   return true;
 }
 
+FaceChord face_chord(const Face& f, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double margin_m,
+                     double half_range_m, double step_m) {
+  FaceChord ch;
+  const int n = static_cast<int>(std::ceil(half_range_m / step_m));
+  for (int i = -n; i <= n; ++i) {
+    const double t = step_m * i;
+    if (!inside_face(f, origin + t * dir, margin_m)) continue;
+    if (!ch.valid) {
+      ch.lo_m = ch.hi_m = t;
+      ch.valid = true;
+    } else {
+      ch.hi_m = t;  // the hull is convex: the inside samples form one run
+    }
+  }
+  return ch;
+}
+
+FingerSpread spread_fingers(const FaceChord& chord, const AffordanceConfig& c) {
+  FingerSpread sp;
+  if (!chord.valid) return sp;
+  const double len = chord.hi_m - chord.lo_m;
+  // Centre the spread opposite the thumb (0), moved into the chord as far as the span needs.
+  auto centred = [&](double half) {
+    const double lo = chord.lo_m + half, hi = chord.hi_m - half;
+    return lo > hi ? 0.5 * (chord.lo_m + chord.hi_m) : std::clamp(0.0, lo, hi);
+  };
+  if (len >= 2.0 * c.min_finger_spacing_m) {  // index, middle, ring
+    const double a = std::min(c.finger_spacing_m, 0.5 * len);
+    const double m = centred(a);
+    sp.offset_m = {m + a, m, m - a};
+    sp.used = {true, true, true};
+    sp.count = 3;
+  } else if (len >= c.min_finger_spacing_m) {  // index, middle
+    const double a = std::min(c.finger_spacing_m, len);
+    const double m = centred(0.5 * a);
+    sp.offset_m = {m + 0.5 * a, m - 0.5 * a, 0.0};
+    sp.used = {true, true, false};
+    sp.count = 2;
+  } else {  // middle alone
+    sp.offset_m = {0.0, centred(0.0), 0.0};
+    sp.used = {false, true, false};
+    sp.count = 1;
+  }
+  return sp;
+}
+
 namespace {
 
 // First and second principal directions of the point set.
@@ -340,12 +386,9 @@ void principal_components(const std::vector<OrientedPoint>& pts, Eigen::Vector3d
 }
 
 void plan_execution(const Face& thumb, const Face& fingers, const Eigen::Vector3d& pc1, const Eigen::Vector3d& pc2,
-                    const AffordanceConfig& c, GraspAffordance* g) {
+                    const Eigen::Vector3d& mass_centre, const AffordanceConfig& c, GraspAffordance* g) {
   const Eigen::Vector3d ngp = grasp_plane_normal(thumb, fingers);  // thumb face -> finger face
   g->grasp_plane_normal = ngp;
-  const Eigen::Vector3d t = thumb.hull_centre;
-  const Eigen::Vector3d tp = t - (t - fingers.centroid).dot(fingers.normal) * fingers.normal;
-  g->centre = 0.5 * (t + tp);
   Eigen::Vector3d d = ngp.cross(pc1);
   g->pc1 = pc1;
   if (d.norm() < 0.2) d = ngp.cross(pc2);
@@ -353,23 +396,41 @@ void plan_execution(const Face& thumb, const Face& fingers, const Eigen::Vector3
   d.normalize();
   if (d.dot(c.up) < 0.0) d = -d;
   g->approach = -d;
-  g->tcp_position = g->centre + c.approach_offset_m * d;
   const Eigen::Vector3d z = g->approach;
   const Eigen::Vector3d x = (-ngp - (-ngp).dot(z) * z).normalized();
   const Eigen::Vector3d y = z.cross(x);
+  const Eigen::Vector3d s = y;  // in the face plane, perpendicular to the approach
+  // Thumb: the smaller face's hull centre, moved towards the mass centre estimate along s while inside.
+  Eigen::Vector3d t = thumb.hull_centre;
+  const double to_mass = (mass_centre - t).dot(s);
+  for (int i = 0; i < 20 && std::abs(to_mass) > 1e-4; ++i) {  // bisection-free: 5 % steps back from the full move
+    const Eigen::Vector3d cand = t + (1.0 - 0.05 * i) * c.mass_centre_pull * to_mass * s;
+    if (inside_face(thumb, cand, c.thumb_margin_m)) {
+      t = cand;
+      break;
+    }
+  }
+  const Eigen::Vector3d tp = t - (t - fingers.centroid).dot(fingers.normal) * fingers.normal;
+  // Fingers: spread along s over the larger face's chord through tp, centred opposite the thumb.
+  const FaceChord chord = face_chord(fingers, tp, s, c.finger_margin_m);
+  const FingerSpread spread = spread_fingers(chord, c);
+  g->fingers_used = 0;
+  Eigen::Vector3d fc = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < 3; ++k) {
+    FingerTarget& f = g->fingers[k];
+    f.position = tp + spread.offset_m[k] * s;
+    f.used = spread.used[k] && inside_face(fingers, f.position, c.finger_margin_m - 1e-4);
+    if (f.used) fc += f.position;
+    g->fingers_used += f.used ? 1 : 0;
+  }
+  if (g->fingers_used > 0) fc /= static_cast<double>(g->fingers_used);
+  g->centre = g->fingers_used > 0 ? Eigen::Vector3d(0.5 * (t + fc)) : Eigen::Vector3d(0.5 * (t + tp));
+  g->tcp_position = g->centre + c.approach_offset_m * d;
   Eigen::Matrix3d R;
   R.col(0) = x;
   R.col(1) = y;
   R.col(2) = z;
   g->tcp_orientation = Eigen::Quaterniond(R).normalized();
-  const Eigen::Vector3d s = y;  // in the face plane, perpendicular to the approach
-  g->fingers_used = 0;
-  for (int k = 0; k < 3; ++k) {
-    FingerTarget& f = g->fingers[static_cast<std::size_t>(k)];
-    f.position = tp + static_cast<double>(1 - k) * c.finger_spacing_m * s;
-    f.used = inside_face(fingers, f.position, c.finger_margin_m);
-    g->fingers_used += f.used ? 1 : 0;
-  }
   g->fingers[3].position = t;
   g->fingers[3].used = true;
   g->executable = g->valid && g->fingers_used > 0;
@@ -388,6 +449,9 @@ AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, cons
   if (clean.size() < 3) return r;
   Eigen::Vector3d pc1, pc2;
   principal_components(clean, &pc1, &pc2);
+  Eigen::Vector3d mass_centre = Eigen::Vector3d::Zero();  // contact centroid: the mass centre estimate
+  for (const auto& p : clean) mass_centre += p.position;
+  mass_centre /= static_cast<double>(clean.size());
   for (std::size_t i = 0; i < r.faces.size(); ++i) {
     for (std::size_t j = i + 1; j < r.faces.size(); ++j) {
       const Face& a = r.faces[i];
@@ -402,7 +466,7 @@ AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, cons
       g.scores.distance = distance_score(a, b, c, &g.width_m);
       g.score = g.scores.sum();
       g.valid = g.score >= c.accept_sum;
-      if (g.valid) plan_execution(r.faces[g.thumb_face], r.faces[g.finger_face], pc1, pc2, c, &g);
+      if (g.valid) plan_execution(r.faces[g.thumb_face], r.faces[g.finger_face], pc1, pc2, mass_centre, c, &g);
       r.pairs.push_back(g);
     }
   }

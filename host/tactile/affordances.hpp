@@ -26,13 +26,18 @@
 //    - face distance: w = |(c_B - c_A) . n_gp| within [min_width_m, max_width_m] (the hand's span);
 //      b = 1 - |w - preferred_width_m| / max(preferred - min, max - preferred).
 // 4. Execution of a valid pair:
-//    - thumb -> the centroid of the smaller face (its hull centre), the other fingertips on the larger
-//      face at the thumb's projection + k * finger_spacing_m * s (k = +1 index, 0 middle, -1 ring), s the
-//      in-plane direction perpendicular to the approach; a target outside the larger face's hull (shrunk
-//      by finger_margin_m) is not used. A pair with no usable finger is not executable.
+//    - thumb -> the centre of the smaller face (its hull centre), moved along s towards the mass centre
+//      estimate (the contact centroid; mass_centre_pull of the way, less if that leaves the hull shrunk
+//      by thumb_margin_m); s is the in-plane direction perpendicular to the approach. The other
+//      fingertips are spread along s on the larger face over the chord of its hull (shrunk by
+//      finger_margin_m) through the thumb's projection tp (spread_fingers): chord >= 2 min_finger_spacing_m:
+//      index, middle, ring at spacing min(finger_spacing_m, chord / 2); >= min_finger_spacing_m: index and
+//      middle min(finger_spacing_m, chord) apart; shorter: the middle alone; the spread is centred at tp
+//      (opposite the thumb), shifted only as far as the chord needs. Fingers off the face are not used;
+//      a pair with no usable finger is not executable.
 //    - approach: d = n_gp x PC1 (first principal component of the whole point set; PC2 when PC1 is within
 //      ~11 degrees of n_gp), mirrored to point up (d . up >= 0). The TCP target is the grasp centre (the
-//      middle of the thumb target and its projection on the larger face) + approach_offset_m * d; the TCP
+//      middle of the thumb target and the used finger targets' centroid) + approach_offset_m * d; the TCP
 //      moves along -d. Orientation: tool z = -d (towards the object), tool x = from the finger face to
 //      the thumb face (-n_gp when A is the thumb face), y = z x x (so the index lies at +y, as on the
 //      Allegro palm frame).
@@ -70,8 +75,11 @@ struct AffordanceConfig {
   double preferred_width_m = 0.06;
   double accept_sum = 4.0;
   // Execution.
-  double finger_spacing_m = 0.0435;   // Allegro finger base spacing
+  double finger_spacing_m = 0.0435;   // widest spacing of neighbouring fingertips (Allegro base spacing)
+  double min_finger_spacing_m = 0.028;  // closest neighbouring fingertips (the 28 mm tip spheres touch)
   double finger_margin_m = 0.003;
+  double thumb_margin_m = 0.005;      // the thumb target stays this far inside the smaller face's hull
+  double mass_centre_pull = 1.0;      // 0: thumb at the hull centre; 1: at the mass centre's s coordinate
   double approach_offset_m = 0.10;
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
 };
@@ -148,6 +156,22 @@ double convex_overlap_area(const std::vector<Eigen::Vector2d>& p, const std::vec
 // True when x (in the face's (u, v) frame about its centroid) lies inside the hull by at least margin.
 bool inside_face(const Face& f, const Eigen::Vector3d& x, double margin_m);
 
+// The run of the line origin + t dir (t in [-half_range_m, half_range_m], sampled every step_m) inside the
+// face's hull shrunk by margin_m; t relative to origin (m). valid false when no sample is inside.
+struct FaceChord {
+  bool valid = false;
+  double lo_m = 0.0;
+  double hi_m = 0.0;
+};
+FaceChord face_chord(const Face& f, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double margin_m,
+                     double half_range_m = 0.15, double step_m = 0.0005);
+// Offsets along s (m, from the thumb's projection) of index, middle, ring on a chord (see 4. above).
+struct FingerSpread {
+  std::array<double, 3> offset_m{};
+  std::array<bool, 3> used{};
+  int count = 0;
+};
+FingerSpread spread_fingers(const FaceChord& chord, const AffordanceConfig& config);
 // The whole pipeline.
 AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, const AffordanceConfig& config = {});
 

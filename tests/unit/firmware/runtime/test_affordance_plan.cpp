@@ -146,5 +146,62 @@ TEST(AffordancePlan, AllocationFreeAndBounded) {
   EXPECT_EQ(p.reason, hal::ExploreReason::kNone);
 }
 
+
+TEST(AffordancePlanner, SteppedSearchGivesTheOneShotPlanWithinItsBound) {
+  const HandKinematics hk;
+  const hal::AffordanceSpec a = box_pair();
+  const AffordancePlan once = plan_affordance(a, hand_down(), tips_now(), hk, {});
+  ASSERT_EQ(once.reason, hal::ExploreReason::kNone);
+  AffordancePlanner planner;
+  double worst_us = 0.0;
+  int calls = 0;
+  {
+    test::AllocGuard guard;
+    ASSERT_EQ(planner.begin(a, hand_down(), tips_now(), hk, {}), hal::ExploreReason::kNone);
+    EXPECT_FALSE(planner.done());
+    bool done = false;
+    while (!done && calls < 1000) {
+      const auto t0 = std::chrono::steady_clock::now();
+      done = planner.step(6);
+      worst_us = std::fmax(worst_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      ++calls;
+    }
+    EXPECT_EQ(guard.allocations(), 0u);
+  }
+  std::printf("planner: %d calls of step(6), worst %.0f us\n", calls, worst_us);
+  EXPECT_TRUE(planner.done());
+  EXPECT_EQ(planner.evaluated(), kPlanMaxCandidates);
+  EXPECT_EQ(calls, (kPlanMaxCandidates + 5) / 6);
+  const AffordancePlan& p = planner.plan();
+  EXPECT_EQ(p.reason, hal::ExploreReason::kNone);
+  EXPECT_LT((p.palm_position_m - once.palm_position_m).norm(), 1e-12);
+  EXPECT_LT((p.centre_in_palm_m - once.centre_in_palm_m).norm(), 1e-12);
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
+    EXPECT_EQ(p.used[f], once.used[f]);
+    EXPECT_LT((p.touch_palm[f] - once.touch_palm[f]).norm(), 1e-12);
+  }
+  // More steps after the end change nothing.
+  EXPECT_TRUE(planner.step(6));
+  EXPECT_EQ(planner.evaluated(), kPlanMaxCandidates);
+  // The grasp centre sits near the preferred palm distance (not the nearest reachable one).
+  EXPECT_GT(p.centre_in_palm_m.x(), 0.06);
+}
+
+TEST(AffordancePlanner, ThumblessPlanIsOneStepAndBadInputEndsAtBegin) {
+  const HandKinematics hk;
+  hal::AffordanceSpec a = box_pair();
+  a.fingers[3].used = false;
+  AffordancePlanner planner;
+  ASSERT_EQ(planner.begin(a, hand_down(), tips_now(), hk, {}), hal::ExploreReason::kNone);
+  EXPECT_TRUE(planner.step(1));
+  EXPECT_EQ(planner.evaluated(), 1);
+  EXPECT_FALSE(planner.plan().opposition);
+  hal::AffordanceSpec nan = box_pair();
+  nan.fingers[1].position_m[2] = std::nan("");
+  EXPECT_EQ(planner.begin(nan, hand_down(), tips_now(), hk, {}), hal::ExploreReason::kInvalidInput);
+  EXPECT_TRUE(planner.done());
+  EXPECT_EQ(planner.plan().reason, hal::ExploreReason::kInvalidInput);
+}
+
 }  // namespace
 }  // namespace gk::fw

@@ -234,5 +234,63 @@ TEST(AffordanceGeometry, ConvexOverlapOfSquares) {
   EXPECT_EQ(convex_overlap_area(a, far), 0.0);
 }
 
+TEST(FingerSpread, FitsTheChordOfTheLargerFace) {
+  const AffordanceConfig c;
+  // A long chord: index, middle, ring at the Allegro spacing, centred opposite the thumb.
+  const FingerSpread wide = spread_fingers({true, -0.05, 0.05}, c);
+  EXPECT_EQ(wide.count, 3);
+  EXPECT_NEAR(wide.offset_m[0], 0.0435, 1e-12);
+  EXPECT_NEAR(wide.offset_m[1], 0.0, 1e-12);
+  EXPECT_NEAR(wide.offset_m[2], -0.0435, 1e-12);
+  // 57 mm, off centre (a partial face hull): three fingers 28.5 mm apart, shifted into the chord.
+  const FingerSpread part = spread_fingers({true, -0.0375, 0.0195}, c);
+  EXPECT_EQ(part.count, 3);
+  EXPECT_NEAR(part.offset_m[0] - part.offset_m[1], 0.0285, 1e-12);
+  EXPECT_NEAR(part.offset_m[1] - part.offset_m[2], 0.0285, 1e-12);
+  EXPECT_NEAR(part.offset_m[0], 0.0195, 1e-12);
+  EXPECT_NEAR(part.offset_m[2], -0.0375, 1e-12);
+  // 40 mm: index and middle 40 mm apart, centred on the thumb.
+  const FingerSpread two = spread_fingers({true, -0.02, 0.02}, c);
+  EXPECT_EQ(two.count, 2);
+  EXPECT_TRUE(two.used[0] && two.used[1] && !two.used[2]);
+  EXPECT_NEAR(two.offset_m[0], 0.02, 1e-12);
+  EXPECT_NEAR(two.offset_m[1], -0.02, 1e-12);
+  // Wider than one spacing but the chord lies beside the thumb: shifted, both inside.
+  const FingerSpread side = spread_fingers({true, 0.005, 0.06}, c);
+  EXPECT_EQ(side.count, 2);
+  EXPECT_GE(side.offset_m[1], 0.005 - 1e-12);
+  EXPECT_LE(side.offset_m[0], 0.06 + 1e-12);
+  // Too short for two: the middle alone, as near the thumb as the chord allows.
+  const FingerSpread one = spread_fingers({true, 0.004, 0.02}, c);
+  EXPECT_EQ(one.count, 1);
+  EXPECT_TRUE(one.used[1] && !one.used[0] && !one.used[2]);
+  EXPECT_NEAR(one.offset_m[1], 0.004, 1e-12);
+  EXPECT_EQ(spread_fingers({}, c).count, 0);
+}
+
+TEST(FingerSpread, ChordOfASquareFaceAndTheSmallBoxUsesTwoFingers) {
+  const PairFixture pf;  // 40 x 40 mm patches
+  const FaceChord ch = face_chord(pf.a, pf.a.centroid, Eigen::Vector3d::UnitY(), 0.003);
+  ASSERT_TRUE(ch.valid);
+  const double half = 0.5 * (ch.hi_m - ch.lo_m);
+  EXPECT_GT(half, 0.012);   // the patch is 40 mm wide (points spaced 4 mm: the hull is a little smaller)
+  EXPECT_LT(half, 0.0175);
+  EXPECT_FALSE(face_chord(pf.a, pf.a.centroid + Eigen::Vector3d(0.0, 0.0, 0.05), Eigen::Vector3d::UnitY(), 0.003).valid);
+  // A 60 x 40 x 40 mm box seen by the pipeline: the larger face's chord along y (~34 mm) takes two fingers
+  // (the fixed 43.5 mm spread took the middle alone), both on the face.
+  const auto pts = testing::box_points(kCentre, Eigen::Vector3d(0.03, 0.02, 0.02), 0.004);
+  const AffordanceResult r = find_affordances(pts);
+  const GraspAffordance* best = r.best();
+  ASSERT_NE(best, nullptr);
+  EXPECT_EQ(best->fingers_used, 2);
+  const Face& ff = r.faces[best->finger_face];
+  for (int k = 0; k < 3; ++k) {
+    const auto& t = best->fingers[static_cast<std::size_t>(k)];
+    if (t.used) {
+      EXPECT_TRUE(inside_face(ff, t.position, 0.0));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace gk::host

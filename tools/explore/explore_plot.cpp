@@ -84,7 +84,7 @@ bool write_explore_png(const ExploreRunResult& r, const std::string& path, const
   cv::putText(img, bar, s0 + cv::Point(static_cast<int>(0.02 * scale) + 8, 5), cv::FONT_HERSHEY_SIMPLEX, 0.42,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   try {
-    if (!cv::imwrite(path, img)) {
+    if (!cv::imwrite(path, img, {cv::IMWRITE_PNG_COMPRESSION, 9})) {  // ~half the size of the default level
       if (error) *error = "cannot write '" + path + "'";
       return false;
     }

@@ -7,6 +7,7 @@
 #include <variant>
 #include <vector>
 
+#include "firmware/runtime/conversions.hpp"
 #include "firmware/runtime/hand_module.hpp"
 #include "tests/support/alloc_guard.hpp"
 
@@ -132,6 +133,42 @@ TEST_F(HandModuleTest, RefusedStreamKeepsTheNewestAndCountsTheDropped) {
   for (std::size_t i = 1; i < link.n; ++i) EXPECT_GT(link.contacts[i].time_ns, link.contacts[i - 1].time_ns);
   EXPECT_EQ(link.status.contacts_dropped, module->contacts_dropped());
   EXPECT_EQ(link.status.contacts_sent, HandModule::kStreamQueue);
+}
+
+// While exploring, the streamed arm velocity is the VMC's plus explore.arm_windup_gain_per_s x (measured -
+// trajectory target): a target that ran ahead of a blocked arm is pulled back; without a streaming
+// trajectory nothing is added.
+TEST_F(HandModuleTest, ExploringArmStreamPullsTheTrajectoryTargetBackToTheMeasuredJoints) {
+  hal::ExploreCommand c;
+  c.id = 3;
+  c.mode = hal::ExploreMode::kStart;
+  c.box.pose.position_m = {0.49, 0.09, 0.045};
+  c.box.pose.orientation_wxyz = {1.0, 0.0, 0.0, 0.0};
+  c.box.size_m = {0.08, 0.12, 0.09};
+  topics->explore.publish(c, now);
+  tick(0.0);
+  ASSERT_EQ(module->phase(), hal::ExplorePhase::kExploring);
+  const JointVec q = to_joint_vec(arm.fb.position_rad);
+  JointVec lead;
+  lead << 0.01, -0.02, 0.005, 0.0, 0.015, -0.01;
+  TrajectoryOutput tr;
+  tr.valid = true;
+  tr.phase = TrajectoryPhase::kStreaming;
+  tr.q_target = q + lead;
+  topics->trajectory.publish(tr, now);
+  test::AllocGuard guard;
+  tick(0.0);
+  EXPECT_EQ(guard.allocations(), 0u);
+  const ArmStream& st = topics->arm_stream.latest();
+  ASSERT_TRUE(st.active);
+  const double gain = Params{}.explore.arm_windup_gain_per_s;
+  EXPECT_GT(gain, 0.0);
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(st.qd_rad_s(j), module->last_output().arm_qdot(j) - gain * lead(j), 1e-12) << j;
+  // A trajectory that is not streaming (holding, moving): the VMC's velocity alone.
+  tr.phase = TrajectoryPhase::kHolding;
+  topics->trajectory.publish(tr, now);
+  tick(0.0);
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(topics->arm_stream.latest().qd_rad_s(j), module->last_output().arm_qdot(j), 1e-12);
 }
 
 }  // namespace

@@ -144,3 +144,44 @@ TEST(EllipsoidContact, FingertipPressedOnAnEllipsoidFeelsItAlongTheSurfaceNormal
 
 }  // namespace
 }  // namespace gk::sim
+
+namespace gk::sim {
+namespace {
+
+// The explore-duck fault as a plant scene: the built-in duck (fixed, then released) under the hand while
+// every finger sweeps, so the tips and links pass around the beak, head and body for 1.5 s. Before the
+// ellipsoid query was ours this faulted ("Unable to advance time").
+TEST(EllipsoidContact, FingersSweepingOverTheDuckFixedThenReleasedNeverFaultThePlant) {
+  PlantConfig c;
+  c.tool = ToolKind::kHand;
+  const double r = c.hand.fingertip_radius_m;
+  const Eigen::Vector3d tip = Plant(c).fingertip_pose(1).translation();
+  // The beak's top (object frame x 0.045, z 0.071) 2 mm into the bottom of the middle fingertip.
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = tip - Eigen::Vector3d(0.045, 0.0, 0.071 + r - 0.002);
+  ObjectConfig duck = make_builtin_object(BuiltinObject::kDuck, pose);
+  duck.fixed = true;
+  c.objects.push_back(duck);
+  c.table.top_z = pose.translation().z();
+  Plant plant(c);
+  int touching_ticks = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const double t = k * 1e-3;
+    for (int i = 0; i < Plant::kHandJoints; ++i) {
+      JointServo s = plant.suggest_hand_joint_servo(i, 8.0, 1.0);
+      s.q_target = c.hand.initial_q[static_cast<std::size_t>(i)] + 0.35 * std::sin(2 * M_PI * 1.5 * t + 0.7 * i);
+      plant.set_hand_joint_servo(i, s);
+    }
+    if (k == 1000) {
+      ASSERT_EQ(plant.set_object_fixed("duck", false), Status::kOk);
+    }
+    ASSERT_EQ(plant.step(1e-3), Status::kOk) << "at " << t << " s: " << plant.fault_reason();
+    bool touching = false;
+    for (int f = 0; f < 4; ++f) touching = touching || plant.fingertip_tactile(f).contact;
+    if (touching) ++touching_ticks;
+  }
+  EXPECT_GT(touching_ticks, 100);  // the sweep does touch the duck
+}
+
+}  // namespace
+}  // namespace gk::sim

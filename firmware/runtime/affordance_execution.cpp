@@ -18,6 +18,7 @@ constexpr double kDropAfterS = 1.0;       // close: a finger still not touching 
 constexpr double kGripReady = 0.7;        // the lift may begin once every used tip's grip is this far in
 constexpr double kMaxPalmRateRadS = 1.0;  // palm rotation speed limit
 constexpr double kOrientedRad = 0.05;     // orientation reached (~3 deg)
+constexpr double kDescendSettleS = 2.0;   // descend: at the grasp pose this long -> close, tips or not
 constexpr double kTurnedRad = 0.2;        // orient: the TCP goes down to the clear point within this
 constexpr double kOrientTimeS = 4.0;      // orient stage: go on after this when within 2 x kOrientedRad
 constexpr double kHoldInsideM = 0.003;    // lift/hold: tips held this far inside where they touched
@@ -113,6 +114,7 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat
   start_palm_ = tips;
   stage_ = ApproachStage::kPlan;
   stage_start_ns_ = -1;
+  descend_there_ns_ = -1;
   last_step_ns_ = -1;
   grip_ramp_ = {};
   grip_tau_.setZero();
@@ -251,7 +253,12 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
         case ApproachStage::kDone: {
           const Vec3 v = tcp_tangential(p_law(tcp, tcp_goal_m_, kp, params_.tcp_max_speed_m_s));
           const double tips = drive(v, w, plan_.open_palm, params_.fingertip_max_speed_m_s);
-          if ((tcp - tcp_goal_m_).norm() <= 0.5 * tol && tips <= 2.0 * tol) {
+          // A fingertip that does not reach its open goal (stuck after exploration) does not hold the
+          // close up for more than kDescendSettleS once the hand is there: the close drives it on.
+          const bool there = (tcp - tcp_goal_m_).norm() <= 0.5 * tol;
+          if (!there) descend_there_ns_ = -1;
+          if (there && descend_there_ns_ < 0) descend_there_ns_ = now_ns;
+          if (there && (tips <= 2.0 * tol || to_seconds(now_ns - descend_there_ns_) >= kDescendSettleS)) {
             stage_ = ApproachStage::kDone;
             return go(ExplorePhase::kClose);
           }

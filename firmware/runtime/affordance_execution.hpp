@@ -18,7 +18,8 @@
 //             orient  the palm turns to the grasp orientation (P law, <= 1 rad/s) and the fingertips take
 //                     their open goals (opening outside their targets, palm frame); the TCP goes down to
 //                     the clear point once turned within 0.2 rad;
-//             descend the hand travels rigid along the approach to the grasp pose.
+//             descend the hand travels rigid along the approach to the grasp pose; close when the
+//                     tips are at their open goals, or 2 s after the TCP got there (a stuck tip).
 //             Timeout -> kFailed kApproachTimeout (approach_stage() says where it stopped).
 //   close     used fingertips towards their squeeze goals (palm frame) at close_speed_m_s; a tip in contact
 //             stops advancing and its grip force ramps in (J^T F, F along its inward direction; the thumb
@@ -110,6 +111,7 @@ class AffordanceExecution {
   HandJointVec grip_tau_ = HandJointVec::Zero();
   ApproachStage stage_ = ApproachStage::kPlan;
   TimeNs stage_start_ns_ = 0;
+  TimeNs descend_there_ns_ = -1;  // descend: TCP at the grasp pose since
   TimeNs last_step_ns_ = -1;
   double lift_z0_m_ = 0.0;
   double lift_height_m_ = 0.0;

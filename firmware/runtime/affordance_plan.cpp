@@ -262,12 +262,19 @@ void AffordancePlanner::finish() {
     if (p.used[f]) {
       // With the thumb the reached point (within reach_tolerance_m); without, the wanted one (best effort).
       p.touch_palm[f] = p.opposition ? ik[f].position_m : Vec3(rel_[f] + best_);
-      const FingerIkResult open =
-          finger_ik(hand, fi, p.touch_palm[f] - config_.opening_m * p.inward_palm[f], ik[f].q);
+      // The open goal lies opening_m out along the face normal; for a tip that pushes up (on a bottom
+      // face) that would be under the table, so it opens back along the approach instead.
+      const Vec3 inward_base = R * p.inward_palm[f];
+      const Vec3 out_palm = inward_base.z() > 0.5 ? Vec3(-(R.transpose() * p.approach)) : Vec3(-p.inward_palm[f]);
+      const FingerIkResult open = finger_ik(hand, fi, p.touch_palm[f] + config_.opening_m * out_palm, ik[f].q);
       p.open_palm[f] = open.position_m;
       p.squeeze_palm[f] = p.touch_palm[f] + config_.squeeze_m * p.inward_palm[f];
     } else if (fi != kThumb) {
-      p.open_palm[f] = p.touch_palm[f] = p.squeeze_palm[f] = hand.fingertip_position(fi, FingerJointVec::Zero());
+      // Straight (clear of the object) unless the fingers point down (a handle gripped from the side,
+      // thumb on top): straight they would reach the table, so they curl into a fist.
+      FingerJointVec q = FingerJointVec::Zero();
+      if (p.opposition && p.grasp_axis.z() < -0.5) q << 0.0, 1.4, 1.5, 1.4;
+      p.open_palm[f] = p.touch_palm[f] = p.squeeze_palm[f] = hand.fingertip_position(fi, q);
     } else {
       p.open_palm[f] = p.touch_palm[f] = p.squeeze_palm[f] = tips_now_palm_[f];
     }

@@ -21,8 +21,10 @@
 // thumb every used finger closes towards its best reachable point.
 //
 // Goals per used finger (tip sphere centres, palm frame): open (opening_m further out along the face
-// normal), touch, squeeze (squeeze_m inside). Unused fingers 0..2 go straight (q = 0: clear of the
-// object, along the grasp axis at the palm); an unused thumb keeps its position.
+// normal; back along the approach for a tip pushing up on a bottom face, whose normal points at the
+// table), touch, squeeze (squeeze_m inside). Unused fingers 0..2 go straight (q = 0: clear of the
+// object, along the grasp axis at the palm), or curl into a fist when the grasp axis points down (they
+// would reach the table); an unused thumb keeps its position.
 //
 // Units: m, rad. Real-time: allocation-free, no clock; bounded. The palm search is kPlanMaxCandidates
 // evaluations (each: one IK of kIkIterations fingertip FK+Jacobian per used finger, ~25-45 us); the

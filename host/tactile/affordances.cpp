@@ -466,7 +466,16 @@ AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, cons
       g.scores.distance = distance_score(a, b, c, &g.width_m);
       g.score = g.scores.sum();
       g.valid = g.score >= c.accept_sum;
-      if (g.valid) plan_execution(r.faces[g.thumb_face], r.faces[g.finger_face], pc1, pc2, mass_centre, c, &g);
+      if (g.valid) {
+        // Thumb below the fingers (a top/bottom pair): the Allegro's opposition puts the fingers along
+        // palm z from the thumb, so the hand would stand on its fingers' tips with the wrist under it.
+        // Swapped, the thumb takes the upper face and the fingers hang down to the lower one.
+        if (grasp_plane_normal(r.faces[g.thumb_face], r.faces[g.finger_face]).dot(c.up) > c.fingers_up_swap_cos) {
+          std::swap(g.thumb_face, g.finger_face);
+          g.swapped = true;
+        }
+        plan_execution(r.faces[g.thumb_face], r.faces[g.finger_face], pc1, pc2, mass_centre, c, &g);
+      }
       r.pairs.push_back(g);
     }
   }

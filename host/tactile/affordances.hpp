@@ -35,6 +35,10 @@
 //      middle min(finger_spacing_m, chord) apart; shorter: the middle alone; the spread is centred at tp
 //      (opposite the thumb), shifted only as far as the chord needs. Fingers off the face are not used;
 //      a pair with no usable finger is not executable.
+//    - a pair whose finger face lies above its thumb face (n_gp . up > fingers_up_swap_cos, e.g. a
+//      handle's top and bottom) is swapped (swapped = true): thumb on the upper face, fingers below. The
+//      Allegro's opposition puts the fingers along palm z from the thumb, so the other way round the hand
+//      would point its fingers up with the wrist under it (infeasible: approach-timeout / ft-collision).
 //    - approach: d = n_gp x PC1 (first principal component of the whole point set; PC2 when PC1 is within
 //      ~11 degrees of n_gp), mirrored to point up (d . up >= 0). The TCP target is the grasp centre (the
 //      middle of the thumb target and the used finger targets' centroid) + approach_offset_m * d; the TCP
@@ -80,6 +84,7 @@ struct AffordanceConfig {
   double finger_margin_m = 0.003;
   double thumb_margin_m = 0.005;      // the thumb target stays this far inside the smaller face's hull
   double mass_centre_pull = 1.0;      // 0: thumb at the hull centre; 1: at the mass centre's s coordinate
+  double fingers_up_swap_cos = 0.5;   // finger face above the thumb face (within 60 deg of up): swap
   double approach_offset_m = 0.10;
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
 };
@@ -109,11 +114,12 @@ struct FingerTarget {
 };
 
 struct GraspAffordance {
-  std::uint32_t thumb_face = 0;   // the smaller face
-  std::uint32_t finger_face = 0;  // the larger face
+  std::uint32_t thumb_face = 0;   // the smaller face (unless swapped)
+  std::uint32_t finger_face = 0;  // the larger face (unless swapped)
   FilterScores scores;
   double score = 0.0;             // scores.sum()
   bool valid = false;             // score >= accept_sum
+  bool swapped = false;           // the faces were swapped to put the thumb above the fingers
   bool executable = false;        // valid and at least one finger target on the larger face
   double angle_rad = 0.0;
   double width_m = 0.0;

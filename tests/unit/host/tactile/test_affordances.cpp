@@ -234,6 +234,28 @@ TEST(AffordanceGeometry, ConvexOverlapOfSquares) {
   EXPECT_EQ(convex_overlap_area(a, far), 0.0);
 }
 
+TEST(Affordances, TopBottomPairPutsTheThumbOnTop) {
+  // A handle: a larger top face (z = 0.06, 80 x 30 mm) over a smaller bottom face (z = 0.03, 60 x 25 mm).
+  // By area the thumb would take the bottom and the fingers would point up (wrist under the hand): swapped.
+  auto pts = testing::patch(Eigen::Vector3d(0, 0, 0.06), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.08, 0.03, 0.003);
+  auto bottom = testing::patch(Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.06, 0.025, 0.003);
+  pts.insert(pts.end(), bottom.begin(), bottom.end());
+  const AffordanceResult r = find_affordances(pts);
+  const GraspAffordance* best = r.best();
+  ASSERT_NE(best, nullptr);
+  EXPECT_TRUE(best->swapped);
+  EXPECT_GT(r.faces[best->thumb_face].area_m2, r.faces[best->finger_face].area_m2);
+  EXPECT_NEAR(best->fingers[3].position.z(), 0.06, 1e-6);  // thumb on top
+  for (int k = 0; k < 3; ++k) {
+    const auto& t = best->fingers[static_cast<std::size_t>(k)];
+    if (t.used) {
+      EXPECT_NEAR(t.position.z(), 0.03, 1e-6);
+    }
+  }
+  EXPECT_LT(best->grasp_plane_normal.z(), -0.99);  // thumb face -> finger face: down
+  EXPECT_LT(std::abs(best->approach.z()), 0.1);    // from the side
+}
+
 TEST(FingerSpread, FitsTheChordOfTheLargerFace) {
   const AffordanceConfig c;
   // A long chord: index, middle, ring at the Allegro spacing, centred opposite the thumb.

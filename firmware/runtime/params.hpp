@@ -186,7 +186,7 @@ struct ExploreParams {
   double tcp_max_speed_m_s = 0.05;
   double arm_windup_gain_per_s = 10.0;     // exploring: the arm stream pulls the trajectory's target back to the
                                            // measured joints (a blocked arm must not press the hand with the lead)
-  double stall_speed_m_s = 0.006;          // stall: windowed TCP and mean fingertip speeds both below this
+  double stall_speed_m_s = 0.008;          // stall: windowed TCP and mean fingertip speeds both below this
   double stall_time_s = 0.4;               // reconfiguration observer (firmware/control/reconfiguration.hpp)
   double small_duration_s = 0.5;
   double stall_window_s = 0.25;            // RCP speeds for the stall test: displacement over this window

@@ -42,7 +42,8 @@ json affordance_json(const host::GraspAffordance& a) {
           {"tcp_position", vec(a.tcp_position)},
           {"tcp_orientation_wxyz", json::array({q.w(), q.x(), q.y(), q.z()})},
           {"fingers", fingers},
-          {"fingers_used", a.fingers_used}};
+          {"fingers_used", a.fingers_used},
+          {"swapped", a.swapped}};
 }
 
 bool same_pair(const host::GraspAffordance& a, const host::GraspAffordance& b) {

@@ -9,7 +9,8 @@
 //   affordances    [{thumb_face, finger_face, score, valid, executable,
 //                    filters {parallelism, size, visibility, distance}, angle_deg, width_m, overlap_ratio,
 //                    centre, approach, tcp_position, tcp_orientation_wxyz, fingers [{name, position, used}],
-//                    fingers_used}]   (every evaluated pair, best first; at most max_affordances)
+//                    fingers_used, swapped (thumb put on the upper face)}]   (every evaluated pair, best first;
+//                    at most max_affordances)
 //   best_affordance  index into affordances of the executed pair, or -1
 //   outcome        {result, success, lift_m, held_s, hold_required_s, released, firmware {phase, outcome,
 //                   reason, lift_m}, detail}

@@ -243,6 +243,7 @@ PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick,
   out.vmc = vmc_.solve(kin_, in.arm_q, in.hand_q, cmd, dt);
   out.arm_qdot = out.vmc.arm_qdot;
   out.hand_qdot = out.vmc.hand_qdot;
+  if (options.override_hand_qdot && options.hand_qdot.allFinite()) out.hand_qdot = options.hand_qdot;
   out.arm_q_target = in.arm_q + out.arm_qdot * dt;
   out.hand_torque_nm = pd_.step(config_.vmc, vmc_.hand(), in.hand_q, in.hand_qdot, out.hand_qdot, dt);
   out.hand_q_ref = pd_.reference();

@@ -181,6 +181,8 @@ struct ControllerStepOptions {
   std::array<Vec3, kRcpCount> velocity_m_s = zero_array<Vec3, kRcpCount>();
   bool arm_locked = false;                        // hand-only solve
   Vec3 palm_angular_velocity_rad_s = Vec3::Zero();  // desired palm angular velocity, base frame (0: hold)
+  bool override_hand_qdot = false;                // true: hand_qdot (rad/s) replaces the solve's hand part
+  HandJointVec hand_qdot = HandJointVec::Zero();  // (joint-space moves, e.g. execution's reshape stage)
 };
 
 class PotentialFieldController {

@@ -22,6 +22,9 @@ constexpr double kDescendSettleS = 2.0;   // descend: at the grasp pose this lon
 constexpr double kTurnedRad = 0.2;        // orient: the TCP goes down to the clear point within this
 constexpr double kOrientTimeS = 4.0;      // orient stage: go on after this when within 2 x kOrientedRad
 constexpr double kHoldInsideM = 0.003;    // lift/hold: tips held this far inside where they touched
+constexpr double kReshapeGainPerS = 4.0;  // reshape: P gain of the PD reference towards the recorded shape
+constexpr double kRefThereRad = 0.01;     // reshape: the reference is at the shape within this
+constexpr double kReshapeSettleS = 1.0;   // reshape: go on this long after the reference got there
 
 Vec3 p_law(const Vec3& x, const Vec3& goal, double gain_per_s, double max_speed) {
   Vec3 v = gain_per_s * (goal - x);
@@ -65,6 +68,8 @@ ExecutionTransition go(ExplorePhase p) {
 
 const char* to_string(ApproachStage s) {
   switch (s) {
+    case ApproachStage::kRise: return "rise";
+    case ApproachStage::kReshape: return "reshape";
     case ApproachStage::kPlan: return "plan";
     case ApproachStage::kClear: return "clear";
     case ApproachStage::kOrient: return "orient";
@@ -85,6 +90,13 @@ void AffordanceExecution::configure(const ExploreParams& params, const HandKinem
   lift_height_m_ = 0.0;
   grip_tau_.setZero();
   stage_ = ApproachStage::kPlan;
+  have_start_q_ = false;
+  reshape_error_rad_ = -1.0;
+}
+
+void AffordanceExecution::set_start_shape(const HandJointVec& q) {
+  have_start_q_ = q.allFinite();
+  if (have_start_q_) start_q_ = q;
 }
 
 ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat4& palm,
@@ -102,7 +114,7 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat
   const Vec3 p = palm.block<3, 1>(0, 3);
   std::array<Vec3, kHandFingers> tips = zero_array<Vec3, kHandFingers>();
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) tips[f] = R.transpose() * (x[f] - p);
-  AffordancePlanConfig pc;
+  AffordancePlanConfig& pc = plan_config_;
   pc.opening_m = params_.preshape_offset_m;
   pc.squeeze_m = params_.squeeze_depth_m;
   pc.clearance_m = params_.approach_clearance_m;
@@ -112,7 +124,13 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat
   affordance_ = a;
   plan_ = planner_.plan();
   start_palm_ = tips;
-  stage_ = ApproachStage::kPlan;
+  const bool reshape = have_start_q_ && params_.reshape_speed_rad_s > 0.0;
+  stage_ = reshape ? ApproachStage::kRise : ApproachStage::kPlan;
+  const Vec3 tcp = x[kRcpTcp];
+  const double top = std::fmax(tcp.z(), params_.workspace_max_m[2]);
+  tcp_rise_m_ = Vec3(tcp.x(), tcp.y(), std::fmin(tcp.z() + params_.reshape_rise_m, top));
+  ref_there_ns_ = -1;
+  reshape_error_rad_ = -1.0;
   stage_start_ns_ = -1;
   descend_there_ns_ = -1;
   last_step_ns_ = -1;
@@ -212,6 +230,41 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
         stage_start_ns_ = now_ns;
       };
       switch (stage_) {
+        case ApproachStage::kRise: {
+          // Straight up, the fingertips rigid with the palm.
+          const Vec3 v = p_law(tcp, tcp_rise_m_, kp, params_.tcp_max_speed_m_s);
+          (void)drive(v, Vec3::Zero(), start_palm_, params_.fingertip_max_speed_m_s);
+          if ((tcp - tcp_rise_m_).norm() <= tol) next(ApproachStage::kReshape);
+          return {};
+        }
+        case ApproachStage::kReshape: {
+          // Joint space: the PD reference moves to the kStart shape; the TCP holds, the tips go with it.
+          const Vec3 v = p_law(tcp, tcp_rise_m_, kp, params_.tcp_max_speed_m_s);
+          o.velocity_m_s[kRcpTcp] = v;
+          for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) o.velocity_m_s[f] = v;
+          o.palm_angular_velocity_rad_s = Vec3::Zero();
+          const HandJointVec ref = last != nullptr ? last->hand_q_ref : in.hand_q;
+          const double lim = params_.reshape_speed_rad_s;
+          o.override_hand_qdot = true;
+          o.hand_qdot = (kReshapeGainPerS * (start_q_ - ref)).cwiseMax(-lim).cwiseMin(lim);
+          const double err = (in.hand_q - start_q_).cwiseAbs().maxCoeff();
+          const bool ref_there = (ref - start_q_).cwiseAbs().maxCoeff() <= kRefThereRad;
+          if (!ref_there) ref_there_ns_ = -1;
+          if (ref_there && ref_there_ns_ < 0) ref_there_ns_ = now_ns;
+          const bool settled = ref_there && to_seconds(now_ns - ref_there_ns_) >= kReshapeSettleS;
+          if (err > params_.reshape_tolerance_rad && !settled) return {};
+          reshape_error_rad_ = err;
+          // Plan again from the fingertips in the recorded shape.
+          std::array<Vec3, kHandFingers> tips = zero_array<Vec3, kHandFingers>();
+          for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) tips[f] = R.transpose() * (x[f] - p);
+          const ExploreReason r = planner_.begin(affordance_, R, tips, *hand_, plan_config_);
+          if (r != ExploreReason::kNone) return fail(r);
+          plan_ = planner_.plan();
+          start_palm_ = tips;
+          o.hand_qdot.setZero();
+          next(ApproachStage::kPlan);
+          return {};
+        }
         case ApproachStage::kPlan: {
           // The hand holds still while the palm search runs, kPlanCandidatesPerTick candidates a tick.
           (void)drive(Vec3::Zero(), Vec3::Zero(), start_palm_, params_.fingertip_max_speed_m_s);

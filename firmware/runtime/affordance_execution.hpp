@@ -8,7 +8,15 @@
 //           AffordancePlanner: palm orientation (thumb opposition: palm x = approach, palm z = grasp axis
 //           thumb -> fingers), palm position from per-finger IK, fingers that cannot reach their targets
 //           dropped); cheap (no IK). Rejects what the checks find (invalid input, no finger, workspace).
-//   approach  four stages, each within approach_timeout_s:
+//   approach  six stages, each within approach_timeout_s:
+//             rise    (only with a shape recorded by set_start_shape(), explore.reshape_speed_rad_s > 0)
+//                     the TCP goes straight up by explore.reshape_rise_m (not above the workspace top),
+//                     the fingertips rigid with the palm: a tip resting on the object after exploration
+//                     comes free;
+//             reshape the hand joints' PD reference moves to the recorded shape (P law, each joint
+//                     <= reshape_speed_rad_s) with the TCP held; done when every joint is within
+//                     reshape_tolerance_rad of it, or 1 s after the reference got there (load error);
+//                     then the plan starts again from the fingertips as they are now;
 //             plan    the hand holds still while the palm search runs kPlanCandidatesPerTick candidates
 //                     per tick (~0.1-0.3 ms a tick, ~16 ticks); kFailed kTargetUnreachable when the thumb
 //                     or every other finger is dropped;
@@ -59,7 +67,7 @@ struct ExecutionTransition {
   hal::ExplorePhase phase = hal::ExplorePhase::kIdle;
 };
 
-enum class ApproachStage : std::uint8_t { kPlan, kClear, kOrient, kDescend, kDone };
+enum class ApproachStage : std::uint8_t { kRise, kReshape, kPlan, kClear, kOrient, kDescend, kDone };
 const char* to_string(ApproachStage s);
 
 class AffordanceExecution {
@@ -69,6 +77,14 @@ class AffordanceExecution {
 
   // `hand`: the controller's hand kinematics (must outlive this object). Configure-time.
   void configure(const ExploreParams& params, const HandKinematics& hand);
+
+  // The hand joint angles (rad) at the start of the exploration (kStart accepted): the reshape stage's goal.
+  void set_start_shape(const HandJointVec& q);
+  void clear_start_shape() { have_start_q_ = false; }
+  bool has_start_shape() const { return have_start_q_; }
+  const HandJointVec& start_shape() const { return start_q_; }
+  // Largest |q - start shape| over the hand joints when the reshape stage ended (-1: no reshape ran).
+  double reshape_error_rad() const { return reshape_error_rad_; }
 
   // Checks and plans an affordance. `palm`: base -> palm now; `x`: RCP positions now (fingertips, TCP).
   // kNone when armed (the caller enters kApproach), else the rejection reason (nothing changes).
@@ -108,6 +124,12 @@ class AffordanceExecution {
   std::array<Vec3, kHandFingers> start_palm_ = zero_array<Vec3, kHandFingers>();  // tips at start, palm frame
   std::array<Vec3, kHandFingers> hold_palm_ = zero_array<Vec3, kHandFingers>();   // tips at lift start
   std::array<double, kHandFingers> grip_ramp_{};  // 0..1 per finger
+  AffordancePlanConfig plan_config_{};
+  HandJointVec start_q_ = HandJointVec::Zero();  // hand shape at kStart
+  bool have_start_q_ = false;
+  Vec3 tcp_rise_m_ = Vec3::Zero();  // rise / reshape: TCP goal
+  TimeNs ref_there_ns_ = -1;        // reshape: the PD reference at the shape since
+  double reshape_error_rad_ = -1.0;
   HandJointVec grip_tau_ = HandJointVec::Zero();
   ApproachStage stage_ = ApproachStage::kPlan;
   TimeNs stage_start_ns_ = 0;

@@ -177,6 +177,9 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
       small_base_ = f.observer().small_count();
       large_base_ = f.observer().large_count();
       contacts_base_ = f.counters().contacts_inserted.value();
+      HandJointVec q0;  // the hand shape the execution's reshape stage returns to
+      for (std::size_t j = 0; j < hal::kHandJoints; ++j) q0(static_cast<Eigen::Index>(j)) = fb.position_rad[j];
+      execution_.set_start_shape(q0);
       status_.command_id = c.id;
       finish(ExploreOutcome::kNone, ExploreReason::kNone);
       enter(ExplorePhase::kExploring, tick);

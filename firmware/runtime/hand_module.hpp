@@ -27,7 +27,8 @@
 //                The streamed arm velocity also pulls the trajectory's integrated target back to the measured
 //                joints (explore.arm_windup_gain_per_s): a blocked arm never presses the hand with a lead.
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
-//   kExecute     the affordance is checked and executed by AffordanceExecution
+//   kExecute     the affordance is checked and executed by AffordanceExecution (the hand shape at the
+//                last accepted kStart is its reshape goal)
 //                (firmware/runtime/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,
 //                kLost or kFailed with the step's reason.
 //   kStop        back to idle: zero RCP velocities, the PD holds the last reference.

@@ -202,6 +202,9 @@ constexpr ParamDesc kTable[] = {
     GK_PARAM(explore.hold_time_s, "s", 0, 60, "hold time after the lift that makes a success"),
     GK_PARAM(explore.grip_force_n, "N", 0, 20, "execute: thumb squeeze once in contact (fingers share it)"),
     GK_PARAM(explore.approach_standoff_m, "m", 0, 0.3, "execute: descent start, back along the approach from the grasp pose"),
+    GK_PARAM(explore.reshape_rise_m, "m", 0, 0.2, "execution: TCP rise before the reshape"),
+    GK_PARAM(explore.reshape_speed_rad_s, "rad/s", 0, 3, "execution: hand joint rate back to the kStart shape (0: off)"),
+    GK_PARAM(explore.reshape_tolerance_rad, "rad", 0.01, 1, "execution: reshape done within this of the kStart shape"),
 };
 
 #undef GK_PARAM

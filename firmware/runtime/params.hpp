@@ -210,6 +210,10 @@ struct ExploreParams {
   double grip_force_n = 5.0;               // squeeze of the thumb (the fingers share it) once in contact; holds
                                            // 0.35 kg at mu 0.5 with margin (J^T F feed-forward)
   double approach_standoff_m = 0.06;       // the descent starts this far back along the approach from the grasp pose
+  double reshape_rise_m = 0.04;            // execution first lifts the TCP this much (clear of the object) ...
+  double reshape_speed_rad_s = 1.0;        // ... then moves the hand joints' reference to their shape at kStart at
+                                           // this rate (0: no rise/reshape, plan from the shape at kExecute)
+  double reshape_tolerance_rad = 0.1;      // reshape done when every hand joint is within this of the kStart shape
 };
 
 struct Params {

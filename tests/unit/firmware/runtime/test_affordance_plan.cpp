@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "firmware/runtime/affordance_execution.hpp"
 #include "firmware/runtime/affordance_plan.hpp"
 #include "tests/support/alloc_guard.hpp"
 
@@ -201,6 +202,91 @@ TEST(AffordancePlanner, ThumblessPlanIsOneStepAndBadInputEndsAtBegin) {
   EXPECT_EQ(planner.begin(nan, hand_down(), tips_now(), hk, {}), hal::ExploreReason::kInvalidInput);
   EXPECT_TRUE(planner.done());
   EXPECT_EQ(planner.plan().reason, hal::ExploreReason::kInvalidInput);
+}
+
+
+// Execution's first stages with an ideal plant (joints follow the controller: arm at its CSP target, hand
+// at its PD reference): with a shape recorded at kStart the TCP rises by explore.reshape_rise_m, then the
+// hand joints return to that shape (within reshape_tolerance_rad) and the plan starts from there.
+// Without a recorded shape the execution plans at once.
+struct IdealRig {
+  IdealRig() {
+    PotentialFieldControllerConfig c;
+    EXPECT_EQ(ctl.configure(c), Status::kOk);
+    in.arm_q << 3.14159265, -1.57079633, 1.57079633, -1.57079633, -1.57079633, 0.0;
+    for (int f = 0; f < kHandFingers; ++f) in.hand_q.segment<4>(4 * f) << (f == kThumb ? 1.0 : 0.1), 0.5, 0.5, 0.5;
+    params.arm_enabled = true;
+    exec.configure(params, ctl.vmc().hand());
+  }
+  void kin() { ctl.vmc().kinematics(in.arm_q, in.hand_q, &k); }
+  // One 3 ms tick; true while the execution goes on.
+  bool tick() {
+    kin();
+    ControllerStepOptions o;
+    std::array<bool, kHandFingers> touching{};
+    const ExecutionTransition t = exec.step(hal::ExplorePhase::kApproach, now, to_seconds(now - seconds(1)), k.palm,
+                                            k.position, in, touching, have ? &out : nullptr, o);
+    Tick tk;
+    tk.now_ns = now;
+    tk.period_ns = ms(3);
+    out = ctl.step(tk, in, o);
+    have = true;
+    in.arm_q = out.arm_q_target;
+    in.hand_q = out.hand_q_ref;
+    now += ms(3);
+    return !t.finish && !t.change_phase;
+  }
+  ExploreParams params{};
+  PotentialFieldController ctl;
+  PotentialFieldControllerInputs in;
+  PotentialFieldControllerOutputs out;
+  RcpKinematics k;
+  AffordanceExecution exec;
+  bool have = false;
+  TimeNs now = seconds(1);
+};
+
+TEST(AffordanceExecution, RiseAndReshapeReturnTheHandToItsStartShapeBeforePlanning) {
+  static IdealRig rig;
+  const HandJointVec start = rig.in.hand_q;
+  rig.exec.set_start_shape(start);
+  // Exploration bent the fingers: 0.5 rad off on some joints.
+  for (int f = 0; f < kHandFingers; ++f) rig.in.hand_q(4 * f + 2) += (f % 2 == 0 ? 0.5 : -0.4);
+  rig.kin();
+  const double z0 = rig.k.position[kRcpTcp].z();
+  // The pair under the TCP, 0.15 m down.
+  hal::AffordanceSpec a = box_pair();
+  const Vec3 below = rig.k.position[kRcpTcp] - Vec3(0.49, 0.09, 0.04) - Vec3(0, 0, 0.15);
+  for (hal::FingerTarget& t : a.fingers) t.position_m = h(Vec3(Vec3(t.position_m[0], t.position_m[1], t.position_m[2]) + below));
+  ASSERT_EQ(rig.exec.start(a, rig.k.palm, rig.k.position), hal::ExploreReason::kNone);
+  EXPECT_EQ(rig.exec.approach_stage(), ApproachStage::kRise);
+  double top = z0;
+  int ticks = 0;
+  test::AllocGuard guard;
+  while (rig.exec.approach_stage() != ApproachStage::kPlan && ticks < 5000 && rig.tick()) {
+    rig.kin();
+    top = std::fmax(top, rig.k.position[kRcpTcp].z());
+    ++ticks;
+  }
+  EXPECT_EQ(guard.allocations(), 0u);
+  ASSERT_EQ(rig.exec.approach_stage(), ApproachStage::kPlan) << "after " << ticks << " ticks";
+  EXPECT_NEAR(top - z0, rig.params.reshape_rise_m, 0.012);
+  EXPECT_GE(rig.exec.reshape_error_rad(), 0.0);
+  EXPECT_LE(rig.exec.reshape_error_rad(), rig.params.reshape_tolerance_rad);
+  EXPECT_LE((rig.in.hand_q - start).cwiseAbs().maxCoeff(), rig.params.reshape_tolerance_rad + 0.02);
+  // Bounded: 0.5 rad at <= 1 rad/s and 4 cm at 5 cm/s take well under 3 s.
+  EXPECT_LT(ticks * 0.003, 3.0);
+  std::printf("rise + reshape: %d ticks, rise %.3f m, joint error %.3f rad\n", ticks, top - z0, rig.exec.reshape_error_rad());
+  // The plan then runs to completion from the reshaped hand.
+  int plan_ticks = 0;
+  while (rig.exec.approach_stage() == ApproachStage::kPlan && plan_ticks < 200 && rig.tick()) ++plan_ticks;
+  EXPECT_EQ(rig.exec.approach_stage(), ApproachStage::kClear);
+  // No recorded shape: plan at once.
+  static IdealRig plain;
+  plain.kin();
+  ASSERT_EQ(plain.exec.start(a, plain.k.palm, plain.k.position), hal::ExploreReason::kNone);
+  EXPECT_EQ(plain.exec.approach_stage(), ApproachStage::kPlan);
+  EXPECT_LT(plain.exec.reshape_error_rad(), 0.0);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ constexpr double kDescendSettleS = 2.0;   // descend: at the grasp pose this lon
 constexpr double kTurnedRad = 0.2;        // orient: the TCP goes down to the clear point within this
 constexpr double kOrientTimeS = 4.0;      // orient stage: go on after this when within 2 x kOrientedRad
 constexpr double kHoldInsideM = 0.003;    // lift/hold: tips held this far inside where they touched
+constexpr double kNeighbourM = 0.03;      // start: neighbour finger targets this far from a single finger's
 constexpr double kReshapeGainPerS = 4.0;  // reshape: P gain of the PD reference towards the recorded shape
 constexpr double kRefThereRad = 0.01;     // reshape: the reference is at the shape within this
 constexpr double kReshapeSettleS = 1.0;   // reshape: go on this long after the reference got there
@@ -99,9 +100,36 @@ void AffordanceExecution::set_start_shape(const HandJointVec& q) {
   if (have_start_q_) start_q_ = q;
 }
 
-ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& a, const Mat4& palm,
+ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& spec, const Mat4& palm,
                                          const std::array<Vec3, kRcpCount>& x) {
   if (hand_ == nullptr) return ExploreReason::kHandNotReady;
+  hal::AffordanceSpec a = spec;
+  {
+    // Thumb + a single finger: the other two fingers join on the same face, kNeighbourM either side
+    // across the approach (the planner drops them when unreachable, the close when they miss).
+    int single = -1;
+    int fingers = 0;
+    for (int f = 0; f < 3; ++f) {
+      if (a.fingers[static_cast<std::size_t>(f)].used) {
+        single = f;
+        ++fingers;
+      }
+    }
+    if (fingers == 1 && a.fingers[kThumb].used) {
+      const Vec3 tf = to_vec3(a.fingers[static_cast<std::size_t>(single)].position_m);
+      const Vec3 d = to_vec3(a.approach).cross(tf - to_vec3(a.fingers[kThumb].position_m));
+      if (d.norm() > 1e-6) {
+        const Vec3 u = d.normalized() * kNeighbourM;
+        int k = 0;
+        for (std::size_t f = 0; f < 3; ++f) {
+          if (static_cast<int>(f) == single) continue;
+          const Vec3 t = tf + (k++ == 0 ? u : Vec3(-u));
+          a.fingers[f].position_m = {t.x(), t.y(), t.z()};
+          a.fingers[f].used = true;
+        }
+      }
+    }
+  }
   int used = 0;
   for (const hal::FingerTarget& t : a.fingers) {
     if (!t.used) continue;

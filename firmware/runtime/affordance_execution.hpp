@@ -4,7 +4,9 @@
 // controller's step, plus a grip torque the module adds to the hand torques
 // (docs/tactile-exploration.md "Execution").
 //
-// start()   checks the affordance and begins the plan (firmware/runtime/affordance_plan.hpp
+// start()   with the thumb and a single finger, the other two fingers join on that finger's face, 30 mm
+//           either side across the approach (dropped by the plan or the close when they cannot touch);
+//           checks the affordance and begins the plan (firmware/runtime/affordance_plan.hpp
 //           AffordancePlanner: palm orientation (thumb opposition: palm x = approach, palm z = grasp axis
 //           thumb -> fingers), palm position from per-finger IK, fingers that cannot reach their targets
 //           dropped); cheap (no IK). Rejects what the checks find (invalid input, no finger, workspace).

@@ -287,6 +287,21 @@ TEST(AffordanceExecution, RiseAndReshapeReturnTheHandToItsStartShapeBeforePlanni
   ASSERT_EQ(plain.exec.start(a, plain.k.palm, plain.k.position), hal::ExploreReason::kNone);
   EXPECT_EQ(plain.exec.approach_stage(), ApproachStage::kPlan);
   EXPECT_LT(plain.exec.reshape_error_rad(), 0.0);
+  // Thumb + one finger: index and ring join on the middle's face, 30 mm either side across the approach.
+  hal::AffordanceSpec pinch = a;
+  pinch.fingers[0].used = false;
+  pinch.fingers[2].used = false;
+  static IdealRig two;
+  two.kin();
+  ASSERT_EQ(two.exec.start(pinch, two.k.palm, two.k.position), hal::ExploreReason::kNone);
+  const auto& fs = two.exec.affordance().fingers;
+  const Vec3 mid(fs[1].position_m[0], fs[1].position_m[1], fs[1].position_m[2]);
+  for (std::size_t f : {std::size_t{0}, std::size_t{2}}) {
+    ASSERT_TRUE(fs[f].used) << f;
+    const Vec3 d = Vec3(fs[f].position_m[0], fs[f].position_m[1], fs[f].position_m[2]) - mid;
+    EXPECT_NEAR(d.norm(), 0.03, 1e-9) << f;
+    EXPECT_NEAR(std::abs(d.y()), 0.03, 1e-9) << f;  // approach -z, grasp axis +-x: across is y
+  }
 }
 
 }  // namespace

@@ -46,7 +46,7 @@ struct ExploreRunOptions {
   double lift_threshold_m = 0.02;
   double hold_drift_m = 0.01;
   double lift_height_m = 0.10;
-  double execute_timeout_s = 20.0;         // after Execute
+  double execute_timeout_s = 30.0;         // after Execute
   double no_status_timeout_s = 2.0;        // kFirmware: no ExploreStatus this long after Start ends the run
   host::AffordanceConfig affordance{};
   // kFirmware: first run the kinematic explorer on the same object and start the host's contact set with

@@ -87,12 +87,8 @@ TEST(EllipsoidNearest, CentreAndSymmetryPlanesAreHandled) {
   expect_nearest(kDuckBody, Eigen::Vector3d(-0.03, 0, -0.0), true);
 }
 
-// A hand plant with a fixed beak-shaped ellipsoid placed so that the middle fingertip's centre sits where
-// Simbody's query threw (the failing explore-duck configuration): the plant must step and feel it.
-TEST(EllipsoidContact, FingertipWhereSimbodysQueryThrewStepsWithoutAPlantFault) {
-  PlantConfig c;
-  c.tool = ToolKind::kHand;
-  const Eigen::Vector3d tip = Plant(c).fingertip_pose(1).translation();
+// A fixed 10 g ellipsoid of the duck's beak shape at the origin.
+ObjectConfig fixed_beak() {
   ObjectConfig beak;
   beak.name = "beak";
   ShapeConfig part;
@@ -102,6 +98,16 @@ TEST(EllipsoidContact, FingertipWhereSimbodysQueryThrewStepsWithoutAPlantFault) 
   beak.mass_kg = 0.01;
   beak.fixed = true;
   beak.pose = Eigen::Isometry3d::Identity();
+  return beak;
+}
+
+// A hand plant with a fixed beak-shaped ellipsoid placed so that the middle fingertip's centre sits where
+// Simbody's query threw (the failing explore-duck configuration): the plant must step and feel it.
+TEST(EllipsoidContact, FingertipWhereSimbodysQueryThrewStepsWithoutAPlantFault) {
+  PlantConfig c;
+  c.tool = ToolKind::kHand;
+  const Eigen::Vector3d tip = Plant(c).fingertip_pose(1).translation();
+  ObjectConfig beak = fixed_beak();
   beak.pose.translation() = tip - kBeakFaultPoint;
   c.objects.push_back(beak);
   Plant plant(c);
@@ -120,15 +126,7 @@ TEST(EllipsoidContact, FingertipPressedOnAnEllipsoidFeelsItAlongTheSurfaceNormal
   c.tool = ToolKind::kHand;
   const Eigen::Isometry3d tip = Plant(c).fingertip_pose(1);
   const double r = c.hand.fingertip_radius_m;
-  ObjectConfig beak;
-  beak.name = "beak";
-  ShapeConfig part;
-  part.kind = ShapeKind::kEllipsoid;
-  part.size = kDuckBeak;
-  beak.parts = {part};
-  beak.mass_kg = 0.01;
-  beak.fixed = true;
-  beak.pose = Eigen::Isometry3d::Identity();
+  ObjectConfig beak = fixed_beak();
   // The beak's top (z = +c) 1 mm into the bottom of the tip sphere.
   beak.pose.translation() = tip.translation() - Eigen::Vector3d(0, 0, r - 0.001 + kDuckBeak.z());
   c.objects.push_back(beak);

@@ -48,6 +48,48 @@ Vec3 rotation_error(const Mat3& goal, const Mat3& now) {
   return e.axis() * e.angle();
 }
 
+// How long `cond` has held (s), tracked in `since_ns` (-1 while false); -1 when false now.
+double true_for_s(bool cond, TimeNs now_ns, TimeNs& since_ns) {
+  if (!cond) {
+    since_ns = -1;
+    return -1.0;
+  }
+  if (since_ns < 0) since_ns = now_ns;
+  return to_seconds(now_ns - since_ns);
+}
+
+// Fingertip positions in the palm frame (palm rotation R, origin p, base frame).
+std::array<Vec3, kHandFingers> in_palm(const Mat3& R, const Vec3& p, const std::array<Vec3, kRcpCount>& x) {
+  std::array<Vec3, kHandFingers> tips = zero_array<Vec3, kHandFingers>();
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) tips[f] = R.transpose() * (x[f] - p);
+  return tips;
+}
+
+// Thumb + a single finger: the other two fingers join on the same face, kNeighbourM either side across the
+// approach (the planner drops them when unreachable, the close when they miss).
+void widen_single_finger(hal::AffordanceSpec& a) {
+  int single = -1;
+  int fingers = 0;
+  for (int f = 0; f < 3; ++f) {
+    if (a.fingers[static_cast<std::size_t>(f)].used) {
+      single = f;
+      ++fingers;
+    }
+  }
+  if (fingers != 1 || !a.fingers[kThumb].used) return;
+  const Vec3 tf = to_vec3(a.fingers[static_cast<std::size_t>(single)].position_m);
+  const Vec3 d = to_vec3(a.approach).cross(tf - to_vec3(a.fingers[kThumb].position_m));
+  if (d.norm() <= 1e-6) return;
+  const Vec3 u = d.normalized() * kNeighbourM;
+  int k = 0;
+  for (std::size_t f = 0; f < 3; ++f) {
+    if (static_cast<int>(f) == single) continue;
+    const Vec3 t = tf + (k++ == 0 ? u : Vec3(-u));
+    a.fingers[f].position_m = {t.x(), t.y(), t.z()};
+    a.fingers[f].used = true;
+  }
+}
+
 ExecutionTransition fail(ExploreReason reason) {
   ExecutionTransition t;
   t.finish = true;
@@ -104,32 +146,7 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& spec, const 
                                          const std::array<Vec3, kRcpCount>& x) {
   if (hand_ == nullptr) return ExploreReason::kHandNotReady;
   hal::AffordanceSpec a = spec;
-  {
-    // Thumb + a single finger: the other two fingers join on the same face, kNeighbourM either side
-    // across the approach (the planner drops them when unreachable, the close when they miss).
-    int single = -1;
-    int fingers = 0;
-    for (int f = 0; f < 3; ++f) {
-      if (a.fingers[static_cast<std::size_t>(f)].used) {
-        single = f;
-        ++fingers;
-      }
-    }
-    if (fingers == 1 && a.fingers[kThumb].used) {
-      const Vec3 tf = to_vec3(a.fingers[static_cast<std::size_t>(single)].position_m);
-      const Vec3 d = to_vec3(a.approach).cross(tf - to_vec3(a.fingers[kThumb].position_m));
-      if (d.norm() > 1e-6) {
-        const Vec3 u = d.normalized() * kNeighbourM;
-        int k = 0;
-        for (std::size_t f = 0; f < 3; ++f) {
-          if (static_cast<int>(f) == single) continue;
-          const Vec3 t = tf + (k++ == 0 ? u : Vec3(-u));
-          a.fingers[f].position_m = {t.x(), t.y(), t.z()};
-          a.fingers[f].used = true;
-        }
-      }
-    }
-  }
+  widen_single_finger(a);
   int used = 0;
   for (const hal::FingerTarget& t : a.fingers) {
     if (!t.used) continue;
@@ -140,8 +157,7 @@ ExploreReason AffordanceExecution::start(const hal::AffordanceSpec& spec, const 
   if (!params_.arm_enabled) return ExploreReason::kLiftFailed;
   const Mat3 R = palm.block<3, 3>(0, 0);
   const Vec3 p = palm.block<3, 1>(0, 3);
-  std::array<Vec3, kHandFingers> tips = zero_array<Vec3, kHandFingers>();
-  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) tips[f] = R.transpose() * (x[f] - p);
+  const std::array<Vec3, kHandFingers> tips = in_palm(R, p, x);
   AffordancePlanConfig& pc = plan_config_;
   pc.opening_m = params_.preshape_offset_m;
   pc.squeeze_m = params_.squeeze_depth_m;
@@ -251,7 +267,6 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
   switch (phase) {
     case ExplorePhase::kApproach: {
       grip_tau_.setZero();
-      (void)elapsed_s;
       if (stage_s > params_.approach_timeout_s) return fail(ExploreReason::kApproachTimeout);  // per stage
       auto next = [&](ApproachStage s) {
         stage_ = s;
@@ -277,14 +292,11 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
           o.hand_qdot = (kReshapeGainPerS * (start_q_ - ref)).cwiseMax(-lim).cwiseMin(lim);
           const double err = (in.hand_q - start_q_).cwiseAbs().maxCoeff();
           const bool ref_there = (ref - start_q_).cwiseAbs().maxCoeff() <= kRefThereRad;
-          if (!ref_there) ref_there_ns_ = -1;
-          if (ref_there && ref_there_ns_ < 0) ref_there_ns_ = now_ns;
-          const bool settled = ref_there && to_seconds(now_ns - ref_there_ns_) >= kReshapeSettleS;
+          const bool settled = true_for_s(ref_there, now_ns, ref_there_ns_) >= kReshapeSettleS;
           if (err > params_.reshape_tolerance_rad && !settled) return {};
           reshape_error_rad_ = err;
           // Plan again from the fingertips in the recorded shape.
-          std::array<Vec3, kHandFingers> tips = zero_array<Vec3, kHandFingers>();
-          for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) tips[f] = R.transpose() * (x[f] - p);
+          const std::array<Vec3, kHandFingers> tips = in_palm(R, p, x);
           const ExploreReason r = planner_.begin(affordance_, R, tips, *hand_, plan_config_);
           if (r != ExploreReason::kNone) return fail(r);
           plan_ = planner_.plan();
@@ -337,9 +349,8 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
           // A fingertip that does not reach its open goal (stuck after exploration) does not hold the
           // close up for more than kDescendSettleS once the hand is there: the close drives it on.
           const bool there = (tcp - tcp_goal_m_).norm() <= 0.5 * tol;
-          if (!there) descend_there_ns_ = -1;
-          if (there && descend_there_ns_ < 0) descend_there_ns_ = now_ns;
-          if (there && (tips <= 2.0 * tol || to_seconds(now_ns - descend_there_ns_) >= kDescendSettleS)) {
+          const double there_s = true_for_s(there, now_ns, descend_there_ns_);
+          if (there && (tips <= 2.0 * tol || there_s >= kDescendSettleS)) {
             stage_ = ApproachStage::kDone;
             return go(ExplorePhase::kClose);
           }
@@ -371,17 +382,15 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
         gripping = gripping && (!plan_.opposition || grip_ramp_[f] >= kGripReady);
       }
       grip(in, palm, in_contact, dt, false);
-      if (!all) all_touch_since_ns_ = -1;
-      if (all && all_touch_since_ns_ < 0) all_touch_since_ns_ = now_ns;
+      true_for_s(all, now_ns, all_touch_since_ns_);
       // The thumb and at least one finger gripping: a finger that has not touched kDropAfterS later is
       // dropped (its target is off the object as it lies now) and the lift goes on with the rest.
       bool opposed = plan_.opposition && in_contact[kThumb] && grip_ramp_[kThumb] >= kGripReady;
       bool one_finger = false;
       for (std::size_t f = 0; f < 3; ++f) one_finger = one_finger || (plan_.used[f] && in_contact[f] && grip_ramp_[f] >= kGripReady);
       opposed = opposed && one_finger;
-      if (!opposed) opposed_since_ns_ = -1;
-      if (opposed && opposed_since_ns_ < 0) opposed_since_ns_ = now_ns;
-      if (!all && opposed && to_seconds(now_ns - opposed_since_ns_) >= kDropAfterS) {
+      const double opposed_s = true_for_s(opposed, now_ns, opposed_since_ns_);
+      if (!all && opposed_s >= kDropAfterS) {
         for (std::size_t f = 0; f < 3; ++f) {
           if (plan_.used[f] && !in_contact[f]) {
             plan_.used[f] = false;

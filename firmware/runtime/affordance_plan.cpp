@@ -10,8 +10,6 @@ namespace {
 
 constexpr double kIkDamping = 0.01;     // lambda, m
 constexpr double kIkMaxStepRad = 0.3;   // per iteration, per finger (norm)
-constexpr double kIkLimitMarginRad = 0.0;  // IK goals this far inside the joint limits (0.04 > the VMC's
-                                            // limit margin stalled the fingerless-thumb sphere close; open)
 constexpr int kCoarseZ = 9;             // m_z -0.04 .. 0.12 (kPlanCoarseCandidates / 9 = 7: m_x 0.02 .. 0.14)
 constexpr double kCoarseStep = 0.02;
 constexpr double kFineStep = 0.007;     // refine: 3 x 3 x 3 around the coarse best
@@ -33,9 +31,8 @@ Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 FingerIkResult finger_ik(const HandKinematics& hand, int finger, const Vec3& target, const FingerJointVec& seed,
                          int iterations) {
   FingerIkResult r;
-  // Inside the limits by kIkLimitMarginRad.
-  const HandJointVec lo = hand.lower_limits().array() + kIkLimitMarginRad;
-  const HandJointVec hi = hand.upper_limits().array() - kIkLimitMarginRad;
+  const HandJointVec lo = hand.lower_limits();
+  const HandJointVec hi = hand.upper_limits();
   const int base = kHandJointsPerFinger * finger;
   FingerJointVec q = seed;
   for (int j = 0; j < kHandJointsPerFinger; ++j) q(j) = std::fmin(std::fmax(q(j), lo(base + j)), hi(base + j));
@@ -197,18 +194,21 @@ double AffordancePlanner::cost(const Vec3& m, std::array<FingerIkResult, kHandFi
   return c + kPalmDistanceWeight * std::fabs(m.x() - kPreferredPalmDistanceM);
 }
 
+void AffordancePlanner::consider(const Vec3& m) {
+  const double c = cost(m, nullptr);
+  if (c < best_cost_) {
+    best_cost_ = c;
+    best_ = m;
+  }
+}
+
 bool AffordancePlanner::step(int max_candidates) {
   for (int n = 0; n < max_candidates && stage_ != Stage::kDone; ++n) {
     ++evaluated_;
     if (stage_ == Stage::kCoarse) {
       const int ix = index_ / kCoarseZ;
       const int iz = index_ % kCoarseZ;
-      const Vec3 m(0.02 + kCoarseStep * ix, 0.0, -0.04 + kCoarseStep * iz);
-      const double c = cost(m, nullptr);
-      if (c < best_cost_) {
-        best_cost_ = c;
-        best_ = m;
-      }
+      consider(Vec3(0.02 + kCoarseStep * ix, 0.0, -0.04 + kCoarseStep * iz));
       if (++index_ >= kPlanCoarseCandidates) {
         coarse_ = best_;
         index_ = 0;
@@ -218,12 +218,7 @@ bool AffordancePlanner::step(int max_candidates) {
       const int ix = index_ / 9 - 1;
       const int iy = (index_ / 3) % 3 - 1;
       const int iz = index_ % 3 - 1;
-      const Vec3 m = coarse_ + kFineStep * Vec3(ix, iy, iz);
-      const double c = cost(m, nullptr);
-      if (c < best_cost_) {
-        best_cost_ = c;
-        best_ = m;
-      }
+      consider(coarse_ + kFineStep * Vec3(ix, iy, iz));
       if (++index_ >= kPlanFineCandidates) stage_ = Stage::kFinish;
     } else {
       finish();

@@ -104,6 +104,7 @@ class AffordancePlanner {
  private:
   enum class Stage : std::uint8_t { kCoarse, kFine, kFinish, kDone };
   double cost(const Vec3& m, std::array<FingerIkResult, kHandFingers>* out) const;
+  void consider(const Vec3& m);  // best_ = m when its cost is lower
   void finish();
 
   const HandKinematics* hand_ = nullptr;

@@ -364,6 +364,7 @@ void GraspSequencer::run_phase(const Tick& tick, const SequencerInput& in) {
           return;
         case ApproachStep::kMove:
           if (in.collision.collision) {
+            if (in.arm_link_disturbed) return fail(GraspOutcome::kFault, GraspReason::kTrajectoryFailed);
             if (c.type == GraspType::kPinch) return fail(GraspOutcome::kCollision, GraspReason::kUnexpectedContact);
             state_.contact_pose = in.trajectory.tcp_target;
             request_stop();  // power grasp: contact is the signal to stop

@@ -179,6 +179,9 @@ struct SequencerInput {
   ForceStopOutput gripper{};
   CollisionOutput collision{};
   RefineFeedback refine{};
+  // The arm's feedback had a gap recently (lost TPDOs): the motion was not as commanded, so a contact the
+  // approach watch reports then is not trusted as one; the approach fails trajectory-failed instead.
+  bool arm_link_disturbed = false;
 };
 
 struct CollisionControl {

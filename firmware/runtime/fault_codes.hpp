@@ -18,6 +18,11 @@ enum class DeviceSlot : std::uint8_t { kArm = 0, kGripper = 1, kFtSensor = 2, kH
 // kExternal indices at and above this are not devices but other modules' invariants (the supervisor
 // latches per index 0..15).
 inline constexpr std::uint8_t kExternalFtSaturated = 8;  // F/T overload (a gauge at its limit)
+// A grasp that failed for a reason no latched fault explains (SafetyModule): the gripper's (gripper fault
+// or timeout), the vision's (vision lost, refinement failed) or the arm's (trajectory failed, step timeout).
+inline constexpr std::uint8_t kExternalGraspGripper = 9;
+inline constexpr std::uint8_t kExternalGraspVision = 10;
+inline constexpr std::uint8_t kExternalGraspArm = 11;
 
 constexpr std::uint16_t fault_code(FaultCode code, std::uint8_t index) {
   return static_cast<std::uint16_t>((static_cast<std::uint16_t>(code) << 8) | index);
@@ -52,7 +57,13 @@ inline hal::DeviceId device_of(const FaultRecord& r) {
                             : hal::DeviceId::kHostLink;
     case FaultCode::kInvalidInput: return r.index == 0 ? hal::DeviceId::kArm : hal::DeviceId::kFtSensor;
     case FaultCode::kExternal:
-      return r.index == kExternalFtSaturated ? hal::DeviceId::kFtSensor : device_of_slot(r.index);
+      switch (r.index) {
+        case kExternalFtSaturated: return hal::DeviceId::kFtSensor;
+        case kExternalGraspGripper: return hal::DeviceId::kGripper;
+        case kExternalGraspVision: return hal::DeviceId::kHostLink;  // the measurements come over the host link
+        case kExternalGraspArm: return hal::DeviceId::kArm;
+        default: return device_of_slot(r.index);
+      }
     default: return hal::DeviceId::kFirmware;
   }
 }

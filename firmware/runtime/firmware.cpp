@@ -280,7 +280,9 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
   if (p.ft.enabled && collision_module_.configure(collision_config(p), ft_, topics_) != Status::kOk)
     return fail(error, "collision", "rejected by the collision detector");
   if (p.arm.enabled) {
-    if (sequencer_module_.configure(sequencer_config(p), topics_) != Status::kOk)
+    // Two lost SYNC cycles and more: a gap in the arm's feedback.
+    const DurationNs arm_gap = static_cast<DurationNs>(std::llround(2.5e9 / p.arm.sync_rate_hz));
+    if (sequencer_module_.configure(sequencer_config(p), topics_, arm_, arm_gap) != Status::kOk)
       return fail(error, "sequencer", "rejected by the grasp sequencer");
     if (servo_module_.configure(servo_config(p), topics_) != Status::kOk)
       return fail(error, "servo", "rejected by the visual servo");

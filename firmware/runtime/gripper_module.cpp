@@ -32,8 +32,18 @@ Status GripperModule::apply(const GripperIntent& intent) {
 void GripperModule::run(const Tick& tick) {
   const hal::GripperFeedback& fb = gripper_->feedback();
   const bool operational = gripper_->health().state == hal::DeviceState::kOperational;
-  if (auto_reference_ && !reference_requested_ && operational && !fb.referenced) {
-    if (gripper_->reference() == Status::kOk) reference_requested_ = true;
+  if (fb.referenced) {
+    reference_requested_ = false;
+    was_referenced_ = true;
+  }
+  // The first reference at bring-up; a module that lost its reference (rebooted) again only once the
+  // supervisor allows motion, i.e. after the reset that cleared the reboot fault.
+  const bool may_reference = !was_referenced_ || topics_->safety.latest().allow_motion;
+  if (auto_reference_ && !reference_requested_ && operational && !fb.referenced && may_reference) {
+    if (gripper_->reference() == Status::kOk) {
+      reference_requested_ = true;
+      ++references_sent_;
+    }
   }
 
   ForceStopInput in;

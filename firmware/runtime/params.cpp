@@ -74,7 +74,7 @@ constexpr ParamDesc kTable[] = {
     GK_PARAM(gripper.max_current_a, "A", 0.05, 30, "MOVE_GRIP current limit"),
     GK_PARAM(gripper.max_opening_m, "m", 0.001, 1, "largest jaw opening"),
     GK_PARAM(gripper.max_speed_m_s, "m/s", 0.001, 2, "largest jaw speed"),
-    GK_PARAM(gripper.auto_reference, "", 0, 1, "reference the gripper once at start-up"),
+    GK_PARAM(gripper.auto_reference, "", 0, 1, "reference the gripper at start-up and after a reboot (after the reset)"),
     GK_PARAM(gripper.closing_speed_m_s, "m/s", 0.001, 2, "force-stop closing speed"),
     GK_PARAM(gripper.opening_speed_m_s, "m/s", 0.001, 2, "force-stop opening speed"),
     GK_PARAM(gripper.force_limit_max_n, "N", 1, 2000, "largest grip force a command may ask for"),

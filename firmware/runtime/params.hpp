@@ -31,7 +31,7 @@ struct ArmParams {
   std::int32_t sdo_retries = 3;            // retries after a timeout (an abort is not retried)
   std::int32_t heartbeat_producer_ms = 100;   // written to each drive's 0x1017
   std::int32_t heartbeat_timeout_ms = 350;    // consumer: a drive is stale after this silence
-  std::int32_t master_heartbeat_ms = 0;       // >0: master produces a heartbeat and drives watch it (0x1016)
+  std::int32_t master_heartbeat_ms = 100;       // >0: master produces a heartbeat and drives watch it (0x1016)
   std::int32_t master_node = 127;
   std::int32_t tpdo_timeout_ms = 20;       // a drive's position feedback is stale after this
   std::int32_t enable_timeout_ms = 1000;   // state machine walk (0x06 -> 0x07 -> 0x0F)

@@ -23,17 +23,47 @@ DeviceHeartbeat heartbeat_of(const hal::DeviceHealth& h, TimeNs now) {
   return hb;
 }
 
+// The external index for a grasp failure a device or an input caused; 0 for the other reasons.
+std::uint8_t grasp_failure_index(GraspReason r) {
+  switch (r) {
+    case GraspReason::kGripperFault:
+    case GraspReason::kGripperTimeout: return kExternalGraspGripper;
+    case GraspReason::kVisionLost:
+    case GraspReason::kRefineFailed: return kExternalGraspVision;
+    case GraspReason::kTrajectoryFailed:
+    case GraspReason::kStepTimeout: return kExternalGraspArm;
+    default: return 0;
+  }
+}
+
 }  // namespace
 
 Status SafetyModule::configure(const SafetyConfig& config, const SafetyDevices& devices, Topics& topics,
-                               DurationNs reset_settle_ns) {
+                               DurationNs reset_settle_ns, DurationNs unexplained_grace_ns) {
   const Status s = supervisor_.configure(config);
   if (s != Status::kOk) return s;
   dev_ = devices;
   topics_ = &topics;
   reset_sub_.bind(topics.reset);
   reset_settle_ns_ = reset_settle_ns;
+  unexplained_grace_ns_ = unexplained_grace_ns;
   return Status::kOk;
+}
+
+void SafetyModule::watch_grasp_outcome(TimeNs now, std::size_t latched) {
+  const SequencerOutput& seq = topics_->sequencer.latest();
+  if (seq.outcome != GraspOutcome::kNone && seq.command_id != 0 && seq.command_id != outcome_seen_id_) {
+    outcome_seen_id_ = seq.command_id;
+    const std::uint8_t index = grasp_failure_index(seq.reason);
+    if (index != 0 && latched == 0) {
+      unexplained_pending_ = true;
+      unexplained_deadline_ns_ = now + unexplained_grace_ns_;
+      unexplained_fault_total_ = last_fault_total_;
+      unexplained_index_ = index;
+      unexplained_reason_ = static_cast<std::uint16_t>(seq.reason);
+    }
+  }
+  if (unexplained_pending_ && last_fault_total_ != unexplained_fault_total_) unexplained_pending_ = false;  // explained
 }
 
 int SafetyModule::faulted_device(std::uint16_t* device_error) const {
@@ -56,6 +86,8 @@ void SafetyModule::run(const Tick& tick) {
   if (reset_sub_.update(reset)) {
     if (dev_.arm) dev_.arm->fault_reset();
     if (dev_.gripper && dev_.gripper->feedback().error) dev_.gripper->ack();
+    hand_restarting_ = dev_.hand && dev_.hand->health().state == hal::DeviceState::kFault;
+    if (dev_.hand) dev_.hand->fault_reset();
     reset_pending_ = true;
     reset_deadline_ns_ = now + reset_settle_ns_;
   }
@@ -98,14 +130,26 @@ void SafetyModule::run(const Tick& tick) {
 
   std::uint16_t device_error = 0;
   const int faulted = faulted_device(&device_error);
+  watch_grasp_outcome(now, topics_->safety.latest().latched.size());
+  bool raised_unexplained = false;
   if (faulted >= 0) {
     in.external_fault = true;
     in.external_index = static_cast<std::uint8_t>(faulted);
   } else if (dev_.ft && dev_.ft->feedback().saturated) {
     in.external_fault = true;
     in.external_index = kExternalFtSaturated;
+  } else if (unexplained_pending_ && now >= unexplained_deadline_ns_) {
+    in.external_fault = true;
+    in.external_index = unexplained_index_;
+    unexplained_pending_ = false;
+    raised_unexplained = true;
   }
-  if (reset_pending_ && (faulted < 0 || now >= reset_deadline_ns_)) {
+  // A hand brought up again by this reset must deliver its positions first, or the reset would be refused.
+  if (hand_restarting_) {
+    const hal::DeviceState hs = dev_.hand->health().state;
+    hand_restarting_ = hs != hal::DeviceState::kOperational && hs != hal::DeviceState::kStale;
+  }
+  if (reset_pending_ && ((faulted < 0 && !hand_restarting_) || now >= reset_deadline_ns_)) {
     reset_pending_ = false;
     in.reset_request_id = ++supervisor_reset_id_;
   } else {
@@ -124,6 +168,9 @@ void SafetyModule::run(const Tick& tick) {
     rep.device = device_of(r);
     rep.detail = r.index;
     rep.device_error = r.code == FaultCode::kExternal && r.index < kExternalFtSaturated ? device_error : 0;
+    if (raised_unexplained && r.code == FaultCode::kExternal && r.index == in.external_index) {
+      rep.device_error = unexplained_reason_;
+    }
     rep.time_ns = r.time_ns;
     if (dev_.host && dev_.host->send(rep) == Status::kOk) {
       ++reports_sent_;

@@ -8,8 +8,13 @@
 //  - A device whose health is kFault (EMCY, module error, failed bring-up, sensor status) is the
 //    supervisor's external fault with the device slot as index; an F/T overload (saturated gauges) is
 //    external fault kExternalFtSaturated.
-//  - Reset (topic `reset`): first the device latches are cleared (arm.fault_reset(), gripper.ack()),
-//    then, once no device reports kFault or after reset_settle, the supervisor gets a new reset id.
+//  - Reset (topic `reset`): first the device latches are cleared (arm.fault_reset(), gripper.ack(),
+//    hand.fault_reset(): a rebooted hand is brought up again), then, once no device reports kFault and a
+//    hand restarted by it runs again, or after reset_settle, the supervisor gets a new reset id.
+//  - A grasp that ends failed for a device or input reason (GraspReason gripper fault/timeout, vision lost,
+//    refinement failed, trajectory failed, step timeout) while nothing is latched, and with no fault latched
+//    within unexplained_grace after it, is latched as external fault kExternalGrasp* (FaultReport
+//    device_error = the GraspReason): every failed grasp comes with a fault report.
 //  - Every newly latched supervisor fault is sent once as a FaultReport on the host link.
 // Real-time safe, bounded.
 
@@ -40,7 +45,7 @@ struct SafetyDevices {
 class SafetyModule final : public Module {
  public:
   Status configure(const SafetyConfig& config, const SafetyDevices& devices, Topics& topics,
-                   DurationNs reset_settle_ns = ms(500));
+                   DurationNs reset_settle_ns = ms(500), DurationNs unexplained_grace_ns = ms(200));
   const char* name() const override { return "safety"; }
   void run(const Tick& tick) override;
 
@@ -50,6 +55,7 @@ class SafetyModule final : public Module {
 
  private:
   int faulted_device(std::uint16_t* device_error) const;
+  void watch_grasp_outcome(TimeNs now, std::size_t latched);
 
   SafetySupervisor supervisor_;
   SafetyDevices dev_;
@@ -57,6 +63,14 @@ class SafetyModule final : public Module {
   Subscription<ResetRequest> reset_sub_;
   DurationNs reset_settle_ns_ = ms(500);
   bool reset_pending_ = false;
+  bool hand_restarting_ = false;
+  DurationNs unexplained_grace_ns_ = ms(200);
+  std::uint32_t outcome_seen_id_ = 0;     // last grasp whose outcome was looked at
+  bool unexplained_pending_ = false;      // a failed grasp waiting for a fault that explains it
+  TimeNs unexplained_deadline_ns_ = 0;
+  std::uint32_t unexplained_fault_total_ = 0;
+  std::uint8_t unexplained_index_ = 0;
+  std::uint16_t unexplained_reason_ = 0;
   TimeNs reset_deadline_ns_ = 0;
   std::uint32_t supervisor_reset_id_ = 0;
   std::size_t reported_ = 0;   // latched faults already reported

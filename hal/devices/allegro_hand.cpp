@@ -15,6 +15,7 @@ const char* to_string(HandFault f) {
     case HandFault::kNone: return "none";
     case HandFault::kNoInfo: return "no INFO reply";
     case HandFault::kTemperature: return "temperature fault";
+    case HandFault::kRebooted: return "hand rebooted";
   }
   return "unknown";
 }
@@ -100,6 +101,12 @@ void AllegroHand::on_info(const al::HandInfo& info) {
   feedback_.servo_on = info.servo_on();
   feedback_.comm_timeout = info.communication_timeout();
   feedback_.temperature_fault = info.temperature_fault() || info.palm_temperature_fault();
+  // Rebooted: silent, servo off although commanded on, and not the hand's own communication timeout.
+  if (phase_ == HandPhase::kRunning && have_set_ && positions_.stale() && servo_cmd_ && !servo_pending_ &&
+      !info.servo_on() && !info.communication_timeout() && fault_ == HandFault::kNone) {
+    fault_ = HandFault::kRebooted;
+    ++health_.fault_events;
+  }
   if (feedback_.temperature_fault && fault_ == HandFault::kNone) {
     fault_ = HandFault::kTemperature;
     ++health_.fault_events;
@@ -199,6 +206,16 @@ Status AllegroHand::servo_on() {
   if (fault_ != HandFault::kNone) return Status::kFault;
   servo_cmd_ = true;
   servo_pending_ = true;
+  return Status::kOk;
+}
+
+Status AllegroHand::fault_reset() {
+  if (fault_ == HandFault::kNone && phase_ != HandPhase::kFailed) return Status::kOk;
+  fault_ = HandFault::kNone;
+  health_.error_code = 0;
+  phase_ = HandPhase::kInit;
+  have_set_ = false;
+  mask_ = 0;
   return Status::kOk;
 }
 

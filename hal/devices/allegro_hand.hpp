@@ -13,6 +13,10 @@
 // every info_poll (status: servo on, temperature faults, communication timeout).
 // Staleness: no complete position set for stale_timeout; per pad, no tactile frame for
 // tactile_stale_timeout. A temperature fault in the status byte latches HandFault::kTemperature.
+// Reboot: an INFO reply while the position sets are stale that shows servo off although it was commanded
+// on, without the communication-timeout bit (the hand answers but has forgotten its period and servo
+// state), latches HandFault::kRebooted; torques stay zero and nothing is re-sent until
+// fault_reset(), which clears the latch and runs the bring-up again.
 // Real-time: configure() is configure-time; everything else is allocation-free and bounded.
 
 #include <array>
@@ -38,7 +42,7 @@ struct AllegroHandConfig {
   bool servo_on_at_start = true;
 };
 
-enum class HandFault : std::uint8_t { kNone = 0, kNoInfo, kTemperature };
+enum class HandFault : std::uint8_t { kNone = 0, kNoInfo, kTemperature, kRebooted };
 const char* to_string(HandFault f);
 
 enum class HandPhase : std::uint8_t { kInit, kWaitInfo, kRunning, kFailed };
@@ -55,6 +59,7 @@ class AllegroHand final : public Hand, public FrameSink {
   Status servo_on() override;
   Status servo_off() override;
   Status set_torques(const HandJoints& tau) override;
+  Status fault_reset() override;
   const HandFeedback& feedback() const override { return feedback_; }
   const DeviceHealth& health() const override { return health_; }
 

@@ -268,6 +268,10 @@ std::uint16_t Cia402Arm::controlword_for(Node& n) {
     return ds::cw::kCmdFaultReset;
   }
   if (is_faulted(n.state)) return ds::cw::kCmdDisableVoltage;
+  // A latched fault never energises a drive: one that is not already Operation Enabled (rebooted, faulted,
+  // never enabled) stays at most Ready To Switch On until fault_reset(). Drives still enabled hold.
+  if (fault_ != ArmFault::kNone && request_ == Request::kEnabled && n.state != DriveState::kOperationEnabled)
+    return ds::cw::kCmdShutdown;
   switch (request_) {
     case Request::kQuickStop: return ds::cw::kCmdQuickStop;
     case Request::kDisabled: return ds::cw::kCmdShutdown;

@@ -26,8 +26,10 @@
 // command is reset to the actual position (hold), then CSP targets are clamped to the joint limits and
 // to max_target_step_rad per cycle.
 // Faults latched (health().fault_reason = ArmFault): boot/SDO/start failure, a drive in Fault, an EMCY,
-// a drive rebooting or leaving Operational, the enable walk timing out. A latch blocks enable() only;
-// it does not stop the arm by itself (the safety supervisor decides the stop).
+// a drive rebooting or leaving Operational, the enable walk timing out. A latch blocks enable() and the
+// enable walk: while latched, no drive that is not Operation Enabled is sent beyond Shutdown (0x06), so a
+// rebooted or faulted drive stays de-energised until fault_reset(). Drives still enabled keep holding;
+// the latch does not stop the arm by itself (the safety supervisor decides the stop).
 // Real-time: configure() is configure-time; step()/on_frame()/commands are allocation-free and bounded.
 
 #include <array>

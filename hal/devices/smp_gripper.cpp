@@ -15,6 +15,7 @@ const char* to_string(GripperFault f) {
     case GripperFault::kNone: return "none";
     case GripperFault::kNoState: return "no state frames";
     case GripperFault::kModuleError: return "module error";
+    case GripperFault::kRebooted: return "module rebooted";
   }
   return "unknown";
 }
@@ -147,10 +148,17 @@ void SmpGripper::on_frame(const CanFrame& frame, TimeNs now) {
       state_.touch(now);
       feedback_.opening_m = pos;
       feedback_.state_bits = r->state;
-      feedback_.referenced = (r->state & smp::state_bit::kReferenced) != 0;
+      const bool referenced = (r->state & smp::state_bit::kReferenced) != 0;
+      if (referenced) referencing_ = false;
+      if (feedback_.referenced && !referenced && !referencing_ && !rebooted_) {
+        rebooted_ = true;
+        grip_active_ = false;
+        ++health_.fault_events;
+      }
+      feedback_.referenced = referenced;
       feedback_.moving = (r->state & smp::state_bit::kMoving) != 0;
       if (r->error != smp::error::kNone) feedback_.error_code = r->error;
-      feedback_.error = error_latched_ || (r->state & smp::state_bit::kError) != 0;
+      feedback_.error = error_latched_ || rebooted_ || (r->state & smp::state_bit::kError) != 0;
       feedback_.last_update_ns = now;
       break;
     }
@@ -185,6 +193,7 @@ void SmpGripper::on_frame(const CanFrame& frame, TimeNs now) {
 Status SmpGripper::reference() {
   if (!running_) return Status::kFault;
   queue(motion_, smp::cmd::kReference, 0.0);
+  referencing_ = true;
   feedback_.blocked = feedback_.reached = false;
   grip_active_ = false;
   return Status::kOk;
@@ -227,6 +236,8 @@ Status SmpGripper::stop() {
 
 Status SmpGripper::ack() {
   queue(ack_, smp::cmd::kAck, 0.0);
+  rebooted_ = false;
+  feedback_.error = error_latched_;
   return Status::kOk;
 }
 
@@ -236,7 +247,8 @@ void SmpGripper::refresh(TimeNs now) {
   feedback_.force_n = grip_active_ && feedback_.blocked ? grip_force_n_ : 0.0;
   health_.rx_age_ns = state_.age_ns(now);
   health_.bus_state = bus_->error_state().state;
-  const GripperFault shown = error_latched_ ? GripperFault::kModuleError : fault_;
+  const GripperFault shown =
+      error_latched_ ? GripperFault::kModuleError : (rebooted_ ? GripperFault::kRebooted : fault_);
   health_.fault_reason = static_cast<std::uint8_t>(shown);
   if (shown != GripperFault::kNone) {
     health_.state = DeviceState::kFault;

@@ -17,6 +17,9 @@
 // GET_STATE in one frame carries no current, so force_n is the commanded grip force while the jaws
 // are blocked in MOVE_GRIP, else 0.
 // Stale: no state frame for stale_timeout; the subscription is then re-sent every stale_timeout.
+// Reboot: a state frame without "referenced" from a module that was referenced (and is not referencing)
+// means the module restarted and lost its grip and its reference: latched as kRebooted (health kFault,
+// feedback error) until ack(). The module is not re-referenced here; the firmware does it after a reset.
 // Real-time: configure() is configure-time; everything else is allocation-free and bounded.
 
 #include <cstdint>
@@ -40,7 +43,7 @@ struct SmpGripperConfig {
   double max_speed_m_s = 0.082;
 };
 
-enum class GripperFault : std::uint8_t { kNone = 0, kNoState, kModuleError };
+enum class GripperFault : std::uint8_t { kNone = 0, kNoState, kModuleError, kRebooted };
 const char* to_string(GripperFault f);
 
 // What became of the last command of a slot.
@@ -95,6 +98,8 @@ class SmpGripper final : public Gripper, public FrameSink {
   Slot motion_;
   GripperFault fault_ = GripperFault::kNone;
   bool error_latched_ = false;
+  bool rebooted_ = false;
+  bool referencing_ = false;  // reference() sent, module not yet reporting referenced
   bool grip_active_ = false;
   double grip_force_n_ = 0.0;
   double grip_current_a_ = 0.0;

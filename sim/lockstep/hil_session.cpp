@@ -147,6 +147,7 @@ const std::vector<FaultKindInfo>& fault_kinds() {
        "the nodes go bus-off once at T (automatic recovery after 128 x 11 bits), or held bus-off for S seconds"},
       {"babble", "babble:BUS[.NODE]@T[-T2][:ID]", "a babbling node (or a phantom one) floods identifier ID (default 0)"},
       {"estop", "estop@T[:S]", "the hard-wired emergency-stop line of every device active from T (for S seconds)"},
+      {"reboot", "reboot:BUS[.NODE]@T", "power-cycle the device (or every device on the bus) at T: it boots again"},
       {"vision-stale", "vision-stale@T[:S]",
        "without a vision host in the run: accepted and reserved, no effect (gripkit run's vision producer "
        "acts on it in camera scenarios)"},
@@ -182,7 +183,7 @@ bool add_fault(Scenario& scenario, const std::string& spec, std::vector<ValueCor
     error = "fault '" + spec + "': " + error.substr(error.find("': ") == std::string::npos ? 0 : error.find("': ") + 3);
     return false;
   }
-  if (ev.kind == FaultEvent::Kind::kBus) {
+  if (ev.kind == FaultEvent::Kind::kBus || ev.kind == FaultEvent::Kind::kReboot) {
     const auto& names = simulator_bus_names();
     if (std::find(names.begin(), names.end(), ev.bus) == names.end()) {
       error = "fault '" + spec + "': unknown bus '" + ev.bus + "' (arm, hand, tool, host)";

@@ -70,6 +70,7 @@ constexpr KindInfo kKinds[] = {
     {"babble", "babble", FaultEvent::Kind::kBus, inproc::FaultKind::kBabble, KindInfo::Param::kIdentifier},
     {"silent", "silent", FaultEvent::Kind::kBus, inproc::FaultKind::kSilent, KindInfo::Param::kDuration},
     {"estop", "e-stop", FaultEvent::Kind::kEmergencyStop, inproc::FaultKind::kDrop, KindInfo::Param::kDuration},
+    {"reboot", "power-cycle", FaultEvent::Kind::kReboot, inproc::FaultKind::kDrop, KindInfo::Param::kNone},
 };
 
 }  // namespace
@@ -92,13 +93,13 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
   }
   if (info == nullptr) {
     return fail("unknown kind '" + std::string(kind_name) +
-                "' (drop, burst, delay, duplicate, corrupt, errors, busoff, babble, silent, estop)");
+                "' (drop, burst, delay, duplicate, corrupt, errors, busoff, babble, silent, estop, reboot)");
   }
   FaultEvent ev;
   ev.text = std::string(text);
   ev.kind = info->kind;
-  if (info->kind == FaultEvent::Kind::kBus) {
-    if (colon == std::string_view::npos || target.empty()) return fail("a bus fault needs a target: KIND:BUS[.NODE]@TIME");
+  if (info->kind == FaultEvent::Kind::kBus || info->kind == FaultEvent::Kind::kReboot) {
+    if (colon == std::string_view::npos || target.empty()) return fail("needs a target: KIND:BUS[.NODE]@TIME");
     const std::size_t dot = target.find('.');
     ev.bus = std::string(target.substr(0, dot));
     if (dot != std::string_view::npos) {
@@ -128,6 +129,9 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
   if (!parse_double(tail.substr(0, dash), start) || start < 0.0) return fail("bad start time (seconds >= 0)");
   if (dash != std::string_view::npos) {
     if (!parse_double(tail.substr(dash + 1), stop) || stop <= start) return fail("bad stop time (seconds > start)");
+  }
+  if (info->kind == FaultEvent::Kind::kReboot && dash != std::string_view::npos) {
+    return fail("a reboot is one instant: reboot:BUS[.NODE]@TIME");
   }
   ev.start_ns = from_seconds(start);
   ev.stop_ns = stop >= 0.0 ? from_seconds(stop) : inproc::kForever;

@@ -46,12 +46,14 @@ class ScenarioError : public std::runtime_error {
 //   device faults:
 //     estop@4.0[:DURATION]    the emergency-stop line of every device is active from 4.0 s
 //                             (for DURATION s, default: until the end)
+//     reboot:arm.5@6.0        the device (or every device on the bus: reboot:arm) is power-cycled at
+//                             6.0 s: volatile state lost, CANopen nodes send a new boot-up message
 // START-STOP bounds any fault; otherwise it lasts to the end (a busoff without duration is one bus-off).
 struct FaultEvent {
-  enum class Kind : std::uint8_t { kBus, kEmergencyStop };
+  enum class Kind : std::uint8_t { kBus, kEmergencyStop, kReboot };
   std::string text;    // as written
   Kind kind = Kind::kBus;
-  std::string bus;     // kBus
+  std::string bus;     // kBus, kReboot
   std::string target;  // endpoint name or number on `bus`; empty = all endpoints (or a phantom babbler)
   hal::inproc::FaultSpec spec;  // kBus; spec.target is resolved by the simulator
   TimeNs start_ns = 0;

@@ -87,24 +87,28 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorOptions& options)
     hal::CanBus& port = device_port(arm, "node" + std::to_string(cfg.node), {std::to_string(cfg.node)});
     drives_.push_back(std::make_unique<Cia402Drive>(port, *plant_, cfg));
     devices_.push_back(drives_.back().get());
+    device_names_.push_back({"arm", "node" + std::to_string(cfg.node), std::to_string(cfg.node)});
   }
   if (scenario_.plant.tool == ToolKind::kHand) {
     AllegroHandConfig cfg = scenario_.hand;
     cfg.seed = derive_seed(seed_, "hand");
     hand_ = std::make_unique<AllegroHand>(device_port(bus("hand"), "hand", {}), *plant_, cfg);
     devices_.push_back(hand_.get());
+    device_names_.push_back({"hand", "hand", "hand"});
   }
   if (scenario_.plant.tool == ToolKind::kGripper) {
     SmpGripperConfig cfg = scenario_.gripper;
     cfg.seed = derive_seed(seed_, "gripper");
     gripper_ = std::make_unique<SmpGripper>(device_port(bus("tool"), "gripper", {std::to_string(cfg.module)}), *plant_, cfg);
     devices_.push_back(gripper_.get());
+    device_names_.push_back({"tool", "gripper", std::to_string(cfg.module)});
   }
   {
     AtiFtSensorConfig cfg = scenario_.ft;
     cfg.seed = derive_seed(seed_, "ft");
     ft_ = std::make_unique<AtiFtSensor>(device_port(bus("tool"), "ft", {std::to_string(cfg.base)}), *plant_, cfg);
     devices_.push_back(ft_.get());
+    device_names_.push_back({"tool", "ft", std::to_string(cfg.base)});
   }
   for (const FaultEvent& ev : scenario_.faults) {
     if (ev.kind != FaultEvent::Kind::kEmergencyStop) continue;
@@ -196,6 +200,19 @@ void Simulator::start() {
   started_ = true;
   for (EmulatedDevice* d : devices_) d->power_on(now_);
   for (const FaultEvent& ev : scenario_.faults) {
+    if (ev.kind != FaultEvent::Kind::kReboot) continue;
+    Reboot r{ev.start_ns, {}, false};
+    for (std::size_t i = 0; i < devices_.size(); ++i) {
+      const DeviceNames& n = device_names_[i];
+      if (n.bus == ev.bus && (ev.target.empty() || ev.target == n.name || ev.target == n.number)) r.devices.push_back(i);
+    }
+    if (r.devices.empty()) {
+      throw SimError("fault '" + ev.text + "': no device " + (ev.target.empty() ? "" : "'" + ev.target + "' ") + "on bus " +
+                     ev.bus);
+    }
+    reboots_.push_back(std::move(r));
+  }
+  for (const FaultEvent& ev : scenario_.faults) {
     if (ev.kind != FaultEvent::Kind::kBus) continue;
     Bus* b = nullptr;
     for (auto& candidate : buses_) {
@@ -248,6 +265,11 @@ Status Simulator::step() {
       set_emergency_stop(edge.active);
       edge.done = true;
     }
+  }
+  for (Reboot& r : reboots_) {
+    if (r.done || r.at > now_) continue;
+    for (std::size_t i : r.devices) devices_[i]->power_on(now_);
+    r.done = true;
   }
   // 2. Controller. 3. Devices.
   if (controller_ != nullptr) controller_->tick(tick);

@@ -10,7 +10,7 @@
 //
 // One tick (step()), at t = now():
 //   1. deliver the frames due at t: every in-process bus advance_to(t); external buses are polled;
-//      scheduled device faults (estop) switch;
+//      scheduled device faults switch (estop) or fire (reboot: the devices power-cycle);
 //   2. the controller's tick (LockstepController::tick);
 //   3. every device's step() (receive, state machines, plant commands);
 //   4. the plant steps by the tick period;
@@ -23,7 +23,7 @@
 // External buses are not deterministic (wall-clock arrival).
 //
 // Errors: the constructor throws SimError (one line) for a plant that cannot be built or a bus that
-// cannot be opened; the first step throws SimError for a fault naming an unknown endpoint.
+// cannot be opened; the first step throws SimError for a fault naming an unknown endpoint or device.
 // Not thread-safe. Not real-time code (it measures its own wall time for the real-time factor).
 
 #include <cstdint>
@@ -162,7 +162,17 @@ class Simulator {
   std::unique_ptr<AllegroHand> hand_;
   std::unique_ptr<SmpGripper> gripper_;
   std::unique_ptr<AtiFtSensor> ft_;
+  struct DeviceNames {
+    std::string bus, name, number;  // as fault targets: reboot:BUS[.NAME|.NUMBER]
+  };
+  struct Reboot {
+    TimeNs at = 0;
+    std::vector<std::size_t> devices;  // indices into devices_
+    bool done = false;
+  };
   std::vector<EmulatedDevice*> devices_;  // in step order
+  std::vector<DeviceNames> device_names_;  // parallel to devices_
+  std::vector<Reboot> reboots_;
   std::vector<Timed> estop_edges_;
   std::vector<HeldBusOff> held_bus_offs_;
   LockstepController* controller_ = nullptr;

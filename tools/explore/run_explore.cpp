@@ -43,7 +43,7 @@ void add_run_explore_options(CLI::App* run) {
 
 bool runs_exploration(const sim::Scenario& scenario) { return scenario.explore.present; }
 
-void run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args,
+std::string run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args,
                  sim::FirmwareTickHooks* hooks, const std::function<std::uint64_t()>& heap_allocations) {
   ExploreRunOptions o;
   o.mode = cli().mode == "kinematic" ? ExploreMode::kKinematic : ExploreMode::kFirmware;
@@ -97,6 +97,7 @@ void run_explore(const sim::Scenario& scenario, const fw::Params& params, const 
                 r.large_reconfigurations, r.outcome.result.c_str(), r.outcome.success ? " (success)" : "");
     if (!r.outcome.detail.empty()) std::printf("gripkit run:   %s\n", r.outcome.detail.c_str());
   }
+  return r.outcome.result;
 }
 
 }  // namespace gk::explore

@@ -37,8 +37,8 @@ struct RunExploreArgs {
 // True when `gripkit run` should run this scenario as an exploration.
 bool runs_exploration(const sim::Scenario& scenario);
 // Runs it and writes the JSON; `heap_allocations` (optional) gives the firmware-tick allocation count
-// after the run (its hooks are `hooks`).
-void run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args,
+// after the run (its hooks are `hooks`). Returns the outcome (the JSON's outcome.result).
+std::string run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args,
                  sim::FirmwareTickHooks* hooks, const std::function<std::uint64_t()>& heap_allocations);
 
 }  // namespace gk::explore

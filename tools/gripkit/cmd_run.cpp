@@ -5,8 +5,9 @@
 //   gripkit run --scenario pick-box --json out.json [--fault SPEC]... [--seed N] [--duration S]
 //               [--log-dir DIR] [--config FIRMWARE.json] [--servo auto|on|off] [--progress S] [-q]
 //   gripkit run --list-scenarios | --list-faults
-// Exit status: 0 the run completed (whatever the grasp outcome; read the JSON), 1 run-time failure,
-// 2 bad input (unknown scenario, bad fault spec, refused firmware parameters...).
+// Exit status: 0 the run completed (whatever the grasp outcome; read the JSON), 1 run-time failure or,
+// with --expect OUTCOME, an outcome other than OUTCOME, 2 bad input (unknown scenario, bad fault spec,
+// refused firmware parameters...).
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
@@ -69,7 +70,27 @@ struct RunArgs {
   bool list_scenarios = false;
   bool list_faults = false;
   bool no_grasp = false;
+  std::string expect;
 };
+
+// --expect: the outcome names of grasp runs, and the form of exploration outcomes (explore_session.cpp).
+void check_expect_name(const std::string& expect, bool exploration) {
+  if (expect.empty()) return;
+  if (exploration) {
+    const bool word = expect.find_first_not_of("abcdefghijklmnopqrstuvwxyz-") == std::string::npos;
+    if (!word) throw UsageError("run: --expect " + expect + ": not an outcome name");
+    return;
+  }
+  for (const char* n : {"stable", "empty", "lost", "timeout", "aborted", "collision", "rejected", "fault", "incomplete"}) {
+    if (expect == n) return;
+  }
+  throw UsageError("run: --expect " + expect +
+                   ": not a grasp outcome (stable, empty, lost, timeout, aborted, collision, rejected, fault, incomplete)");
+}
+
+void check_expected(const std::string& expect, const std::string& outcome) {
+  if (!expect.empty() && outcome != expect) throw Failure("run: outcome " + outcome + ", expected " + expect);
+}
 
 std::string hex16(std::uint32_t v) {
   char b[16];
@@ -159,7 +180,7 @@ void run(const RunArgs& a) {
     const gk::fw::LoadResult r = gk::fw::load_params_file(config.c_str(), opt.params);
     if (!r.ok) throw UsageError(std::string("run: --config ") + config + ": " + r.message.data());
   }
-  // issue 6: camera scenarios refine with the servo, unless --config or --servo says otherwise.
+  // Camera scenarios refine with the servo, unless --config or --servo says otherwise.
   if (const std::string e = gk::tools::apply_servo_mode(a.servo, !a.config.empty(), scenario, opt.params); !e.empty()) {
     throw UsageError("run: " + e);
   }
@@ -169,9 +190,12 @@ void run(const RunArgs& a) {
   opt.grasp = !a.no_grasp;
   AllocationCounter allocations;
   opt.hooks = &allocations;
-  if (gk::explore::runs_exploration(scenario)) {  // issue 7: tactile exploration (tools/explore/run_explore.hpp)
-    return gk::explore::run_explore(scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet},
-                                    &allocations, [&allocations] { return allocations.count(); });
+  check_expect_name(a.expect, gk::explore::runs_exploration(scenario));
+  if (gk::explore::runs_exploration(scenario)) {  // tactile exploration (tools/explore/run_explore.hpp)
+    const std::string outcome =
+        gk::explore::run_explore(scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet},
+                                 &allocations, [&allocations] { return allocations.count(); });
+    return check_expected(a.expect, outcome);
   }
 
   std::unique_ptr<gk::sim::HilSession> session;
@@ -184,13 +208,13 @@ void run(const RunArgs& a) {
     }
     throw Failure("run: " + what);
   }
-  std::unique_ptr<gk::tools::VisionProducer> vision;  // issue 6: vision host agent (camera scenarios)
+  std::unique_ptr<gk::tools::VisionProducer> vision;  // vision host agent (camera scenarios)
   try {
     vision = gk::tools::attach_vision(*session, vision_faults);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("run: ") + e.what());
   }
-  const auto servo_report = gk::tools::attach_servo_report(*session);  // issue 6: ground-truth servo figures
+  const auto servo_report = gk::tools::attach_servo_report(*session);  // ground-truth servo figures
   SteadyClock clock;
   session->firmware().set_time_source(&clock);
   if (!a.quiet) {
@@ -289,6 +313,7 @@ void run(const RunArgs& a) {
       if (!b.log_path.empty()) std::printf("gripkit run: log %s\n", b.log_path.c_str());
     }
   }
+  check_expected(a.expect, gk::sim::outcome_name(r));
 }
 
 void add_run(CLI::App& app) {
@@ -309,6 +334,9 @@ void add_run(CLI::App& app) {
       ->type_name("auto|on|off");
   cmd->add_option("--progress", a->progress_s, "progress line every S virtual seconds (0: none)");
   cmd->add_flag("--no-grasp", a->no_grasp, "bring up and reset only; do not send the scenario's grasp");
+  cmd->add_option("--expect", a->expect, "exit 1 (after writing the JSON) when the outcome is not OUTCOME "
+                  "(grasp: stable, fault, collision...; exploration: held, no-affordance...)")
+      ->type_name("OUTCOME");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress or summary output");
   cmd->add_flag("--list-scenarios", a->list_scenarios, "list the scenarios with a one-line description");
   cmd->add_flag("--list-faults", a->list_faults, "describe the fault specs");

@@ -63,7 +63,7 @@ def main():
         bad_input([gripkit, "run", "--scenario", "pick-empty", "--json", "/dev/null", "--fault", "vision-stale@1.0"],
                   "vision fault on a scenario without a camera")
         rc, out, err = run(gripkit, "run", "--scenario", "pick-empty", "--json", out_json, "--log-dir", logs, "--progress", "2",
-                           "--fault", "delay:tool@1.0-2.0:1ms")
+                           "--fault", "delay:tool@1.0-2.0:1ms", "--expect", "empty")
         check(rc == 0, f"run pick-empty exits 0 ({err.strip()[:200]})")
         check("gripkit run: t=" in out and "rtf" in out, "run prints progress lines")
         r = json.load(open(out_json))
@@ -80,6 +80,14 @@ def main():
             check(os.path.isfile(path), f"bus log {bus} written")
             first = open(path).readline().strip()
             check(line.match(first) is not None, f"{bus} log is candump -L ({first})")
+        # --expect: exit 1 with one line when the outcome differs (the JSON is still written), 2 for a bad name.
+        short = os.path.join(d, "short.json")
+        rc, _, err = run(gripkit, "run", "--scenario", "pick-box", "--json", short, "--no-grasp", "--duration", "0.5", "-q",
+                         "--expect", "stable")
+        lines = [l for l in err.splitlines() if l.strip()]
+        check(rc == 1 and len(lines) == 1 and "expected stable" in err and os.path.isfile(short),
+              f"--expect stable on an incomplete run: exit 1, one line, JSON written ({rc}: {err.strip()[:120]})")
+        bad_input([gripkit, "run", "--scenario", "pick-box", "--json", short, "--expect", "fine"], "--expect with no outcome name")
     # gripkit grasp: bad input (refused before any bus is opened).
     pose = "0.487,0.109,0.075,3.14159,0,-1.5708"
     host = "host=udp://239.74.163.2:43116"

@@ -3,7 +3,7 @@
 thread) and gripkit grasp (the host) as separate processes on the UDP multicast buses.
 
 Run inside tests/support/netns.sh (multicast never leaves the namespace).
-Usage: rt_hil.py pick|kill-sim GRIPKIT_SIM GRIPKIT_FW GRIPKIT SOURCE_DIR
+Usage: rt_hil.py pick|kill-sim|kill-fw|restart-sim GRIPKIT_SIM GRIPKIT_FW GRIPKIT SOURCE_DIR
 
 pick      gripkit grasp commands the pick-box grasp; the outcome is stable with the box lifted; gripkit-fw
           shuts down cleanly on SIGTERM (exit 0, final timing figures).
@@ -11,6 +11,12 @@ kill-sim  the simulator is killed (SIGKILL) during the lift: the firmware report
           link, sends no new motion (python-can watches the arm and tool buses: every CSP target held, no SMP
           motion command, so the gripper keeps its grip), keeps running, refuses to move on a reset while
           the devices are gone, and exits cleanly on SIGTERM.
+kill-fw   the firmware is killed (SIGKILL) during the lift: every drive's heartbeat consumer stops it by itself
+          (EMCY 0x8130 from all six within 3 x the master heartbeat period), and gripkit grasp reports the
+          dead firmware within 1 s (exit 1, outcome firmware-lost).
+restart-sim  the simulator is killed during the lift and started again 2 s later (every device reboots): with
+          the faults latched the firmware energises no drive (no Switch On / Enable Operation, no drive
+          Operation Enabled); the next gripkit grasp resets, and the same pick succeeds.
 Every wait is bounded; each mode finishes in well under 90 s.
 """
 import json
@@ -98,8 +104,7 @@ def realtime_prefix(priority):
 
 
 def start_cell(sim_exe, fw_exe, src):
-    sim = Proc("sim", realtime_prefix(60) +
-               [sim_exe, "--realtime", "--scenario", "pick-box", "--duration", "70", "--progress", "5"])
+    sim = start_sim(sim_exe)
     fw = Proc("fw", [fw_exe, "--udp", "--config", os.path.join(src, "config/firmware/sim-cell.json"), "--stats",
                      "--stats-interval", "5"])
     check(fw.wait_line("running at 1000 Hz", 10) is not None, "gripkit-fw started its 1 kHz loop")
@@ -209,14 +214,111 @@ def mode_kill_sim(sim_exe, fw_exe, gripkit, src, tmp):
     check(fw_rc == 0, f"gripkit-fw shut down cleanly on SIGTERM (exit {fw_rc})")
 
 
+EMCY_HEARTBEAT = 0x8130
+DRIVE_NODES = range(3, 9)
+
+
+def start_sim(sim_exe):
+    return Proc("sim", realtime_prefix(60) +
+                [sim_exe, "--realtime", "--scenario", "pick-box", "--duration", "70", "--progress", "5"])
+
+
+def mode_kill_fw(sim_exe, fw_exe, gripkit, src, tmp):
+    sim, fw = start_cell(sim_exe, fw_exe, src)
+    arm = None
+    try:
+        out = os.path.join(tmp, "grasp.json")
+        g = grasp(gripkit, out)
+        check(fw.wait_line("sequencer lift", 40) is not None, "the grasp reached the lift")
+        arm = can.Bus(interface="udp_multicast", channel=GROUP, port=ARM_PORT)
+        time.sleep(0.1)
+        fw.p.send_signal(signal.SIGKILL)
+        fw.p.wait(timeout=5)
+        killed_at = time.monotonic()
+        print("fw killed", flush=True)
+        emcy = {}
+        while time.monotonic() < killed_at + 1.5 and len(emcy) < len(DRIVE_NODES):
+            m = arm.recv(timeout=0.05)
+            if m is None or m.is_error_frame or len(m.data) < 2:
+                continue
+            node = m.arbitration_id - 0x80
+            if node in DRIVE_NODES and struct.unpack_from("<H", bytes(m.data))[0] == EMCY_HEARTBEAT:
+                emcy.setdefault(node, time.monotonic() - killed_at)
+        print("heartbeat EMCY after the kill:", {n: f"{t:.3f} s" for n, t in sorted(emcy.items())}, flush=True)
+        check(len(emcy) == len(DRIVE_NODES), f"every drive reported the lost master heartbeat (EMCY 0x8130: {sorted(emcy)})")
+        check(max(emcy.values()) < 0.3 + 0.25, f"within the 0.3 s consumer time (+ scheduling): {max(emcy.values()):.3f} s")
+        rc = g.p.wait(timeout=max(1.0, DEADLINE - time.monotonic()))
+        grasp_done = time.monotonic() - killed_at
+        print(g.text())
+        r = json.load(open(out))
+        check(rc == 1 and r["outcome"] == "firmware-lost", f"gripkit grasp: firmware-lost, exit 1 (got {r['outcome']}, {rc})")
+        check(grasp_done < 1.5, f"gripkit grasp noticed the dead firmware {grasp_done:.2f} s after the kill")
+    finally:
+        if arm is not None:
+            arm.shutdown()
+        sim.stop(signal.SIGTERM)
+        print(sim.text())
+
+
+def mode_restart_sim(sim_exe, fw_exe, gripkit, src, tmp):
+    sim, fw = start_cell(sim_exe, fw_exe, src)
+    arm = None
+    try:
+        out = os.path.join(tmp, "grasp.json")
+        g = grasp(gripkit, out)
+        check(fw.wait_line("sequencer lift", 40) is not None, "the grasp reached the lift")
+        time.sleep(0.1)
+        sim.p.send_signal(signal.SIGKILL)
+        sim.p.wait(timeout=5)
+        g.p.wait(timeout=max(1.0, DEADLINE - time.monotonic()))
+        time.sleep(2.0)
+        arm = can.Bus(interface="udp_multicast", channel=GROUP, port=ARM_PORT)
+        sim = start_sim(sim_exe)
+        started = time.monotonic()
+        energising, enabled, rpdos = set(), set(), 0
+        while time.monotonic() < started + 4.0:
+            m = arm.recv(timeout=0.05)
+            if m is None or m.is_error_frame or len(m.data) < 2:
+                continue
+            word = struct.unpack_from("<H", bytes(m.data))[0]
+            if 0x203 <= m.arbitration_id <= 0x208:
+                rpdos += 1
+                if word in (0x07, 0x0F):
+                    energising.add(m.arbitration_id - 0x200)
+            elif 0x183 <= m.arbitration_id <= 0x188 and (word & 0x6F) == 0x27:
+                enabled.add(m.arbitration_id - 0x180)
+        check(rpdos > 0, f"the firmware brought the rebooted drives up to cyclic exchange ({rpdos} RPDOs in 4 s)")
+        check(not energising, f"no Switch On / Enable Operation to a rebooted drive before a reset ({sorted(energising)})")
+        check(not enabled, f"no drive Operation Enabled before a reset ({sorted(enabled)})")
+        arm.shutdown()
+        arm = None
+        out2 = os.path.join(tmp, "grasp2.json")
+        g2 = grasp(gripkit, out2)
+        rc = g2.p.wait(timeout=max(1.0, DEADLINE - time.monotonic()))
+        print(g2.text())
+        r = json.load(open(out2))
+        check(rc == 0 and r["outcome"] == "stable", f"after the reset the same pick succeeds ({r['outcome']}, {r['reason']})")
+    finally:
+        if arm is not None:
+            arm.shutdown()
+        fw_rc = fw.stop(signal.SIGTERM)
+        sim.stop(signal.SIGTERM)
+        print(fw.text())
+        print(sim.text())
+    check(fw_rc == 0, f"gripkit-fw shut down cleanly on SIGTERM (exit {fw_rc})")
+
+
+MODES = {"pick": mode_pick, "kill-sim": mode_kill_sim, "kill-fw": mode_kill_fw, "restart-sim": mode_restart_sim}
+
+
 def main():
-    if len(sys.argv) != 6 or sys.argv[1] not in ("pick", "kill-sim"):
+    if len(sys.argv) != 6 or sys.argv[1] not in MODES:
         print(__doc__, file=sys.stderr)
         return 2
     mode, sim_exe, fw_exe, gripkit, src = sys.argv[1:]
     with tempfile.TemporaryDirectory() as tmp:
         try:
-            (mode_pick if mode == "pick" else mode_kill_sim)(sim_exe, fw_exe, gripkit, src, tmp)
+            MODES[mode](sim_exe, fw_exe, gripkit, src, tmp)
         except Failed as e:
             print("FAILED:", e, flush=True)
             return 1

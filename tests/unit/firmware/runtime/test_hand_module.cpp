@@ -18,6 +18,7 @@ struct FakeHand final : hal::Hand {
   Status servo_on() override { return Status::kOk; }
   Status servo_off() override { return Status::kOk; }
   Status set_torques(const hal::HandJoints&) override { return Status::kOk; }
+  Status fault_reset() override { return Status::kOk; }
   const hal::HandFeedback& feedback() const override { return fb; }
   const hal::DeviceHealth& health() const override { return h; }
   hal::HandFeedback fb{};

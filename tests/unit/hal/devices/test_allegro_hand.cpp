@@ -127,6 +127,32 @@ TEST_F(HandTest, StaleWhenPositionsStopAndCommTimeoutReported) {
   EXPECT_EQ(hand.health().state, DeviceState::kOperational);
 }
 
+// A hand that restarts answers INFO with servo off and broadcasts nothing (its period is gone): latched as a
+// reboot, nothing re-sent until fault_reset(), which brings it up again.
+TEST_F(HandTest, RebootIsLatchedAndTheHandBroughtUpOnlyByTheFaultReset) {
+  ASSERT_TRUE(start());
+  fx.run(ms(150), stepper());
+  fake.servo = false;
+  fake.period_ms = 0;
+  const std::size_t frames_at_reboot = fake.order.size();
+  fx.run(ms(300), stepper());
+  EXPECT_EQ(hand.fault(), HandFault::kRebooted);
+  EXPECT_EQ(hand.health().state, DeviceState::kFault);
+  for (std::size_t i = frames_at_reboot; i < fake.order.size(); ++i) {
+    CanFrame f;
+    f.id = fake.order[i].first;
+    f.rtr = fake.order[i].second;
+    const auto kind = al::classify(f);
+    EXPECT_NE(kind, al::Kind::kSetPeriod) << "SET_PERIOD before the reset";
+    EXPECT_NE(kind, al::Kind::kSystemOn) << "SYSTEM_ON before the reset";
+  }
+  EXPECT_EQ(fake.period_ms, 0);
+  ASSERT_EQ(hand.fault_reset(), Status::kOk);
+  EXPECT_TRUE(fx.run_until(ms(100), stepper(), [this] { return hand.health().state == DeviceState::kOperational; }));
+  EXPECT_TRUE(fake.servo);
+  EXPECT_EQ(hand.fault(), HandFault::kNone);
+}
+
 TEST_F(HandTest, TactilePadsReportContactLocationForceAndGoStale) {
   fake.tip[1].contact = true;
   fake.tip[1].u_m = 0.004;

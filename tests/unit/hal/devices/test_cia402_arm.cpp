@@ -265,6 +265,29 @@ TEST_F(ArmTest, DriveRebootLatchesAndIsReconfigured) {
   ASSERT_TRUE(enable());
 }
 
+// The enable request stays from before the reboot; the latch alone must keep the rebooted drive
+// de-energised (never beyond Shutdown) until fault_reset(), while the drives still enabled keep holding.
+TEST_F(ArmTest, RebootedDriveIsNotEnergisedAgainBeforeTheFaultReset) {
+  ASSERT_TRUE(bring_up());
+  ASSERT_TRUE(enable());
+  drives[2]->boot(fx.now());
+  bool energised = false;
+  fx.run_until(ms(400), stepper(), [&] {
+    const std::uint16_t cw = arm.node_status(2).controlword;
+    energised = energised || (arm.node_status(2).phase == ArmNodePhase::kRunning &&
+                              (cw == ds::cw::kCmdSwitchOn || cw == ds::cw::kCmdEnableOperation));
+    return false;
+  });
+  EXPECT_EQ(arm.node_status(2).phase, ArmNodePhase::kRunning);
+  EXPECT_FALSE(energised);
+  EXPECT_EQ(drives[2]->state(), ds::State::kReadyToSwitchOn);
+  EXPECT_EQ(drives[0]->state(), ds::State::kOperationEnabled);  // the others hold
+  EXPECT_FALSE(arm.feedback().operational);
+  ASSERT_EQ(arm.fault_reset(), Status::kOk);
+  ASSERT_TRUE(enable());
+  for (const auto& d : drives) EXPECT_EQ(d->state(), ds::State::kOperationEnabled);
+}
+
 TEST_F(ArmTest, MasterHeartbeatIsProducedAndConfiguredInTheDrives) {
   Cia402ArmConfig c = config;
   c.master_heartbeat_ms = 50;

@@ -173,6 +173,31 @@ TEST_F(GripperTest, StaleStateIsDetectedAndTheSubscriptionRenewed) {
   EXPECT_EQ(subscriptions, 2);
 }
 
+// A module that restarts forgets its reference and its subscription: the driver latches the reboot
+// (no motion until ack()), and referencing again does not count as one.
+TEST_F(GripperTest, ModuleRebootIsLatchedUntilAcknowledged) {
+  ASSERT_TRUE(start());
+  ASSERT_TRUE(referenced());
+  ASSERT_EQ(gripper.move_pos(0.02, 0.05), Status::kOk);
+  fx.run(ms(600), stepper());
+  EXPECT_EQ(gripper.health().state, DeviceState::kOperational);
+  fake.referenced = false;
+  fake.forget_subscription();
+  fx.run(ms(200), stepper());
+  EXPECT_FALSE(gripper.feedback().stale);
+  EXPECT_FALSE(gripper.feedback().referenced);
+  EXPECT_TRUE(gripper.feedback().error);
+  EXPECT_EQ(gripper.fault(), GripperFault::kNone);
+  EXPECT_EQ(gripper.health().state, DeviceState::kFault);
+  EXPECT_EQ(gripper.health().fault_reason, static_cast<std::uint8_t>(GripperFault::kRebooted));
+  EXPECT_EQ(gripper.move_grip(20.0), Status::kFault);
+  ASSERT_EQ(gripper.ack(), Status::kOk);
+  fx.run(ms(30), stepper());
+  EXPECT_EQ(gripper.health().state, DeviceState::kOperational);
+  ASSERT_TRUE(referenced());
+  EXPECT_EQ(gripper.health().state, DeviceState::kOperational);
+}
+
 TEST_F(GripperTest, NoStateAtAllIsAFault) {
   fake.drop_requests = 100;
   fx.run(ms(500), stepper());

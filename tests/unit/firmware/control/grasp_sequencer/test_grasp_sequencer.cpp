@@ -82,6 +82,7 @@ struct Cell {
   bool trajectory_stalled = false;  // the drives stop following (the generator is not stepped)
   bool allow_override = true;       // when false, forces safety allow_motion off (a fault elsewhere)
   bool estop = false;
+  bool arm_link_disturbed = false;
   std::uint32_t reset_id = 0;
 
   SafetyOutput s_out;
@@ -144,6 +145,7 @@ struct Cell {
     s_in.gripper = g_out;
     s_in.collision = c_out;
     s_in.refine = refine;
+    s_in.arm_link_disturbed = arm_link_disturbed;
     q_out = seq.step(tick, s_in);
     if (servo) run_servo();
 
@@ -337,6 +339,21 @@ TEST_F(GraspSequencerTest, UnexpectedContactDuringPinchApproachIsACollision) {
   EXPECT_GT(penetration, 0.0);
   EXPECT_LT(penetration, 0.006);
   EXPECT_FALSE(cell.q_out.collision.armed);
+}
+
+// The same contact while the arm's feedback link was disturbed (lost frames jerk the drives): not trusted as a
+// contact; the approach fails as a trajectory failure, a fault.
+TEST_F(GraspSequencerTest, ContactWhileTheArmLinkIsDisturbedIsATrajectoryFailure) {
+  Cell cell;
+  const GraspCommand cmd = cell.command(4);
+  cell.surface = true;
+  cell.surface_z = cmd.grasp.position.z() + 0.04;
+  cell.arm_link_disturbed = true;
+  cell.pending = cmd;
+  cell.run(60000);
+  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kFault);
+  EXPECT_EQ(cell.q_out.reason, GraspReason::kTrajectoryFailed);
+  EXPECT_EQ(cell.q_out.failed_phase, SequencerPhase::kApproach);
 }
 
 TEST_F(GraspSequencerTest, PowerGraspApproachesUntilContactBacksOffAndCloses) {

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "host/perception/mesh_sampling.hpp"
@@ -97,17 +98,29 @@ class TextCursor {
   std::size_t line_ = 1;
 };
 
-// Collects points, dropping non-finite ones.
+// Coordinates beyond this (m) are refused: no workspace is that large, and box extents would overflow.
+constexpr double kMaxCoordinate = 1e6;
+
+// Collects points, dropping non-finite ones (the first is remembered) and refusing huge ones.
 struct PointSink {
+  PointSink(std::string file, std::string what) : file_name(std::move(file)), label(std::move(what)) {}
+  std::string file_name;  // for errors
+  std::string label;      // "PLY vertex", "PCD point", "XYZ line"
   std::vector<double> xyz;
   std::size_t total = 0;
   std::size_t dropped = 0;
+  std::string first_dropped;  // e.g. "XYZ line 4"
 
-  void add(double x, double y, double z) {
+  // `where` is the 1-based line (XYZ) or point number; 0 = the running point count.
+  void add(double x, double y, double z, std::size_t where = 0) {
     ++total;
+    const auto at = [&] { return label + " " + std::to_string(where != 0 ? where : total); };
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
-      ++dropped;
+      if (dropped++ == 0) first_dropped = at();
       return;
+    }
+    if (std::fabs(x) > kMaxCoordinate || std::fabs(y) > kMaxCoordinate || std::fabs(z) > kMaxCoordinate) {
+      throw InputError(file_name, at() + ": coordinate beyond +-1e6 m");
     }
     xyz.push_back(x);
     xyz.push_back(y);
@@ -290,7 +303,7 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
     if (e.name == "face") result.ply_faces = e.count;
   }
   const std::string_view data = bytes.substr(body);
-  PointSink sink;
+  PointSink sink(name, "PLY vertex");
   if (fmt == Fmt::Ascii) {
     result.format = "ply ascii";
     // Each value takes at least two bytes ("0 "), so a count beyond that is a lie.
@@ -330,7 +343,6 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
                    values[static_cast<std::size_t>(iz)]);
         }
       }
-      if (is_vertex) break;  // elements after the vertices are not needed
     }
   } else {
     const bool be = fmt == Fmt::Be;
@@ -400,11 +412,11 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
           if (is_vertex) sink.add(xyz[0], xyz[1], xyz[2]);
         }
       }
-      if (is_vertex) break;
     }
   }
   result.points = sink.finish(name);
   result.dropped_non_finite = sink.dropped;
+  result.first_non_finite = sink.first_dropped;
   return result;
 }
 
@@ -491,7 +503,7 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
     return s == 1 ? Scalar::U8 : s == 2 ? Scalar::U16 : Scalar::U32;
   };
   CloudReadResult result;
-  PointSink sink;
+  PointSink sink(name, "PCD point");
   const std::string_view data = bytes.substr(body);
   if (data_kind == "ascii") {
     result.format = "pcd ascii";
@@ -553,6 +565,7 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
   }
   result.points = sink.finish(name);
   result.dropped_non_finite = sink.dropped;
+  result.first_non_finite = sink.first_dropped;
   return result;
 }
 
@@ -561,7 +574,7 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
 CloudReadResult parse_xyz(std::string_view bytes, const std::string& name) {
   CloudReadResult result;
   result.format = "xyz";
-  PointSink sink;
+  PointSink sink(name, "XYZ line");
   std::size_t pos = 0;
   std::size_t line_no = 0;
   while (pos < bytes.size()) {
@@ -596,10 +609,11 @@ CloudReadResult parse_xyz(std::string_view bytes, const std::string& name) {
       throw InputError(name, "XYZ line " + std::to_string(line_no) + ": expected 3 coordinates, found " +
                                  std::to_string(n) + (comment ? " before a comment" : ""));
     }
-    sink.add(v[0], v[1], v[2]);  // further columns (normals, colours) are ignored
+    sink.add(v[0], v[1], v[2], line_no);  // further columns (normals, colours) are ignored
   }
   result.points = sink.finish(name);
   result.dropped_non_finite = sink.dropped;
+  result.first_non_finite = sink.first_dropped;
   return result;
 }
 
@@ -646,12 +660,25 @@ CloudReadResult read_point_cloud(const std::string& path) {
   return parse_point_cloud(bytes, *format, path);
 }
 
+namespace {
+PointCloud sample_mesh(const std::string& path, const TriangleMesh& mesh, const LoadOptions& options) {
+  try {
+    return sample_surface(mesh, options.mesh_samples, options.seed);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(path, "mesh has no surface area to sample");
+  }
+}
+}  // namespace
+
 LoadedCloud load_cloud(const std::string& path, const LoadOptions& options) {
   const std::string ext = extension_of(path);
+  if (options.mesh_samples == 0 || options.mesh_samples > kMaxMeshSamples) {
+    throw InputError(path, "mesh samples must be in 1..10000000 (got " + std::to_string(options.mesh_samples) + ")");
+  }
   LoadedCloud out;
   if (is_mesh_extension(ext)) {
     const TriangleMesh mesh = read_mesh(path);
-    out.points = sample_surface(mesh, options.mesh_samples, options.seed);
+    out.points = sample_mesh(path, mesh, options);
     out.source = "mesh " + ext.substr(1) + " (" + std::to_string(mesh.triangles.cols()) + " triangles, " +
                  std::to_string(options.mesh_samples) + " samples)";
     return out;
@@ -663,10 +690,14 @@ LoadedCloud load_cloud(const std::string& path, const LoadOptions& options) {
   CloudReadResult r = read_point_cloud(path);
   if (*format == CloudFormat::Ply && r.ply_faces > 0 && options.sample_ply_meshes) {
     const TriangleMesh mesh = read_mesh(path);
-    out.points = sample_surface(mesh, options.mesh_samples, options.seed);
+    out.points = sample_mesh(path, mesh, options);
     out.source = "mesh ply (" + std::to_string(mesh.triangles.cols()) + " triangles, " +
                  std::to_string(options.mesh_samples) + " samples)";
     return out;
+  }
+  if (r.dropped_non_finite > 0 && !options.drop_non_finite) {
+    throw InputError(path, r.first_non_finite + ": non-finite coordinate (NaN/Inf); " +
+                               std::to_string(r.dropped_non_finite) + " such point(s) in the file");
   }
   out.points = std::move(r.points);
   out.dropped_non_finite = r.dropped_non_finite;

@@ -94,12 +94,12 @@ bool parse_times(const std::string& t, double& start, double& stop) {
   char* end = nullptr;
   const std::string a = t.substr(0, dash);
   start = std::strtod(a.c_str(), &end);
-  if (a.empty() || *end != '\0' || !(start >= 0.0) || !std::isfinite(start)) return false;
+  if (a.empty() || *end != '\0' || !(start >= 0.0) || !(start <= kMaxFaultTimeS)) return false;
   stop = -1.0;
   if (dash != std::string::npos) {
     const std::string b = t.substr(dash + 1);
     stop = std::strtod(b.c_str(), &end);
-    if (b.empty() || *end != '\0' || !(stop > start) || !std::isfinite(stop)) return false;
+    if (b.empty() || *end != '\0' || !(stop > start) || !(stop <= kMaxFaultTimeS)) return false;
   }
   return true;
 }
@@ -121,7 +121,7 @@ bool parse_value_corruption(const std::string& text, ValueCorruption& out, std::
     return true;
   }
   if (!parse_times(s.times, start, stop)) {
-    error = "fault '" + text + "': bad time (START[-STOP] in seconds)";
+    error = "fault '" + text + "': bad time (START[-STOP] in seconds, 0..1e6)";
     return true;
   }
   c.start_ns = from_seconds(start);

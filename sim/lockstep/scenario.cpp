@@ -14,7 +14,9 @@
 #include <sstream>
 
 #include "hal/base/units.hpp"
+#include "sim/plant/allegro_data.hpp"
 #include "sim/plant/objects.hpp"
+#include "sim/plant/ur5_data.hpp"
 
 #ifndef GK_SCENARIO_SOURCE_DIR
 #define GK_SCENARIO_SOURCE_DIR "config/scenarios"
@@ -22,6 +24,7 @@
 
 namespace gk::sim {
 namespace fs = std::filesystem;
+constexpr double kTablePenetrationM = 0.002;
 using json = nlohmann::json;
 namespace inproc = hal::inproc;
 
@@ -106,6 +109,9 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
       if (ev.target.empty()) return fail("empty node after '.'");
     }
     if (ev.bus.empty()) return fail("empty bus name");
+    if (info->fault == inproc::FaultKind::kSilent && ev.target.empty()) {
+      return fail("silent needs a node: silent:BUS.NODE@TIME");
+    }
   } else if (!target.empty()) {
     return fail("estop takes no target");
   }
@@ -126,8 +132,10 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
     }
   }
   if (!parse_double(tail.substr(0, dash), start) || start < 0.0) return fail("bad start time (seconds >= 0)");
+  if (start > kMaxFaultTimeS) return fail("start time beyond " + std::string(kMaxFaultTimeText) + " s");
   if (dash != std::string_view::npos) {
     if (!parse_double(tail.substr(dash + 1), stop) || stop <= start) return fail("bad stop time (seconds > start)");
+    if (stop > kMaxFaultTimeS) return fail("stop time beyond " + std::string(kMaxFaultTimeText) + " s");
   }
   ev.start_ns = from_seconds(start);
   ev.stop_ns = stop >= 0.0 ? from_seconds(stop) : inproc::kForever;
@@ -148,6 +156,7 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
     case KindInfo::Param::kDuration:
       if (!param.empty()) {
         if (!parse_double(param, value) || value <= 0.0) return fail("parameter must be a duration in seconds > 0");
+        if (value > kMaxFaultTimeS) return fail("duration beyond " + std::string(kMaxFaultTimeText) + " s");
         if (stop >= 0.0) return fail("give either START-STOP or a duration, not both");
         ev.stop_ns = ev.start_ns + from_seconds(value);
       } else if (info->fault == inproc::FaultKind::kBurstLoss && stop < 0.0) {
@@ -160,11 +169,18 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
       }
       spec.delay_ns = from_seconds(value);
       break;
-    case KindInfo::Param::kIdentifier:
-      if (!param.empty() && (!parse_uint(param, id) || id > 0x1FFFFFFF)) return fail("parameter must be a CAN identifier");
+    case KindInfo::Param::kIdentifier: {
+      // As in candump: 8 hex digits name a 29-bit identifier, anything shorter an 11-bit one.
+      const bool extended = param.size() == 10 && (param.substr(0, 2) == "0x" || param.substr(0, 2) == "0X");
+      if (!param.empty() && !parse_uint(param, id)) return fail("parameter must be a CAN identifier");
+      if (extended && id > 0x1FFFFFFF) return fail("a 29-bit identifier must be <= 0x1FFFFFFF");
+      if (!extended && id > 0x7FF) {
+        return fail("an 11-bit identifier must be <= 0x7FF (write a 29-bit one with 8 hex digits, e.g. 0x00000800)");
+      }
       spec.babble_id = id;
-      spec.babble_extended = id > 0x7FF;
+      spec.babble_extended = extended;
       break;
+    }
   }
   spec.start_ns = ev.start_ns;
   spec.stop_ns = ev.stop_ns;
@@ -271,6 +287,9 @@ Eigen::Isometry3d read_pose(const Reader& r) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   if (r.has("xyz")) {
     const auto p = r.at("xyz").numbers<3>();
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (std::fabs(p[i]) > 100.0) r.at("xyz").at(i).fail("must be in [-100, 100] m");
+    }
     pose.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
   }
   if (r.has("rpy")) {
@@ -282,9 +301,21 @@ Eigen::Isometry3d read_pose(const Reader& r) {
   return pose;
 }
 
+// Friction coefficients are > 0 (a zero coefficient makes every grasp slip).
+void check_friction(const Reader& r, const ContactMaterialConfig& m) {
+  for (const char* key : {"mu_static", "mu_dynamic"}) {
+    const double v = std::string_view(key) == "mu_static" ? m.mu_static : m.mu_dynamic;
+    if (!(v > 0.0)) {
+      if (r.has(key)) r.at(key).fail("must be > 0");
+      r.fail(std::string(key) + " must be > 0");
+    }
+  }
+}
+
 void read_friction(const Reader& r, ContactMaterialConfig& m) {
   if (r.raw().is_number()) {
     m.mu_static = m.mu_dynamic = r.number(0.0, 10.0);
+    if (!(m.mu_static > 0.0)) r.fail("must be > 0");
     return;
   }
   r.expect_object({"mu_static", "mu_dynamic", "mu_viscous"});
@@ -292,6 +323,7 @@ void read_friction(const Reader& r, ContactMaterialConfig& m) {
   r.opt("mu_dynamic", m.mu_dynamic, 0.0, 10.0);
   r.opt("mu_viscous", m.mu_viscous, 0.0, 100.0);
   if (m.mu_static < m.mu_dynamic) r.fail("mu_static must be >= mu_dynamic");
+  if (r.has("mu_static") || r.has("mu_dynamic")) check_friction(r, m);
 }
 
 void read_material(const Reader& r, ContactMaterialConfig& m) {
@@ -305,6 +337,7 @@ void read_material(const Reader& r, ContactMaterialConfig& m) {
   r.opt("mu_dynamic", m.mu_dynamic, 0.0, 10.0);
   r.opt("mu_viscous", m.mu_viscous, 0.0, 100.0);
   if (m.mu_static < m.mu_dynamic) r.fail("mu_static must be >= mu_dynamic");
+  if (r.has("mu_static") || r.has("mu_dynamic")) check_friction(r, m);
 }
 
 ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& base_dir) {
@@ -385,6 +418,34 @@ ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& 
   return obj;
 }
 
+// Lowest world z of a part, exact for the analytic shapes; NaN for a mesh file (not read here).
+double part_lowest_z(const ShapeConfig& part, const Eigen::Isometry3d& object_pose) {
+  const Eigen::Isometry3d w = object_pose * part.pose;
+  const Eigen::Vector3d c = w.translation();
+  const Eigen::Matrix3d& R = w.linear();
+  switch (part.kind) {
+    case ShapeKind::kBox:
+      return c.z() - 0.5 * (std::fabs(R(2, 0)) * part.size.x() + std::fabs(R(2, 1)) * part.size.y() +
+                            std::fabs(R(2, 2)) * part.size.z());
+    case ShapeKind::kSphere: return c.z() - part.size.x();
+    case ShapeKind::kEllipsoid:
+      return c.z() - std::sqrt(std::pow(R(2, 0) * part.size.x(), 2) + std::pow(R(2, 1) * part.size.y(), 2) +
+                               std::pow(R(2, 2) * part.size.z(), 2));
+    case ShapeKind::kCylinder: {
+      const double axis_z = R(2, 2);
+      const double rim = part.size.x() * std::sqrt(std::max(0.0, 1.0 - axis_z * axis_z));
+      return c.z() - 0.5 * part.size.z() * std::fabs(axis_z) - rim;
+    }
+    case ShapeKind::kMesh: {
+      if (!part.mesh_file.empty() || part.mesh.vertices.empty()) return std::nan("");
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& v : part.mesh.vertices) lowest = std::min(lowest, (w * (part.mesh_scale * v)).z());
+      return lowest;
+    }
+  }
+  return std::nan("");
+}
+
 IntegratorKind integrator_from(const Reader& r) {
   const std::string k = r.string();
   if (k == "rk3" || k == "runge-kutta-3") return IntegratorKind::kRungeKutta3;
@@ -408,6 +469,9 @@ void read_robot(const Reader& r, Scenario& s) {
   if (r.has("base_pose")) p.arm.base_pose = read_pose(r.at("base_pose"));
   if (r.has("initial_q")) {
     const auto q = r.at("initial_q").numbers<6>();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      if (std::fabs(q[i]) > ur5::kJointLimit) r.at("initial_q").at(i).fail("beyond the joint limit +-6.283 rad");
+    }
     std::copy(q.begin(), q.end(), p.arm.initial_q.begin());
   }
   if (r.has("calibration_error")) {
@@ -430,6 +494,14 @@ void read_robot(const Reader& r, Scenario& s) {
   }
   if (r.has("hand_initial_q")) {
     const auto q = r.at("hand_initial_q").numbers<16>();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const auto& lim = allegro::kFingerJoints[i / allegro::kJointsPerFinger][i % allegro::kJointsPerFinger];
+      if (q[i] < lim.lower - 1e-9 || q[i] > lim.upper + 1e-9) {
+        std::ostringstream o;
+        o << "outside the joint limits [" << lim.lower << ", " << lim.upper << "] rad";
+        r.at("hand_initial_q").at(i).fail(o.str());
+      }
+    }
     std::copy(q.begin(), q.end(), p.hand.initial_q.begin());
   }
   if (r.has("gripper_initial_opening_m")) {
@@ -657,6 +729,16 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
       if (!objs.at(i).has("material") && !objs.at(i).has("friction") && r.has("contact")) o.material = s.plant.contact.objects;
       for (const ObjectConfig& other : s.plant.objects) {
         if (other.name == o.name) objs.at(i).fail("duplicate object name '" + o.name + "'");
+      }
+      // Objects rest on or above the table top (a little contact penetration allowed).
+      for (const ShapeConfig& part : o.parts) {
+        const double z = part_lowest_z(part, o.pose);
+        if (z < s.plant.table.top_z - kTablePenetrationM) {
+          std::ostringstream m;
+          m << "object '" << o.name << "' reaches z = " << z << " m, below the table top " << s.plant.table.top_z
+            << " m (objects must rest on or above it)";
+          objs.at(i).fail(m.str());
+        }
       }
       s.plant.objects.push_back(std::move(o));
     }

@@ -57,6 +57,10 @@ struct FaultEvent {
   TimeNs start_ns = 0;
   TimeNs stop_ns = hal::inproc::kForever;
 };
+// Fault times and durations are at most this many seconds (the longest scenario duration_s).
+inline constexpr double kMaxFaultTimeS = 1e6;
+inline constexpr const char* kMaxFaultTimeText = "1e6";
+
 // Parses one fault. Returns false and sets `error` (one line) for anything malformed, including an
 // unknown KIND. Bus names are not checked here.
 bool parse_fault(std::string_view text, FaultEvent& out, std::string& error);

@@ -2,7 +2,7 @@
 // on real buses, ticked by a periodic thread (SCHED_FIFO + mlockall when permitted). See docs/hil.md.
 //
 //   gripkit-fw --bus arm=udp://239.74.163.2:43113 --bus tool=udp://239.74.163.2:43115
-//              --bus host=udp://239.74.163.2:43116 [--config FILE] [--stats] [--period-us 1000]
+//              --bus host=udp://239.74.163.2:43116 --config FILE [--stats] [--period-us 1000]
 //   gripkit-fw --udp --config config/firmware/sim-cell.json      (the gripkit-sim --realtime default buses)
 // Runs until SIGINT/SIGTERM (or --duration), then stops the thread, prints the final figures and exits 0.
 // Prints one line per change of the safety state, the latched faults or the sequencer phase/outcome.
@@ -12,6 +12,7 @@
 #include <signal.h>
 #include <time.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -183,7 +184,7 @@ int main(int argc, char** argv) {
   app.add_flag("--udp", udp_defaults,
                "buses not given default to gripkit-sim --realtime's: udp://239.74.163.2:43113 (arm), :43114 (hand), "
                ":43115 (tool), :43116 (host)");
-  app.add_option("--config", config_file, "firmware parameters (JSON; docs/firmware.md)");
+  app.add_option("--config", config_file, "firmware parameters (JSON; docs/firmware.md); required");
   app.add_flag("--stats", stats, "per-tick timing statistics (wake-up latency, tick cost) and per-module costs");
   app.add_option("--stats-interval", stats_interval, "with --stats: a timing line every S seconds (0: only at exit)");
   app.add_option("--period-us", period_us, "base tick period in us (default: 1e6 / executive.base_rate_hz)");
@@ -201,11 +202,13 @@ int main(int argc, char** argv) {
   }
   if (priority < 1 || priority > 99) return usage_error("--priority must be in 1..99");
   if (duration && !(*duration > 0.0)) return usage_error("--duration must be > 0");
-  if (stats_interval < 0.0) return usage_error("--stats-interval must be >= 0");
+  if (!(stats_interval >= 0.0 && stats_interval <= 1e6)) return usage_error("--stats-interval must be in [0, 1e6] s");
+  if (duration && *duration > 1e9) return usage_error("--duration must be <= 1e9 s");
 
-  // Parameters.
+  // Parameters: always from a file, so a robot never runs on compiled-in defaults by accident.
   gk::fw::Params params;
-  if (!config_file.empty()) {
+  if (config_file.empty()) return usage_error("--config FILE is required (e.g. config/firmware/sim-cell.json)");
+  {
     const gk::fw::LoadResult r = gk::fw::load_params_file(config_file.c_str(), params);
     if (!r.ok) return usage_error("--config " + config_file + ": " + r.message.data());
   }
@@ -239,6 +242,9 @@ int main(int argc, char** argv) {
     if (parsed.kind == gk::hal::BusUri::Kind::kInproc) {
       return usage_error("bad --bus '" + spec + "': inproc buses exist only inside one process (use gripkit run)");
     }
+    if (std::count_if(bus_specs.begin(), bus_specs.end(), [&](const std::string& o) { return o.rfind(name + "=", 0) == 0; }) > 1) {
+      return usage_error("--bus " + name + "= given more than once");
+    }
     uris[name] = uri;
   }
   const bool need[4] = {params.arm.enabled, params.hand.enabled, params.gripper.enabled || params.ft.enabled,
@@ -247,6 +253,12 @@ int main(int argc, char** argv) {
     if (need[i] && !uris.count(kBusNames[i])) {
       return usage_error(std::string("no bus for ") + kBusNames[i] + " (--bus " + kBusNames[i] + "=URI, or --udp)");
     }
+  }
+  // The JSON file is opened now, so a bad path is refused before the firmware starts.
+  std::ofstream json_file;
+  if (!json_out.empty()) {
+    json_file.open(json_out);
+    if (!json_file) return usage_error("--json " + json_out + ": cannot open for writing");
   }
   std::map<std::string, std::unique_ptr<gk::hal::CanBus>> buses;
   for (std::size_t i = 0; i < 4; ++i) {
@@ -375,7 +387,12 @@ int main(int argc, char** argv) {
       j["faults"].push_back({{"code", hex}, {"name", fault_name(code)}, {"device", device_name(gk::fw::device_of(f))},
                              {"time_s", gk::to_seconds(f.time_ns - loop.t0)}});
     }
-    std::ofstream(json_out) << j.dump(2) << "\n";
+    json_file << j.dump(2) << "\n";
+    json_file.close();
+    if (!json_file) {
+      std::fprintf(stderr, "gripkit-fw: --json %s: write failed\n", json_out.c_str());
+      return 1;
+    }
   }
   return 0;
 }

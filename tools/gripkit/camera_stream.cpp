@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -103,7 +104,17 @@ bool CameraStreamServer::listen(const std::string& path, std::string* error) {
     if (error) *error = std::string("camera socket: ") + std::strerror(errno);
     return false;
   }
-  ::unlink(path.c_str());
+  // Only a stale socket is removed; any other file at the path is left alone and refused.
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) {
+      if (error) *error = "camera socket " + path + ": exists and is not a socket (not removed)";
+      ::close(listen_fd_);
+      listen_fd_ = -1;
+      return false;
+    }
+    ::unlink(path.c_str());
+  }
   if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 || ::listen(listen_fd_, 1) != 0) {
     if (error) *error = "camera socket " + path + ": " + std::strerror(errno);
     ::close(listen_fd_);

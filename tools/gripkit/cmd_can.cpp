@@ -46,6 +46,12 @@ void install_stop_handlers() {
 }
 
 gk::hal::OpenedBus open_or_throw(const std::string& uri, const std::string& name) {
+  gk::hal::BusUri parsed;
+  std::string error;
+  if (!gk::hal::parse_bus_uri(uri, parsed, error)) throw UsageError(error);
+  if (parsed.kind == gk::hal::BusUri::Kind::kInproc) {
+    throw UsageError(uri + ": inproc buses exist only inside one process (use a udp:// or socketcan:// bus)");
+  }
   gk::hal::BusOptions options;
   options.name = name;
   gk::hal::OpenedBus opened = gk::hal::open_bus(uri, options);
@@ -77,6 +83,10 @@ bool sleep_until(Clock::time_point t) {
   }
   return false;
 }
+
+// An 8-digit id with CAN_ERR_FLAG (0x20000000) is an error frame in candump text; no bus sends one.
+constexpr const char* kErrorFrameText =
+    "id has the error-frame flag 0x20000000 set: error frames cannot be sent (29-bit ids are <= 1FFFFFFF)";
 
 std::string trim_line_end(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
@@ -153,6 +163,7 @@ void run_send(const SendOptions& o) {
     gk::proto::ParseError err;
     if (gk::proto::parse_frame(text, f, &err) != gk::Status::kOk)
       throw UsageError("bad frame '" + text + "': " + err.reason);
+    if (f.error) throw UsageError("bad frame '" + text + "': " + kErrorFrameText);
     frames.push_back(f);
   }
   gk::hal::OpenedBus opened = open_or_throw(o.bus, "");
@@ -192,6 +203,7 @@ std::vector<LogEntry> read_log(const std::string& path, const std::string& only)
     gk::proto::ParseError err;
     if (gk::proto::parse_log_line(line, parsed, &err) != gk::Status::kOk)
       throw UsageError(path + ":" + std::to_string(lineno) + ": " + err.reason);
+    if (parsed.frame.error) throw UsageError(path + ":" + std::to_string(lineno) + ": " + kErrorFrameText);
     if (!only.empty() && only != parsed.iface) continue;
     entries.push_back({parsed.frame.timestamp_ns, parsed.frame, line});
   }

@@ -1,5 +1,6 @@
 // gripkit decompose: fit-and-split box decomposition of a cloud or mesh, with XML/JSON/PNG/PGM outputs.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -24,6 +25,7 @@ struct DecomposeArgs {
   double voxel = 0.0;
   std::size_t samples = 100000;
   std::uint64_t seed = 1;
+  bool drop_non_finite = false;
   std::vector<double> view{-1.0, -0.7, -0.5};
   std::vector<double> up{0.0, 0.0, 1.0};
   std::vector<int> png_size{800, 600};
@@ -47,6 +49,7 @@ void run_decompose(const DecomposeArgs& a) {
     gk::host::LoadOptions lo;
     lo.mesh_samples = a.samples;
     lo.seed = a.seed;
+    lo.drop_non_finite = a.drop_non_finite;
     cloud = gk::host::load_cloud(a.input, lo);
   } catch (const gk::host::InputError& e) {
     throw gk::tools::UsageError(e.what());
@@ -62,6 +65,9 @@ void run_decompose(const DecomposeArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   gk::host::BoxTree tree = gk::host::decompose(points, opt);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (tree.boxes.empty() || !std::isfinite(tree.root().volume)) {
+    throw gk::tools::UsageError(a.input + ": box extents are not finite (coordinates too large)");
+  }
   const auto leaves = tree.leaves();
   std::printf("decompose: %s: %lld points, %zu boxes, %zu leaves (t=%.3g, min-points %zu), root %.4e m^3, leaves %.4e m^3, %.1f ms\n",
               a.input.c_str(), static_cast<long long>(points.cols()), tree.boxes.size(), leaves.size(), a.gain,
@@ -101,7 +107,9 @@ void add_decompose(CLI::App& app) {
       ->check(CLI::Range(1, 3))
       ->capture_default_str();
   cmd->add_option("--voxel", args->voxel, "Voxel-grid downsampling leaf (m) before decomposing; 0 = off")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--samples", args->samples, "Surface samples when the input is a mesh")->check(CLI::PositiveNumber);
+  cmd->add_option("--samples", args->samples, "Surface samples when the input is a mesh (1..1e7)")
+      ->check(CLI::Range(std::size_t{1}, gk::host::kMaxMeshSamples));
+  cmd->add_flag("--drop-non-finite", args->drop_non_finite, "Drop NaN/Inf points (organised sensor clouds) instead of refusing the file");
   cmd->add_option("--seed", args->seed, "Seed of mesh sampling and MVBB direction grids");
   cmd->add_option("--json", args->json, "Write the box tree as JSON");
   cmd->add_option("--xml", args->xml, "Write the box tree as the report's XML (BoxDecomposition)");

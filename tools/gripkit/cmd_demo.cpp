@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "firmware/runtime/config/config_loader.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
@@ -65,6 +67,21 @@ void run_demo(const DemoArgs& a) {
   }
   if (objects.empty()) throw UsageError("demo: --objects: no object given (zwieback, salt, sprayer)");
   if (!(a.progress_s >= 0.0)) throw UsageError("demo: --progress must be >= 0");
+
+  // Output paths are checked before any run: the directory must be creatable and writable.
+  auto check_dir = [](const std::string& option, const std::filesystem::path& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir) || ::access(dir.c_str(), W_OK) != 0) {
+      throw UsageError("demo: " + option + " " + dir.string() + ": not a writable directory" +
+                       (ec ? " (" + ec.message() + ")" : std::string()));
+    }
+  };
+  if (!a.out_dir.empty()) check_dir("--out", a.out_dir);
+  if (!a.json_out.empty()) {
+    const std::filesystem::path parent = std::filesystem::path(a.json_out).parent_path();
+    if (!parent.empty()) check_dir("--json", parent);
+  }
 
   gk::demo::DemoOptions opt;
   std::string config = a.config;

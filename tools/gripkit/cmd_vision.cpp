@@ -27,6 +27,9 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "hal/backends/bus_factory.hpp"
@@ -87,6 +90,20 @@ std::vector<PairFile> list_pairs(const fs::path& dir) {
   }
   std::sort(pairs.begin(), pairs.end(), [](const PairFile& a, const PairFile& b) { return a.name < b.name; });
   return pairs;
+}
+
+// cv::imread with libpng's and libjpeg's own messages about a corrupt file kept off stderr (the
+// failure is reported once, as this tool's own line).
+cv::Mat read_image_quietly(const fs::path& path) {
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  if (saved >= 0 && null >= 0) ::dup2(null, 2);
+  cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
+  if (saved >= 0 && null >= 0) ::dup2(saved, 2);
+  if (null >= 0) ::close(null);
+  if (saved >= 0) ::close(saved);
+  return img;
 }
 
 gk::hal::Pose parse_target(const std::string& text) {
@@ -240,6 +257,7 @@ void run_vision(const VisionArgs& a) {
   const auto deadline = a.duration_s > 0.0 ? start + static_cast<std::int64_t>(a.duration_s * 1e9) : INT64_MAX;
   std::uint64_t n = 0;
   std::size_t next_file = 0;
+  std::string first_bad_file;  // directory source: the first image that does not decode or has no partner
   while (!g_vision_stop && (a.max_frames == 0 || n < a.max_frames) && gk::tools::monotonic_ns() < deadline) {
     if (sender) sender->poll();
     cv::Mat left, right;
@@ -270,14 +288,19 @@ void run_vision(const VisionArgs& a) {
           std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
       }
-      if (!p.left.empty()) left = cv::imread(p.left.string(), cv::IMREAD_COLOR);
-      if (!p.right.empty()) right = cv::imread(p.right.string(), cv::IMREAD_COLOR);
+      if (!p.left.empty()) left = read_image_quietly(p.left);
+      if (!p.right.empty()) right = read_image_quietly(p.right);
       for (int side = 0; side < 2 && !pre; ++side) {
         const fs::path& path = side == 0 ? p.left : p.right;
         const cv::Mat& img = side == 0 ? left : right;
         if (!path.empty() && img.empty()) {
           pre = pipeline.reject(gk::host::FrameFailure::kCorruptImage, path.filename().string() + " does not decode");
+          if (first_bad_file.empty()) first_bad_file = path.filename().string() + " does not decode";
         }
+      }
+      if (first_bad_file.empty() && (p.left.empty() || p.right.empty())) {
+        first_bad_file = (p.left.empty() ? p.right : p.left).filename().string() + " has no " +
+                         (p.left.empty() ? "left_" : "right_") + p.name + " partner";
       }
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -359,6 +382,10 @@ void run_vision(const VisionArgs& a) {
                 static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kMarkerNotFound)),
                 static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kImplausibleTriangulation)),
                 median, static_cast<unsigned long long>(sender ? sender->sent() : 0));
+  }
+  // A directory that gave no measurement because of bad files is bad input (the JSON is still written).
+  if (!socket && c.measurements == 0 && !first_bad_file.empty()) {
+    throw UsageError("vision: --camera '" + a.camera + "': no frame measured; " + first_bad_file);
   }
 }
 

@@ -58,9 +58,11 @@ int parse_vision_fault(const std::string& spec, VisionFaults& f, std::string& er
     const std::string rest = spec.substr(spec.find('@') + 1);
     const auto colon = rest.find(':');
     double t = 0.0, d = std::numeric_limits<double>::infinity();
-    if (!parse_number(rest.substr(0, colon), t) || t < 0.0) return bad("expected KIND@T[:S] with T >= 0 s");
-    if (colon != std::string::npos && (!parse_number(rest.substr(colon + 1), d) || d <= 0.0)) {
-      return bad("expected KIND@T[:S] with S > 0 s");
+    if (!parse_number(rest.substr(0, colon), t) || t < 0.0 || t > sim::kMaxFaultTimeS) {
+      return bad("expected KIND@T[:S] with T in [0, 1e6] s");
+    }
+    if (colon != std::string::npos && (!parse_number(rest.substr(colon + 1), d) || d <= 0.0 || d > sim::kMaxFaultTimeS)) {
+      return bad("expected KIND@T[:S] with S in (0, 1e6] s");
     }
     f.occlude_from_s = t;
     f.occlude_for_s = d;

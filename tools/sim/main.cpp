@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
   }
   if (a.scenario.empty()) return usage_error("--scenario is required (see --list-scenarios)");
   if (a.duration && (*a.duration < 0.0 || *a.duration > 1e7)) return usage_error("--duration must be in [0, 1e7] s");
-  if (a.progress_s < 0.0) return usage_error("--progress must be >= 0");
+  if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6)) return usage_error("--progress must be in [0, 1e6] s");
 
   const auto& names = gk::sim::simulator_bus_names();
   gk::sim::SimulatorOptions opt;
@@ -131,6 +131,9 @@ int main(int argc, char** argv) {
       gk::hal::BusUri parsed;
       std::string error;
       if (!gk::hal::parse_bus_uri(uri, parsed, error)) return usage_error("bad --bus '" + spec + "': " + error);
+    }
+    if (std::count_if(a.buses.begin(), a.buses.end(), [&](const std::string& o) { return o.rfind(name + "=", 0) == 0; }) > 1) {
+      return usage_error("--bus " + name + "= given more than once");
     }
     opt.bus_uris[name] = uri;
   }

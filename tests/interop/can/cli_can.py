@@ -37,8 +37,7 @@ def main():
     r = run("can", "dump", "--bus", "socketcan://can0", "--timeout", "0.1")
     if r.returncode != 0:  # no AF_CAN (or no can0) here: a failure of the environment, exit 1
         assert r.returncode == 1 and "socketcan://can0" in r.stderr, r.stderr
-    r = run("can", "dump", "--bus", "inproc:arm", "--timeout", "0.1")
-    assert r.returncode == 1 and "only inside one process" in r.stderr, r.stderr
+    expect_usage_error(["can", "dump", "--bus", "inproc:arm", "--timeout", "0.1"], "only inside one process")
 
     schedule = os.path.join(ROOT, "config", "schedules", "default.txt")
     r = run("can", "busload", schedule)

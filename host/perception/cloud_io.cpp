@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -235,6 +236,22 @@ std::optional<Scalar> ply_scalar(std::string_view t) {
   return std::nullopt;
 }
 
+// Face vertex indices must name a vertex: mesh importers index with them unchecked.
+bool is_face_index(const PlyElement& e, const PlyProperty& p) {
+  return e.name == "face" && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index");
+}
+void check_face_size(double n, std::size_t face, const std::string& name) {
+  if (n < 3) throw InputError(name, "PLY face " + std::to_string(face + 1) + " has fewer than 3 vertices");
+}
+void check_face_index(double v, std::size_t vertices, std::size_t face, const std::string& name) {
+  if (!(v >= 0.0) || v >= static_cast<double>(vertices)) {
+    char shown[32];
+    std::snprintf(shown, sizeof shown, "%.0f", v);
+    throw InputError(name, "PLY face " + std::to_string(face + 1) + ": vertex index " + shown + " out of range (" +
+                               std::to_string(vertices) + " vertices)");
+  }
+}
+
 CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
   if (bytes.size() < 3 || bytes.substr(0, 3) != "ply") throw InputError(name, "not a PLY file (missing 'ply' magic)");
   std::size_t body = 0;
@@ -327,6 +344,7 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
               throw InputError(name, "PLY ascii data: bad list count in element '" + e.name + "'");
             }
             n = static_cast<std::size_t>(c);
+            if (is_face_index(e, p)) check_face_size(c, item, name);
           }
           for (std::size_t j = 0; j < n; ++j) {
             const auto t = cur.token();
@@ -336,6 +354,7 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
               throw InputError(name, "PLY ascii data: bad number '" + std::string(t.substr(0, 32)) + "'");
             }
             if (!p.is_list) values[k] = v;
+            if (p.is_list && is_face_index(e, p)) check_face_index(v, vit->count, item, name);
           }
         }
         if (is_vertex) {
@@ -397,6 +416,13 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
               const std::size_t bytes_needed = static_cast<std::size_t>(c) * scalar_size(prop.type);
               if (size - off < bytes_needed) {
                 throw InputError(name, "PLY binary data truncated in element '" + e.name + "'");
+              }
+              if (is_face_index(e, prop)) {
+                check_face_size(c, item, name);
+                for (std::size_t j = 0; j < static_cast<std::size_t>(c); ++j) {
+                  check_face_index(load_scalar(p + off + j * scalar_size(prop.type), prop.type, be), vit->count, item,
+                                   name);
+                }
               }
               off += bytes_needed;
             } else {

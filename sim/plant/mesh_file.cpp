@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -48,12 +49,16 @@ std::uint64_t load_uint(const unsigned char* p, std::size_t n, bool big_endian) 
 std::string check_ply(const std::string& bytes) {
   struct Property {
     std::size_t size = 0, count_size = 0;  // count_size > 0: a list
+    bool face_index = false;               // face vertex indices: each must name a vertex
+    bool is_signed = false, is_float = false;
   };
   struct Element {
     std::uint64_t count = 0;
     std::vector<Property> properties;
+    bool vertex = false;
   };
   std::vector<Element> elements;
+  bool face = false;  // the element being declared is "face"
   std::string format;
   std::size_t pos = 0;
   bool ended = false;
@@ -72,16 +77,21 @@ std::string check_ply(const std::string& bytes) {
       if (name.empty() || count.empty() || count.size() > 19 ||
           !std::all_of(count.begin(), count.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; }))
         return "malformed PLY header: bad element line";
-      elements.push_back({std::stoull(count), {}});
+      elements.push_back({std::stoull(count), {}, name == "vertex"});
+      face = name == "face";
     } else if (keyword == "property") {
       if (elements.empty()) return "malformed PLY header: property before any element";
       std::string type, count_type, item_type;
       words >> type;
       Property p;
       if (type == "list") {
-        words >> count_type >> item_type;
+        std::string prop_name;
+        words >> count_type >> item_type >> prop_name;
         p.count_size = ply_scalar_size(count_type);
         p.size = ply_scalar_size(item_type);
+        p.face_index = face && (prop_name == "vertex_indices" || prop_name == "vertex_index");
+        p.is_float = item_type.rfind("float", 0) == 0 || item_type == "double";
+        p.is_signed = !p.is_float && item_type.find('u') == std::string::npos;
         if (p.count_size == 0 || p.count_size == 8 || count_type.rfind("float", 0) == 0 || p.size == 0)
           return "malformed PLY header: bad list property";
       } else {
@@ -105,9 +115,40 @@ std::string check_ply(const std::string& bytes) {
         return "PLY declares more items than the file holds";
       values += e.count * per_item;
     }
+  } else if (format != "binary_little_endian" && format != "binary_big_endian") {
+    return "malformed PLY header: unknown format";
+  }
+  std::uint64_t vertices = 0;
+  for (const Element& e : elements) vertices = e.vertex ? e.count : vertices;
+  for (const Element& e : elements) {
+    for (const Property& p : e.properties) {
+      if (p.face_index && p.is_float) return "PLY face vertex indices must be integers";
+    }
+  }
+  if (format == "ascii") {
+    // Walk the lists: each length must be a count and each face index name a vertex.
+    std::istringstream body(bytes.substr(std::min(pos, bytes.size())));
+    std::string token;
+    for (const Element& e : elements) {
+      for (std::uint64_t i = 0; i < e.count; ++i) {
+        for (const Property& p : e.properties) {
+          if (!(body >> token)) return "PLY ascii data ends early";
+          if (p.count_size == 0) continue;
+          char* end = nullptr;
+          const unsigned long long n = std::strtoull(token.c_str(), &end, 10);
+          if (*end != '\0' || token[0] == '-' || n > size) return "PLY ascii data: bad list length";
+          if (p.face_index && n < 3) return "PLY face with fewer than 3 vertices";
+          for (unsigned long long j = 0; j < n; ++j) {
+            if (!(body >> token)) return "PLY ascii data ends early";
+            if (!p.face_index) continue;
+            const long long v = std::strtoll(token.c_str(), &end, 10);
+            if (*end != '\0' || v < 0 || static_cast<std::uint64_t>(v) >= vertices) return "PLY face vertex index out of range";
+          }
+        }
+      }
+    }
     return {};
   }
-  if (format != "binary_little_endian" && format != "binary_big_endian") return "malformed PLY header: unknown format";
   const bool be = format == "binary_big_endian";
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data()) + std::min(pos, bytes.size());
   std::size_t off = 0;
@@ -135,6 +176,14 @@ std::string check_ply(const std::string& bytes) {
         const std::uint64_t n = load_uint(data + off, p.count_size, be);
         off += p.count_size;
         if (n > (size - off) / p.size) return "PLY list longer than the file holds";
+        if (p.face_index && n < 3) return "PLY face with fewer than 3 vertices";
+        if (p.face_index && !p.is_float) {
+          for (std::uint64_t j = 0; j < n; ++j) {
+            const std::uint64_t v = load_uint(data + off + j * p.size, p.size, be);
+            const bool negative = p.is_signed && (v >> (8 * p.size - 1)) != 0;
+            if (negative || v >= vertices) return "PLY face vertex index out of range";
+          }
+        }
         off += n * p.size;
       }
     }

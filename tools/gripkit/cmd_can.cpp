@@ -84,9 +84,11 @@ bool sleep_until(Clock::time_point t) {
   return false;
 }
 
-// An 8-digit id with CAN_ERR_FLAG (0x20000000) is an error frame in candump text; no bus sends one.
+// An 8-digit id with CAN_ERR_FLAG (0x20000000) is an error frame whose other bits are the CAN_ERR_*
+// classes (all <= 0x7FF); larger class bits cannot be sent, e.g. id 3FFFFFFF.
+bool unsendable_error_frame(const gk::hal::CanFrame& f) { return f.error && f.id > gk::hal::kSffMask; }
 constexpr const char* kErrorFrameText =
-    "id has the error-frame flag 0x20000000 set: error frames cannot be sent (29-bit ids are <= 1FFFFFFF)";
+    "id exceeds 1FFFFFFF, the largest 29-bit id (with the error-frame flag 20000000 the class bits must be <= 7FF)";
 
 std::string trim_line_end(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
@@ -163,7 +165,7 @@ void run_send(const SendOptions& o) {
     gk::proto::ParseError err;
     if (gk::proto::parse_frame(text, f, &err) != gk::Status::kOk)
       throw UsageError("bad frame '" + text + "': " + err.reason);
-    if (f.error) throw UsageError("bad frame '" + text + "': " + kErrorFrameText);
+    if (unsendable_error_frame(f)) throw UsageError("bad frame '" + text + "': " + kErrorFrameText);
     frames.push_back(f);
   }
   gk::hal::OpenedBus opened = open_or_throw(o.bus, "");
@@ -203,7 +205,9 @@ std::vector<LogEntry> read_log(const std::string& path, const std::string& only)
     gk::proto::ParseError err;
     if (gk::proto::parse_log_line(line, parsed, &err) != gk::Status::kOk)
       throw UsageError(path + ":" + std::to_string(lineno) + ": " + err.reason);
-    if (parsed.frame.error) throw UsageError(path + ":" + std::to_string(lineno) + ": " + kErrorFrameText);
+    if (unsendable_error_frame(parsed.frame)) {
+      throw UsageError(path + ":" + std::to_string(lineno) + ": " + kErrorFrameText);
+    }
     if (!only.empty() && only != parsed.iface) continue;
     entries.push_back({parsed.frame.timestamp_ns, parsed.frame, line});
   }

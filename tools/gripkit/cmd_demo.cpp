@@ -66,7 +66,7 @@ void run_demo(const DemoArgs& a) {
     objects.push_back(o);
   }
   if (objects.empty()) throw UsageError("demo: --objects: no object given (zwieback, salt, sprayer)");
-  if (!(a.progress_s >= 0.0)) throw UsageError("demo: --progress must be >= 0");
+  if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6)) throw UsageError("demo: --progress must be in [0, 1e6] s");
 
   // Output paths are checked before any run: the directory must be creatable and writable.
   auto check_dir = [](const std::string& option, const std::filesystem::path& dir) {

@@ -136,7 +136,7 @@ void run(const RunArgs& a) {
   if (a.scenario.empty()) throw UsageError("run: --scenario is required (see --list-scenarios)");
   if (a.json_out.empty()) throw UsageError("run: --json OUT is required");
   if (a.duration && !(*a.duration > 0.0 && *a.duration <= 1e5)) throw UsageError("run: --duration must be in (0, 1e5] s");
-  if (a.progress_s < 0.0) throw UsageError("run: --progress must be >= 0");
+  if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6)) throw UsageError("run: --progress must be in [0, 1e6] s");
 
   gk::sim::Scenario scenario;
   try {

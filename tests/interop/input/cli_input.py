@@ -142,9 +142,9 @@ def main():
 
         # CAN tools.
         log = write("err.log", "(0.000000) can0 123#00\n(0.001000) can0 3FFFFFFF#00\n")
-        bad_input([gripkit, "can", "play", "--bus", "udp://", log], log + ":2: id has the error-frame flag",
+        bad_input([gripkit, "can", "play", "--bus", "udp://", log], log + ":2: id exceeds 1FFFFFFF, the largest 29-bit id",
                   "can play: id 3FFFFFFF")
-        bad_input([gripkit, "can", "send", "--bus", "udp://", "3FFFFFFF#00"], "error-frame flag", "can send: id 3FFFFFFF")
+        bad_input([gripkit, "can", "send", "--bus", "udp://", "3FFFFFFF#00"], "id exceeds 1FFFFFFF", "can send: id 3FFFFFFF")
         bad_input([gripkit, "can", "dump", "--bus", "inproc:"], "inproc", "can dump --bus inproc:")
         bad_input([gripkit, "can", "dump", "--bus", "inproc:arm", "--timeout", "0.1"], "only inside one process",
                   "can dump --bus inproc:arm")

@@ -81,6 +81,17 @@ TEST(CloudBadInput, PlyListLongerThanTheFileIsRefused) {
   EXPECT_NE(error_of([&] { parse_mesh(s, "ply", "f.ply"); }).find("truncated"), std::string::npos);
 }
 
+TEST(CloudBadInput, PlyFaceIndexBeyondTheVerticesIsRefused) {
+  std::string s = ply_claiming_faces("1");
+  s[s.size() - 4] = 7;  // the last index: vertex 7 of 3
+  EXPECT_NE(error_of([&] { parse_mesh(s, "ply", "f.ply"); }).find("PLY face 1: vertex index 7 out of range (3 vertices)"),
+            std::string::npos);
+  std::string a = ply_claiming_faces("1", true);
+  a.replace(a.size() - 2, 1, "9");
+  EXPECT_NE(error_of([&] { parse_point_cloud(a, CloudFormat::Ply, "f.ply"); }).find("vertex index 9 out of range"),
+            std::string::npos);
+}
+
 TEST(CloudBadInput, BinaryStlTriangleCountBeyondTheFileIsRefused) {
   std::string stl(80, ' ');
   const std::uint32_t n = 4000000000u;

@@ -63,6 +63,16 @@ TEST(MeshFileCounts, ListLongerThanTheFileIsRefused) {
   EXPECT_EQ(load_mesh_file(path).error, "mesh '" + path + "': PLY list longer than the file holds");
 }
 
+TEST(MeshFileCounts, FaceIndexBeyondTheVerticesIsRefused) {
+  std::string b = binary_tetra("4");
+  b[b.size() - 4] = 9;  // the last face's last index: vertex 9 of 4
+  const std::string path = write("bad_index.ply", b);
+  EXPECT_EQ(load_mesh_file(path).error, "mesh '" + path + "': PLY face vertex index out of range");
+  const std::string ascii = write("bad_index_ascii.ply", tetra_ply_header("1", "ascii") +
+                                                             "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 4\n");
+  EXPECT_EQ(load_mesh_file(ascii).error, "mesh '" + ascii + "': PLY face vertex index out of range");
+}
+
 TEST(MeshFileCounts, BinaryStlCountBeyondTheFileIsRefused) {
   std::string stl(80, 'x');
   const std::uint32_t n = 200000000u;

@@ -11,7 +11,9 @@
 
 // assimp 5.2 (a system library) leaks a few buffers when some malformed STL/OBJ files throw inside it;
 // leak checking is off for this target so those leaks are not reported as findings of our code.
-extern "C" int __lsan_is_turned_off() { return 1; }
+extern "C" int __lsan_is_turned_off() {
+  return 1;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;

@@ -189,7 +189,13 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 void run_vision(const VisionArgs& a) {
   if (a.camera.empty()) throw UsageError("vision: --camera SOURCE is required (a directory or unix:PATH)");
   if (!(a.rate_hz > 0.0 && a.rate_hz <= 1000.0)) throw UsageError("vision: --rate must be in (0, 1000] Hz");
-  if (a.duration_s < 0.0) throw UsageError("vision: --duration must be >= 0");
+  if (!(a.duration_s >= 0.0 && a.duration_s <= 1e6)) throw UsageError("vision: --duration must be in [0, 1e6] s");
+  // The JSON file is opened before any frame is read, so a bad path is refused at once.
+  std::ofstream json_file;
+  if (!a.json_out.empty()) {
+    json_file.open(a.json_out);
+    if (!json_file) throw UsageError("vision: --json " + a.json_out + ": cannot open for writing");
+  }
 
   std::optional<gk::sim::Scenario> scenario;
   if (!a.scenario.empty()) {
@@ -369,9 +375,9 @@ void run_vision(const VisionArgs& a) {
   j["target_source"] = !a.target.empty() ? "--target" : object_from_target ? "object-markers" : have_target ? "grasp" : "none";
   j["per_frame"] = frames;
   if (!a.json_out.empty()) {
-    std::ofstream out(a.json_out);
-    out << j.dump(2) << "\n";
-    if (!out) throw Failure("vision: cannot write '" + a.json_out + "'");
+    json_file << j.dump(2) << "\n";
+    json_file.close();
+    if (!json_file) throw Failure("vision: cannot write '" + a.json_out + "'");
   }
   if (!a.quiet) {
     std::printf("gripkit vision: %llu frames, %llu measurements (missing %llu, corrupt %llu, marker not found %llu, "

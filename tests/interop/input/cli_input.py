@@ -67,7 +67,8 @@ def main():
             bad_input([gripkit, "decompose", "--input", ply], "element 'face'", f"decompose: PLY claiming {faces} faces", 20)
         stl = write("lying.stl", b" " * 80 + struct.pack("<I", 4000000000) + b"\0" * 50)
         bad_input([gripkit, "mvbb", "--input", stl], "binary STL declares 4000000000 triangles", "mvbb: lying STL", 20)
-        bad_input([gripkit, "mvbb", "--input", ply, "--samples", "4e9"], "--samples", "mvbb --samples 4e9")
+        for samples in ("4e9", "4000000000"):
+            bad_input([gripkit, "mvbb", "--input", stl, "--samples", samples], "--samples", f"mvbb --samples {samples}")
 
         # Clouds: non-finite points named (or dropped on request), huge coordinates refused.
         nan = write("nan.xyz", "0 0 0\n1 0 0\nnan 0 0\n0 1 0\n0 0 1\n")
@@ -134,6 +135,8 @@ def main():
                 write(f"corrupt/{side}_{i:06d}.png", b"\x89PNG\r\n\x1a\nnot really a png")
         bad_input([gripkit, "vision", "--camera", corrupt, "--scenario", "servo-calib-error", "-q"],
                   "left_000000.png does not decode", "vision: directory of corrupt PNGs")
+        bad_input([gripkit, "vision", "--camera", corrupt, "--scenario", "servo-calib-error", "--json", "/nonexistent/v.json"],
+                  "--json /nonexistent/v.json: cannot open", "vision: --json in a missing directory")
         unpaired = os.path.join(d, "unpaired")
         os.mkdir(unpaired)
         write("unpaired/left_000001.png", tiny_png())

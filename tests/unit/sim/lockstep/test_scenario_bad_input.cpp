@@ -33,7 +33,8 @@ TEST(ScenarioBadInput, FaultTimesBeyondTheLongestScenarioAreRefused) {
   ASSERT_TRUE(parse_fault("estop@1e6", ev, error)) << error;
   EXPECT_EQ(ev.start_ns, 1'000'000'000'000'000);
   // The same check in a scenario file.
-  EXPECT_EQ(error_of(R"({"faults": ["estop@1e20"]})"), "x.json: faults[0]: fault 'estop@1e20': start time beyond 1e6 s");
+  EXPECT_EQ(error_of(R"({"faults": ["estop@1e20"]})"),
+            "x.json: faults[0]: fault 'estop@1e20': start time beyond 1e6 s");
 }
 
 TEST(ScenarioBadInput, SilentNeedsANode) {
@@ -42,9 +43,12 @@ TEST(ScenarioBadInput, SilentNeedsANode) {
 }
 
 TEST(ScenarioBadInput, BabbleIdentifierWidthFollowsTheDigits) {
-  EXPECT_NE(fault_error("babble:arm@1:0x800").find("an 11-bit identifier must be <= 0x7FF"), std::string::npos);
-  EXPECT_NE(fault_error("babble:arm@1:2048").find("an 11-bit identifier must be <= 0x7FF"), std::string::npos);
-  EXPECT_NE(fault_error("babble:arm@1:0x3FFFFFFF").find("a 29-bit identifier must be <= 0x1FFFFFFF"), std::string::npos);
+  EXPECT_NE(fault_error("babble:arm@1:0x800").find("an 11-bit identifier must be <= 0x7FF"),
+            std::string::npos);
+  EXPECT_NE(fault_error("babble:arm@1:2048").find("an 11-bit identifier must be <= 0x7FF"),
+            std::string::npos);
+  EXPECT_NE(fault_error("babble:arm@1:0x3FFFFFFF").find("a 29-bit identifier must be <= 0x1FFFFFFF"),
+            std::string::npos);
   FaultEvent ev;
   std::string error;
   ASSERT_TRUE(parse_fault("babble:arm@1:0x7FF", ev, error)) << error;
@@ -55,39 +59,49 @@ TEST(ScenarioBadInput, BabbleIdentifierWidthFollowsTheDigits) {
 }
 
 TEST(ScenarioBadInput, ObjectsMustRestOnOrAboveTheTable) {
-  const std::string e = error_of(R"({"objects": [{"name": "b", "box": [0.1, 0.1, 0.1], "pose": {"xyz": [0.5, 0, -0.5]}}]})");
-  EXPECT_EQ(e, "x.json: objects[0]: object 'b' reaches z = -0.5 m, below the table top 0 m (objects must rest on or above it)");
-  EXPECT_NE(error_of(R"({"table": {"top_z": 0.2}, "objects": [{"sphere": 0.05, "pose": {"xyz": [0.5, 0, 0.1]}}]})")
-                .find("below the table top 0.2 m"),
-            std::string::npos);
+  const std::string e =
+      error_of(R"({"objects": [{"name": "b", "box": [0.1, 0.1, 0.1], "pose": {"xyz": [0.5, 0, -0.5]}}]})");
+  EXPECT_EQ(e,
+            "x.json: objects[0]: object 'b' reaches z = -0.5 m, below the table top 0 m (objects must rest "
+            "on or above it)");
+  EXPECT_NE(
+      error_of(R"({"table": {"top_z": 0.2}, "objects": [{"sphere": 0.05, "pose": {"xyz": [0.5, 0, 0.1]}}]})")
+          .find("below the table top 0.2 m"),
+      std::string::npos);
   // On the table, above it, and a cylinder lying on its side (lowest point = centre - radius) are fine.
   EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "pose": {"xyz": [0.5, 0, 0]}},
                                      {"sphere": 0.05, "pose": {"xyz": [0.5, 0.3, 0.2]}},
                                      {"cylinder": {"radius": 0.03, "length": 0.2}, "pose": {"xyz": [0.5, -0.3, 0.03],
                                       "rpy": [1.5707963, 0, 0]}}]})"),
             "");
-  EXPECT_NE(error_of(R"({"objects": [{"cylinder": {"radius": 0.03, "length": 0.2}, "pose": {"xyz": [0.5, 0, 0.01],
+  EXPECT_NE(
+      error_of(R"({"objects": [{"cylinder": {"radius": 0.03, "length": 0.2}, "pose": {"xyz": [0.5, 0, 0.01],
                                       "rpy": [1.5707963, 0, 0]}}]})")
+          .find("below the table top"),
+      std::string::npos);
+  EXPECT_NE(error_of(R"({"objects": [{"builtin": "zwieback_box", "pose": {"xyz": [0.5, 0, -0.3]}}]})")
                 .find("below the table top"),
-            std::string::npos);
-  EXPECT_NE(error_of(R"({"objects": [{"builtin": "zwieback_box", "pose": {"xyz": [0.5, 0, -0.3]}}]})").find("below the table top"),
             std::string::npos);
 }
 
 TEST(ScenarioBadInput, JointValuesMustBeWithinTheJointLimits) {
   EXPECT_EQ(error_of(R"({"robot": {"initial_q": [0, -1.57, 100, 0, 0, 0]}})"),
             "x.json: robot.initial_q[2]: beyond the joint limit +-6.283 rad");
-  EXPECT_NE(error_of(R"({"robot": {"tool": "hand", "hand_initial_q": [0,0,0,0, 0,0,0,0, 0,0,0,0, 0.5,0,0,3]}})")
-                .find("robot.hand_initial_q[15]: outside the joint limits"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(R"({"robot": {"tool": "hand", "hand_initial_q": [0,0,0,0, 0,0,0,0, 0,0,0,0, 0.5,0,0,3]}})")
+          .find("robot.hand_initial_q[15]: outside the joint limits"),
+      std::string::npos);
 }
 
 TEST(ScenarioBadInput, MassesFrictionsAndPositionsMustBePhysical) {
-  EXPECT_NE(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "mass_kg": 0}]})").find("objects[0].mass_kg: must be in"),
+  EXPECT_NE(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "mass_kg": 0}]})")
+                .find("objects[0].mass_kg: must be in"),
             std::string::npos);
-  EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "friction": 0}]})"), "x.json: objects[0].friction: must be > 0");
-  EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "friction": {"mu_static": 0, "mu_dynamic": 0}}]})"),
-            "x.json: objects[0].friction.mu_static: must be > 0");
+  EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "friction": 0}]})"),
+            "x.json: objects[0].friction: must be > 0");
+  EXPECT_EQ(
+      error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "friction": {"mu_static": 0, "mu_dynamic": 0}}]})"),
+      "x.json: objects[0].friction.mu_static: must be > 0");
   EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "pose": {"xyz": [1e300, 0, 0]}}]})"),
             "x.json: objects[0].pose.xyz[0]: must be in [-100, 100] m");
 }

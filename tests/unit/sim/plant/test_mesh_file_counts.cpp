@@ -23,8 +23,8 @@ std::string write(const std::string& name, const std::string& bytes) {
 
 std::string tetra_ply_header(const std::string& faces, const char* format) {
   return std::string("ply\nformat ") + format +
-         " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face " + faces +
-         "\nproperty list uchar int vertex_indices\nend_header\n";
+         " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+         faces + "\nproperty list uchar int vertex_indices\nend_header\n";
 }
 
 std::string binary_tetra(const std::string& faces, unsigned char list_count = 3) {
@@ -53,8 +53,10 @@ TEST(MeshFileCounts, FaceCountsBeyondTheFileAreRefusedQuickly) {
     const MeshLoadResult r = load_mesh_file(path);
     EXPECT_EQ(r.error, "mesh '" + path + "': PLY declares more items than the file holds");
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
-    const std::string ascii = write("lying_ascii.ply", tetra_ply_header(faces, "ascii") + "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
-    EXPECT_EQ(load_mesh_file(ascii).error, "mesh '" + ascii + "': PLY declares more items than the file holds");
+    const std::string ascii =
+        write("lying_ascii.ply", tetra_ply_header(faces, "ascii") + "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+    EXPECT_EQ(load_mesh_file(ascii).error,
+              "mesh '" + ascii + "': PLY declares more items than the file holds");
   }
 }
 
@@ -68,8 +70,8 @@ TEST(MeshFileCounts, FaceIndexBeyondTheVerticesIsRefused) {
   b[b.size() - 4] = 9;  // the last face's last index: vertex 9 of 4
   const std::string path = write("bad_index.ply", b);
   EXPECT_EQ(load_mesh_file(path).error, "mesh '" + path + "': PLY face vertex index out of range");
-  const std::string ascii = write("bad_index_ascii.ply", tetra_ply_header("1", "ascii") +
-                                                             "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 4\n");
+  const std::string ascii =
+      write("bad_index_ascii.ply", tetra_ply_header("1", "ascii") + "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 4\n");
   EXPECT_EQ(load_mesh_file(ascii).error, "mesh '" + ascii + "': PLY face vertex index out of range");
 }
 
@@ -79,7 +81,8 @@ TEST(MeshFileCounts, BinaryStlCountBeyondTheFileIsRefused) {
   stl.append(reinterpret_cast<const char*>(&n), 4);
   stl.append(100, '\0');
   const std::string path = write("lying.stl", stl);
-  EXPECT_EQ(load_mesh_file(path).error, "mesh '" + path + "': binary STL declares 200000000 triangles, the file holds 2");
+  EXPECT_EQ(load_mesh_file(path).error,
+            "mesh '" + path + "': binary STL declares 200000000 triangles, the file holds 2");
 }
 
 }  // namespace

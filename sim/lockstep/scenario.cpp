@@ -752,6 +752,9 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
   }
   if (r.has("gravity")) {
     const auto g = r.at("gravity").numbers<3>();
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (std::fabs(g[i]) > 100.0) r.at("gravity").at(i).fail("must be in [-100, 100] m/s^2");
+    }
     s.plant.gravity = Eigen::Vector3d(g[0], g[1], g[2]);
   }
   if (r.has("sensors")) read_sensors(r.at("sensors"), s);

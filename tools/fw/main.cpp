@@ -6,8 +6,8 @@
 //   gripkit-fw --udp --config config/firmware/sim-cell.json      (the gripkit-sim --realtime default buses)
 // Runs until SIGINT/SIGTERM (or --duration), then stops the thread, prints the final figures and exits 0.
 // Prints one line per change of the safety state, the latched faults or the sequencer phase/outcome.
-// Exit status: 0 clean shutdown, 1 run-time failure (a bus cannot be opened), 2 bad arguments or refused
-// parameters (one line naming the problem).
+// Exit status: 0 clean shutdown, 1 run-time failure (a bus cannot be opened, the JSON write failed), 2 bad
+// arguments, no --config, or refused parameters (one line naming the problem).
 #include <CLI/CLI.hpp>
 #include <signal.h>
 #include <time.h>

@@ -104,6 +104,7 @@ TEST(ScenarioBadInput, MassesFrictionsAndPositionsMustBePhysical) {
       "x.json: objects[0].friction.mu_static: must be > 0");
   EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "pose": {"xyz": [1e300, 0, 0]}}]})"),
             "x.json: objects[0].pose.xyz[0]: must be in [-100, 100] m");
+  EXPECT_EQ(error_of(R"({"gravity": [0, 0, -1e300]})"), "x.json: gravity[2]: must be in [-100, 100] m/s^2");
 }
 
 }  // namespace

@@ -133,7 +133,7 @@ json max_rate(const std::string& bus, const std::string& variant, const std::vec
 
 void run_bench_bus(const BusOptions& o) {
   if (!(o.budget_percent > 0 && o.budget_percent <= 100)) throw UsageError("bench bus: --budget must be in (0, 100]");
-  if (o.duration_s < 0) throw UsageError("bench bus: --duration-s must be >= 0");
+  if (!(o.duration_s >= 0 && o.duration_s <= 1e5)) throw UsageError("bench bus: --duration-s must be in [0, 1e5]");
   const std::string schedule = o.schedule.empty() ? std::string(GK_BENCH_SOURCE_DIR) + "/config/schedules/default.txt" : o.schedule;
   const double budget = o.budget_percent / 100.0;
   json out;

@@ -174,8 +174,8 @@ void run_bench_loop(const LoopOptions& o) {
   if (o.period_us < 100 || o.period_us > 100000) throw UsageError("bench loop: --period-us must be 100..100000");
   if (o.duration_s < 1 || o.duration_s > 86400) throw UsageError("bench loop: --duration-s must be 1..86400");
   if (o.priority < 0 || o.priority > 99) throw UsageError("bench loop: --priority must be 0..99");
-  if (!(o.segment_s >= 0.5)) throw UsageError("bench loop: --segment-s must be >= 0.5");
-  if (o.record_s < 0) throw UsageError("bench loop: --record-s must be >= 0");
+  if (!(o.segment_s >= 0.5 && o.segment_s <= 86400)) throw UsageError("bench loop: --segment-s must be 0.5..86400");
+  if (!(o.record_s >= 0 && o.record_s <= 1e5)) throw UsageError("bench loop: --record-s must be in [0, 1e5]");
   if (!cyclictest_available(o.cyclictest))
     throw UsageError("bench loop: '" + o.cyclictest + "' not found (install rt-tests, or give --cyclictest PATH)");
   const std::uint32_t hist_max =

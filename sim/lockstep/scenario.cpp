@@ -15,6 +15,7 @@
 
 #include "hal/base/units.hpp"
 #include "sim/plant/allegro_data.hpp"
+#include "sim/plant/mesh_file.hpp"
 #include "sim/plant/objects.hpp"
 #include "sim/plant/ur5_data.hpp"
 
@@ -340,7 +341,8 @@ void read_material(const Reader& r, ContactMaterialConfig& m) {
   if (r.has("mu_static") || r.has("mu_dynamic")) check_friction(r, m);
 }
 
-ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& base_dir) {
+// `lowest_z` is set for an object from a mesh file (its lowest vertex in world z), else left alone.
+ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& base_dir, double& lowest_z) {
   r.expect_object({"name", "builtin", "box", "sphere", "cylinder", "ellipsoid", "mesh", "mesh_scale", "mass_kg", "pose",
                    "fixed", "friction", "material"});
   const char* shapes[] = {"builtin", "box", "sphere", "cylinder", "ellipsoid", "mesh"};
@@ -364,6 +366,7 @@ ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& 
   } else {
     ShapeConfig shape;
     double volume = 0.0;
+    double mesh_lowest_z = std::numeric_limits<double>::infinity();  // a mesh file's lowest vertex, world z
     if (r.has("box")) {
       const auto s = r.at("box").numbers<3>();
       if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0) r.at("box").fail("box extents must be > 0");
@@ -402,6 +405,10 @@ ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& 
       shape.mesh_file = p.is_absolute() ? file : (fs::path(base_dir) / p).lexically_normal().string();
       if (!fs::exists(shape.mesh_file)) r.at("mesh").fail("mesh file '" + shape.mesh_file + "' does not exist");
       if (r.has("mesh_scale")) shape.mesh_scale = r.at("mesh_scale").number(1e-9, 1e6);
+      // Read now, so a bad mesh is bad input of the scenario; the plant reads the file again.
+      const MeshLoadResult loaded = load_mesh_file(shape.mesh_file, shape.mesh_scale);
+      if (!loaded.ok()) r.at("mesh").fail(loaded.error);
+      for (const Eigen::Vector3d& v : loaded.mesh.vertices) mesh_lowest_z = std::min(mesh_lowest_z, (pose * shape.pose * v).z());
     }
     obj.parts.push_back(shape);
     obj.pose = pose;
@@ -409,6 +416,7 @@ ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& 
     // Default density of a household object (about 500 kg/m^3) when no mass is given.
     obj.mass_kg = volume > 0 ? std::clamp(500.0 * volume, 0.005, 20.0) : 0.1;
     if (shape.kind == ShapeKind::kMesh && !r.has("mass_kg")) r.fail("a mesh object needs mass_kg");
+    if (shape.kind == ShapeKind::kMesh) lowest_z = mesh_lowest_z;
   }
   if (obj.name.empty()) obj.name = "object" + std::to_string(index);
   if (r.has("mass_kg")) obj.mass_kg = r.at("mass_kg").number(1e-4, 1000.0);
@@ -418,7 +426,7 @@ ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& 
   return obj;
 }
 
-// Lowest world z of a part, exact for the analytic shapes; NaN for a mesh file (not read here).
+// Lowest world z of a part: exact for the analytic shapes and in-memory meshes; NaN for a mesh file.
 double part_lowest_z(const ShapeConfig& part, const Eigen::Isometry3d& object_pose) {
   const Eigen::Isometry3d w = object_pose * part.pose;
   const Eigen::Vector3d c = w.translation();
@@ -439,7 +447,7 @@ double part_lowest_z(const ShapeConfig& part, const Eigen::Isometry3d& object_po
     case ShapeKind::kMesh: {
       if (!part.mesh_file.empty() || part.mesh.vertices.empty()) return std::nan("");
       double lowest = std::numeric_limits<double>::infinity();
-      for (const Eigen::Vector3d& v : part.mesh.vertices) lowest = std::min(lowest, (w * (part.mesh_scale * v)).z());
+      for (const Eigen::Vector3d& v : part.mesh.vertices) lowest = std::min(lowest, (w * v).z());
       return lowest;
     }
   }
@@ -724,7 +732,8 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
     const Reader objs = r.at("objects");
     if (!objs.raw().is_array()) objs.fail("expected an array of objects");
     for (std::size_t i = 0; i < objs.size(); ++i) {
-      ObjectConfig o = read_object(objs.at(i), i, base_dir);
+      double mesh_lowest_z = std::nan("");
+      ObjectConfig o = read_object(objs.at(i), i, base_dir, mesh_lowest_z);
       // Objects without their own material block take the scenario's default material.
       if (!objs.at(i).has("material") && !objs.at(i).has("friction") && r.has("contact")) o.material = s.plant.contact.objects;
       for (const ObjectConfig& other : s.plant.objects) {
@@ -732,7 +741,7 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
       }
       // Objects rest on or above the table top (a little contact penetration allowed).
       for (const ShapeConfig& part : o.parts) {
-        const double z = part_lowest_z(part, o.pose);
+        const double z = part.mesh_file.empty() ? part_lowest_z(part, o.pose) : mesh_lowest_z;
         if (z < s.plant.table.top_z - kTablePenetrationM) {
           std::ostringstream m;
           m << "object '" << o.name << "' reaches z = " << z << " m, below the table top " << s.plant.table.top_z

@@ -104,6 +104,8 @@ def main():
             ({"objects": [{"box": [0.05, 0.05, 0.05], "friction": 0}]}, "objects[0].friction: must be > 0", "zero friction"),
             ({"objects": [{"box": [0.05, 0.05, 0.05], "mass_kg": -1}]}, "objects[0].mass_kg: must be in", "negative mass"),
         ]
+        cases.append(({"objects": [{"mesh": ply, "mass_kg": 0.1}]}, "objects[0].mesh: mesh '" + ply + "': PLY declares more",
+                      "object mesh whose PLY header lies"))
         for i, (body, needle, what) in enumerate(cases):
             path = scenario(f"s{i}.json", body)
             bad_input([gripkit, "run", "--scenario", path, "--json", "/dev/null"], path + ": " + needle, "run: " + what)

@@ -1,6 +1,7 @@
 // Scenario and fault-spec values outside their range: one "FILE: FIELD: problem" line each.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include "sim/lockstep/scenario.hpp"
@@ -82,6 +83,23 @@ TEST(ScenarioBadInput, ObjectsMustRestOnOrAboveTheTable) {
   EXPECT_NE(error_of(R"({"objects": [{"builtin": "zwieback_box", "pose": {"xyz": [0.5, 0, -0.3]}}]})")
                 .find("below the table top"),
             std::string::npos);
+}
+
+TEST(ScenarioBadInput, MeshFileObjectsAreReadAndCheckedWhenTheScenarioLoads) {
+  const std::string wedge = std::string(GK_SOURCE_DIR) + "/config/objects/wedge.obj";
+  const std::string ok = R"({"objects": [{"mesh": ")" + wedge + R"(", "mesh_scale": 0.01, "mass_kg": 0.1,
+                                          "pose": {"xyz": [0.5, 0, 0.2]}}]})";
+  EXPECT_EQ(error_of(ok), "");
+  const std::string under = R"({"objects": [{"mesh": ")" + wedge + R"(", "mesh_scale": 0.01, "mass_kg": 0.1,
+                                             "pose": {"xyz": [0.5, 0, -0.5]}}]})";
+  EXPECT_NE(error_of(under).find("x.json: objects[0]: object 'object0' reaches z = "), std::string::npos) << error_of(under);
+  // A mesh whose header lies is bad input of the scenario, named with the field.
+  const std::string lying = ::testing::TempDir() + "/lying_scenario_mesh.ply";
+  std::ofstream(lying) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 200000000\nproperty list uchar int vertex_indices\n"
+                          "end_header\n0 0 0\n1 0 0\n0 1 0\n";
+  EXPECT_EQ(error_of(R"({"objects": [{"mesh": ")" + lying + R"(", "mass_kg": 0.1}]})"),
+            "x.json: objects[0].mesh: mesh '" + lying + "': PLY declares more items than the file holds");
 }
 
 TEST(ScenarioBadInput, JointValuesMustBeWithinTheJointLimits) {

@@ -256,6 +256,7 @@ MeshLoadResult load_mesh_file(const std::string& path, double scale) {
       const aiVector3D& p = am->mVertices[v];
       const Eigen::Vector3d q(scale * p.x, scale * p.y, scale * p.z);
       if (!q.allFinite()) return failure(path, "vertex " + std::to_string(v) + " is not finite");
+      if (q.cwiseAbs().maxCoeff() > 1000.0) return failure(path, "vertex " + std::to_string(v) + " beyond +-1000 m (scaled)");
       mesh.vertices.push_back(q);
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {

@@ -262,6 +262,8 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
     hal::HostLinkEndpointConfig hc;
     hc.rx_id = static_cast<std::uint32_t>(p.host.rx_id);
     hc.tx_id = static_cast<std::uint32_t>(p.host.tx_id);
+    hc.key = p.host.key;
+    hc.session = static_cast<std::uint32_t>(p.host.boot_nonce);
     if (!(open_rx(host_rx_, *buses.host) && attach_driver(host_, hc, *buses.host, host_rx_)))
       return fail(error, "host", "rejected by the host link");
   }

@@ -29,6 +29,11 @@ struct ParamTraits<bool> {
   static constexpr ParamType kType = ParamType::kBool;
   static constexpr std::uint8_t kCount = 1;
 };
+template <>
+struct ParamTraits<std::uint8_t> {
+  static constexpr ParamType kType = ParamType::kHex;
+  static constexpr std::uint8_t kCount = 1;
+};
 template <typename T, std::size_t N>
 struct ParamTraits<std::array<T, N>> {
   static constexpr ParamType kType = ParamTraits<T>::kType;
@@ -106,6 +111,8 @@ constexpr ParamDesc kTable[] = {
     GK_PARAM(host.tx_id, "", 0, 0x7FF, "ISO-TP id firmware -> host"),
     GK_PARAM(host.status_rate_hz, "Hz", 1, 100, "Status and Telemetry rate"),
     GK_PARAM(host.watchdog_ms, "ms", 0, 60000, "host silence that latches a fault (0 = off)"),
+    GK_PARAM(host.key, "", 0, 255, "128-bit host-link key, 32 hex digits (the default is public)"),
+    GK_PARAM(host.boot_nonce, "", 0, 2147483647, "this boot's host-link session; must differ per boot"),
 
     GK_PARAM(safety.require_reset_at_start, "", 0, 1, "nothing moves before a first Reset"),
     GK_PARAM(safety.arm_timeout_ms, "ms", 5, 10000, "arm staleness (worst drive heartbeat/TPDO age; above the heartbeat period)"),
@@ -214,6 +221,7 @@ std::size_t element_size(ParamType t) {
     case ParamType::kFloat: return sizeof(double);
     case ParamType::kInt: return sizeof(std::int32_t);
     case ParamType::kBool: return sizeof(bool);
+    case ParamType::kHex: return sizeof(std::uint8_t);
   }
   return 1;
 }
@@ -234,6 +242,7 @@ const char* to_string(ParamType t) {
     case ParamType::kFloat: return "float";
     case ParamType::kInt: return "int";
     case ParamType::kBool: return "bool";
+    case ParamType::kHex: return "hex";
   }
   return "unknown";
 }
@@ -266,6 +275,7 @@ double get_param(const Params& params, const ParamDesc& desc, std::size_t index)
       std::memcpy(&v, base, sizeof v);
       return v ? 1.0 : 0.0;
     }
+    case ParamType::kHex: return static_cast<double>(*base);
   }
   return 0.0;
 }
@@ -295,6 +305,11 @@ Status set_param(Params& params, const ParamDesc& desc, std::size_t index, doubl
       if (value != 0.0 && value != 1.0) return fail("not a boolean");
       const bool v = value != 0.0;
       std::memcpy(base, &v, sizeof v);
+      break;
+    }
+    case ParamType::kHex: {
+      if (value != std::floor(value) || value < 0.0 || value > 255.0) return fail("not a byte");
+      *base = static_cast<unsigned char>(value);
       break;
     }
   }

@@ -92,7 +92,12 @@ struct HostParams {
   std::int32_t rx_id = 0x7E0;              // host -> firmware ISO-TP id
   std::int32_t tx_id = 0x7E8;              // firmware -> host
   double status_rate_hz = 30.0;            // Status + Telemetry
-  std::int32_t watchdog_ms = 0;            // >0: fault when the host is silent this long during a task
+  std::int32_t watchdog_ms = 500;          // >0: fault when no authenticated host message (the host's
+                                           // 100 ms Heartbeats included) arrives this long; 0 = off
+  std::array<std::uint8_t, 16> key{0x67, 0x72, 0x69, 0x70, 0x6b, 0x69, 0x74, 0x2d,  // 128-bit link key; the
+                                   0x64, 0x65, 0x76, 0x2d, 0x6b, 0x65, 0x79, 0x21};  // default is public
+  std::int32_t boot_nonce = 0;             // this boot's session (host_link_auth.hpp): must differ per boot
+                                           // (gripkit-fw draws it at start, lockstep derives it from the seed)
 };
 
 struct SafetyParams {
@@ -231,7 +236,8 @@ struct Params {
   ExploreParams explore;
 };
 
-enum class ParamType : std::uint8_t { kFloat, kInt, kBool };
+// kHex: bytes (std::uint8_t elements), written in JSON as one string of 2 x count hex digits.
+enum class ParamType : std::uint8_t { kFloat, kInt, kBool, kHex };
 const char* to_string(ParamType t);
 
 struct ParamDesc {

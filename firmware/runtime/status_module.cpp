@@ -4,6 +4,11 @@
 #include "firmware/runtime/fault_codes.hpp"
 
 namespace gk::fw {
+namespace {
+
+std::uint16_t saturate16(std::uint32_t v) { return v > 0xFFFFu ? static_cast<std::uint16_t>(0xFFFFu) : static_cast<std::uint16_t>(v); }
+
+}  // namespace
 
 void StatusModule::run(const Tick& tick) {
   const SequencerOutput& seq = topics_->sequencer.latest();
@@ -23,6 +28,12 @@ void StatusModule::run(const Tick& tick) {
     const TrajectoryOutput& traj = topics_->trajectory.latest();
     s.lift_height_m = traj.tcp_target.position.z() - grasp.command.grasp.position.z();
   }
+  const hal::HostLinkAuth auth = host_->auth();
+  s.session = auth.session;
+  s.host_counter = auth.host_counter;
+  s.rejected_bad_mac = saturate16(auth.bad_mac);
+  s.rejected_stale_counter = saturate16(auth.stale_counter);
+  s.rejected_wrong_session = saturate16(auth.wrong_session);
   status_ = s;
   if (host_->send(s) == Status::kOk) {
     ++sent_;

@@ -2,7 +2,8 @@
 // Sends StatusReport and Telemetry to the host at the status rate (30 Hz): sequencer phase, outcome and
 // reason, the host's id of the current grasp, latched fault count and first fault code, lift height
 // (TCP target height above the grasp pose while lifting/verifying), joint positions, gripper opening and
-// force, wrench. A report the link refuses (queue full) is counted and dropped.
+// force, wrench; the link's authentication state (session, last accepted host counter, refused host
+// messages by reason, saturating at 65535). A report the link refuses (queue full) is counted and dropped.
 // Real-time safe, O(1).
 
 #include <cstdint>

@@ -1,5 +1,7 @@
 #include "hal/devices/host_link_endpoint.hpp"
 
+#include <variant>
+
 namespace gk::hal {
 namespace {
 namespace hl = proto::host_link;
@@ -23,6 +25,8 @@ Status HostLinkEndpoint::configure(const HostLinkEndpointConfig& config, CanBus&
   transfer_active_ = false;
   have_pending_frame_ = false;
   tx_sequence_ = 0;
+  tx_counter_ = 0;
+  guard_ = hl::ReplayGuard(config.session);
   have_rx_sequence_ = false;
   last_reject_ = hl::Reject::kNone;
   counters_ = HostLinkCounters{};
@@ -33,7 +37,7 @@ Status HostLinkEndpoint::configure(const HostLinkEndpointConfig& config, CanBus&
 
 void HostLinkEndpoint::on_message(const std::uint8_t* data, std::size_t len, TimeNs now) {
   hl::Message msg;
-  const hl::DecodeResult d = hl::decode(std::span<const std::uint8_t>(data, len), msg);
+  const hl::DecodeResult d = hl::decode(std::span<const std::uint8_t>(data, len), config_.key, msg);
   if (!d.ok()) {
     counters_.rejected[static_cast<std::size_t>(d.reject)].inc();
     last_reject_ = d.reject;
@@ -47,12 +51,22 @@ void HostLinkEndpoint::on_message(const std::uint8_t* data, std::size_t len, Tim
     ++health_.rx_rejected;
     return;
   }
+  const hl::Verdict v = guard_.accept(d.header.freshness);
+  if (v != hl::Verdict::kFresh) {
+    (v == hl::Verdict::kWrongSession ? counters_.wrong_session : counters_.stale_counter).inc();
+    ++health_.rx_rejected;
+    return;
+  }
   if (have_rx_sequence_ && d.header.sequence != static_cast<std::uint16_t>(rx_sequence_ + 1)) {
     counters_.sequence_gaps.inc();
   }
   have_rx_sequence_ = true;
   rx_sequence_ = d.header.sequence;
   health_.last_rx_ns = now;
+  if (std::holds_alternative<Heartbeat>(cmd)) {
+    counters_.heartbeats.inc();
+    return;
+  }
   if (!rx_.push(cmd)) {
     counters_.rx_overflow.inc();
     return;
@@ -104,18 +118,30 @@ void HostLinkEndpoint::step(TimeNs now) {
 
 bool HostLinkEndpoint::receive(HostCommand& out) { return rx_.pop(out); }
 
+HostLinkAuth HostLinkEndpoint::auth() const {
+  HostLinkAuth a;
+  a.session = guard_.session();
+  a.host_counter = guard_.last_counter();
+  a.bad_mac = static_cast<std::uint32_t>(counters_.rejected[static_cast<std::size_t>(hl::Reject::kBadMac)].value());
+  a.stale_counter = static_cast<std::uint32_t>(counters_.stale_counter.value());
+  a.wrong_session = static_cast<std::uint32_t>(counters_.wrong_session.value());
+  return a;
+}
+
 Status HostLinkEndpoint::send(const FirmwareReport& report) {
   if (tx_.full()) {
     counters_.tx_overflow.inc();
     return Status::kFull;
   }
   Encoded e;
-  const hl::EncodeResult r = hl::encode(hl::to_message(report), tx_sequence_, e.bytes);
+  const hl::Freshness f{config_.session, tx_counter_ + 1};
+  const hl::EncodeResult r = hl::encode(hl::to_message(report), tx_sequence_, f, config_.key, e.bytes);
   if (!r.ok()) {
     counters_.tx_invalid.inc();
     return Status::kInvalid;
   }
   ++tx_sequence_;
+  ++tx_counter_;
   e.len = static_cast<std::uint16_t>(r.bytes);
   tx_.push(e);
   return Status::kOk;

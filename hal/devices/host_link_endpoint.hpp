@@ -3,11 +3,15 @@
 // hal/protocol/host_link.hpp. Listens on rx_id (host -> firmware, default 0x7E0), sends on tx_id
 // (firmware -> host, default 0x7E8); the host bus carries nothing else.
 //
-// Receive: every complete ISO-TP message is decoded; a valid host command goes into a fixed queue
-// (kRxQueue) for receive(); anything else is counted by reason (codec rejects, a firmware->host type
-// arriving, queue overflow) and never acted on. ISO-TP protocol errors are counted by the protocol
+// Receive: every complete ISO-TP message is decoded and authenticated under the link key; then its
+// freshness is checked (session == this boot's, counter > the last accepted: ReplayGuard). A fresh host
+// command goes into a fixed queue (kRxQueue) for receive(); a Heartbeat only refreshes
+// health().last_rx_ns (as every fresh command does). Anything else is counted by reason (codec rejects
+// incl. bad MAC, wrong session, stale counter, a firmware->host type arriving, queue overflow) and never
+// acted on, and it does not feed the host watchdog. ISO-TP protocol errors are counted by the protocol
 // layer (receiver counters).
-// Send: send() validates and encodes at once (kInvalid on a bad report) into a fixed queue (kTxQueue,
+// Send: reports are authenticated the same way (this boot's session, the firmware's own counter).
+// send() validates and encodes at once (kInvalid on a bad report) into a fixed queue (kTxQueue,
 // kFull when full: the report is dropped and counted); step() starts the next ISO-TP transfer when the
 // sender is idle and emits up to max_frames_per_step frames per call, holding a frame the bus refused
 // for the next step. A transfer that fails (no flow control within N_Bs, overflow) is counted.
@@ -35,6 +39,8 @@ struct HostLinkEndpointConfig {
   DurationNs n_bs_ns = ms(1000);
   DurationNs n_cr_ns = ms(1000);
   std::uint8_t max_frames_per_step = 32;
+  proto::host_link::LinkKey key = proto::host_link::kDefaultKey;  // params host.key
+  std::uint32_t session = 0;  // this boot's session (params host.boot_nonce); differs per boot
 };
 
 struct HostLinkCounters {
@@ -47,6 +53,9 @@ struct HostLinkCounters {
   Counter tx_invalid;                  // report refused by the encoder
   Counter tx_failed;                   // ISO-TP transfer aborted (N_Bs timeout, overflow, wait limit)
   Counter sequence_gaps;               // host sequence numbers skipped
+  Counter wrong_session;               // authenticated under another session: refused
+  Counter stale_counter;               // counter <= last accepted: refused
+  Counter heartbeats;                  // fresh Heartbeats
 };
 
 class HostLinkEndpoint final : public HostLink, public FrameSink {
@@ -64,6 +73,7 @@ class HostLinkEndpoint final : public HostLink, public FrameSink {
   bool receive(HostCommand& out) override;
   Status send(const FirmwareReport& report) override;
   const DeviceHealth& health() const override { return health_; }
+  HostLinkAuth auth() const override;
 
   const HostLinkCounters& counters() const { return counters_; }
   proto::host_link::Reject last_reject() const { return last_reject_; }
@@ -86,6 +96,8 @@ class HostLinkEndpoint final : public HostLink, public FrameSink {
   bool have_pending_frame_ = false;
   CanFrame pending_frame_;
   std::uint16_t tx_sequence_ = 0;
+  std::uint32_t tx_counter_ = 0;
+  proto::host_link::ReplayGuard guard_;
   std::uint16_t rx_sequence_ = 0;
   bool have_rx_sequence_ = false;
   proto::host_link::Reject last_reject_ = proto::host_link::Reject::kNone;

@@ -13,6 +13,7 @@ using hal::ExploreCommand;
 using hal::ExploreMode;
 using hal::ExploreStatus;
 using hal::FaultReport;
+using hal::Heartbeat;
 using hal::GraspCommand;
 using hal::Pose;
 using hal::ResetCommand;
@@ -32,7 +33,7 @@ constexpr std::size_t kExploreStatusBytes = 38;
 constexpr double kMaxLiftHeightM = 1.0;
 constexpr std::size_t kVisionBytes = 8 + 2 * kPoseBytes + 4;  // 68
 constexpr std::size_t kResetBytes = 4;
-constexpr std::size_t kStatusBytes = 23;
+constexpr std::size_t kStatusBytes = 37;
 constexpr std::size_t kTelemetryBytes = 8 + 6 * 4 + 2 * 4 + 6 * 4;  // 64
 constexpr std::size_t kFaultBytes = 14;
 static_assert(kGraspBytes == 85 && kVisionBytes == 68 && kTelemetryBytes == 64);
@@ -202,6 +203,7 @@ Reject validate(const VisionMeasurement& m) {
   return c.r;
 }
 Reject validate(const ResetCommand&) { return Reject::kNone; }
+Reject validate(const Heartbeat&) { return Reject::kNone; }
 Reject validate(const StatusReport& m) {
   Check c;
   c.enumeration(static_cast<std::uint8_t>(m.phase) < hal::kSequencerPhaseCount);
@@ -302,6 +304,7 @@ void write(Writer& w, const VisionMeasurement& m) {
   w.f32(m.quality);
 }
 void write(Writer& w, const ResetCommand& m) { w.u32(m.token); }
+void write(Writer&, const Heartbeat&) {}
 void write(Writer& w, const StatusReport& m) {
   w.i64(m.time_ns);
   w.u32(m.command_id);
@@ -311,6 +314,11 @@ void write(Writer& w, const StatusReport& m) {
   w.u16(m.first_fault_code);
   w.u8(m.reason);
   w.f32(m.lift_height_m);
+  w.u32(m.session);
+  w.u32(m.host_counter);
+  w.u16(m.rejected_bad_mac);
+  w.u16(m.rejected_stale_counter);
+  w.u16(m.rejected_wrong_session);
 }
 void write(Writer& w, const Telemetry& m) {
   w.i64(m.time_ns);
@@ -363,7 +371,8 @@ std::size_t payload_size(const Message& m) {
       return 1u + kContactBytes * (n <= hal::kMaxContactsPerBatch ? n : hal::kMaxContactsPerBatch);
     }
     case 7: return kFaultBytes;
-    default: return kExploreStatusBytes;
+    case 8: return kExploreStatusBytes;
+    default: return 0;  // Heartbeat
   }
 }
 
@@ -434,6 +443,10 @@ Reject read(std::span<const std::uint8_t> p, ResetCommand& m) {
   m.token = r.u32();
   return validate(m);
 }
+Reject read(std::span<const std::uint8_t> p, Heartbeat& m) {
+  if (!p.empty()) return Reject::kBadPayloadSize;
+  return validate(m);
+}
 Reject read(std::span<const std::uint8_t> p, StatusReport& m) {
   if (p.size() != kStatusBytes) return Reject::kBadPayloadSize;
   Reader r(p);
@@ -445,6 +458,11 @@ Reject read(std::span<const std::uint8_t> p, StatusReport& m) {
   m.first_fault_code = r.u16();
   m.reason = r.u8();
   m.lift_height_m = r.f32();
+  m.session = r.u32();
+  m.host_counter = r.u32();
+  m.rejected_bad_mac = r.u16();
+  m.rejected_stale_counter = r.u16();
+  m.rejected_wrong_session = r.u16();
   return validate(m);
 }
 Reject read(std::span<const std::uint8_t> p, Telemetry& m) {
@@ -524,7 +542,8 @@ MessageType type_of(const Message& m) {
     case 5: return MessageType::kTelemetry;
     case 6: return MessageType::kContactStream;
     case 7: return MessageType::kFaultReport;
-    default: return MessageType::kExploreStatus;
+    case 8: return MessageType::kExploreStatus;
+    default: return MessageType::kHeartbeat;
   }
 }
 
@@ -542,6 +561,7 @@ const char* to_string(Reject r) {
     case Reject::kBadValue: return "value out of its domain";
     case Reject::kBadEnum: return "undefined enum value";
     case Reject::kBufferTooSmall: return "output buffer too small";
+    case Reject::kBadMac: return "MAC mismatch (altered, forged or another key)";
   }
   return "unknown";
 }
@@ -558,7 +578,17 @@ std::uint16_t crc16_ccitt(std::span<const std::uint8_t> bytes, std::uint16_t crc
 
 std::size_t encoded_size(const Message& m) { return kOverheadBytes + payload_size(m); }
 
-EncodeResult encode(const Message& m, std::uint16_t sequence, std::span<std::uint8_t> out) {
+void seal(std::span<std::uint8_t> message, const LinkKey& key) {
+  if (message.size() < kOverheadBytes) return;
+  const std::size_t authenticated = message.size() - kMacBytes - kCrcBytes;
+  const std::uint64_t tag = mac(key, message.first(authenticated));
+  put_u32_le(&message[authenticated], static_cast<std::uint32_t>(tag & 0xFFFFFFFFu));
+  put_u32_le(&message[authenticated + 4], static_cast<std::uint32_t>(tag >> 32));
+  put_u16_le(&message[authenticated + kMacBytes], crc16_ccitt(message.first(authenticated + kMacBytes)));
+}
+
+EncodeResult encode(const Message& m, std::uint16_t sequence, const Freshness& freshness, const LinkKey& key,
+                    std::span<std::uint8_t> out) {
   const Reject check = std::visit([](const auto& v) { return validate(v); }, m);
   if (check != Reject::kNone) return {check, 0};
   const std::size_t payload = payload_size(m);
@@ -570,12 +600,18 @@ EncodeResult encode(const Message& m, std::uint16_t sequence, std::span<std::uin
   w.u16(sequence);
   w.u16(static_cast<std::uint16_t>(payload));
   std::visit([&w](const auto& v) { write(w, v); }, m);
-  if (w.overflowed() || w.pos() != kHeaderBytes + payload) return {Reject::kBufferTooSmall, 0};
-  w.u16(crc16_ccitt(out.first(kHeaderBytes + payload)));
+  w.u32(freshness.session);
+  w.u32(freshness.counter);
+  const std::size_t authenticated = kHeaderBytes + payload + kFreshnessBytes;
+  if (w.overflowed() || w.pos() != authenticated) return {Reject::kBufferTooSmall, 0};
+  const std::uint64_t tag = mac(key, out.first(authenticated));
+  w.u32(static_cast<std::uint32_t>(tag & 0xFFFFFFFFu));
+  w.u32(static_cast<std::uint32_t>(tag >> 32));
+  w.u16(crc16_ccitt(out.first(authenticated + kMacBytes)));
   return {Reject::kNone, total};
 }
 
-DecodeResult decode(std::span<const std::uint8_t> bytes, Message& out) {
+DecodeResult decode(std::span<const std::uint8_t> bytes, const LinkKey& key, Message& out) {
   DecodeResult res;
   if (bytes.size() < kOverheadBytes) {
     res.reject = Reject::kTooShort;
@@ -593,9 +629,19 @@ DecodeResult decode(std::span<const std::uint8_t> bytes, Message& out) {
     res.reject = Reject::kLengthMismatch;
     return res;
   }
-  const std::size_t body = kHeaderBytes + res.header.payload_bytes;
+  const std::size_t authenticated = kHeaderBytes + res.header.payload_bytes + kFreshnessBytes;
+  const std::size_t body = authenticated + kMacBytes;
   if (crc16_ccitt(bytes.first(body)) != get_u16_le(&bytes[body])) {
     res.reject = Reject::kBadCrc;
+    return res;
+  }
+  res.header.freshness.session = get_u32_le(&bytes[authenticated - kFreshnessBytes]);
+  res.header.freshness.counter = get_u32_le(&bytes[authenticated - 4]);
+  const std::uint64_t tag = static_cast<std::uint64_t>(get_u32_le(&bytes[authenticated])) |
+                            (static_cast<std::uint64_t>(get_u32_le(&bytes[authenticated + 4])) << 32);
+  // One 64-bit comparison: no byte-by-byte early exit that would time where a forged tag differs.
+  if ((mac(key, bytes.first(authenticated)) ^ tag) != 0) {
+    res.reject = Reject::kBadMac;
     return res;
   }
   const auto payload = bytes.subspan(kHeaderBytes, res.header.payload_bytes);
@@ -604,6 +650,7 @@ DecodeResult decode(std::span<const std::uint8_t> bytes, Message& out) {
     case MessageType::kExploreCommand: res.reject = read_into<ExploreCommand>(payload, out); break;
     case MessageType::kVisionMeasurement: res.reject = read_into<VisionMeasurement>(payload, out); break;
     case MessageType::kReset: res.reject = read_into<ResetCommand>(payload, out); break;
+    case MessageType::kHeartbeat: res.reject = read_into<Heartbeat>(payload, out); break;
     case MessageType::kStatus: res.reject = read_into<StatusReport>(payload, out); break;
     case MessageType::kTelemetry: res.reject = read_into<Telemetry>(payload, out); break;
     case MessageType::kContactStream: res.reject = read_into<ContactStream>(payload, out); break;
@@ -626,6 +673,7 @@ bool to_command(const Message& m, hal::HostCommand& out) {
   else if (const auto* e = std::get_if<ExploreCommand>(&m)) out = *e;
   else if (const auto* v = std::get_if<VisionMeasurement>(&m)) out = *v;
   else if (const auto* z = std::get_if<ResetCommand>(&m)) out = *z;
+  else if (const auto* h = std::get_if<Heartbeat>(&m)) out = *h;
   else return false;
   return true;
 }

@@ -9,6 +9,7 @@
 
 #include "hal/protocol/ati_ft.hpp"
 #include "hal/protocol/smp.hpp"
+#include "sim/devices/noise.hpp"
 
 namespace gk::sim {
 
@@ -27,6 +28,16 @@ fw::Params firmware_params_for(const Scenario& scenario, const fw::Params& base)
     p.gripper.max_current_a = std::min(g.max_current_A, scenario.gripper.max_current_a);
     p.gripper.force_constant_n_per_a = g.force_constant_N_per_A;
     p.gripper.force_limit_max_n = std::min(p.gripper.force_limit_max_n, p.gripper.max_current_a * g.force_constant_N_per_A);
+  }
+  return p;
+}
+
+fw::Params with_boot_nonce(const fw::Params& params, std::uint64_t seed) {
+  fw::Params p = params;
+  if (p.host.boot_nonce == 0) {
+    const std::uint64_t d = derive_seed(seed, "firmware-boot-nonce");
+    p.host.boot_nonce = static_cast<std::int32_t>(((d >> 32) ^ d) & 0x7FFFFFFFu);
+    if (p.host.boot_nonce == 0) p.host.boot_nonce = 1;
   }
   return p;
 }
@@ -142,11 +153,14 @@ FirmwareInLoop::FirmwareInLoop(Simulator& sim, const fw::Params& params) : sim_(
   hal::CanBus& tool = sim.attach("tool", "firmware");
   hal::CanBus& host_fw = sim.attach("host", "firmware");
   hal::CanBus* hand = params.hand.enabled ? &sim.attach("hand", "firmware") : nullptr;
-  host_ = std::make_unique<HostLinkClient>(sim.attach("host", "host"));
+  HostLinkClientConfig hc;
+  hc.key = params.host.key;
+  host_ = std::make_unique<HostLinkClient>(sim.attach("host", "host"), hc);
   arm_port_ = std::make_unique<TamperPort>(arm, true, params);
   tool_port_ = std::make_unique<TamperPort>(tool, false, params);
+  const fw::Params booted = with_boot_nonce(params, sim.seed());
   fw::ParamError err;
-  if (fw_->configure(params, {arm_port_.get(), hand, tool_port_.get(), &host_fw}, &err) != Status::kOk) {
+  if (fw_->configure(booted, {arm_port_.get(), hand, tool_port_.get(), &host_fw}, &err) != Status::kOk) {
     std::string where = err.field;
     if (err.index >= 0) where += "[" + std::to_string(err.index) + "]";
     throw SimError("firmware parameters refused: " + where + ": " + err.reason);

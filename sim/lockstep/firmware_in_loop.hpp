@@ -54,6 +54,11 @@ class HostTask {
 // SMP module id, F/T base id, gripper stroke, speed, current and force constant from the plant's gripper.
 fw::Params firmware_params_for(const Scenario& scenario, const fw::Params& base = fw::Params{});
 
+// `params` with host.boot_nonce derived from the simulator seed when it is 0 (the firmware boots once per
+// run: runs with the same seed are one boot replayed exactly, a different seed is another boot). The
+// FirmwareInLoop applies it; the HostLinkClient gets params.host.key.
+fw::Params with_boot_nonce(const fw::Params& params, std::uint64_t seed);
+
 // What a corrupt fault with a value PARAM does to the frames of one device on their way into the firmware.
 struct ValueCorruption {
   enum class Mode : std::uint8_t { kNan, kRange };

@@ -28,14 +28,27 @@ HostLinkClient::HostLinkClient(hal::CanBus& bus, const HostLinkClientConfig& con
 
 bool HostLinkClient::send(const hal::HostCommand& command, std::string* error) {
   std::vector<std::uint8_t> bytes(hl::kMaxMessageBytes);
-  const hl::EncodeResult e = hl::encode(hl::to_message(command), sequence_, bytes);
+  const hl::Message m = hl::to_message(command);
+  const hl::EncodeResult e = hl::encode(m, 0, {}, config_.key, bytes);
   if (!e.ok()) {
     if (error) *error = std::string("host link refuses the command: ") + hl::to_string(e.reject);
     return false;
   }
+  pending_.push_back(m);
+  return true;
+}
+
+bool HostLinkClient::start_transfer(TimeNs now) {
+  tx_bytes_.resize(hl::kMaxMessageBytes);
+  const hl::Freshness f{session_, counter_ + 1};
+  const hl::EncodeResult e = hl::encode(pending_.front(), sequence_, f, config_.key, tx_bytes_);
+  if (!e.ok() || link_.send(tx_bytes_.data(), e.bytes) != Status::kOk) return false;
+  if (std::holds_alternative<hal::Heartbeat>(pending_.front())) ++counters_.heartbeats_sent;
+  pending_.pop_front();
   ++sequence_;
-  bytes.resize(e.bytes);
-  pending_.push_back(std::move(bytes));
+  ++counter_;
+  ++counters_.commands_sent;
+  last_start_ns_ = now;
   return true;
 }
 
@@ -45,21 +58,22 @@ void HostLinkClient::poll(TimeNs now) {
     if (f.error || f.rtr || f.extended || f.id != config_.rx_id) continue;
     if (link_.on_frame(f, now) == tp::RxEvent::kComplete) {
       hl::Message m;
-      const hl::DecodeResult d =
-          hl::decode(std::span<const std::uint8_t>(link_.receiver().data(), link_.receiver().size()), m);
+      const hl::DecodeResult d = hl::decode(
+          std::span<const std::uint8_t>(link_.receiver().data(), link_.receiver().size()), config_.key, m);
       if (d.ok()) {
-        on_message(m, now);
+        on_message(m, d.header, now);
       } else {
         ++counters_.decode_rejects;
+        if (d.reject == hl::Reject::kBadMac) ++counters_.bad_mac;
       }
     }
   }
   const tp::TxResult before = link_.sender().result();
-  if (!link_.sender().busy() && !have_frame_ && !pending_.empty()) {
-    if (link_.send(pending_.front().data(), pending_.front().size()) == Status::kOk) {
-      pending_.pop_front();
-      ++counters_.commands_sent;
+  if (!muted_ && has_session_ && !link_.sender().busy() && !have_frame_) {
+    if (pending_.empty() && config_.heartbeat_period_ns > 0 && now - last_start_ns_ >= config_.heartbeat_period_ns) {
+      pending_.push_back(hal::Heartbeat{});
     }
+    if (!pending_.empty()) start_transfer(now);
   }
   for (std::size_t i = 0; i < config_.max_frames_per_poll; ++i) {
     if (!have_frame_ && !link_.poll(now, frame_)) break;
@@ -74,8 +88,28 @@ void HostLinkClient::poll(TimeNs now) {
   if (after != before && is_failure(after)) ++counters_.transfers_failed;
 }
 
-void HostLinkClient::on_message(const hl::Message& m, TimeNs now) {
-  if (const auto* s = std::get_if<hal::StatusReport>(&m)) {
+void HostLinkClient::on_message(const hl::Message& m, const hl::Header& h, TimeNs now) {
+  const auto* status = std::get_if<hal::StatusReport>(&m);
+  if (status && (!has_session_ || h.freshness.session != session_) && status->session == h.freshness.session) {
+    // First contact, or the firmware rebooted: its new session, counters from where it stands.
+    has_session_ = true;
+    session_ = h.freshness.session;
+    counter_ = status->host_counter;
+    report_counter_ = 0;
+    ++counters_.sessions;
+  }
+  if (!has_session_ || h.freshness.session != session_) {
+    ++counters_.wrong_session;
+    return;
+  }
+  if (h.freshness.counter <= report_counter_) {
+    ++counters_.stale_counter;
+    return;
+  }
+  report_counter_ = h.freshness.counter;
+  // Another host process on the link moved the counter on: continue above it.
+  if (status && status->host_counter > counter_) counter_ = status->host_counter;
+  if (const auto* s = status) {
     ++counters_.statuses;
     status_ = *s;
     status_rx_ns_ = now;

@@ -10,6 +10,7 @@
 // parameters (one line naming the problem).
 #include <CLI/CLI.hpp>
 #include <signal.h>
+#include <sys/random.h>
 #include <time.h>
 
 #include <atomic>
@@ -214,6 +215,20 @@ int main(int argc, char** argv) {
       return usage_error("--period-us must divide 1,000,000 (a whole base rate in Hz)");
     }
     params.executive.base_rate_hz = static_cast<std::int32_t>(1'000'000 / *period_us);
+  }
+  // This boot's host-link session: a fresh random value unless the file fixes one (host.boot_nonce), so
+  // host commands recorded during an earlier run are refused (docs/can-protocol.md).
+  if (params.host.boot_nonce == 0) {
+    std::uint32_t nonce = 0;
+    for (int tries = 0; nonce == 0 && tries < 8; ++tries) {
+      if (getrandom(&nonce, sizeof nonce, 0) != static_cast<ssize_t>(sizeof nonce)) nonce = 0;
+      nonce &= 0x7FFFFFFFu;
+    }
+    if (nonce == 0) {
+      std::fprintf(stderr, "gripkit-fw: cannot draw a boot nonce (getrandom failed); set host.boot_nonce\n");
+      return 1;
+    }
+    params.host.boot_nonce = static_cast<std::int32_t>(nonce);
   }
   const gk::fw::ParamError perr = gk::fw::validate(params);
   if (!perr.ok()) {

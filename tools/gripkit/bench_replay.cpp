@@ -88,7 +88,9 @@ class Recorder final : public sim::LockstepController {
  public:
   Recorder(sim::Simulator& sim, Recording& rec) : sim_(sim), rec_(rec) {
     const bool hand = rec.params.hand.enabled;
-    host_ = std::make_unique<sim::HostLinkClient>(sim.attach("host", "host"));
+    sim::HostLinkClientConfig hc;
+    hc.key = rec.params.host.key;
+    host_ = std::make_unique<sim::HostLinkClient>(sim.attach("host", "host"), hc);
     ports_[0] = std::make_unique<RecordingPort>(sim.attach("arm", "firmware"), rec.ports[0]);
     if (hand) ports_[1] = std::make_unique<RecordingPort>(sim.attach("hand", "firmware"), rec.ports[1]);
     ports_[2] = std::make_unique<RecordingPort>(sim.attach("tool", "firmware"), rec.ports[2]);

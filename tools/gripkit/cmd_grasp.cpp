@@ -9,8 +9,13 @@
 // flange poses: TCP minus --tcp-offset along the tool axis (the simulated cell's PG70 + F/T: 0.1833 m).
 // Before the grasp the host sends a Reset (the firmware moves nothing before one) unless --no-reset; a
 // grasp rejected because the arm or the supervisor was not ready yet is retried after a new reset.
-// Exit status: 0 a final outcome arrived (whatever it is; read the JSON), 1 no firmware answered or no final
-// outcome within --timeout, 2 bad input.
+// The link is authenticated (docs/can-protocol.md): the key is host.key of the cell configuration
+// (--config FILE; default $GRIPKIT_FIRMWARE_CONFIG, else config/firmware/sim-cell.json, else the firmware
+// default), the session comes from the firmware's StatusReport; Heartbeats go out every 100 ms.
+// Once the firmware was seen, 1 s without a StatusReport (30 Hz normally) ends the run: outcome
+// "firmware-lost".
+// Exit status: 0 a final outcome arrived (whatever it is; read the JSON), 1 no firmware answered, the
+// firmware fell silent, or no final outcome within --timeout, 2 bad input.
 #include <time.h>
 
 #include <Eigen/Geometry>
@@ -29,6 +34,7 @@
 #include "hal/backends/bus_factory.hpp"
 #include "hal/platform/clock.hpp"
 #include "sim/lockstep/host_link_client.hpp"
+#include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
 
 namespace {
@@ -51,7 +57,10 @@ struct GraspArgs {
   double linger = 0.5;
   int attempts = 4;
   bool quiet = false;
+  std::string config;  // cell configuration (host.key)
 };
+
+constexpr double kFirmwareSilentS = 1.0;  // StatusReports come at host.status_rate_hz (30 Hz by default)
 
 std::vector<double> parse_numbers(const std::string& s, std::size_t n, const char* what) {
   std::vector<double> out;
@@ -123,6 +132,8 @@ void run(const GraspArgs& a) {
   cmd.force_limit_n = a.force;
   cmd.type = gk::hal::GraspType::kParallelJaw;
 
+  const gk::fw::Params cell = gk::tools::load_cell_params(a.config, "grasp");
+
   gk::hal::BusUri parsed;
   std::string error;
   if (!gk::hal::parse_bus_uri(uri, parsed, error)) throw UsageError("grasp: --bus " + uri + ": " + error);
@@ -133,7 +144,9 @@ void run(const GraspArgs& a) {
     if (opened.status == gk::Status::kInvalid) throw UsageError("grasp: --bus " + uri + ": " + opened.error);
     throw Failure("grasp: bus " + uri + ": " + opened.error);
   }
-  gk::sim::HostLinkClient host(*opened.bus);
+  gk::sim::HostLinkClientConfig hc;
+  hc.key = cell.host.key;
+  gk::sim::HostLinkClient host(*opened.bus, hc);
 
   // The host script: wait for the firmware, reset, grasp, wait for the outcome.
   enum class Step { kWaitFirmware, kResetWait, kWaitOutcome, kDone };
@@ -149,10 +162,15 @@ void run(const GraspArgs& a) {
   std::vector<std::pair<double, gk::hal::SequencerPhase>> phases;
   double lift = 0.0;
   bool saw_firmware = false;
+  bool firmware_lost = false;
   while (step != Step::kDone) {
     const gk::TimeNs now = gk::hal::monotonic_ns();
     if (now >= deadline) break;
     host.poll(now);
+    if (saw_firmware && now - host.last_status_rx_ns() > gk::from_seconds(kFirmwareSilentS)) {
+      firmware_lost = true;
+      break;
+    }
     const auto& st = host.last_status();
     if (st) {
       saw_firmware = true;
@@ -216,7 +234,10 @@ void run(const GraspArgs& a) {
   j["attempts"] = attempts;
   j["resets"] = resets;
   j["firmware_seen"] = saw_firmware;
-  j["outcome"] = final ? gk::sim::to_string(final->outcome) : (saw_firmware ? "incomplete" : "no-firmware");
+  j["outcome"] = final           ? gk::sim::to_string(final->outcome)
+                 : firmware_lost ? "firmware-lost"
+                 : saw_firmware  ? "incomplete"
+                                 : "no-firmware";
   j["reason"] = final ? gk::fw::to_string(static_cast<gk::fw::GraspReason>(final->reason)) : "none";
   j["time_s"] = gk::to_seconds(gk::hal::monotonic_ns() - t0);
   j["lift_height_m"] = lift;
@@ -252,13 +273,27 @@ void run(const GraspArgs& a) {
                   {"opening_m", cmd.opening_m}, {"force_limit_n", cmd.force_limit_n}, {"tcp_offset_m", a.tcp_offset}};
   j["link"] = {{"statuses", host.counters().statuses}, {"telemetry", host.counters().telemetry},
                {"fault_reports", host.counters().fault_reports}, {"decode_rejects", host.counters().decode_rejects},
-               {"transfers_failed", host.counters().transfers_failed}};
+               {"transfers_failed", host.counters().transfers_failed}, {"bad_mac", host.counters().bad_mac},
+               {"wrong_session", host.counters().wrong_session}, {"stale_counter", host.counters().stale_counter},
+               {"heartbeats_sent", host.counters().heartbeats_sent}, {"session", host.session()},
+               {"counter", host.counter()}};
+  if (const auto& st = host.last_status()) {
+    // What the firmware refused from the host side of the link since it booted.
+    j["link"]["firmware_rejected"] = {{"bad_mac", st->rejected_bad_mac},
+                                      {"stale_counter", st->rejected_stale_counter},
+                                      {"wrong_session", st->rejected_wrong_session}};
+  }
   std::ofstream out(a.json_out);
   out << j.dump(2) << "\n";
   if (!out) throw Failure("grasp: cannot write '" + a.json_out + "'");
   if (!a.quiet) {
     std::printf("gripkit grasp: %s (%s) after %.3f s, %zu fault report(s)\n", j["outcome"].get<std::string>().c_str(),
                 j["reason"].get<std::string>().c_str(), j["time_s"].get<double>(), host.faults().size());
+  }
+  if (firmware_lost) {
+    char line[64];
+    std::snprintf(line, sizeof line, "grasp: firmware silent for %.1f s", kFirmwareSilentS);
+    throw Failure(line);
   }
   if (!saw_firmware) throw Failure("grasp: no firmware answered on " + uri + " within " + std::to_string(a.timeout) + " s");
   if (!final) throw Failure("grasp: no final outcome within " + std::to_string(a.timeout) + " s");
@@ -278,6 +313,9 @@ void add_grasp(CLI::App& app) {
   cmd->add_option("--reset-wait", a->reset_wait, "seconds between the reset and the grasp (default 0.6)");
   cmd->add_option("--linger", a->linger, "seconds to keep listening for fault reports after the outcome (default 0.5)");
   cmd->add_flag("--no-reset", a->no_reset, "do not send a Reset before the grasp");
+  cmd->add_option("--config", a->config,
+                  "cell configuration (firmware JSON) holding host.key (default $GRIPKIT_FIRMWARE_CONFIG, else "
+                  "config/firmware/sim-cell.json)");
   cmd->add_option("--json", a->json_out, "write the outcome as JSON to OUT")->required();
   cmd->add_flag("-q,--quiet", a->quiet, "no progress output");
   cmd->callback([a] { run(*a); });

@@ -11,6 +11,9 @@
 // has object_markers, the measured object pose (object constellation) * the planned object->grasp transform
 // (as gripkit run's producer: "target_source": "object-markers"); else the scenario's grasp. Clock: the firmware - CLOCK_MONOTONIC offset from StatusReport receive times (the largest
 // of the last 64, the least delayed); capture times of DIR frames are start + index / --rate.
+// Host link: authenticated with host.key of the cell configuration (--config FILE; default as gripkit grasp);
+// measurements wait for the firmware's StatusReport (its session). No Heartbeats: the process that
+// commands the cell (gripkit grasp) keeps the host watchdog fed.
 // Exit: 0 done, 2 bad input (unknown source, calibration refused with the field named), 1 I/O failure.
 #include <algorithm>
 #include <chrono>
@@ -33,6 +36,7 @@
 #include "host/vision/vision_pipeline.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/host_link_client.hpp"
+#include "tools/gripkit/cell_config.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/plant/plant.hpp"
 #include "tools/gripkit/camera_stream.hpp"
@@ -58,6 +62,7 @@ struct VisionArgs {
   std::string json_out;
   std::string annotate_dir;
   std::string record_dir;
+  std::string config;
   double rate_hz = 30.0;
   double duration_s = 0.0;
   std::uint64_t max_frames = 0;
@@ -116,7 +121,8 @@ class Sender {
  public:
   // object_from_target set: the target is the measured object pose * object_from_target (frames without the
   // object constellation send nothing); else the fixed `target`.
-  Sender(const std::string& spec, const gk::hal::Pose& target, std::optional<Eigen::Isometry3d> object_from_target)
+  Sender(const std::string& spec, const gk::hal::Pose& target, std::optional<Eigen::Isometry3d> object_from_target,
+         const gk::proto::host_link::LinkKey& key)
       : target_(target), object_from_target_(object_from_target) {
     if (spec.rfind("host=", 0) != 0) throw UsageError("vision: --bus: expected host=URI");
     gk::hal::BusOptions o;
@@ -126,7 +132,10 @@ class Sender {
       if (opened_.status == gk::Status::kInvalid) throw UsageError("vision: --bus: " + opened_.error);
       throw Failure("vision: --bus: " + opened_.error);
     }
-    client_ = std::make_unique<gk::sim::HostLinkClient>(*opened_.bus);
+    gk::sim::HostLinkClientConfig hc;
+    hc.key = key;
+    hc.heartbeat_period_ns = 0;
+    client_ = std::make_unique<gk::sim::HostLinkClient>(*opened_.bus, hc);
   }
   void poll() {
     const std::int64_t now = gk::tools::monotonic_ns();
@@ -213,7 +222,8 @@ void run_vision(const VisionArgs& a) {
   std::unique_ptr<Sender> sender;
   if (!a.bus.empty()) {
     if (!have_target) throw UsageError("vision: --bus needs a target: --target or a --scenario with a grasp");
-    sender = std::make_unique<Sender>(a.bus, target, object_from_target);
+    const gk::fw::Params cell = gk::tools::load_cell_params(a.config, "vision");
+    sender = std::make_unique<Sender>(a.bus, target, object_from_target, cell.host.key);
   }
 
   // Source.
@@ -367,6 +377,9 @@ void add_vision(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("vision", "vision process: stereo frames -> hand pose -> VisionMeasurement on the host link");
   cmd->add_option("--camera", a->camera, "SOURCE: a directory of left_ID/right_ID images, or unix:PATH (gripkit-sim --camera-socket)");
   cmd->add_option("--bus", a->bus, "host=URI: send VisionMeasurements on this host bus (default: none, analyse only)");
+  cmd->add_option("--config", a->config,
+                  "cell configuration (firmware JSON) holding host.key (default $GRIPKIT_FIRMWARE_CONFIG, else "
+                  "config/firmware/sim-cell.json)");
   cmd->add_option("--scenario", a->scenario, "scenario: camera calibration and grasp target when not given");
   cmd->add_option("--calibration", a->calibration, "stereo calibration JSON (host/vision/stereo_calibration.hpp)");
   cmd->add_option("--target", a->target, "target flange pose x,y,z,qw,qx,qy,qz in the arm base frame");

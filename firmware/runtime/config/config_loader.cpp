@@ -3,6 +3,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -72,6 +73,10 @@ struct Walker {
       }
       return true;
     };
+    if (d->type == ParamType::kHex) {
+      hex(path, *d, value);
+      return;
+    }
     if (d->count > 1) {
       if (!value.is_array()) {
         result = fail(path, "expected an array, got %s", json_type(value));
@@ -92,6 +97,41 @@ struct Walker {
       return;
     }
     if (!set(0, value)) failed = true;
+  }
+
+  // A kHex parameter: one string of exactly 2 x count hex digits, byte 0 first.
+  void hex(const char* path, const ParamDesc& d, const Json& value) {
+    if (!value.is_string()) {
+      result = fail(path, "expected a string of %u hex digits, got %s", 2u * d.count, json_type(value));
+      failed = true;
+      return;
+    }
+    const std::string& text = value.get_ref<const std::string&>();  // gk-allow(container): configure-time loader
+    auto digit = [](char c) {
+      return (c >= '0' && c <= '9') ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
+    };
+    // The text is not echoed: it may be most of a key.
+    if (text.size() != 2u * d.count) {
+      result = fail(path, "expected exactly %u hex digits, got %zu characters", 2u * d.count, text.size());
+      failed = true;
+      return;
+    }
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      if (digit(text[i]) < 0) {
+        result = fail(path, "character %zu is not a hex digit (0-9, a-f, A-F)", i + 1);
+        failed = true;
+        return;
+      }
+    }
+    for (std::size_t i = 0; i < d.count; ++i) {
+      const double byte = static_cast<double>(digit(text[2 * i]) * 16 + digit(text[2 * i + 1]));
+      ParamError e;
+      if (set_param(params, d, i, byte, &e) != Status::kOk) {
+        result = fail(path, "%s", e.reason);
+        failed = true;
+        return;
+      }
+    }
   }
 
   void object(const char* prefix, const Json& obj) {

@@ -7,7 +7,8 @@
 //   { "arm": { "sync_rate_hz": 250, "joint_min_rad": [-3, -3, -3, -3, -3, -3] }, "hand": { "enabled": false } }
 // Fields not in the file keep their value in the `params` passed in (normally the defaults).
 // Keys starting with '_' are comments and ignored. Everything else must be a known parameter with the
-// right JSON type (number, boolean, array of exactly `count` numbers). A refused file leaves `params`
+// right JSON type (number, boolean, array of exactly `count` numbers, or for a hex parameter such as
+// host.key one string of exactly 2 x count hex digits). A refused file leaves `params`
 // untouched and names the field and the reason.
 
 #include <array>

@@ -131,6 +131,10 @@ struct ResetCommand {
   std::uint32_t token = 0;     // echoed nowhere; lets the host tell its resets apart in logs
 };
 
+// Sent by the host at a fixed period (100 ms) while it is connected; any authenticated command also
+// counts. The firmware's host watchdog (params host.watchdog_ms) latches a fault when both stop.
+struct Heartbeat {};
+
 // ---- firmware -> host ----
 
 struct StatusReport {
@@ -142,6 +146,12 @@ struct StatusReport {
   std::uint16_t first_fault_code = 0;  // code of the first latched fault (0: none)
   std::uint8_t reason = 0;     // why the last grasp failed or was rejected (firmware GraspReason, docs/firmware.md)
   double lift_height_m = 0.0;  // current TCP height above the grasp pose
+  // Host-link authentication state (hal/protocol/host_link_auth.hpp).
+  std::uint32_t session = 0;       // this boot's session: hosts authenticate their commands under it
+  std::uint32_t host_counter = 0;  // last accepted host counter: a host continues above it
+  std::uint16_t rejected_bad_mac = 0;       // host messages refused since boot, saturating: MAC wrong
+  std::uint16_t rejected_stale_counter = 0; // counter <= last accepted
+  std::uint16_t rejected_wrong_session = 0; // authenticated under another session
 };
 
 struct Telemetry {
@@ -235,7 +245,7 @@ struct FaultReport {
   TimeNs time_ns = 0;
 };
 
-using HostCommand = std::variant<GraspCommand, ExploreCommand, VisionMeasurement, ResetCommand>;
+using HostCommand = std::variant<GraspCommand, ExploreCommand, VisionMeasurement, ResetCommand, Heartbeat>;
 using FirmwareReport = std::variant<StatusReport, Telemetry, ContactStream, FaultReport, ExploreStatus>;
 
 }  // namespace gk::hal

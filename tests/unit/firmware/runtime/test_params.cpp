@@ -182,6 +182,25 @@ TEST(ConfigLoader, RefusesBadFilesWithFieldAndReason) {
   expect_refused(R"([1, 2])", "", "expected an object");
 }
 
+// host.key: 32 hex digits in one string; anything else is refused with one line that does not echo it.
+TEST(ConfigLoader, HostKeyIsThirtyTwoHexDigits) {
+  Params p;
+  const LoadResult r = load_params_json(R"({"host": {"key": "00112233445566778899AABBCCDDEEff", "boot_nonce": 7}})", p);
+  ASSERT_TRUE(r.ok) << r.message.data();
+  EXPECT_EQ(p.host.key[0], 0x00);
+  EXPECT_EQ(p.host.key[9], 0x99);
+  EXPECT_EQ(p.host.key[15], 0xFF);
+  EXPECT_EQ(p.host.boot_nonce, 7);
+  expect_refused(R"({"host": {"key": "0011223344556677"}})", "host.key", "expected exactly 32 hex digits, got 16 characters");
+  expect_refused(R"({"host": {"key": "00112233445566778899aabbccddeefg"}})", "host.key", "character 32 is not a hex digit");
+  expect_refused(R"({"host": {"key": 12345}})", "host.key", "expected a string of 32 hex digits, got number");
+  expect_refused(R"({"host": {"key": [0, 1]}})", "host.key", "expected a string");
+  expect_refused(R"({"host": {"boot_nonce": -1}})", "host.boot_nonce", "below minimum");
+  const LoadResult bad = load_params_json(R"({"host": {"key": "secretsecretsecretsecretsecretXX"}})", p);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_EQ(std::strstr(bad.message.data(), "secret"), nullptr) << bad.message.data();
+}
+
 TEST(ConfigLoader, FileNotFound) {
   Params p;
   const LoadResult r = load_params_file("/nonexistent/params.json", p);
@@ -216,6 +235,15 @@ TEST(ConfigLoader, DefaultJsonListsEveryParameterAtItsDefault) {
       node = &(*node)[key];
       if (dot == std::string::npos) break;
       start = dot + 1;
+    }
+    if (d.type == ParamType::kHex) {  // one string of 2 x count hex digits
+      const std::string text = node->get<std::string>();
+      ASSERT_EQ(text.size(), 2u * d.count) << d.name;
+      for (std::size_t i = 0; i < d.count; ++i) {
+        EXPECT_DOUBLE_EQ(static_cast<double>(std::stoi(text.substr(2 * i, 2), nullptr, 16)), get_param(defaults, d, i))
+            << d.name << "[" << i << "]";
+      }
+      continue;
     }
     for (std::size_t i = 0; i < d.count; ++i) {
       const nlohmann::json& v = d.count > 1 ? (*node)[i] : *node;

@@ -1,6 +1,7 @@
 #pragma once
 // The host side of the host link for tests, written from hal/protocol (ISO-TP endpoint + host-link
-// codec): sends encoded messages, decodes what the firmware sends. With `keep` false it only counts and
+// codec): sends encoded messages authenticated under `key` with `session` and the next counter, decodes
+// (and authenticates) what the firmware sends. With `keep` false it only counts and
 // keeps the last report (no allocation per message).
 
 #include <cstdint>
@@ -27,6 +28,10 @@ class FakeHost final : public FakeDevice {
     return c;
   }
   bool listening = true;
+  hl::LinkKey key = hl::kDefaultKey;
+  std::uint32_t session = 0;         // the endpoint's default session
+  std::uint32_t counter = 0;         // last counter used
+  std::uint32_t bad_mac = 0;         // firmware messages that failed authentication
   bool keep = true;                  // keep every decoded message in `received`
   std::vector<hl::Message> received;
   hl::Message last;                  // the last decoded message
@@ -35,14 +40,18 @@ class FakeHost final : public FakeDevice {
   hal::StatusReport last_status{};
   hal::FaultReport last_fault{};
 
-  // Encodes with an explicit sequence and queues the bytes; `corrupt` flips a payload bit; the message is
-  // not sent before `not_before`.
+  // Encodes with an explicit sequence and the next counter and queues the bytes; `corrupt` flips a
+  // payload bit (the CRC then fails); the message is not sent before `not_before`.
   void send(const hl::Message& m, bool corrupt = false, TimeNs not_before = 0) {
     std::uint8_t buf[hl::kMaxMessageBytes];
-    const hl::EncodeResult e = hl::encode(m, seq_++, buf);
+    const hl::EncodeResult e = hl::encode(m, seq_++, {session, ++counter}, key, buf);
     ASSERT_TRUE(e.ok());
     if (corrupt) buf[hl::kHeaderBytes] ^= 0x01;
-    pending_.emplace_back(buf, buf + e.bytes);
+    send_bytes(std::vector<std::uint8_t>(buf, buf + e.bytes), not_before);
+  }
+  // Queues raw message bytes (a recorded, replayed or forged message).
+  void send_bytes(const std::vector<std::uint8_t>& bytes, TimeNs not_before = 0) {
+    pending_.push_back(bytes);
     not_before_.push_back(not_before);
   }
   void skip_sequence() { ++seq_; }
@@ -51,7 +60,9 @@ class FakeHost final : public FakeDevice {
     if (!listening || f.id != hl::kFirmwareToHostId) return;
     if (link_.on_frame(f, now) == tp::RxEvent::kComplete) {
       hl::Message m;
-      const auto d = hl::decode(std::span<const std::uint8_t>(link_.receiver().data(), link_.receiver().size()), m);
+      const auto d =
+          hl::decode(std::span<const std::uint8_t>(link_.receiver().data(), link_.receiver().size()), key, m);
+      if (d.reject == hl::Reject::kBadMac) ++bad_mac;
       if (d.ok()) {
         ++decoded;
         last = m;

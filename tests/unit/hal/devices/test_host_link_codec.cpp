@@ -55,11 +55,11 @@ void expect_near(const hal::Vec3& a, const hal::Vec3& b) {
 
 Message round_trip(const Message& in, std::uint16_t seq = 9) {
   Buffer buf{};
-  const EncodeResult e = encode(in, seq, buf);
+  const EncodeResult e = encode(in, seq, {}, kDefaultKey, buf);
   EXPECT_TRUE(e.ok()) << to_string(e.reject);
   EXPECT_EQ(e.bytes, encoded_size(in));
   Message out = hal::ResetCommand{0xDEAD};
-  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), e.bytes), out);
+  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), e.bytes), kDefaultKey, out);
   EXPECT_TRUE(d.ok()) << to_string(d.reject);
   EXPECT_EQ(d.header.sequence, seq);
   EXPECT_EQ(d.header.type, type_of(in));
@@ -97,7 +97,7 @@ TEST(HostLinkCodec, ExploreRoundTripAndCapacity) {
   expect_near(out.attractors_m[31], in.attractors_m[31]);
   in.count = static_cast<std::uint8_t>(hal::kMaxAttractors + 1);
   Buffer buf{};
-  EXPECT_EQ(encode(in, 0, buf).reject, Reject::kCountTooLarge);
+  EXPECT_EQ(encode(in, 0, {}, kDefaultKey, buf).reject, Reject::kCountTooLarge);
 }
 
 TEST(HostLinkCodec, VisionResetStatusTelemetryFaultRoundTrip) {
@@ -180,22 +180,18 @@ TEST(HostLinkCodec, DirectionConversions) {
   EXPECT_FALSE(is_firmware_to_host(type_of(to_message(cmd))));
 }
 
-// Encodes a valid grasp, lets `mutate` damage it, and expects `want` with the output untouched.
+// Encodes a valid grasp, lets `mutate` damage it (MAC and CRC resealed unless fix_crc is false), and expects
+// `want` with the output untouched.
 template <typename F>
 void expect_reject(Reject want, F mutate, bool fix_crc = true) {
   Buffer buf{};
-  const EncodeResult e = encode(Message{grasp()}, 1, buf);
+  const EncodeResult e = encode(Message{grasp()}, 1, {}, kDefaultKey, buf);
   ASSERT_TRUE(e.ok());
   std::size_t n = e.bytes;
   mutate(buf, n);
-  if (fix_crc && n >= kOverheadBytes) {
-    const std::size_t body = n - kCrcBytes;
-    const std::uint16_t crc = crc16_ccitt(std::span<const std::uint8_t>(buf.data(), body));
-    buf[body] = static_cast<std::uint8_t>(crc & 0xFF);
-    buf[body + 1] = static_cast<std::uint8_t>(crc >> 8);
-  }
+  if (fix_crc) seal(std::span<std::uint8_t>(buf.data(), n), kDefaultKey);
   Message out = hal::ResetCommand{0xABCD};
-  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), n), out);
+  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), n), kDefaultKey, out);
   EXPECT_EQ(d.reject, want) << to_string(d.reject);
   ASSERT_TRUE(std::holds_alternative<hal::ResetCommand>(out));
   EXPECT_EQ(std::get<hal::ResetCommand>(out).token, 0xABCDu);
@@ -214,7 +210,7 @@ constexpr std::size_t kTypeByte = kGraspPayload + 84;
 
 TEST(HostLinkCodec, RejectsEachMalformation) {
   expect_reject(Reject::kTooShort, [](Buffer&, std::size_t& n) { n = 7; }, false);
-  expect_reject(Reject::kBadVersion, [](Buffer& b, std::size_t&) { b[1] = 2; });
+  expect_reject(Reject::kBadVersion, [](Buffer& b, std::size_t&) { b[1] = 1; });
   expect_reject(Reject::kUnknownType, [](Buffer& b, std::size_t&) { b[0] = 0x7F; });
   expect_reject(Reject::kLengthMismatch, [](Buffer&, std::size_t& n) { n -= 1; });
   expect_reject(Reject::kBadCrc, [](Buffer& b, std::size_t&) { b[kOpening] ^= 0x01; }, false);
@@ -230,32 +226,30 @@ TEST(HostLinkCodec, RejectsEachMalformation) {
 
 TEST(HostLinkCodec, RejectsCountOverCapacity) {
   Buffer buf{};
-  const EncodeResult e = encode(Message{contacts(1)}, 0, buf);
+  const EncodeResult e = encode(Message{contacts(1)}, 0, {}, kDefaultKey, buf);
   ASSERT_TRUE(e.ok());
   buf[kHeaderBytes] = 17;  // count byte
-  const std::uint16_t crc = crc16_ccitt(std::span<const std::uint8_t>(buf.data(), e.bytes - 2));
-  buf[e.bytes - 2] = static_cast<std::uint8_t>(crc & 0xFF);
-  buf[e.bytes - 1] = static_cast<std::uint8_t>(crc >> 8);
+  seal(std::span<std::uint8_t>(buf.data(), e.bytes), kDefaultKey);
   Message out;
-  EXPECT_EQ(decode(std::span<const std::uint8_t>(buf.data(), e.bytes), out).reject, Reject::kCountTooLarge);
+  EXPECT_EQ(decode(std::span<const std::uint8_t>(buf.data(), e.bytes), kDefaultKey, out).reject, Reject::kCountTooLarge);
 }
 
 TEST(HostLinkCodec, EncodeRefusesBadValuesAndSmallBuffers) {
   Buffer buf{};
   hal::GraspCommand g = grasp();
   g.approach = {0.0, 0.0, -2.0};
-  EXPECT_EQ(encode(Message{g}, 0, buf).reject, Reject::kBadValue);
+  EXPECT_EQ(encode(Message{g}, 0, {}, kDefaultKey, buf).reject, Reject::kBadValue);
   g = grasp();
   g.force_limit_n = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(encode(Message{g}, 0, buf).reject, Reject::kNotFinite);
+  EXPECT_EQ(encode(Message{g}, 0, {}, kDefaultKey, buf).reject, Reject::kNotFinite);
   g.force_limit_n = 1e40;  // beyond float range
-  EXPECT_EQ(encode(Message{g}, 0, buf).reject, Reject::kNotFinite);
+  EXPECT_EQ(encode(Message{g}, 0, {}, kDefaultKey, buf).reject, Reject::kNotFinite);
   hal::StatusReport s;
   s.phase = static_cast<hal::SequencerPhase>(200);
-  EXPECT_EQ(encode(Message{s}, 0, buf).reject, Reject::kBadEnum);
-  std::array<std::uint8_t, 20> small{};
-  EXPECT_EQ(encode(Message{grasp()}, 0, small).reject, Reject::kBufferTooSmall);
-  EXPECT_TRUE(encode(Message{hal::ResetCommand{}}, 0, small).ok());
+  EXPECT_EQ(encode(Message{s}, 0, {}, kDefaultKey, buf).reject, Reject::kBadEnum);
+  std::array<std::uint8_t, kOverheadBytes + 4> small{};
+  EXPECT_EQ(encode(Message{grasp()}, 0, {}, kDefaultKey, small).reject, Reject::kBufferTooSmall);
+  EXPECT_TRUE(encode(Message{hal::ResetCommand{}}, 0, {}, kDefaultKey, small).ok());
 }
 
 }  // namespace

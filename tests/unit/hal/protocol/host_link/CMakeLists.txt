@@ -1,1 +1,15 @@
 gk_test(test_hal_protocol_host_link_explore SOURCES test_host_link_explore.cpp DEPS gk_hal_protocol)
+# SipHash-2-4 against the reference vectors and, when libsodium-dev is installed (test-only), libsodium.
+gk_test(test_hal_protocol_siphash SOURCES test_siphash.cpp DEPS gk_hal_protocol)
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(GK_LIBSODIUM QUIET IMPORTED_TARGET libsodium)
+endif()
+if(GK_LIBSODIUM_FOUND)
+  target_link_libraries(test_hal_protocol_siphash PRIVATE PkgConfig::GK_LIBSODIUM)
+  target_compile_definitions(test_hal_protocol_siphash PRIVATE GK_HAVE_LIBSODIUM=1)
+else()
+  target_compile_definitions(test_hal_protocol_siphash PRIVATE GK_HAVE_LIBSODIUM=0)
+endif()
+# Authentication and freshness of the host-link codec: MAC, bit flips, wrong key, replay guard, key text.
+gk_test(test_hal_protocol_host_link_auth SOURCES test_host_link_auth.cpp DEPS gk_hal_protocol)

@@ -21,12 +21,12 @@ void expect_near(const hal::Vec3& a, const hal::Vec3& b) {
 
 Message round_trip(const Message& in, std::size_t want_payload) {
   Buffer buf{};
-  const EncodeResult e = encode(in, 4, buf);
+  const EncodeResult e = encode(in, 4, {}, kDefaultKey, buf);
   EXPECT_TRUE(e.ok()) << to_string(e.reject);
   EXPECT_EQ(e.bytes, kOverheadBytes + want_payload);
   EXPECT_EQ(encoded_size(in), kOverheadBytes + want_payload);
   Message out = hal::ResetCommand{0xDEAD};
-  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), e.bytes), out);
+  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), e.bytes), kDefaultKey, out);
   EXPECT_TRUE(d.ok()) << to_string(d.reject);
   EXPECT_EQ(d.header.type, type_of(in));
   return out;
@@ -148,46 +148,43 @@ TEST(HostLinkExplore, EncodeRefusesOutOfRange) {
   Buffer buf{};
   hal::ExploreCommand c = execute_command();
   c.affordance.approach = {0.0, 0.0, -0.5};
-  EXPECT_EQ(encode(Message{c}, 0, buf).reject, Reject::kBadValue);
+  EXPECT_EQ(encode(Message{c}, 0, {}, kDefaultKey, buf).reject, Reject::kBadValue);
   c = execute_command();
   c.affordance.lift_height_m = -0.01;
-  EXPECT_EQ(encode(Message{c}, 0, buf).reject, Reject::kBadValue);
+  EXPECT_EQ(encode(Message{c}, 0, {}, kDefaultKey, buf).reject, Reject::kBadValue);
   c.affordance.lift_height_m = 1.5;
-  EXPECT_EQ(encode(Message{c}, 0, buf).reject, Reject::kBadValue);
+  EXPECT_EQ(encode(Message{c}, 0, {}, kDefaultKey, buf).reject, Reject::kBadValue);
   c = execute_command();
   c.affordance.fingers[3].position_m[1] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(encode(Message{c}, 0, buf).reject, Reject::kNotFinite);
+  EXPECT_EQ(encode(Message{c}, 0, {}, kDefaultKey, buf).reject, Reject::kNotFinite);
   c = start_command();
   c.box.pose.orientation_wxyz = {0.5, 0.0, 0.0, 0.0};
-  EXPECT_EQ(encode(Message{c}, 0, buf).reject, Reject::kBadValue);
+  EXPECT_EQ(encode(Message{c}, 0, {}, kDefaultKey, buf).reject, Reject::kBadValue);
   c = start_command();
   c.box.size_m[2] = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(encode(Message{c}, 0, buf).reject, Reject::kNotFinite);
+  EXPECT_EQ(encode(Message{c}, 0, {}, kDefaultKey, buf).reject, Reject::kNotFinite);
   c = start_command();
   c.mode = static_cast<hal::ExploreMode>(4);
-  EXPECT_EQ(encode(Message{c}, 0, buf).reject, Reject::kBadEnum);
+  EXPECT_EQ(encode(Message{c}, 0, {}, kDefaultKey, buf).reject, Reject::kBadEnum);
   hal::ExploreStatus s = status();
   s.reason = static_cast<hal::ExploreReason>(hal::kExploreReasonCount);
-  EXPECT_EQ(encode(Message{s}, 0, buf).reject, Reject::kBadEnum);
+  EXPECT_EQ(encode(Message{s}, 0, {}, kDefaultKey, buf).reject, Reject::kBadEnum);
   s = status();
   s.fingers_in_contact = 0x10;
-  EXPECT_EQ(encode(Message{s}, 0, buf).reject, Reject::kBadValue);
+  EXPECT_EQ(encode(Message{s}, 0, {}, kDefaultKey, buf).reject, Reject::kBadValue);
 }
 
-// Encodes `in`, lets `mutate` change payload bytes (CRC fixed afterwards), expects `want`, output untouched.
+// Encodes `in`, lets `mutate` change payload bytes (MAC and CRC resealed afterwards), expects `want`, output untouched.
 template <typename F>
 void expect_reject(const Message& in, Reject want, F mutate) {
   Buffer buf{};
-  const EncodeResult e = encode(in, 1, buf);
+  const EncodeResult e = encode(in, 1, {}, kDefaultKey, buf);
   ASSERT_TRUE(e.ok());
   std::size_t n = e.bytes;
   mutate(buf, n);
-  const std::size_t body = n - kCrcBytes;
-  const std::uint16_t crc = crc16_ccitt(std::span<const std::uint8_t>(buf.data(), body));
-  buf[body] = static_cast<std::uint8_t>(crc & 0xFF);
-  buf[body + 1] = static_cast<std::uint8_t>(crc >> 8);
+  seal(std::span<std::uint8_t>(buf.data(), n), kDefaultKey);
   Message out = hal::ResetCommand{0xABCD};
-  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), n), out);
+  const DecodeResult d = decode(std::span<const std::uint8_t>(buf.data(), n), kDefaultKey, out);
   EXPECT_EQ(d.reject, want) << to_string(d.reject);
   ASSERT_TRUE(std::holds_alternative<hal::ResetCommand>(out));
 }

@@ -224,6 +224,21 @@ void run(const RunArgs& a) {
                            {"device_error", hex16(f.device_error)},
                            {"time_s", f.time_s}});
   }
+  {
+    // The authenticated host link as both ends count it (docs/can-protocol.md, host link security).
+    const auto& host = session->host();
+    const gk::hal::HostLinkAuth fw_auth = session->firmware().host_endpoint().auth();
+    j["host_link"] = {{"session", fw_auth.session},
+                      {"host_counter", fw_auth.host_counter},
+                      {"firmware_rejected", {{"bad_mac", fw_auth.bad_mac},
+                                             {"stale_counter", fw_auth.stale_counter},
+                                             {"wrong_session", fw_auth.wrong_session}}},
+                      {"heartbeats_sent", host.counters().heartbeats_sent},
+                      {"commands_sent", host.counters().commands_sent},
+                      {"host_rejected", {{"bad_mac", host.counters().bad_mac},
+                                         {"stale_counter", host.counters().stale_counter},
+                                         {"wrong_session", host.counters().wrong_session}}}};
+  }
   j["lift_height_m"] = r.lift_height_m;
   j["final_rise_m"] = r.final_rise_m;
   j["reported_lift_height_m"] = r.reported_lift_height_m;

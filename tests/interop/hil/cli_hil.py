@@ -74,6 +74,11 @@ def main():
         check(r["heap_allocations_after_configure"] == 0, "no heap allocation in any firmware tick")
         check(r["ticks"] > 5000 and r["real_time_factor"] > 0, f"{r['ticks']} ticks at rtf {r['real_time_factor']:.2f}")
         check(r["reserved_faults"] == [], "no fault kind is reserved any more")
+        hl = r["host_link"]
+        check(hl["session"] != 0 and hl["heartbeats_sent"] > 30 and hl["host_counter"] >= hl["heartbeats_sent"] - 1,
+              f"run JSON: the authenticated host link with Heartbeats ({hl})")
+        check(all(v == 0 for v in list(hl["firmware_rejected"].values()) + list(hl["host_rejected"].values())),
+              "run JSON: nothing refused on either side")
         line = re.compile(r"^\(\d+\.\d{6}\) (arm|tool|host|hand) [0-9A-F]{3,8}#[0-9A-F]*$")
         for bus in ("arm", "tool", "host"):
             path = r["bus_logs"].get(bus, "")
@@ -92,6 +97,17 @@ def main():
     bad_input([gripkit, "grasp", "--bus", "host=udp://10.0.0.1:5", "--pose", pose, "--width", "0.05", "--json", "/dev/null"],
               "grasp: not a multicast group")
     bad_input([gripkit, "grasp", "--bus", host, "--pose", pose, "--json", "/dev/null"], "grasp: missing --width")
+    with tempfile.TemporaryDirectory() as d:
+        short_key = os.path.join(d, "short-key.json")
+        open(short_key, "w").write('{"host": {"key": "0123456789abcdef"}}')
+        bad_input([gripkit, "grasp", "--bus", host, "--pose", pose, "--width", "0.05", "--json", "/dev/null", "--config",
+                   short_key], "grasp: a host.key that is not 32 hex digits")
+        rc, _, err = run(gripkit, "grasp", "--bus", host, "--pose", pose, "--width", "0.05", "--json", "/dev/null",
+                         "--config", short_key)
+        check("host.key" in err and "0123456789abcdef" not in err, "the key error names host.key and does not echo it")
+        bad_input([fw, "--udp", "--config", short_key], "fw: a host.key that is not 32 hex digits")
+    rc, out, _ = run(gripkit, "grasp", "--help")
+    check(rc == 0 and "--config" in out and "host.key" in out, "grasp --help describes --config")
     # gripkit-fw: bad input.
     bad_input([fw], "fw: no buses")
     bad_input([fw, "--bus", "wheel=udp://239.74.163.2:43113"], "fw: unknown bus name")

@@ -3,7 +3,7 @@
 thread) and gripkit grasp (the host) as separate processes on the UDP multicast buses.
 
 Run inside tests/support/netns.sh (multicast never leaves the namespace).
-Usage: rt_hil.py pick|kill-sim GRIPKIT_SIM GRIPKIT_FW GRIPKIT SOURCE_DIR
+Usage: rt_hil.py pick|kill-sim|kill-fw GRIPKIT_SIM GRIPKIT_FW GRIPKIT SOURCE_DIR
 
 pick      gripkit grasp commands the pick-box grasp; the outcome is stable with the box lifted; gripkit-fw
           shuts down cleanly on SIGTERM (exit 0, final timing figures).
@@ -11,6 +11,8 @@ kill-sim  the simulator is killed (SIGKILL) during the lift: the firmware report
           link, sends no new motion (python-can watches the arm and tool buses: every CSP target held, no SMP
           motion command, so the gripper keeps its grip), keeps running, refuses to move on a reset while
           the devices are gone, and exits cleanly on SIGTERM.
+kill-fw   the firmware is killed (SIGKILL) during the grasp: gripkit grasp exits 1 about 1 s after the last
+          StatusReport with the one line "grasp: firmware silent for 1.0 s" and outcome firmware-lost.
 Every wait is bounded; each mode finishes in well under 90 s.
 """
 import json
@@ -209,14 +211,39 @@ def mode_kill_sim(sim_exe, fw_exe, gripkit, src, tmp):
     check(fw_rc == 0, f"gripkit-fw shut down cleanly on SIGTERM (exit {fw_rc})")
 
 
+def mode_kill_fw(sim_exe, fw_exe, gripkit, src, tmp):
+    sim, fw = start_cell(sim_exe, fw_exe, src)
+    try:
+        out = os.path.join(tmp, "grasp.json")
+        g = grasp(gripkit, out)
+        check(fw.wait_line("sequencer pre-grasp", 40) is not None, "the grasp started")
+        fw.p.send_signal(signal.SIGKILL)
+        fw.p.wait(timeout=5)
+        killed_at = time.monotonic()
+        print("fw killed", flush=True)
+        rc = g.p.wait(timeout=max(1.0, DEADLINE - time.monotonic()))
+        took = time.monotonic() - killed_at
+        print(g.text())
+        check(rc == 1, f"gripkit grasp exits 1 when the firmware falls silent (got {rc})")
+        check(0.9 <= took <= 2.5, f"within about 1 s of the firmware's last status ({took:.2f} s after the kill)")
+        check("grasp: firmware silent for 1.0 s" in g.text(), "one line names the silence")
+        r = json.load(open(out))
+        check(r["outcome"] == "firmware-lost", f"outcome firmware-lost (got {r['outcome']})")
+    finally:
+        fw.stop(signal.SIGKILL)
+        sim.stop(signal.SIGTERM)
+        print(sim.text())
+
+
 def main():
-    if len(sys.argv) != 6 or sys.argv[1] not in ("pick", "kill-sim"):
+    modes = {"pick": mode_pick, "kill-sim": mode_kill_sim, "kill-fw": mode_kill_fw}
+    if len(sys.argv) != 6 or sys.argv[1] not in modes:
         print(__doc__, file=sys.stderr)
         return 2
     mode, sim_exe, fw_exe, gripkit, src = sys.argv[1:]
     with tempfile.TemporaryDirectory() as tmp:
         try:
-            (mode_pick if mode == "pick" else mode_kill_sim)(sim_exe, fw_exe, gripkit, src, tmp)
+            modes[mode](sim_exe, fw_exe, gripkit, src, tmp)
         except Failed as e:
             print("FAILED:", e, flush=True)
             return 1

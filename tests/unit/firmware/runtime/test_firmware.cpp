@@ -42,6 +42,7 @@ struct Rig {
     host_bus.add_device(host);
     for (BusFixture* b : {&arm_bus, &tool_bus, &host_bus}) b->set_recording(false);
     host.keep = false;
+    host.heartbeat_period = ms(100);  // feeds the host watchdog (host.watchdog_ms, 500 ms by default)
     fw = std::make_unique<Firmware>();
   }
 
@@ -341,6 +342,7 @@ struct HandRig {
     host_bus.add_device(host);
     for (BusFixture* b : {&arm_bus, &hand_bus, &tool_bus, &host_bus}) b->set_recording(false);
     host.keep = false;
+    host.heartbeat_period = ms(100);  // feeds the host watchdog (host.watchdog_ms, 500 ms by default)
     hand.record = false;
     hand.tip[2].contact = true;
     hand.tip[2].u_m = 0.003;

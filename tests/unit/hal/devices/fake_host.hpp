@@ -4,6 +4,7 @@
 // (and authenticates) what the firmware sends. With `keep` false it only counts and
 // keeps the last report (no allocation per message).
 
+#include <array>
 #include <cstdint>
 #include <variant>
 #include <vector>
@@ -32,6 +33,9 @@ class FakeHost final : public FakeDevice {
   std::uint32_t session = 0;         // the endpoint's default session
   std::uint32_t counter = 0;         // last counter used
   std::uint32_t bad_mac = 0;         // firmware messages that failed authentication
+  DurationNs heartbeat_period = 0;   // > 0: a Heartbeat whenever nothing is queued and nothing was sent for
+                                     // this long (as a real host does; allocation-free)
+  std::uint32_t heartbeats = 0;      // Heartbeats sent
   bool keep = true;                  // keep every decoded message in `received`
   std::vector<hl::Message> received;
   hl::Message last;                  // the last decoded message
@@ -85,6 +89,12 @@ class FakeHost final : public FakeDevice {
       link_.send(pending_.front().data(), pending_.front().size());
       pending_.erase(pending_.begin());
       not_before_.erase(not_before_.begin());
+      last_send_ = now;
+    } else if (!link_.sender().busy() && pending_.empty() && heartbeat_period > 0 &&
+               (heartbeats == 0 || now - last_send_ >= heartbeat_period)) {
+      const hl::EncodeResult e = hl::encode(hal::Heartbeat{}, seq_++, {session, ++counter}, key, heartbeat_);
+      if (e.ok() && link_.send(heartbeat_.data(), e.bytes) == Status::kOk) ++heartbeats;
+      last_send_ = now;
     }
     for (int i = 0; i < 64; ++i) {
       if (!have_frame_ && !link_.poll(now, frame_)) break;
@@ -102,6 +112,8 @@ class FakeHost final : public FakeDevice {
   BusFixture& fx_;
   tp::Endpoint link_;
   std::uint16_t seq_ = 0;
+  TimeNs last_send_ = 0;
+  std::array<std::uint8_t, hl::kMaxMessageBytes> heartbeat_{};
   std::vector<std::vector<std::uint8_t>> pending_;
   std::vector<TimeNs> not_before_;
   CanFrame frame_;

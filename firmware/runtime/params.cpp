@@ -109,7 +109,7 @@ constexpr ParamDesc kTable[] = {
     GK_PARAM(host.enabled, "", 0, 1, "serve the host link on the host bus"),
     GK_PARAM(host.rx_id, "", 0, 0x7FF, "ISO-TP id host -> firmware"),
     GK_PARAM(host.tx_id, "", 0, 0x7FF, "ISO-TP id firmware -> host"),
-    GK_PARAM(host.status_rate_hz, "Hz", 1, 100, "Status and Telemetry rate"),
+    GK_PARAM(host.status_rate_hz, "Hz", 5, 100, "Status and Telemetry rate (hosts call 1 s without a status a lost firmware)"),
     GK_PARAM(host.watchdog_ms, "ms", 0, 60000, "host silence that latches a fault (0 = off)"),
     GK_PARAM(host.key, "", 0, 255, "128-bit host-link key, 32 hex digits (the default is public)"),
     GK_PARAM(host.boot_nonce, "", 0, 2147483647, "this boot's host-link session; must differ per boot"),

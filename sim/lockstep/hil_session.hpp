@@ -3,7 +3,10 @@
 // (firmware_in_loop.hpp) and a host script that commands it over the host link as a real host would.
 // `gripkit run` and the tests in tests/hil drive it.
 //
-// Host script (HostLinkClient on the host bus; only what arrives over the link is used):
+// Host script (HostLinkClient on the host bus, keyed with params.host.key; only what arrives over the
+// link is used; from the first StatusReport on the client authenticates every command under the
+// firmware's session and sends a Heartbeat every 100 ms; the firmware's boot nonce derives from the
+// seed, with_boot_nonce()):
 //   1. wait for the firmware's first StatusReport, then for Telemetry with arm positions (the drives
 //      stream TPDOs: bring-up done), at most reset_fallback_s;
 //   2. send a ResetCommand (the firmware moves nothing before a first reset), wait reset_wait_s;

@@ -98,7 +98,8 @@ void HostLinkClient::on_message(const hl::Message& m, const hl::Header& h, TimeN
     report_counter_ = 0;
     ++counters_.sessions;
   }
-  if (!has_session_ || h.freshness.session != session_) {
+  if (!has_session_) return;  // joined mid-stream: nothing is trusted before the first StatusReport
+  if (h.freshness.session != session_) {
     ++counters_.wrong_session;
     return;
   }

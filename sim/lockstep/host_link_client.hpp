@@ -16,8 +16,8 @@
 // firmware's session; each is then sealed at the start of its transfer with that session and the next
 // counter (continuing above the StatusReport's host_counter, so a second host process, or this one after
 // a firmware reboot, carries on where the firmware is). A StatusReport of another session means the
-// firmware rebooted: the client adopts it. Reports with a bad MAC, another session or a counter not above
-// the last one are dropped and counted.
+// firmware rebooted: the client adopts it. Reports before the first StatusReport are dropped; reports
+// with a bad MAC, another session or a counter not above the last one are dropped and counted.
 // Heartbeat: once a session is known, a Heartbeat goes out whenever no transfer has started for
 // heartbeat_period_ns (the firmware's host watchdog). set_muted(true) stops every transfer from starting
 // (commands stay queued, no Heartbeats) while ISO-TP flow control still answers: a host whose application

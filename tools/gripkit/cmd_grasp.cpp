@@ -60,7 +60,7 @@ struct GraspArgs {
   std::string config;  // cell configuration (host.key)
 };
 
-constexpr double kFirmwareSilentS = 1.0;  // StatusReports come at host.status_rate_hz (30 Hz by default)
+constexpr double kFirmwareSilentS = 1.0;  // StatusReports come at host.status_rate_hz: 30 Hz by default, 5 Hz at least
 
 std::vector<double> parse_numbers(const std::string& s, std::size_t n, const char* what) {
   std::vector<double> out;
@@ -294,6 +294,10 @@ void run(const GraspArgs& a) {
     char line[64];
     std::snprintf(line, sizeof line, "grasp: firmware silent for %.1f s", kFirmwareSilentS);
     throw Failure(line);
+  }
+  if (!saw_firmware && host.counters().bad_mac > 0) {
+    throw Failure("grasp: " + std::to_string(host.counters().bad_mac) +
+                  " firmware message(s) on " + uri + " failed authentication: host.key differs from the firmware's");
   }
   if (!saw_firmware) throw Failure("grasp: no firmware answered on " + uri + " within " + std::to_string(a.timeout) + " s");
   if (!final) throw Failure("grasp: no final outcome within " + std::to_string(a.timeout) + " s");

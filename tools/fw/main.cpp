@@ -353,6 +353,12 @@ int main(int argc, char** argv) {
   std::printf("gripkit-fw: stopped after %.3f s; safety %s, %zu fault(s) latched, sequencer %s\n",
               gk::to_seconds(gk::hal::monotonic_ns() - loop.t0), gk::fw::to_string(fw.topics().safety.latest().state),
               fw.topics().safety.latest().latched.size(), gk::fw::to_string(fw.topics().sequencer.latest().phase));
+  const gk::hal::HostLinkAuth auth = fw.host_endpoint().auth();
+  if (params.host.enabled) {
+    std::printf("gripkit-fw: host link session %08x, last host counter %u; refused: bad MAC %u, stale counter %u, "
+                "wrong session %u\n",
+                auth.session, auth.host_counter, auth.bad_mac, auth.stale_counter, auth.wrong_session);
+  }
   if (stats) {
     print_timing(final_stats, "gripkit-fw: timing:");
     for (std::size_t i = 0; i < ex.module_count(); ++i) {
@@ -380,6 +386,11 @@ int main(int argc, char** argv) {
       j["modules"].push_back({{"name", e.module->name()}, {"runs", e.runs}, {"p50_us", us(e.cost.percentile_ns(0.5))},
                               {"p99_us", us(e.cost.percentile_ns(0.99))}, {"max_us", us(e.cost.max_ns())}});
     }
+    j["host_link"] = {{"session", auth.session},
+                      {"host_counter", auth.host_counter},
+                      {"rejected", {{"bad_mac", auth.bad_mac},
+                                    {"stale_counter", auth.stale_counter},
+                                    {"wrong_session", auth.wrong_session}}}};
     const auto& safety = fw.topics().safety.latest();
     j["safety"] = gk::fw::to_string(safety.state);
     j["faults"] = json::array();

@@ -10,6 +10,7 @@
 // arguments, no --config, or refused parameters (one line naming the problem).
 #include <CLI/CLI.hpp>
 #include <signal.h>
+#include <sys/random.h>
 #include <time.h>
 
 #include <algorithm>
@@ -218,6 +219,20 @@ int main(int argc, char** argv) {
     }
     params.executive.base_rate_hz = static_cast<std::int32_t>(1'000'000 / *period_us);
   }
+  // This boot's host-link session: a fresh random value unless the file fixes one (host.boot_nonce), so
+  // host commands recorded during an earlier run are refused (docs/can-protocol.md).
+  if (params.host.boot_nonce == 0) {
+    std::uint32_t nonce = 0;
+    for (int tries = 0; nonce == 0 && tries < 8; ++tries) {
+      if (getrandom(&nonce, sizeof nonce, 0) != static_cast<ssize_t>(sizeof nonce)) nonce = 0;
+      nonce &= 0x7FFFFFFFu;
+    }
+    if (nonce == 0) {
+      std::fprintf(stderr, "gripkit-fw: cannot draw a boot nonce (getrandom failed); set host.boot_nonce\n");
+      return 1;
+    }
+    params.host.boot_nonce = static_cast<std::int32_t>(nonce);
+  }
   const gk::fw::ParamError perr = gk::fw::validate(params);
   if (!perr.ok()) {
     return usage_error(std::string("parameters refused: ") + perr.field +
@@ -350,6 +365,12 @@ int main(int argc, char** argv) {
   std::printf("gripkit-fw: stopped after %.3f s; safety %s, %zu fault(s) latched, sequencer %s\n",
               gk::to_seconds(gk::hal::monotonic_ns() - loop.t0), gk::fw::to_string(fw.topics().safety.latest().state),
               fw.topics().safety.latest().latched.size(), gk::fw::to_string(fw.topics().sequencer.latest().phase));
+  const gk::hal::HostLinkAuth auth = fw.host_endpoint().auth();
+  if (params.host.enabled) {
+    std::printf("gripkit-fw: host link session %08x, last host counter %u; refused: bad MAC %u, stale counter %u, "
+                "wrong session %u\n",
+                auth.session, auth.host_counter, auth.bad_mac, auth.stale_counter, auth.wrong_session);
+  }
   if (stats) {
     print_timing(final_stats, "gripkit-fw: timing:");
     for (std::size_t i = 0; i < ex.module_count(); ++i) {
@@ -377,6 +398,11 @@ int main(int argc, char** argv) {
       j["modules"].push_back({{"name", e.module->name()}, {"runs", e.runs}, {"p50_us", us(e.cost.percentile_ns(0.5))},
                               {"p99_us", us(e.cost.percentile_ns(0.99))}, {"max_us", us(e.cost.max_ns())}});
     }
+    j["host_link"] = {{"session", auth.session},
+                      {"host_counter", auth.host_counter},
+                      {"rejected", {{"bad_mac", auth.bad_mac},
+                                    {"stale_counter", auth.stale_counter},
+                                    {"wrong_session", auth.wrong_session}}}};
     const auto& safety = fw.topics().safety.latest();
     j["safety"] = gk::fw::to_string(safety.state);
     j["faults"] = json::array();

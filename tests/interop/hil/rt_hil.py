@@ -12,8 +12,9 @@ kill-sim  the simulator is killed (SIGKILL) during the lift: the firmware report
           motion command, so the gripper keeps its grip), keeps running, refuses to move on a reset while
           the devices are gone, and exits cleanly on SIGTERM.
 kill-fw   the firmware is killed (SIGKILL) during the lift: every drive's heartbeat consumer stops it by itself
-          (EMCY 0x8130 from all six within 3 x the master heartbeat period), and gripkit grasp reports the
-          dead firmware within 1 s (exit 1, outcome firmware-lost).
+          (EMCY 0x8130 from all six within 3 x the master heartbeat period), and gripkit grasp exits 1 about
+          1 s after the last StatusReport with the line "grasp: firmware silent for 1.0 s" (outcome
+          firmware-lost).
 restart-sim  the simulator is killed during the lift and started again 2 s later (every device reboots): with
           the faults latched the firmware energises no drive (no Switch On / Enable Operation, no drive
           Operation Enabled); the next gripkit grasp resets, and the same pick succeeds.
@@ -252,7 +253,9 @@ def mode_kill_fw(sim_exe, fw_exe, gripkit, src, tmp):
         print(g.text())
         r = json.load(open(out))
         check(rc == 1 and r["outcome"] == "firmware-lost", f"gripkit grasp: firmware-lost, exit 1 (got {r['outcome']}, {rc})")
-        check(grasp_done < 1.5, f"gripkit grasp noticed the dead firmware {grasp_done:.2f} s after the kill")
+        check(grasp_done < 2.0, f"gripkit grasp noticed the dead firmware {grasp_done:.2f} s after the kill "
+              "(1 s after its last status)")
+        check("grasp: firmware silent for 1.0 s" in g.text(), "one line names the silence")
     finally:
         if arm is not None:
             arm.shutdown()

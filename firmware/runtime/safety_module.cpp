@@ -52,7 +52,8 @@ Status SafetyModule::configure(const SafetyConfig& config, const SafetyDevices& 
 
 void SafetyModule::watch_grasp_outcome(TimeNs now, std::size_t latched) {
   const SequencerOutput& seq = topics_->sequencer.latest();
-  if (seq.outcome != GraspOutcome::kNone && seq.command_id != 0 && seq.command_id != outcome_seen_id_) {
+  const bool final = seq.outcome != GraspOutcome::kNone && seq.outcome != GraspOutcome::kRunning;
+  if (final && seq.command_id != 0 && seq.command_id != outcome_seen_id_) {
     outcome_seen_id_ = seq.command_id;
     const std::uint8_t index = grasp_failure_index(seq.reason);
     if (index != 0 && latched == 0) {

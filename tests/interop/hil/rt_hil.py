@@ -278,19 +278,24 @@ def mode_restart_sim(sim_exe, fw_exe, gripkit, src, tmp):
         arm = can.Bus(interface="udp_multicast", channel=GROUP, port=ARM_PORT)
         sim = start_sim(sim_exe)
         started = time.monotonic()
-        energising, enabled, rpdos = set(), set(), 0
+        # RPDOs count from the node's NMT Start on: before it the firmware still sends the controlword it held
+        # while the drives were gone, and a pre-operational drive ignores PDOs.
+        energising, enabled, rpdos, started_nodes = set(), set(), 0, set()
         while time.monotonic() < started + 4.0:
             m = arm.recv(timeout=0.05)
             if m is None or m.is_error_frame or len(m.data) < 2:
                 continue
             word = struct.unpack_from("<H", bytes(m.data))[0]
-            if 0x203 <= m.arbitration_id <= 0x208:
+            if m.arbitration_id == 0x000 and m.data[0] == 0x01:
+                started_nodes.update(DRIVE_NODES if m.data[1] == 0 else {m.data[1]})
+            elif 0x203 <= m.arbitration_id <= 0x208 and m.arbitration_id - 0x200 in started_nodes:
                 rpdos += 1
                 if word in (0x07, 0x0F):
                     energising.add(m.arbitration_id - 0x200)
             elif 0x183 <= m.arbitration_id <= 0x188 and (word & 0x6F) == 0x27:
                 enabled.add(m.arbitration_id - 0x180)
-        check(rpdos > 0, f"the firmware brought the rebooted drives up to cyclic exchange ({rpdos} RPDOs in 4 s)")
+        check(started_nodes == set(DRIVE_NODES), f"the firmware started every rebooted drive again ({sorted(started_nodes)})")
+        check(rpdos > 0, f"and exchanges PDOs with them ({rpdos} RPDOs after the starts)")
         check(not energising, f"no Switch On / Enable Operation to a rebooted drive before a reset ({sorted(energising)})")
         check(not enabled, f"no drive Operation Enabled before a reset ({sorted(enabled)})")
         arm.shutdown()

@@ -1,4 +1,10 @@
 # Tests mirror the tree. Each sub-folder registers its own executables with gk_test().
+# Build targets that build a group of test executables only (the sanitizer stages of tools/bootstrap):
+#   gk_tests_unit, gk_tests_hil, gk_tests_interop   every gk_test() under tests/unit, tests/hil, tests/interop
+#   gk_tests_threads                                  the tests labelled `threads` (code that runs threads)
+foreach(group unit hil interop threads)
+  add_custom_target(gk_tests_${group})
+endforeach()
 add_subdirectory(support)
 file(GLOB_RECURSE GK_TEST_LISTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS */CMakeLists.txt)
 list(SORT GK_TEST_LISTS)

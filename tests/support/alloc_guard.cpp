@@ -2,14 +2,16 @@
 
 #include <Eigen/Core>
 #include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cerrno>
+#include <cstddef>
 
-#if defined(__SANITIZE_ADDRESS__)
-#define GK_ASAN 1
+// A sanitizer that owns the allocator (see the header): count through its hook, replace nothing.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(__SANITIZE_HWADDRESS__)
+#define GK_SANITIZER_ALLOCATOR 1
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define GK_ASAN 1
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer) || \
+    __has_feature(hwaddress_sanitizer)
+#define GK_SANITIZER_ALLOCATOR 1
 #endif
 #endif
 
@@ -21,11 +23,24 @@ inline void note() {
 }
 }  // namespace
 
-#ifndef GK_ASAN
+#ifdef GK_SANITIZER_ALLOCATOR
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                          void (*free_hook)(const volatile void*));
+namespace {
+void on_malloc(const volatile void*, std::size_t) { note(); }
+void on_free(const volatile void*) {}
+bool install_hook() {
+  static const bool installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free) != 0;
+  return installed;
+}
+[[maybe_unused]] const bool g_hook_at_startup = install_hook();
+}  // namespace
+#else
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
 void* malloc(std::size_t n) {
   note();
   return __libc_malloc(n);
@@ -38,19 +53,24 @@ void* realloc(void* p, std::size_t n) {
   note();
   return __libc_realloc(p, n);
 }
-}
-// operator new goes through malloc and is counted there.
-#else
-void* operator new(std::size_t n) {
+// The aligned allocators (libstdc++'s aligned operator new uses aligned_alloc). glibc's free releases all.
+void* memalign(std::size_t alignment, std::size_t n) {
   note();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_memalign(alignment, n);
 }
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  note();
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  if (alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) return EINVAL;
+  note();
+  void* p = __libc_memalign(alignment, n);
+  if (p == nullptr) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}
 #endif
 
 namespace gk::test {
@@ -58,10 +78,19 @@ namespace gk::test {
 std::uint64_t armed_allocations() { return g_count.load(); }
 
 bool malloc_is_counted() {
-#ifdef GK_ASAN
-  return false;
+#ifdef GK_SANITIZER_ALLOCATOR
+  return install_hook();
 #else
   return true;
+#endif
+}
+
+const char* counting_method() {
+  if (!malloc_is_counted()) return "not counted";
+#ifdef GK_SANITIZER_ALLOCATOR
+  return "sanitizer allocator hook";
+#else
+  return "malloc interposed";
 #endif
 }
 

@@ -23,7 +23,9 @@ add_executable(test_backend_udp_bus test_udp_bus.cpp)
 target_link_libraries(test_backend_udp_bus PRIVATE gk_backend_udp gk_backends gk_test_support GTest::gtest GTest::gtest_main)
 gk_warnings(test_backend_udp_bus)
 add_test(NAME backend.udp.bus COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns.sh $<TARGET_FILE:test_backend_udp_bus>)
-set_tests_properties(backend.udp.bus PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60 LABELS netns)
+set_tests_properties(backend.udp.bus PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60 LABELS "unit;netns;threads")
+add_dependencies(gk_tests_unit test_backend_udp_bus)
+add_dependencies(gk_tests_threads test_backend_udp_bus)
 
 # Decoder as a filter program, for the differential test against python-can (tests/interop/can).
 add_executable(udp_datagram_decoder udp_datagram_decoder.cpp)

@@ -158,6 +158,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
 
   sim::SimulatorOptions so;
   so.seed = o.seed;
+  so.log_dir = o.log_dir;
   sim::Simulator simulator(s, so);
   sim::FirmwareInLoop loop(simulator, sim::firmware_params_for(s, o.params));
   loop.set_hooks(o.hooks);

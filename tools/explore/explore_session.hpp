@@ -54,6 +54,7 @@ struct ExploreRunOptions {
   bool kinematic_prior = false;
   std::uint32_t prior_steps = 2000;        // the kinematic prior's budget
   sim::FirmwareTickHooks* hooks = nullptr;
+  std::string log_dir;                     // kFirmware: every bus as a candump -L log DIR/<bus>.log (empty: none)
   std::function<void(const std::string&)> progress;  // one line each
   double progress_s = 1.0;                 // virtual seconds between progress lines
 };

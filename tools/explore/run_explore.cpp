@@ -54,6 +54,10 @@ void run_explore(const sim::Scenario& scenario, const fw::Params& params, const 
   o.kinematic_prior = cli().prior == "kinematic";
   o.duration_s = args.duration_s;
   o.hooks = hooks;
+  if (!args.log_dir.empty() && o.mode == ExploreMode::kKinematic) {
+    throw tools::UsageError("run: --log-dir needs --explore-mode firmware (the kinematic explorer has no buses)");
+  }
+  o.log_dir = args.log_dir;
   o.progress_s = args.progress_s;
   if (!args.quiet && args.progress_s > 0.0) {
     o.progress = [](const std::string& line) {

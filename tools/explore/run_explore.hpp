@@ -32,6 +32,7 @@ struct RunExploreArgs {
   std::optional<double> duration_s;
   double progress_s = 1.0;
   bool quiet = false;
+  std::string log_dir;  // --log-dir: the buses as candump -L logs (firmware mode; kinematic mode has no buses)
 };
 
 // True when `gripkit run` should run this scenario as an exploration.

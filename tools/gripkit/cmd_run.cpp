@@ -170,7 +170,7 @@ void run(const RunArgs& a) {
   AllocationCounter allocations;
   opt.hooks = &allocations;
   if (gk::explore::runs_exploration(scenario)) {  // issue 7: tactile exploration (tools/explore/run_explore.hpp)
-    return gk::explore::run_explore(scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet},
+    return gk::explore::run_explore(scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet, a.log_dir},
                                     &allocations, [&allocations] { return allocations.count(); });
   }
 

@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <set>
+#include <unistd.h>
 
 #include "firmware/runtime/config/config_loader.hpp"
+#include "hal/protocol/candump.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "tests/support/alloc_guard.hpp"
 #include "tools/explore/explore_report.hpp"
@@ -182,6 +186,40 @@ TEST(HilExploreHost, FirmwareExplorationOfTheCartonAloneGivesSideContactsAndAVal
   EXPECT_GE(a.score, 4.0);
   EXPECT_NEAR(a.width_m, 0.06, 0.006);
   EXPECT_EQ(allocations.count(), 0u);
+}
+
+TEST(HilExploreHost, LogDirWritesEveryBusAsACandumpLog) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("gk_explore_logs_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const sim::Scenario s = sim::load_scenario_file(kSource + "/config/scenarios/explore-sphere.json");
+  AllocationCounter allocations;
+  ExploreRunOptions o = cell_options(&allocations);
+  o.duration_s = 1.5;  // bring-up and the first exploration steps
+  o.log_dir = (dir / "logs").string();
+  const ExploreRunResult r = run_exploration(s, o);
+  EXPECT_GT(r.firmware_ticks, 0u);
+  for (const char* bus : {"arm", "hand", "tool", "host"}) {
+    std::ifstream in(dir / "logs" / (std::string(bus) + ".log"));
+    ASSERT_TRUE(in) << bus;
+    std::string line;
+    std::size_t lines = 0;
+    TimeNs last = 0;
+    while (std::getline(in, line)) {
+      proto::LogLine l;
+      ASSERT_EQ(proto::parse_log_line(line, l), Status::kOk) << bus << ": " << line;
+      EXPECT_STREQ(l.iface, bus);
+      EXPECT_GE(l.frame.timestamp_ns, last) << line;
+      last = l.frame.timestamp_ns;
+      ++lines;
+    }
+    // The arm and the hand are driven every cycle; the host link carries at least the hand's reports.
+    if (std::string(bus) != "tool") {
+      EXPECT_GE(lines, 10u) << bus;
+    }
+  }
+  EXPECT_EQ(allocations.count(), 0u);
+  fs::remove_all(dir);
 }
 
 }  // namespace

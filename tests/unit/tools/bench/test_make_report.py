@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""tools/bench/report/make_report.py: the report carries the JSON's figures, leaves out what was not
-measured, and refuses inputs that are not gripkit bench JSON (exit 2)."""
+"""tools/bench/report/make_report.py: the report carries the JSON's figures (and a fuzz campaign's), leaves out
+what was not measured, and refuses inputs that are not gripkit bench JSON (exit 2)."""
 import json
 import os
 import subprocess
@@ -94,6 +94,20 @@ class MakeReport(unittest.TestCase):
         self.assertIn("Not measured in this report: loop, tick, plant", r.stdout)
         self.assertNotIn("## 1. Loop", r.stdout)
         self.assertIn("## 3. CAN bus", r.stdout)
+
+    def test_fuzz_campaign_section(self):
+        r = run(fixture("bus"), fixture("fuzz"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        md = r.stdout
+        self.assertIn("## 5. Fuzz campaign", md)
+        z = json.load(open(fixture("fuzz")))
+        self.assertIn(f"--seconds {z['seconds_per_target']}", md)
+        for t in z["targets"]:
+            self.assertIn(f"| `fuzz_{t['target']}` | {t['executions']} | {t['exec_per_s']} | {t['cov']} | {t['ft']} |", md)
+        self.assertNotIn("## 5. Fuzz campaign", run(fixture("bus")).stdout)
+        alone = run(fixture("fuzz"))
+        self.assertEqual(alone.returncode, 2)
+        self.assertTrue(alone.stderr.startswith("make_report.py: "), alone.stderr)
 
     def test_refuses_what_is_not_a_bench_json(self):
         with tempfile.TemporaryDirectory() as d:

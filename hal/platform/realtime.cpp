@@ -8,6 +8,15 @@
 #include <cstdio>
 #include <cstring>
 
+// ASan, TSan and MSan reserve terabytes of shadow memory; mlockall would try to fault all of it in.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define GK_SANITIZER_SHADOW 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define GK_SANITIZER_SHADOW 1
+#endif
+#endif
+
 namespace gk::hal {
 namespace {
 
@@ -19,6 +28,10 @@ void append(RealtimeReport& r, const char* what) {
 }  // namespace
 
 void lock_process_memory(RealtimeReport& report) {
+#ifdef GK_SANITIZER_SHADOW
+  append(report, "memory not locked: sanitizer build (its shadow memory cannot be locked)");
+  return;
+#endif
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     report.memory_locked = true;
     return;

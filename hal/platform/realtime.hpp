@@ -25,7 +25,8 @@ struct RealtimeReport {
   bool ok() const { return warning[0] == '\0'; }
 };
 
-// Locks the process's memory (all threads). Call once, early.
+// Locks the process's memory (all threads). Call once, early. Sanitizer builds (ASan, TSan, MSan) skip it
+// and say so in `report`: mlockall would fault in the sanitizer's whole shadow reservation.
 void lock_process_memory(RealtimeReport& report);
 // Makes the calling thread SCHED_FIFO at `priority` and pins it. Fills `report`.
 void make_current_thread_realtime(const RealtimeRequest& request, RealtimeReport& report);

@@ -619,7 +619,9 @@ def section_fuzz(z):
     load = m.get("load_average", [0, 0, 0])
     rows = []
     for t in z["targets"]:
-        rows.append([f"`fuzz_{t['target']}`", num(t["executions"]), num(t["exec_per_s"]), num(t["cov"]), num(t["ft"]),
+        def grown(k):
+            return f"{num(t[k + '_start'])} → {num(t[k])}" if t.get(k + "_start") is not None else num(t[k])
+        rows.append([f"`fuzz_{t['target']}`", num(t["executions"]), num(t["exec_per_s"]), grown("cov"), grown("ft"),
                      f"{t['seed_inputs']} / {t['seed_bytes'] / 1024:.1f}", f"{t['corpus_inputs']} / {t['corpus_bytes'] / 1024:.1f}",
                      "**crash**" if t["crashed"] else "none"])
     return "\n".join([
@@ -636,8 +638,9 @@ def section_fuzz(z):
         "",
         "The targets are the `fuzz` preset's: clang, `-O0 -g` (Debug) with ASan and UBSan, so exec/s is that of a "
         "checked build on a shared CPU, not the parsers' speed. *cov* counts covered edges and *ft* libFuzzer's "
-        "features (edges with hit counts); a run that adds few of either over its seeds means the seed corpus "
-        "already reaches what the target can reach in that time."])
+        "features (edges with hit counts), after loading the seeds → at the end when the JSON has both; a run "
+        "that adds few of either over its seeds means the seed corpus already reaches what the target can reach "
+        "in that time."])
 
 
 def main():

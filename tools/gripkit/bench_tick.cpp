@@ -204,8 +204,7 @@ void run_bench_tick(const TickOptions& o) {
   out["config"] = {{"ticks", o.ticks},
                    {"cost_clock", "CLOCK_MONOTONIC through fw::TimeSource (the executive's cost hook)"},
                    {"percentiles", "fw::CostStats: upper edge of a log-linear bucket (8 per octave: within 12.5%)"},
-                   {"allocation_counting", test::malloc_is_counted() ? "malloc interposed, armed around every Firmware::tick"
-                                                                     : "operator new only (sanitizer build)"}};
+                   {"allocation_counting", std::string(test::counting_method()) + ", armed around every Firmware::tick"}};
   out["load_before"] = load_snapshot();
   json configs = json::array();
   json points = json::array();

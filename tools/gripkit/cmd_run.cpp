@@ -234,8 +234,7 @@ void run(const RunArgs& a) {
   j["real_time_factor"] = r.real_time_factor;
   j["plant_wall_s"] = r.plant_wall_s;
   j["heap_allocations_after_configure"] = allocations.count();
-  j["allocation_counting"] = gk::test::malloc_is_counted() ? "malloc interposed, armed around every Firmware::tick"
-                                                           : "operator new only (sanitizer build)";
+  j["allocation_counting"] = std::string(gk::test::counting_method()) + ", armed around every Firmware::tick";
   j["tick_cost_us"] = {{"p50", static_cast<double>(cost.percentile_ns(0.5)) * 1e-3},
                        {"p99", static_cast<double>(cost.percentile_ns(0.99)) * 1e-3},
                        {"max", static_cast<double>(cost.max_ns()) * 1e-3},

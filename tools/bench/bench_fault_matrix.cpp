@@ -64,10 +64,10 @@ constexpr FaultRow kFaults[] = {
     {"busoff", "busoff:tool", "busoff:hand", ""},
     {"babble", "babble:arm", "babble:arm", ":0x000"},
     {"silent drive", "silent:arm.5", "silent:arm.5", ""},
-    {"silent gripper / hand", "silent:tool.gripper", "silent:hand", ""},
+    {"silent gripper / hand", "silent:tool.gripper", "silent:hand.hand", ""},
     {"silent F/T", "silent:tool.ft", "silent:tool.ft", ""},
     {"corrupt values (nan)", "corrupt:tool.gripper", "", ":nan"},
-    {"corrupt values (range)", "corrupt:arm", "corrupt:arm", ":range"},
+    {"corrupt values (range)", "corrupt:arm", "", ":range"},  // value corruption is not wired into explore runs
     {"estop", "estop", "estop", ""},
     {"reboot drive", "reboot:arm.5", "reboot:arm.5", ""},
     {"reboot gripper / hand", "reboot:tool.gripper", "reboot:hand", ""},
@@ -229,13 +229,13 @@ std::string markdown(const json& cases, const json& clean) {
   md += "| scenario | fault | injected in | outcome | reported | to stop (s) | grip | verdict |\n";
   md += "|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : cases) {
-    std::string reports;
-    for (const auto& r : c["reports"]) reports += (reports.empty() ? "" : ", ") + r.get<std::string>();
     if (c.contains("error")) {
       md += "| " + c["scenario"].get<std::string>() + " | " + c["fault"].get<std::string>() + " | " +
             c["phase"].get<std::string>() + " | not run: " + c["error"].get<std::string>() + " | | | | |\n";
       continue;
     }
+    std::string reports;
+    for (const auto& r : c["reports"]) reports += (reports.empty() ? "" : ", ") + r.get<std::string>();
     md += "| " + c["scenario"].get<std::string>() + " | `" + c["spec"].get<std::string>() + "` | " +
           c["phase"].get<std::string>() + " | " + c["outcome"].get<std::string>() + " | " +
           (reports.empty() ? "-" : reports) + " | " +

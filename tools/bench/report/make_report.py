@@ -626,7 +626,7 @@ def section_fuzz(z):
                      "**crash**" if t["crashed"] else "none"])
     return "\n".join([
         f"Command: `tools/bench/fuzz_campaign --seconds {z['seconds_per_target']} --json OUT/fuzz.json` "
-        f"({m.get('measured_at', '?')}, {m.get('compiler', '?')}, {m.get('cpus_online', '?')} CPUs, load average "
+        f"({m.get('compiler', '?')}, {m.get('cpus_online', '?')} CPUs, load average "
         f"{load[0]:.2f} before and {m.get('load_average_after', [0])[0]:.2f} after). Each target of `tests/fuzz` runs "
         f"{z['seconds_per_target']} s, one after the other, from a copy of its seed corpus `tests/fuzz/corpus/<name>/`; "
         "the figures are libFuzzer's final statistics. The default is 600 s per target (`--seconds`); "

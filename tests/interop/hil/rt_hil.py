@@ -224,13 +224,19 @@ def start_sim(sim_exe):
                 [sim_exe, "--realtime", "--scenario", "pick-box", "--duration", "70", "--progress", "5"])
 
 
+def grasp_to_lift(gripkit, fw, tmp):
+    """Starts the pick-box grasp and waits until the firmware lifts; returns (JSON path, the grasp process)."""
+    out = os.path.join(tmp, "grasp.json")
+    g = grasp(gripkit, out)
+    check(fw.wait_line("sequencer lift", 40) is not None, "the grasp reached the lift")
+    return out, g
+
+
 def mode_kill_fw(sim_exe, fw_exe, gripkit, src, tmp):
     sim, fw = start_cell(sim_exe, fw_exe, src)
     arm = None
     try:
-        out = os.path.join(tmp, "grasp.json")
-        g = grasp(gripkit, out)
-        check(fw.wait_line("sequencer lift", 40) is not None, "the grasp reached the lift")
+        out, g = grasp_to_lift(gripkit, fw, tmp)
         arm = can.Bus(interface="udp_multicast", channel=GROUP, port=ARM_PORT)
         time.sleep(0.1)
         fw.p.send_signal(signal.SIGKILL)
@@ -267,9 +273,7 @@ def mode_restart_sim(sim_exe, fw_exe, gripkit, src, tmp):
     sim, fw = start_cell(sim_exe, fw_exe, src)
     arm = None
     try:
-        out = os.path.join(tmp, "grasp.json")
-        g = grasp(gripkit, out)
-        check(fw.wait_line("sequencer lift", 40) is not None, "the grasp reached the lift")
+        out, g = grasp_to_lift(gripkit, fw, tmp)
         time.sleep(0.1)
         sim.p.send_signal(signal.SIGKILL)
         sim.p.wait(timeout=5)

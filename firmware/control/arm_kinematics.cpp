@@ -98,7 +98,8 @@ Mat6 ArmKinematics::jacobian(const JointVec& q) const {
 
 double ArmKinematics::reach_upper_bound_m() const {
   double r = 0.0;
-  for (std::size_t i = 1; i < config_.dh.size(); ++i) r += std::abs(config_.dh[i].a_m) + std::abs(config_.dh[i].d_m);
+  for (std::size_t i = 1; i < config_.dh.size(); ++i)
+    r += std::abs(config_.dh[i].a_m) + std::abs(config_.dh[i].d_m);
   return r + config_.tool.topRightCorner<3, 1>().norm();
 }
 

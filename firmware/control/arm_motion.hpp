@@ -4,10 +4,10 @@
 //
 // Request protocol: a request is identified by `id`. The generator acts on a request once, on the first tick
 // it sees a new non-zero id; repeating the same struct every tick is harmless. The generator reports the last
-// id it acted on and that request's state; terminal states (kDone, kStopped, kFailed) mean the arm is at rest.
-// There is one report: a request refused while another runs (kRejected, kWouldBlock) replaces the report of the
-// running one, so one planner at a time should own the arm (the sequencer, or the visual servo while refining).
-// Units: rad, m, unit quaternion (base frame).
+// id it acted on and that request's state; terminal states (kDone, kStopped, kFailed) mean the arm is at
+// rest. There is one report: a request refused while another runs (kRejected, kWouldBlock) replaces the
+// report of the running one, so one planner at a time should own the arm (the sequencer, or the visual servo
+// while refining). Units: rad, m, unit quaternion (base frame).
 
 #include <cstdint>
 

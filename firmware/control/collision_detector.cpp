@@ -4,12 +4,15 @@ namespace gk::fw {
 
 CollisionDetector::CollisionDetector() = default;
 
-CollisionDetector::CollisionDetector(const CollisionDetectorConfig& config) { (void)configure(config); }
+CollisionDetector::CollisionDetector(const CollisionDetectorConfig& config) {
+  (void)configure(config);
+}
 
 Status CollisionDetector::configure(const CollisionDetectorConfig& c) {
   if (!(c.force_threshold_n > 0.0) || !(c.torque_threshold_nm > 0.0)) return Status::kInvalid;
   if (c.debounce_samples < 1 || c.debounce_samples > kMaxDebounceSamples) return Status::kInvalid;
-  if (c.tare_samples < 1 || c.tare_samples > kMaxTareSamples || c.max_invalid_run < 1) return Status::kInvalid;
+  if (c.tare_samples < 1 || c.tare_samples > kMaxTareSamples || c.max_invalid_run < 1)
+    return Status::kInvalid;
   config_ = c;
   return Status::kOk;
 }
@@ -53,7 +56,8 @@ CollisionOutput CollisionDetector::step(const Tick& tick, const CollisionInput& 
     s.force = in.force_n - s.force_bias;
     s.torque = in.torque_nm - s.torque_bias;
     if (in.armed && s.tared && !s.taring && !s.collision) {
-      const bool above = s.force.norm() > config_.force_threshold_n || s.torque.norm() > config_.torque_threshold_nm;
+      const bool above =
+          s.force.norm() > config_.force_threshold_n || s.torque.norm() > config_.torque_threshold_nm;
       s.above_run = above ? s.above_run + 1 : 0;
       if (s.above_run >= config_.debounce_samples) {
         s.collision = true;

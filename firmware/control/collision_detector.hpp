@@ -2,14 +2,14 @@
 // Contact/collision detection on the wrist force/torque sensor: bias removal (tare) plus a threshold with a
 // debounce of N consecutive samples.
 //
-// Tare: a new tare_request_id starts averaging the next tare_samples valid samples into the bias (keep the arm
-// still meanwhile). Detection is paused during a tare; the output says tared once a bias exists.
-// Detection (while armed and tared): |F - F_bias| > force_threshold_n or |T - T_bias| > torque_threshold_nm for
-// debounce_samples consecutive valid samples. The detection latches (collision = true, with the time and
-// magnitude of the first detecting sample) until `clear` or a new tare. Latency from a force step to detection
-// is (debounce_samples - 1) sample periods: 1 ms with the default of 2 at 1 kHz.
-// Invalid samples (valid = false or non-finite) reset the debounce run and are counted; more than
-// max_invalid_run consecutive ones set `sensor_fault` (the supervisor's staleness watch is the primary guard).
+// Tare: a new tare_request_id starts averaging the next tare_samples valid samples into the bias (keep the
+// arm still meanwhile). Detection is paused during a tare; the output says tared once a bias exists.
+// Detection (while armed and tared): |F - F_bias| > force_threshold_n or |T - T_bias| > torque_threshold_nm
+// for debounce_samples consecutive valid samples. The detection latches (collision = true, with the time and
+// magnitude of the first detecting sample) until `clear` or a new tare. Latency from a force step to
+// detection is (debounce_samples - 1) sample periods: 1 ms with the default of 2 at 1 kHz. Invalid samples
+// (valid = false or non-finite) reset the debounce run and are counted; more than max_invalid_run consecutive
+// ones set `sensor_fault` (the supervisor's staleness watch is the primary guard).
 //
 // Units: N, Nm, sensor frame. Ownership: the runtime owns one per F/T sensor. Not thread-safe.
 // Real-time: step() is @rt_safe, O(1), no heap. Call rate: every F/T sample (1 kHz).
@@ -29,32 +29,32 @@ inline constexpr int kMaxTareSamples = 10000;
 struct CollisionDetectorConfig {
   double force_threshold_n = 8.0;
   double torque_threshold_nm = 1.0;
-  int debounce_samples = 2;   // 1..kMaxDebounceSamples
-  int tare_samples = 50;      // 1..kMaxTareSamples
-  int max_invalid_run = 20;   // consecutive invalid samples before sensor_fault
+  int debounce_samples = 2;  // 1..kMaxDebounceSamples
+  int tare_samples = 50;     // 1..kMaxTareSamples
+  int max_invalid_run = 20;  // consecutive invalid samples before sensor_fault
 };
 
 struct CollisionInput {
   Vec3 force_n = Vec3::Zero();
   Vec3 torque_nm = Vec3::Zero();
   bool valid = false;
-  bool armed = false;               // level: detect only while set
+  bool armed = false;                 // level: detect only while set
   std::uint32_t tare_request_id = 0;  // a new non-zero id starts a tare
-  bool clear = false;               // level: clears a latched detection
+  bool clear = false;                 // level: clears a latched detection
 };
 
 struct CollisionOutput {
-  bool collision = false;           // latched detection
+  bool collision = false;  // latched detection
   bool armed = false;
-  bool tared = false;               // a bias is available and no tare is running
+  bool tared = false;  // a bias is available and no tare is running
   bool taring = false;
   bool sensor_fault = false;
-  std::uint32_t tare_id = 0;        // last completed tare request
-  Vec3 force_n = Vec3::Zero();      // bias-compensated, last valid sample
+  std::uint32_t tare_id = 0;    // last completed tare request
+  Vec3 force_n = Vec3::Zero();  // bias-compensated, last valid sample
   Vec3 torque_nm = Vec3::Zero();
   double force_magnitude_n = 0.0;
   double torque_magnitude_nm = 0.0;
-  TimeNs detected_at_ns = 0;        // first detecting sample (valid when collision)
+  TimeNs detected_at_ns = 0;  // first detecting sample (valid when collision)
   double detected_force_n = 0.0;
 };
 

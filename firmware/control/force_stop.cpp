@@ -6,33 +6,51 @@ namespace gk::fw {
 
 const char* to_string(GripOutcome o) {
   switch (o) {
-    case GripOutcome::kNone: return "none";
-    case GripOutcome::kPending: return "pending";
-    case GripOutcome::kBlocked: return "blocked";
-    case GripOutcome::kReached: return "reached";
-    case GripOutcome::kEmpty: return "empty";
-    case GripOutcome::kStable: return "stable";
-    case GripOutcome::kLost: return "lost";
-    case GripOutcome::kTimeout: return "timeout";
-    case GripOutcome::kFault: return "fault";
+    case GripOutcome::kNone:
+      return "none";
+    case GripOutcome::kPending:
+      return "pending";
+    case GripOutcome::kBlocked:
+      return "blocked";
+    case GripOutcome::kReached:
+      return "reached";
+    case GripOutcome::kEmpty:
+      return "empty";
+    case GripOutcome::kStable:
+      return "stable";
+    case GripOutcome::kLost:
+      return "lost";
+    case GripOutcome::kTimeout:
+      return "timeout";
+    case GripOutcome::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
 const char* to_string(ForceStopPhase p) {
   switch (p) {
-    case ForceStopPhase::kIdle: return "idle";
-    case ForceStopPhase::kOpening: return "opening";
-    case ForceStopPhase::kClosing: return "closing";
-    case ForceStopPhase::kHolding: return "holding";
-    case ForceStopPhase::kRechecking: return "rechecking";
-    case ForceStopPhase::kStopped: return "stopped";
-    case ForceStopPhase::kFault: return "fault";
+    case ForceStopPhase::kIdle:
+      return "idle";
+    case ForceStopPhase::kOpening:
+      return "opening";
+    case ForceStopPhase::kClosing:
+      return "closing";
+    case ForceStopPhase::kHolding:
+      return "holding";
+    case ForceStopPhase::kRechecking:
+      return "rechecking";
+    case ForceStopPhase::kStopped:
+      return "stopped";
+    case ForceStopPhase::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
-ForceStop::ForceStop() { (void)configure(ForceStopConfig{}); }
+ForceStop::ForceStop() {
+  (void)configure(ForceStopConfig{});
+}
 
 ForceStop::ForceStop(const ForceStopConfig& config) {
   if (configure(config) != Status::kOk) (void)configure(ForceStopConfig{});
@@ -45,9 +63,9 @@ Status ForceStop::configure(const ForceStopConfig& c) {
   }
   const bool positive = c.stroke_m > 0.0 && c.speed_max_mps > 0.0 && c.closing_speed_mps > 0.0 &&
                         c.opening_speed_mps > 0.0 && c.force_limit_max_n > 0.0 && c.newton_per_amp > 0.0 &&
-                        c.position_tolerance_m > 0.0 && c.still_speed_mps > 0.0 && c.progress_window_s > 0.0 &&
-                        c.progress_min_m > 0.0 && c.close_timeout_s > 0.0 && c.open_timeout_s > 0.0 &&
-                        c.recheck_window_s > 0.0 && c.stale_timeout_s > 0.0;
+                        c.position_tolerance_m > 0.0 && c.still_speed_mps > 0.0 &&
+                        c.progress_window_s > 0.0 && c.progress_min_m > 0.0 && c.close_timeout_s > 0.0 &&
+                        c.open_timeout_s > 0.0 && c.recheck_window_s > 0.0 && c.stale_timeout_s > 0.0;
   if (!positive) return Status::kInvalid;  // also rejects NaN
   if (!(c.closed_width_m >= 0.0 && c.closed_width_m < c.stroke_m) || !(c.start_grace_s >= 0.0) ||
       !(c.contact_force_n >= 0.0) || !(c.shrink_tolerance_m >= 0.0)) {
@@ -74,7 +92,8 @@ bool ForceStop::closed(double opening) const {
 
 void ForceStop::set_intent(GripperIntentKind kind, double force_n, double width_m, double speed_mps) {
   GripperIntent& i = state_.intent;
-  if (i.kind == kind && i.force_limit_n == force_n && i.width_m == width_m && i.speed_mps == speed_mps) return;
+  if (i.kind == kind && i.force_limit_n == force_n && i.width_m == width_m && i.speed_mps == speed_mps)
+    return;
   i.kind = kind;
   i.force_limit_n = force_n;
   i.current_limit_a = force_n / config_.newton_per_amp;
@@ -101,7 +120,8 @@ void ForceStop::finish(ForceStopPhase phase, GripOutcome outcome) {
 ForceStopOutput ForceStop::step(const Tick& tick, const ForceStopInput& in) {
   bool fresh = in.valid;
   if (fresh) {
-    const bool finite = std::isfinite(in.opening_m) && std::isfinite(in.velocity_mps) && std::isfinite(in.force_n);
+    const bool finite =
+        std::isfinite(in.opening_m) && std::isfinite(in.velocity_mps) && std::isfinite(in.force_n);
     const double slack = 0.005;  // m: readings slightly outside the stroke are still plausible
     const bool plausible = finite && in.opening_m > -slack && in.opening_m < config_.stroke_m + slack;
     if (!plausible) {

@@ -1,21 +1,24 @@
 #pragma once
-// Gripper force-stop logic for a PG70-class parallel gripper (SMP MOVE_GRIP with a current limit, or a velocity
-// command with force watching).
+// Gripper force-stop logic for a PG70-class parallel gripper (SMP MOVE_GRIP with a current limit, or a
+// velocity command with force watching).
 //
 // Commands (ForceStopCommand, acted on once per new id):
 //  - kGrasp(force_limit_n, width_m): close with the force limit towards width_m (0 = fully closed). The close
-//    stops when blocked: the force stays at the limit (>= blocked_force_ratio * limit for force_debounce_samples),
-//    or the opening does not shrink by progress_min_m within progress_window_s (after start_grace_s), or a
-//    MOVE_BLOCKED impulse arrives. Outcome:
+//    stops when blocked: the force stays at the limit (>= blocked_force_ratio * limit for
+//    force_debounce_samples), or the opening does not shrink by progress_min_m within progress_window_s
+//    (after start_grace_s), or a MOVE_BLOCKED impulse arrives. Outcome:
 //      kBlocked - stopped before fully closed: an object is held (success); the intent becomes kHold.
 //      kEmpty   - stopped or reached at/below closed_width_m (+ tolerance): nothing in the jaws.
 //      kReached - reached width_m (> closed) without contact force (POS_REACHED, or at target and still).
 //      kTimeout - none of the above within close_timeout_s (the intent becomes kHold: never release).
-//  - kRecheck(stage): after lift / after return home. Over recheck_window_s the grasp is kStable when the opening
+//  - kRecheck(stage): after lift / after return home. Over recheck_window_s the grasp is kStable when the
+//  opening
 //    did not shrink beyond shrink_tolerance_m below the blocked width and the force persists above
-//    hold_force_ratio * limit; kLost otherwise (force_debounce_samples bad samples). Verdicts are kept per stage.
+//    hold_force_ratio * limit; kLost otherwise (force_debounce_samples bad samples). Verdicts are kept per
+//    stage.
 //  - kOpen(width_m): open to width_m; kReached, or kTimeout after open_timeout_s.
-//  - kHold: keep the grip. Holding stays holding; a close in progress continues until it blocks (keeping grip);
+//  - kHold: keep the grip. Holding stays holding; a close in progress continues until it blocks (keeping
+//  grip);
 //    otherwise the jaws stop where they are. It never opens.
 //  - kStop: stop the jaws (SMP STOP). This may release grip force: the safe-state paths use kHold instead.
 // Inputs per tick: opening (m, 0 = closed), jaw velocity (m/s, negative closing), force (N, >= 0), the SMP
@@ -23,12 +26,12 @@
 // Faults: invalid (non-finite) or stale inputs for longer than stale_timeout_s latch a kFault outcome for the
 // current command; the intent then keeps the grip (kHold if closing/holding, else kStop). New commands are
 // refused (status kFault) while inputs stay stale.
-// Output: a GripperIntent (what the gripper should be doing; `seq` changes whenever it changes, so the shell sends
-// exactly one device command per seq), the phase, and the outcome of the last command.
+// Output: a GripperIntent (what the gripper should be doing; `seq` changes whenever it changes, so the shell
+// sends exactly one device command per seq), the phase, and the outcome of the last command.
 //
 // Units: m, m/s, N, A, s. Ownership: the runtime owns one instance per gripper. Not thread-safe.
-// Real-time: step() is @rt_safe, O(1), no heap. Call rate: the gripper rate group (e.g. 100 Hz) or faster; the
-// windows are in seconds, the debounce counts in samples.
+// Real-time: step() is @rt_safe, O(1), no heap. Call rate: the gripper rate group (e.g. 100 Hz) or faster;
+// the windows are in seconds, the debounce counts in samples.
 
 #include <cstdint>
 
@@ -76,7 +79,15 @@ struct ForceStopInput {
   bool valid = false;            // a fresh, plausible sample this tick
 };
 
-enum class ForceStopPhase : std::uint8_t { kIdle = 0, kOpening, kClosing, kHolding, kRechecking, kStopped, kFault };
+enum class ForceStopPhase : std::uint8_t {
+  kIdle = 0,
+  kOpening,
+  kClosing,
+  kHolding,
+  kRechecking,
+  kStopped,
+  kFault
+};
 
 enum class GripOutcome : std::uint8_t {
   kNone = 0,
@@ -87,45 +98,45 @@ enum class GripOutcome : std::uint8_t {
   kStable,   // recheck: grasp held
   kLost,     // recheck: grasp lost (or nothing was held)
   kTimeout,
-  kFault,    // inputs invalid/stale during the command, or the command was malformed (status kInvalid)
+  kFault,  // inputs invalid/stale during the command, or the command was malformed (status kInvalid)
 };
 
 const char* to_string(GripOutcome o);
 const char* to_string(ForceStopPhase p);
 
 struct ForceStopConfig {
-  double stroke_m = 0.069;              // fully open
+  double stroke_m = 0.069;  // fully open
   double speed_max_mps = 0.082;
   double closing_speed_mps = 0.05;
   double opening_speed_mps = 0.08;
   double force_limit_max_n = 200.0;
-  double newton_per_amp = 40.0;         // jaw force per motor current (for current_limit_a)
-  double closed_width_m = 0.001;        // opening at/below this (+ position_tolerance_m) is fully closed
+  double newton_per_amp = 40.0;   // jaw force per motor current (for current_limit_a)
+  double closed_width_m = 0.001;  // opening at/below this (+ position_tolerance_m) is fully closed
   double position_tolerance_m = 0.0005;
-  double still_speed_mps = 0.002;       // |velocity| below this counts as at rest
-  double blocked_force_ratio = 0.9;     // force >= ratio * limit counts as at the limit
-  double contact_force_n = 3.0;         // force that shows an object between the jaws
+  double still_speed_mps = 0.002;    // |velocity| below this counts as at rest
+  double blocked_force_ratio = 0.9;  // force >= ratio * limit counts as at the limit
+  double contact_force_n = 3.0;      // force that shows an object between the jaws
   int force_debounce_samples = 3;
-  double progress_window_s = 0.06;      // no-progress window
-  double progress_min_m = 0.0005;       // the opening must shrink at least this per window while closing
-  double start_grace_s = 0.1;           // motor start-up: no-progress check disabled
-  double close_timeout_s = 2.5;         // full stroke at 50 mm/s is 1.4 s
+  double progress_window_s = 0.06;  // no-progress window
+  double progress_min_m = 0.0005;   // the opening must shrink at least this per window while closing
+  double start_grace_s = 0.1;       // motor start-up: no-progress check disabled
+  double close_timeout_s = 2.5;     // full stroke at 50 mm/s is 1.4 s
   double open_timeout_s = 2.5;
   double recheck_window_s = 0.1;
-  double shrink_tolerance_m = 0.002;    // allowed closing beyond the blocked width
-  double hold_force_ratio = 0.5;        // force that must persist, relative to the grasp's force limit
-  double stale_timeout_s = 0.05;        // invalid inputs for longer than this latch a fault
+  double shrink_tolerance_m = 0.002;  // allowed closing beyond the blocked width
+  double hold_force_ratio = 0.5;      // force that must persist, relative to the grasp's force limit
+  double stale_timeout_s = 0.05;      // invalid inputs for longer than this latch a fault
 };
 
 struct ForceStopOutput {
   GripperIntent intent{};
   ForceStopPhase phase = ForceStopPhase::kIdle;
-  std::uint32_t command_id = 0;                 // last command acted on
-  GripOutcome outcome = GripOutcome::kNone;     // of that command
-  Status status = Status::kOk;                  // kInvalid: malformed command; kFault: inputs stale
-  bool grasped = false;                         // an object is held (blocked, not found lost since)
-  bool grip_ok = false;                         // holding and, this tick, width and force as expected
-  double grasp_width_m = 0.0;                   // opening when the close blocked
+  std::uint32_t command_id = 0;              // last command acted on
+  GripOutcome outcome = GripOutcome::kNone;  // of that command
+  Status status = Status::kOk;               // kInvalid: malformed command; kFault: inputs stale
+  bool grasped = false;                      // an object is held (blocked, not found lost since)
+  bool grip_ok = false;                      // holding and, this tick, width and force as expected
+  double grasp_width_m = 0.0;                // opening when the close blocked
   double grasp_force_n = 0.0;
   GripOutcome after_lift = GripOutcome::kNone;  // recheck verdicts
   GripOutcome after_home = GripOutcome::kNone;
@@ -152,18 +163,18 @@ class ForceStop {
     bool ever_valid = false;
     double target_width_m = 0.0;
     double force_limit_n = 0.0;
-    int force_count = 0;               // consecutive samples at the force limit
-    TimeNs window_t0_ns = 0;           // no-progress window start
+    int force_count = 0;      // consecutive samples at the force limit
+    TimeNs window_t0_ns = 0;  // no-progress window start
     double window_opening_m = 0.0;
     bool grasped = false;
     bool grip_ok = false;
     double grasp_width_m = 0.0;
     double grasp_force_n = 0.0;
     RecheckStage stage = RecheckStage::kAfterLift;
-    int bad_count = 0;                 // consecutive bad recheck/holding samples
+    int bad_count = 0;  // consecutive bad recheck/holding samples
     GripOutcome after_lift = GripOutcome::kNone;
     GripOutcome after_home = GripOutcome::kNone;
-    double opening_m = 0.0;            // last valid sample
+    double opening_m = 0.0;  // last valid sample
     double velocity_mps = 0.0;
     double force_n = 0.0;
   };

@@ -6,75 +6,118 @@ namespace gk::fw {
 
 const char* to_string(SequencerPhase p) {
   switch (p) {
-    case SequencerPhase::kIdle: return "idle";
-    case SequencerPhase::kPreGrasp: return "pre-grasp";
-    case SequencerPhase::kApproach: return "approach";
-    case SequencerPhase::kRefine: return "refine";
-    case SequencerPhase::kClose: return "close";
-    case SequencerPhase::kLift: return "lift";
-    case SequencerPhase::kVerify: return "verify";
-    case SequencerPhase::kHome: return "home";
-    case SequencerPhase::kReverify: return "reverify";
-    case SequencerPhase::kDone: return "done";
+    case SequencerPhase::kIdle:
+      return "idle";
+    case SequencerPhase::kPreGrasp:
+      return "pre-grasp";
+    case SequencerPhase::kApproach:
+      return "approach";
+    case SequencerPhase::kRefine:
+      return "refine";
+    case SequencerPhase::kClose:
+      return "close";
+    case SequencerPhase::kLift:
+      return "lift";
+    case SequencerPhase::kVerify:
+      return "verify";
+    case SequencerPhase::kHome:
+      return "home";
+    case SequencerPhase::kReverify:
+      return "reverify";
+    case SequencerPhase::kDone:
+      return "done";
   }
   return "unknown";
 }
 
 const char* to_string(GraspOutcome o) {
   switch (o) {
-    case GraspOutcome::kNone: return "none";
-    case GraspOutcome::kRunning: return "running";
-    case GraspOutcome::kSuccess: return "success";
-    case GraspOutcome::kEmpty: return "empty";
-    case GraspOutcome::kLost: return "lost";
-    case GraspOutcome::kTimeout: return "timeout";
-    case GraspOutcome::kCollision: return "collision";
-    case GraspOutcome::kFault: return "fault";
-    case GraspOutcome::kRejected: return "rejected";
-    case GraspOutcome::kAborted: return "aborted";
+    case GraspOutcome::kNone:
+      return "none";
+    case GraspOutcome::kRunning:
+      return "running";
+    case GraspOutcome::kSuccess:
+      return "success";
+    case GraspOutcome::kEmpty:
+      return "empty";
+    case GraspOutcome::kLost:
+      return "lost";
+    case GraspOutcome::kTimeout:
+      return "timeout";
+    case GraspOutcome::kCollision:
+      return "collision";
+    case GraspOutcome::kFault:
+      return "fault";
+    case GraspOutcome::kRejected:
+      return "rejected";
+    case GraspOutcome::kAborted:
+      return "aborted";
   }
   return "unknown";
 }
 
 const char* to_string(GraspReason r) {
   switch (r) {
-    case GraspReason::kNone: return "none";
-    case GraspReason::kInvalidCommand: return "invalid-command";
-    case GraspReason::kOutsideWorkspace: return "outside-workspace";
-    case GraspReason::kJointLimits: return "joint-limits";
-    case GraspReason::kApproachMismatch: return "approach-mismatch";
-    case GraspReason::kBusy: return "busy";
-    case GraspReason::kArmNotReady: return "arm-not-ready";
-    case GraspReason::kSafetyNotReady: return "safety-not-ready";
-    case GraspReason::kSafetyFault: return "safety-fault";
-    case GraspReason::kTrajectoryRejected: return "trajectory-rejected";
-    case GraspReason::kTrajectoryFailed: return "trajectory-failed";
-    case GraspReason::kGripperFault: return "gripper-fault";
-    case GraspReason::kGripperTimeout: return "gripper-timeout";
-    case GraspReason::kStepTimeout: return "step-timeout";
-    case GraspReason::kRefineFailed: return "refine-failed";
-    case GraspReason::kUnexpectedContact: return "unexpected-contact";
-    case GraspReason::kNoObject: return "no-object";
-    case GraspReason::kObjectLost: return "object-lost";
-    case GraspReason::kAbortRequested: return "abort-requested";
-    case GraspReason::kVisionLost: return "vision-lost";
+    case GraspReason::kNone:
+      return "none";
+    case GraspReason::kInvalidCommand:
+      return "invalid-command";
+    case GraspReason::kOutsideWorkspace:
+      return "outside-workspace";
+    case GraspReason::kJointLimits:
+      return "joint-limits";
+    case GraspReason::kApproachMismatch:
+      return "approach-mismatch";
+    case GraspReason::kBusy:
+      return "busy";
+    case GraspReason::kArmNotReady:
+      return "arm-not-ready";
+    case GraspReason::kSafetyNotReady:
+      return "safety-not-ready";
+    case GraspReason::kSafetyFault:
+      return "safety-fault";
+    case GraspReason::kTrajectoryRejected:
+      return "trajectory-rejected";
+    case GraspReason::kTrajectoryFailed:
+      return "trajectory-failed";
+    case GraspReason::kGripperFault:
+      return "gripper-fault";
+    case GraspReason::kGripperTimeout:
+      return "gripper-timeout";
+    case GraspReason::kStepTimeout:
+      return "step-timeout";
+    case GraspReason::kRefineFailed:
+      return "refine-failed";
+    case GraspReason::kUnexpectedContact:
+      return "unexpected-contact";
+    case GraspReason::kNoObject:
+      return "no-object";
+    case GraspReason::kObjectLost:
+      return "object-lost";
+    case GraspReason::kAbortRequested:
+      return "abort-requested";
+    case GraspReason::kVisionLost:
+      return "vision-lost";
   }
   return "unknown";
 }
 
 GraspSequencer::GraspSequencer() : ik_(config_.ik) {}
 
-GraspSequencer::GraspSequencer(const SequencerConfig& config) : ik_(config_.ik) { (void)configure(config); }
+GraspSequencer::GraspSequencer(const SequencerConfig& config) : ik_(config_.ik) {
+  (void)configure(config);
+}
 
 Status GraspSequencer::configure(const SequencerConfig& c) {
   if (running()) return Status::kWouldBlock;
-  const bool positive = c.opening_max_m > 0.0 && c.force_limit_max_n > 0.0 && c.approach_alignment_max_rad > 0.0 &&
-                        c.min_approach_distance_m > 0.0 && c.power_overtravel_m >= 0.0 && c.power_backoff_m >= 0.0 &&
-                        c.lift_height_m >= 0.0 && c.approach_speed_scale > 0.0 && c.approach_speed_scale <= 1.0 &&
-                        c.move_speed_scale > 0.0 && c.move_speed_scale <= 1.0 && c.pre_grasp_timeout_s > 0.0 &&
-                        c.approach_timeout_s > 0.0 && c.refine_timeout_s > 0.0 && c.close_timeout_s > 0.0 &&
-                        c.lift_timeout_s > 0.0 && c.verify_timeout_s > 0.0 && c.home_timeout_s > 0.0 &&
-                        c.reverify_timeout_s > 0.0 && c.refine_standoff_m >= 0.0;
+  const bool positive =
+      c.opening_max_m > 0.0 && c.force_limit_max_n > 0.0 && c.approach_alignment_max_rad > 0.0 &&
+      c.min_approach_distance_m > 0.0 && c.power_overtravel_m >= 0.0 && c.power_backoff_m >= 0.0 &&
+      c.lift_height_m >= 0.0 && c.approach_speed_scale > 0.0 && c.approach_speed_scale <= 1.0 &&
+      c.move_speed_scale > 0.0 && c.move_speed_scale <= 1.0 && c.pre_grasp_timeout_s > 0.0 &&
+      c.approach_timeout_s > 0.0 && c.refine_timeout_s > 0.0 && c.close_timeout_s > 0.0 &&
+      c.lift_timeout_s > 0.0 && c.verify_timeout_s > 0.0 && c.home_timeout_s > 0.0 &&
+      c.reverify_timeout_s > 0.0 && c.refine_standoff_m >= 0.0;
   if (!positive || !c.home_joints.allFinite()) return Status::kInvalid;
   const WorkspaceLimits& w = c.workspace;
   if (!(w.min_radius_m >= 0.0) || !(w.max_reach_m > w.min_radius_m) || !(w.max_z_m > w.min_z_m)) {
@@ -95,22 +138,32 @@ bool GraspSequencer::running() const {
 
 double GraspSequencer::timeout_s(SequencerPhase p) const {
   switch (p) {
-    case SequencerPhase::kPreGrasp: return config_.pre_grasp_timeout_s;
-    case SequencerPhase::kApproach: return config_.approach_timeout_s;
-    case SequencerPhase::kRefine: return config_.refine_timeout_s;
-    case SequencerPhase::kClose: return config_.close_timeout_s;
-    case SequencerPhase::kLift: return config_.lift_timeout_s;
-    case SequencerPhase::kVerify: return config_.verify_timeout_s;
-    case SequencerPhase::kHome: return config_.home_timeout_s;
-    case SequencerPhase::kReverify: return config_.reverify_timeout_s;
+    case SequencerPhase::kPreGrasp:
+      return config_.pre_grasp_timeout_s;
+    case SequencerPhase::kApproach:
+      return config_.approach_timeout_s;
+    case SequencerPhase::kRefine:
+      return config_.refine_timeout_s;
+    case SequencerPhase::kClose:
+      return config_.close_timeout_s;
+    case SequencerPhase::kLift:
+      return config_.lift_timeout_s;
+    case SequencerPhase::kVerify:
+      return config_.verify_timeout_s;
+    case SequencerPhase::kHome:
+      return config_.home_timeout_s;
+    case SequencerPhase::kReverify:
+      return config_.reverify_timeout_s;
     case SequencerPhase::kIdle:
-    case SequencerPhase::kDone: break;
+    case SequencerPhase::kDone:
+      break;
   }
   return 1e9;
 }
 
 double GraspSequencer::standoff_m() const {
-  return config_.visual_servo_enabled && state_.command.type == GraspType::kPinch ? config_.refine_standoff_m : 0.0;
+  return config_.visual_servo_enabled && state_.command.type == GraspType::kPinch ? config_.refine_standoff_m
+                                                                                  : 0.0;
 }
 
 bool GraspSequencer::in_workspace(const Vec3& p) const {
@@ -123,8 +176,8 @@ bool GraspSequencer::in_workspace(const Vec3& p) const {
 GraspReason GraspSequencer::validate(const SequencerInput& in, JointVec* q_pre) const {
   const GraspCommand& c = in.command;
   auto unit_quat = [](const Quat& q) { return q.coeffs().allFinite() && std::abs(q.norm() - 1.0) < 1e-3; };
-  if (!c.pre_grasp.position.allFinite() || !c.grasp.position.allFinite() || !unit_quat(c.pre_grasp.orientation) ||
-      !unit_quat(c.grasp.orientation) || !c.approach_dir.allFinite() ||
+  if (!c.pre_grasp.position.allFinite() || !c.grasp.position.allFinite() ||
+      !unit_quat(c.pre_grasp.orientation) || !unit_quat(c.grasp.orientation) || !c.approach_dir.allFinite() ||
       std::abs(c.approach_dir.norm() - 1.0) > 1e-2) {
     return GraspReason::kInvalidCommand;
   }
@@ -136,13 +189,15 @@ GraspReason GraspSequencer::validate(const SequencerInput& in, JointVec* q_pre) 
   if (!in.trajectory.valid) return GraspReason::kArmNotReady;
   if (!in.safety_allow_motion) return GraspReason::kSafetyNotReady;
   const Vec3 dir = c.approach_dir.normalized();
-  const Vec3 overtravel = c.grasp.position + (c.type == GraspType::kPower ? config_.power_overtravel_m : 0.0) * dir;
+  const Vec3 overtravel =
+      c.grasp.position + (c.type == GraspType::kPower ? config_.power_overtravel_m : 0.0) * dir;
   if (!in_workspace(c.pre_grasp.position) || !in_workspace(c.grasp.position) || !in_workspace(overtravel)) {
     return GraspReason::kOutsideWorkspace;
   }
   const Vec3 line = c.grasp.position - c.pre_grasp.position;
   if (line.norm() < config_.min_approach_distance_m) return GraspReason::kApproachMismatch;
-  if (config_.visual_servo_enabled && c.type == GraspType::kPinch && line.norm() <= config_.refine_standoff_m) {
+  if (config_.visual_servo_enabled && c.type == GraspType::kPinch &&
+      line.norm() <= config_.refine_standoff_m) {
     return GraspReason::kApproachMismatch;  // the refine standoff would lie behind the pre-grasp pose
   }
   const double cos_angle = line.normalized().dot(dir);
@@ -190,7 +245,8 @@ void GraspSequencer::request_stop() {
   r.speed_scale = 1.0;
 }
 
-void GraspSequencer::command_gripper(ForceStopCommandKind kind, double width, double force, RecheckStage stage) {
+void GraspSequencer::command_gripper(ForceStopCommandKind kind, double width, double force,
+                                     RecheckStage stage) {
   state_.gripper = ForceStopCommand{++state_.next_gripper_id, kind, width, force, stage};
 }
 
@@ -202,12 +258,16 @@ bool GraspSequencer::gripper_answered(const SequencerInput& in) const {
 GraspSequencer::Progress GraspSequencer::arm_progress(const SequencerInput& in) const {
   if (in.trajectory.request_id != state_.arm.id) return Progress::kWaiting;
   switch (in.trajectory.request_state) {
-    case RequestState::kDone: return Progress::kDone;
-    case RequestState::kRejected: return Progress::kRejected;
+    case RequestState::kDone:
+      return Progress::kDone;
+    case RequestState::kRejected:
+      return Progress::kRejected;
     case RequestState::kStopped:
-    case RequestState::kFailed: return Progress::kFailed;
+    case RequestState::kFailed:
+      return Progress::kFailed;
     case RequestState::kNone:
-    case RequestState::kActive: break;
+    case RequestState::kActive:
+      break;
   }
   return Progress::kWaiting;
 }
@@ -337,14 +397,16 @@ void GraspSequencer::run_phase(const Tick& tick, const SequencerInput& in) {
   const bool arm_step = state_.phase == SequencerPhase::kPreGrasp || state_.phase == SequencerPhase::kLift ||
                         state_.phase == SequencerPhase::kHome ||
                         (state_.phase == SequencerPhase::kApproach && state_.approach != ApproachStep::kTare);
-  if (arm_step && arm == Progress::kRejected) return fail(GraspOutcome::kFault, GraspReason::kTrajectoryRejected);
+  if (arm_step && arm == Progress::kRejected)
+    return fail(GraspOutcome::kFault, GraspReason::kTrajectoryRejected);
   // A power-grasp contact stop ends the move in kDone (the stop request) - not a failure.
   if (arm_step && arm == Progress::kFailed) return fail(GraspOutcome::kFault, GraspReason::kTrajectoryFailed);
 
   switch (state_.phase) {
     case SequencerPhase::kPreGrasp: {
       if (in.gripper.command_id == state_.gripper.id && gripper_answered(in)) {
-        if (in.gripper.outcome != GripOutcome::kReached) return fail(GraspOutcome::kFault, GraspReason::kGripperFault);
+        if (in.gripper.outcome != GripOutcome::kReached)
+          return fail(GraspOutcome::kFault, GraspReason::kGripperFault);
         state_.gripper_opened = true;
       }
       if (arm == Progress::kDone && state_.gripper_opened) enter(SequencerPhase::kApproach, tick, in);
@@ -365,7 +427,8 @@ void GraspSequencer::run_phase(const Tick& tick, const SequencerInput& in) {
         case ApproachStep::kMove:
           if (in.collision.collision) {
             if (in.arm_link_disturbed) return fail(GraspOutcome::kFault, GraspReason::kTrajectoryFailed);
-            if (c.type == GraspType::kPinch) return fail(GraspOutcome::kCollision, GraspReason::kUnexpectedContact);
+            if (c.type == GraspType::kPinch)
+              return fail(GraspOutcome::kCollision, GraspReason::kUnexpectedContact);
             state_.contact_pose = in.trajectory.tcp_target;
             request_stop();  // power grasp: contact is the signal to stop
             state_.approach = ApproachStep::kContactStop;
@@ -403,17 +466,22 @@ void GraspSequencer::run_phase(const Tick& tick, const SequencerInput& in) {
         return enter(SequencerPhase::kClose, tick, in);
       }
       if (in.refine.state == RefineState::kFailed) {
-        return fail(GraspOutcome::kFault, in.refine.vision_lost ? GraspReason::kVisionLost : GraspReason::kRefineFailed);
+        return fail(GraspOutcome::kFault,
+                    in.refine.vision_lost ? GraspReason::kVisionLost : GraspReason::kRefineFailed);
       }
       return;
     case SequencerPhase::kClose:
       if (!gripper_answered(in)) return;
       switch (in.gripper.outcome) {
-        case GripOutcome::kBlocked: return enter(SequencerPhase::kLift, tick, in);
+        case GripOutcome::kBlocked:
+          return enter(SequencerPhase::kLift, tick, in);
         case GripOutcome::kEmpty:
-        case GripOutcome::kReached: return fail(GraspOutcome::kEmpty, GraspReason::kNoObject);
-        case GripOutcome::kTimeout: return fail(GraspOutcome::kTimeout, GraspReason::kGripperTimeout);
-        default: return fail(GraspOutcome::kFault, GraspReason::kGripperFault);
+        case GripOutcome::kReached:
+          return fail(GraspOutcome::kEmpty, GraspReason::kNoObject);
+        case GripOutcome::kTimeout:
+          return fail(GraspOutcome::kTimeout, GraspReason::kGripperTimeout);
+        default:
+          return fail(GraspOutcome::kFault, GraspReason::kGripperFault);
       }
     case SequencerPhase::kLift:
       if (arm == Progress::kDone) enter(SequencerPhase::kVerify, tick, in);
@@ -425,7 +493,8 @@ void GraspSequencer::run_phase(const Tick& tick, const SequencerInput& in) {
         if (state_.phase == SequencerPhase::kVerify) return enter(SequencerPhase::kHome, tick, in);
         return succeed();
       }
-      if (in.gripper.outcome == GripOutcome::kLost) return fail(GraspOutcome::kLost, GraspReason::kObjectLost);
+      if (in.gripper.outcome == GripOutcome::kLost)
+        return fail(GraspOutcome::kLost, GraspReason::kObjectLost);
       return fail(GraspOutcome::kFault, GraspReason::kGripperFault);
     case SequencerPhase::kHome:
       if (arm == Progress::kDone) enter(SequencerPhase::kReverify, tick, in);

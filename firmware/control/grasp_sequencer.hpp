@@ -10,38 +10,42 @@
 // Steps (each with a timeout; every fault has a defined exit):
 //  validate  (on a new GraspCommand, in the tick it arrives) finite poses, unit quaternions, approach vector,
 //            opening and force within the gripper's range; both poses inside the workspace; the pre-grasp to
-//            grasp line along the approach vector; IK (within joint limits) of pre-grasp from the current joints
-//            and of the grasp (and, for power grasps, the overtravel point) from there. Else kRejected + reason.
+//            grasp line along the approach vector; IK (within joint limits) of pre-grasp from the current
+//            joints and of the grasp (and, for power grasps, the overtravel point) from there. Else kRejected
+//            + reason.
 //  pre-grasp joint move to IK(pre-grasp) while the gripper opens to opening_width_m.
 //  approach  tare the F/T sensor, arm the collision watch, then a straight line (approach_speed_scale):
 //            pinch: to the grasp pose; a contact is kCollision.
-//            power: to the grasp pose + power_overtravel_m along the approach; a contact stops the arm, then it
-//            moves to the contact point (the TCP target when contact was detected) backed off by power_backoff_m
-//            against the approach (reaching the end without contact also proceeds).
-//  refine    (only with visual_servo_enabled) the pinch approach then stops refine_standoff_m short of the grasp
-//            pose (back along the approach: an uncorrected arm calibration error would put the jaws on the object),
-//            and after the approach move ended, refine.active is set with the grasp pose. Stage 1 servos to the
-//            standoff pose (refine.target_offset_m = -standoff * approach: lateral alignment clear of the object),
-//            stage 2 (refine.stage 2, offset 0) down to the grasp pose. The visual servo streams the arm (no arm
-//            request from the sequencer) until it reports kConverged in stage 2 (then close) or kFailed (kFault: kVisionLost when vision went stale past the servo's
-//            timeout, else kRefineFailed), or refine_timeout_s passes (kTimeout, kStepTimeout). kHolding (vision
+//            power: to the grasp pose + power_overtravel_m along the approach; a contact stops the arm, then
+//            it moves to the contact point (the TCP target when contact was detected) backed off by
+//            power_backoff_m against the approach (reaching the end without contact also proceeds).
+//  refine    (only with visual_servo_enabled) the pinch approach then stops refine_standoff_m short of the
+//  grasp
+//            pose (back along the approach: an uncorrected arm calibration error would put the jaws on the
+//            object), and after the approach move ended, refine.active is set with the grasp pose. Stage 1
+//            servos to the standoff pose (refine.target_offset_m = -standoff * approach: lateral alignment
+//            clear of the object), stage 2 (refine.stage 2, offset 0) down to the grasp pose. The visual
+//            servo streams the arm (no arm request from the sequencer) until it reports kConverged in stage 2
+//            (then close) or kFailed (kFault: kVisionLost when vision went stale past the servo's timeout,
+//            else kRefineFailed), or refine_timeout_s passes (kTimeout, kStepTimeout). kHolding (vision
 //            stale, the servo streams zero velocity: no motion on stale data) keeps waiting.
 //  close     ForceStop kGrasp(force_limit): kBlocked continues; kEmpty/kReached -> kEmpty; kTimeout; kFault.
 //  lift      straight line up by lift_height_m (base +z).      verify   ForceStop recheck after lift.
-//  home      joint move to home_joints.                          reverify ForceStop recheck after home -> kSuccess.
+//  home      joint move to home_joints.                          reverify ForceStop recheck after home ->
+//  kSuccess.
 // Exit on any failure (safety not allowing motion, a rejected or failed arm motion, a gripper fault, a step
-// timeout, collision, abort): the arm gets a kStop request (controlled stop, then hold), the gripper kHold (keep
-// the grip, never open), the collision watch is disarmed, and the outcome, reason and failed phase are reported.
+// timeout, collision, abort): the arm gets a kStop request (controlled stop, then hold), the gripper kHold
+// (keep the grip, never open), the collision watch is disarmed, and the outcome, reason and failed phase are
+// reported.
 //
-// Arm state: the sequencer plans from the trajectory generator's output (q_target, tcp_target: the commanded CSP
-// state, from which every move starts); the measured joints are the safety supervisor's business.
-// Visual-servo hook: while refine.active the sequencer sends no arm request; the shell routes the servo's output
-// to the arm and reports the servo's state in SequencerInput::refine.
-// Units: m, rad, N, s. Poses: TCP in the arm base frame.
-// Ownership: the runtime owns one instance; inputs/outputs are plain copies. Not thread-safe.
-// Real-time: step() is @rt_safe and bounded. Most ticks are O(1); the tick that validates a command runs up to
-// three IK solves (at most ik.max_iterations * (1 + ik.restarts) + 2 * ik.max_iterations iterations).
-// Call rate: every tick of the arm rate group.
+// Arm state: the sequencer plans from the trajectory generator's output (q_target, tcp_target: the commanded
+// CSP state, from which every move starts); the measured joints are the safety supervisor's business.
+// Visual-servo hook: while refine.active the sequencer sends no arm request; the shell routes the servo's
+// output to the arm and reports the servo's state in SequencerInput::refine. Units: m, rad, N, s. Poses: TCP
+// in the arm base frame. Ownership: the runtime owns one instance; inputs/outputs are plain copies. Not
+// thread-safe. Real-time: step() is @rt_safe and bounded. Most ticks are O(1); the tick that validates a
+// command runs up to three IK solves (at most ik.max_iterations * (1 + ik.restarts) + 2 * ik.max_iterations
+// iterations). Call rate: every tick of the arm rate group.
 
 #include <cstdint>
 
@@ -60,11 +64,11 @@ namespace gk::fw {
 enum class GraspType : std::uint8_t { kPinch = 0, kPower };
 
 struct GraspCommand {
-  std::uint32_t id = 0;                 // 0 = none; a new id starts (or is rejected) once
-  Pose pre_grasp{};                     // TCP, base frame
+  std::uint32_t id = 0;  // 0 = none; a new id starts (or is rejected) once
+  Pose pre_grasp{};      // TCP, base frame
   Pose grasp{};
   Vec3 approach_dir = Vec3(0.0, 0.0, -1.0);  // unit, base frame: direction of travel towards the object
-  double opening_width_m = 0.06;        // opening before the approach
+  double opening_width_m = 0.06;             // opening before the approach
   double force_limit_n = 50.0;
   GraspType type = GraspType::kPinch;
 };
@@ -99,16 +103,16 @@ const char* to_string(GraspOutcome o);
 
 enum class GraspReason : std::uint8_t {
   kNone = 0,
-  kInvalidCommand,     // non-finite, non-unit, or out of the gripper's range
+  kInvalidCommand,  // non-finite, non-unit, or out of the gripper's range
   kOutsideWorkspace,
-  kJointLimits,        // no IK solution within the joint limits
-  kApproachMismatch,   // pre-grasp -> grasp is not along the approach vector
-  kBusy,               // a sequence is running
-  kArmNotReady,        // the trajectory generator has no valid position yet
-  kSafetyNotReady,     // motion not allowed when the command arrived
-  kSafetyFault,        // motion no longer allowed during the sequence
+  kJointLimits,       // no IK solution within the joint limits
+  kApproachMismatch,  // pre-grasp -> grasp is not along the approach vector
+  kBusy,              // a sequence is running
+  kArmNotReady,       // the trajectory generator has no valid position yet
+  kSafetyNotReady,    // motion not allowed when the command arrived
+  kSafetyFault,       // motion no longer allowed during the sequence
   kTrajectoryRejected,
-  kTrajectoryFailed,   // stopped or failed while moving
+  kTrajectoryFailed,  // stopped or failed while moving
   kGripperFault,
   kGripperTimeout,
   kStepTimeout,
@@ -117,17 +121,17 @@ enum class GraspReason : std::uint8_t {
   kNoObject,
   kObjectLost,
   kAbortRequested,
-  kVisionLost,         // refine: no fresh vision measurement within the servo's timeout
+  kVisionLost,  // refine: no fresh vision measurement within the servo's timeout
 };
 const char* to_string(GraspReason r);
 
 // Visual-servo refinement hook.
 enum class RefineState : std::uint8_t { kIdle = 0, kRunning, kConverged, kFailed, kHolding };
 struct RefineRequest {
-  bool active = false;  // the visual servo owns the arm while set
-  Pose target{};        // the commanded grasp pose
+  bool active = false;                  // the visual servo owns the arm while set
+  Pose target{};                        // the commanded grasp pose
   Vec3 target_offset_m = Vec3::Zero();  // added to the measured target position (base frame) in this stage
-  std::uint8_t stage = 0;               // 1: to the standoff, 2: to the grasp pose; a change restarts the servo
+  std::uint8_t stage = 0;  // 1: to the standoff, 2: to the grasp pose; a change restarts the servo
 };
 struct RefineFeedback {
   RefineState state = RefineState::kIdle;  // kHolding: vision stale, holding still
@@ -173,7 +177,7 @@ struct SequencerConfig {
 
 struct SequencerInput {
   GraspCommand command{};
-  bool abort = false;  // level
+  bool abort = false;                // level
   bool safety_allow_motion = false;  // SafetyOutput::allow_motion
   TrajectoryOutput trajectory{};
   ForceStopOutput gripper{};
@@ -191,16 +195,16 @@ struct CollisionControl {
 };
 
 struct SequencerOutput {
-  ArmMotionRequest arm{};          // for the trajectory generator (re-sent every tick; acted on per id)
-  ForceStopCommand gripper{};      // for ForceStop
-  CollisionControl collision{};    // for CollisionDetector
-  RefineRequest refine{};          // for the (future) visual servo
+  ArmMotionRequest arm{};        // for the trajectory generator (re-sent every tick; acted on per id)
+  ForceStopCommand gripper{};    // for ForceStop
+  CollisionControl collision{};  // for CollisionDetector
+  RefineRequest refine{};        // for the (future) visual servo
   SequencerPhase phase = SequencerPhase::kIdle;
   GraspOutcome outcome = GraspOutcome::kNone;
   GraspReason reason = GraspReason::kNone;
   SequencerPhase failed_phase = SequencerPhase::kIdle;
-  std::uint32_t command_id = 0;    // the command the outcome belongs to
-  std::uint32_t rejected_id = 0;   // a command refused while another ran
+  std::uint32_t command_id = 0;   // the command the outcome belongs to
+  std::uint32_t rejected_id = 0;  // a command refused while another ran
   GraspReason rejected_reason = GraspReason::kNone;
 };
 

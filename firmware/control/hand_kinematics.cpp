@@ -5,7 +5,9 @@
 namespace gk::fw {
 namespace {
 
-bool finite3(const Vec3& v) { return v.allFinite(); }
+bool finite3(const Vec3& v) {
+  return v.allFinite();
+}
 
 bool rigid(const Mat4& t) {
   if (!t.allFinite()) return false;
@@ -82,14 +84,17 @@ Mat4 allegro_flange_to_tcp(double ft_thickness_m) {
   return translation(0.0111, 0.0, ft_thickness_m + 0.095);
 }
 
-HandKinematics::HandKinematics() { (void)configure(HandKinematicsConfig::allegro_right()); }
+HandKinematics::HandKinematics() {
+  (void)configure(HandKinematicsConfig::allegro_right());
+}
 
 HandKinematics::HandKinematics(const HandKinematicsConfig& config) {
   if (configure(config) != Status::kOk) (void)configure(HandKinematicsConfig::allegro_right());
 }
 
 Status HandKinematics::configure(const HandKinematicsConfig& config) {
-  if (!(config.fingertip_radius_m > 0.0) || !std::isfinite(config.fingertip_radius_m)) return Status::kInvalid;
+  if (!(config.fingertip_radius_m > 0.0) || !std::isfinite(config.fingertip_radius_m))
+    return Status::kInvalid;
   if (!rigid(config.tcp_to_palm)) return Status::kInvalid;
   for (int f = 0; f < kHandFingers; ++f) {
     const double off = config.tip_offset_m[static_cast<std::size_t>(f)];
@@ -144,7 +149,9 @@ FingertipKinematics HandKinematics::fingertip(int finger, const FingerJointVec& 
   return out;
 }
 
-Mat4 HandKinematics::fingertip_frame(int finger, const FingerJointVec& q) const { return fingertip(finger, q).frame; }
+Mat4 HandKinematics::fingertip_frame(int finger, const FingerJointVec& q) const {
+  return fingertip(finger, q).frame;
+}
 
 Vec3 HandKinematics::fingertip_position(int finger, const FingerJointVec& q) const {
   return fingertip(finger, q).frame.block<3, 1>(0, 3);
@@ -152,7 +159,8 @@ Vec3 HandKinematics::fingertip_position(int finger, const FingerJointVec& q) con
 
 void HandKinematics::forward(const HandJointVec& q, HandKinematicsResult* out) const {
   for (int f = 0; f < kHandFingers; ++f) {
-    out->tips[static_cast<std::size_t>(f)] = fingertip(f, q.segment<kHandJointsPerFinger>(kHandJointsPerFinger * f));
+    out->tips[static_cast<std::size_t>(f)] =
+        fingertip(f, q.segment<kHandJointsPerFinger>(kHandJointsPerFinger * f));
   }
 }
 
@@ -173,7 +181,8 @@ HandJointVec HandKinematics::lower_limits() const {
   HandJointVec v;
   for (int f = 0; f < kHandFingers; ++f)
     for (int j = 0; j < kHandJointsPerFinger; ++j)
-      v(kHandJointsPerFinger * f + j) = config_.joints[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)].lower_rad;
+      v(kHandJointsPerFinger * f + j) =
+          config_.joints[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)].lower_rad;
   return v;
 }
 
@@ -181,7 +190,8 @@ HandJointVec HandKinematics::upper_limits() const {
   HandJointVec v;
   for (int f = 0; f < kHandFingers; ++f)
     for (int j = 0; j < kHandJointsPerFinger; ++j)
-      v(kHandJointsPerFinger * f + j) = config_.joints[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)].upper_rad;
+      v(kHandJointsPerFinger * f + j) =
+          config_.joints[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)].upper_rad;
   return v;
 }
 

@@ -58,7 +58,7 @@ Mat4 allegro_flange_to_tcp(double ft_thickness_m = 0.0333);
 
 // One fingertip: frame of the tip centre (orientation of the distal link) and its Jacobian.
 struct FingertipKinematics {
-  Mat4 frame = Mat4::Identity();         // palm -> fingertip centre (axes of the distal link)
+  Mat4 frame = Mat4::Identity();  // palm -> fingertip centre (axes of the distal link)
   FingerJacobian jacobian = FingerJacobian::Zero();
 };
 
@@ -68,8 +68,8 @@ struct HandKinematicsResult {
 
 // Contact on a fingertip pad, palm (or any parent) frame.
 struct PadContact {
-  Vec3 point = Vec3::Zero();   // contact point on the fingertip surface
-  Vec3 normal = Vec3::UnitZ(); // outward normal of the touched object (points into the fingertip)
+  Vec3 point = Vec3::Zero();    // contact point on the fingertip surface
+  Vec3 normal = Vec3::UnitZ();  // outward normal of the touched object (points into the fingertip)
 };
 
 class HandKinematics {

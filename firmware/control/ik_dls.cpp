@@ -1,8 +1,8 @@
 #include "firmware/control/ik_dls.hpp"
 
 #include <Eigen/Cholesky>
-#include <algorithm>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "hal/base/check.hpp"
@@ -20,9 +20,9 @@ double wrap_pi(double a) {
 
 // Seed table for restarts: q2..q6 of typical UR postures; q1 aims the arm at the target.
 constexpr std::array<std::array<double, kNumJoints>, kIkMaxRestarts> kSeeds = {{
-    {0.0, -1.2, 1.5, -1.9, -1.5708, 0.0},   // elbow up, wrist down
-    {0.0, -1.9, -1.5, -1.2, -1.5708, 0.0},  // elbow down
-    {0.0, -1.2, 1.5, -1.9, 1.5708, 0.0},    // wrist flipped
+    {0.0, -1.2, 1.5, -1.9, -1.5708, 0.0},         // elbow up, wrist down
+    {0.0, -1.9, -1.5, -1.2, -1.5708, 0.0},        // elbow down
+    {0.0, -1.2, 1.5, -1.9, 1.5708, 0.0},          // wrist flipped
     {units::kPi, -1.9, -1.5, -1.2, 1.5708, 0.0},  // shoulder on the other side
 }};
 
@@ -30,17 +30,23 @@ constexpr std::array<std::array<double, kNumJoints>, kIkMaxRestarts> kSeeds = {{
 
 const char* to_string(IkOutcome o) {
   switch (o) {
-    case IkOutcome::kConverged: return "converged";
-    case IkOutcome::kIterationLimit: return "iteration-limit";
-    case IkOutcome::kUnreachable: return "unreachable";
-    case IkOutcome::kInvalidInput: return "invalid-input";
+    case IkOutcome::kConverged:
+      return "converged";
+    case IkOutcome::kIterationLimit:
+      return "iteration-limit";
+    case IkOutcome::kUnreachable:
+      return "unreachable";
+    case IkOutcome::kInvalidInput:
+      return "invalid-input";
   }
   return "unknown";
 }
 
 IkDls::IkDls() : kinematics_(config_.kinematics) {}
 
-IkDls::IkDls(const IkConfig& config) : kinematics_(config_.kinematics) { (void)configure(config); }
+IkDls::IkDls(const IkConfig& config) : kinematics_(config_.kinematics) {
+  (void)configure(config);
+}
 
 Status IkDls::configure(const IkConfig& c) {
   if (!c.q_min.allFinite() || !c.q_max.allFinite() || (c.q_min.array() > c.q_max.array()).any()) {
@@ -53,7 +59,8 @@ Status IkDls::configure(const IkConfig& c) {
       !(c.damping_error_ref_m > 0.0)) {
     return Status::kInvalid;
   }
-  if (!(c.max_joint_step_rad > 0.0) || !(c.max_position_step_m > 0.0) || !(c.max_orientation_step_rad > 0.0)) {
+  if (!(c.max_joint_step_rad > 0.0) || !(c.max_position_step_m > 0.0) ||
+      !(c.max_orientation_step_rad > 0.0)) {
     return Status::kInvalid;
   }
   if (!(c.limit_margin_rad >= 0.0) || c.stall_iterations < 1 || !(c.stall_improvement >= 0.0)) {
@@ -71,7 +78,8 @@ JointVec IkDls::clamp_to_limits(const JointVec& q) const {
 }
 
 bool IkDls::within_limits(const JointVec& q) const {
-  return q.allFinite() && (q.array() >= config_.q_min.array()).all() && (q.array() <= config_.q_max.array()).all();
+  return q.allFinite() && (q.array() >= config_.q_min.array()).all() &&
+         (q.array() <= config_.q_max.array()).all();
 }
 
 IkDls::Attempt IkDls::run(const Pose& target, const JointVec& seed, int max_iterations) const {
@@ -168,10 +176,18 @@ IkResult IkDls::finish(const Attempt& a, int iterations, int attempts) const {
   r.orientation_error_rad = a.rot_err;
   r.q = a.q;
   switch (a.outcome) {
-    case IkOutcome::kConverged: r.status = Status::kOk; break;
-    case IkOutcome::kIterationLimit: r.status = Status::kTimeout; break;
-    case IkOutcome::kUnreachable: r.status = Status::kOutOfRange; break;
-    case IkOutcome::kInvalidInput: r.status = Status::kInvalid; break;
+    case IkOutcome::kConverged:
+      r.status = Status::kOk;
+      break;
+    case IkOutcome::kIterationLimit:
+      r.status = Status::kTimeout;
+      break;
+    case IkOutcome::kUnreachable:
+      r.status = Status::kOutOfRange;
+      break;
+    case IkOutcome::kInvalidInput:
+      r.status = Status::kInvalid;
+      break;
   }
   return r;
 }
@@ -182,7 +198,9 @@ IkResult IkDls::solve_bounded(const Pose& target, const JointVec& seed, int max_
     r.q = clamp_to_limits(seed.allFinite() ? seed : JointVec::Zero());
     return r;
   }
-  const int n = max_iterations < 1 ? 1 : (max_iterations > config_.max_iterations ? config_.max_iterations : max_iterations);
+  const int n = max_iterations < 1
+                    ? 1
+                    : (max_iterations > config_.max_iterations ? config_.max_iterations : max_iterations);
   const Attempt a = run(target, seed, n);
   return finish(a, a.iterations, 1);
 }
@@ -200,7 +218,8 @@ IkResult IkDls::solve(const Pose& target, const JointVec& seed) const {
   const double azimuth = std::atan2(rel.y(), rel.x()) + units::kPi;  // UR: q1 = 0 points the arm along -x
   for (int k = 0; k < config_.restarts && best.outcome != IkOutcome::kConverged; ++k) {
     JointVec s;
-    for (int i = 0; i < kNumJoints; ++i) s(i) = kSeeds[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+    for (int i = 0; i < kNumJoints; ++i)
+      s(i) = kSeeds[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
     s(0) = wrap_pi(s(0) + azimuth);
     const Attempt a = run(target, s, config_.max_iterations);
     iterations += a.iterations;

@@ -37,20 +37,20 @@ struct IkConfig {
   ArmKinematicsConfig kinematics = ArmKinematicsConfig::ur5();
   JointVec q_min = JointVec::Constant(-2.0 * 3.14159265358979323846);
   JointVec q_max = JointVec::Constant(2.0 * 3.14159265358979323846);
-  int max_iterations = 100;                 // per attempt, 1..kIkMaxIterations
-  int restarts = 0;                         // extra attempts from the fixed seed table, 0..kIkMaxRestarts
+  int max_iterations = 100;  // per attempt, 1..kIkMaxIterations
+  int restarts = 0;          // extra attempts from the fixed seed table, 0..kIkMaxRestarts
   double position_tolerance_m = 1e-5;
   double orientation_tolerance_rad = 1e-5;
-  double damping_min = 1e-4;                // always-on damping (keeps the solve well posed)
-  double damping_max = 0.08;                // extra damping at a singularity
-  double singular_threshold = 0.06;         // sigma_min below which damping ramps in
-  double damping_error_ref_m = 0.02;        // singular damping fades as (error / ref)^2 below this error
-  double max_joint_step_rad = 0.4;          // per iteration, infinity norm
-  double max_position_step_m = 0.08;        // task-space error clip per iteration
+  double damping_min = 1e-4;          // always-on damping (keeps the solve well posed)
+  double damping_max = 0.08;          // extra damping at a singularity
+  double singular_threshold = 0.06;   // sigma_min below which damping ramps in
+  double damping_error_ref_m = 0.02;  // singular damping fades as (error / ref)^2 below this error
+  double max_joint_step_rad = 0.4;    // per iteration, infinity norm
+  double max_position_step_m = 0.08;  // task-space error clip per iteration
   double max_orientation_step_rad = 0.5;
-  double limit_margin_rad = 0.15;           // soft zone inside each joint limit
+  double limit_margin_rad = 0.15;  // soft zone inside each joint limit
   int stall_iterations = 12;
-  double stall_improvement = 1e-3;          // relative improvement of the best error that counts as progress
+  double stall_improvement = 1e-3;  // relative improvement of the best error that counts as progress
 };
 
 enum class IkOutcome : std::uint8_t {
@@ -63,13 +63,13 @@ enum class IkOutcome : std::uint8_t {
 const char* to_string(IkOutcome o);
 
 struct IkResult {
-  Status status = Status::kInvalid;         // kOk only when converged
+  Status status = Status::kInvalid;  // kOk only when converged
   IkOutcome outcome = IkOutcome::kInvalidInput;
-  std::uint16_t iterations = 0;             // total over all attempts
+  std::uint16_t iterations = 0;  // total over all attempts
   std::uint8_t attempts = 0;
-  double position_error_m = 0.0;            // residual of the returned q
+  double position_error_m = 0.0;  // residual of the returned q
   double orientation_error_rad = 0.0;
-  JointVec q = JointVec::Zero();            // best effort, within [q_min, q_max]
+  JointVec q = JointVec::Zero();  // best effort, within [q_min, q_max]
 };
 
 class IkDls {

@@ -54,6 +54,8 @@ inline bool is_valid_pose(const Pose& p, double tol = 1e-6) {
   return is_finite(p) && std::abs(p.orientation.squaredNorm() - 1.0) < tol;
 }
 
-inline double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+inline double clamp(double v, double lo, double hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 }  // namespace gk::fw

@@ -8,15 +8,21 @@ namespace {
 using Lane = Eigen::Array<float, static_cast<int>(kPfLanes), 1>;
 using LaneMap = Eigen::Map<const Lane, Eigen::Aligned32>;
 
-constexpr float kFar = 1e6f;     // position of unused (padding) source and contact slots (m)
-constexpr float kHuge = 1e30f;   // "no source" squared distance
+constexpr float kFar = 1e6f;    // position of unused (padding) source and contact slots (m)
+constexpr float kHuge = 1e30f;  // "no source" squared distance
 constexpr int kMaxGridRefinements = 64;
 constexpr double kMinEdge = 1e-6;
 
-std::size_t blocks(std::size_t n) { return (n + kPfLanes - 1) / kPfLanes; }
+std::size_t blocks(std::size_t n) {
+  return (n + kPfLanes - 1) / kPfLanes;
+}
 
-bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
-bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+bool finite_positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+bool finite_nonneg(double v) {
+  return std::isfinite(v) && v >= 0.0;
+}
 
 bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
@@ -43,36 +49,54 @@ Vec3 clamp_speed(const Vec3& v, double max_speed) {
 
 const char* to_string(SourceKind k) {
   switch (k) {
-    case SourceKind::kGridAttractor: return "grid";
-    case SourceKind::kCubicAttractor: return "cubic";
-    case SourceKind::kHostAttractor: return "host";
-    case SourceKind::kUserAttractor: return "user-attractor";
-    case SourceKind::kContactRepulsor: return "contact";
-    case SourceKind::kUserRepulsor: return "user-repulsor";
+    case SourceKind::kGridAttractor:
+      return "grid";
+    case SourceKind::kCubicAttractor:
+      return "cubic";
+    case SourceKind::kHostAttractor:
+      return "host";
+    case SourceKind::kUserAttractor:
+      return "user-attractor";
+    case SourceKind::kContactRepulsor:
+      return "contact";
+    case SourceKind::kUserRepulsor:
+      return "user-repulsor";
   }
   return "unknown";
 }
 
 const char* to_string(BoxReason r) {
   switch (r) {
-    case BoxReason::kOk: return "ok";
-    case BoxReason::kNonFinite: return "non-finite box";
-    case BoxReason::kBadOrientation: return "orientation is not a unit quaternion";
-    case BoxReason::kEmpty: return "empty box (an edge is zero)";
-    case BoxReason::kInverted: return "inverted box (an edge is negative)";
-    case BoxReason::kOutOfWorkspace: return "box outside the workspace";
-    case BoxReason::kNotConfigured: return "field not configured";
+    case BoxReason::kOk:
+      return "ok";
+    case BoxReason::kNonFinite:
+      return "non-finite box";
+    case BoxReason::kBadOrientation:
+      return "orientation is not a unit quaternion";
+    case BoxReason::kEmpty:
+      return "empty box (an edge is zero)";
+    case BoxReason::kInverted:
+      return "inverted box (an edge is negative)";
+    case BoxReason::kOutOfWorkspace:
+      return "box outside the workspace";
+    case BoxReason::kNotConfigured:
+      return "field not configured";
   }
   return "unknown";
 }
 
 const char* to_string(FieldMode m) {
   switch (m) {
-    case FieldMode::kIdle: return "idle";
-    case FieldMode::kExplore: return "explore";
-    case FieldMode::kSmallReconfiguration: return "small-reconfiguration";
-    case FieldMode::kLargeReconfiguration: return "large-reconfiguration";
-    case FieldMode::kExhausted: return "exhausted";
+    case FieldMode::kIdle:
+      return "idle";
+    case FieldMode::kExplore:
+      return "explore";
+    case FieldMode::kSmallReconfiguration:
+      return "small-reconfiguration";
+    case FieldMode::kLargeReconfiguration:
+      return "large-reconfiguration";
+    case FieldMode::kExhausted:
+      return "exhausted";
   }
   return "unknown";
 }
@@ -90,18 +114,19 @@ PotentialField::PotentialField() {
 }
 
 Status PotentialField::configure(const PotentialFieldConfig& c) {
-  bool good = finite_positive(c.softening_m) && finite_positive(c.grid_spacing_m) &&
-              c.max_grid_attractors >= 1 && c.max_grid_attractors <= kPfMaxSources &&
-              finite_positive(c.grid_total_charge) && finite_positive(c.contact_charge) &&
-              finite_positive(c.cubic_charge) && finite_positive(c.host_charge) && c.workspace_min_m.allFinite() &&
-              c.workspace_max_m.allFinite() && (c.workspace_min_m.array() < c.workspace_max_m.array()).all() &&
-              finite_nonneg(c.consume_radius_m) && finite_nonneg(c.contact_clear_radius_m) &&
-              finite_nonneg(c.min_contact_spacing_m) && finite_nonneg(c.isolation_radius_m) &&
-              finite_nonneg(c.cube_half_edge_m) && finite_nonneg(c.dither_speed_m_s) &&
-              finite_nonneg(c.large_gain_per_s) && finite_positive(c.large_tolerance_m) &&
-              finite_nonneg(c.unreachable_radius_m) && finite_nonneg(c.contact_clear_depth_m) &&
-              finite_nonneg(c.fingertip_repulsion_charge) && finite_nonneg(c.speed_window_s) &&
-              finite_nonneg(c.tcp_repulsion_scale) && finite_nonneg(c.tcp_follow) && finite_nonneg(c.floor_gain_per_s);
+  bool good =
+      finite_positive(c.softening_m) && finite_positive(c.grid_spacing_m) && c.max_grid_attractors >= 1 &&
+      c.max_grid_attractors <= kPfMaxSources && finite_positive(c.grid_total_charge) &&
+      finite_positive(c.contact_charge) && finite_positive(c.cubic_charge) &&
+      finite_positive(c.host_charge) && c.workspace_min_m.allFinite() && c.workspace_max_m.allFinite() &&
+      (c.workspace_min_m.array() < c.workspace_max_m.array()).all() && finite_nonneg(c.consume_radius_m) &&
+      finite_nonneg(c.contact_clear_radius_m) && finite_nonneg(c.min_contact_spacing_m) &&
+      finite_nonneg(c.isolation_radius_m) && finite_nonneg(c.cube_half_edge_m) &&
+      finite_nonneg(c.dither_speed_m_s) && finite_nonneg(c.large_gain_per_s) &&
+      finite_positive(c.large_tolerance_m) && finite_nonneg(c.unreachable_radius_m) &&
+      finite_nonneg(c.contact_clear_depth_m) && finite_nonneg(c.fingertip_repulsion_charge) &&
+      finite_nonneg(c.speed_window_s) && finite_nonneg(c.tcp_repulsion_scale) &&
+      finite_nonneg(c.tcp_follow) && finite_nonneg(c.floor_gain_per_s);
   for (int k = 0; k < kRcpCount; ++k) {
     good = good && finite_nonneg(c.gain[static_cast<std::size_t>(k)]) &&
            finite_nonneg(c.max_speed_m_s[static_cast<std::size_t>(k)]);
@@ -180,7 +205,8 @@ FieldInitResult PotentialField::init_from_box(const ExplorationBox& box) {
     double count = 1.0;
     for (int k = 0; k < 3; ++k) {
       const double cells = std::ceil(box.size_m(k) / spacing - 1e-9);
-      n[static_cast<std::size_t>(k)] = static_cast<int>(cells < 1.0 ? 1.0 : (cells > 8191.0 ? 8191.0 : cells)) + 1;
+      n[static_cast<std::size_t>(k)] =
+          static_cast<int>(cells < 1.0 ? 1.0 : (cells > 8191.0 ? 8191.0 : cells)) + 1;
       count *= n[static_cast<std::size_t>(k)];
     }
     if (count <= static_cast<double>(config_.max_grid_attractors)) break;
@@ -188,7 +214,8 @@ FieldInitResult PotentialField::init_from_box(const ExplorationBox& box) {
     spacing *= (grow > 1.02 ? grow : 1.02);
   }
   // Whatever the loop gave, never lay more than max_grid_attractors (drop the last axis layers).
-  while (static_cast<std::uint64_t>(n[0]) * static_cast<std::uint64_t>(n[1]) * static_cast<std::uint64_t>(n[2]) >
+  while (static_cast<std::uint64_t>(n[0]) * static_cast<std::uint64_t>(n[1]) *
+             static_cast<std::uint64_t>(n[2]) >
          config_.max_grid_attractors) {
     const std::size_t big = n[0] >= n[1] && n[0] >= n[2] ? 0 : (n[1] >= n[2] ? 1 : 2);
     --n[big];
@@ -374,7 +401,8 @@ std::uint16_t PotentialField::remove_attractors_near(const Vec3& x, double radiu
   return remove_attractors_in(x, radius_m, nullptr, 0.0);
 }
 
-std::uint16_t PotentialField::remove_attractors_in(const Vec3& x, double radius_m, const Vec3* normal, double depth_m) {
+std::uint16_t PotentialField::remove_attractors_in(const Vec3& x, double radius_m, const Vec3* normal,
+                                                   double depth_m) {
   if (!(radius_m > 0.0) || att_.n == 0) return 0;
   const float px = static_cast<float>(x.x()), py = static_cast<float>(x.y()), pz = static_cast<float>(x.z());
   const float rr = static_cast<float>(radius_m * radius_m);
@@ -573,7 +601,8 @@ PotentialFieldOutputs PotentialField::step(const Tick& tick, const PotentialFiel
     const auto ks = static_cast<std::size_t>(k);
     nearest_attr[ks] = kHuge;
     if (!valid[ks]) continue;
-    const float p[3] = {static_cast<float>(x[ks].x()), static_cast<float>(x[ks].y()), static_cast<float>(x[ks].z())};
+    const float p[3] = {static_cast<float>(x[ks].x()), static_cast<float>(x[ks].y()),
+                        static_cast<float>(x[ks].z())};
     float a[3], r[3], mr = 0.0f;
     block_sum(att_, p, a, &nearest_attr[ks]);
     block_sum(rep_, p, r, &mr);
@@ -635,9 +664,15 @@ PotentialFieldOutputs PotentialField::step(const Tick& tick, const PotentialFiel
     }
   }
   switch (observer_.mode()) {
-    case ReconfigurationMode::kSmall: mode_ = FieldMode::kSmallReconfiguration; break;
-    case ReconfigurationMode::kLarge: mode_ = FieldMode::kLargeReconfiguration; break;
-    case ReconfigurationMode::kNone: mode_ = att_.n > 0 ? FieldMode::kExplore : FieldMode::kExhausted; break;
+    case ReconfigurationMode::kSmall:
+      mode_ = FieldMode::kSmallReconfiguration;
+      break;
+    case ReconfigurationMode::kLarge:
+      mode_ = FieldMode::kLargeReconfiguration;
+      break;
+    case ReconfigurationMode::kNone:
+      mode_ = att_.n > 0 ? FieldMode::kExplore : FieldMode::kExhausted;
+      break;
   }
   out.mode = mode_;
 

@@ -72,7 +72,7 @@ inline constexpr std::size_t kPfMaxSources = 8192;
 inline constexpr std::size_t kPfMaxContacts = 4096;
 inline constexpr std::size_t kPfLanes = 8;  // floats per block of the inner loop
 inline constexpr int kRcpCount = 5;
-inline constexpr int kRcpTcp = 4;            // RCPs 0..3: fingertips (index, middle, ring, thumb)
+inline constexpr int kRcpTcp = 4;  // RCPs 0..3: fingertips (index, middle, ring, thumb)
 inline constexpr int kRcpFingertips = 4;
 static_assert(kPfMaxSources % kPfLanes == 0 && kPfMaxContacts % kPfLanes == 0);
 
@@ -92,7 +92,9 @@ enum class SourceKind : std::uint8_t {
   kContactRepulsor,    // a contact
   kUserRepulsor,       // add_source()
 };
-constexpr bool is_attractive(SourceKind k) { return k <= SourceKind::kUserAttractor; }
+constexpr bool is_attractive(SourceKind k) {
+  return k <= SourceKind::kUserAttractor;
+}
 const char* to_string(SourceKind k);
 
 // Why an exploration box was rejected.
@@ -114,10 +116,10 @@ struct ExplorationBox {
 };
 
 struct FieldInitResult {
-  Status status = Status::kInvalid;     // kOk, kInvalid (reason), kOutOfRange (outside the workspace)
+  Status status = Status::kInvalid;  // kOk, kInvalid (reason), kOutOfRange (outside the workspace)
   BoxReason reason = BoxReason::kNotConfigured;
   std::uint32_t attractors = 0;
-  double spacing_m = 0.0;               // grid spacing actually used
+  double spacing_m = 0.0;  // grid spacing actually used
   std::array<int, 3> points_per_axis{};
 };
 
@@ -160,15 +162,15 @@ struct PotentialFieldConfig {
   double speed_window_s = 0.0;  // > 0: the observer's RCP speeds are displacements over this window
                                 // (jitter of a real hand cancels); 0: per step
   double dither_speed_m_s = 0.01;
-  double large_gain_per_s = 2.0;    // P gain of the return to the initial configuration
-  double large_tolerance_m = 0.01;  // all RCPs within this of home ends a large reconfiguration
+  double large_gain_per_s = 2.0;       // P gain of the return to the initial configuration
+  double large_tolerance_m = 0.01;     // all RCPs within this of home ends a large reconfiguration
   double unreachable_radius_m = 0.03;  // attractors this close to a sensing RCP when a large one starts
                                        // are deleted as unreachable (0: keep them)
 };
 
 struct RcpInput {
   Vec3 position_m = Vec3::Zero();
-  bool valid = true;                    // false: no usable position this tick (its velocity is zero)
+  bool valid = true;  // false: no usable position this tick (its velocity is zero)
   bool contact = false;
   Vec3 contact_point_m = Vec3::Zero();  // on the object surface, base frame
   Vec3 contact_normal = Vec3::UnitZ();  // object's outward normal (towards the RCP), unit
@@ -179,11 +181,11 @@ struct PotentialFieldInputs {
 };
 
 enum class FieldMode : std::uint8_t {
-  kIdle = 0,               // no field yet (init_from_box not done): zero velocities
+  kIdle = 0,  // no field yet (init_from_box not done): zero velocities
   kExplore,
   kSmallReconfiguration,
   kLargeReconfiguration,
-  kExhausted,              // no attractor left: zero velocities until new attractors arrive
+  kExhausted,  // no attractor left: zero velocities until new attractors arrive
 };
 const char* to_string(FieldMode m);
 
@@ -191,10 +193,10 @@ struct PotentialFieldOutputs {
   std::array<Vec3, kRcpCount> velocity_m_s = zero_array<Vec3, kRcpCount>();
   FieldMode mode = FieldMode::kIdle;
   ReconfigurationEvent event = ReconfigurationEvent::kNone;
-  std::uint8_t contacts_inserted = 0;    // this step
-  std::uint8_t cubic_sets = 0;           // this step
-  std::uint16_t attractors_consumed = 0; // this step (reached or cleared by a contact)
-  std::uint8_t invalid_inputs = 0;       // RCP inputs ignored this step
+  std::uint8_t contacts_inserted = 0;     // this step
+  std::uint8_t cubic_sets = 0;            // this step
+  std::uint16_t attractors_consumed = 0;  // this step (reached or cleared by a contact)
+  std::uint8_t invalid_inputs = 0;        // RCP inputs ignored this step
 };
 
 struct PotentialFieldCounters {
@@ -203,10 +205,10 @@ struct PotentialFieldCounters {
   Counter contacts_rejected;    // contact list or field full
   Counter attractors_consumed;  // reached without contact
   Counter attractors_cleared;   // near a new contact
-  Counter attractors_pruned;    // unreachable: next to a fingertip stuck through failed small reconfigurations
+  Counter attractors_pruned;  // unreachable: next to a fingertip stuck through failed small reconfigurations
   Counter cubic_sets;
-  Counter sources_rejected;     // field full (any kind)
-  Counter invalid_inputs;       // non-finite position, contact point or normal
+  Counter sources_rejected;  // field full (any kind)
+  Counter invalid_inputs;    // non-finite position, contact point or normal
   Counter host_updates;
   Counter host_attractors_rejected;  // non-finite or outside the workspace
 };
@@ -287,7 +289,8 @@ class PotentialField {
   void block_sum(const SourceArrays& a, const float p[3], float out[3], float* min_r2) const;
   // Deletes the attractors within radius of x (optionally only those of one kind). Returns how many.
   std::uint16_t remove_attractors_near(const Vec3& x, double radius_m);
-  // Ball of radius_m around x, plus (normal given) the cylinder of that radius from x to depth_m along -normal.
+  // Ball of radius_m around x, plus (normal given) the cylinder of that radius from x to depth_m along
+  // -normal.
   std::uint16_t remove_attractors_in(const Vec3& x, double radius_m, const Vec3* normal, double depth_m);
   std::uint16_t remove_attractors_of_kind(SourceKind kind);
   float nearest_contact_r2(const Vec3& x) const;

@@ -6,15 +6,20 @@ namespace gk::fw {
 
 const char* to_string(ReconfigurationMode m) {
   switch (m) {
-    case ReconfigurationMode::kNone: return "none";
-    case ReconfigurationMode::kSmall: return "small";
-    case ReconfigurationMode::kLarge: return "large";
+    case ReconfigurationMode::kNone:
+      return "none";
+    case ReconfigurationMode::kSmall:
+      return "small";
+    case ReconfigurationMode::kLarge:
+      return "large";
   }
   return "unknown";
 }
 
 namespace {
-bool nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+bool nonneg(double v) {
+  return std::isfinite(v) && v >= 0.0;
+}
 }  // namespace
 
 Status ReconfigurationObserver::configure(const ReconfigurationConfig& c) {

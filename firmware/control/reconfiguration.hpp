@@ -44,7 +44,13 @@ struct ReconfigurationInputs {
 };
 
 // What happened on this step.
-enum class ReconfigurationEvent : std::uint8_t { kNone = 0, kSmallStarted, kSmallEnded, kLargeStarted, kLargeEnded };
+enum class ReconfigurationEvent : std::uint8_t {
+  kNone = 0,
+  kSmallStarted,
+  kSmallEnded,
+  kLargeStarted,
+  kLargeEnded
+};
 
 class ReconfigurationObserver {
  public:
@@ -78,7 +84,7 @@ class ReconfigurationObserver {
   double stall_s_ = 0.0;  // negative during the settle time
   double phase_s_ = 0.0;
   int failures_ = 0;
-  bool small_pending_ = false;    // a small reconfiguration ended and no progress has been seen since
+  bool small_pending_ = false;  // a small reconfiguration ended and no progress has been seen since
   std::uint32_t small_count_ = 0;
   std::uint32_t large_count_ = 0;
 };

@@ -5,7 +5,9 @@
 namespace gk::fw {
 namespace {
 
-constexpr std::uint32_t bit(FaultCode c) { return 1u << static_cast<unsigned>(c); }
+constexpr std::uint32_t bit(FaultCode c) {
+  return 1u << static_cast<unsigned>(c);
+}
 
 // Counts consecutive samples over a limit; returns `over`.
 bool debounce(bool over, std::uint8_t* run) {
@@ -21,35 +23,55 @@ bool debounce(bool over, std::uint8_t* run) {
 
 const char* to_string(FaultCode c) {
   switch (c) {
-    case FaultCode::kNone: return "none";
-    case FaultCode::kDeviceStale: return "device-stale";
-    case FaultCode::kJointPosition: return "joint-position";
-    case FaultCode::kJointVelocity: return "joint-velocity";
-    case FaultCode::kJointTorque: return "joint-torque";
-    case FaultCode::kFtCollision: return "ft-collision";
-    case FaultCode::kHostWatchdog: return "host-watchdog";
-    case FaultCode::kEStop: return "e-stop";
-    case FaultCode::kBusPassive: return "bus-passive";
-    case FaultCode::kBusOff: return "bus-off";
-    case FaultCode::kInvalidInput: return "invalid-input";
-    case FaultCode::kStopTimeout: return "stop-timeout";
-    case FaultCode::kExternal: return "external";
-    case FaultCode::kCount: break;
+    case FaultCode::kNone:
+      return "none";
+    case FaultCode::kDeviceStale:
+      return "device-stale";
+    case FaultCode::kJointPosition:
+      return "joint-position";
+    case FaultCode::kJointVelocity:
+      return "joint-velocity";
+    case FaultCode::kJointTorque:
+      return "joint-torque";
+    case FaultCode::kFtCollision:
+      return "ft-collision";
+    case FaultCode::kHostWatchdog:
+      return "host-watchdog";
+    case FaultCode::kEStop:
+      return "e-stop";
+    case FaultCode::kBusPassive:
+      return "bus-passive";
+    case FaultCode::kBusOff:
+      return "bus-off";
+    case FaultCode::kInvalidInput:
+      return "invalid-input";
+    case FaultCode::kStopTimeout:
+      return "stop-timeout";
+    case FaultCode::kExternal:
+      return "external";
+    case FaultCode::kCount:
+      break;
   }
   return "unknown";
 }
 
 const char* to_string(SafetyState s) {
   switch (s) {
-    case SafetyState::kNotReady: return "not-ready";
-    case SafetyState::kNormal: return "normal";
-    case SafetyState::kStopping: return "stopping";
-    case SafetyState::kHolding: return "holding";
+    case SafetyState::kNotReady:
+      return "not-ready";
+    case SafetyState::kNormal:
+      return "normal";
+    case SafetyState::kStopping:
+      return "stopping";
+    case SafetyState::kHolding:
+      return "holding";
   }
   return "unknown";
 }
 
-SafetySupervisor::SafetySupervisor() { (void)configure(SafetyConfig{}); }
+SafetySupervisor::SafetySupervisor() {
+  (void)configure(SafetyConfig{});
+}
 
 SafetySupervisor::SafetySupervisor(const SafetyConfig& config) {
   if (configure(config) != Status::kOk) (void)configure(SafetyConfig{});
@@ -75,10 +97,12 @@ Status SafetySupervisor::configure(const SafetyConfig& c) {
     return Status::kInvalid;
   }
   config_ = c;
-  for (std::size_t i = 0; i < c.devices.size(); ++i) device_timeout_ns_[i] = from_seconds(c.devices[i].timeout_s);
+  for (std::size_t i = 0; i < c.devices.size(); ++i)
+    device_timeout_ns_[i] = from_seconds(c.devices[i].timeout_s);
   host_timeout_ns_ = from_seconds(c.host_timeout_s);
   max_stop_ns_ = from_seconds(c.max_stop_time_s);
-  if (!state_.started) state_.state = c.require_reset_at_start ? SafetyState::kNotReady : SafetyState::kNormal;
+  if (!state_.started)
+    state_.state = c.require_reset_at_start ? SafetyState::kNotReady : SafetyState::kNormal;
   return Status::kOk;
 }
 
@@ -105,7 +129,8 @@ std::uint32_t SafetySupervisor::watch(const Tick& tick, const SafetyInput& in, s
     const DeviceHeartbeat& h = in.devices[i];
     const TimeNs since = h.heard ? h.last_rx_ns : state_.start_ns;
     const DurationNs age = now - since;
-    if (!h.heard) present |= bit(FaultCode::kDeviceStale);  // never heard: not ready (a fault after the timeout)
+    if (!h.heard)
+      present |= bit(FaultCode::kDeviceStale);  // never heard: not ready (a fault after the timeout)
     if (age > device_timeout_ns_[i]) {
       present |= bit(FaultCode::kDeviceStale);
       raise(FaultCode::kDeviceStale, static_cast<int>(i), now, to_seconds(age));

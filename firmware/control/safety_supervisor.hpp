@@ -3,26 +3,29 @@
 // latches faults; commands the stop category; gates motion until an explicit, justified reset.
 //
 // Watches (each tick):
-//  - per-device staleness (up to kMaxWatchedDevices, each with its own timeout) from the time of the last frame
-//    heard (heartbeat, TPDO, state reply...). A device never heard is stale `timeout` after the first tick, and
-//    blocks a reset from the start.
+//  - per-device staleness (up to kMaxWatchedDevices, each with its own timeout) from the time of the last
+//  frame
+//    heard (heartbeat, TPDO, state reply...). A device never heard is stale `timeout` after the first tick,
+//    and blocks a reset from the start.
 //  - joint position (outside [q_min, q_max]), velocity (|qd| > qd_max) and torque (|tau| > torque_max), each
 //    debounced by limit_debounce_samples; non-finite joint data is kInvalidInput.
-//  - F/T: |F| > ft_force_limit_n or |T| > ft_torque_limit_nm (bias-compensated input, e.g. the CollisionDetector
+//  - F/T: |F| > ft_force_limit_n or |T| > ft_torque_limit_nm (bias-compensated input, e.g. the
+//  CollisionDetector
 //    output), debounced by ft_debounce_samples. This is the hard collision limit, above the approach watch.
-//  - host-link watchdog, e-stop input, bus error state per bus (warning = a warning bit only; error passive = a
-//    fault unless bus_passive_is_fault is false; bus-off = a fault), and an external fault input for other modules'
-//    invariant violations.
+//  - host-link watchdog, e-stop input, bus error state per bus (warning = a warning bit only; error passive =
+//  a
+//    fault unless bus_passive_is_fault is false; bus-off = a fault), and an external fault input for other
+//    modules' invariant violations.
 // Faults: each (code, index) is latched once, with the time and a value, into the latched list (cleared by a
 // reset) and the fault log (a ring of the last kFaultLogCapacity, never cleared).
 // Stop category: on the first latched fault the state goes kNormal -> kStopping (stop_request: the trajectory
 // brakes within its limits) -> kHolding when the arm reports rest (hold_request), or after max_stop_time_s
 // (logging kStopTimeout). gripper_keep_grip is set whenever not kNormal: the gripper must never release on a
 // fault or a communication loss.
-// Reset: a new reset_request_id succeeds only when holding (or not ready), and no watched condition is present
-// now (the cause is gone); it then clears the latched list and allows motion. Otherwise it is refused
-// (reset_status kFault, or kWouldBlock while still stopping) and nothing changes. With require_reset_at_start the
-// supervisor starts kNotReady: nothing moves before a first successful reset.
+// Reset: a new reset_request_id succeeds only when holding (or not ready), and no watched condition is
+// present now (the cause is gone); it then clears the latched list and allows motion. Otherwise it is refused
+// (reset_status kFault, or kWouldBlock while still stopping) and nothing changes. With require_reset_at_start
+// the supervisor starts kNotReady: nothing moves before a first successful reset.
 //
 // Units: s, rad, rad/s, Nm, N. Ownership: the runtime owns one instance. Not thread-safe.
 // Real-time: step() is @rt_safe, bounded by the fixed device/joint/bus counts, no heap.
@@ -54,14 +57,14 @@ enum class FaultCode : std::uint8_t {
   kJointPosition,  // index: joint
   kJointVelocity,
   kJointTorque,
-  kFtCollision,    // index 0: force, 1: torque
+  kFtCollision,  // index 0: force, 1: torque
   kHostWatchdog,
   kEStop,
-  kBusPassive,     // index: bus
+  kBusPassive,  // index: bus
   kBusOff,
-  kInvalidInput,   // index 0: joints, 1: F/T
-  kStopTimeout,    // the arm did not report rest within max_stop_time_s
-  kExternal,       // raised by another module; index chosen by the shell
+  kInvalidInput,  // index 0: joints, 1: F/T
+  kStopTimeout,   // the arm did not report rest within max_stop_time_s
+  kExternal,      // raised by another module; index chosen by the shell
   kCount
 };
 const char* to_string(FaultCode c);

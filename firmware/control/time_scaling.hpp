@@ -1,7 +1,7 @@
 #pragma once
-// Rest-to-rest trapezoidal time scaling of a scalar path coordinate s in [0, length], and constant-deceleration
-// braking from a moving state. Both are C1 with |s''| <= a, so samples at any rate keep their second differences
-// within the limit.
+// Rest-to-rest trapezoidal time scaling of a scalar path coordinate s in [0, length], and
+// constant-deceleration braking from a moving state. Both are C1 with |s''| <= a, so samples at any rate keep
+// their second differences within the limit.
 //
 // Units: whatever `length` is in (m, rad, or 1 for a normalised path), per second.
 // Real-time: @rt_safe, O(1), pure.

@@ -12,42 +12,55 @@ constexpr double kMinPathLength = 1e-9;  // m or rad: below this a move is alrea
 
 const char* to_string(RequestState s) {
   switch (s) {
-    case RequestState::kNone: return "none";
-    case RequestState::kActive: return "active";
-    case RequestState::kDone: return "done";
-    case RequestState::kRejected: return "rejected";
-    case RequestState::kStopped: return "stopped";
-    case RequestState::kFailed: return "failed";
+    case RequestState::kNone:
+      return "none";
+    case RequestState::kActive:
+      return "active";
+    case RequestState::kDone:
+      return "done";
+    case RequestState::kRejected:
+      return "rejected";
+    case RequestState::kStopped:
+      return "stopped";
+    case RequestState::kFailed:
+      return "failed";
   }
   return "unknown";
 }
 
 const char* to_string(TrajectoryPhase p) {
   switch (p) {
-    case TrajectoryPhase::kUninitialized: return "uninitialized";
-    case TrajectoryPhase::kHolding: return "holding";
-    case TrajectoryPhase::kMoving: return "moving";
-    case TrajectoryPhase::kStopping: return "stopping";
-    case TrajectoryPhase::kStreaming: return "streaming";
+    case TrajectoryPhase::kUninitialized:
+      return "uninitialized";
+    case TrajectoryPhase::kHolding:
+      return "holding";
+    case TrajectoryPhase::kMoving:
+      return "moving";
+    case TrajectoryPhase::kStopping:
+      return "stopping";
+    case TrajectoryPhase::kStreaming:
+      return "streaming";
   }
   return "unknown";
 }
 
 Trajectory::Trajectory() : ik_(config_.ik) {}
 
-Trajectory::Trajectory(const TrajectoryConfig& config) : ik_(config_.ik) { (void)configure(config); }
+Trajectory::Trajectory(const TrajectoryConfig& config) : ik_(config_.ik) {
+  (void)configure(config);
+}
 
 Status Trajectory::configure(const TrajectoryConfig& c) {
   if (state_.phase == TrajectoryPhase::kMoving || state_.phase == TrajectoryPhase::kStopping ||
       state_.phase == TrajectoryPhase::kStreaming) {
     return Status::kWouldBlock;
   }
-  if (!c.joint_speed_max.allFinite() || !c.joint_accel_max.allFinite() || (c.joint_speed_max.array() <= 0.0).any() ||
-      (c.joint_accel_max.array() <= 0.0).any()) {
+  if (!c.joint_speed_max.allFinite() || !c.joint_accel_max.allFinite() ||
+      (c.joint_speed_max.array() <= 0.0).any() || (c.joint_accel_max.array() <= 0.0).any()) {
     return Status::kInvalid;
   }
-  if (!(c.linear_speed_max_mps > 0.0) || !(c.linear_accel_max_mps2 > 0.0) || !(c.angular_speed_max_rps > 0.0) ||
-      !(c.angular_accel_max_rps2 > 0.0)) {
+  if (!(c.linear_speed_max_mps > 0.0) || !(c.linear_accel_max_mps2 > 0.0) ||
+      !(c.angular_speed_max_rps > 0.0) || !(c.angular_accel_max_rps2 > 0.0)) {
     return Status::kInvalid;
   }
   if (c.ik_iterations_per_tick < 1 || c.ik_iterations_per_tick > c.ik.max_iterations) return Status::kInvalid;
@@ -233,7 +246,8 @@ Status Trajectory::start_cartesian(const Tick& tick, const ArmMotionRequest& r) 
     const double s = static_cast<double>(k) / static_cast<double>(n);
     const IkResult res = ik_.solve_bounded(path_pose(s), qv, config_.ik.max_iterations);
     if (res.status != Status::kOk) return Status::kOutOfRange;
-    if ((res.q - qv).cwiseAbs().maxCoeff() > config_.validation_max_joint_jump_rad) return Status::kOutOfRange;
+    if ((res.q - qv).cwiseAbs().maxCoeff() > config_.validation_max_joint_jump_rad)
+      return Status::kOutOfRange;
     qv = res.q;
   }
   double sd_max = 1e300, sdd_full = 1e300;
@@ -267,7 +281,8 @@ void Trajectory::begin_path_stop() {
 
 void Trajectory::begin_joint_brake() {
   double duration = 0.0;
-  for (int i = 0; i < kNumJoints; ++i) duration = std::max(duration, std::abs(state_.qd(i)) / config_.joint_accel_max(i));
+  for (int i = 0; i < kNumJoints; ++i)
+    duration = std::max(duration, std::abs(state_.qd(i)) / config_.joint_accel_max(i));
   state_.brake_v0 = state_.qd;
   state_.brake_decel = duration > 0.0 ? JointVec(state_.qd / duration) : JointVec::Zero();
   state_.brake_duration_s = duration;
@@ -296,7 +311,8 @@ bool Trajectory::sample_cartesian(double s, double dt) {
     }
     const JointVec qd = (r.q - state_.q) / dt;
     const JointVec dqd = (qd - state_.qd).cwiseAbs();
-    // Two difference quotients lie (dt_prev + dt) / 2 apart; max(dt_prev, dt) bounds that when ticks are uneven.
+    // Two difference quotients lie (dt_prev + dt) / 2 apart; max(dt_prev, dt) bounds that when ticks are
+    // uneven.
     const double spacing = std::max(dt, state_.last_dt_s);
     for (int i = 0; i < kNumJoints; ++i) {
       if (dqd(i) > config_.joint_accel_max(i) * config_.joint_speed_margin * spacing) {
@@ -381,8 +397,8 @@ void Trajectory::advance(const Tick& tick) {
 
 void Trajectory::advance_stream(const Tick& tick, const ArmStream& stream, bool safety_stop, double dt) {
   const DurationNs age = tick.now_ns - stream.stamp_ns;
-  const bool fresh = stream.active && age >= 0 && age <= kStreamFreshPeriods * tick.period_ns &&
-                     stream.qd_rad_s.allFinite();
+  const bool fresh =
+      stream.active && age >= 0 && age <= kStreamFreshPeriods * tick.period_ns && stream.qd_rad_s.allFinite();
   if (state_.phase == TrajectoryPhase::kHolding) {
     if (!fresh || safety_stop) return;
     state_.phase = TrajectoryPhase::kStreaming;
@@ -409,7 +425,9 @@ void Trajectory::advance_stream(const Tick& tick, const ArmStream& stream, bool 
   // tick's step: v dt + v^2 / (2 a) <= d.
   const JointVec& q_min = config_.ik.q_min;
   const JointVec& q_max = config_.ik.q_max;
-  auto v_cap = [dt](double a, double d) { return a * (std::sqrt(dt * dt + 2.0 * std::max(d, 0.0) / a) - dt); };
+  auto v_cap = [dt](double a, double d) {
+    return a * (std::sqrt(dt * dt + 2.0 * std::max(d, 0.0) / a) - dt);
+  };
   for (int i = 0; i < kNumJoints; ++i) {
     const double a = config_.joint_accel_max(i);
     const double v_up = v_cap(a, q_max(i) - state_.q(i));

@@ -3,15 +3,16 @@
 // position (CSP) drives.
 //
 // Moves (both rest to rest, trapezoidal time scaling of a normalised path parameter s in [0, 1]):
-//  - joint move: q(s) = q0 + s (q1 - q0); all joints arrive together; per-joint speed/acceleration limits hold.
+//  - joint move: q(s) = q0 + s (q1 - q0); all joints arrive together; per-joint speed/acceleration limits
+//  hold.
 //  - Cartesian move: p(s) = p0 + s (p1 - p0), R(s) = slerp(R0, R1, s); linear and angular speed/acceleration
-//    limits hold. Each sample is solved by IK warm-started from the previous joint target. On start the path is
-//    checked by a chain of IK solves at `validation_samples` points; an unreachable path is rejected.
+//    limits hold. Each sample is solved by IK warm-started from the previous joint target. On start the path
+//    is checked by a chain of IK solves at `validation_samples` points; an unreachable path is rejected.
 // Stop (request kStop, input `stop`, or stop()): brake along the current path at the path's full acceleration
-//    limit (not reduced by the move's speed_scale), then hold. If IK loses track or a joint would exceed its speed or acceleration limit (times
-//    joint_speed_margin) during a Cartesian move (near a singularity), the generator
-//    brakes in joint space instead (each joint decelerates from its current velocity, synchronised, within its
-//    acceleration limit) and reports kFailed.
+//    limit (not reduced by the move's speed_scale), then hold. If IK loses track or a joint would exceed its
+//    speed or acceleration limit (times joint_speed_margin) during a Cartesian move (near a singularity), the
+//    generator brakes in joint space instead (each joint decelerates from its current velocity, synchronised,
+//    within its acceleration limit) and reports kFailed.
 // Hold: the target stays constant with zero velocity.
 // Stream (input `stream`, ArmStream): while holding and the stream is active and fresh (0 <= now - stamp <=
 //    kStreamFreshPeriods periods), the generator integrates the streamed joint velocity into the target
@@ -63,20 +64,20 @@ inline IkConfig trajectory_ik_defaults() {
 }
 
 struct TrajectoryConfig {
-  IkConfig ik = trajectory_ik_defaults();                 // kinematics and joint limits
-  JointVec joint_speed_max = JointVec::Constant(3.14159265358979323846);   // rad/s
-  JointVec joint_accel_max = JointVec::Constant(3.0);                      // rad/s^2
+  IkConfig ik = trajectory_ik_defaults();                                 // kinematics and joint limits
+  JointVec joint_speed_max = JointVec::Constant(3.14159265358979323846);  // rad/s
+  JointVec joint_accel_max = JointVec::Constant(3.0);                     // rad/s^2
   double linear_speed_max_mps = 0.25;
   double linear_accel_max_mps2 = 1.0;
   double angular_speed_max_rps = 1.0;
   double angular_accel_max_rps2 = 2.0;
-  int ik_iterations_per_tick = 8;                         // 1..ik.max_iterations
-  double tracking_position_tolerance_m = 1e-4;            // per-sample IK residual that counts as on track
+  int ik_iterations_per_tick = 8;               // 1..ik.max_iterations
+  double tracking_position_tolerance_m = 1e-4;  // per-sample IK residual that counts as on track
   double tracking_orientation_tolerance_rad = 1e-3;
-  double joint_speed_margin = 1.2;                        // Cartesian samples may exceed the joint speed and
-                                                          // acceleration limits by this factor
-  int validation_samples = 8;                             // 1..kMaxValidationSamples
-  double validation_max_joint_jump_rad = 0.8;             // between consecutive validation samples (branch flip)
+  double joint_speed_margin = 1.2;             // Cartesian samples may exceed the joint speed and
+                                               // acceleration limits by this factor
+  int validation_samples = 8;                  // 1..kMaxValidationSamples
+  double validation_max_joint_jump_rad = 0.8;  // between consecutive validation samples (branch flip)
 };
 
 enum class TrajectoryPhase : std::uint8_t {
@@ -93,7 +94,7 @@ struct TrajectoryInput {
   ArmMotionRequest request{};
   JointVec q_measured = JointVec::Zero();
   bool q_measured_valid = false;
-  bool stop = false;  // level: safety stop request; brakes any motion and rejects new moves while set
+  bool stop = false;   // level: safety stop request; brakes any motion and rejects new moves while set
   ArmStream stream{};  // streamed joint velocity, followed only while holding (see header comment)
 };
 
@@ -101,12 +102,12 @@ struct TrajectoryOutput {
   bool valid = false;  // false until initialised; do not command the drives then
   JointVec q_target = JointVec::Zero();
   JointVec qd_target = JointVec::Zero();
-  Pose tcp_target{};   // FK of q_target with the configured (nominal) kinematics
+  Pose tcp_target{};  // FK of q_target with the configured (nominal) kinematics
   TrajectoryPhase phase = TrajectoryPhase::kUninitialized;
-  std::uint32_t request_id = 0;                      // last request acted on
+  std::uint32_t request_id = 0;  // last request acted on
   RequestState request_state = RequestState::kNone;
-  Status request_status = Status::kOk;               // why a request was rejected or failed
-  double progress = 0.0;                             // s in [0, 1] of the current or last move
+  Status request_status = Status::kOk;  // why a request was rejected or failed
+  double progress = 0.0;                // s in [0, 1] of the current or last move
 };
 
 struct TrajectoryCounters {
@@ -129,7 +130,7 @@ class Trajectory {
     TrajectoryPhase phase = TrajectoryPhase::kUninitialized;
     MoveKind move = MoveKind::kNone;
     StopKind stop = StopKind::kNone;
-    JointVec q = JointVec::Zero();        // current target
+    JointVec q = JointVec::Zero();  // current target
     JointVec qd = JointVec::Zero();
     JointVec q_start = JointVec::Zero();  // joint move start / joint-brake start
     JointVec q_goal = JointVec::Zero();
@@ -139,20 +140,20 @@ class Trajectory {
     Pose pose_goal{};
     TrapezoidProfile profile{};
     BrakingProfile braking{};
-    double s = 0.0;                   // path parameter of the current target
+    double s = 0.0;  // path parameter of the current target
     double sd = 0.0;
-    double path_accel = 0.0;          // ds2/dt2 limit of the current path, unscaled (braking uses the full limit)
+    double path_accel = 0.0;  // ds2/dt2 limit of the current path, unscaled (braking uses the full limit)
     TimeNs move_t0_ns = 0;
     TimeNs stop_t0_ns = 0;
     TimeNs last_sample_ns = 0;
-    double last_dt_s = 0.0;           // time between the last two samples (qd is their difference quotient)
+    double last_dt_s = 0.0;  // time between the last two samples (qd is their difference quotient)
     double brake_duration_s = 0.0;
     std::uint32_t last_seen_id = 0;
     std::uint32_t request_id = 0;
     RequestState request_state = RequestState::kNone;
     Status request_status = Status::kOk;
-    bool kstop_request = false;       // the active request is a kStop
-    bool stream_braking = false;      // streaming: decelerate to rest, ignoring the stream (a stop)
+    bool kstop_request = false;   // the active request is a kStop
+    bool stream_braking = false;  // streaming: decelerate to rest, ignoring the stream (a stop)
   };
 
   Trajectory();
@@ -168,8 +169,8 @@ class Trajectory {
   TrajectoryOutput step(const Tick& tick, const TrajectoryInput& in);
 
   // Direct controls for a shell that does not use request ids. Take effect on the next step().
-  void stop() { pending_stop_ = true; }   // controlled stop, then hold
-  void hold() { pending_stop_ = true; }   // hold here; if moving, brake first (never a velocity step)
+  void stop() { pending_stop_ = true; }  // controlled stop, then hold
+  void hold() { pending_stop_ = true; }  // hold here; if moving, brake first (never a velocity step)
   // Re-aligns the target to q (only when holding or uninitialised). kWouldBlock while moving.
   Status reinitialise(const JointVec& q);
 

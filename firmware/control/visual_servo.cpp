@@ -5,7 +5,9 @@
 namespace gk::fw {
 namespace {
 
-bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool finite_positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
 
 // Scales v to norm <= limit, keeping its direction.
 Vec3 saturate(const Vec3& v, double limit) {
@@ -23,20 +25,28 @@ Quat exp_rotvec(const Vec3& w) {
 
 const char* to_string(ServoState s) {
   switch (s) {
-    case ServoState::kIdle: return "idle";
-    case ServoState::kRunning: return "running";
-    case ServoState::kHolding: return "holding";
-    case ServoState::kConverged: return "converged";
-    case ServoState::kFault: return "fault";
+    case ServoState::kIdle:
+      return "idle";
+    case ServoState::kRunning:
+      return "running";
+    case ServoState::kHolding:
+      return "holding";
+    case ServoState::kConverged:
+      return "converged";
+    case ServoState::kFault:
+      return "fault";
   }
   return "?";
 }
 
 const char* to_string(ServoFault f) {
   switch (f) {
-    case ServoFault::kNone: return "none";
-    case ServoFault::kVisionTimeout: return "vision_timeout";
-    case ServoFault::kInvalidInput: return "invalid_input";
+    case ServoFault::kNone:
+      return "none";
+    case ServoFault::kVisionTimeout:
+      return "vision_timeout";
+    case ServoFault::kInvalidInput:
+      return "invalid_input";
   }
   return "?";
 }
@@ -50,14 +60,14 @@ double adaptive_gain(const VisualServoConfig& c, double error_norm) {
 
 Status VisualServo::configure(const VisualServoConfig& c) {
   const bool ok = finite_positive(c.gain_at_goal) && finite_positive(c.gain_far) &&
-                  std::isfinite(c.gain_slope) && c.gain_slope >= 0.0 && finite_positive(c.rotation_length_m) &&
-                  finite_positive(c.max_linear_mps) && finite_positive(c.max_angular_radps) &&
-                  std::isfinite(c.min_quality) && c.min_quality >= 0.0 && c.min_quality <= 1.0 &&
-                  finite_positive(c.max_measurement_age_s) && std::isfinite(c.future_tolerance_s) &&
-                  c.future_tolerance_s >= 0.0 && finite_positive(c.hold_age_s) &&
-                  finite_positive(c.vision_timeout_s) && c.hold_age_s < c.vision_timeout_s &&
-                  finite_positive(c.converge_position_m) && finite_positive(c.converge_angle_rad) &&
-                  c.converge_ticks >= 1;
+                  std::isfinite(c.gain_slope) && c.gain_slope >= 0.0 &&
+                  finite_positive(c.rotation_length_m) && finite_positive(c.max_linear_mps) &&
+                  finite_positive(c.max_angular_radps) && std::isfinite(c.min_quality) &&
+                  c.min_quality >= 0.0 && c.min_quality <= 1.0 && finite_positive(c.max_measurement_age_s) &&
+                  std::isfinite(c.future_tolerance_s) && c.future_tolerance_s >= 0.0 &&
+                  finite_positive(c.hold_age_s) && finite_positive(c.vision_timeout_s) &&
+                  c.hold_age_s < c.vision_timeout_s && finite_positive(c.converge_position_m) &&
+                  finite_positive(c.converge_angle_rad) && c.converge_ticks >= 1;
   if (!ok) return Status::kInvalid;
   config_ = c;
   return Status::kOk;
@@ -204,7 +214,8 @@ const VisualServoOutput& VisualServo::step(const Tick& tick, const VisualServoIn
 
   const double dt = tick.dt_s();
   out_.tcp_target.position = in.tcp_nominal.position + out_.linear_mps * dt;
-  out_.tcp_target.orientation = (exp_rotvec(out_.angular_radps * dt) * in.tcp_nominal.orientation).normalized();
+  out_.tcp_target.orientation =
+      (exp_rotvec(out_.angular_radps * dt) * in.tcp_nominal.orientation).normalized();
   // Commanded odometry over the coming period.
   odo_.position += out_.linear_mps * dt;
   odo_.orientation = (exp_rotvec(out_.angular_radps * dt) * odo_.orientation).normalized();

@@ -45,17 +45,17 @@ namespace gk::fw {
 inline constexpr int kServoHistory = 512;  // ticks of commanded odometry kept (0.5 s at 1 kHz)
 
 struct VisualServoConfig {
-  double gain_at_goal = 1.5;          // l0, 1/s
-  double gain_far = 4.0;              // linf, 1/s
-  double gain_slope = 30.0;           // l0', 1/(s m) of the combined error norm
-  double rotation_length_m = 0.1;     // L: metres per radian in the combined error norm
+  double gain_at_goal = 1.5;       // l0, 1/s
+  double gain_far = 4.0;           // linf, 1/s
+  double gain_slope = 30.0;        // l0', 1/(s m) of the combined error norm
+  double rotation_length_m = 0.1;  // L: metres per radian in the combined error norm
   double max_linear_mps = 0.10;
   double max_angular_radps = 0.5;
-  double min_quality = 0.2;           // measurements below are ignored
+  double min_quality = 0.2;             // measurements below are ignored
   double max_measurement_age_s = 0.25;  // older captures are ignored (at arrival)
-  double future_tolerance_s = 0.005;  // a capture at most this far in the future is taken as now
-  double hold_age_s = 0.2;            // no fresh measurement for this long: hold
-  double vision_timeout_s = 1.0;      // no fresh measurement for this long: fault
+  double future_tolerance_s = 0.005;    // a capture at most this far in the future is taken as now
+  double hold_age_s = 0.2;              // no fresh measurement for this long: hold
+  double vision_timeout_s = 1.0;        // no fresh measurement for this long: fault
   double converge_position_m = 0.003;
   double converge_angle_rad = 2.0 * 3.14159265358979323846 / 180.0;
   int converge_ticks = 50;
@@ -83,15 +83,15 @@ const char* to_string(ServoFault f);
 struct VisualServoOutput {
   ServoState state = ServoState::kIdle;
   ServoFault fault = ServoFault::kNone;
-  Vec3 linear_mps = Vec3::Zero();     // commanded TCP velocity, base frame
-  Vec3 angular_radps = Vec3::Zero();  // commanded TCP angular velocity, base frame
-  Pose tcp_target{};                  // tcp_nominal moved by the twist over one period
-  Vec3 error_position_m = Vec3::Zero();  // latency-compensated t
+  Vec3 linear_mps = Vec3::Zero();          // commanded TCP velocity, base frame
+  Vec3 angular_radps = Vec3::Zero();       // commanded TCP angular velocity, base frame
+  Pose tcp_target{};                       // tcp_nominal moved by the twist over one period
+  Vec3 error_position_m = Vec3::Zero();    // latency-compensated t
   Vec3 error_rotation_rad = Vec3::Zero();  // latency-compensated theta-u
   double error_m = 0.0;
   double error_rad = 0.0;
-  double gain = 0.0;                  // lambda used this tick (1/s)
-  double measurement_age_s = 0.0;     // of the latest accepted measurement (since start() before the first)
+  double gain = 0.0;               // lambda used this tick (1/s)
+  double measurement_age_s = 0.0;  // of the latest accepted measurement (since start() before the first)
   bool have_measurement = false;
   std::uint32_t accepted = 0;
   std::uint32_t rejected = 0;
@@ -144,7 +144,7 @@ class VisualServo {
   // Commanded odometry: cumulative integral of the twist since start().
   OdoSample odo_{};
   std::array<OdoSample, kServoHistory> ring_{};
-  int ring_head_ = 0;   // next write
+  int ring_head_ = 0;  // next write
   int ring_count_ = 0;
 };
 

@@ -12,7 +12,9 @@ Mat3 skew(const Vec3& v) {
   return s;
 }
 
-bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+bool finite_nonneg(double v) {
+  return std::isfinite(v) && v >= 0.0;
+}
 
 }  // namespace
 
@@ -22,7 +24,9 @@ ArmKinematicsConfig VmcConfig::default_arm() {
   return c;
 }
 
-Vmc::Vmc() { (void)configure(VmcConfig{}); }
+Vmc::Vmc() {
+  (void)configure(VmcConfig{});
+}
 
 Vmc::Vmc(const VmcConfig& config) {
   if (configure(config) != Status::kOk) (void)configure(VmcConfig{});
@@ -32,14 +36,16 @@ Status Vmc::configure(const VmcConfig& c) {
   ArmKinematics arm;
   HandKinematics hand;
   if (arm.configure(c.arm) != Status::kOk || hand.configure(c.hand) != Status::kOk) return Status::kInvalid;
-  bool good = c.arm_q_min.allFinite() && c.arm_q_max.allFinite() && (c.arm_q_min.array() <= c.arm_q_max.array()).all() &&
-              c.arm_velocity_limit_rad_s.allFinite() && (c.arm_velocity_limit_rad_s.array() > 0.0).all() &&
+  bool good = c.arm_q_min.allFinite() && c.arm_q_max.allFinite() &&
+              (c.arm_q_min.array() <= c.arm_q_max.array()).all() && c.arm_velocity_limit_rad_s.allFinite() &&
+              (c.arm_velocity_limit_rad_s.array() > 0.0).all() &&
               std::isfinite(c.hand_velocity_limit_rad_s) && c.hand_velocity_limit_rad_s > 0.0 &&
               finite_nonneg(c.damping) && std::isfinite(c.arm_weight) && c.arm_weight > 0.0 &&
               std::isfinite(c.hand_weight) && c.hand_weight > 0.0 && finite_nonneg(c.orientation_weight) &&
-              finite_nonneg(c.limit_margin_rad) && c.kp_nm_per_rad.allFinite() && (c.kp_nm_per_rad.array() >= 0.0).all() &&
-              c.kd_nm_s_per_rad.allFinite() && (c.kd_nm_s_per_rad.array() >= 0.0).all() &&
-              std::isfinite(c.torque_limit_nm) && c.torque_limit_nm > 0.0 && finite_nonneg(c.max_tracking_error_rad);
+              finite_nonneg(c.limit_margin_rad) && c.kp_nm_per_rad.allFinite() &&
+              (c.kp_nm_per_rad.array() >= 0.0).all() && c.kd_nm_s_per_rad.allFinite() &&
+              (c.kd_nm_s_per_rad.array() >= 0.0).all() && std::isfinite(c.torque_limit_nm) &&
+              c.torque_limit_nm > 0.0 && finite_nonneg(c.max_tracking_error_rad);
   if (!good) return Status::kInvalid;
   config_ = c;
   arm_ = arm;
@@ -58,12 +64,14 @@ void Vmc::kinematics(const JointVec& q_arm, const HandJointVec& q_hand, RcpKinem
   out->jacobian.setZero();
   for (int f = 0; f < kHandFingers; ++f) {
     const auto fs = static_cast<std::size_t>(f);
-    const FingertipKinematics tk = hand_.fingertip(f, q_hand.segment<kHandJointsPerFinger>(kHandJointsPerFinger * f));
+    const FingertipKinematics tk =
+        hand_.fingertip(f, q_hand.segment<kHandJointsPerFinger>(kHandJointsPerFinger * f));
     out->tip[fs] = out->palm * tk.frame;
     const Vec3 p = out->tip[fs].block<3, 1>(0, 3);
     out->position[fs] = p;
     out->jacobian.block<3, kNumJoints>(3 * f, 0) = jv - skew(p - p_tcp) * jw;
-    out->jacobian.block<3, kHandJointsPerFinger>(3 * f, kNumJoints + kHandJointsPerFinger * f) = R * tk.jacobian;
+    out->jacobian.block<3, kHandJointsPerFinger>(3 * f, kNumJoints + kHandJointsPerFinger * f) =
+        R * tk.jacobian;
   }
   out->position[kRcpTcp] = p_tcp;
   out->jacobian.block<3, kNumJoints>(3 * kRcpTcp, 0) = jv;
@@ -80,7 +88,8 @@ VmcSolution Vmc::solve(const RcpKinematics& k, const JointVec& q_arm, const Hand
 
   const double wo = config_.orientation_weight;
   VmcTaskVec v;
-  for (int r = 0; r < kRcpCount; ++r) v.segment<3>(3 * r) = command.rcp_velocity_m_s[static_cast<std::size_t>(r)];
+  for (int r = 0; r < kRcpCount; ++r)
+    v.segment<3>(3 * r) = command.rcp_velocity_m_s[static_cast<std::size_t>(r)];
   v.segment<3>(3 * kRcpCount) = wo * command.palm_angular_velocity_rad_s;
   VmcJacobian J = k.jacobian;
   J.bottomRows<3>() *= wo;
@@ -92,7 +101,8 @@ VmcSolution Vmc::solve(const RcpKinematics& k, const JointVec& q_arm, const Hand
   hi << config_.arm_q_max, hand_.upper_limits();
   vlim << config_.arm_velocity_limit_rad_s, HandJointVec::Constant(config_.hand_velocity_limit_rad_s);
   VmcJointVec w;
-  w << JointVec::Constant(command.arm_locked ? 0.0 : config_.arm_weight), HandJointVec::Constant(config_.hand_weight);
+  w << JointVec::Constant(command.arm_locked ? 0.0 : config_.arm_weight),
+      HandJointVec::Constant(config_.hand_weight);
   const double dt = dt_s > 0.0 ? dt_s : 0.0;
   const double lambda2 = config_.damping * config_.damping;
 
@@ -173,7 +183,8 @@ HandJointVec HandJointPd::step(const VmcConfig& c, const HandKinematics& hand, c
   q_ref_ += qdot_cmd * dt;
   q_ref_ = q_ref_.cwiseMax(q - e).cwiseMin(q + e);
   q_ref_ = hand.clamp_to_limits(q_ref_);
-  HandJointVec tau = c.kp_nm_per_rad.cwiseProduct(q_ref_ - q) + c.kd_nm_s_per_rad.cwiseProduct(qdot_cmd - qdot);
+  HandJointVec tau =
+      c.kp_nm_per_rad.cwiseProduct(q_ref_ - q) + c.kd_nm_s_per_rad.cwiseProduct(qdot_cmd - qdot);
   return tau.cwiseMax(-c.torque_limit_nm).cwiseMin(c.torque_limit_nm);
 }
 
@@ -193,11 +204,13 @@ FieldInitResult PotentialFieldController::start(const ExplorationBox& box) {
   return field_.init_from_box(box);
 }
 
-PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick, const PotentialFieldControllerInputs& in) {
+PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick,
+                                                               const PotentialFieldControllerInputs& in) {
   return step(tick, in, ControllerStepOptions{});
 }
 
-PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick, const PotentialFieldControllerInputs& in,
+PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick,
+                                                               const PotentialFieldControllerInputs& in,
                                                                const ControllerStepOptions& options) {
   PotentialFieldControllerOutputs out;
   out.arm_q_target = in.arm_q;
@@ -212,12 +225,14 @@ PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick,
   out.palm = kin_.palm;
 
   PotentialFieldInputs fin;
-  for (int k = 0; k < kRcpCount; ++k) fin.rcp[static_cast<std::size_t>(k)].position_m = kin_.position[static_cast<std::size_t>(k)];
+  for (int k = 0; k < kRcpCount; ++k)
+    fin.rcp[static_cast<std::size_t>(k)].position_m = kin_.position[static_cast<std::size_t>(k)];
   for (int f = 0; f < kHandFingers; ++f) {
     const auto fs = static_cast<std::size_t>(f);
     const FingertipTactile& t = in.tactile[fs];
     if (!t.usable) continue;  // no information: treated as no contact
-    if (!t.contact || !(t.normal_force_n >= config_.min_contact_force_n) || !std::isfinite(t.u_m) || !std::isfinite(t.v_m)) {
+    if (!t.contact || !(t.normal_force_n >= config_.min_contact_force_n) || !std::isfinite(t.u_m) ||
+        !std::isfinite(t.v_m)) {
       continue;
     }
     const PadContact pc = vmc_.hand().pad_contact(kin_.tip[fs], t.u_m, t.v_m);

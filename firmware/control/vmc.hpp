@@ -50,15 +50,15 @@ struct VmcConfig {
   JointVec arm_q_max = JointVec::Constant(2.0 * 3.14159265358979323846);
   JointVec arm_velocity_limit_rad_s = JointVec::Constant(1.0);
   double hand_velocity_limit_rad_s = 3.0;
-  double damping = 5e-4;              // lambda (m/rad): lambda^2 added to J W J^T
-  double arm_weight = 1.0;            // W diagonal for arm joints
-  double hand_weight = 1.0;           // W diagonal for hand joints
-  double orientation_weight = 1.0;    // rows 15..17; 0 frees the palm orientation
+  double damping = 5e-4;            // lambda (m/rad): lambda^2 added to J W J^T
+  double arm_weight = 1.0;          // W diagonal for arm joints
+  double hand_weight = 1.0;         // W diagonal for hand joints
+  double orientation_weight = 1.0;  // rows 15..17; 0 frees the palm orientation
   double limit_margin_rad = 0.02;
   // Hand joint PD.
   HandJointVec kp_nm_per_rad = HandJointVec::Constant(1.2);
   HandJointVec kd_nm_s_per_rad = HandJointVec::Constant(0.04);
-  double torque_limit_nm = 0.7;       // Allegro v4 motors
+  double torque_limit_nm = 0.7;  // Allegro v4 motors
   double max_tracking_error_rad = 0.2;
 
   // UR5 with the Allegro on the default F/T sensor (allegro_flange_to_tcp()).
@@ -67,10 +67,10 @@ struct VmcConfig {
 
 // Kinematics of the five RCPs at one configuration (shared by the field and the solve).
 struct RcpKinematics {
-  Mat4 tcp = Mat4::Identity();                 // base -> TCP
-  Mat4 palm = Mat4::Identity();                // base -> palm
+  Mat4 tcp = Mat4::Identity();                                            // base -> TCP
+  Mat4 palm = Mat4::Identity();                                           // base -> palm
   std::array<Mat4, kHandFingers> tip = zero_array<Mat4, kHandFingers>();  // base -> fingertip centre frames
-  std::array<Vec3, kRcpCount> position = zero_array<Vec3, kRcpCount>();  // fingertips 0..3, TCP 4 (base)
+  std::array<Vec3, kRcpCount> position = zero_array<Vec3, kRcpCount>();   // fingertips 0..3, TCP 4 (base)
   VmcJacobian jacobian = VmcJacobian::Zero();  // unweighted (orientation rows included)
 };
 
@@ -81,12 +81,12 @@ struct VmcCommand {
 };
 
 struct VmcSolution {
-  Status status = Status::kInvalid;        // kOk; kInvalid for non-finite input (qdot = 0)
+  Status status = Status::kInvalid;  // kOk; kInvalid for non-finite input (qdot = 0)
   JointVec arm_qdot = JointVec::Zero();
   HandJointVec hand_qdot = HandJointVec::Zero();
   std::array<Vec3, kRcpCount> achieved_m_s = zero_array<Vec3, kRcpCount>();  // J qdot, per RCP
-  double residual_m_s = 0.0;               // |J qdot - v| over the RCP rows
-  double velocity_scale = 1.0;             // smallest block scale (<= 1 when a velocity limit scaled a block)
+  double residual_m_s = 0.0;                                                 // |J qdot - v| over the RCP rows
+  double velocity_scale = 1.0;  // smallest block scale (<= 1 when a velocity limit scaled a block)
   std::uint8_t passes = 0;
   std::uint8_t locked_joints = 0;
 };
@@ -132,9 +132,9 @@ class HandJointPd {
 // ---- The explorer tick --------------------------------------------------------------------------------
 
 struct FingertipTactile {
-  bool usable = true;            // false: stale or faulty pad (no contact information)
+  bool usable = true;  // false: stale or faulty pad (no contact information)
   bool contact = false;
-  double u_m = 0.0;              // pad coordinates (hal/protocol/tactile.hpp)
+  double u_m = 0.0;  // pad coordinates (hal/protocol/tactile.hpp)
   double v_m = 0.0;
   double normal_force_n = 0.0;
 };
@@ -176,13 +176,13 @@ struct PotentialFieldControllerOutputs {
 
 // Per-step choices of the caller (the hand module): which RCP velocities come from the field.
 struct ControllerStepOptions {
-  bool run_field = true;                          // false: the field is not stepped (no contact insertion)
+  bool run_field = true;                            // false: the field is not stepped (no contact insertion)
   std::array<bool, kRcpCount> override_velocity{};  // true: velocity_m_s[k] replaces the field's for RCP k
   std::array<Vec3, kRcpCount> velocity_m_s = zero_array<Vec3, kRcpCount>();
-  bool arm_locked = false;                        // hand-only solve
+  bool arm_locked = false;                          // hand-only solve
   Vec3 palm_angular_velocity_rad_s = Vec3::Zero();  // desired palm angular velocity, base frame (0: hold)
-  bool override_hand_qdot = false;                // true: hand_qdot (rad/s) replaces the solve's hand part
-  HandJointVec hand_qdot = HandJointVec::Zero();  // (joint-space moves, e.g. execution's reshape stage)
+  bool override_hand_qdot = false;                  // true: hand_qdot (rad/s) replaces the solve's hand part
+  HandJointVec hand_qdot = HandJointVec::Zero();    // (joint-space moves, e.g. execution's reshape stage)
 };
 
 class PotentialFieldController {
@@ -196,7 +196,9 @@ class PotentialFieldController {
   // Lays the initial field (see PotentialField::init_from_box) and resets the PD reference.
   FieldInitResult start(const ExplorationBox& box);
   // ExploreCommand attractors (replace the previous host attractors).
-  Status set_host_attractors(const Vec3* points, std::size_t count) { return field_.set_host_attractors(points, count); }
+  Status set_host_attractors(const Vec3* points, std::size_t count) {
+    return field_.set_host_attractors(points, count);
+  }
 
   PotentialFieldControllerOutputs step(const Tick& tick, const PotentialFieldControllerInputs& in);
   // The same tick with the caller's choices (field on/off, velocity overrides, arm locked).

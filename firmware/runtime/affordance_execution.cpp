@@ -12,10 +12,10 @@ using hal::ExploreOutcome;
 using hal::ExplorePhase;
 using hal::ExploreReason;
 
-constexpr double kCloseSettleS = 0.2;     // every used tip in contact this long (and gripping) ends the close
-constexpr double kGripRampS = 0.3;        // a tip's grip force ramps in over this after its contact
-constexpr double kDropAfterS = 1.0;       // close: a finger still not touching this long after the grip: dropped
-constexpr double kGripReady = 0.7;        // the lift may begin once every used tip's grip is this far in
+constexpr double kCloseSettleS = 0.2;  // every used tip in contact this long (and gripping) ends the close
+constexpr double kGripRampS = 0.3;     // a tip's grip force ramps in over this after its contact
+constexpr double kDropAfterS = 1.0;    // close: a finger still not touching this long after the grip: dropped
+constexpr double kGripReady = 0.7;     // the lift may begin once every used tip's grip is this far in
 constexpr double kMaxPalmRateRadS = 1.0;  // palm rotation speed limit
 constexpr double kOrientedRad = 0.05;     // orientation reached (~3 deg)
 constexpr double kDescendSettleS = 2.0;   // descend: at the grasp pose this long -> close, tips or not
@@ -61,7 +61,8 @@ double true_for_s(bool cond, TimeNs now_ns, TimeNs& since_ns) {
 // Fingertip positions in the palm frame (palm rotation R, origin p, base frame).
 std::array<Vec3, kHandFingers> in_palm(const Mat3& R, const Vec3& p, const std::array<Vec3, kRcpCount>& x) {
   std::array<Vec3, kHandFingers> tips = zero_array<Vec3, kHandFingers>();
-  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) tips[f] = R.transpose() * (x[f] - p);
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f)
+    tips[f] = R.transpose() * (x[f] - p);
   return tips;
 }
 
@@ -111,13 +112,20 @@ ExecutionTransition go(ExplorePhase p) {
 
 const char* to_string(ApproachStage s) {
   switch (s) {
-    case ApproachStage::kRise: return "rise";
-    case ApproachStage::kReshape: return "reshape";
-    case ApproachStage::kPlan: return "plan";
-    case ApproachStage::kClear: return "clear";
-    case ApproachStage::kOrient: return "orient";
-    case ApproachStage::kDescend: return "descend";
-    case ApproachStage::kDone: return "done";
+    case ApproachStage::kRise:
+      return "rise";
+    case ApproachStage::kReshape:
+      return "reshape";
+    case ApproachStage::kPlan:
+      return "plan";
+    case ApproachStage::kClear:
+      return "clear";
+    case ApproachStage::kOrient:
+      return "orient";
+    case ApproachStage::kDescend:
+      return "descend";
+    case ApproachStage::kDone:
+      return "done";
   }
   return "unknown";
 }
@@ -200,24 +208,28 @@ void AffordanceExecution::grip(const PotentialFieldControllerInputs& in, const M
     if (in_contact[f]) {
       grip_ramp_[f] = std::fmin(1.0, grip_ramp_[f] + dt_s / kGripRampS);
     } else if (!keep) {
-      grip_ramp_[f] = std::fmax(0.0, grip_ramp_[f] - 2.0 * dt_s / kGripRampS);  // closing: fades without contact
+      grip_ramp_[f] =
+          std::fmax(0.0, grip_ramp_[f] - 2.0 * dt_s / kGripRampS);  // closing: fades without contact
     }
     if (grip_ramp_[f] <= 0.0) continue;
     const int fi = static_cast<int>(f);
     // The thumb squeezes with grip_force_n and the other used fingers share it (without the thumb too).
-    const double force = fi == kThumb ? params_.grip_force_n : params_.grip_force_n / static_cast<double>(fingers);
+    const double force =
+        fi == kThumb ? params_.grip_force_n : params_.grip_force_n / static_cast<double>(fingers);
     const auto b = static_cast<Eigen::Index>(kHandJointsPerFinger * fi);
     const FingerJointVec q = in.hand_q.segment<kHandJointsPerFinger>(b);
     const FingertipKinematics k = hand_->fingertip(fi, q);
-    grip_tau_.segment<kHandJointsPerFinger>(b) = k.jacobian.transpose() * (grip_ramp_[f] * force * plan_.inward_palm[f]);
+    grip_tau_.segment<kHandJointsPerFinger>(b) =
+        k.jacobian.transpose() * (grip_ramp_[f] * force * plan_.inward_palm[f]);
   }
 }
 
-ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns, double elapsed_s, const Mat4& palm,
-                                              const std::array<Vec3, kRcpCount>& x,
+ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns, double elapsed_s,
+                                              const Mat4& palm, const std::array<Vec3, kRcpCount>& x,
                                               const PotentialFieldControllerInputs& in,
                                               const std::array<bool, kHandFingers>& in_contact,
-                                              const PotentialFieldControllerOutputs* last, ControllerStepOptions& o) {
+                                              const PotentialFieldControllerOutputs* last,
+                                              ControllerStepOptions& o) {
   o.run_field = false;
   for (bool& b : o.override_velocity) b = true;
   const Mat3 R = palm.block<3, 3>(0, 0);
@@ -331,13 +343,15 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
         }
         case ApproachStage::kOrient: {
           // Down to the clear point only once nearly turned (kTurnedRad).
-          const Vec3 goal = rot_err.norm() > kTurnedRad ? Vec3(tcp_clear_m_.x(), tcp_clear_m_.y(), std::fmax(tcp.z(), tcp_clear_m_.z()))
+          const Vec3 goal = rot_err.norm() > kTurnedRad ? Vec3(tcp_clear_m_.x(), tcp_clear_m_.y(),
+                                                               std::fmax(tcp.z(), tcp_clear_m_.z()))
                                                         : tcp_clear_m_;
           const Vec3 v = p_law(tcp, goal, kp, params_.tcp_max_speed_m_s);
           const double tips = drive(v, w, plan_.open_palm, params_.fingertip_max_speed_m_s);
           const double e = rot_err.norm();
           const bool there = (tcp - tcp_clear_m_).norm() <= tol;
-          if (there && ((e <= kOrientedRad && tips <= 2.0 * tol) || (stage_s > kOrientTimeS && e <= 2.0 * kOrientedRad))) {
+          if (there && ((e <= kOrientedRad && tips <= 2.0 * tol) ||
+                        (stage_s > kOrientTimeS && e <= 2.0 * kOrientedRad))) {
             next(ApproachStage::kDescend);
           }
           return {};
@@ -368,7 +382,8 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
       for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
         const Vec3 rigid = v + w.cross(x[f] - tcp);
         if (!plan_.used[f]) {
-          o.velocity_m_s[f] = rigid + p_law(x[f], p + R * plan_.open_palm[f], kp, params_.fingertip_max_speed_m_s);
+          o.velocity_m_s[f] =
+              rigid + p_law(x[f], p + R * plan_.open_palm[f], kp, params_.fingertip_max_speed_m_s);
           continue;
         }
         if (in_contact[f]) {
@@ -387,7 +402,8 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
       // dropped (its target is off the object as it lies now) and the lift goes on with the rest.
       bool opposed = plan_.opposition && in_contact[kThumb] && grip_ramp_[kThumb] >= kGripReady;
       bool one_finger = false;
-      for (std::size_t f = 0; f < 3; ++f) one_finger = one_finger || (plan_.used[f] && in_contact[f] && grip_ramp_[f] >= kGripReady);
+      for (std::size_t f = 0; f < 3; ++f)
+        one_finger = one_finger || (plan_.used[f] && in_contact[f] && grip_ramp_[f] >= kGripReady);
       opposed = opposed && one_finger;
       const double opposed_s = true_for_s(opposed, now_ns, opposed_since_ns_);
       if (!all && opposed_s >= kDropAfterS) {
@@ -405,8 +421,9 @@ ExecutionTransition AffordanceExecution::step(ExplorePhase phase, TimeNs now_ns,
         lift_z0_m_ = tcp.z();
         lift_height_m_ = 0.0;
         for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-          hold_palm_[f] = plan_.used[f] ? Vec3(R.transpose() * (x[f] - p) + kHoldInsideM * plan_.inward_palm[f])
-                                        : plan_.open_palm[f];
+          hold_palm_[f] = plan_.used[f]
+                              ? Vec3(R.transpose() * (x[f] - p) + kHoldInsideM * plan_.inward_palm[f])
+                              : plan_.open_palm[f];
         }
         return go(ExplorePhase::kLift);
       }

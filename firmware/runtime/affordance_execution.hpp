@@ -90,7 +90,8 @@ class AffordanceExecution {
 
   // Checks and plans an affordance. `palm`: base -> palm now; `x`: RCP positions now (fingertips, TCP).
   // kNone when armed (the caller enters kApproach), else the rejection reason (nothing changes).
-  hal::ExploreReason start(const hal::AffordanceSpec& affordance, const Mat4& palm, const std::array<Vec3, kRcpCount>& x);
+  hal::ExploreReason start(const hal::AffordanceSpec& affordance, const Mat4& palm,
+                           const std::array<Vec3, kRcpCount>& x);
 
   // One hand tick in `phase` (kApproach, kClose, kLift or kHold), `elapsed_s` since the phase began.
   // `palm`, `x`: kinematics of the last tick; `in`: this tick's inputs (hand q, pad forces);
@@ -111,8 +112,9 @@ class AffordanceExecution {
   const hal::AffordanceSpec& affordance() const { return affordance_; }
 
  private:
-  void grip(const PotentialFieldControllerInputs& in, const Mat4& palm, const std::array<bool, kHandFingers>& in_contact,
-            double dt_s, bool keep);  // keep: a tip out of contact keeps its grip (lift, hold)
+  void grip(const PotentialFieldControllerInputs& in, const Mat4& palm,
+            const std::array<bool, kHandFingers>& in_contact, double dt_s,
+            bool keep);  // keep: a tip out of contact keeps its grip (lift, hold)
 
   ExploreParams params_{};
   const HandKinematics* hand_ = nullptr;
@@ -120,12 +122,12 @@ class AffordanceExecution {
   AffordancePlanner planner_{};
   AffordancePlan plan_{};
   Mat3 tcp_rotation_goal_ = Mat3::Identity();
-  Vec3 tcp_goal_m_ = Vec3::Zero();   // TCP at the grasp pose
-  Vec3 tcp_clear_m_ = Vec3::Zero();  // TCP at the clear point
+  Vec3 tcp_goal_m_ = Vec3::Zero();     // TCP at the grasp pose
+  Vec3 tcp_clear_m_ = Vec3::Zero();    // TCP at the clear point
   Vec3 tcp_to_palm_m_ = Vec3::Zero();  // palm origin - TCP, TCP frame
   std::array<Vec3, kHandFingers> start_palm_ = zero_array<Vec3, kHandFingers>();  // tips at start, palm frame
   std::array<Vec3, kHandFingers> hold_palm_ = zero_array<Vec3, kHandFingers>();   // tips at lift start
-  std::array<double, kHandFingers> grip_ramp_{};  // 0..1 per finger
+  std::array<double, kHandFingers> grip_ramp_{};                                  // 0..1 per finger
   AffordancePlanConfig plan_config_{};
   HandJointVec start_q_ = HandJointVec::Zero();  // hand shape at kStart
   bool have_start_q_ = false;

@@ -8,18 +8,20 @@
 namespace gk::fw {
 namespace {
 
-constexpr double kIkDamping = 0.01;     // lambda, m
-constexpr double kIkMaxStepRad = 0.3;   // per iteration, per finger (norm)
-constexpr int kCoarseZ = 9;             // m_z -0.04 .. 0.12 (kPlanCoarseCandidates / 9 = 7: m_x 0.02 .. 0.14)
+constexpr double kIkDamping = 0.01;    // lambda, m
+constexpr double kIkMaxStepRad = 0.3;  // per iteration, per finger (norm)
+constexpr int kCoarseZ = 9;            // m_z -0.04 .. 0.12 (kPlanCoarseCandidates / 9 = 7: m_x 0.02 .. 0.14)
 constexpr double kCoarseStep = 0.02;
-constexpr double kFineStep = 0.007;     // refine: 3 x 3 x 3 around the coarse best
+constexpr double kFineStep = 0.007;  // refine: 3 x 3 x 3 around the coarse best
 // Among reachable placements prefer the grasp centre kPreferredPalmDistanceM in front of the palm (palm x):
 // the search's first zero-residual candidate used to be the nearest one (m_x ~0.04), which put the palm
 // on a carton's top (safety stop); 1 cm off costs as much as 0.3 mm of residual.
 constexpr double kPreferredPalmDistanceM = 0.075;
 constexpr double kPalmDistanceWeight = 0.03;
 
-bool finite(const Vec3& v) { return v.allFinite(); }
+bool finite(const Vec3& v) {
+  return v.allFinite();
+}
 
 Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
   const double n = v.norm();
@@ -28,14 +30,15 @@ Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 
 }  // namespace
 
-FingerIkResult finger_ik(const HandKinematics& hand, int finger, const Vec3& target, const FingerJointVec& seed,
-                         int iterations) {
+FingerIkResult finger_ik(const HandKinematics& hand, int finger, const Vec3& target,
+                         const FingerJointVec& seed, int iterations) {
   FingerIkResult r;
   const HandJointVec lo = hand.lower_limits();
   const HandJointVec hi = hand.upper_limits();
   const int base = kHandJointsPerFinger * finger;
   FingerJointVec q = seed;
-  for (int j = 0; j < kHandJointsPerFinger; ++j) q(j) = std::fmin(std::fmax(q(j), lo(base + j)), hi(base + j));
+  for (int j = 0; j < kHandJointsPerFinger; ++j)
+    q(j) = std::fmin(std::fmax(q(j), lo(base + j)), hi(base + j));
   for (int it = 0; it < iterations; ++it) {
     const FingertipKinematics k = hand.fingertip(finger, q);
     const Vec3 e = target - k.frame.block<3, 1>(0, 3);
@@ -45,7 +48,8 @@ FingerIkResult finger_ik(const HandKinematics& hand, int finger, const Vec3& tar
     const double n = dq.norm();
     if (n > kIkMaxStepRad) dq *= kIkMaxStepRad / n;
     q += dq;
-    for (int j = 0; j < kHandJointsPerFinger; ++j) q(j) = std::fmin(std::fmax(q(j), lo(base + j)), hi(base + j));
+    for (int j = 0; j < kHandJointsPerFinger; ++j)
+      q(j) = std::fmin(std::fmax(q(j), lo(base + j)), hi(base + j));
   }
   r.q = q;
   r.position_m = hand.fingertip_position(finger, q);
@@ -260,8 +264,10 @@ void AffordancePlanner::finish() {
       // The open goal lies opening_m out along the face normal; for a tip that pushes up (on a bottom
       // face) that would be under the table, so it opens back along the approach instead.
       const Vec3 inward_base = R * p.inward_palm[f];
-      const Vec3 out_palm = inward_base.z() > 0.5 ? Vec3(-(R.transpose() * p.approach)) : Vec3(-p.inward_palm[f]);
-      const FingerIkResult open = finger_ik(hand, fi, p.touch_palm[f] + config_.opening_m * out_palm, ik[f].q);
+      const Vec3 out_palm =
+          inward_base.z() > 0.5 ? Vec3(-(R.transpose() * p.approach)) : Vec3(-p.inward_palm[f]);
+      const FingerIkResult open =
+          finger_ik(hand, fi, p.touch_palm[f] + config_.opening_m * out_palm, ik[f].q);
       p.open_palm[f] = open.position_m;
       p.squeeze_palm[f] = p.touch_palm[f] + config_.squeeze_m * p.inward_palm[f];
     } else if (fi != kThumb) {
@@ -277,8 +283,8 @@ void AffordancePlanner::finish() {
 }
 
 AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_now,
-                               const std::array<Vec3, kHandFingers>& tips_now_palm, const HandKinematics& hand,
-                               const AffordancePlanConfig& config) {
+                               const std::array<Vec3, kHandFingers>& tips_now_palm,
+                               const HandKinematics& hand, const AffordancePlanConfig& config) {
   AffordancePlanner planner;
   if (planner.begin(a, palm_now, tips_now_palm, hand, config) == hal::ExploreReason::kNone) {
     (void)planner.step(kPlanMaxCandidates);

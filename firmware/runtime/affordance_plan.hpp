@@ -54,36 +54,37 @@ struct FingerIkResult {
 
 // Damped least-squares IK of finger f's tip sphere centre to `target` (palm frame) from `seed`,
 // joint limits respected (clamped every iteration).
-FingerIkResult finger_ik(const HandKinematics& hand, int finger, const Vec3& target, const FingerJointVec& seed,
-                         int iterations = kIkIterations);
+FingerIkResult finger_ik(const HandKinematics& hand, int finger, const Vec3& target,
+                         const FingerJointVec& seed, int iterations = kIkIterations);
 
 // Joint seed of the IK: a mid flexion (fingers), the thumb rotated into opposition.
 FingerJointVec finger_ik_seed(int finger);
 
 struct AffordancePlanConfig {
-  double opening_m = 0.03;          // open goal this far outside the touch point
-  double squeeze_m = 0.01;          // squeeze goal this far inside
-  double reach_tolerance_m = 0.006; // a used finger whose touch residual exceeds this is dropped
-  double clearance_m = 0.02;        // no thumb: the tips' centroid this far back along the approach
+  double opening_m = 0.03;           // open goal this far outside the touch point
+  double squeeze_m = 0.01;           // squeeze goal this far inside
+  double reach_tolerance_m = 0.006;  // a used finger whose touch residual exceeds this is dropped
+  double clearance_m = 0.02;         // no thumb: the tips' centroid this far back along the approach
 };
 
 struct AffordancePlan {
   hal::ExploreReason reason = hal::ExploreReason::kNone;  // kNone: a plan
-  Mat3 palm_rotation = Mat3::Identity();   // base <- palm at the grasp
-  Vec3 palm_position_m = Vec3::Zero();     // palm origin at the grasp, base frame
-  Vec3 approach = Vec3(0.0, 0.0, -1.0);    // unit, base
-  Vec3 grasp_axis = Vec3::UnitX();         // unit, base: thumb face -> finger face (palm z with the thumb)
-  Vec3 centre_m = Vec3::Zero();            // used targets' centroid, base
-  Vec3 centre_in_palm_m = Vec3::Zero();    // m: the centroid in the palm frame
-  bool opposition = false;                 // thumb + fingers: palm turned to the grasp frame
+  Mat3 palm_rotation = Mat3::Identity();                  // base <- palm at the grasp
+  Vec3 palm_position_m = Vec3::Zero();                    // palm origin at the grasp, base frame
+  Vec3 approach = Vec3(0.0, 0.0, -1.0);                   // unit, base
+  Vec3 grasp_axis = Vec3::UnitX();       // unit, base: thumb face -> finger face (palm z with the thumb)
+  Vec3 centre_m = Vec3::Zero();          // used targets' centroid, base
+  Vec3 centre_in_palm_m = Vec3::Zero();  // m: the centroid in the palm frame
+  bool opposition = false;               // thumb + fingers: palm turned to the grasp frame
   std::array<bool, kHandFingers> used{};
-  std::array<Vec3, kHandFingers> target_m = zero_array<Vec3, kHandFingers>();  // per finger after re-ordering, base
+  std::array<Vec3, kHandFingers> target_m =
+      zero_array<Vec3, kHandFingers>();  // per finger after re-ordering, base
   std::array<Vec3, kHandFingers> open_palm = zero_array<Vec3, kHandFingers>();
   std::array<Vec3, kHandFingers> touch_palm = zero_array<Vec3, kHandFingers>();
   std::array<Vec3, kHandFingers> squeeze_palm = zero_array<Vec3, kHandFingers>();
   std::array<Vec3, kHandFingers> inward_palm = zero_array<Vec3, kHandFingers>();  // unit: into the object
   std::array<double, kHandFingers> residual_m{};
-  std::uint8_t dropped = 0;                // bit f: finger f was assigned but cannot reach its target
+  std::uint8_t dropped = 0;  // bit f: finger f was assigned but cannot reach its target
 };
 
 // Incremental planner: begin() checks the affordance and sets up the grasp frame (no IK; cheap);
@@ -122,11 +123,11 @@ class AffordancePlanner {
   bool thumb_ = false;
 };
 
-// The whole plan in one call (begin + every step). `palm_now`: base <- palm now; `tips_now_palm`: present tip centres in the palm frame (unused thumb).
-// Fails with kNoFingerAssigned (nothing used), kTargetUnreachable (see above) or kInvalidInput
-// (non-finite targets or approach).
+// The whole plan in one call (begin + every step). `palm_now`: base <- palm now; `tips_now_palm`: present tip
+// centres in the palm frame (unused thumb). Fails with kNoFingerAssigned (nothing used), kTargetUnreachable
+// (see above) or kInvalidInput (non-finite targets or approach).
 AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_now,
-                               const std::array<Vec3, kHandFingers>& tips_now_palm, const HandKinematics& hand,
-                               const AffordancePlanConfig& config);
+                               const std::array<Vec3, kHandFingers>& tips_now_palm,
+                               const HandKinematics& hand, const AffordancePlanConfig& config);
 
 }  // namespace gk::fw

@@ -1,7 +1,8 @@
 #pragma once
 // Run-cost statistics of one module (or the whole tick): count, last, max, mean and a log-linear
 // histogram for percentiles (8 sub-buckets per power of two from 64 ns: percentiles within 12.5%).
-// The last bucket collects everything above ~134 ms. Fixed size (about 700 bytes), no allocation; record() is O(1) and real-time safe.
+// The last bucket collects everything above ~134 ms. Fixed size (about 700 bytes), no allocation; record() is
+// O(1) and real-time safe.
 
 #include <array>
 #include <cstdint>
@@ -13,7 +14,7 @@ namespace gk::fw {
 class CostStats {
  public:
   static constexpr int kSubBuckets = 8;
-  static constexpr int kOctaves = 21;                       // 64 ns .. ~134 ms, above: last bucket
+  static constexpr int kOctaves = 21;                          // 64 ns .. ~134 ms, above: last bucket
   static constexpr int kBuckets = kSubBuckets * kOctaves + 1;  // + bucket 0 for < 64 ns
 
   void record(DurationNs cost_ns);

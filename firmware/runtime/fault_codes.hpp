@@ -30,41 +30,58 @@ constexpr std::uint16_t fault_code(FaultCode code, std::uint8_t index) {
 
 inline hal::DeviceId device_of_slot(std::uint8_t slot) {
   switch (slot) {
-    case 0: return hal::DeviceId::kArm;
-    case 1: return hal::DeviceId::kGripper;
-    case 2: return hal::DeviceId::kFtSensor;
-    case 3: return hal::DeviceId::kHand;
-    case 4: return hal::DeviceId::kHostLink;
-    default: return hal::DeviceId::kFirmware;
+    case 0:
+      return hal::DeviceId::kArm;
+    case 1:
+      return hal::DeviceId::kGripper;
+    case 2:
+      return hal::DeviceId::kFtSensor;
+    case 3:
+      return hal::DeviceId::kHand;
+    case 4:
+      return hal::DeviceId::kHostLink;
+    default:
+      return hal::DeviceId::kFirmware;
   }
 }
 
 // The device a supervisor fault concerns. Buses: 0 arm, 1 hand, 2 tool (gripper + F/T), 3 host.
 inline hal::DeviceId device_of(const FaultRecord& r) {
   switch (r.code) {
-    case FaultCode::kDeviceStale: return device_of_slot(r.index);
+    case FaultCode::kDeviceStale:
+      return device_of_slot(r.index);
     case FaultCode::kJointPosition:
     case FaultCode::kJointVelocity:
     case FaultCode::kJointTorque:
-    case FaultCode::kStopTimeout: return hal::DeviceId::kArm;
-    case FaultCode::kFtCollision: return hal::DeviceId::kFtSensor;
-    case FaultCode::kHostWatchdog: return hal::DeviceId::kHostLink;
+    case FaultCode::kStopTimeout:
+      return hal::DeviceId::kArm;
+    case FaultCode::kFtCollision:
+      return hal::DeviceId::kFtSensor;
+    case FaultCode::kHostWatchdog:
+      return hal::DeviceId::kHostLink;
     case FaultCode::kBusPassive:
     case FaultCode::kBusOff:
-      return r.index == 0 ? hal::DeviceId::kArm
+      return r.index == 0   ? hal::DeviceId::kArm
              : r.index == 1 ? hal::DeviceId::kHand
              : r.index == 2 ? hal::DeviceId::kGripper
                             : hal::DeviceId::kHostLink;
-    case FaultCode::kInvalidInput: return r.index == 0 ? hal::DeviceId::kArm : hal::DeviceId::kFtSensor;
+    case FaultCode::kInvalidInput:
+      return r.index == 0 ? hal::DeviceId::kArm : hal::DeviceId::kFtSensor;
     case FaultCode::kExternal:
       switch (r.index) {
-        case kExternalFtSaturated: return hal::DeviceId::kFtSensor;
-        case kExternalGraspGripper: return hal::DeviceId::kGripper;
-        case kExternalGraspVision: return hal::DeviceId::kHostLink;  // the measurements come over the host link
-        case kExternalGraspArm: return hal::DeviceId::kArm;
-        default: return device_of_slot(r.index);
+        case kExternalFtSaturated:
+          return hal::DeviceId::kFtSensor;
+        case kExternalGraspGripper:
+          return hal::DeviceId::kGripper;
+        case kExternalGraspVision:
+          return hal::DeviceId::kHostLink;  // the measurements come over the host link
+        case kExternalGraspArm:
+          return hal::DeviceId::kArm;
+        default:
+          return device_of_slot(r.index);
       }
-    default: return hal::DeviceId::kFirmware;
+    default:
+      return hal::DeviceId::kFirmware;
   }
 }
 

@@ -8,8 +8,12 @@
 namespace gk::fw {
 namespace {
 
-DurationNs ms_of(std::int32_t v) { return ms(v); }
-DurationNs period_of(double hz) { return static_cast<DurationNs>(std::llround(1e9 / hz)); }
+DurationNs ms_of(std::int32_t v) {
+  return ms(v);
+}
+DurationNs period_of(double hz) {
+  return static_cast<DurationNs>(std::llround(1e9 / hz));
+}
 
 hal::Cia402ArmConfig arm_config(const Params& p, DurationNs sync_period_ns) {
   hal::Cia402ArmConfig c;
@@ -63,7 +67,8 @@ hal::AtiFtConfig ft_config(const Params& p) {
   c.read_calibration = p.ft.read_calibration;
   c.calibration_timeout_ns = ms_of(p.ft.calibration_timeout_ms);
   for (std::size_t r = 0; r < 6; ++r) {
-    for (std::size_t k = 0; k < 6; ++k) c.calibration.matrix[r][k] = static_cast<float>(p.ft.matrix[r * 6 + k]);
+    for (std::size_t k = 0; k < 6; ++k)
+      c.calibration.matrix[r][k] = static_cast<float>(p.ft.matrix[r * 6 + k]);
   }
   c.calibration.counts_per_unit.force = static_cast<std::uint32_t>(std::llround(p.ft.counts_per_force));
   c.calibration.counts_per_unit.torque = static_cast<std::uint32_t>(std::llround(p.ft.counts_per_torque));
@@ -75,7 +80,8 @@ hal::AtiFtConfig ft_config(const Params& p) {
 SafetyConfig safety_config(const Params& p, const FirmwareBuses& b) {
   SafetyConfig c;
   auto watch = [&c](DeviceSlot slot, bool on, DeviceRole role, std::int32_t timeout_ms) {
-    c.devices[static_cast<std::size_t>(slot)] = DeviceWatchConfig{on, role, static_cast<double>(timeout_ms) * 1e-3};
+    c.devices[static_cast<std::size_t>(slot)] =
+        DeviceWatchConfig{on, role, static_cast<double>(timeout_ms) * 1e-3};
   };
   watch(DeviceSlot::kArm, p.arm.enabled, DeviceRole::kArmDrive, p.safety.arm_timeout_ms);
   watch(DeviceSlot::kGripper, p.gripper.enabled, DeviceRole::kGripper, p.safety.gripper_timeout_ms);
@@ -90,7 +96,8 @@ SafetyConfig safety_config(const Params& p, const FirmwareBuses& b) {
   c.ft_torque_limit_nm = p.safety.ft_torque_limit_nm;
   c.ft_debounce_samples = p.safety.ft_debounce_samples;
   c.host_watchdog_enabled = p.host.enabled && p.host.watchdog_ms > 0;
-  c.host_timeout_s = p.host.watchdog_ms > 0 ? static_cast<double>(p.host.watchdog_ms) * 1e-3 : 1.0;  // > 0 always
+  c.host_timeout_s =
+      p.host.watchdog_ms > 0 ? static_cast<double>(p.host.watchdog_ms) * 1e-3 : 1.0;  // > 0 always
   c.bus_enabled = {p.arm.enabled && b.arm, p.hand.enabled && b.hand,
                    (p.gripper.enabled || p.ft.enabled) && b.tool, p.host.enabled && b.host};
   c.bus_passive_is_fault = p.safety.bus_passive_is_fault;
@@ -223,7 +230,8 @@ Status Firmware::configure(const Params& params, const FirmwareBuses& buses, Par
 Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
   const Params& p = params_;
   const std::int32_t base = p.executive.base_rate_hz;
-  if (executive_.configure(period_of(base)) != Status::kOk) return fail(error, "executive.base_rate_hz", "invalid");
+  if (executive_.configure(period_of(base)) != Status::kOk)
+    return fail(error, "executive.base_rate_hz", "invalid");
   topics_ = Topics{};
   pump_.clear();
   host_commands_ = HostCommandModule{};
@@ -250,7 +258,8 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
   if (p.arm.enabled && !(open_rx(arm_rx_, *buses.arm) &&
                          attach_driver(arm_, arm_config(p, base_period_ns() * arm_div), *buses.arm, arm_rx_)))
     return fail(error, "arm", "rejected by the CiA 402 driver");
-  if (p.hand.enabled && !(open_rx(hand_rx_, *buses.hand) && attach_driver(hand_, hand_config(p), *buses.hand, hand_rx_)))
+  if (p.hand.enabled &&
+      !(open_rx(hand_rx_, *buses.hand) && attach_driver(hand_, hand_config(p), *buses.hand, hand_rx_)))
     return fail(error, "hand", "rejected by the Allegro driver");
   if ((p.gripper.enabled || p.ft.enabled) && !open_rx(tool_rx_, *buses.tool))
     return fail(error, "tool", "no room for the tool bus");
@@ -276,8 +285,10 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
   sd.hand = hand();
   sd.host = host_link();
   sd.buses = {p.arm.enabled ? buses.arm : nullptr, p.hand.enabled ? buses.hand : nullptr,
-              (p.gripper.enabled || p.ft.enabled) ? buses.tool : nullptr, p.host.enabled ? buses.host : nullptr};
-  if (safety_module_.configure(safety_config(p, buses), sd, topics_, ms(p.safety.reset_settle_ms)) != Status::kOk)
+              (p.gripper.enabled || p.ft.enabled) ? buses.tool : nullptr,
+              p.host.enabled ? buses.host : nullptr};
+  if (safety_module_.configure(safety_config(p, buses), sd, topics_, ms(p.safety.reset_settle_ms)) !=
+      Status::kOk)
     return fail(error, "safety", "rejected by the safety supervisor");
   if (p.ft.enabled && collision_module_.configure(collision_config(p), ft_, topics_) != Status::kOk)
     return fail(error, "collision", "rejected by the collision detector");
@@ -291,8 +302,8 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
     if (arm_module_.configure(trajectory_config(p), arm_, topics_) != Status::kOk)
       return fail(error, "motion", "rejected by the trajectory generator");
   }
-  if (p.gripper.enabled &&
-      gripper_module_.configure(force_stop_config(p), gripper_, topics_, p.gripper.auto_reference) != Status::kOk)
+  if (p.gripper.enabled && gripper_module_.configure(force_stop_config(p), gripper_, topics_,
+                                                     p.gripper.auto_reference) != Status::kOk)
     return fail(error, "gripper", "rejected by the force-stop logic");
   if (p.host.enabled) {
     host_commands_.configure(host_, topics_);

@@ -15,16 +15,21 @@ Status GripperModule::configure(const ForceStopConfig& config, hal::Gripper& gri
 Status GripperModule::apply(const GripperIntent& intent) {
   const ForceStopConfig& c = force_stop_.config();
   switch (intent.kind) {
-    case GripperIntentKind::kMoveGrip: return gripper_->move_grip(intent.force_limit_n);
+    case GripperIntentKind::kMoveGrip:
+      return gripper_->move_grip(intent.force_limit_n);
     case GripperIntentKind::kOpen: {
-      const double width = intent.width_m < 0.0 ? 0.0 : (intent.width_m > c.stroke_m ? c.stroke_m : intent.width_m);
-      const double speed = intent.speed_mps > 0.0 && intent.speed_mps <= c.speed_max_mps ? intent.speed_mps
-                                                                                          : c.opening_speed_mps;
+      const double width =
+          intent.width_m < 0.0 ? 0.0 : (intent.width_m > c.stroke_m ? c.stroke_m : intent.width_m);
+      const double speed = intent.speed_mps > 0.0 && intent.speed_mps <= c.speed_max_mps
+                               ? intent.speed_mps
+                               : c.opening_speed_mps;
       return gripper_->move_pos(width, speed);
     }
-    case GripperIntentKind::kStop: return gripper_->stop();
+    case GripperIntentKind::kStop:
+      return gripper_->stop();
     case GripperIntentKind::kHold:
-    case GripperIntentKind::kNone: return Status::kOk;
+    case GripperIntentKind::kNone:
+      return Status::kOk;
   }
   return Status::kOk;
 }

@@ -13,23 +13,34 @@ using hal::ExploreReason;
 
 ExploreReason to_reason(BoxReason r) {
   switch (r) {
-    case BoxReason::kOk: return ExploreReason::kNone;
-    case BoxReason::kNonFinite: return ExploreReason::kBoxNonFinite;
-    case BoxReason::kBadOrientation: return ExploreReason::kBoxBadOrientation;
-    case BoxReason::kEmpty: return ExploreReason::kBoxEmpty;
-    case BoxReason::kInverted: return ExploreReason::kBoxInverted;
-    case BoxReason::kOutOfWorkspace: return ExploreReason::kBoxOutsideWorkspace;
-    case BoxReason::kNotConfigured: return ExploreReason::kHandNotReady;
+    case BoxReason::kOk:
+      return ExploreReason::kNone;
+    case BoxReason::kNonFinite:
+      return ExploreReason::kBoxNonFinite;
+    case BoxReason::kBadOrientation:
+      return ExploreReason::kBoxBadOrientation;
+    case BoxReason::kEmpty:
+      return ExploreReason::kBoxEmpty;
+    case BoxReason::kInverted:
+      return ExploreReason::kBoxInverted;
+    case BoxReason::kOutOfWorkspace:
+      return ExploreReason::kBoxOutsideWorkspace;
+    case BoxReason::kNotConfigured:
+      return ExploreReason::kHandNotReady;
   }
   return ExploreReason::kHandNotReady;
 }
 
 ExplorePhase to_phase(FieldMode m) {
   switch (m) {
-    case FieldMode::kSmallReconfiguration: return ExplorePhase::kSmallReconfiguration;
-    case FieldMode::kLargeReconfiguration: return ExplorePhase::kLargeReconfiguration;
-    case FieldMode::kExhausted: return ExplorePhase::kExhausted;
-    default: return ExplorePhase::kExploring;
+    case FieldMode::kSmallReconfiguration:
+      return ExplorePhase::kSmallReconfiguration;
+    case FieldMode::kLargeReconfiguration:
+      return ExplorePhase::kLargeReconfiguration;
+    case FieldMode::kExhausted:
+      return ExplorePhase::kExhausted;
+    default:
+      return ExplorePhase::kExploring;
   }
 }
 
@@ -47,7 +58,9 @@ bool is_executing(ExplorePhase p) {
          p == ExplorePhase::kHold;
 }
 
-Vec3 v3(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
+Vec3 v3(const std::array<double, 3>& a) {
+  return Vec3(a[0], a[1], a[2]);
+}
 
 }  // namespace
 
@@ -171,14 +184,16 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         const Vec3 s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
         bottom = std::fmin(bottom, (box.centre_m + R * s.cwiseProduct(box.size_m)).z());
       }
-      controller_.field().set_floors(bottom + params_.tcp_floor_height_m, bottom + params_.tip_floor_height_m);
+      controller_.field().set_floors(bottom + params_.tcp_floor_height_m,
+                                     bottom + params_.tip_floor_height_m);
       field_started_ = true;
       const PotentialField& f = controller_.field();
       small_base_ = f.observer().small_count();
       large_base_ = f.observer().large_count();
       contacts_base_ = f.counters().contacts_inserted.value();
       HandJointVec q0;  // the hand shape the execution's reshape stage returns to
-      for (std::size_t j = 0; j < hal::kHandJoints; ++j) q0(static_cast<Eigen::Index>(j)) = fb.position_rad[j];
+      for (std::size_t j = 0; j < hal::kHandJoints; ++j)
+        q0(static_cast<Eigen::Index>(j)) = fb.position_rad[j];
       execution_.set_start_shape(q0);
       status_.command_id = c.id;
       finish(ExploreOutcome::kNone, ExploreReason::kNone);
@@ -210,7 +225,8 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         RcpKinematics k;
         PotentialFieldControllerInputs in;
         in.arm_q = to_joint_vec(arm_->feedback().position_rad);
-        for (std::size_t j = 0; j < hal::kHandJoints; ++j) in.hand_q(static_cast<Eigen::Index>(j)) = fb.position_rad[j];
+        for (std::size_t j = 0; j < hal::kHandJoints; ++j)
+          in.hand_q(static_cast<Eigen::Index>(j)) = fb.position_rad[j];
         controller_.vmc().kinematics(in.arm_q, in.hand_q, &k);
         x = k.position;
         palm = k.palm;
@@ -223,7 +239,8 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
       enter(ExplorePhase::kApproach, tick);
       return;
     }
-    default: return;
+    default:
+      return;
   }
 }
 
@@ -276,8 +293,8 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
     case ExplorePhase::kHold: {
       std::array<bool, kHandFingers> touching{};
       for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) touching[f] = in_contact(f);
-      const ExecutionTransition t =
-          execution_.step(phase_, tick.now_ns, elapsed, palm, x, in, touching, have_out_ ? &out_ : nullptr, o);
+      const ExecutionTransition t = execution_.step(phase_, tick.now_ns, elapsed, palm, x, in, touching,
+                                                    have_out_ ? &out_ : nullptr, o);
       if (phase_ == ExplorePhase::kLift || phase_ == ExplorePhase::kHold) {
         status_.lift_height_m = execution_.lift_height_m();
       }
@@ -316,10 +333,10 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
   if (arm_ && params_.arm_enabled && phase_ != ExplorePhase::kIdle) {
     JointVec qd = out_.arm_qdot;
     if (is_exploring(phase_)) {
-      // Anti wind-up: the trajectory integrates the stream into its own target. A blocked arm (hand resting on
-      // the object or the table) let that target run ahead of the measured joints, and the arm's stiff servo
-      // pressed the hand with the lead (ft-collision at 60-120 N). Pull the target back to the measured joints:
-      // a blocked arm then leads by |qdot| / gain only.
+      // Anti wind-up: the trajectory integrates the stream into its own target. A blocked arm (hand resting
+      // on the object or the table) let that target run ahead of the measured joints, and the arm's stiff
+      // servo pressed the hand with the lead (ft-collision at 60-120 N). Pull the target back to the measured
+      // joints: a blocked arm then leads by |qdot| / gain only.
       const TrajectoryOutput& tr = topics_->trajectory.latest();
       if (tr.valid && tr.phase == TrajectoryPhase::kStreaming) {
         qd += params_.arm_windup_gain_per_s * (in.arm_q - tr.q_target);
@@ -404,7 +421,8 @@ void HandModule::send_status(const Tick& tick) {
     status_.small_reconfigurations = static_cast<std::uint16_t>(f.observer().small_count() - small_base_);
     status_.large_reconfigurations = static_cast<std::uint16_t>(f.observer().large_count() - large_base_);
   }
-  status_.attractors = static_cast<std::uint16_t>(f.attractor_count() < 0xFFFF ? f.attractor_count() : 0xFFFF);
+  status_.attractors =
+      static_cast<std::uint16_t>(f.attractor_count() < 0xFFFF ? f.attractor_count() : 0xFFFF);
   std::uint8_t mask = 0;
   for (std::size_t k = 0; k < static_cast<std::size_t>(kHandFingers); ++k) {
     if (in_contact(k)) mask = static_cast<std::uint8_t>(mask | (1u << k));

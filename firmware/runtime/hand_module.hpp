@@ -23,9 +23,10 @@
 //                descent, contact insertion, consumption, tangential motion in contact, small and large
 //                reconfigurations); the TCP also follows the fingertips' mean velocity and stays above a
 //                floor (explore.tcp_floor_height_m over the box bottom; tips above
-//                explore.tip_floor_height_m); TCP gain explore.tcp_field_gain, follow explore.tcp_follow. The reconfiguration home is the configuration at the Start.
-//                The streamed arm velocity also pulls the trajectory's integrated target back to the measured
-//                joints (explore.arm_windup_gain_per_s): a blocked arm never presses the hand with a lead.
+//                explore.tip_floor_height_m); TCP gain explore.tcp_field_gain, follow explore.tcp_follow. The
+//                reconfiguration home is the configuration at the Start. The streamed arm velocity also pulls
+//                the trajectory's integrated target back to the measured joints
+//                (explore.arm_windup_gain_per_s): a blocked arm never presses the hand with a lead.
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
 //   kExecute     the affordance is checked and executed by AffordanceExecution (the hand shape at the
 //                last accepted kStart is its reshape goal)

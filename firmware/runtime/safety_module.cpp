@@ -8,10 +8,14 @@ namespace {
 
 BusState to_bus_state(hal::BusErrorState s) {
   switch (s) {
-    case hal::BusErrorState::kErrorActive: return BusState::kActive;
-    case hal::BusErrorState::kErrorWarning: return BusState::kWarning;
-    case hal::BusErrorState::kErrorPassive: return BusState::kPassive;
-    case hal::BusErrorState::kBusOff: return BusState::kBusOff;
+    case hal::BusErrorState::kErrorActive:
+      return BusState::kActive;
+    case hal::BusErrorState::kErrorWarning:
+      return BusState::kWarning;
+    case hal::BusErrorState::kErrorPassive:
+      return BusState::kPassive;
+    case hal::BusErrorState::kBusOff:
+      return BusState::kBusOff;
   }
   return BusState::kActive;
 }
@@ -27,12 +31,16 @@ DeviceHeartbeat heartbeat_of(const hal::DeviceHealth& h, TimeNs now) {
 std::uint8_t grasp_failure_index(GraspReason r) {
   switch (r) {
     case GraspReason::kGripperFault:
-    case GraspReason::kGripperTimeout: return kExternalGraspGripper;
+    case GraspReason::kGripperTimeout:
+      return kExternalGraspGripper;
     case GraspReason::kVisionLost:
-    case GraspReason::kRefineFailed: return kExternalGraspVision;
+    case GraspReason::kRefineFailed:
+      return kExternalGraspVision;
     case GraspReason::kTrajectoryFailed:
-    case GraspReason::kStepTimeout: return kExternalGraspArm;
-    default: return 0;
+    case GraspReason::kStepTimeout:
+      return kExternalGraspArm;
+    default:
+      return 0;
   }
 }
 
@@ -64,14 +72,14 @@ void SafetyModule::watch_grasp_outcome(TimeNs now, std::size_t latched) {
       unexplained_reason_ = static_cast<std::uint16_t>(seq.reason);
     }
   }
-  if (unexplained_pending_ && last_fault_total_ != unexplained_fault_total_) unexplained_pending_ = false;  // explained
+  if (unexplained_pending_ && last_fault_total_ != unexplained_fault_total_)
+    unexplained_pending_ = false;  // explained
 }
 
 int SafetyModule::faulted_device(std::uint16_t* device_error) const {
-  const hal::DeviceHealth* h[] = {dev_.arm ? &dev_.arm->health() : nullptr,
-                                  dev_.gripper ? &dev_.gripper->health() : nullptr,
-                                  dev_.ft ? &dev_.ft->health() : nullptr,
-                                  dev_.hand ? &dev_.hand->health() : nullptr};
+  const hal::DeviceHealth* h[] = {
+      dev_.arm ? &dev_.arm->health() : nullptr, dev_.gripper ? &dev_.gripper->health() : nullptr,
+      dev_.ft ? &dev_.ft->health() : nullptr, dev_.hand ? &dev_.hand->health() : nullptr};
   for (int i = 0; i < 4; ++i) {
     if (h[i] && h[i]->state == hal::DeviceState::kFault) {
       *device_error = h[i]->error_code;
@@ -94,11 +102,14 @@ void SafetyModule::run(const Tick& tick) {
   }
 
   SafetyInput in;
-  if (dev_.arm) in.devices[static_cast<std::size_t>(DeviceSlot::kArm)] = heartbeat_of(dev_.arm->health(), now);
+  if (dev_.arm)
+    in.devices[static_cast<std::size_t>(DeviceSlot::kArm)] = heartbeat_of(dev_.arm->health(), now);
   if (dev_.gripper)
     in.devices[static_cast<std::size_t>(DeviceSlot::kGripper)] = heartbeat_of(dev_.gripper->health(), now);
-  if (dev_.ft) in.devices[static_cast<std::size_t>(DeviceSlot::kFtSensor)] = heartbeat_of(dev_.ft->health(), now);
-  if (dev_.hand) in.devices[static_cast<std::size_t>(DeviceSlot::kHand)] = heartbeat_of(dev_.hand->health(), now);
+  if (dev_.ft)
+    in.devices[static_cast<std::size_t>(DeviceSlot::kFtSensor)] = heartbeat_of(dev_.ft->health(), now);
+  if (dev_.hand)
+    in.devices[static_cast<std::size_t>(DeviceSlot::kHand)] = heartbeat_of(dev_.hand->health(), now);
 
   if (dev_.arm) {
     const hal::ArmFeedback& fb = dev_.arm->feedback();

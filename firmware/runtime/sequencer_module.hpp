@@ -42,7 +42,8 @@ class SequencerModule final : public Module {
     in.collision = topics_->collision.latest();
     in.refine = refine_feedback(topics_->servo.latest());
     const TimeNs last = arm_->feedback().last_update_ns;
-    if (last != 0 && tick.now_ns - last > arm_gap_ns_) disturbed_until_ns_ = tick.now_ns + arm_disturbed_window_ns_;
+    if (last != 0 && tick.now_ns - last > arm_gap_ns_)
+      disturbed_until_ns_ = tick.now_ns + arm_disturbed_window_ns_;
     in.arm_link_disturbed = tick.now_ns < disturbed_until_ns_;
     topics_->sequencer.publish(sequencer_.step(tick, in), tick.now_ns);
   }

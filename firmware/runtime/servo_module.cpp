@@ -17,11 +17,21 @@ JointVec twist_to_joint_velocity(const Mat6& j, const Vec6& twist, double dampin
 RefineFeedback refine_feedback(const VisualServoOutput& s) {
   RefineFeedback f;
   switch (s.state) {
-    case ServoState::kIdle: f.state = RefineState::kIdle; break;
-    case ServoState::kRunning: f.state = RefineState::kRunning; break;
-    case ServoState::kHolding: f.state = RefineState::kHolding; break;
-    case ServoState::kConverged: f.state = RefineState::kConverged; break;
-    case ServoState::kFault: f.state = RefineState::kFailed; break;
+    case ServoState::kIdle:
+      f.state = RefineState::kIdle;
+      break;
+    case ServoState::kRunning:
+      f.state = RefineState::kRunning;
+      break;
+    case ServoState::kHolding:
+      f.state = RefineState::kHolding;
+      break;
+    case ServoState::kConverged:
+      f.state = RefineState::kConverged;
+      break;
+    case ServoState::kFault:
+      f.state = RefineState::kFailed;
+      break;
   }
   f.vision_lost = s.state == ServoState::kFault && s.fault == ServoFault::kVisionTimeout;
   return f;
@@ -82,7 +92,8 @@ void ServoModule::run(const Tick& tick) {
   if (stream.active) {
     Vec6 twist;
     twist << out.linear_mps, out.angular_radps;
-    stream.qd_rad_s = twist_to_joint_velocity(kinematics_.jacobian(traj.q_target), twist, config_.jacobian_damping);
+    stream.qd_rad_s =
+        twist_to_joint_velocity(kinematics_.jacobian(traj.q_target), twist, config_.jacobian_damping);
   }
   topics_->arm_stream.publish(stream, tick.now_ns);
 }

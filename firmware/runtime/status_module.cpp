@@ -6,7 +6,9 @@
 namespace gk::fw {
 namespace {
 
-std::uint16_t saturate16(std::uint32_t v) { return v > 0xFFFFu ? static_cast<std::uint16_t>(0xFFFFu) : static_cast<std::uint16_t>(v); }
+std::uint16_t saturate16(std::uint32_t v) {
+  return v > 0xFFFFu ? static_cast<std::uint16_t>(0xFFFFu) : static_cast<std::uint16_t>(v);
+}
 
 }  // namespace
 
@@ -19,11 +21,13 @@ void StatusModule::run(const Tick& tick) {
   s.time_ns = tick.now_ns;
   s.command_id = grasp.host_id;
   s.phase = to_wire(seq.phase);
-  if (safety.state == SafetyState::kStopping || safety.state == SafetyState::kHolding) s.phase = hal::SequencerPhase::kFault;
+  if (safety.state == SafetyState::kStopping || safety.state == SafetyState::kHolding)
+    s.phase = hal::SequencerPhase::kFault;
   s.outcome = to_wire(seq.outcome);
   s.reason = static_cast<std::uint8_t>(seq.reason);
   s.active_faults = static_cast<std::uint16_t>(safety.latched.size());
-  s.first_fault_code = safety.latched.empty() ? 0 : fault_code(safety.latched[0].code, safety.latched[0].index);
+  s.first_fault_code =
+      safety.latched.empty() ? 0 : fault_code(safety.latched[0].code, safety.latched[0].index);
   if (seq.phase == SequencerPhase::kLift || seq.phase == SequencerPhase::kVerify) {
     const TrajectoryOutput& traj = topics_->trajectory.latest();
     s.lift_height_m = traj.tcp_target.position.z() - grasp.command.grasp.position.z();

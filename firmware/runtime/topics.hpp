@@ -18,8 +18,8 @@ namespace gk::fw {
 
 // A grasp command from the host, with the firmware's own id for the sequencer.
 struct HostGrasp {
-  GraspCommand command{};       // command.id: firmware id (1, 2, ...)
-  std::uint32_t host_id = 0;    // the id the host chose, echoed in StatusReport
+  GraspCommand command{};     // command.id: firmware id (1, 2, ...)
+  std::uint32_t host_id = 0;  // the id the host chose, echoed in StatusReport
 };
 
 // A reset request from the host (or a test); `id` increments per request.

@@ -52,10 +52,14 @@ enum class BusErrorState : std::uint8_t { kErrorActive, kErrorWarning, kErrorPas
 
 constexpr const char* to_string(BusErrorState s) {
   switch (s) {
-    case BusErrorState::kErrorActive: return "error-active";
-    case BusErrorState::kErrorWarning: return "error-warning";
-    case BusErrorState::kErrorPassive: return "error-passive";
-    case BusErrorState::kBusOff: return "bus-off";
+    case BusErrorState::kErrorActive:
+      return "error-active";
+    case BusErrorState::kErrorWarning:
+      return "error-warning";
+    case BusErrorState::kErrorPassive:
+      return "error-passive";
+    case BusErrorState::kBusOff:
+      return "bus-off";
   }
   return "unknown";
 }
@@ -75,15 +79,15 @@ struct BusErrorCounters {
 };
 
 struct CanBusCounters {
-  Counter tx_frames;        // frames handed to the wire
-  Counter rx_frames;        // frames delivered to receive()
-  Counter tx_rejected;      // send() refused (queue full, bus-off)
-  Counter tx_deadline_miss; // dropped because their deadline passed
-  Counter rx_overflow;      // received but dropped: receive queue full
-  Counter rx_filtered;      // dropped by acceptance filters
-  Counter rx_malformed;     // undecodable input (datagrams, socket reads)
-  Counter error_frames;     // error frames seen
-  Counter bus_off_events;   // transitions into bus-off
+  Counter tx_frames;         // frames handed to the wire
+  Counter rx_frames;         // frames delivered to receive()
+  Counter tx_rejected;       // send() refused (queue full, bus-off)
+  Counter tx_deadline_miss;  // dropped because their deadline passed
+  Counter rx_overflow;       // received but dropped: receive queue full
+  Counter rx_filtered;       // dropped by acceptance filters
+  Counter rx_malformed;      // undecodable input (datagrams, socket reads)
+  Counter error_frames;      // error frames seen
+  Counter bus_off_events;    // transitions into bus-off
 };
 
 class CanBus {

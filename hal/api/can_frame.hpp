@@ -16,22 +16,22 @@ inline constexpr std::uint8_t kClassicMaxLen = 8;
 inline constexpr std::uint8_t kFdMaxLen = 64;
 
 struct CanFrame {
-  std::uint32_t id = 0;      // 11 or 29 bits, no flag bits
-  bool extended = false;     // 29-bit identifier
-  bool rtr = false;          // remote request (classic only)
-  bool error = false;        // error frame (id holds the CAN_ERR class bits)
-  bool fd = false;           // CAN FD frame
-  bool brs = false;          // FD bit-rate switch
-  bool esi = false;          // FD error-state indicator
-  std::uint8_t len = 0;      // payload bytes: 0..8 classic, FD one of 0..8,12,16,20,24,32,48,64
-                             // (for RTR: the requested length, no data)
+  std::uint32_t id = 0;   // 11 or 29 bits, no flag bits
+  bool extended = false;  // 29-bit identifier
+  bool rtr = false;       // remote request (classic only)
+  bool error = false;     // error frame (id holds the CAN_ERR class bits)
+  bool fd = false;        // CAN FD frame
+  bool brs = false;       // FD bit-rate switch
+  bool esi = false;       // FD error-state indicator
+  std::uint8_t len = 0;   // payload bytes: 0..8 classic, FD one of 0..8,12,16,20,24,32,48,64
+                          // (for RTR: the requested length, no data)
   std::array<std::uint8_t, kFdMaxLen> data{};
-  TimeNs timestamp_ns = 0;   // receive time on the bus clock (0 when unset)
+  TimeNs timestamp_ns = 0;  // receive time on the bus clock (0 when unset)
 
   // Equality of what goes on the wire (timestamp ignored).
   friend bool operator==(const CanFrame& a, const CanFrame& b) {
-    return a.id == b.id && a.extended == b.extended && a.rtr == b.rtr && a.error == b.error &&
-           a.fd == b.fd && a.brs == b.brs && a.esi == b.esi && a.len == b.len &&
+    return a.id == b.id && a.extended == b.extended && a.rtr == b.rtr && a.error == b.error && a.fd == b.fd &&
+           a.brs == b.brs && a.esi == b.esi && a.len == b.len &&
            (a.rtr || std::memcmp(a.data.data(), b.data.data(), a.len) == 0);
   }
 };
@@ -51,7 +51,9 @@ constexpr std::uint8_t len_to_fd_dlc(std::uint8_t len) {
 }
 
 // True when `len` is a length an FD frame can carry exactly.
-constexpr bool is_valid_fd_len(std::uint8_t len) { return len <= 64 && fd_dlc_to_len(len_to_fd_dlc(len)) == len; }
+constexpr bool is_valid_fd_len(std::uint8_t len) {
+  return len <= 64 && fd_dlc_to_len(len_to_fd_dlc(len)) == len;
+}
 
 // True when the frame is internally consistent (id width, length for its kind, flag combinations).
 constexpr bool is_well_formed(const CanFrame& f) {

@@ -65,7 +65,8 @@ bool valid_name(std::string_view s, std::size_t max_len) {
 
 bool parse_bus_uri(std::string_view uri, BusUri& out, std::string& error) {
   out = BusUri{};
-  if (uri.empty()) return fail(error, uri, "empty (expected udp://GROUP:PORT, socketcan://IFACE or inproc:NAME)");
+  if (uri.empty())
+    return fail(error, uri, "empty (expected udp://GROUP:PORT, socketcan://IFACE or inproc:NAME)");
   if (uri.starts_with(kUdp)) return parse_udp(uri, uri.substr(kUdp.size()), out, error);
   if (uri.starts_with(kSocketCan)) {
     out.kind = BusUri::Kind::kSocketCan;
@@ -87,8 +88,9 @@ bool parse_bus_uri(std::string_view uri, BusUri& out, std::string& error) {
   const std::size_t sep = uri.find(':');
   if (sep == std::string_view::npos)
     return fail(error, uri, "no scheme (expected udp://GROUP:PORT, socketcan://IFACE or inproc:NAME)");
-  return fail(error, uri, "unknown scheme '" + std::string(uri.substr(0, sep)) +
-                              "' (expected udp://, socketcan:// or inproc:)");
+  return fail(
+      error, uri,
+      "unknown scheme '" + std::string(uri.substr(0, sep)) + "' (expected udp://, socketcan:// or inproc:)");
 }
 
 std::string default_bus_name(const BusUri& uri) {
@@ -149,8 +151,9 @@ OpenedBus open_bus(std::string_view uri, const BusOptions& options) {
     }
     case BusUri::Kind::kInproc:
       r.status = Status::kUnsupported;
-      r.error = "cannot open " + std::string(uri) +
-                ": inproc buses exist only inside one process (use gripkit run, or a udp:// bus between processes)";
+      r.error =
+          "cannot open " + std::string(uri) +
+          ": inproc buses exist only inside one process (use gripkit run, or a udp:// bus between processes)";
       return r;
   }
   r.status = Status::kInvalid;

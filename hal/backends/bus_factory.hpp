@@ -23,9 +23,9 @@ namespace gk::hal {
 struct BusUri {
   enum class Kind : std::uint8_t { kUdp, kSocketCan, kInproc };
   Kind kind = Kind::kUdp;
-  std::string group;   // kUdp: dotted-quad IPv4 multicast group
+  std::string group;       // kUdp: dotted-quad IPv4 multicast group
   std::uint16_t port = 0;  // kUdp
-  std::string iface;   // kSocketCan: interface name; kInproc: bus name
+  std::string iface;       // kSocketCan: interface name; kInproc: bus name
 };
 
 // Parses `uri`. On failure returns false and sets `error` to one line naming the problem.

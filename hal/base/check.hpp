@@ -5,8 +5,8 @@
 #include "hal/base/status.hpp"
 
 // Returns `status` from the enclosing function when `cond` is false.
-#define GK_CHECK(cond, status) \
-  do {                         \
+#define GK_CHECK(cond, status)    \
+  do {                            \
     if (!(cond)) return (status); \
   } while (0)
 
@@ -20,8 +20,8 @@
   } while (0)
 
 // Propagates a non-ok Status.
-#define GK_TRY(expr)                        \
-  do {                                      \
-    const ::gk::Status gk_try_s_ = (expr);  \
+#define GK_TRY(expr)                                      \
+  do {                                                    \
+    const ::gk::Status gk_try_s_ = (expr);                \
     if (gk_try_s_ != ::gk::Status::kOk) return gk_try_s_; \
   } while (0)

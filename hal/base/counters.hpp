@@ -8,9 +8,7 @@ namespace gk {
 
 class Counter {
  public:
-  constexpr void inc(std::uint32_t n = 1) {
-    value_ = (value_ > kMax - n) ? kMax : value_ + n;
-  }
+  constexpr void inc(std::uint32_t n = 1) { value_ = (value_ > kMax - n) ? kMax : value_ + n; }
   constexpr std::uint32_t value() const { return value_; }
   constexpr operator std::uint32_t() const { return value_; }  // NOLINT implicit read
 

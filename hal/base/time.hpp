@@ -13,17 +13,27 @@ constexpr DurationNs kNsPerUs = 1'000;
 constexpr DurationNs kNsPerMs = 1'000'000;
 constexpr DurationNs kNsPerS = 1'000'000'000;
 
-constexpr DurationNs us(std::int64_t v) { return v * kNsPerUs; }
-constexpr DurationNs ms(std::int64_t v) { return v * kNsPerMs; }
-constexpr DurationNs seconds(std::int64_t v) { return v * kNsPerS; }
-constexpr double to_seconds(DurationNs d) { return static_cast<double>(d) * 1e-9; }
-constexpr DurationNs from_seconds(double s) { return static_cast<DurationNs>(s * 1e9); }
+constexpr DurationNs us(std::int64_t v) {
+  return v * kNsPerUs;
+}
+constexpr DurationNs ms(std::int64_t v) {
+  return v * kNsPerMs;
+}
+constexpr DurationNs seconds(std::int64_t v) {
+  return v * kNsPerS;
+}
+constexpr double to_seconds(DurationNs d) {
+  return static_cast<double>(d) * 1e-9;
+}
+constexpr DurationNs from_seconds(double s) {
+  return static_cast<DurationNs>(s * 1e9);
+}
 
 // One step of a fixed-rate executive.
 struct Tick {
-  TimeNs now_ns = 0;          // time at the start of this tick
-  DurationNs period_ns = 0;   // nominal period of the rate group
-  std::uint64_t index = 0;    // ticks since configure
+  TimeNs now_ns = 0;         // time at the start of this tick
+  DurationNs period_ns = 0;  // nominal period of the rate group
+  std::uint64_t index = 0;   // ticks since configure
 
   constexpr double dt_s() const { return to_seconds(period_ns); }
 };

@@ -10,7 +10,11 @@ inline constexpr double kMmToM = 1e-3;
 inline constexpr double kMToMm = 1e3;
 inline constexpr double kGravity = 9.80665;  // m/s^2, standard gravity
 
-constexpr double deg_to_rad(double d) { return d * kDegToRad; }
-constexpr double rad_to_deg(double r) { return r * kRadToDeg; }
+constexpr double deg_to_rad(double d) {
+  return d * kDegToRad;
+}
+constexpr double rad_to_deg(double r) {
+  return r * kRadToDeg;
+}
 
 }  // namespace gk::units

@@ -12,10 +12,14 @@ namespace tc = proto::tactile;
 
 const char* to_string(HandFault f) {
   switch (f) {
-    case HandFault::kNone: return "none";
-    case HandFault::kNoInfo: return "no INFO reply";
-    case HandFault::kTemperature: return "temperature fault";
-    case HandFault::kRebooted: return "hand rebooted";
+    case HandFault::kNone:
+      return "none";
+    case HandFault::kNoInfo:
+      return "no INFO reply";
+    case HandFault::kTemperature:
+      return "temperature fault";
+    case HandFault::kRebooted:
+      return "hand rebooted";
   }
   return "unknown";
 }
@@ -161,14 +165,16 @@ void AllegroHand::on_frame(const CanFrame& frame, TimeNs now) {
         mask_ = 0;
       }
       mask_ |= bit;
-      for (std::size_t k = 0; k < kHandJointsPerFinger; ++k) pending_[p->finger * kHandJointsPerFinger + k] = p->rad[k];
+      for (std::size_t k = 0; k < kHandJointsPerFinger; ++k)
+        pending_[p->finger * kHandJointsPerFinger + k] = p->rad[k];
       if (mask_ != 0x0F) return;
       mask_ = 0;
       const DurationNs nominal = ms(config_.period_ms);
       const DurationNs gap = now - last_set_ns_;
       const DurationNs dt = (gap > nominal * 3 / 2) ? gap : nominal;
       for (std::size_t i = 0; i < kHandJoints; ++i) {
-        if (have_set_) feedback_.velocity_rad_s[i] = (pending_[i] - feedback_.position_rad[i]) / to_seconds(dt);
+        if (have_set_)
+          feedback_.velocity_rad_s[i] = (pending_[i] - feedback_.position_rad[i]) / to_seconds(dt);
         feedback_.position_rad[i] = pending_[i];
       }
       have_set_ = true;

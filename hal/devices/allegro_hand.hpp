@@ -66,7 +66,7 @@ class AllegroHand final : public Hand, public FrameSink {
   HandPhase phase() const { return phase_; }
   HandFault fault() const { return fault_; }
   const proto::allegro::HandInfo& info() const { return info_; }
-  std::uint32_t cycles() const { return cycles_; }          // complete position sets
+  std::uint32_t cycles() const { return cycles_; }  // complete position sets
   std::uint32_t torque_sets_sent() const { return torque_sets_; }
   std::uint32_t partial_sets() const { return partial_sets_; }  // a finger repeated before the set completed
 

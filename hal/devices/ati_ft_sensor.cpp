@@ -9,10 +9,14 @@ namespace ft = proto::ati_ft;
 
 const char* to_string(FtFault f) {
   switch (f) {
-    case FtFault::kNone: return "none";
-    case FtFault::kNoCalibration: return "no calibration reply";
-    case FtFault::kBadCalibration: return "unusable calibration";
-    case FtFault::kSensorStatus: return "sensor status error";
+    case FtFault::kNone:
+      return "none";
+    case FtFault::kNoCalibration:
+      return "no calibration reply";
+    case FtFault::kBadCalibration:
+      return "unusable calibration";
+    case FtFault::kSensorStatus:
+      return "sensor status error";
   }
   return "unknown";
 }
@@ -48,10 +52,17 @@ void AtiFtSensor::fail(FtFault f) {
 void AtiFtSensor::request(TimeNs now) {
   CanFrame f;
   switch (phase_) {
-    case FtPhase::kCountsPerUnit: f = ft::encode_read_counts_per_unit(config_.base); break;
-    case FtPhase::kUnitCodes: f = ft::encode_read_unit_codes(config_.base); break;
-    case FtPhase::kMatrix: f = ft::encode_read_matrix(row_, config_.base).value(); break;
-    default: return;
+    case FtPhase::kCountsPerUnit:
+      f = ft::encode_read_counts_per_unit(config_.base);
+      break;
+    case FtPhase::kUnitCodes:
+      f = ft::encode_read_unit_codes(config_.base);
+      break;
+    case FtPhase::kMatrix:
+      f = ft::encode_read_matrix(row_, config_.base).value();
+      break;
+    default:
+      return;
   }
   send_counted(*bus_, f, now, config_.calibration_timeout_ns, health_);
   waiting_ = true;
@@ -205,7 +216,8 @@ void AtiFtSensor::refresh(TimeNs now) {
   feedback_.stale = running && fresh_.stale();
   health_.rx_age_ns = fresh_.age_ns(now);
   health_.bus_state = bus_->error_state().state;
-  const FtFault shown = fault_ != FtFault::kNone ? fault_ : (status_bad_ ? FtFault::kSensorStatus : FtFault::kNone);
+  const FtFault shown =
+      fault_ != FtFault::kNone ? fault_ : (status_bad_ ? FtFault::kSensorStatus : FtFault::kNone);
   health_.fault_reason = static_cast<std::uint8_t>(shown);
   if (shown != FtFault::kNone) {
     health_.state = DeviceState::kFault;

@@ -12,55 +12,85 @@ namespace ds = proto::cia402;
 
 DriveState to_drive_state(ds::State s) {
   switch (s) {
-    case ds::State::kNotReadyToSwitchOn: return DriveState::kNotReadyToSwitchOn;
-    case ds::State::kSwitchOnDisabled: return DriveState::kSwitchOnDisabled;
-    case ds::State::kReadyToSwitchOn: return DriveState::kReadyToSwitchOn;
-    case ds::State::kSwitchedOn: return DriveState::kSwitchedOn;
-    case ds::State::kOperationEnabled: return DriveState::kOperationEnabled;
-    case ds::State::kQuickStopActive: return DriveState::kQuickStopActive;
-    case ds::State::kFaultReactionActive: return DriveState::kFaultReactionActive;
-    case ds::State::kFault: return DriveState::kFault;
-    case ds::State::kUnknown: return DriveState::kUnknown;
+    case ds::State::kNotReadyToSwitchOn:
+      return DriveState::kNotReadyToSwitchOn;
+    case ds::State::kSwitchOnDisabled:
+      return DriveState::kSwitchOnDisabled;
+    case ds::State::kReadyToSwitchOn:
+      return DriveState::kReadyToSwitchOn;
+    case ds::State::kSwitchedOn:
+      return DriveState::kSwitchedOn;
+    case ds::State::kOperationEnabled:
+      return DriveState::kOperationEnabled;
+    case ds::State::kQuickStopActive:
+      return DriveState::kQuickStopActive;
+    case ds::State::kFaultReactionActive:
+      return DriveState::kFaultReactionActive;
+    case ds::State::kFault:
+      return DriveState::kFault;
+    case ds::State::kUnknown:
+      return DriveState::kUnknown;
   }
   return DriveState::kUnknown;
 }
 
-bool is_faulted(DriveState s) { return s == DriveState::kFault || s == DriveState::kFaultReactionActive; }
+bool is_faulted(DriveState s) {
+  return s == DriveState::kFault || s == DriveState::kFaultReactionActive;
+}
 
-double clampd(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+double clampd(double v, double lo, double hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 }  // namespace
 
 const char* to_string(ArmFault f) {
   switch (f) {
-    case ArmFault::kNone: return "none";
-    case ArmFault::kBootTimeout: return "boot-up timeout";
-    case ArmFault::kSdoTimeout: return "SDO timeout";
-    case ArmFault::kSdoAbort: return "SDO abort";
-    case ArmFault::kSdoMismatch: return "SDO read-back mismatch";
-    case ArmFault::kStartTimeout: return "NMT start timeout";
-    case ArmFault::kDriveFault: return "drive fault";
-    case ArmFault::kEmcy: return "EMCY";
-    case ArmFault::kNodeReset: return "drive rebooted";
-    case ArmFault::kNmtLost: return "drive left Operational";
-    case ArmFault::kEnableTimeout: return "enable timeout";
+    case ArmFault::kNone:
+      return "none";
+    case ArmFault::kBootTimeout:
+      return "boot-up timeout";
+    case ArmFault::kSdoTimeout:
+      return "SDO timeout";
+    case ArmFault::kSdoAbort:
+      return "SDO abort";
+    case ArmFault::kSdoMismatch:
+      return "SDO read-back mismatch";
+    case ArmFault::kStartTimeout:
+      return "NMT start timeout";
+    case ArmFault::kDriveFault:
+      return "drive fault";
+    case ArmFault::kEmcy:
+      return "EMCY";
+    case ArmFault::kNodeReset:
+      return "drive rebooted";
+    case ArmFault::kNmtLost:
+      return "drive left Operational";
+    case ArmFault::kEnableTimeout:
+      return "enable timeout";
   }
   return "unknown";
 }
 
 const char* to_string(ArmNodePhase p) {
   switch (p) {
-    case ArmNodePhase::kWaitBoot: return "wait-boot";
-    case ArmNodePhase::kConfigure: return "configure";
-    case ArmNodePhase::kStart: return "start";
-    case ArmNodePhase::kRunning: return "running";
-    case ArmNodePhase::kFailed: return "failed";
+    case ArmNodePhase::kWaitBoot:
+      return "wait-boot";
+    case ArmNodePhase::kConfigure:
+      return "configure";
+    case ArmNodePhase::kStart:
+      return "start";
+    case ArmNodePhase::kRunning:
+      return "running";
+    case ArmNodePhase::kFailed:
+      return "failed";
   }
   return "unknown";
 }
 
 Status Cia402Arm::configure(const Cia402ArmConfig& config, CanBus& bus) {
-  if (config.first_node < co::kMinNode || config.first_node + kArmJoints - 1 > co::kMaxNode) return Status::kInvalid;
+  if (config.first_node < co::kMinNode || config.first_node + kArmJoints - 1 > co::kMaxNode)
+    return Status::kInvalid;
   if (config.sync_period_ns <= 0 || config.sdo_timeout_ns <= 0 || config.boot_timeout_ns <= 0 ||
       config.heartbeat_timeout_ns <= 0 || config.tpdo_timeout_ns <= 0 || config.enable_timeout_ns <= 0)
     return Status::kInvalid;
@@ -73,13 +103,15 @@ Status Cia402Arm::configure(const Cia402ArmConfig& config, CanBus& bus) {
   bus_ = &bus;
 
   auto add = [this](const SdoStep& s) { sdo_steps_.push_back(s); };
-  add({false, ds::object::kModesOfOperation, 0, static_cast<std::uint32_t>(ds::Mode::kCyclicSyncPosition), 1});
-  add({true, ds::object::kModesOfOperationDisplay, 0, static_cast<std::uint32_t>(ds::Mode::kCyclicSyncPosition), 0,
-       false, true, true});
+  add({false, ds::object::kModesOfOperation, 0, static_cast<std::uint32_t>(ds::Mode::kCyclicSyncPosition),
+       1});
+  add({true, ds::object::kModesOfOperationDisplay, 0,
+       static_cast<std::uint32_t>(ds::Mode::kCyclicSyncPosition), 0, false, true, true});
   add({false, co::object::kProducerHeartbeatTime, 0, config.heartbeat_producer_ms, 2});
   if (config.master_heartbeat_ms > 0) {
     const auto consumer_ms = static_cast<std::uint16_t>(config.master_heartbeat_ms * 3u);
-    add({false, co::object::kConsumerHeartbeatTime, 1, co::consumer_heartbeat_entry(config.master_node, consumer_ms), 4});
+    add({false, co::object::kConsumerHeartbeatTime, 1,
+         co::consumer_heartbeat_entry(config.master_node, consumer_ms), 4});
   }
   if (config.write_interpolation_period) {
     // Period = value x 10^exponent s: 100 us units while they fit in a u8, else ms.
@@ -273,19 +305,25 @@ std::uint16_t Cia402Arm::controlword_for(Node& n) {
   if (fault_ != ArmFault::kNone && request_ == Request::kEnabled && n.state != DriveState::kOperationEnabled)
     return ds::cw::kCmdShutdown;
   switch (request_) {
-    case Request::kQuickStop: return ds::cw::kCmdQuickStop;
-    case Request::kDisabled: return ds::cw::kCmdShutdown;
+    case Request::kQuickStop:
+      return ds::cw::kCmdQuickStop;
+    case Request::kDisabled:
+      return ds::cw::kCmdShutdown;
     case Request::kEnabled:
       switch (n.state) {
         case DriveState::kUnknown:
-        case DriveState::kSwitchOnDisabled: return ds::cw::kCmdShutdown;
-        case DriveState::kReadyToSwitchOn: return ds::cw::kCmdSwitchOn;
+        case DriveState::kSwitchOnDisabled:
+          return ds::cw::kCmdShutdown;
+        case DriveState::kReadyToSwitchOn:
+          return ds::cw::kCmdSwitchOn;
         case DriveState::kSwitchedOn:
-        case DriveState::kOperationEnabled: return ds::cw::kCmdEnableOperation;
+        case DriveState::kOperationEnabled:
+          return ds::cw::kCmdEnableOperation;
         case DriveState::kNotReadyToSwitchOn:
         case DriveState::kQuickStopActive:
         case DriveState::kFaultReactionActive:
-        case DriveState::kFault: return ds::cw::kCmdDisableVoltage;
+        case DriveState::kFault:
+          return ds::cw::kCmdDisableVoltage;
       }
   }
   return ds::cw::kCmdShutdown;

@@ -69,12 +69,12 @@ enum class ArmFault : std::uint8_t {
   kBootTimeout,
   kSdoTimeout,
   kSdoAbort,
-  kSdoMismatch,     // a verified read-back differed
-  kStartTimeout,    // NMT start not confirmed
-  kDriveFault,      // statusword Fault / Fault Reaction Active
+  kSdoMismatch,   // a verified read-back differed
+  kStartTimeout,  // NMT start not confirmed
+  kDriveFault,    // statusword Fault / Fault Reaction Active
   kEmcy,
-  kNodeReset,       // boot-up message while running
-  kNmtLost,         // heartbeat other than Operational while running
+  kNodeReset,  // boot-up message while running
+  kNmtLost,    // heartbeat other than Operational while running
   kEnableTimeout,
 };
 const char* to_string(ArmFault f);

@@ -29,10 +29,10 @@ class FrameSink {
 
 struct DispatcherCounters {
   Counter routed;
-  Counter unrouted;      // no route matched
-  Counter extended;      // 29-bit frames (none of our protocols use them)
+  Counter unrouted;  // no route matched
+  Counter extended;  // 29-bit frames (none of our protocols use them)
   Counter error_frames;
-  Counter pump_limit;    // pumps that stopped at max_frames with frames still pending
+  Counter pump_limit;  // pumps that stopped at max_frames with frames still pending
 };
 
 class FrameDispatcher {

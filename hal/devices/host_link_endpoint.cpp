@@ -107,7 +107,8 @@ void HostLinkEndpoint::step(TimeNs now) {
       if (!isotp_.poll(now, pending_frame_)) break;
       have_pending_frame_ = true;
     }
-    if (send_counted(*bus_, pending_frame_, now, config_.n_bs_ns, health_) != Status::kOk) break;  // retry next step
+    if (send_counted(*bus_, pending_frame_, now, config_.n_bs_ns, health_) != Status::kOk)
+      break;  // retry next step
     have_pending_frame_ = false;
   }
   const BusErrorCounters bus_state = bus_->error_state();
@@ -116,13 +117,16 @@ void HostLinkEndpoint::step(TimeNs now) {
   health_.state = bus_state.state == BusErrorState::kBusOff ? DeviceState::kFault : DeviceState::kOperational;
 }
 
-bool HostLinkEndpoint::receive(HostCommand& out) { return rx_.pop(out); }
+bool HostLinkEndpoint::receive(HostCommand& out) {
+  return rx_.pop(out);
+}
 
 HostLinkAuth HostLinkEndpoint::auth() const {
   HostLinkAuth a;
   a.session = guard_.session();
   a.host_counter = guard_.last_counter();
-  a.bad_mac = static_cast<std::uint32_t>(counters_.rejected[static_cast<std::size_t>(hl::Reject::kBadMac)].value());
+  a.bad_mac =
+      static_cast<std::uint32_t>(counters_.rejected[static_cast<std::size_t>(hl::Reject::kBadMac)].value());
   a.stale_counter = static_cast<std::uint32_t>(counters_.stale_counter.value());
   a.wrong_session = static_cast<std::uint32_t>(counters_.wrong_session.value());
   return a;

@@ -44,18 +44,18 @@ struct HostLinkEndpointConfig {
 };
 
 struct HostLinkCounters {
-  Counter rx_messages;                 // decoded and queued
+  Counter rx_messages;                                             // decoded and queued
   std::array<Counter, proto::host_link::kRejectCount> rejected{};  // by codec reason
-  Counter wrong_direction;             // a firmware -> host message received
-  Counter rx_overflow;                 // receive queue full: command dropped
-  Counter tx_messages;                 // transfers completed
-  Counter tx_overflow;                 // send queue full: report dropped
-  Counter tx_invalid;                  // report refused by the encoder
-  Counter tx_failed;                   // ISO-TP transfer aborted (N_Bs timeout, overflow, wait limit)
-  Counter sequence_gaps;               // host sequence numbers skipped
-  Counter wrong_session;               // authenticated under another session: refused
-  Counter stale_counter;               // counter <= last accepted: refused
-  Counter heartbeats;                  // fresh Heartbeats
+  Counter wrong_direction;                                         // a firmware -> host message received
+  Counter rx_overflow;                                             // receive queue full: command dropped
+  Counter tx_messages;                                             // transfers completed
+  Counter tx_overflow;                                             // send queue full: report dropped
+  Counter tx_invalid;                                              // report refused by the encoder
+  Counter tx_failed;      // ISO-TP transfer aborted (N_Bs timeout, overflow, wait limit)
+  Counter sequence_gaps;  // host sequence numbers skipped
+  Counter wrong_session;  // authenticated under another session: refused
+  Counter stale_counter;  // counter <= last accepted: refused
+  Counter heartbeats;     // fresh Heartbeats
 };
 
 class HostLinkEndpoint final : public HostLink, public FrameSink {

@@ -12,17 +12,22 @@ namespace smp = proto::smp;
 
 const char* to_string(GripperFault f) {
   switch (f) {
-    case GripperFault::kNone: return "none";
-    case GripperFault::kNoState: return "no state frames";
-    case GripperFault::kModuleError: return "module error";
-    case GripperFault::kRebooted: return "module rebooted";
+    case GripperFault::kNone:
+      return "none";
+    case GripperFault::kNoState:
+      return "no state frames";
+    case GripperFault::kModuleError:
+      return "module error";
+    case GripperFault::kRebooted:
+      return "module rebooted";
   }
   return "unknown";
 }
 
 Status SmpGripper::configure(const SmpGripperConfig& config, CanBus& bus) {
-  if (config.module == 0 || config.state_period_ns <= 0 || config.stale_timeout_ns <= config.state_period_ns ||
-      config.command_timeout_ns <= 0 || !(config.force_constant_n_per_a > 0.0) || !(config.max_current_a > 0.0) ||
+  if (config.module == 0 || config.state_period_ns <= 0 ||
+      config.stale_timeout_ns <= config.state_period_ns || config.command_timeout_ns <= 0 ||
+      !(config.force_constant_n_per_a > 0.0) || !(config.max_current_a > 0.0) ||
       !(config.max_opening_m > 0.0) || !(config.max_speed_m_s > 0.0))
     return Status::kInvalid;
   *this = SmpGripper{};

@@ -31,7 +31,8 @@ class LatencyHistogram {
   DurationNs max_ns() const { return count_ ? max_ : 0; }
   DurationNs min_ns() const { return count_ ? min_ : 0; }
   DurationNs mean_ns() const { return count_ ? static_cast<DurationNs>(total_ / count_) : 0; }
-  // Upper (exclusive) edge of the bucket [lower, upper) holding the p-quantile (p in [0, 1]), capped at max_ns(); 0 with no samples.
+  // Upper (exclusive) edge of the bucket [lower, upper) holding the p-quantile (p in [0, 1]), capped at
+  // max_ns(); 0 with no samples.
   DurationNs percentile_ns(double p) const {
     if (count_ == 0) return 0;
     if (p >= 1.0) return max_;

@@ -3,8 +3,8 @@
 //
 //   PeriodicThread t;
 //   t.start(config, [](void* ctx, const Tick& tick) { static_cast<Firmware*>(ctx)->tick(tick); }, &fw);
-//   ... t.snapshot() ...            // any thread, any time: the stats published at most stats_snapshot_ns ago
-//   t.request_stop(); t.join();     // request_stop() is async-signal-safe
+//   ... t.snapshot() ...            // any thread, any time: the stats published at most stats_snapshot_ns
+//   ago t.request_stop(); t.join();     // request_stop() is async-signal-safe
 //
 // The thread makes itself SCHED_FIFO (when permitted; RealtimeReport says what it could not do) and then
 // sleeps with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) to each deadline d_k = d_0 + k * period.

@@ -52,8 +52,8 @@ void make_current_thread_realtime(const RealtimeRequest& request, RealtimeReport
       report.priority = request.priority;
     } else {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "SCHED_FIFO %d not permitted (%s): running SCHED_OTHER", request.priority,
-                    std::strerror(e));
+      std::snprintf(buf, sizeof buf, "SCHED_FIFO %d not permitted (%s): running SCHED_OTHER",
+                    request.priority, std::strerror(e));
       append(report, buf);
     }
   }

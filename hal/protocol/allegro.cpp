@@ -15,7 +15,9 @@ constexpr bool in_range(std::uint8_t command, std::uint8_t first) {
 // Allegro ids are command << 2 | device with an 8-bit command: 0x000..0x3FF.
 constexpr std::uint32_t kMaxAllegroId = 0x3FF;
 
-bool is_std(const hal::CanFrame& f) { return !f.extended && !f.error && !f.fd && f.id <= kMaxAllegroId; }
+bool is_std(const hal::CanFrame& f) {
+  return !f.extended && !f.error && !f.fd && f.id <= kMaxAllegroId;
+}
 
 // A data frame of `len` bytes whose command is first..first+3; gives the finger, or -1.
 int finger_of(const hal::CanFrame& f, std::uint8_t first, std::uint8_t len) {
@@ -51,19 +53,31 @@ Kind classify(const hal::CanFrame& frame) {
   if (in_range(c, cmd::kSetPose1) && !rtr) return Kind::kSetPose;
   if (in_range(c, cmd::kTactile1) && !rtr) return Kind::kTactile;
   switch (c) {
-    case cmd::kImuData: return rtr ? Kind::kImuRequest : Kind::kImu;
-    case cmd::kSystemOn: return rtr ? Kind::kUnknown : Kind::kSystemOn;
-    case cmd::kSystemOff: return rtr ? Kind::kUnknown : Kind::kSystemOff;
-    case cmd::kConfig: return rtr ? Kind::kUnknown : Kind::kConfig;
-    case cmd::kHandInfo: return rtr ? Kind::kHandInfoRequest : Kind::kHandInfo;
-    case cmd::kSetPeriod: return rtr ? Kind::kUnknown : Kind::kSetPeriod;
-    case cmd::kSerial: return rtr ? Kind::kSerialRequest : Kind::kSerial;
-    default: return Kind::kUnknown;
+    case cmd::kImuData:
+      return rtr ? Kind::kImuRequest : Kind::kImu;
+    case cmd::kSystemOn:
+      return rtr ? Kind::kUnknown : Kind::kSystemOn;
+    case cmd::kSystemOff:
+      return rtr ? Kind::kUnknown : Kind::kSystemOff;
+    case cmd::kConfig:
+      return rtr ? Kind::kUnknown : Kind::kConfig;
+    case cmd::kHandInfo:
+      return rtr ? Kind::kHandInfoRequest : Kind::kHandInfo;
+    case cmd::kSetPeriod:
+      return rtr ? Kind::kUnknown : Kind::kSetPeriod;
+    case cmd::kSerial:
+      return rtr ? Kind::kSerialRequest : Kind::kSerial;
+    default:
+      return Kind::kUnknown;
   }
 }
 
-double counts_to_rad(std::int16_t counts) { return static_cast<double>(counts) * kRadiansPerCount; }
-std::int16_t rad_to_counts(double rad) { return saturate_round<std::int16_t>(rad / kRadiansPerCount); }
+double counts_to_rad(std::int16_t counts) {
+  return static_cast<double>(counts) * kRadiansPerCount;
+}
+std::int16_t rad_to_counts(double rad) {
+  return saturate_round<std::int16_t>(rad / kRadiansPerCount);
+}
 
 std::int16_t torque_to_pwm(double torque, const TorqueScaling& s) {
   const std::int16_t limit = s.pwm_limit < 0 ? std::int16_t{0} : s.pwm_limit;
@@ -77,8 +91,12 @@ double pwm_to_torque(std::int16_t pwm, const TorqueScaling& s) {
   return s.scale != 0.0 ? static_cast<double>(pwm) / s.scale : 0.0;
 }
 
-hal::CanFrame encode_system_on(std::uint8_t device) { return make_frame(can_id(cmd::kSystemOn, device), 0); }
-hal::CanFrame encode_system_off(std::uint8_t device) { return make_frame(can_id(cmd::kSystemOff, device), 0); }
+hal::CanFrame encode_system_on(std::uint8_t device) {
+  return make_frame(can_id(cmd::kSystemOn, device), 0);
+}
+hal::CanFrame encode_system_off(std::uint8_t device) {
+  return make_frame(can_id(cmd::kSystemOff, device), 0);
+}
 
 hal::CanFrame encode_set_period(const Period& period, std::uint8_t device) {
   hal::CanFrame f = make_frame(can_id(cmd::kSetPeriod, device), period.has_status ? 8 : 6);
@@ -90,7 +108,8 @@ hal::CanFrame encode_set_period(const Period& period, std::uint8_t device) {
 }
 
 Expected<Period> decode_set_period(const hal::CanFrame& frame) {
-  if (classify(frame) != Kind::kSetPeriod || !(is_data(frame, 6) || is_data(frame, 8))) return Status::kMalformed;
+  if (classify(frame) != Kind::kSetPeriod || !(is_data(frame, 6) || is_data(frame, 8)))
+    return Status::kMalformed;
   Period p;
   p.position_ms = get_u16_le(&frame.data[0]);
   p.imu_ms = get_u16_le(&frame.data[2]);
@@ -100,7 +119,9 @@ Expected<Period> decode_set_period(const hal::CanFrame& frame) {
   return p;
 }
 
-hal::CanFrame encode_info_request(std::uint8_t device) { return make_rtr(can_id(cmd::kHandInfo, device)); }
+hal::CanFrame encode_info_request(std::uint8_t device) {
+  return make_rtr(can_id(cmd::kHandInfo, device));
+}
 
 hal::CanFrame encode_info(const HandInfo& info, std::uint8_t device) {
   hal::CanFrame f = make_frame(can_id(cmd::kHandInfo, device), 7);
@@ -124,7 +145,9 @@ Expected<HandInfo> decode_info(const hal::CanFrame& frame) {
   return i;
 }
 
-hal::CanFrame encode_serial_request(std::uint8_t device) { return make_rtr(can_id(cmd::kSerial, device)); }
+hal::CanFrame encode_serial_request(std::uint8_t device) {
+  return make_rtr(can_id(cmd::kSerial, device));
+}
 
 hal::CanFrame encode_serial(const Serial& serial, std::uint8_t device) {
   hal::CanFrame f = make_frame(can_id(cmd::kSerial, device), 8);

@@ -48,10 +48,24 @@ constexpr IdParts split_id(std::uint32_t id) {
 
 // What a frame on the hand bus is.
 enum class Kind : std::uint8_t {
-  kSystemOn, kSystemOff, kSetPeriod, kSetTorque, kSetPose, kConfig,
-  kHandInfoRequest, kHandInfo, kSerialRequest, kSerial,
-  kPositionRequest, kPosition, kTemperatureRequest, kTemperature, kImuRequest, kImu,
-  kTactile, kUnknown,
+  kSystemOn,
+  kSystemOff,
+  kSetPeriod,
+  kSetTorque,
+  kSetPose,
+  kConfig,
+  kHandInfoRequest,
+  kHandInfo,
+  kSerialRequest,
+  kSerial,
+  kPositionRequest,
+  kPosition,
+  kTemperatureRequest,
+  kTemperature,
+  kImuRequest,
+  kImu,
+  kTactile,
+  kUnknown,
 };
 // By command code and RTR bit only (lengths are checked by the decoders).
 Kind classify(const hal::CanFrame& frame);
@@ -63,7 +77,9 @@ inline constexpr double kTorqueScaleV4 = 1200.0;  // PWM per unit torque, hand v
 inline constexpr double kTorqueScaleV3 = 800.0;   // hand v3 (8 V)
 inline constexpr std::int16_t kPwmLimitV4 = 1200;
 // Hardware generation from the INFO hw_version (high byte), e.g. 0x0402 -> 4.
-constexpr std::uint8_t hardware_generation(std::uint16_t hw_version) { return static_cast<std::uint8_t>(hw_version >> 8); }
+constexpr std::uint8_t hardware_generation(std::uint16_t hw_version) {
+  return static_cast<std::uint8_t>(hw_version >> 8);
+}
 constexpr double torque_scale_for(std::uint16_t hw_version) {
   return hardware_generation(hw_version) == 4 ? kTorqueScaleV4 : kTorqueScaleV3;
 }
@@ -130,8 +146,8 @@ Expected<Serial> decode_serial(const hal::CanFrame& frame);
 // ---- Finger positions 0x20..0x23: 4 x int16 LE ----
 struct FingerPositions {
   std::uint8_t device = 0;
-  std::uint8_t finger = 0;              // 0..3
-  std::array<double, 4> rad{};          // joints 0..3 of the finger
+  std::uint8_t finger = 0;      // 0..3
+  std::array<double, 4> rad{};  // joints 0..3 of the finger
 };
 // kInvalid for finger > 3 or device > 3.
 Expected<hal::CanFrame> encode_position_request(std::uint8_t finger, std::uint8_t device = 0);

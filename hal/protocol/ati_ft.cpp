@@ -21,34 +21,45 @@ Kind classify(const hal::CanFrame& f, std::uint8_t base) {
   switch (op) {
     case opcode::kReadGauges:
       return f.len == 0 ? Kind::kReadGaugesRequest : f.len == 8 ? Kind::kGauges1 : Kind::kUnknown;
-    case opcode::kGauges2: return f.len == 6 ? Kind::kGauges2 : Kind::kUnknown;
+    case opcode::kGauges2:
+      return f.len == 6 ? Kind::kGauges2 : Kind::kUnknown;
     case opcode::kReadMatrix:
       return f.len == 1 ? Kind::kReadMatrixRequest : f.len == 8 ? Kind::kMatrixPart : Kind::kUnknown;
     case opcode::kMatrix2:
-    case opcode::kMatrix3: return f.len == 8 ? Kind::kMatrixPart : Kind::kUnknown;
+    case opcode::kMatrix3:
+      return f.len == 8 ? Kind::kMatrixPart : Kind::kUnknown;
     case opcode::kSerial:
       return f.len == 0 ? Kind::kSerialRequest : f.len == 8 ? Kind::kSerial : Kind::kUnknown;
-    case opcode::kActiveCalibration: return f.len == 1 ? Kind::kActiveCalibration : Kind::kUnknown;
+    case opcode::kActiveCalibration:
+      return f.len == 1 ? Kind::kActiveCalibration : Kind::kUnknown;
     case opcode::kCountsPerUnit:
       return f.len == 0 ? Kind::kCountsPerUnitRequest : f.len == 8 ? Kind::kCountsPerUnit : Kind::kUnknown;
     case opcode::kUnitCodes:
       return f.len == 0 ? Kind::kUnitCodesRequest : f.len == 2 ? Kind::kUnitCodes : Kind::kUnknown;
-    case opcode::kReset: return f.len == 0 ? Kind::kReset : Kind::kUnknown;
+    case opcode::kReset:
+      return f.len == 0 ? Kind::kReset : Kind::kUnknown;
     case opcode::kFirmwareVersion:
-      return f.len == 0 ? Kind::kFirmwareVersionRequest : f.len == 4 ? Kind::kFirmwareVersion : Kind::kUnknown;
-    default: return Kind::kUnknown;
+      return f.len == 0   ? Kind::kFirmwareVersionRequest
+             : f.len == 4 ? Kind::kFirmwareVersion
+                          : Kind::kUnknown;
+    default:
+      return Kind::kUnknown;
   }
 }
 
 // ---- Requests ----
-hal::CanFrame encode_read_gauges(std::uint8_t base) { return make_frame(can_id(base, opcode::kReadGauges), 0); }
+hal::CanFrame encode_read_gauges(std::uint8_t base) {
+  return make_frame(can_id(base, opcode::kReadGauges), 0);
+}
 Expected<hal::CanFrame> encode_read_matrix(std::uint8_t row, std::uint8_t base) {
   if (row > 5) return Status::kInvalid;
   hal::CanFrame f = make_frame(can_id(base, opcode::kReadMatrix), 1);
   f.data[0] = row;
   return f;
 }
-hal::CanFrame encode_read_serial(std::uint8_t base) { return make_frame(can_id(base, opcode::kSerial), 0); }
+hal::CanFrame encode_read_serial(std::uint8_t base) {
+  return make_frame(can_id(base, opcode::kSerial), 0);
+}
 hal::CanFrame encode_set_active_calibration(std::uint8_t index, std::uint8_t base) {
   hal::CanFrame f = make_frame(can_id(base, opcode::kActiveCalibration), 1);
   f.data[0] = index;
@@ -57,8 +68,12 @@ hal::CanFrame encode_set_active_calibration(std::uint8_t index, std::uint8_t bas
 hal::CanFrame encode_read_counts_per_unit(std::uint8_t base) {
   return make_frame(can_id(base, opcode::kCountsPerUnit), 0);
 }
-hal::CanFrame encode_read_unit_codes(std::uint8_t base) { return make_frame(can_id(base, opcode::kUnitCodes), 0); }
-hal::CanFrame encode_reset(std::uint8_t base) { return make_frame(can_id(base, opcode::kReset), 0); }
+hal::CanFrame encode_read_unit_codes(std::uint8_t base) {
+  return make_frame(can_id(base, opcode::kUnitCodes), 0);
+}
+hal::CanFrame encode_reset(std::uint8_t base) {
+  return make_frame(can_id(base, opcode::kReset), 0);
+}
 hal::CanFrame encode_read_firmware_version(std::uint8_t base) {
   return make_frame(can_id(base, opcode::kFirmwareVersion), 0);
 }
@@ -82,7 +97,8 @@ bool GaugeSample::saturated() const {
 }
 
 GaugeFrames encode_gauges(const GaugeSample& s, std::uint8_t base) {
-  GaugeFrames out{make_frame(can_id(base, opcode::kReadGauges), 8), make_frame(can_id(base, opcode::kGauges2), 6)};
+  GaugeFrames out{make_frame(can_id(base, opcode::kReadGauges), 8),
+                  make_frame(can_id(base, opcode::kGauges2), 6)};
   put_u16_be(&out.first.data[0], s.status);
   put_i16_be(&out.first.data[2], s.gauges[0]);
   put_i16_be(&out.first.data[4], s.gauges[2]);
@@ -178,24 +194,36 @@ Expected<UnitCodes> decode_unit_codes(const hal::CanFrame& frame, std::uint8_t b
 
 Expected<double> force_unit_to_newton(std::uint8_t code) {
   switch (static_cast<ForceUnit>(code)) {
-    case ForceUnit::kLbf: return 4.4482216152605;
-    case ForceUnit::kN: return 1.0;
-    case ForceUnit::kKlbf: return 4448.2216152605;
-    case ForceUnit::kKN: return 1000.0;
-    case ForceUnit::kKgf: return 9.80665;
-    case ForceUnit::kGf: return 0.00980665;
+    case ForceUnit::kLbf:
+      return 4.4482216152605;
+    case ForceUnit::kN:
+      return 1.0;
+    case ForceUnit::kKlbf:
+      return 4448.2216152605;
+    case ForceUnit::kKN:
+      return 1000.0;
+    case ForceUnit::kKgf:
+      return 9.80665;
+    case ForceUnit::kGf:
+      return 0.00980665;
   }
   return Status::kUnsupported;
 }
 
 Expected<double> torque_unit_to_newton_metre(std::uint8_t code) {
   switch (static_cast<TorqueUnit>(code)) {
-    case TorqueUnit::kLbfIn: return 0.112984829027617;
-    case TorqueUnit::kLbfFt: return 1.3558179483314;
-    case TorqueUnit::kNm: return 1.0;
-    case TorqueUnit::kNmm: return 0.001;
-    case TorqueUnit::kKgfCm: return 0.0980665;
-    case TorqueUnit::kKNm: return 1000.0;
+    case TorqueUnit::kLbfIn:
+      return 0.112984829027617;
+    case TorqueUnit::kLbfFt:
+      return 1.3558179483314;
+    case TorqueUnit::kNm:
+      return 1.0;
+    case TorqueUnit::kNmm:
+      return 0.001;
+    case TorqueUnit::kKgfCm:
+      return 0.0980665;
+    case TorqueUnit::kKNm:
+      return 1000.0;
   }
   return Status::kUnsupported;
 }
@@ -242,7 +270,8 @@ Expected<Wrench> compute_ft_raw(const Calibration& cal, const std::array<std::in
   return Wrench{{out[0], out[1], out[2]}, {out[3], out[4], out[5]}};
 }
 
-Expected<Wrench> compute_ft(const Calibration& cal, const GaugeSample& sample, const std::array<std::int16_t, 6>& bias) {
+Expected<Wrench> compute_ft(const Calibration& cal, const GaugeSample& sample,
+                            const std::array<std::int16_t, 6>& bias) {
   if (sample.saturated()) return Status::kOutOfRange;
   const Expected<double> kf = force_unit_to_newton(cal.units.force);
   const Expected<double> kt = torque_unit_to_newton_metre(cal.units.torque);

@@ -31,17 +31,17 @@ constexpr bool is_base_clear_of_smp(std::uint8_t base) {
 static_assert(is_base_clear_of_smp(kDefaultBase));
 
 namespace opcode {
-inline constexpr std::uint8_t kReadGauges = 0x0;       // req DLC 0; reply opcode 0 (DLC 8) + opcode 1 (DLC 6)
-inline constexpr std::uint8_t kGauges2 = 0x1;          // second gauge reply
-inline constexpr std::uint8_t kReadMatrix = 0x2;       // req DLC 1 (row); replies opcodes 2, 3, 4 (DLC 8)
+inline constexpr std::uint8_t kReadGauges = 0x0;  // req DLC 0; reply opcode 0 (DLC 8) + opcode 1 (DLC 6)
+inline constexpr std::uint8_t kGauges2 = 0x1;     // second gauge reply
+inline constexpr std::uint8_t kReadMatrix = 0x2;  // req DLC 1 (row); replies opcodes 2, 3, 4 (DLC 8)
 inline constexpr std::uint8_t kMatrix2 = 0x3;
 inline constexpr std::uint8_t kMatrix3 = 0x4;
-inline constexpr std::uint8_t kSerial = 0x5;           // req DLC 0; reply DLC 8 ASCII
+inline constexpr std::uint8_t kSerial = 0x5;             // req DLC 0; reply DLC 8 ASCII
 inline constexpr std::uint8_t kActiveCalibration = 0x6;  // req DLC 1 (index); reply DLC 1 (echo)
-inline constexpr std::uint8_t kCountsPerUnit = 0x7;    // req DLC 0; reply DLC 8 (u32 CpF, u32 CpT)
-inline constexpr std::uint8_t kUnitCodes = 0x8;        // req DLC 0; reply DLC 2 (force, torque)
-inline constexpr std::uint8_t kReset = 0xC;            // req DLC 0; no reply
-inline constexpr std::uint8_t kFirmwareVersion = 0xF;  // req DLC 0; reply DLC 4 (major, minor, build u16)
+inline constexpr std::uint8_t kCountsPerUnit = 0x7;      // req DLC 0; reply DLC 8 (u32 CpF, u32 CpT)
+inline constexpr std::uint8_t kUnitCodes = 0x8;          // req DLC 0; reply DLC 2 (force, torque)
+inline constexpr std::uint8_t kReset = 0xC;              // req DLC 0; no reply
+inline constexpr std::uint8_t kFirmwareVersion = 0xF;    // req DLC 0; reply DLC 4 (major, minor, build u16)
 }  // namespace opcode
 
 // Status word bits (first gauge reply).
@@ -60,26 +60,35 @@ inline constexpr std::uint16_t kTempLow = 1u << 12;
 inline constexpr std::uint16_t kCanError = 1u << 14;
 inline constexpr std::uint16_t kAnyError = 1u << 15;
 // Conditions after which readings are not to be trusted (per the reference driver).
-inline constexpr std::uint16_t kCriticalMask = kDacAdcTooHigh | kDacAdcTooLow | kArtificialGround | kSupplyHigh |
-                                               kSupplyLow | kBadActiveCalibration | kEepromFailure | kTempHigh |
-                                               kTempLow;
+inline constexpr std::uint16_t kCriticalMask = kDacAdcTooHigh | kDacAdcTooLow | kArtificialGround |
+                                               kSupplyHigh | kSupplyLow | kBadActiveCalibration |
+                                               kEepromFailure | kTempHigh | kTempLow;
 }  // namespace status_bit
 
 inline constexpr std::int16_t kSaturatedLow = -32768;
 inline constexpr std::int16_t kSaturatedHigh = 32767;
-constexpr bool is_saturated(std::int16_t gauge) { return gauge == kSaturatedLow || gauge == kSaturatedHigh; }
+constexpr bool is_saturated(std::int16_t gauge) {
+  return gauge == kSaturatedLow || gauge == kSaturatedHigh;
+}
 
 // What a frame with the configured base is. Requests and replies of opcode 0 share an id and are
 // told apart by DLC.
 enum class Kind : std::uint8_t {
-  kReadGaugesRequest, kGauges1, kGauges2,
-  kReadMatrixRequest, kMatrixPart,  // part 0..2 by opcode 2..4
-  kSerialRequest, kSerial,
+  kReadGaugesRequest,
+  kGauges1,
+  kGauges2,
+  kReadMatrixRequest,
+  kMatrixPart,  // part 0..2 by opcode 2..4
+  kSerialRequest,
+  kSerial,
   kActiveCalibration,  // request or echo reply (both DLC 1)
-  kCountsPerUnitRequest, kCountsPerUnit,
-  kUnitCodesRequest, kUnitCodes,
+  kCountsPerUnitRequest,
+  kCountsPerUnit,
+  kUnitCodesRequest,
+  kUnitCodes,
   kReset,
-  kFirmwareVersionRequest, kFirmwareVersion,
+  kFirmwareVersionRequest,
+  kFirmwareVersion,
   kUnknown,
 };
 Kind classify(const hal::CanFrame& frame, std::uint8_t base);
@@ -95,7 +104,8 @@ hal::CanFrame encode_reset(std::uint8_t base = kDefaultBase);
 hal::CanFrame encode_read_firmware_version(std::uint8_t base = kDefaultBase);
 // The row index of a READ_MATRIX request.
 Expected<std::uint8_t> decode_read_matrix(const hal::CanFrame& frame, std::uint8_t base = kDefaultBase);
-Expected<std::uint8_t> decode_active_calibration(const hal::CanFrame& frame, std::uint8_t base = kDefaultBase);
+Expected<std::uint8_t> decode_active_calibration(const hal::CanFrame& frame,
+                                                 std::uint8_t base = kDefaultBase);
 
 // ---- Gauge replies ----
 struct GaugeSample {
@@ -183,7 +193,8 @@ struct FirmwareVersion {
   std::uint16_t build = 0;
 };
 hal::CanFrame encode_firmware_version(const FirmwareVersion& v, std::uint8_t base = kDefaultBase);
-Expected<FirmwareVersion> decode_firmware_version(const hal::CanFrame& frame, std::uint8_t base = kDefaultBase);
+Expected<FirmwareVersion> decode_firmware_version(const hal::CanFrame& frame,
+                                                  std::uint8_t base = kDefaultBase);
 
 // ---- Conversion ----
 struct Calibration {
@@ -200,6 +211,7 @@ Expected<Wrench> compute_ft_raw(const Calibration& cal, const std::array<std::in
                                 const std::array<std::int16_t, 6>& bias);
 // Same, converted to N and N*m with the unit codes; kUnsupported for unknown unit codes, kOutOfRange
 // for a saturated sample.
-Expected<Wrench> compute_ft(const Calibration& cal, const GaugeSample& sample, const std::array<std::int16_t, 6>& bias);
+Expected<Wrench> compute_ft(const Calibration& cal, const GaugeSample& sample,
+                            const std::array<std::int16_t, 6>& bias);
 
 }  // namespace gk::proto::ati_ft

@@ -18,8 +18,12 @@ constexpr std::uint16_t get_u16_le(const std::uint8_t* p) {
 constexpr std::uint16_t get_u16_be(const std::uint8_t* p) {
   return static_cast<std::uint16_t>((p[0] << 8) | p[1]);
 }
-constexpr std::int16_t get_i16_le(const std::uint8_t* p) { return static_cast<std::int16_t>(get_u16_le(p)); }
-constexpr std::int16_t get_i16_be(const std::uint8_t* p) { return static_cast<std::int16_t>(get_u16_be(p)); }
+constexpr std::int16_t get_i16_le(const std::uint8_t* p) {
+  return static_cast<std::int16_t>(get_u16_le(p));
+}
+constexpr std::int16_t get_i16_be(const std::uint8_t* p) {
+  return static_cast<std::int16_t>(get_u16_be(p));
+}
 constexpr std::uint32_t get_u32_le(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
@@ -28,9 +32,15 @@ constexpr std::uint32_t get_u32_be(const std::uint8_t* p) {
   return (static_cast<std::uint32_t>(p[0]) << 24) | (static_cast<std::uint32_t>(p[1]) << 16) |
          (static_cast<std::uint32_t>(p[2]) << 8) | static_cast<std::uint32_t>(p[3]);
 }
-constexpr std::int32_t get_i32_le(const std::uint8_t* p) { return static_cast<std::int32_t>(get_u32_le(p)); }
-constexpr float get_f32_le(const std::uint8_t* p) { return std::bit_cast<float>(get_u32_le(p)); }
-constexpr float get_f32_be(const std::uint8_t* p) { return std::bit_cast<float>(get_u32_be(p)); }
+constexpr std::int32_t get_i32_le(const std::uint8_t* p) {
+  return static_cast<std::int32_t>(get_u32_le(p));
+}
+constexpr float get_f32_le(const std::uint8_t* p) {
+  return std::bit_cast<float>(get_u32_le(p));
+}
+constexpr float get_f32_be(const std::uint8_t* p) {
+  return std::bit_cast<float>(get_u32_be(p));
+}
 
 constexpr void put_u16_le(std::uint8_t* p, std::uint16_t v) {
   p[0] = static_cast<std::uint8_t>(v & 0xFF);
@@ -40,17 +50,27 @@ constexpr void put_u16_be(std::uint8_t* p, std::uint16_t v) {
   p[0] = static_cast<std::uint8_t>(v >> 8);
   p[1] = static_cast<std::uint8_t>(v & 0xFF);
 }
-constexpr void put_i16_le(std::uint8_t* p, std::int16_t v) { put_u16_le(p, static_cast<std::uint16_t>(v)); }
-constexpr void put_i16_be(std::uint8_t* p, std::int16_t v) { put_u16_be(p, static_cast<std::uint16_t>(v)); }
+constexpr void put_i16_le(std::uint8_t* p, std::int16_t v) {
+  put_u16_le(p, static_cast<std::uint16_t>(v));
+}
+constexpr void put_i16_be(std::uint8_t* p, std::int16_t v) {
+  put_u16_be(p, static_cast<std::uint16_t>(v));
+}
 constexpr void put_u32_le(std::uint8_t* p, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
 }
 constexpr void put_u32_be(std::uint8_t* p, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>((v >> (8 * (3 - i))) & 0xFF);
 }
-constexpr void put_i32_le(std::uint8_t* p, std::int32_t v) { put_u32_le(p, static_cast<std::uint32_t>(v)); }
-constexpr void put_f32_le(std::uint8_t* p, float v) { put_u32_le(p, std::bit_cast<std::uint32_t>(v)); }
-constexpr void put_f32_be(std::uint8_t* p, float v) { put_u32_be(p, std::bit_cast<std::uint32_t>(v)); }
+constexpr void put_i32_le(std::uint8_t* p, std::int32_t v) {
+  put_u32_le(p, static_cast<std::uint32_t>(v));
+}
+constexpr void put_f32_le(std::uint8_t* p, float v) {
+  put_u32_le(p, std::bit_cast<std::uint32_t>(v));
+}
+constexpr void put_f32_be(std::uint8_t* p, float v) {
+  put_u32_be(p, std::bit_cast<std::uint32_t>(v));
+}
 
 // A classic data frame with an 11-bit id and `len` zeroed payload bytes.
 constexpr hal::CanFrame make_frame(std::uint32_t id, std::uint8_t len) {

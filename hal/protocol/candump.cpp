@@ -21,9 +21,13 @@ constexpr int hex_value(char c) {
   return -1;
 }
 
-constexpr bool is_blank(char c) { return c == ' ' || c == '\t'; }
+constexpr bool is_blank(char c) {
+  return c == ' ' || c == '\t';
+}
 // Printable, non-blank ASCII: what an interface name may contain.
-constexpr bool is_name_char(char c) { return c > ' ' && c < 0x7F; }
+constexpr bool is_name_char(char c) {
+  return c > ' ' && c < 0x7F;
+}
 
 Status fail(ParseError* error, const char* reason, Status status = Status::kMalformed) {
   if (error != nullptr) {
@@ -164,7 +168,8 @@ Status parse_frame(std::string_view s, hal::CanFrame& out, ParseError* error) {
       return fail(error, "unexpected text after the RTR length");
     }
   } else {
-    GK_TRY(parse_data(rest, hal::kClassicMaxLen, "data too long for a classic frame (max 8 bytes)", f, error));
+    GK_TRY(
+        parse_data(rest, hal::kClassicMaxLen, "data too long for a classic frame (max 8 bytes)", f, error));
   }
   out = f;
   return Status::kOk;

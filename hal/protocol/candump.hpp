@@ -52,9 +52,9 @@ Status parse_frame(std::string_view text, hal::CanFrame& out, ParseError* error 
 std::size_t format_frame(const hal::CanFrame& frame, char* out, std::size_t cap);
 
 struct LogLine {
-  hal::CanFrame frame;                       // frame.timestamp_ns holds the log time
-  char iface[kMaxIfaceName + 1] = {};        // NUL-terminated interface name
-  char direction = '\0';                     // 'R' or 'T' when the line carried python-can's suffix
+  hal::CanFrame frame;                 // frame.timestamp_ns holds the log time
+  char iface[kMaxIfaceName + 1] = {};  // NUL-terminated interface name
+  char direction = '\0';               // 'R' or 'T' when the line carried python-can's suffix
 };
 
 // Parses one candump -L line (a trailing newline and a trailing " R" or " T" are accepted).

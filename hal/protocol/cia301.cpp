@@ -12,19 +12,32 @@ CobIdInfo classify_cob_id(std::uint32_t id) {
   const auto node = static_cast<std::uint8_t>(id & 0x7F);
   if (node == 0) return {};
   switch (id & 0x780) {
-    case 0x080: return {CobKind::kEmcy, node};
-    case 0x180: return {CobKind::kTpdo1, node};
-    case 0x200: return {CobKind::kRpdo1, node};
-    case 0x280: return {CobKind::kTpdo2, node};
-    case 0x300: return {CobKind::kRpdo2, node};
-    case 0x380: return {CobKind::kTpdo3, node};
-    case 0x400: return {CobKind::kRpdo3, node};
-    case 0x480: return {CobKind::kTpdo4, node};
-    case 0x500: return {CobKind::kRpdo4, node};
-    case 0x580: return {CobKind::kSdoTx, node};
-    case 0x600: return {CobKind::kSdoRx, node};
-    case 0x700: return {CobKind::kNmtErrorControl, node};
-    default: return {};
+    case 0x080:
+      return {CobKind::kEmcy, node};
+    case 0x180:
+      return {CobKind::kTpdo1, node};
+    case 0x200:
+      return {CobKind::kRpdo1, node};
+    case 0x280:
+      return {CobKind::kTpdo2, node};
+    case 0x300:
+      return {CobKind::kRpdo2, node};
+    case 0x380:
+      return {CobKind::kTpdo3, node};
+    case 0x400:
+      return {CobKind::kRpdo3, node};
+    case 0x480:
+      return {CobKind::kTpdo4, node};
+    case 0x500:
+      return {CobKind::kRpdo4, node};
+    case 0x580:
+      return {CobKind::kSdoTx, node};
+    case 0x600:
+      return {CobKind::kSdoRx, node};
+    case 0x700:
+      return {CobKind::kNmtErrorControl, node};
+    default:
+      return {};
   }
 }
 
@@ -60,7 +73,9 @@ Expected<Heartbeat> decode_heartbeat(const hal::CanFrame& frame) {
 }
 
 // ---- SYNC ----
-hal::CanFrame encode_sync() { return make_frame(0x080, 0); }
+hal::CanFrame encode_sync() {
+  return make_frame(0x080, 0);
+}
 
 Expected<hal::CanFrame> encode_sync(std::uint8_t counter) {
   if (counter < 1 || counter > kSyncCounterMax) return Status::kInvalid;
@@ -100,33 +115,60 @@ Expected<Emcy> decode_emcy(const hal::CanFrame& frame) {
 // ---- SDO ----
 const char* sdo_abort_name(std::uint32_t code) {
   switch (code) {
-    case sdo_abort::kToggleBit: return "toggle bit not alternated";
-    case sdo_abort::kTimeout: return "SDO protocol timed out";
-    case sdo_abort::kInvalidCommand: return "command specifier not valid or unknown";
-    case sdo_abort::kOutOfMemory: return "out of memory";
-    case sdo_abort::kUnsupportedAccess: return "unsupported access to an object";
-    case sdo_abort::kWriteOnly: return "attempt to read a write-only object";
-    case sdo_abort::kReadOnly: return "attempt to write a read-only object";
-    case sdo_abort::kNoObject: return "object does not exist in the object dictionary";
-    case sdo_abort::kNotMappable: return "object cannot be mapped to the PDO";
-    case sdo_abort::kPdoTooLong: return "number and length of mapped objects exceed PDO length";
-    case sdo_abort::kParameterIncompatible: return "general parameter incompatibility";
-    case sdo_abort::kInternalIncompatible: return "general internal incompatibility in the device";
-    case sdo_abort::kHardwareError: return "access failed due to a hardware error";
-    case sdo_abort::kLengthMismatch: return "data type does not match, length does not match";
-    case sdo_abort::kLengthTooHigh: return "data type does not match, length too high";
-    case sdo_abort::kLengthTooLow: return "data type does not match, length too low";
-    case sdo_abort::kNoSubIndex: return "sub-index does not exist";
-    case sdo_abort::kInvalidValue: return "invalid value for parameter";
-    case sdo_abort::kValueTooHigh: return "value of parameter written too high";
-    case sdo_abort::kValueTooLow: return "value of parameter written too low";
-    case sdo_abort::kMaxBelowMin: return "maximum value is less than minimum value";
-    case sdo_abort::kGeneral: return "general error";
-    case sdo_abort::kCannotStore: return "data cannot be transferred or stored";
-    case sdo_abort::kCannotStoreLocalControl: return "data cannot be stored because of local control";
-    case sdo_abort::kCannotStoreDeviceState: return "data cannot be stored in the present device state";
-    case sdo_abort::kNoObjectDictionary: return "no object dictionary present";
-    default: return "unknown abort code";
+    case sdo_abort::kToggleBit:
+      return "toggle bit not alternated";
+    case sdo_abort::kTimeout:
+      return "SDO protocol timed out";
+    case sdo_abort::kInvalidCommand:
+      return "command specifier not valid or unknown";
+    case sdo_abort::kOutOfMemory:
+      return "out of memory";
+    case sdo_abort::kUnsupportedAccess:
+      return "unsupported access to an object";
+    case sdo_abort::kWriteOnly:
+      return "attempt to read a write-only object";
+    case sdo_abort::kReadOnly:
+      return "attempt to write a read-only object";
+    case sdo_abort::kNoObject:
+      return "object does not exist in the object dictionary";
+    case sdo_abort::kNotMappable:
+      return "object cannot be mapped to the PDO";
+    case sdo_abort::kPdoTooLong:
+      return "number and length of mapped objects exceed PDO length";
+    case sdo_abort::kParameterIncompatible:
+      return "general parameter incompatibility";
+    case sdo_abort::kInternalIncompatible:
+      return "general internal incompatibility in the device";
+    case sdo_abort::kHardwareError:
+      return "access failed due to a hardware error";
+    case sdo_abort::kLengthMismatch:
+      return "data type does not match, length does not match";
+    case sdo_abort::kLengthTooHigh:
+      return "data type does not match, length too high";
+    case sdo_abort::kLengthTooLow:
+      return "data type does not match, length too low";
+    case sdo_abort::kNoSubIndex:
+      return "sub-index does not exist";
+    case sdo_abort::kInvalidValue:
+      return "invalid value for parameter";
+    case sdo_abort::kValueTooHigh:
+      return "value of parameter written too high";
+    case sdo_abort::kValueTooLow:
+      return "value of parameter written too low";
+    case sdo_abort::kMaxBelowMin:
+      return "maximum value is less than minimum value";
+    case sdo_abort::kGeneral:
+      return "general error";
+    case sdo_abort::kCannotStore:
+      return "data cannot be transferred or stored";
+    case sdo_abort::kCannotStoreLocalControl:
+      return "data cannot be stored because of local control";
+    case sdo_abort::kCannotStoreDeviceState:
+      return "data cannot be stored in the present device state";
+    case sdo_abort::kNoObjectDictionary:
+      return "no object dictionary present";
+    default:
+      return "unknown abort code";
   }
 }
 
@@ -212,7 +254,7 @@ Expected<Sdo> decode_sdo(const hal::CanFrame& frame) {
     return size_indicated ? static_cast<std::uint8_t>(4 - ((cs >> 2) & 0x03)) : 4;
   };
   if (*dir == SdoDirection::kClientToServer) {
-    if (specifier == 1) {  // initiate download
+    if (specifier == 1) {                               // initiate download
       if ((cs & 0x10) != 0) return Status::kMalformed;  // reserved bit
       if (!expedited) return Status::kUnsupported;      // segmented
       s.kind = SdoKind::kDownloadRequest;

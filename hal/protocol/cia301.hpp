@@ -14,7 +14,9 @@ namespace gk::proto::canopen {
 
 inline constexpr std::uint8_t kMinNode = 1;
 inline constexpr std::uint8_t kMaxNode = 127;
-constexpr bool is_valid_node(std::uint8_t node) { return node >= kMinNode && node <= kMaxNode; }
+constexpr bool is_valid_node(std::uint8_t node) {
+  return node >= kMinNode && node <= kMaxNode;
+}
 
 // Function codes of the pre-defined connection set (COB-ID = function + node id).
 enum class Function : std::uint16_t {
@@ -30,8 +32,8 @@ enum class Function : std::uint16_t {
   kRpdo3 = 0x400,
   kTpdo4 = 0x480,
   kRpdo4 = 0x500,
-  kSdoTx = 0x580,  // server (device) -> client (master)
-  kSdoRx = 0x600,  // client (master) -> server (device)
+  kSdoTx = 0x580,            // server (device) -> client (master)
+  kSdoRx = 0x600,            // client (master) -> server (device)
   kNmtErrorControl = 0x700,  // heartbeat, boot-up, node guarding
 };
 
@@ -41,8 +43,22 @@ constexpr std::uint32_t cob_id(Function f, std::uint8_t node) {
 
 // What a standard 11-bit identifier means in the pre-defined connection set.
 enum class CobKind : std::uint8_t {
-  kNmt, kSync, kEmcy, kTime, kTpdo1, kRpdo1, kTpdo2, kRpdo2, kTpdo3, kRpdo3, kTpdo4, kRpdo4,
-  kSdoTx, kSdoRx, kNmtErrorControl, kUnknown,
+  kNmt,
+  kSync,
+  kEmcy,
+  kTime,
+  kTpdo1,
+  kRpdo1,
+  kTpdo2,
+  kRpdo2,
+  kTpdo3,
+  kRpdo3,
+  kTpdo4,
+  kRpdo4,
+  kSdoTx,
+  kSdoRx,
+  kNmtErrorControl,
+  kUnknown,
 };
 struct CobIdInfo {
   CobKind kind = CobKind::kUnknown;
@@ -76,13 +92,19 @@ enum class NmtState : std::uint8_t {
   kOperational = 0x05,
   kPreOperational = 0x7F,
 };
-constexpr bool is_valid_nmt_state(std::uint8_t v) { return v == 0x00 || v == 0x04 || v == 0x05 || v == 0x7F; }
+constexpr bool is_valid_nmt_state(std::uint8_t v) {
+  return v == 0x00 || v == 0x04 || v == 0x05 || v == 0x7F;
+}
 constexpr const char* to_string(NmtState s) {
   switch (s) {
-    case NmtState::kBootUp: return "boot-up";
-    case NmtState::kStopped: return "stopped";
-    case NmtState::kOperational: return "operational";
-    case NmtState::kPreOperational: return "pre-operational";
+    case NmtState::kBootUp:
+      return "boot-up";
+    case NmtState::kStopped:
+      return "stopped";
+    case NmtState::kOperational:
+      return "operational";
+    case NmtState::kPreOperational:
+      return "pre-operational";
   }
   return "unknown";
 }
@@ -147,9 +169,9 @@ inline constexpr std::uint8_t kManufacturer = 0x80;
 }  // namespace error_register
 
 struct Emcy {
-  std::uint8_t node = 0;                      // filled by decode; ignored by encode
-  std::uint16_t error_code = 0;               // bytes 0..1 LE
-  std::uint8_t error_register = 0;            // byte 2 (object 0x1001)
+  std::uint8_t node = 0;                       // filled by decode; ignored by encode
+  std::uint16_t error_code = 0;                // bytes 0..1 LE
+  std::uint8_t error_register = 0;             // byte 2 (object 0x1001)
   std::array<std::uint8_t, 5> manufacturer{};  // bytes 3..7
 };
 Expected<hal::CanFrame> encode_emcy(std::uint8_t node, const Emcy& emcy);
@@ -216,16 +238,16 @@ enum class SdoDirection : std::uint8_t {
 };
 struct Sdo {
   SdoKind kind = SdoKind::kUploadRequest;
-  std::uint8_t node = 0;      // filled by decode
+  std::uint8_t node = 0;  // filled by decode
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
-  std::uint8_t size = 0;      // 1..4 for download request / upload response, 0 otherwise
-  std::uint32_t data = 0;     // value (LE, upper bytes zero) or abort code
+  std::uint8_t size = 0;   // 1..4 for download request / upload response, 0 otherwise
+  std::uint32_t data = 0;  // value (LE, upper bytes zero) or abort code
 };
 
 // Builders (all DLC 8, unused bytes zero). kInvalid on a bad node or size.
-Expected<hal::CanFrame> encode_sdo(std::uint8_t node, const Sdo& sdo, SdoDirection abort_direction =
-                                                                          SdoDirection::kServerToClient);
+Expected<hal::CanFrame> encode_sdo(std::uint8_t node, const Sdo& sdo,
+                                   SdoDirection abort_direction = SdoDirection::kServerToClient);
 inline Expected<hal::CanFrame> sdo_download(std::uint8_t node, std::uint16_t index, std::uint8_t sub,
                                             std::uint32_t value, std::uint8_t size) {
   return encode_sdo(node, Sdo{SdoKind::kDownloadRequest, node, index, sub, size, value});
@@ -233,7 +255,8 @@ inline Expected<hal::CanFrame> sdo_download(std::uint8_t node, std::uint16_t ind
 inline Expected<hal::CanFrame> sdo_upload(std::uint8_t node, std::uint16_t index, std::uint8_t sub) {
   return encode_sdo(node, Sdo{SdoKind::kUploadRequest, node, index, sub, 0, 0});
 }
-inline Expected<hal::CanFrame> sdo_download_response(std::uint8_t node, std::uint16_t index, std::uint8_t sub) {
+inline Expected<hal::CanFrame> sdo_download_response(std::uint8_t node, std::uint16_t index,
+                                                     std::uint8_t sub) {
   return encode_sdo(node, Sdo{SdoKind::kDownloadResponse, node, index, sub, 0, 0});
 }
 inline Expected<hal::CanFrame> sdo_upload_response(std::uint8_t node, std::uint16_t index, std::uint8_t sub,
@@ -307,7 +330,8 @@ constexpr std::uint32_t consumer_heartbeat_entry(std::uint8_t node, std::uint16_
   return (static_cast<std::uint32_t>(node) << 16) | time_ms;
 }
 constexpr ConsumerHeartbeat decode_consumer_heartbeat_entry(std::uint32_t v) {
-  return ConsumerHeartbeat{static_cast<std::uint8_t>((v >> 16) & 0xFF), static_cast<std::uint16_t>(v & 0xFFFF)};
+  return ConsumerHeartbeat{static_cast<std::uint8_t>((v >> 16) & 0xFF),
+                           static_cast<std::uint16_t>(v & 0xFFFF)};
 }
 
 }  // namespace gk::proto::canopen

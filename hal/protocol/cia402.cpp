@@ -8,48 +8,75 @@ namespace gk::proto::cia402 {
 
 const char* to_string(Mode m) {
   switch (m) {
-    case Mode::kNone: return "none";
-    case Mode::kProfilePosition: return "profile-position";
-    case Mode::kVelocity: return "velocity";
-    case Mode::kProfileVelocity: return "profile-velocity";
-    case Mode::kProfileTorque: return "profile-torque";
-    case Mode::kHoming: return "homing";
-    case Mode::kInterpolatedPosition: return "interpolated-position";
-    case Mode::kCyclicSyncPosition: return "cyclic-sync-position";
-    case Mode::kCyclicSyncVelocity: return "cyclic-sync-velocity";
-    case Mode::kCyclicSyncTorque: return "cyclic-sync-torque";
+    case Mode::kNone:
+      return "none";
+    case Mode::kProfilePosition:
+      return "profile-position";
+    case Mode::kVelocity:
+      return "velocity";
+    case Mode::kProfileVelocity:
+      return "profile-velocity";
+    case Mode::kProfileTorque:
+      return "profile-torque";
+    case Mode::kHoming:
+      return "homing";
+    case Mode::kInterpolatedPosition:
+      return "interpolated-position";
+    case Mode::kCyclicSyncPosition:
+      return "cyclic-sync-position";
+    case Mode::kCyclicSyncVelocity:
+      return "cyclic-sync-velocity";
+    case Mode::kCyclicSyncTorque:
+      return "cyclic-sync-torque";
   }
   return "manufacturer-specific";
 }
 
 const char* to_string(Command c) {
   switch (c) {
-    case Command::kDisableVoltage: return "disable-voltage";
-    case Command::kQuickStop: return "quick-stop";
-    case Command::kShutdown: return "shutdown";
-    case Command::kSwitchOn: return "switch-on";
-    case Command::kEnableOperation: return "enable-operation";
-    case Command::kFaultReset: return "fault-reset";
+    case Command::kDisableVoltage:
+      return "disable-voltage";
+    case Command::kQuickStop:
+      return "quick-stop";
+    case Command::kShutdown:
+      return "shutdown";
+    case Command::kSwitchOn:
+      return "switch-on";
+    case Command::kEnableOperation:
+      return "enable-operation";
+    case Command::kFaultReset:
+      return "fault-reset";
   }
   return "unknown";
 }
 
 const char* to_string(State s) {
   switch (s) {
-    case State::kNotReadyToSwitchOn: return "not-ready-to-switch-on";
-    case State::kSwitchOnDisabled: return "switch-on-disabled";
-    case State::kReadyToSwitchOn: return "ready-to-switch-on";
-    case State::kSwitchedOn: return "switched-on";
-    case State::kOperationEnabled: return "operation-enabled";
-    case State::kQuickStopActive: return "quick-stop-active";
-    case State::kFaultReactionActive: return "fault-reaction-active";
-    case State::kFault: return "fault";
-    case State::kUnknown: return "unknown";
+    case State::kNotReadyToSwitchOn:
+      return "not-ready-to-switch-on";
+    case State::kSwitchOnDisabled:
+      return "switch-on-disabled";
+    case State::kReadyToSwitchOn:
+      return "ready-to-switch-on";
+    case State::kSwitchedOn:
+      return "switched-on";
+    case State::kOperationEnabled:
+      return "operation-enabled";
+    case State::kQuickStopActive:
+      return "quick-stop-active";
+    case State::kFaultReactionActive:
+      return "fault-reaction-active";
+    case State::kFault:
+      return "fault";
+    case State::kUnknown:
+      return "unknown";
   }
   return "unknown";
 }
 
-double counts_to_rad(std::int32_t counts) { return static_cast<double>(counts) / kCountsPerRadian; }
+double counts_to_rad(std::int32_t counts) {
+  return static_cast<double>(counts) / kCountsPerRadian;
+}
 
 Expected<std::int32_t> rad_to_counts(double rad) {
   if (!std::isfinite(rad)) return Status::kInvalid;
@@ -75,11 +102,13 @@ bool is_pdo1(const hal::CanFrame& frame, canopen::CobKind kind) {
 
 }  // namespace
 
-Expected<hal::CanFrame> encode_rpdo1_counts(std::uint8_t node, std::uint16_t controlword, std::int32_t target_counts) {
+Expected<hal::CanFrame> encode_rpdo1_counts(std::uint8_t node, std::uint16_t controlword,
+                                            std::int32_t target_counts) {
   return encode_pdo1(canopen::Function::kRpdo1, node, controlword, target_counts);
 }
 
-Expected<hal::CanFrame> encode_rpdo1(std::uint8_t node, std::uint16_t controlword, double target_position_rad) {
+Expected<hal::CanFrame> encode_rpdo1(std::uint8_t node, std::uint16_t controlword,
+                                     double target_position_rad) {
   const Expected<std::int32_t> counts = rad_to_counts(target_position_rad);
   if (!counts) return counts.status();
   return encode_rpdo1_counts(node, controlword, *counts);
@@ -94,7 +123,8 @@ Expected<Rpdo1> decode_rpdo1(const hal::CanFrame& frame) {
   return r;
 }
 
-Expected<hal::CanFrame> encode_tpdo1_counts(std::uint8_t node, std::uint16_t statusword, std::int32_t counts) {
+Expected<hal::CanFrame> encode_tpdo1_counts(std::uint8_t node, std::uint16_t statusword,
+                                            std::int32_t counts) {
   return encode_pdo1(canopen::Function::kTpdo1, node, statusword, counts);
 }
 

@@ -52,7 +52,9 @@ enum class Mode : std::int8_t {
   kCyclicSyncVelocity = 9,
   kCyclicSyncTorque = 10,
 };
-constexpr bool is_standard_mode(std::int8_t v) { return (v >= 0 && v <= 10 && v != 5); }
+constexpr bool is_standard_mode(std::int8_t v) {
+  return (v >= 0 && v <= 10 && v != 5);
+}
 const char* to_string(Mode m);
 
 // ---- Controlword (0x6040) ----
@@ -61,10 +63,10 @@ inline constexpr std::uint16_t kSwitchOn = 1u << 0;
 inline constexpr std::uint16_t kEnableVoltage = 1u << 1;
 inline constexpr std::uint16_t kQuickStop = 1u << 2;  // active low: 0 = quick stop
 inline constexpr std::uint16_t kEnableOperation = 1u << 3;
-inline constexpr std::uint16_t kNewSetPoint = 1u << 4;        // PP: rising edge takes the target
+inline constexpr std::uint16_t kNewSetPoint = 1u << 4;           // PP: rising edge takes the target
 inline constexpr std::uint16_t kChangeSetImmediately = 1u << 5;  // PP
-inline constexpr std::uint16_t kRelative = 1u << 6;           // PP: target is relative
-inline constexpr std::uint16_t kFaultReset = 1u << 7;         // rising edge resets a fault
+inline constexpr std::uint16_t kRelative = 1u << 6;              // PP: target is relative
+inline constexpr std::uint16_t kFaultReset = 1u << 7;            // rising edge resets a fault
 inline constexpr std::uint16_t kHalt = 1u << 8;
 // Canonical command words (CiA 402 table "device control commands").
 inline constexpr std::uint16_t kCmdShutdown = 0x0006;
@@ -97,15 +99,27 @@ constexpr Command decode_command(std::uint16_t controlword) {
 constexpr std::uint16_t controlword(Command c, std::uint16_t extra = 0) {
   std::uint16_t base = 0;
   switch (c) {
-    case Command::kDisableVoltage: base = cw::kCmdDisableVoltage; break;
-    case Command::kQuickStop: base = cw::kCmdQuickStop; break;
-    case Command::kShutdown: base = cw::kCmdShutdown; break;
-    case Command::kSwitchOn: base = cw::kCmdSwitchOn; break;
-    case Command::kEnableOperation: base = cw::kCmdEnableOperation; break;
-    case Command::kFaultReset: base = cw::kCmdFaultReset; break;
+    case Command::kDisableVoltage:
+      base = cw::kCmdDisableVoltage;
+      break;
+    case Command::kQuickStop:
+      base = cw::kCmdQuickStop;
+      break;
+    case Command::kShutdown:
+      base = cw::kCmdShutdown;
+      break;
+    case Command::kSwitchOn:
+      base = cw::kCmdSwitchOn;
+      break;
+    case Command::kEnableOperation:
+      base = cw::kCmdEnableOperation;
+      break;
+    case Command::kFaultReset:
+      base = cw::kCmdFaultReset;
+      break;
   }
-  return static_cast<std::uint16_t>(base | (extra & (cw::kNewSetPoint | cw::kChangeSetImmediately |
-                                                     cw::kRelative | cw::kHalt)));
+  return static_cast<std::uint16_t>(
+      base | (extra & (cw::kNewSetPoint | cw::kChangeSetImmediately | cw::kRelative | cw::kHalt)));
 }
 const char* to_string(Command c);
 
@@ -143,7 +157,8 @@ enum class State : std::uint8_t {
 };
 // Decode with the standard masks on the low byte:
 //   NotReady 0x4F==0x00, SwitchOnDisabled 0x4F==0x40, ReadyToSwitchOn 0x6F==0x21, SwitchedOn 0x6F==0x23,
-//   OperationEnabled 0x6F==0x27, QuickStopActive 0x6F==0x07, FaultReactionActive 0x4F==0x0F, Fault 0x4F==0x08.
+//   OperationEnabled 0x6F==0x27, QuickStopActive 0x6F==0x07, FaultReactionActive 0x4F==0x0F, Fault
+//   0x4F==0x08.
 constexpr State decode_state(std::uint16_t statusword) {
   const std::uint16_t m4f = statusword & 0x4F;
   const std::uint16_t m6f = statusword & 0x6F;
@@ -161,15 +176,24 @@ constexpr State decode_state(std::uint16_t statusword) {
 // kUnknown gives 0.
 constexpr std::uint16_t statusword_bits(State s) {
   switch (s) {
-    case State::kNotReadyToSwitchOn: return 0x0000;
-    case State::kSwitchOnDisabled: return 0x0040;
-    case State::kReadyToSwitchOn: return 0x0021;
-    case State::kSwitchedOn: return 0x0023;
-    case State::kOperationEnabled: return 0x0027;
-    case State::kQuickStopActive: return 0x0007;
-    case State::kFaultReactionActive: return 0x000F;
-    case State::kFault: return 0x0008;
-    case State::kUnknown: return 0x0000;
+    case State::kNotReadyToSwitchOn:
+      return 0x0000;
+    case State::kSwitchOnDisabled:
+      return 0x0040;
+    case State::kReadyToSwitchOn:
+      return 0x0021;
+    case State::kSwitchedOn:
+      return 0x0023;
+    case State::kOperationEnabled:
+      return 0x0027;
+    case State::kQuickStopActive:
+      return 0x0007;
+    case State::kFaultReactionActive:
+      return 0x000F;
+    case State::kFault:
+      return 0x0008;
+    case State::kUnknown:
+      return 0x0000;
   }
   return 0x0000;
 }
@@ -221,9 +245,11 @@ struct Rpdo1 {
   double target_position_rad = 0.0;
 };
 // kInvalid on bad node or non-finite target, kOutOfRange if the target exceeds int32 counts.
-Expected<hal::CanFrame> encode_rpdo1(std::uint8_t node, std::uint16_t controlword, double target_position_rad);
+Expected<hal::CanFrame> encode_rpdo1(std::uint8_t node, std::uint16_t controlword,
+                                     double target_position_rad);
 // Same with the target already in counts (exact; for tests and replays).
-Expected<hal::CanFrame> encode_rpdo1_counts(std::uint8_t node, std::uint16_t controlword, std::int32_t target_counts);
+Expected<hal::CanFrame> encode_rpdo1_counts(std::uint8_t node, std::uint16_t controlword,
+                                            std::int32_t target_counts);
 Expected<Rpdo1> decode_rpdo1(const hal::CanFrame& frame);
 
 // TPDO1 (drive -> master), COB-ID 0x180 + node, DLC 6.

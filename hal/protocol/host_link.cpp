@@ -13,8 +13,8 @@ using hal::ExploreCommand;
 using hal::ExploreMode;
 using hal::ExploreStatus;
 using hal::FaultReport;
-using hal::Heartbeat;
 using hal::GraspCommand;
+using hal::Heartbeat;
 using hal::Pose;
 using hal::ResetCommand;
 using hal::StatusReport;
@@ -25,10 +25,10 @@ using hal::VisionMeasurement;
 constexpr double kUnitTolerance = 1e-3;  // |norm - 1| accepted for quaternions and directions
 
 // Payload sizes of the fixed-size types.
-constexpr std::size_t kGraspBytes = 4 + 2 * kPoseBytes + 12 + 12 + 1;  // 85
-constexpr std::size_t kExploreHeadBytes = 5;                       // id, mode
-constexpr std::size_t kExploreStartBytes = kExploreHeadBytes + kPoseBytes + 12;       // 45
-constexpr std::size_t kExploreExecuteBytes = kExploreHeadBytes + 4 * 13 + 12 + 4;     // 73
+constexpr std::size_t kGraspBytes = 4 + 2 * kPoseBytes + 12 + 12 + 1;              // 85
+constexpr std::size_t kExploreHeadBytes = 5;                                       // id, mode
+constexpr std::size_t kExploreStartBytes = kExploreHeadBytes + kPoseBytes + 12;    // 45
+constexpr std::size_t kExploreExecuteBytes = kExploreHeadBytes + 4 * 13 + 12 + 4;  // 73
 constexpr std::size_t kExploreStatusBytes = 38;
 constexpr double kMaxLiftHeightM = 1.0;
 constexpr std::size_t kVisionBytes = 8 + 2 * kPoseBytes + 4;  // 68
@@ -189,8 +189,10 @@ Reject validate(const ExploreCommand& m) {
       c.non_negative(m.affordance.lift_height_m);
       c.value(c.r != Reject::kNone || m.affordance.lift_height_m <= kMaxLiftHeightM);
       break;
-    case ExploreMode::kStop: break;
-    default: return Reject::kBadEnum;
+    case ExploreMode::kStop:
+      break;
+    default:
+      return Reject::kBadEnum;
   }
   return c.r;
 }
@@ -202,8 +204,12 @@ Reject validate(const VisionMeasurement& m) {
   c.value(c.r != Reject::kNone || m.quality <= 1.0);
   return c.r;
 }
-Reject validate(const ResetCommand&) { return Reject::kNone; }
-Reject validate(const Heartbeat&) { return Reject::kNone; }
+Reject validate(const ResetCommand&) {
+  return Reject::kNone;
+}
+Reject validate(const Heartbeat&) {
+  return Reject::kNone;
+}
 Reject validate(const StatusReport& m) {
   Check c;
   c.enumeration(static_cast<std::uint8_t>(m.phase) < hal::kSequencerPhaseCount);
@@ -279,7 +285,8 @@ void write(Writer& w, const ExploreCommand& m) {
       w.vec3(m.affordance.approach);
       w.f32(m.affordance.lift_height_m);
       break;
-    default: break;
+    default:
+      break;
   }
 }
 void write(Writer& w, const ExploreStatus& m) {
@@ -303,7 +310,9 @@ void write(Writer& w, const VisionMeasurement& m) {
   w.pose(m.target);
   w.f32(m.quality);
 }
-void write(Writer& w, const ResetCommand& m) { w.u32(m.token); }
+void write(Writer& w, const ResetCommand& m) {
+  w.u32(m.token);
+}
 void write(Writer&, const Heartbeat&) {}
 void write(Writer& w, const StatusReport& m) {
   w.i64(m.time_ns);
@@ -349,7 +358,8 @@ void write(Writer& w, const FaultReport& m) {
 
 std::size_t payload_size(const Message& m) {
   switch (m.index()) {
-    case 0: return kGraspBytes;
+    case 0:
+      return kGraspBytes;
     case 1: {
       const ExploreCommand& e = *std::get_if<ExploreCommand>(&m);
       switch (e.mode) {
@@ -357,22 +367,32 @@ std::size_t payload_size(const Message& m) {
           const auto n = e.count;
           return kExploreHeadBytes + 1u + 12u * (n <= hal::kMaxAttractors ? n : hal::kMaxAttractors);
         }
-        case ExploreMode::kStart: return kExploreStartBytes;
-        case ExploreMode::kExecute: return kExploreExecuteBytes;
-        default: return kExploreHeadBytes;
+        case ExploreMode::kStart:
+          return kExploreStartBytes;
+        case ExploreMode::kExecute:
+          return kExploreExecuteBytes;
+        default:
+          return kExploreHeadBytes;
       }
     }
-    case 2: return kVisionBytes;
-    case 3: return kResetBytes;
-    case 4: return kStatusBytes;
-    case 5: return kTelemetryBytes;
+    case 2:
+      return kVisionBytes;
+    case 3:
+      return kResetBytes;
+    case 4:
+      return kStatusBytes;
+    case 5:
+      return kTelemetryBytes;
     case 6: {
       const auto n = std::get_if<ContactStream>(&m)->count;
       return 1u + kContactBytes * (n <= hal::kMaxContactsPerBatch ? n : hal::kMaxContactsPerBatch);
     }
-    case 7: return kFaultBytes;
-    case 8: return kExploreStatusBytes;
-    default: return 0;  // Heartbeat
+    case 7:
+      return kFaultBytes;
+    case 8:
+      return kExploreStatusBytes;
+    default:
+      return 0;  // Heartbeat
   }
 }
 
@@ -534,34 +554,57 @@ Reject read_into(std::span<const std::uint8_t> payload, Message& out) {
 
 MessageType type_of(const Message& m) {
   switch (m.index()) {
-    case 0: return MessageType::kGraspCommand;
-    case 1: return MessageType::kExploreCommand;
-    case 2: return MessageType::kVisionMeasurement;
-    case 3: return MessageType::kReset;
-    case 4: return MessageType::kStatus;
-    case 5: return MessageType::kTelemetry;
-    case 6: return MessageType::kContactStream;
-    case 7: return MessageType::kFaultReport;
-    case 8: return MessageType::kExploreStatus;
-    default: return MessageType::kHeartbeat;
+    case 0:
+      return MessageType::kGraspCommand;
+    case 1:
+      return MessageType::kExploreCommand;
+    case 2:
+      return MessageType::kVisionMeasurement;
+    case 3:
+      return MessageType::kReset;
+    case 4:
+      return MessageType::kStatus;
+    case 5:
+      return MessageType::kTelemetry;
+    case 6:
+      return MessageType::kContactStream;
+    case 7:
+      return MessageType::kFaultReport;
+    case 8:
+      return MessageType::kExploreStatus;
+    default:
+      return MessageType::kHeartbeat;
   }
 }
 
 const char* to_string(Reject r) {
   switch (r) {
-    case Reject::kNone: return "none";
-    case Reject::kTooShort: return "too short";
-    case Reject::kBadVersion: return "unsupported version";
-    case Reject::kUnknownType: return "unknown message type";
-    case Reject::kLengthMismatch: return "payload length disagrees with message size";
-    case Reject::kBadCrc: return "CRC mismatch";
-    case Reject::kBadPayloadSize: return "payload size wrong for the message type";
-    case Reject::kCountTooLarge: return "element count over capacity";
-    case Reject::kNotFinite: return "non-finite number";
-    case Reject::kBadValue: return "value out of its domain";
-    case Reject::kBadEnum: return "undefined enum value";
-    case Reject::kBufferTooSmall: return "output buffer too small";
-    case Reject::kBadMac: return "MAC mismatch (altered, forged or another key)";
+    case Reject::kNone:
+      return "none";
+    case Reject::kTooShort:
+      return "too short";
+    case Reject::kBadVersion:
+      return "unsupported version";
+    case Reject::kUnknownType:
+      return "unknown message type";
+    case Reject::kLengthMismatch:
+      return "payload length disagrees with message size";
+    case Reject::kBadCrc:
+      return "CRC mismatch";
+    case Reject::kBadPayloadSize:
+      return "payload size wrong for the message type";
+    case Reject::kCountTooLarge:
+      return "element count over capacity";
+    case Reject::kNotFinite:
+      return "non-finite number";
+    case Reject::kBadValue:
+      return "value out of its domain";
+    case Reject::kBadEnum:
+      return "undefined enum value";
+    case Reject::kBufferTooSmall:
+      return "output buffer too small";
+    case Reject::kBadMac:
+      return "MAC mismatch (altered, forged or another key)";
   }
   return "unknown";
 }
@@ -570,13 +613,16 @@ std::uint16_t crc16_ccitt(std::span<const std::uint8_t> bytes, std::uint16_t crc
   for (std::uint8_t b : bytes) {
     crc = static_cast<std::uint16_t>(crc ^ (static_cast<std::uint16_t>(b) << 8));
     for (int i = 0; i < 8; ++i) {
-      crc = (crc & 0x8000u) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021u) : static_cast<std::uint16_t>(crc << 1);
+      crc = (crc & 0x8000u) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021u)
+                            : static_cast<std::uint16_t>(crc << 1);
     }
   }
   return crc;
 }
 
-std::size_t encoded_size(const Message& m) { return kOverheadBytes + payload_size(m); }
+std::size_t encoded_size(const Message& m) {
+  return kOverheadBytes + payload_size(m);
+}
 
 void seal(std::span<std::uint8_t> message, const LinkKey& key) {
   if (message.size() < kOverheadBytes) return;
@@ -646,17 +692,39 @@ DecodeResult decode(std::span<const std::uint8_t> bytes, const LinkKey& key, Mes
   }
   const auto payload = bytes.subspan(kHeaderBytes, res.header.payload_bytes);
   switch (res.header.type) {
-    case MessageType::kGraspCommand: res.reject = read_into<GraspCommand>(payload, out); break;
-    case MessageType::kExploreCommand: res.reject = read_into<ExploreCommand>(payload, out); break;
-    case MessageType::kVisionMeasurement: res.reject = read_into<VisionMeasurement>(payload, out); break;
-    case MessageType::kReset: res.reject = read_into<ResetCommand>(payload, out); break;
-    case MessageType::kHeartbeat: res.reject = read_into<Heartbeat>(payload, out); break;
-    case MessageType::kStatus: res.reject = read_into<StatusReport>(payload, out); break;
-    case MessageType::kTelemetry: res.reject = read_into<Telemetry>(payload, out); break;
-    case MessageType::kContactStream: res.reject = read_into<ContactStream>(payload, out); break;
-    case MessageType::kFaultReport: res.reject = read_into<FaultReport>(payload, out); break;
-    case MessageType::kExploreStatus: res.reject = read_into<ExploreStatus>(payload, out); break;
-    default: res.reject = Reject::kUnknownType; break;
+    case MessageType::kGraspCommand:
+      res.reject = read_into<GraspCommand>(payload, out);
+      break;
+    case MessageType::kExploreCommand:
+      res.reject = read_into<ExploreCommand>(payload, out);
+      break;
+    case MessageType::kVisionMeasurement:
+      res.reject = read_into<VisionMeasurement>(payload, out);
+      break;
+    case MessageType::kReset:
+      res.reject = read_into<ResetCommand>(payload, out);
+      break;
+    case MessageType::kHeartbeat:
+      res.reject = read_into<Heartbeat>(payload, out);
+      break;
+    case MessageType::kStatus:
+      res.reject = read_into<StatusReport>(payload, out);
+      break;
+    case MessageType::kTelemetry:
+      res.reject = read_into<Telemetry>(payload, out);
+      break;
+    case MessageType::kContactStream:
+      res.reject = read_into<ContactStream>(payload, out);
+      break;
+    case MessageType::kFaultReport:
+      res.reject = read_into<FaultReport>(payload, out);
+      break;
+    case MessageType::kExploreStatus:
+      res.reject = read_into<ExploreStatus>(payload, out);
+      break;
+    default:
+      res.reject = Reject::kUnknownType;
+      break;
   }
   return res;
 }
@@ -669,22 +737,34 @@ Message to_message(const hal::FirmwareReport& r) {
 }
 
 bool to_command(const Message& m, hal::HostCommand& out) {
-  if (const auto* g = std::get_if<GraspCommand>(&m)) out = *g;
-  else if (const auto* e = std::get_if<ExploreCommand>(&m)) out = *e;
-  else if (const auto* v = std::get_if<VisionMeasurement>(&m)) out = *v;
-  else if (const auto* z = std::get_if<ResetCommand>(&m)) out = *z;
-  else if (const auto* h = std::get_if<Heartbeat>(&m)) out = *h;
-  else return false;
+  if (const auto* g = std::get_if<GraspCommand>(&m))
+    out = *g;
+  else if (const auto* e = std::get_if<ExploreCommand>(&m))
+    out = *e;
+  else if (const auto* v = std::get_if<VisionMeasurement>(&m))
+    out = *v;
+  else if (const auto* z = std::get_if<ResetCommand>(&m))
+    out = *z;
+  else if (const auto* h = std::get_if<Heartbeat>(&m))
+    out = *h;
+  else
+    return false;
   return true;
 }
 
 bool to_report(const Message& m, hal::FirmwareReport& out) {
-  if (const auto* s = std::get_if<StatusReport>(&m)) out = *s;
-  else if (const auto* t = std::get_if<Telemetry>(&m)) out = *t;
-  else if (const auto* c = std::get_if<ContactStream>(&m)) out = *c;
-  else if (const auto* f = std::get_if<FaultReport>(&m)) out = *f;
-  else if (const auto* x = std::get_if<ExploreStatus>(&m)) out = *x;
-  else return false;
+  if (const auto* s = std::get_if<StatusReport>(&m))
+    out = *s;
+  else if (const auto* t = std::get_if<Telemetry>(&m))
+    out = *t;
+  else if (const auto* c = std::get_if<ContactStream>(&m))
+    out = *c;
+  else if (const auto* f = std::get_if<FaultReport>(&m))
+    out = *f;
+  else if (const auto* x = std::get_if<ExploreStatus>(&m))
+    out = *x;
+  else
+    return false;
   return true;
 }
 

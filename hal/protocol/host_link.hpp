@@ -71,7 +71,9 @@ enum class MessageType : std::uint8_t {
   kFaultReport = 0x84,
   kExploreStatus = 0x85,
 };
-constexpr bool is_firmware_to_host(MessageType t) { return (static_cast<std::uint8_t>(t) & 0x80) != 0; }
+constexpr bool is_firmware_to_host(MessageType t) {
+  return (static_cast<std::uint8_t>(t) & 0x80) != 0;
+}
 
 inline constexpr std::size_t kHeaderBytes = 6;
 inline constexpr std::size_t kFreshnessBytes = 8;  // session u32, counter u32
@@ -93,7 +95,7 @@ MessageType type_of(const Message& m);
 // Why a message was rejected. kNone on success.
 enum class Reject : std::uint8_t {
   kNone = 0,
-  kTooShort,        // fewer bytes than header + CRC
+  kTooShort,  // fewer bytes than header + CRC
   kBadVersion,
   kUnknownType,
   kLengthMismatch,  // header payload length disagrees with the byte count

@@ -34,13 +34,18 @@ void format_key(const LinkKey& key, std::span<char, 33> out) {
   out[32] = '\0';
 }
 
-std::uint64_t mac(const LinkKey& key, std::span<const std::uint8_t> bytes) { return siphash24(key, bytes); }
+std::uint64_t mac(const LinkKey& key, std::span<const std::uint8_t> bytes) {
+  return siphash24(key, bytes);
+}
 
 const char* to_string(Verdict v) {
   switch (v) {
-    case Verdict::kFresh: return "fresh";
-    case Verdict::kWrongSession: return "wrong session";
-    case Verdict::kStaleCounter: return "stale counter";
+    case Verdict::kFresh:
+      return "fresh";
+    case Verdict::kWrongSession:
+      return "wrong session";
+    case Verdict::kStaleCounter:
+      return "stale counter";
   }
   return "unknown";
 }

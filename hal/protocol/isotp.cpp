@@ -80,14 +80,22 @@ hal::CanFrame encode_flow_control(const Config& config, const FlowControl& fc) {
 
 const char* to_string(TxResult r) {
   switch (r) {
-    case TxResult::kNone: return "none";
-    case TxResult::kInProgress: return "in-progress";
-    case TxResult::kDone: return "done";
-    case TxResult::kTimeoutBs: return "timeout-N_Bs";
-    case TxResult::kOverflow: return "overflow";
-    case TxResult::kWaitLimit: return "wait-limit";
-    case TxResult::kInvalidFlowStatus: return "invalid-flow-status";
-    case TxResult::kAborted: return "aborted";
+    case TxResult::kNone:
+      return "none";
+    case TxResult::kInProgress:
+      return "in-progress";
+    case TxResult::kDone:
+      return "done";
+    case TxResult::kTimeoutBs:
+      return "timeout-N_Bs";
+    case TxResult::kOverflow:
+      return "overflow";
+    case TxResult::kWaitLimit:
+      return "wait-limit";
+    case TxResult::kInvalidFlowStatus:
+      return "invalid-flow-status";
+    case TxResult::kAborted:
+      return "aborted";
   }
   return "unknown";
 }
@@ -122,7 +130,9 @@ void Sender::abort() {
   fail(TxResult::kAborted);
 }
 
-std::uint8_t Sender::tx_len(std::size_t used) const { return frame_len_for(config_, used); }
+std::uint8_t Sender::tx_len(std::size_t used) const {
+  return frame_len_for(config_, used);
+}
 
 bool Sender::poll(TimeNs now, hal::CanFrame& out) {
   const std::size_t fl = config_.frame_len;
@@ -241,10 +251,14 @@ void Sender::on_frame(const hal::CanFrame& frame, TimeNs now) {
 
 TimeNs Sender::next_action_ns() const {
   switch (state_) {
-    case TxState::kIdle: return kNever;
-    case TxState::kSendFirst: return 0;
-    case TxState::kWaitFlowControl: return deadline_;
-    case TxState::kSendConsecutive: return next_cf_;
+    case TxState::kIdle:
+      return kNever;
+    case TxState::kSendFirst:
+      return 0;
+    case TxState::kWaitFlowControl:
+      return deadline_;
+    case TxState::kSendConsecutive:
+      return next_cf_;
   }
   return kNever;
 }
@@ -273,11 +287,16 @@ RxEvent Receiver::on_frame(const hal::CanFrame& frame, TimeNs now) {
   }
   check_timeout(now);
   switch (frame_type(frame)) {
-    case FrameType::kSingle: return on_single(frame);
-    case FrameType::kFirst: return on_first(frame, now);
-    case FrameType::kConsecutive: return on_consecutive(frame, now);
-    case FrameType::kFlowControl: return RxEvent::kIgnored;  // belongs to this side's sender
-    case FrameType::kInvalid: break;
+    case FrameType::kSingle:
+      return on_single(frame);
+    case FrameType::kFirst:
+      return on_first(frame, now);
+    case FrameType::kConsecutive:
+      return on_consecutive(frame, now);
+    case FrameType::kFlowControl:
+      return RxEvent::kIgnored;  // belongs to this side's sender
+    case FrameType::kInvalid:
+      break;
   }
   counters_.invalid_pci.inc();
   return RxEvent::kRejected;
@@ -328,8 +347,9 @@ RxEvent Receiver::on_first(const hal::CanFrame& frame, TimeNs now) {
   std::size_t ff_dl = (static_cast<std::size_t>(frame.data[0] & 0x0F) << 8) | frame.data[1];
   std::size_t offset = 2;
   if (ff_dl == 0) {  // escape: 32-bit length, only legal above 4095 bytes
-    ff_dl = (static_cast<std::size_t>(frame.data[2]) << 24) | (static_cast<std::size_t>(frame.data[3]) << 16) |
-            (static_cast<std::size_t>(frame.data[4]) << 8) | frame.data[5];
+    ff_dl = (static_cast<std::size_t>(frame.data[2]) << 24) |
+            (static_cast<std::size_t>(frame.data[3]) << 16) | (static_cast<std::size_t>(frame.data[4]) << 8) |
+            frame.data[5];
     offset = 6;
     if (ff_dl <= kMaxMessageLen) {
       counters_.bad_length.inc();
@@ -421,7 +441,8 @@ bool Receiver::poll(TimeNs now, hal::CanFrame& out) {
         counters_.flow_controls_sent.inc();
         return true;
       }
-      out = encode_flow_control(config_, FlowControl{FlowStatus::kContinue, config_.block_size, config_.st_min});
+      out = encode_flow_control(config_,
+                                FlowControl{FlowStatus::kContinue, config_.block_size, config_.st_min});
       block_count_ = 0;
       deadline_ = now + config_.n_cr_ns;
       state_ = RxState::kReceiving;
@@ -436,10 +457,14 @@ bool Receiver::poll(TimeNs now, hal::CanFrame& out) {
 
 TimeNs Receiver::next_action_ns() const {
   switch (state_) {
-    case RxState::kIdle: return kNever;
-    case RxState::kSendOverflow: return 0;
-    case RxState::kSendFlowControl: return hold_ ? next_wait_ : 0;
-    case RxState::kReceiving: return deadline_;
+    case RxState::kIdle:
+      return kNever;
+    case RxState::kSendOverflow:
+      return 0;
+    case RxState::kSendFlowControl:
+      return hold_ ? next_wait_ : 0;
+    case RxState::kReceiving:
+      return deadline_;
   }
   return kNever;
 }
@@ -459,6 +484,8 @@ bool Endpoint::poll(TimeNs now, hal::CanFrame& out) {
   return sender_.poll(now, out);
 }
 
-TimeNs Endpoint::next_action_ns() const { return std::min(sender_.next_action_ns(), receiver_.next_action_ns()); }
+TimeNs Endpoint::next_action_ns() const {
+  return std::min(sender_.next_action_ns(), receiver_.next_action_ns());
+}
 
 }  // namespace gk::proto::isotp

@@ -29,7 +29,13 @@ namespace gk::proto::isotp {
 inline constexpr std::size_t kMaxMessageLen = 4095;
 inline constexpr TimeNs kNever = std::numeric_limits<TimeNs>::max();
 
-enum class FrameType : std::uint8_t { kSingle = 0, kFirst = 1, kConsecutive = 2, kFlowControl = 3, kInvalid = 4 };
+enum class FrameType : std::uint8_t {
+  kSingle = 0,
+  kFirst = 1,
+  kConsecutive = 2,
+  kFlowControl = 3,
+  kInvalid = 4
+};
 enum class FlowStatus : std::uint8_t { kContinue = 0, kWait = 1, kOverflow = 2 };
 
 // STmin byte -> minimum separation time. 0x00..0x7F = 0..127 ms, 0xF1..0xF9 = 100..900 us,
@@ -51,24 +57,24 @@ constexpr std::uint8_t ns_to_st_min(DurationNs d) {
 }
 
 struct Config {
-  std::uint32_t tx_id = 0;      // id this side transmits on
-  std::uint32_t rx_id = 0;      // id this side listens to
-  bool extended_id = false;     // 29-bit ids
-  bool fd = false;              // CAN FD frames (frame_len may then exceed 8)
-  bool brs = false;             // FD bit-rate switch on transmitted frames
-  std::uint8_t frame_len = 8;   // TX_DL: 8 for classic; a valid FD length 8..64 when fd
-  bool padding = true;          // pad transmitted frames to 8 bytes (FD: to the next valid length)
+  std::uint32_t tx_id = 0;     // id this side transmits on
+  std::uint32_t rx_id = 0;     // id this side listens to
+  bool extended_id = false;    // 29-bit ids
+  bool fd = false;             // CAN FD frames (frame_len may then exceed 8)
+  bool brs = false;            // FD bit-rate switch on transmitted frames
+  std::uint8_t frame_len = 8;  // TX_DL: 8 for classic; a valid FD length 8..64 when fd
+  bool padding = true;         // pad transmitted frames to 8 bytes (FD: to the next valid length)
   std::uint8_t padding_byte = 0xCC;
   // Receiver: what this side advertises in its flow control frames.
-  std::uint8_t block_size = 0;  // CFs per FC, 0 = all remaining CFs without further FC
-  std::uint8_t st_min = 0;      // STmin byte the peer must respect between CFs
+  std::uint8_t block_size = 0;              // CFs per FC, 0 = all remaining CFs without further FC
+  std::uint8_t st_min = 0;                  // STmin byte the peer must respect between CFs
   std::size_t max_rx_len = kMaxMessageLen;  // a longer FF is answered with FC OVERFLOW
   DurationNs n_cr_ns = ms(1000);            // receiver: max gap before the next CF
   DurationNs wait_interval_ns = ms(100);    // receiver: FC WAIT repeat period while held (< peer N_Bs)
   std::uint8_t max_wait_tx = 8;             // receiver: N_WFTmax, WAIT frames sent in a row before giving up
   // Sender.
-  DurationNs n_bs_ns = ms(1000);            // sender: max wait for a flow control frame
-  std::uint8_t max_wait_rx = 16;            // sender: WAIT frames accepted in a row before aborting
+  DurationNs n_bs_ns = ms(1000);  // sender: max wait for a flow control frame
+  std::uint8_t max_wait_rx = 16;  // sender: WAIT frames accepted in a row before aborting
 };
 // kInvalid when ids, frame length, limits or timeouts are inconsistent.
 Status validate(const Config& config);
@@ -88,28 +94,28 @@ hal::CanFrame encode_flow_control(const Config& config, const FlowControl& fc);
 // ---- Sender ----
 enum class TxState : std::uint8_t { kIdle, kSendFirst, kWaitFlowControl, kSendConsecutive };
 enum class TxResult : std::uint8_t {
-  kNone,                // nothing sent yet
+  kNone,  // nothing sent yet
   kInProgress,
   kDone,
-  kTimeoutBs,           // no FC within N_Bs
-  kOverflow,            // receiver answered FC OVERFLOW
-  kWaitLimit,           // more than max_wait_rx WAIT frames in a row
-  kInvalidFlowStatus,   // FC with a reserved flow status
-  kAborted,             // abort() by the caller
+  kTimeoutBs,          // no FC within N_Bs
+  kOverflow,           // receiver answered FC OVERFLOW
+  kWaitLimit,          // more than max_wait_rx WAIT frames in a row
+  kInvalidFlowStatus,  // FC with a reserved flow status
+  kAborted,            // abort() by the caller
 };
 const char* to_string(TxResult r);
 
 struct SenderCounters {
   Counter started;
   Counter completed;
-  Counter busy_rejected;        // start() while a transfer was running
+  Counter busy_rejected;  // start() while a transfer was running
   Counter timeout_bs;
-  Counter wait_frames;          // WAIT frames received
+  Counter wait_frames;  // WAIT frames received
   Counter wait_limit;
   Counter overflow;
   Counter invalid_flow_status;
-  Counter unexpected_frame;     // FC while not waiting for one
-  Counter bad_length;           // FC shorter than 3 bytes
+  Counter unexpected_frame;  // FC while not waiting for one
+  Counter bad_length;        // FC shorter than 3 bytes
   Counter aborted;
 };
 
@@ -172,9 +178,9 @@ struct ReceiverCounters {
   Counter unexpected_frame;  // CF while not receiving, FC on the data id, FD frame on a classic link
   Counter wrong_sequence;
   Counter timeout_cr;
-  Counter overflow;          // FF longer than max_rx_len (answered with FC OVERFLOW)
-  Counter bad_length;        // SF/FF/CF whose length fields disagree with the frame
-  Counter interrupted;       // new SF/FF while a reception was running
+  Counter overflow;     // FF longer than max_rx_len (answered with FC OVERFLOW)
+  Counter bad_length;   // SF/FF/CF whose length fields disagree with the frame
+  Counter interrupted;  // new SF/FF while a reception was running
   Counter invalid_pci;
 };
 

@@ -9,41 +9,75 @@ namespace gk::proto::smp {
 
 const char* error_name(std::uint8_t code) {
   switch (code) {
-    case error::kNone: return "no error";
-    case error::kTempLow: return "temperature low";
-    case error::kTempHigh: return "temperature high";
-    case error::kLogicLow: return "logic voltage low";
-    case error::kLogicHigh: return "logic voltage high";
-    case error::kMotorVoltageLow: return "motor voltage low";
-    case error::kMotorVoltageHigh: return "motor voltage high";
-    case error::kCableBreak: return "cable break";
-    case error::kMotorTemp: return "motor temperature";
-    case error::kWrongRampType: return "wrong ramp type";
-    case error::kConfigMemory: return "configuration memory";
-    case error::kProgramMemory: return "program memory";
-    case error::kInvalidPhrase: return "invalid phrase";
-    case error::kSoftLow: return "soft limit low";
-    case error::kSoftHigh: return "soft limit high";
-    case error::kPressure: return "pressure";
-    case error::kService: return "service required";
-    case error::kEmergencyStop: return "emergency stop";
-    case error::kTow: return "tow (following error)";
-    case error::kVpc3: return "VPC3";
-    case error::kFragmentation: return "fragmentation";
-    case error::kCurrent: return "current";
-    case error::kI2t: return "I2T";
-    case error::kInitialize: return "initialize";
-    case error::kInternal: return "internal";
-    case error::kHardLow: return "hard limit low";
-    case error::kHardHigh: return "hard limit high";
-    case error::kTooFast: return "too fast";
-    case error::kMath: return "math";
-    default: return "unknown error";
+    case error::kNone:
+      return "no error";
+    case error::kTempLow:
+      return "temperature low";
+    case error::kTempHigh:
+      return "temperature high";
+    case error::kLogicLow:
+      return "logic voltage low";
+    case error::kLogicHigh:
+      return "logic voltage high";
+    case error::kMotorVoltageLow:
+      return "motor voltage low";
+    case error::kMotorVoltageHigh:
+      return "motor voltage high";
+    case error::kCableBreak:
+      return "cable break";
+    case error::kMotorTemp:
+      return "motor temperature";
+    case error::kWrongRampType:
+      return "wrong ramp type";
+    case error::kConfigMemory:
+      return "configuration memory";
+    case error::kProgramMemory:
+      return "program memory";
+    case error::kInvalidPhrase:
+      return "invalid phrase";
+    case error::kSoftLow:
+      return "soft limit low";
+    case error::kSoftHigh:
+      return "soft limit high";
+    case error::kPressure:
+      return "pressure";
+    case error::kService:
+      return "service required";
+    case error::kEmergencyStop:
+      return "emergency stop";
+    case error::kTow:
+      return "tow (following error)";
+    case error::kVpc3:
+      return "VPC3";
+    case error::kFragmentation:
+      return "fragmentation";
+    case error::kCurrent:
+      return "current";
+    case error::kI2t:
+      return "I2T";
+    case error::kInitialize:
+      return "initialize";
+    case error::kInternal:
+      return "internal";
+    case error::kHardLow:
+      return "hard limit low";
+    case error::kHardHigh:
+      return "hard limit high";
+    case error::kTooFast:
+      return "too fast";
+    case error::kMath:
+      return "math";
+    default:
+      return "unknown error";
   }
 }
 
-float m_to_mm_f32(double m) { return static_cast<float>(m * 1e3); }
-double mm_f32_to_m(float mm) { return static_cast<double>(mm) * 1e-3; }
+float m_to_mm_f32(double m) {
+  return static_cast<float>(m * 1e3);
+}
+double mm_f32_to_m(float mm) {
+  return static_cast<double>(mm) * 1e-3;
+}
 
 namespace {
 

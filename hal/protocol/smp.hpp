@@ -20,21 +20,27 @@ namespace gk::proto::smp {
 inline constexpr std::uint32_t kToModuleBase = 0x500;
 inline constexpr std::uint32_t kFromModuleBase = 0x700;
 inline constexpr std::uint32_t kErrorBase = 0x300;
-constexpr std::uint32_t to_module_id(std::uint8_t module) { return kToModuleBase | module; }
-constexpr std::uint32_t from_module_id(std::uint8_t module) { return kFromModuleBase | module; }
-constexpr std::uint32_t error_id(std::uint8_t module) { return kErrorBase | module; }
+constexpr std::uint32_t to_module_id(std::uint8_t module) {
+  return kToModuleBase | module;
+}
+constexpr std::uint32_t from_module_id(std::uint8_t module) {
+  return kFromModuleBase | module;
+}
+constexpr std::uint32_t error_id(std::uint8_t module) {
+  return kErrorBase | module;
+}
 
 inline constexpr std::uint8_t kMaxDLen = 7;  // cmd + 6 param bytes in one classic frame
 
 namespace cmd {
-inline constexpr std::uint8_t kError = 0x88;          // impulse on 0x300|id: [02 88 err]
+inline constexpr std::uint8_t kError = 0x88;              // impulse on 0x300|id: [02 88 err]
 inline constexpr std::uint8_t kErrorAcknowledged = 0x8A;  // impulse after a successful ACK (docu304)
-inline constexpr std::uint8_t kAck = 0x8B;            // clears an error
-inline constexpr std::uint8_t kEmergencyStop = 0x90;  // [unverified]
+inline constexpr std::uint8_t kAck = 0x8B;                // clears an error
+inline constexpr std::uint8_t kEmergencyStop = 0x90;      // [unverified]
 inline constexpr std::uint8_t kStop = 0x91;
-inline constexpr std::uint8_t kReference = 0x92;      // homing
-inline constexpr std::uint8_t kMoveBlocked = 0x93;    // impulse: [05 93 pos]
-inline constexpr std::uint8_t kPosReached = 0x94;     // impulse: [05 94 pos]
+inline constexpr std::uint8_t kReference = 0x92;    // homing
+inline constexpr std::uint8_t kMoveBlocked = 0x93;  // impulse: [05 93 pos]
+inline constexpr std::uint8_t kPosReached = 0x94;   // impulse: [05 94 pos]
 inline constexpr std::uint8_t kGetState = 0x95;
 inline constexpr std::uint8_t kMovePos = 0xB0;
 inline constexpr std::uint8_t kMoveCur = 0xB3;
@@ -105,7 +111,7 @@ constexpr bool is_known_error(std::uint8_t code) {
 
 // ---- Master -> module ----
 struct Request {
-  std::uint8_t module = 0;  // filled by decode
+  std::uint8_t module = 0;   // filled by decode
   std::uint8_t command = 0;  // cmd::*
   // MOVE_POS: target position m; MOVE_VEL: velocity m/s; MOVE_CUR / MOVE_GRIP: current A;
   // GET_STATE: period s (0 = once). Unused (0) for REFERENCE, STOP, ACK, EMERGENCY_STOP.
@@ -114,9 +120,15 @@ struct Request {
 };
 // Builders. kInvalid for a non-finite value or a command without a defined request form.
 Expected<hal::CanFrame> encode_request(std::uint8_t module, const Request& request);
-inline Expected<hal::CanFrame> reference(std::uint8_t module) { return encode_request(module, {0, cmd::kReference}); }
-inline Expected<hal::CanFrame> stop(std::uint8_t module) { return encode_request(module, {0, cmd::kStop}); }
-inline Expected<hal::CanFrame> ack(std::uint8_t module) { return encode_request(module, {0, cmd::kAck}); }
+inline Expected<hal::CanFrame> reference(std::uint8_t module) {
+  return encode_request(module, {0, cmd::kReference});
+}
+inline Expected<hal::CanFrame> stop(std::uint8_t module) {
+  return encode_request(module, {0, cmd::kStop});
+}
+inline Expected<hal::CanFrame> ack(std::uint8_t module) {
+  return encode_request(module, {0, cmd::kAck});
+}
 inline Expected<hal::CanFrame> move_pos(std::uint8_t module, double position_m) {
   return encode_request(module, {0, cmd::kMovePos, position_m});
 }
@@ -129,7 +141,8 @@ inline Expected<hal::CanFrame> move_cur(std::uint8_t module, double current_a) {
 inline Expected<hal::CanFrame> move_grip(std::uint8_t module, double current_a) {
   return encode_request(module, {0, cmd::kMoveGrip, current_a});
 }
-inline Expected<hal::CanFrame> get_state(std::uint8_t module, double period_s, std::uint8_t mode = kModePosition) {
+inline Expected<hal::CanFrame> get_state(std::uint8_t module, double period_s,
+                                         std::uint8_t mode = kModePosition) {
   return encode_request(module, {0, cmd::kGetState, period_s, mode});
 }
 // kMalformed for a wrong id/framing or a parameter length that does not match the command;
@@ -138,13 +151,13 @@ Expected<Request> decode_request(const hal::CanFrame& frame);
 
 // ---- Module -> master ----
 enum class ReplyKind : std::uint8_t {
-  kOk,           // [03 cmd 4F 4B]
-  kFailed,       // [02 cmd err]: the command failed with `error`
-  kMoveTime,     // [05 B0 t]: MOVE_POS accepted, `value` = time to reach (s)
-  kState,        // [07 95 pos state err]: `value` = position (m)
-  kMoveBlocked,  // impulse [05 93 pos]: `value` = position (m)
-  kPosReached,   // impulse [05 94 pos]
-  kError,        // impulse [02 88 err] (normally on 0x300|id)
+  kOk,                 // [03 cmd 4F 4B]
+  kFailed,             // [02 cmd err]: the command failed with `error`
+  kMoveTime,           // [05 B0 t]: MOVE_POS accepted, `value` = time to reach (s)
+  kState,              // [07 95 pos state err]: `value` = position (m)
+  kMoveBlocked,        // impulse [05 93 pos]: `value` = position (m)
+  kPosReached,         // impulse [05 94 pos]
+  kError,              // impulse [02 88 err] (normally on 0x300|id)
   kErrorAcknowledged,  // impulse [01 8A] after ACK cleared the error
 };
 struct Reply {

@@ -22,8 +22,8 @@ Expected<hal::CanFrame> encode(const Tip& tip) {
     force = kMaxForceN;
     saturated = true;
   }
-  f.data[0] = static_cast<std::uint8_t>((tip.contact ? flag::kContact : 0) | (saturated ? flag::kSaturated : 0) |
-                                        (tip.fault ? flag::kFault : 0));
+  f.data[0] = static_cast<std::uint8_t>((tip.contact ? flag::kContact : 0) |
+                                        (saturated ? flag::kSaturated : 0) | (tip.fault ? flag::kFault : 0));
   f.data[1] = tip.sequence;
   if (tip.contact) {
     put_i16_le(&f.data[2], saturate_round<std::int16_t>(tip.u_m / kLocationUnitM));
@@ -34,7 +34,8 @@ Expected<hal::CanFrame> encode(const Tip& tip) {
 }
 
 Expected<Tip> decode(const hal::CanFrame& frame) {
-  if (allegro::classify(frame) != allegro::Kind::kTactile || !is_data(frame, kFrameLen)) return Status::kMalformed;
+  if (allegro::classify(frame) != allegro::Kind::kTactile || !is_data(frame, kFrameLen))
+    return Status::kMalformed;
   const std::uint8_t flags = frame.data[0];
   if ((flags & flag::kReservedMask) != 0) return Status::kMalformed;
   const allegro::IdParts id = allegro::split_id(frame.id);

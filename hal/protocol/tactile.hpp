@@ -39,12 +39,12 @@ constexpr std::uint32_t can_id(std::uint8_t finger, std::uint8_t device = 0) {
 
 struct Tip {
   std::uint8_t device = 0;
-  std::uint8_t finger = 0;   // 0..3
+  std::uint8_t finger = 0;  // 0..3
   bool contact = false;
-  bool saturated = false;    // force at or beyond the sensor's range (encode also sets it on clamping)
-  bool fault = false;        // sensor reports itself unusable
+  bool saturated = false;  // force at or beyond the sensor's range (encode also sets it on clamping)
+  bool fault = false;      // sensor reports itself unusable
   std::uint8_t sequence = 0;
-  double u_m = 0.0;          // location on the pad (m), valid when contact
+  double u_m = 0.0;  // location on the pad (m), valid when contact
   double v_m = 0.0;
   double normal_force_n = 0.0;  // >= 0
 };

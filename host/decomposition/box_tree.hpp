@@ -33,57 +33,57 @@ inline constexpr BoxId kNoBox = -1;
 // looking at the face would see). Pixel (col, row): col along the face's u axis from corners[0],
 // row along v. Empty for faces of inner boxes unless requested.
 struct ProjectionImage {
-  int width = 0;                     // pixels along u
-  int height = 0;                    // pixels along v
-  double pixel_size = 0.0;           // metres per pixel (square pixels)
-  double max_depth = 0.0;            // box depth along the normal (metres): normalisation of the grid
-  std::vector<float> depth;          // row-major width*height; NaN = no point in that pixel
-  static constexpr int kGrid = 15;   // the learning input of DESIGN 8B: a 15x15 grid
+  int width = 0;                    // pixels along u
+  int height = 0;                   // pixels along v
+  double pixel_size = 0.0;          // metres per pixel (square pixels)
+  double max_depth = 0.0;           // box depth along the normal (metres): normalisation of the grid
+  std::vector<float> depth;         // row-major width*height; NaN = no point in that pixel
+  static constexpr int kGrid = 15;  // the learning input of DESIGN 8B: a 15x15 grid
   // Normalised depth grid, row-major 15x15: min depth / max_depth in [0, 1]; 1 where no point.
   std::array<float, kGrid * kGrid> grid{};
-  std::string pgm_path;              // file written by write_projection_pgms(), empty if none
+  std::string pgm_path;  // file written by write_projection_pgms(), empty if none
 
   bool empty() const { return width == 0 || height == 0; }
 };
 
 struct Face {
-  int index = 0;                                // 0..5, see the conventions above
+  int index = 0;  // 0..5, see the conventions above
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // outward unit normal
   Eigen::Vector3d u = Eigen::Vector3d::UnitY();       // in-plane unit axes
   Eigen::Vector3d v = Eigen::Vector3d::UnitZ();
   Eigen::Vector2d dimensions = Eigen::Vector2d::Zero();  // side lengths along u and v (metres)
   std::array<Eigen::Vector3d, 4> corners{};
-  std::array<int, 4> edge_neighbour{};          // face index of this box across edge e
+  std::array<int, 4> edge_neighbour{};  // face index of this box across edge e
   // True when another leaf box covers this face (it touches or overlaps it), so a hand cannot
   // approach it. Computed for the leaves of the tree (annotate_faces()).
   bool occluded = false;
   // Edge e is blocked when the neighbouring face across it (edge_neighbour[e]) is occluded: fingers
   // closing over that edge would collide.
   std::array<bool, 4> blocked_edges{};
-  ProjectionImage projection;                   // filled for leaf faces
+  ProjectionImage projection;  // filled for leaf faces
 };
 
 // A grasp hypothesis attached to a box, generic so that host/grasp can fill it without this module
 // knowing its types. Writers emit every field; `attributes` carries extra named numbers.
 struct HypothesisRecord {
-  int face = -1;                                          // face index the approach is through
-  std::string kind;                                       // e.g. "power", "pinch"
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();     // hand target position (metres)
-  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();    // unit approach direction
-  Eigen::Vector3d closing = Eigen::Vector3d::UnitX();     // unit finger-closing direction
+  int face = -1;                                        // face index the approach is through
+  std::string kind;                                     // e.g. "power", "pinch"
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();   // hand target position (metres)
+  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();  // unit approach direction
+  Eigen::Vector3d closing = Eigen::Vector3d::UnitX();   // unit finger-closing direction
   double score = std::numeric_limits<double>::quiet_NaN();
   std::map<std::string, double> attributes;
 };
 
 struct Box {
   BoxId id = kNoBox;
-  int level = 0;                                // root = 0
+  int level = 0;  // root = 0
   BoxId parent = kNoBox;
-  std::vector<BoxId> children;                  // 0 or 2 (1 when the other half was dropped)
-  bool leaf = true;                             // leaf of the tree as built / as pruned
+  std::vector<BoxId> children;  // 0 or 2 (1 when the other half was dropped)
+  bool leaf = true;             // leaf of the tree as built / as pruned
   std::size_t num_points = 0;
-  double volume = 0.0;                          // extents product (m^3)
+  double volume = 0.0;  // extents product (m^3)
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // rows: unit axes a0, a1, a2
   Eigen::Vector3d extents = Eigen::Vector3d::Zero();   // full side lengths along a0, a1, a2
@@ -95,17 +95,17 @@ struct Box {
   // (a dropped half counts 0). The split was accepted iff children is non-empty.
   double split_gain = std::numeric_limits<double>::quiet_NaN();
   double split_volume = std::numeric_limits<double>::quiet_NaN();
-  std::size_t dropped_points = 0;               // points of halves dropped for having too few points
+  std::size_t dropped_points = 0;  // points of halves dropped for having too few points
 
-  std::vector<std::uint32_t> point_indices;     // into BoxTree::points
-  std::vector<HypothesisRecord> hypotheses;     // filled by host/grasp, empty from decompose()
+  std::vector<std::uint32_t> point_indices;  // into BoxTree::points
+  std::vector<HypothesisRecord> hypotheses;  // filled by host/grasp, empty from decompose()
 };
 
 struct BoxTree {
   BoxId root_id = kNoBox;
-  std::vector<Box> boxes;                       // boxes[id].id == id
-  Eigen::Matrix3Xd points;                      // the decomposed cloud (columns, metres)
-  double build_gain = 0.0;                      // t the tree was built with
+  std::vector<Box> boxes;   // boxes[id].id == id
+  Eigen::Matrix3Xd points;  // the decomposed cloud (columns, metres)
+  double build_gain = 0.0;  // t the tree was built with
   std::size_t min_points = 0;
 
   const Box& box(BoxId id) const { return boxes.at(static_cast<std::size_t>(id)); }

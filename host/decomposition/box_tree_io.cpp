@@ -23,10 +23,14 @@ std::string join_ids(const std::vector<BoxId>& ids) {
   return ss.str();
 }
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return nlohmann::json::array({v.x(), v.y(), v.z()});
+}
 
 // NaN is not JSON; write null.
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -84,7 +88,8 @@ std::string box_tree_xml(const BoxTree& tree, const BoxTreeWriteOptions& options
         auto fc = fn.append_child("Corners");
         for (const auto& c : f.corners) xyz(fc.append_child("Corner"), c);
         std::string blocked;
-        for (int e = 0; e < 4; ++e) blocked += std::string(e ? " " : "") + (f.blocked_edges[static_cast<std::size_t>(e)] ? "1" : "0");
+        for (int e = 0; e < 4; ++e)
+          blocked += std::string(e ? " " : "") + (f.blocked_edges[static_cast<std::size_t>(e)] ? "1" : "0");
         fn.append_child("BlockedEdges").text() = blocked.c_str();
         if (!f.projection.empty()) {
           auto pn = fn.append_child("Projection");
@@ -96,7 +101,8 @@ std::string box_tree_xml(const BoxTree& tree, const BoxTreeWriteOptions& options
           if (options.projection_grid) {
             std::ostringstream ss;
             ss.precision(4);
-            for (std::size_t i = 0; i < f.projection.grid.size(); ++i) ss << (i ? " " : "") << f.projection.grid[i];
+            for (std::size_t i = 0; i < f.projection.grid.size(); ++i)
+              ss << (i ? " " : "") << f.projection.grid[i];
             auto g = pn.append_child("Grid");
             g.append_attribute("size") = ProjectionImage::kGrid;
             g.text() = ss.str().c_str();

@@ -27,11 +27,13 @@ struct BoxTreeWriteOptions {
 
 // <BoxDecomposition> document as a string / into a file (throws std::runtime_error naming the file).
 std::string box_tree_xml(const BoxTree& tree, const BoxTreeWriteOptions& options = {});
-void write_box_tree_xml(const BoxTree& tree, const std::string& path, const BoxTreeWriteOptions& options = {});
+void write_box_tree_xml(const BoxTree& tree, const std::string& path,
+                        const BoxTreeWriteOptions& options = {});
 
 // {"root_id", "gain", "min_points", "num_points", "leaves": [...], "boxes": [{id, parent, level, leaf,
 //  children, num_points, volume, center, axes, extents, split_gain, corners, faces, hypotheses}]}
 nlohmann::json box_tree_json(const BoxTree& tree, const BoxTreeWriteOptions& options = {});
-void write_box_tree_json(const BoxTree& tree, const std::string& path, const BoxTreeWriteOptions& options = {});
+void write_box_tree_json(const BoxTree& tree, const std::string& path,
+                         const BoxTreeWriteOptions& options = {});
 
 }  // namespace gk::host

@@ -25,7 +25,8 @@ std::uint8_t grey(float depth, double max_depth) {
 
 }  // namespace
 
-ProjectionImage project_onto_face(const BoxTree& tree, const Box& box, int face, const FaceAnnotationOptions& options) {
+ProjectionImage project_onto_face(const BoxTree& tree, const Box& box, int face,
+                                  const FaceAnnotationOptions& options) {
   ProjectionImage img;
   if (face < 0 || face > 5) throw std::invalid_argument("project_onto_face: face index must be 0..5");
   const Face& f = box.faces[static_cast<std::size_t>(face)];
@@ -48,7 +49,8 @@ ProjectionImage project_onto_face(const BoxTree& tree, const Box& box, int face,
     const double u = (p - origin).dot(f.u), v = (p - origin).dot(f.v);
     const int px = std::clamp(static_cast<int>(u / img.pixel_size), 0, img.width - 1);
     const int py = std::clamp(static_cast<int>(v / img.pixel_size), 0, img.height - 1);
-    float& d = img.depth[static_cast<std::size_t>(py) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(px)];
+    float& d = img.depth[static_cast<std::size_t>(py) * static_cast<std::size_t>(img.width) +
+                         static_cast<std::size_t>(px)];
     if (std::isnan(d) || depth < d) d = static_cast<float>(depth);
     const int gx = du > 0 ? std::clamp(static_cast<int>(u / du * G), 0, G - 1) : 0;
     const int gy = dv > 0 ? std::clamp(static_cast<int>(v / dv * G), 0, G - 1) : 0;
@@ -80,7 +82,8 @@ void annotate_faces(BoxTree& tree, const FaceAnnotationOptions& options) {
       int covered = 0;
       for (int i = 0; i < S; ++i) {
         for (int j = 0; j < S; ++j) {
-          const double su = ((i + 0.5) / S - 0.5) * f.dimensions(0), sv = ((j + 0.5) / S - 0.5) * f.dimensions(1);
+          const double su = ((i + 0.5) / S - 0.5) * f.dimensions(0),
+                       sv = ((j + 0.5) / S - 0.5) * f.dimensions(1);
           const Eigen::Vector3d p = f.center + su * f.u + sv * f.v + tol * f.normal;
           for (BoxId other : leaves) {
             if (other != id && inside_grown(tree.box(other), p, tol)) {
@@ -94,11 +97,13 @@ void annotate_faces(BoxTree& tree, const FaceAnnotationOptions& options) {
     }
     for (Face& f : b.faces) {
       for (int e = 0; e < 4; ++e) {
-        f.blocked_edges[static_cast<std::size_t>(e)] = b.faces[static_cast<std::size_t>(f.edge_neighbour[static_cast<std::size_t>(e)])].occluded;
+        f.blocked_edges[static_cast<std::size_t>(e)] =
+            b.faces[static_cast<std::size_t>(f.edge_neighbour[static_cast<std::size_t>(e)])].occluded;
       }
     }
     if (options.projections) {
-      for (int k = 0; k < 6; ++k) b.faces[static_cast<std::size_t>(k)].projection = project_onto_face(tree, b, k, options);
+      for (int k = 0; k < 6; ++k)
+        b.faces[static_cast<std::size_t>(k)].projection = project_onto_face(tree, b, k, options);
     }
   }
 }
@@ -111,7 +116,8 @@ void write_pgm(const ProjectionImage& image, const std::string& path) {
   for (int y = 0; y < image.height; ++y) {
     for (int x = 0; x < image.width; ++x) {
       row[static_cast<std::size_t>(x)] = static_cast<char>(
-          grey(image.depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x)],
+          grey(image.depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) +
+                           static_cast<std::size_t>(x)],
                image.max_depth));
     }
     out.write(row.data(), static_cast<std::streamsize>(row.size()));

@@ -32,10 +32,12 @@ struct Silhouette {
   int nx = 0, ny = 0;
 
   bool occ(int x, int y) const {
-    return x >= 0 && y >= 0 && x < nx && y < ny && occupied[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(x)];
+    return x >= 0 && y >= 0 && x < nx && y < ny &&
+           occupied[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(x)];
   }
   bool occ_at(const Eigen::Vector2d& p) const {
-    return occ(static_cast<int>(std::floor((p.x() - lo_x) / cell)), static_cast<int>(std::floor((p.y() - lo_y) / cell)));
+    return occ(static_cast<int>(std::floor((p.x() - lo_x) / cell)),
+               static_cast<int>(std::floor((p.y() - lo_y) / cell)));
   }
 };
 
@@ -54,7 +56,8 @@ Silhouette silhouette(const Points2& pts, double lo_x, double lo_y, double size_
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const int cx = std::clamp(static_cast<int>((pts[i].x() - lo_x) / out.cell), 0, nx - 1);
     const int cy = std::clamp(static_cast<int>((pts[i].y() - lo_y) / out.cell), 0, ny - 1);
-    int* e = &ext[4 * (static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(cx))];
+    int* e = &ext[4 * (static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx) +
+                       static_cast<std::size_t>(cx))];
     const int ii = static_cast<int>(i);
     if (e[0] < 0) {
       e[0] = e[1] = e[2] = e[3] = ii;
@@ -71,7 +74,8 @@ Silhouette silhouette(const Points2& pts, double lo_x, double lo_y, double size_
     for (int x = 0; x < nx; ++x) {
       if (!out.occ(x, y)) continue;
       const bool open[4] = {!out.occ(x - 1, y), !out.occ(x + 1, y), !out.occ(x, y - 1), !out.occ(x, y + 1)};
-      const int* e = &ext[4 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(x))];
+      const int* e = &ext[4 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) +
+                               static_cast<std::size_t>(x))];
       for (int k = 0; k < 4; ++k) {
         if (!open[k]) continue;
         bool dup = false;
@@ -106,7 +110,8 @@ struct HalfAreas {
   }
 
   // Returns false when a side is empty.
-  bool compute(const Silhouette& sil, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double& area0, double& area1) {
+  bool compute(const Silhouette& sil, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double& area0,
+               double& area1) {
     const Points2& pts = sil.points;
     const Eigen::Vector2d d = b - a;
     // Points within half a cell of the line are left to the line extents below (a cut along a flush
@@ -123,7 +128,8 @@ struct HalfAreas {
     // towards that side (a line running along the region's boundary then reaches only the side that
     // is really there).
     const int steps = std::max(2, static_cast<int>(std::ceil(2.0 * d.norm() / sil.cell)));
-    const Eigen::Vector2d off = Eigen::Vector2d(-d.y(), d.x()).normalized() * (0.5 * sil.cell);  // towards side 0
+    const Eigen::Vector2d off =
+        Eigen::Vector2d(-d.y(), d.x()).normalized() * (0.5 * sil.cell);  // towards side 0
     Eigen::Vector2d extra[4];
     std::uint8_t extra_side[4];
     int n_extra = 0;
@@ -171,7 +177,8 @@ struct HalfAreas {
     const std::size_t n = merged.size();
     double area[2] = {0.0, 0.0};
     auto push = [&](std::vector<int>& h, std::size_t i) {
-      while (h.size() >= 2 && cross3(merged[static_cast<std::size_t>(h[h.size() - 2])], merged[static_cast<std::size_t>(h.back())], merged[i]) <= 0) {
+      while (h.size() >= 2 && cross3(merged[static_cast<std::size_t>(h[h.size() - 2])],
+                                     merged[static_cast<std::size_t>(h.back())], merged[i]) <= 0) {
         h.pop_back();
       }
       h.push_back(static_cast<int>(i));
@@ -258,9 +265,9 @@ OrientedBox fit(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>&
 
 }  // namespace
 
-BoxCut best_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices, const Eigen::Vector3d& center,
-                const Eigen::Matrix3d& axes, const Eigen::Vector3d& extents, const DecomposeOptions& options,
-                std::array<BoxCut, 3>* per_projection) {
+BoxCut best_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices,
+                const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& extents,
+                const DecomposeOptions& options, std::array<BoxCut, 3>* per_projection) {
   BoxCut out;
   if (per_projection) per_projection->fill(BoxCut());
   if (indices.size() < 2) return out;
@@ -273,7 +280,8 @@ BoxCut best_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>&
       proj[m] = Eigen::Vector2d(ri * d, rj * d);
     }
     const double ei = extents(i), ej = extents(j);
-    const Silhouette sil = silhouette(proj, -0.5 * ei, -0.5 * ej, ei, ej, std::max(options.projection_grid, 4));
+    const Silhouette sil =
+        silhouette(proj, -0.5 * ei, -0.5 * ej, ei, ej, std::max(options.projection_grid, 4));
     const FaceCut fc = best_cut_2d(sil, std::max(ei, ej), options);
     out.cuts_tried += fc.tried;
     if (!fc.valid) continue;
@@ -302,8 +310,8 @@ BoxCut best_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>&
   return out;
 }
 
-void snap_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices, const Eigen::Matrix3d& axes,
-              BoxCut& cut) {
+void snap_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices,
+              const Eigen::Matrix3d& axes, BoxCut& cut) {
   if (!cut.valid || !(cut.cell > 0.0) || indices.size() < 4) return;
   const double w = cut.cell;
   // Points farther than the window from the plane stay where they are; their boxes are fixed.
@@ -369,8 +377,10 @@ void snap_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& i
 BoxTree decompose(const Eigen::Matrix3Xd& cloud, const DecomposeOptions& options) {
   if (cloud.cols() == 0) throw std::invalid_argument("decompose: empty cloud");
   if (!cloud.allFinite()) throw std::invalid_argument("decompose: non-finite point");
-  if (!(options.gain > 0.0 && options.gain <= 1.0)) throw std::invalid_argument("decompose: gain must be in (0, 1]");
-  if (cloud.cols() > std::numeric_limits<std::uint32_t>::max()) throw std::invalid_argument("decompose: cloud too large");
+  if (!(options.gain > 0.0 && options.gain <= 1.0))
+    throw std::invalid_argument("decompose: gain must be in (0, 1]");
+  if (cloud.cols() > std::numeric_limits<std::uint32_t>::max())
+    throw std::invalid_argument("decompose: cloud too large");
   BoxTree tree;
   tree.points = cloud;
   tree.build_gain = options.gain;
@@ -392,7 +402,8 @@ BoxTree decompose(const Eigen::Matrix3Xd& cloud, const DecomposeOptions& options
     queue.pop_front();
     Box& p = tree.box(id);
     p.leaf = true;
-    if (p.level >= options.max_depth || p.num_points <= std::max<std::size_t>(options.min_points, 1)) continue;
+    if (p.level >= options.max_depth || p.num_points <= std::max<std::size_t>(options.min_points, 1))
+      continue;
     std::array<BoxCut, 3> per{};
     const BoxCut cut = best_cut(cloud, p.point_indices, p.center, p.axes, p.extents, options, &per);
     if (!cut.valid) continue;
@@ -402,7 +413,8 @@ BoxTree decompose(const Eigen::Matrix3Xd& cloud, const DecomposeOptions& options
       for (const BoxCut& c : per) {
         if (c.valid && c.projection_axis != cut.projection_axis) ranked.push_back(c);
       }
-      std::stable_sort(ranked.begin(), ranked.end(), [](const BoxCut& x, const BoxCut& y) { return x.area_ratio < y.area_ratio; });
+      std::stable_sort(ranked.begin(), ranked.end(),
+                       [](const BoxCut& x, const BoxCut& y) { return x.area_ratio < y.area_ratio; });
       for (const BoxCut& c : ranked) {
         if (static_cast<int>(tries.size()) < options.projections_fitted) tries.push_back(c);
       }
@@ -483,7 +495,8 @@ BoxTree prune(const BoxTree& tree, double t, const FaceAnnotationOptions& faces)
     new_id[static_cast<std::size_t>(id)] = static_cast<BoxId>(out.boxes.size());
     b.id = new_id[static_cast<std::size_t>(id)];
     b.parent = src.parent == kNoBox ? kNoBox : new_id[static_cast<std::size_t>(src.parent)];
-    if (std::isfinite(src.split_volume)) b.split_gain = split_gain(src.volume, src.split_volume, frontier - src.volume);
+    if (std::isfinite(src.split_volume))
+      b.split_gain = split_gain(src.volume, src.split_volume, frontier - src.volume);
     const bool expand = !src.children.empty() && b.split_gain < t;
     b.leaf = !expand;
     if (expand) {

@@ -32,7 +32,7 @@ struct DecomposeOptions {
   // the best cut of each of that many projections (by area ratio) is fitted and the one with the
   // smallest V(C1) + V(C2) is kept (still independent of t).
   int projections_fitted = 3;
-  MvbbOptions mvbb = fast_mvbb();     // fits of the root and of every half
+  MvbbOptions mvbb = fast_mvbb();  // fits of the root and of every half
 
   // MVBB settings for the many fits of a decomposition: fewer starts, no polish.
   static MvbbOptions fast_mvbb() {
@@ -45,33 +45,34 @@ struct DecomposeOptions {
     o.polish = false;
     return o;
   }
-  FaceAnnotationOptions faces;        // occlusion, blocked edges and projection images of the leaves
+  FaceAnnotationOptions faces;  // occlusion, blocked edges and projection images of the leaves
 };
 
 // The best cut of one box (DESIGN 8A steps 1-5), in the box frame.
 struct BoxCut {
   bool valid = false;
-  int projection_axis = -1;               // k: points projected along box axis k (onto face 2k)
-  Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();  // cut line ends, in the
-                                          // (axis k+1, axis k+2) coordinates of the face plane
-  double area_ratio = 1.0;                // (area(CH(p1)) + area(CH(p2))) / area(CH(p))
+  int projection_axis = -1;  // k: points projected along box axis k (onto face 2k)
+  Eigen::Vector2d a = Eigen::Vector2d::Zero(),
+                  b = Eigen::Vector2d::Zero();  // cut line ends, in the
+                                                // (axis k+1, axis k+2) coordinates of the face plane
+  double area_ratio = 1.0;                      // (area(CH(p1)) + area(CH(p2))) / area(CH(p))
   Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitX();  // the extruded cut plane, cloud frame:
-  double plane_offset = 0.0;              // side 1 is normal . p + offset >= 0
+  double plane_offset = 0.0;                                // side 1 is normal . p + offset >= 0
   int cuts_tried = 0;
-  double cell = 0.0;                      // raster cell of the projection (m): the cut's resolution
+  double cell = 0.0;  // raster cell of the projection (m): the cut's resolution
 };
 
 // Slides the cut plane along its normal by at most `cut.cell` to the position that minimises the sum
 // of the two halves' box volumes in the parent frame (`axes`). A cut found on the raster can leave a
 // sliver of one part on the wrong side of a flush boundary, which would inflate that half's box.
-void snap_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices, const Eigen::Matrix3d& axes,
-              BoxCut& cut);
+void snap_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices,
+              const Eigen::Matrix3d& axes, BoxCut& cut);
 
 // Searches the cut of the points `indices` of `cloud` inside the box (center, axes rows, extents).
 // `per_projection` (optional) receives the best cut of each projection (invalid where none).
-BoxCut best_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices, const Eigen::Vector3d& center,
-                const Eigen::Matrix3d& axes, const Eigen::Vector3d& extents, const DecomposeOptions& options = {},
-                std::array<BoxCut, 3>* per_projection = nullptr);
+BoxCut best_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>& indices,
+                const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& extents,
+                const DecomposeOptions& options = {}, std::array<BoxCut, 3>* per_projection = nullptr);
 
 // Builds the tree. Throws std::invalid_argument for an empty or non-finite cloud or a gain outside
 // (0, 1]. Leaves are annotated (occlusion, blocked edges, projections) per options.faces.

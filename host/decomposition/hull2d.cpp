@@ -81,7 +81,8 @@ double polygon_area(const Points2& poly) {
   const std::size_t n = poly.size();
   if (n < 3) return 0.0;
   double a = 0.0;
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) a += poly[j].x() * poly[i].y() - poly[i].x() * poly[j].y();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+    a += poly[j].x() * poly[i].y() - poly[i].x() * poly[j].y();
   return 0.5 * a;
 }
 

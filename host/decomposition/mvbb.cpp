@@ -14,8 +14,8 @@
 
 #include "host/decomposition/hull2d.hpp"
 
-#include <libqhull_r/libqhull_r.h>
 #include <libqhull_r/geom_r.h>
+#include <libqhull_r/libqhull_r.h>
 
 namespace gk::host {
 namespace {
@@ -125,10 +125,13 @@ Hull qhull_3d(const Eigen::Matrix3Xd& pts, bool want_facets) {
     qh_zero(qh, quiet_stream());
     char cmd[32];
     std::snprintf(cmd, sizeof cmd, "%s", options);
-    const int exitcode = qh_new_qhull(qh, 3, static_cast<int>(n), coords.data(), False, cmd, nullptr, quiet_stream());
+    const int exitcode =
+        qh_new_qhull(qh, 3, static_cast<int>(n), coords.data(), False, cmd, nullptr, quiet_stream());
     if (exitcode == 0) {
       vertexT* vertex;
-      FORALLvertices { out.vertices.push_back(static_cast<Eigen::Index>(qh_pointid(qh, vertex->point))); }
+      FORALLvertices {
+        out.vertices.push_back(static_cast<Eigen::Index>(qh_pointid(qh, vertex->point)));
+      }
       if (want_facets) {
         qh_getarea(qh, qh->facet_list);
         facetT* facet;
@@ -152,8 +155,9 @@ Hull qhull_3d(const Eigen::Matrix3Xd& pts, bool want_facets) {
 // Extreme points of grid columns along each PCA axis: for axis k, the (k+1, k+2) plane of the PCA
 // frame is cut into grid x grid columns and each column keeps its lowest and highest point along k.
 // q = pca * (p - mean) is computed on the fly (no copy of the cloud).
-std::vector<Eigen::Index> coreset(const Eigen::Matrix3Xd& points, const Eigen::Vector3d& mean, const Eigen::Matrix3d& pca,
-                                  const Eigen::Vector3d& lo, const Eigen::Vector3d& range, int grid) {
+std::vector<Eigen::Index> coreset(const Eigen::Matrix3Xd& points, const Eigen::Vector3d& mean,
+                                  const Eigen::Matrix3d& pca, const Eigen::Vector3d& lo,
+                                  const Eigen::Vector3d& range, int grid) {
   const Eigen::Index n = points.cols();
   const auto G = static_cast<std::size_t>(grid);
   Eigen::Vector3d inv;
@@ -165,7 +169,8 @@ std::vector<Eigen::Index> coreset(const Eigen::Matrix3Xd& points, const Eigen::V
     const Eigen::Vector3d d(p[0] - mean(0), p[1] - mean(1), p[2] - mean(2));
     const Eigen::Vector3d q = pca * d;
     std::size_t cell[3];
-    for (int k = 0; k < 3; ++k) cell[k] = std::min(static_cast<std::size_t>(std::max(0.0, (q(k) - lo(k)) * inv(k))), G - 1);
+    for (int k = 0; k < 3; ++k)
+      cell[k] = std::min(static_cast<std::size_t>(std::max(0.0, (q(k) - lo(k)) * inv(k))), G - 1);
     for (int k = 0; k < 3; ++k) {
       const std::size_t c = static_cast<std::size_t>(k) * G * G + cell[(k + 1) % 3] * G + cell[(k + 2) % 3];
       if (q(k) < vmin[c]) {
@@ -245,8 +250,9 @@ double active_volume(const Eigen::Matrix3d& R, Workspace& ws) {
 // pattern search over small tilts about the box axes and fixed oblique axes. Each pattern step
 // evaluates its 14 trial rotations on the active set only (exact for rotations of that size).
 Frame refine(const PointsRef& H, Frame cur, double radius, double first_step, Workspace& ws) {
-  static const Eigen::Vector3d kOblique[4] = {Eigen::Vector3d(1, 1, 1).normalized(), Eigen::Vector3d(1, -1, 1).normalized(),
-                                              Eigen::Vector3d(-1, 1, 1).normalized(), Eigen::Vector3d(1, 1, -1).normalized()};
+  static const Eigen::Vector3d kOblique[4] = {
+      Eigen::Vector3d(1, 1, 1).normalized(), Eigen::Vector3d(1, -1, 1).normalized(),
+      Eigen::Vector3d(-1, 1, 1).normalized(), Eigen::Vector3d(1, 1, -1).normalized()};
   double step = first_step;
   for (int round = 0; round < 12; ++round) {
     bool improved = false;
@@ -262,7 +268,8 @@ Frame refine(const PointsRef& H, Frame cur, double radius, double first_step, Wo
     Eigen::Matrix3d set_frame = cur.R;
     double set_angle = 0.0;
     for (int it = 0; step > 2e-6 && it < 400; ++it) {
-      const double moved = std::acos(std::clamp(((cur.R * set_frame.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0));
+      const double moved =
+          std::acos(std::clamp(((cur.R * set_frame.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0));
       if (set_angle == 0.0 || moved + step > set_angle || step < set_angle / 16) {
         set_frame = cur.R;
         set_angle = 3.0 * step;
@@ -334,7 +341,8 @@ OrientedBox box_with_axes(const Eigen::Matrix3Xd& points, const Eigen::Matrix3d&
     const Eigen::Vector3d d = (axes * (Eigen::Vector3d(p[0], p[1], p[2]) - box.center)).cwiseAbs() - half;
     excess = std::max(excess, d.maxCoeff());
   }
-  if (excess > 0.0) box.extents.array() += 2.0 * excess + 4.0 * std::numeric_limits<double>::epsilon() * box.extents.array();
+  if (excess > 0.0)
+    box.extents.array() += 2.0 * excess + 4.0 * std::numeric_limits<double>::epsilon() * box.extents.array();
   return box;
 }
 
@@ -407,11 +415,13 @@ OrientedBox minimum_volume_box(const Eigen::Matrix3Xd& points, const MvbbOptions
 
   // Points the rotation search works on.
   Eigen::Matrix3Xd subset;
-  const bool use_coreset = options.coreset_grid > 0 && static_cast<std::size_t>(n) > options.coreset_min_points;
+  const bool use_coreset =
+      options.coreset_grid > 0 && static_cast<std::size_t>(n) > options.coreset_min_points;
   if (use_coreset) {
     const auto idx = coreset(points, mean, pca, qlo, range, options.coreset_grid);
     subset.resize(3, static_cast<Eigen::Index>(idx.size()));
-    for (std::size_t k = 0; k < idx.size(); ++k) subset.col(static_cast<Eigen::Index>(k)) = points.col(idx[k]) - mean;
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      subset.col(static_cast<Eigen::Index>(k)) = points.col(idx[k]) - mean;
   } else {
     subset = points.colwise() - mean;
   }
@@ -421,7 +431,8 @@ OrientedBox minimum_volume_box(const Eigen::Matrix3Xd& points, const MvbbOptions
   Eigen::Matrix3Xd H;
   if (hull.vertices.size() >= 4) {
     H.resize(3, static_cast<Eigen::Index>(hull.vertices.size()));
-    for (std::size_t k = 0; k < hull.vertices.size(); ++k) H.col(static_cast<Eigen::Index>(k)) = subset.col(hull.vertices[k]);
+    for (std::size_t k = 0; k < hull.vertices.size(); ++k)
+      H.col(static_cast<Eigen::Index>(k)) = subset.col(hull.vertices[k]);
   } else if (range(2) <= 1e-6 * scale) {
     st.degenerate = true;  // too flat for qhull
     return planar_box(points, pca);
@@ -442,7 +453,8 @@ OrientedBox minimum_volume_box(const Eigen::Matrix3Xd& points, const MvbbOptions
   const int N = std::max(options.grid_directions, 0);
   const double golden = kPi * (3.0 - std::sqrt(5.0));
   // The seed turns the spiral about the PCA axis (a different, equally spaced grid).
-  const double phi0 = 2.0 * kPi * static_cast<double>((options.seed * 0x9E3779B97F4A7C15ULL) >> 11) * 0x1.0p-53;
+  const double phi0 =
+      2.0 * kPi * static_cast<double>((options.seed * 0x9E3779B97F4A7C15ULL) >> 11) * 0x1.0p-53;
   for (int i = 0; i < N; ++i) {
     const double z = (i + 0.5) / N;
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
@@ -452,7 +464,8 @@ OrientedBox minimum_volume_box(const Eigen::Matrix3Xd& points, const MvbbOptions
   }
   // Normals of the largest hull facets (a face of the optimum is often flush with a facet).
   std::vector<std::pair<double, Eigen::Vector3d>> facets = hull.facets;
-  std::stable_sort(facets.begin(), facets.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(facets.begin(), facets.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<Eigen::Vector3d> used;
   for (const auto& [area, normal] : facets) {
     if (static_cast<int>(used.size()) >= options.facet_directions) break;
@@ -463,7 +476,8 @@ OrientedBox minimum_volume_box(const Eigen::Matrix3Xd& points, const MvbbOptions
     used.push_back(normal);
     candidates.push_back(solve_direction(H, normal, ws));
   }
-  std::stable_sort(candidates.begin(), candidates.end(), [](const Frame& a, const Frame& b) { return a.volume < b.volume; });
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Frame& a, const Frame& b) { return a.volume < b.volume; });
 
   std::vector<Frame> starts;
   for (const Frame& c : candidates) {
@@ -487,14 +501,16 @@ OrientedBox minimum_volume_box(const Eigen::Matrix3Xd& points, const MvbbOptions
     extent_in(H, best.R, lo, hi);
     const auto idx = coreset(points, mean, best.R, lo, hi - lo, options.coreset_grid);
     Eigen::Matrix3Xd C(3, static_cast<Eigen::Index>(idx.size()));
-    for (std::size_t k = 0; k < idx.size(); ++k) C.col(static_cast<Eigen::Index>(k)) = points.col(idx[k]) - mean;
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      C.col(static_cast<Eigen::Index>(k)) = points.col(idx[k]) - mean;
     // Only points that can touch a face within 0.03 rad of the frame matter to the polish (0.01 rad
     // when that is still a large set, e.g. a cylinder's mantle).
     const double radius_all = std::sqrt(C.colwise().squaredNorm().maxCoeff());
     active_set(C, best.R, 0.03, radius_all, ws);
     if (ws.ax.size() > 3000) active_set(C, best.R, 0.01, radius_all, ws);
     C.resize(3, static_cast<Eigen::Index>(ws.ax.size()));
-    for (std::size_t k = 0; k < ws.ax.size(); ++k) C.col(static_cast<Eigen::Index>(k)) << ws.ax[k], ws.ay[k], ws.az[k];
+    for (std::size_t k = 0; k < ws.ax.size(); ++k)
+      C.col(static_cast<Eigen::Index>(k)) << ws.ax[k], ws.ay[k], ws.az[k];
     st.polish_points = static_cast<std::size_t>(C.cols());
     Frame start = best;
     start.volume = volume_in(C, start.R, ws);

@@ -29,23 +29,23 @@ struct OrientedBox {
 };
 
 struct MvbbOptions {
-  int grid_directions = 64;     // directions of the coarse hemisphere grid (Barequet & Har-Peled)
-  int facet_directions = 24;    // normals of the largest hull facets tried as face normals
-  int refine_starts = 6;        // best distinct candidates (about 5 degrees apart) optimised locally
-  bool polish = true;           // with a coreset: polish on a second coreset taken in the found frame
-  int coreset_grid = 40;        // grid columns per side of the coreset; 0 = hull of all points
+  int grid_directions = 64;   // directions of the coarse hemisphere grid (Barequet & Har-Peled)
+  int facet_directions = 24;  // normals of the largest hull facets tried as face normals
+  int refine_starts = 6;      // best distinct candidates (about 5 degrees apart) optimised locally
+  bool polish = true;         // with a coreset: polish on a second coreset taken in the found frame
+  int coreset_grid = 40;      // grid columns per side of the coreset; 0 = hull of all points
   std::size_t coreset_min_points = 3000;  // smaller inputs skip the coreset
-  std::uint64_t seed = 1;       // turns the direction grid about the PCA axis
+  std::uint64_t seed = 1;                 // turns the direction grid about the PCA axis
 };
 
 struct MvbbStats {
   std::size_t input_points = 0;
-  std::size_t coreset_points = 0;   // points handed to the hull (== input when no coreset)
+  std::size_t coreset_points = 0;  // points handed to the hull (== input when no coreset)
   std::size_t hull_vertices = 0;
-  std::size_t polish_points = 0;    // second coreset (0 when not used)
-  int candidates = 0;               // directions evaluated
-  int evaluations = 0;              // volume evaluations in the local search
-  bool degenerate = false;          // handled as collinear/planar/point
+  std::size_t polish_points = 0;  // second coreset (0 when not used)
+  int candidates = 0;             // directions evaluated
+  int evaluations = 0;            // volume evaluations in the local search
+  bool degenerate = false;        // handled as collinear/planar/point
   // Wall time of the phases (s): PCA + coreset, qhull, candidate search + refinement, final extents.
   double seconds_prepare = 0, seconds_hull = 0, seconds_search = 0, seconds_extents = 0;
 };

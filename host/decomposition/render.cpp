@@ -14,12 +14,20 @@ namespace gk::host {
 namespace {
 
 // Distinct colours (RGB) for leaves.
-const std::array<std::array<int, 3>, 10> kPalette = {{{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40},
-                                                       {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127},
-                                                       {188, 189, 34}, {23, 190, 207}}};
+const std::array<std::array<int, 3>, 10> kPalette = {{{31, 119, 180},
+                                                      {255, 127, 14},
+                                                      {44, 160, 44},
+                                                      {214, 39, 40},
+                                                      {148, 103, 189},
+                                                      {140, 86, 75},
+                                                      {227, 119, 194},
+                                                      {127, 127, 127},
+                                                      {188, 189, 34},
+                                                      {23, 190, 207}}};
 
 struct Camera {
-  Eigen::Vector3d right = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ(), fwd = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d right = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ(),
+                  fwd = Eigen::Vector3d::UnitY();
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();
   double scale = 1, cx = 0, cy = 0, focal = 1;
   bool perspective = false;
@@ -70,9 +78,11 @@ std::vector<std::uint8_t> render_rgb(const BoxTree& tree, const RenderOptions& o
     std::vector<BoxId> leaves = o.leaves.empty() ? tree.leaves() : o.leaves;
     std::vector<int> colour(static_cast<std::size_t>(n), -1);
     for (std::size_t k = 0; k < leaves.size(); ++k) {
-      for (std::uint32_t i : tree.box(leaves[k]).point_indices) colour[i] = static_cast<int>(k % kPalette.size());
+      for (std::uint32_t i : tree.box(leaves[k]).point_indices)
+        colour[i] = static_cast<int>(k % kPalette.size());
     }
-    const std::size_t stride = std::max<std::size_t>(1, static_cast<std::size_t>(n) / std::max<std::size_t>(o.max_points, 1));
+    const std::size_t stride =
+        std::max<std::size_t>(1, static_cast<std::size_t>(n) / std::max<std::size_t>(o.max_points, 1));
     std::vector<std::pair<double, Eigen::Index>> order;
     std::vector<Eigen::Vector3d> proj(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; i += static_cast<Eigen::Index>(stride)) {
@@ -80,16 +90,21 @@ std::vector<std::uint8_t> render_rgb(const BoxTree& tree, const RenderOptions& o
       order.emplace_back(proj[static_cast<std::size_t>(i)].z(), i);
     }
     std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-    const double zmin = order.empty() ? 0 : order.back().first, zmax = order.empty() ? 1 : order.front().first;
+    const double zmin = order.empty() ? 0 : order.back().first,
+                 zmax = order.empty() ? 1 : order.front().first;
     for (const auto& [z, i] : order) {
       const Eigen::Vector3d& q = proj[static_cast<std::size_t>(i)];
-      const double shade = 0.55 + 0.45 * (zmax > zmin ? (zmax - z) / (zmax - zmin) : 1.0);  // nearer = brighter
+      const double shade =
+          0.55 + 0.45 * (zmax > zmin ? (zmax - z) / (zmax - zmin) : 1.0);  // nearer = brighter
       const int c = colour[static_cast<std::size_t>(i)];
-      const cv::Scalar col = c < 0 ? cv::Scalar(170, 170, 170) : bgr(kPalette[static_cast<std::size_t>(c)], shade);
+      const cv::Scalar col =
+          c < 0 ? cv::Scalar(170, 170, 170) : bgr(kPalette[static_cast<std::size_t>(c)], shade);
       const cv::Point pt(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())));
       if (o.point_radius <= 1) {
-        if (pt.x >= 0 && pt.y >= 0 && pt.x < o.width && pt.y < o.height) img.at<cv::Vec3b>(pt) = cv::Vec3b(
-            static_cast<std::uint8_t>(col[0]), static_cast<std::uint8_t>(col[1]), static_cast<std::uint8_t>(col[2]));
+        if (pt.x >= 0 && pt.y >= 0 && pt.x < o.width && pt.y < o.height)
+          img.at<cv::Vec3b>(pt) =
+              cv::Vec3b(static_cast<std::uint8_t>(col[0]), static_cast<std::uint8_t>(col[1]),
+                        static_cast<std::uint8_t>(col[2]));
       } else {
         cv::circle(img, pt, o.point_radius, col, cv::FILLED, cv::LINE_AA);
       }
@@ -107,14 +122,17 @@ std::vector<std::uint8_t> render_rgb(const BoxTree& tree, const RenderOptions& o
     };
     if (o.inner_boxes) {
       for (const Box& b : tree.boxes) {
-        if (std::find(leaves.begin(), leaves.end(), b.id) == leaves.end()) draw_box(b, cv::Scalar(150, 150, 150), 1);
+        if (std::find(leaves.begin(), leaves.end(), b.id) == leaves.end())
+          draw_box(b, cv::Scalar(150, 150, 150), 1);
       }
     }
-    for (std::size_t k = 0; k < leaves.size(); ++k) draw_box(tree.box(leaves[k]), bgr(kPalette[k % kPalette.size()], 0.6), 2);
+    for (std::size_t k = 0; k < leaves.size(); ++k)
+      draw_box(tree.box(leaves[k]), bgr(kPalette[k % kPalette.size()], 0.6), 2);
     for (const RenderSegment& s : o.segments) {
       const Eigen::Vector3d a = cam.project(s.a), b = cam.project(s.b);
-      cv::arrowedLine(img, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x(), b.y()), cv::Scalar(s.rgb[2], s.rgb[1], s.rgb[0]),
-                      std::max(s.thickness, 1), cv::LINE_AA, 0, 0.15);
+      cv::arrowedLine(img, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x(), b.y()),
+                      cv::Scalar(s.rgb[2], s.rgb[1], s.rgb[0]), std::max(s.thickness, 1), cv::LINE_AA, 0,
+                      0.15);
     }
   }
   std::vector<std::uint8_t> rgb(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height) * 3);

@@ -23,12 +23,12 @@ struct RenderOptions {
   int height = 600;
   Eigen::Vector3d view_direction = Eigen::Vector3d(-1.0, -0.7, -0.5);  // the camera looks along this
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  bool perspective = false;            // pinhole camera at 2.5 cloud radii, else orthographic
-  double fov_y = 0.6;                  // rad, perspective only
-  int point_radius = 1;                // px
-  std::size_t max_points = 80000;      // larger clouds are drawn with a stride
-  bool inner_boxes = false;            // also draw the wireframes of inner boxes (thin, grey)
-  std::vector<BoxId> leaves;           // boxes drawn as leaves; empty = the tree's leaf flags
+  bool perspective = false;        // pinhole camera at 2.5 cloud radii, else orthographic
+  double fov_y = 0.6;              // rad, perspective only
+  int point_radius = 1;            // px
+  std::size_t max_points = 80000;  // larger clouds are drawn with a stride
+  bool inner_boxes = false;        // also draw the wireframes of inner boxes (thin, grey)
+  std::vector<BoxId> leaves;       // boxes drawn as leaves; empty = the tree's leaf flags
   std::vector<RenderSegment> segments;
 };
 

@@ -26,9 +26,9 @@ const char* to_string(GraspType t);
 // The filters of DESIGN 8B, in the order the planner applies them. Each can be switched off.
 enum class FilterKind { kTask, kVisibility, kOcclusion, kGraspability, kReachability };
 inline constexpr std::array<FilterKind, 5> kAllFilters = {FilterKind::kTask, FilterKind::kVisibility,
-                                                         FilterKind::kOcclusion, FilterKind::kGraspability,
-                                                         FilterKind::kReachability};
-const char* to_string(FilterKind f);           // "task", "visibility", "occlusion", "graspability", "reachability"
+                                                          FilterKind::kOcclusion, FilterKind::kGraspability,
+                                                          FilterKind::kReachability};
+const char* to_string(FilterKind f);  // "task", "visibility", "occlusion", "graspability", "reachability"
 bool parse_filter(const std::string& name, FilterKind* out);
 
 struct Rejection {
@@ -59,31 +59,31 @@ struct GraspExecution {
 };
 
 struct ScoreComponents {
-  double epsilon = 0.0;            // GWS epsilon (L1) of the jaw contacts, host/quality
-  double volume = 0.0;             // GWS 6D volume
+  double epsilon = 0.0;  // GWS epsilon (L1) of the jaw contacts, host/quality
+  double volume = 0.0;   // GWS 6D volume
   bool force_closure = false;
-  double reach_rating = 0.0;       // (0, 1]: 1 at the natural posture; 0 when not reachable/evaluated
-  double posture_distance = std::numeric_limits<double>::quiet_NaN();  // rad, weighted joint distance
+  double reach_rating = 0.0;  // (0, 1]: 1 at the natural posture; 0 when not reachable/evaluated
+  double posture_distance = std::numeric_limits<double>::quiet_NaN();   // rad, weighted joint distance
   double ik_position_error = std::numeric_limits<double>::quiet_NaN();  // m, of the returned solution
   std::array<double, 6> joints{};  // IK solution of the grasp pose (rad), valid when reachable
   double total = -std::numeric_limits<double>::infinity();  // ranking score (see ScoreWeights)
-  bool evaluated = false;          // quality and reachability were computed
+  bool evaluated = false;                                   // quality and reachability were computed
 };
 
 struct GraspHypothesis {
-  int id = 0;                       // index in PlanResult::hypotheses (deterministic order)
+  int id = 0;  // index in PlanResult::hypotheses (deterministic order)
   BoxId box = kNoBox;
-  int face = -1;                    // 0..5, the face the approach goes through
-  int orientation = 0;              // 0..3: closing axis = face.u, face.v, -face.u, -face.v
+  int face = -1;        // 0..5, the face the approach goes through
+  int orientation = 0;  // 0..3: closing axis = face.u, face.v, -face.u, -face.v
   GraspType type = GraspType::kPower;
   Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();     // TCP pose at the grasp
   Eigen::Isometry3d pregrasp = Eigen::Isometry3d::Identity();  // TCP pose before the approach
   Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();         // unit, = grasp z axis
   Eigen::Vector3d closing = Eigen::Vector3d::UnitY();          // unit, = grasp y axis
-  double object_width = 0.0;        // m, box extent along the closing direction
-  double object_depth = 0.0;        // m, box extent along the approach
-  double opening_width = 0.0;       // m, pre-grasp finger opening
-  double grasp_depth = 0.0;         // m, TCP depth below the face plane at the grasp
+  double object_width = 0.0;                                   // m, box extent along the closing direction
+  double object_depth = 0.0;                                   // m, box extent along the approach
+  double opening_width = 0.0;                                  // m, pre-grasp finger opening
+  double grasp_depth = 0.0;  // m, TCP depth below the face plane at the grasp
   GraspExecution execution;
   ScoreComponents score;
   std::vector<Rejection> rejections;  // empty = valid

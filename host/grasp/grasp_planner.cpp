@@ -17,7 +17,9 @@ std::string format(const char* fmt, auto... args) {
   return buf;
 }
 
-void reject(GraspHypothesis& h, FilterKind f, std::string reason) { h.rejections.push_back({f, std::move(reason)}); }
+void reject(GraspHypothesis& h, FilterKind f, std::string reason) {
+  h.rejections.push_back({f, std::move(reason)});
+}
 
 Eigen::Vector3d cloud_centroid(const BoxTree& tree) {
   if (tree.points.cols() > 0) return tree.points.rowwise().mean();
@@ -32,12 +34,17 @@ std::string box_list(const std::vector<BoxId>& ids) {
 
 }  // namespace
 
-const char* to_string(Task t) { return t == Task::kPick ? "pick" : "show"; }
+const char* to_string(Task t) {
+  return t == Task::kPick ? "pick" : "show";
+}
 
 bool parse_task(const std::string& name, Task* out) {
-  if (name == "pick") *out = Task::kPick;
-  else if (name == "show") *out = Task::kShow;
-  else return false;
+  if (name == "pick")
+    *out = Task::kPick;
+  else if (name == "show")
+    *out = Task::kShow;
+  else
+    return false;
   return true;
 }
 
@@ -51,7 +58,8 @@ std::string PlanResult::rejection_summary() const {
   return s;
 }
 
-PlanResult plan_grasps(const BoxTree& tree, const PlannerConfig& config, const std::vector<BoxId>* leaves_in) {
+PlanResult plan_grasps(const BoxTree& tree, const PlannerConfig& config,
+                       const std::vector<BoxId>* leaves_in) {
   PlanResult result;
   result.task = config.task;
   if (tree.empty()) return result;
@@ -83,7 +91,8 @@ PlanResult plan_grasps(const BoxTree& tree, const PlannerConfig& config, const s
   // 2. Cheap filters on every hypothesis.
   auto idx = [](FilterKind f) { return static_cast<size_t>(f); };
   result.applied[idx(FilterKind::kTask)] = config.enabled(FilterKind::kTask);
-  result.applied[idx(FilterKind::kVisibility)] = config.enabled(FilterKind::kVisibility) && config.viewpoint.has_value();
+  result.applied[idx(FilterKind::kVisibility)] =
+      config.enabled(FilterKind::kVisibility) && config.viewpoint.has_value();
   result.applied[idx(FilterKind::kOcclusion)] = config.enabled(FilterKind::kOcclusion);
   result.applied[idx(FilterKind::kGraspability)] = config.enabled(FilterKind::kGraspability);
   result.applied[idx(FilterKind::kReachability)] = config.enabled(FilterKind::kReachability);
@@ -95,7 +104,8 @@ PlanResult plan_grasps(const BoxTree& tree, const PlannerConfig& config, const s
   if (result.applied[idx(FilterKind::kOcclusion)]) {
     for (size_t i = 0; i < result.leaves.size(); ++i) {
       for (int f = 0; f < 6; ++f) {
-        occlusion[i][static_cast<size_t>(f)] = face_occlusion(tree, result.leaves, result.leaves[i], f, occlusion_config);
+        occlusion[i][static_cast<size_t>(f)] =
+            face_occlusion(tree, result.leaves, result.leaves[i], f, occlusion_config);
       }
     }
   }
@@ -110,18 +120,20 @@ PlanResult plan_grasps(const BoxTree& tree, const PlannerConfig& config, const s
   const Box& target = tree.box(result.target_box);
   for (auto& h : result.hypotheses) {
     const Box& box = tree.box(h.box);
-    const size_t leaf_index =
-        static_cast<size_t>(std::lower_bound(result.leaves.begin(), result.leaves.end(), h.box) - result.leaves.begin());
+    const size_t leaf_index = static_cast<size_t>(
+        std::lower_bound(result.leaves.begin(), result.leaves.end(), h.box) - result.leaves.begin());
     const Face& face = box.faces[static_cast<size_t>(h.face)];
     if (result.applied[idx(FilterKind::kTask)] && h.box != result.target_box) {
       if (config.task == Task::kPick) {
-        reject(h, FilterKind::kTask, format("pick: box %d (%.3g m^3) is not the largest leaf box (box %d, %.3g m^3)",
-                                            h.box, box.volume, target.id, target.volume));
+        reject(h, FilterKind::kTask,
+               format("pick: box %d (%.3g m^3) is not the largest leaf box (box %d, %.3g m^3)", h.box,
+                      box.volume, target.id, target.volume));
       } else {
-        reject(h, FilterKind::kTask, format("show: box %d (%.3f m from the %s) is not the outermost leaf box (box %d, %.3f m)",
-                                            h.box, (box.center - reference).norm(),
-                                            config.outermost == OutermostReference::kRobotBase ? "robot" : "centroid",
-                                            target.id, (target.center - reference).norm()));
+        reject(h, FilterKind::kTask,
+               format("show: box %d (%.3f m from the %s) is not the outermost leaf box (box %d, %.3f m)",
+                      h.box, (box.center - reference).norm(),
+                      config.outermost == OutermostReference::kRobotBase ? "robot" : "centroid", target.id,
+                      (target.center - reference).norm()));
       }
     }
     if (result.applied[idx(FilterKind::kVisibility)]) {
@@ -129,27 +141,31 @@ PlanResult plan_grasps(const BoxTree& tree, const PlannerConfig& config, const s
       const double n = to_view.norm();
       const double c = n > 0.0 ? face.normal.dot(to_view) / n : -1.0;
       if (!(c > config.visibility_min_cos)) {
-        reject(h, FilterKind::kVisibility, format("face %d of box %d faces away from the viewpoint (cos %.2f <= %.2f)",
-                                                  h.face, h.box, c, config.visibility_min_cos));
+        reject(h, FilterKind::kVisibility,
+               format("face %d of box %d faces away from the viewpoint (cos %.2f <= %.2f)", h.face, h.box, c,
+                      config.visibility_min_cos));
       }
     }
     if (result.applied[idx(FilterKind::kOcclusion)]) {
       const FaceOcclusion& own = occlusion[leaf_index][static_cast<size_t>(h.face)];
       if (own.occluded) {
-        reject(h, FilterKind::kOcclusion, format("face %d of box %d is occluded by %s", h.face, h.box, occlusion_text(own).c_str()));
+        reject(h, FilterKind::kOcclusion,
+               format("face %d of box %d is occluded by %s", h.face, h.box, occlusion_text(own).c_str()));
       }
       for (double side : {1.0, -1.0}) {
         const int f = face_along(box, side * h.closing);
         const FaceOcclusion& o = occlusion[leaf_index][static_cast<size_t>(f)];
         if (o.occluded) {
-          reject(h, FilterKind::kOcclusion, format("finger-side face %d of box %d is blocked by %s", f, h.box,
-                                                   occlusion_text(o).c_str()));
+          reject(
+              h, FilterKind::kOcclusion,
+              format("finger-side face %d of box %d is blocked by %s", f, h.box, occlusion_text(o).c_str()));
         }
       }
     }
     if (result.applied[idx(FilterKind::kGraspability)] && h.object_width > config.gripper.max_aperture) {
-      reject(h, FilterKind::kGraspability, format("width %.3f m across the closing direction exceeds the aperture %.3f m",
-                                                  h.object_width, config.gripper.max_aperture));
+      reject(h, FilterKind::kGraspability,
+             format("width %.3f m across the closing direction exceeds the aperture %.3f m", h.object_width,
+                    config.gripper.max_aperture));
     }
   }
 

@@ -51,12 +51,12 @@ struct PlannerConfig {
   // below it are occluded, and IK solutions through it do not count.
   std::optional<double> table_z;
   OcclusionConfig occlusion;
-  ReachabilityConfig reach;                  // tcp_offset is taken from gripper.tcp_offset
-  bool reach_pregrasp = true;                // the pre-grasp pose must be reachable too
-  quality::QualityParams quality;            // cone edges, torque scale (0 = object radius)
+  ReachabilityConfig reach;        // tcp_offset is taken from gripper.tcp_offset
+  bool reach_pregrasp = true;      // the pre-grasp pose must be reachable too
+  quality::QualityParams quality;  // cone edges, torque scale (0 = object radius)
   ScoreWeights weights;
   OutermostReference outermost = OutermostReference::kCloudCentroid;
-  bool evaluate_rejected = false;            // score hypotheses rejected by the cheap filters too
+  bool evaluate_rejected = false;  // score hypotheses rejected by the cheap filters too
 
   void enable(FilterKind f, bool on) { filter_enabled[static_cast<size_t>(f)] = on; }
   bool enabled(FilterKind f) const { return filter_enabled[static_cast<size_t>(f)]; }
@@ -64,14 +64,16 @@ struct PlannerConfig {
 
 struct PlanResult {
   Task task = Task::kPick;
-  BoxId target_box = kNoBox;                 // the task's box (kNoBox: no leaves)
-  std::vector<BoxId> leaves;                 // boxes hypotheses were generated on
-  std::vector<GraspHypothesis> hypotheses;   // all of them, hypotheses[i].id == i
-  std::vector<int> ranking;                  // ids of valid hypotheses, best first
+  BoxId target_box = kNoBox;                          // the task's box (kNoBox: no leaves)
+  std::vector<BoxId> leaves;                          // boxes hypotheses were generated on
+  std::vector<GraspHypothesis> hypotheses;            // all of them, hypotheses[i].id == i
+  std::vector<int> ranking;                           // ids of valid hypotheses, best first
   std::array<int, kAllFilters.size()> rejected_by{};  // per filter: hypotheses it rejected
   std::array<bool, kAllFilters.size()> applied{};     // per filter: ran (enabled and applicable)
 
-  const GraspHypothesis* best() const { return ranking.empty() ? nullptr : &hypotheses[static_cast<size_t>(ranking.front())]; }
+  const GraspHypothesis* best() const {
+    return ranking.empty() ? nullptr : &hypotheses[static_cast<size_t>(ranking.front())];
+  }
   // One line per filter with its rejection count, e.g. "task: 24, visibility: 10, ..." .
   std::string rejection_summary() const;
 };

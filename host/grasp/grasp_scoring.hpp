@@ -17,7 +17,8 @@
 namespace gk::host::grasp {
 
 // The 4 jaw contacts of `h` on `box` (empty when the pads miss the box).
-std::vector<quality::Contact> jaw_contacts(const GraspHypothesis& h, const Box& box, const GripperModel& gripper);
+std::vector<quality::Contact> jaw_contacts(const GraspHypothesis& h, const Box& box,
+                                           const GripperModel& gripper);
 
 // The object frame of a decomposition: centroid and max distance of its points (root box centre and
 // half diagonal when the tree has no points).

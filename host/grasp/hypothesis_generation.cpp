@@ -5,15 +5,22 @@
 
 namespace gk::host::grasp {
 
-const char* to_string(GraspType t) { return t == GraspType::kPower ? "power" : "pinch"; }
+const char* to_string(GraspType t) {
+  return t == GraspType::kPower ? "power" : "pinch";
+}
 
 const char* to_string(FilterKind f) {
   switch (f) {
-    case FilterKind::kTask: return "task";
-    case FilterKind::kVisibility: return "visibility";
-    case FilterKind::kOcclusion: return "occlusion";
-    case FilterKind::kGraspability: return "graspability";
-    case FilterKind::kReachability: return "reachability";
+    case FilterKind::kTask:
+      return "task";
+    case FilterKind::kVisibility:
+      return "visibility";
+    case FilterKind::kOcclusion:
+      return "occlusion";
+    case FilterKind::kGraspability:
+      return "graspability";
+    case FilterKind::kReachability:
+      return "reachability";
   }
   return "unknown";
 }
@@ -56,10 +63,18 @@ GraspHypothesis make_hypothesis(const Box& box, int face_index, int orientation,
   const Eigen::Vector3d z = -face.normal.normalized();
   Eigen::Vector3d y;
   switch (h.orientation) {
-    case 0: y = face.u; break;
-    case 1: y = face.v; break;
-    case 2: y = -face.u; break;
-    default: y = -face.v; break;
+    case 0:
+      y = face.u;
+      break;
+    case 1:
+      y = face.v;
+      break;
+    case 2:
+      y = -face.u;
+      break;
+    default:
+      y = -face.v;
+      break;
   }
   y = (y - y.dot(z) * z).normalized();
   const Eigen::Vector3d x = y.cross(z);

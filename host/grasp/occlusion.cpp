@@ -44,8 +44,9 @@ OrientedBox face_region(const Box& box, int face_index, const OcclusionConfig& c
   r.axes.row(0) = face.u.transpose();
   r.axes.row(1) = face.v.transpose();
   r.axes.row(2) = face.normal.transpose();
-  r.extents = Eigen::Vector3d(std::max(0.0, face.dimensions(0) - 2.0 * config.edge_margin),
-                              std::max(0.0, face.dimensions(1) - 2.0 * config.edge_margin), config.touch_tolerance);
+  r.extents =
+      Eigen::Vector3d(std::max(0.0, face.dimensions(0) - 2.0 * config.edge_margin),
+                      std::max(0.0, face.dimensions(1) - 2.0 * config.edge_margin), config.touch_tolerance);
   return r;
 }
 

@@ -24,10 +24,10 @@ OrientedBox oriented_box(const Box& box);
 bool boxes_overlap(const OrientedBox& a, const OrientedBox& b, double slack = 1e-9);
 
 struct OcclusionConfig {
-  double touch_tolerance = 0.01;     // m, depth of the region in front of a face
-  double edge_margin = 0.002;        // m, in-plane shrink of that region
-  bool use_tree_flags = true;        // also honour Face::occluded set by the decomposition
-  std::optional<double> table_z;     // support plane z = table_z (world up = +z): it occludes faces below it
+  double touch_tolerance = 0.01;  // m, depth of the region in front of a face
+  double edge_margin = 0.002;     // m, in-plane shrink of that region
+  bool use_tree_flags = true;     // also honour Face::occluded set by the decomposition
+  std::optional<double> table_z;  // support plane z = table_z (world up = +z): it occludes faces below it
 };
 
 // The region in front of face `face` of `box`.
@@ -35,9 +35,9 @@ OrientedBox face_region(const Box& box, int face, const OcclusionConfig& config)
 
 struct FaceOcclusion {
   bool occluded = false;
-  std::vector<BoxId> by_boxes;      // occluding boxes (ascending ids)
+  std::vector<BoxId> by_boxes;  // occluding boxes (ascending ids)
   bool by_table = false;
-  bool by_tree_flag = false;        // Face::occluded was set
+  bool by_tree_flag = false;  // Face::occluded was set
 };
 
 // Occlusion of `face` of box `id` by the other boxes in `boxes` (typically the leaves).

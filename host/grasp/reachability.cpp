@@ -23,7 +23,9 @@ gk::fw::IkConfig ik_config(const ReachabilityConfig& c) {
   return ik;
 }
 
-double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+double wrap(double a) {
+  return std::remainder(a, 2.0 * std::numbers::pi);
+}
 
 }  // namespace
 
@@ -112,8 +114,8 @@ ReachResult Reachability::solve(const Eigen::Isometry3d& tcp_in_world) const {
   } else {
     char buf[200];
     if (out.table_collisions > 0) {
-      std::snprintf(buf, sizeof buf, "all %d IK solutions found (of %d attempts) go through the table", out.table_collisions,
-                    out.attempts);
+      std::snprintf(buf, sizeof buf, "all %d IK solutions found (of %d attempts) go through the table",
+                    out.table_collisions, out.attempts);
     } else {
       std::snprintf(buf, sizeof buf, "IK did not converge in %d attempts (best residual %.3f m, %.3f rad)",
                     out.attempts, out.position_error, out.orientation_error);

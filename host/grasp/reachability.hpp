@@ -24,36 +24,36 @@ namespace gk::host::grasp {
 
 struct ReachabilityConfig {
   Eigen::Isometry3d base_in_world = Eigen::Isometry3d::Identity();
-  double tcp_offset = 0.15;           // m, flange -> TCP along the flange z axis
-  int restarts = 8;                   // random restarts after the natural-posture seed
+  double tcp_offset = 0.15;  // m, flange -> TCP along the flange z axis
+  int restarts = 8;          // random restarts after the natural-posture seed
   std::uint32_t seed = 1;
   // Natural posture (rad): elbow up, tool pointing down, reaching out along the base's +x axis (its
   // TCP is at about (0.49, 0.11, 0.28) m in the base frame with tcp_offset 0.15).
   std::array<double, 6> natural_posture = {3.14159265358979, -1.5708, 1.5708, -1.5708, -1.5708, 0.0};
   std::array<double, 6> posture_weights = {1.0, 1.0, 1.0, 0.5, 0.5, 0.25};
-  double rating_scale = 1.5;          // rad: rating = exp(-(distance / rating_scale)^2)
-  double position_tolerance = 1e-4;   // m
+  double rating_scale = 1.5;            // rad: rating = exp(-(distance / rating_scale)^2)
+  double position_tolerance = 1e-4;     // m
   double orientation_tolerance = 1e-3;  // rad
-  int max_iterations = 100;           // per attempt (<= gk::fw::kIkMaxIterations)
-  bool stop_at_first = false;         // stop at the first converged attempt (faster, less natural)
+  int max_iterations = 100;             // per attempt (<= gk::fw::kIkMaxIterations)
+  bool stop_at_first = false;           // stop at the first converged attempt (faster, less natural)
   // Support plane z (world up = +z): a solution whose joint frames 1..6 (shoulder .. flange) are not
   // at least table_clearance above it, or whose TCP is below it, does not count (the arm would go
   // through the table).
   std::optional<double> table_z;
-  double table_clearance = 0.02;      // m
+  double table_clearance = 0.02;  // m
 };
 
 struct ReachResult {
   bool reachable = false;
-  std::array<double, 6> q{};          // best converged solution (or best effort when unreachable)
-  double posture_distance = 0.0;      // rad, weighted, angles wrapped to [-pi, pi]
-  double rating = 0.0;                // (0, 1] when reachable, 0 otherwise
-  double position_error = 0.0;        // m, of q
-  double orientation_error = 0.0;     // rad, of q
+  std::array<double, 6> q{};       // best converged solution (or best effort when unreachable)
+  double posture_distance = 0.0;   // rad, weighted, angles wrapped to [-pi, pi]
+  double rating = 0.0;             // (0, 1] when reachable, 0 otherwise
+  double position_error = 0.0;     // m, of q
+  double orientation_error = 0.0;  // rad, of q
   int attempts = 0;
   int converged_attempts = 0;
-  int table_collisions = 0;           // converged attempts discarded by the table check
-  std::string reason;                 // why not reachable
+  int table_collisions = 0;  // converged attempts discarded by the table check
+  std::string reason;        // why not reachable
 };
 
 class Reachability {

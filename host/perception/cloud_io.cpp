@@ -24,7 +24,8 @@ namespace {
 constexpr std::size_t kMinPoints = 2;
 
 std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
 
@@ -81,8 +82,8 @@ class TextCursor {
     return pos_ < text_.size();
   }
   std::string_view token() {
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\r' ||
-                                   text_[pos_] == '\n')) {
+    while (pos_ < text_.size() &&
+           (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\r' || text_[pos_] == '\n')) {
       if (text_[pos_] == '\n') ++line_;
       ++pos_;
     }
@@ -147,10 +148,18 @@ enum class Scalar { I8, U8, I16, U16, I32, U32, F32, F64 };
 
 std::size_t scalar_size(Scalar s) {
   switch (s) {
-    case Scalar::I8: case Scalar::U8: return 1;
-    case Scalar::I16: case Scalar::U16: return 2;
-    case Scalar::I32: case Scalar::U32: case Scalar::F32: return 4;
-    case Scalar::F64: return 8;
+    case Scalar::I8:
+    case Scalar::U8:
+      return 1;
+    case Scalar::I16:
+    case Scalar::U16:
+      return 2;
+    case Scalar::I32:
+    case Scalar::U32:
+    case Scalar::F32:
+      return 4;
+    case Scalar::F64:
+      return 8;
   }
   return 1;
 }
@@ -167,14 +176,22 @@ T load(const unsigned char* p, bool big_endian) {
 
 double load_scalar(const unsigned char* p, Scalar s, bool big_endian) {
   switch (s) {
-    case Scalar::I8: return static_cast<double>(load<std::int8_t>(p, big_endian));
-    case Scalar::U8: return static_cast<double>(load<std::uint8_t>(p, big_endian));
-    case Scalar::I16: return static_cast<double>(load<std::int16_t>(p, big_endian));
-    case Scalar::U16: return static_cast<double>(load<std::uint16_t>(p, big_endian));
-    case Scalar::I32: return static_cast<double>(load<std::int32_t>(p, big_endian));
-    case Scalar::U32: return static_cast<double>(load<std::uint32_t>(p, big_endian));
-    case Scalar::F32: return static_cast<double>(load<float>(p, big_endian));
-    case Scalar::F64: return load<double>(p, big_endian);
+    case Scalar::I8:
+      return static_cast<double>(load<std::int8_t>(p, big_endian));
+    case Scalar::U8:
+      return static_cast<double>(load<std::uint8_t>(p, big_endian));
+    case Scalar::I16:
+      return static_cast<double>(load<std::int16_t>(p, big_endian));
+    case Scalar::U16:
+      return static_cast<double>(load<std::uint16_t>(p, big_endian));
+    case Scalar::I32:
+      return static_cast<double>(load<std::int32_t>(p, big_endian));
+    case Scalar::U32:
+      return static_cast<double>(load<std::uint32_t>(p, big_endian));
+    case Scalar::F32:
+      return static_cast<double>(load<float>(p, big_endian));
+    case Scalar::F64:
+      return load<double>(p, big_endian);
   }
   return 0.0;
 }
@@ -204,7 +221,9 @@ std::vector<std::string_view> header_lines(std::string_view bytes, std::string_v
     }
   }
   std::string shown(terminator_prefix);
-  if (std::string_view(what) == "PCD") std::transform(shown.begin(), shown.end(), shown.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  if (std::string_view(what) == "PCD")
+    std::transform(shown.begin(), shown.end(), shown.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
   throw InputError(name, std::string(what) + " header has no '" + shown + "' line");
 }
 
@@ -247,13 +266,14 @@ void check_face_index(double v, std::size_t vertices, std::size_t face, const st
   if (!(v >= 0.0) || v >= static_cast<double>(vertices)) {
     char shown[32];
     std::snprintf(shown, sizeof shown, "%.0f", v);
-    throw InputError(name, "PLY face " + std::to_string(face + 1) + ": vertex index " + shown + " out of range (" +
-                               std::to_string(vertices) + " vertices)");
+    throw InputError(name, "PLY face " + std::to_string(face + 1) + ": vertex index " + shown +
+                               " out of range (" + std::to_string(vertices) + " vertices)");
   }
 }
 
 CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
-  if (bytes.size() < 3 || bytes.substr(0, 3) != "ply") throw InputError(name, "not a PLY file (missing 'ply' magic)");
+  if (bytes.size() < 3 || bytes.substr(0, 3) != "ply")
+    throw InputError(name, "not a PLY file (missing 'ply' magic)");
   std::size_t body = 0;
   const auto lines = header_lines(bytes, "end_header", false, body, name, "PLY");
   enum class Fmt { Ascii, Le, Be } fmt = Fmt::Ascii;
@@ -268,10 +288,14 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
     if (key == "format") {
       if (w.size() < 2) throw InputError(name, where + "format without a value");
       const std::string f = lower(std::string(w[1]));
-      if (f == "ascii") fmt = Fmt::Ascii;
-      else if (f == "binary_little_endian") fmt = Fmt::Le;
-      else if (f == "binary_big_endian") fmt = Fmt::Be;
-      else throw InputError(name, where + "unknown format '" + std::string(w[1]) + "'");
+      if (f == "ascii")
+        fmt = Fmt::Ascii;
+      else if (f == "binary_little_endian")
+        fmt = Fmt::Le;
+      else if (f == "binary_big_endian")
+        fmt = Fmt::Be;
+      else
+        throw InputError(name, where + "unknown format '" + std::string(w[1]) + "'");
       have_format = true;
     } else if (key == "element") {
       PlyElement e;
@@ -284,7 +308,8 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
       if (w.size() >= 5 && lower(std::string(w[1])) == "list") {
         const auto ct = ply_scalar(w[2]);
         const auto it = ply_scalar(w[3]);
-        if (!ct || !it || *ct == Scalar::F32 || *ct == Scalar::F64) throw InputError(name, where + "bad list property");
+        if (!ct || !it || *ct == Scalar::F32 || *ct == Scalar::F64)
+          throw InputError(name, where + "bad list property");
         p.is_list = true;
         p.count_type = *ct;
         p.type = *it;
@@ -303,7 +328,8 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
     }
   }
   if (!have_format) throw InputError(name, "PLY header has no format line");
-  const auto vit = std::find_if(elements.begin(), elements.end(), [](const PlyElement& e) { return e.name == "vertex"; });
+  const auto vit =
+      std::find_if(elements.begin(), elements.end(), [](const PlyElement& e) { return e.name == "vertex"; });
   if (vit == elements.end()) throw InputError(name, "PLY has no vertex element");
   int ix = -1, iy = -1, iz = -1;
   for (std::size_t k = 0; k < vit->properties.size(); ++k) {
@@ -385,8 +411,8 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
         continue;
       }
       if (e.count > (size - off) / std::max<std::size_t>(stride, 1)) {
-        throw InputError(name, "PLY binary data truncated in element '" + e.name + "' (" + std::to_string(e.count) +
-                                   " declared)");
+        throw InputError(name, "PLY binary data truncated in element '" + e.name + "' (" +
+                                   std::to_string(e.count) + " declared)");
       }
       if (is_vertex) sink.xyz.reserve(3 * e.count);
       if (fixed) {
@@ -409,7 +435,8 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
             const auto& prop = e.properties[k];
             if (prop.is_list) {
               const std::size_t cs = scalar_size(prop.count_type);
-              if (size - off < cs) throw InputError(name, "PLY binary data truncated in element '" + e.name + "'");
+              if (size - off < cs)
+                throw InputError(name, "PLY binary data truncated in element '" + e.name + "'");
               const double c = load_scalar(p + off, prop.count_type, be);
               off += cs;
               if (c < 0) throw InputError(name, "PLY binary data: negative list count in '" + e.name + "'");
@@ -420,14 +447,15 @@ CloudReadResult parse_ply(std::string_view bytes, const std::string& name) {
               if (is_face_index(e, prop)) {
                 check_face_size(c, item, name);
                 for (std::size_t j = 0; j < static_cast<std::size_t>(c); ++j) {
-                  check_face_index(load_scalar(p + off + j * scalar_size(prop.type), prop.type, be), vit->count, item,
-                                   name);
+                  check_face_index(load_scalar(p + off + j * scalar_size(prop.type), prop.type, be),
+                                   vit->count, item, name);
                 }
               }
               off += bytes_needed;
             } else {
               const std::size_t s = scalar_size(prop.type);
-              if (size - off < s) throw InputError(name, "PLY binary data truncated in element '" + e.name + "'");
+              if (size - off < s)
+                throw InputError(name, "PLY binary data truncated in element '" + e.name + "'");
               const double v = load_scalar(p + off, prop.type, be);
               off += s;
               if (static_cast<int>(k) == ix) xyz[0] = v;
@@ -469,13 +497,15 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
     } else if (key == "size") {
       for (std::size_t k = 1; k < w.size(); ++k) {
         std::size_t s = 0;
-        if (!parse_size(w[k], s) || (s != 1 && s != 2 && s != 4 && s != 8)) throw InputError(name, where + "bad SIZE");
+        if (!parse_size(w[k], s) || (s != 1 && s != 2 && s != 4 && s != 8))
+          throw InputError(name, where + "bad SIZE");
         sizes.push_back(s);
       }
     } else if (key == "type") {
       for (std::size_t k = 1; k < w.size(); ++k) {
         const char t = static_cast<char>(std::toupper(static_cast<unsigned char>(w[k].front())));
-        if (w[k].size() != 1 || (t != 'F' && t != 'I' && t != 'U')) throw InputError(name, where + "bad TYPE");
+        if (w[k].size() != 1 || (t != 'F' && t != 'I' && t != 'U'))
+          throw InputError(name, where + "bad TYPE");
         types.push_back(t);
       }
     } else if (key == "count") {
@@ -506,7 +536,8 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
   }
   if (!have_points) {
     if (!have_width) throw InputError(name, "PCD header has neither POINTS nor WIDTH");
-    if (height != 0 && width > SIZE_MAX / height) throw InputError(name, "PCD header: WIDTH*HEIGHT overflows");
+    if (height != 0 && width > SIZE_MAX / height)
+      throw InputError(name, "PCD header: WIDTH*HEIGHT overflows");
     points = width * height;
   }
   std::array<int, 3> field_of{-1, -1, -1};
@@ -515,7 +546,8 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
       if (fields[k] == std::string(1, "xyz"[a])) field_of[static_cast<std::size_t>(a)] = static_cast<int>(k);
     }
   }
-  if (field_of[0] < 0 || field_of[1] < 0 || field_of[2] < 0) throw InputError(name, "PCD has no x, y and z fields");
+  if (field_of[0] < 0 || field_of[1] < 0 || field_of[2] < 0)
+    throw InputError(name, "PCD has no x, y and z fields");
   auto scalar_of = [&](std::size_t k) -> Scalar {
     const std::size_t s = sizes[k];
     const char t = types[k];
@@ -542,7 +574,8 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
     std::array<std::size_t, 3> col{};
     for (int a = 0; a < 3; ++a) {
       std::size_t c = 0;
-      for (int k = 0; k < field_of[static_cast<std::size_t>(a)]; ++k) c += counts[static_cast<std::size_t>(k)];
+      for (int k = 0; k < field_of[static_cast<std::size_t>(a)]; ++k)
+        c += counts[static_cast<std::size_t>(k)];
       col[static_cast<std::size_t>(a)] = c;
     }
     sink.xyz.reserve(3 * points);
@@ -551,12 +584,12 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
       for (std::size_t k = 0; k < values_per_point; ++k) {
         const auto t = cur.token();
         if (t.empty()) {
-          throw InputError(name, "PCD ascii data ends after " + std::to_string(i) + " of " + std::to_string(points) +
-                                     " points");
+          throw InputError(name, "PCD ascii data ends after " + std::to_string(i) + " of " +
+                                     std::to_string(points) + " points");
         }
         if (!parse_double(t, v[k])) {
-          throw InputError(name, "PCD ascii data: bad number '" + std::string(t.substr(0, 32)) + "' at point " +
-                                     std::to_string(i));
+          throw InputError(name, "PCD ascii data: bad number '" + std::string(t.substr(0, 32)) +
+                                     "' at point " + std::to_string(i));
         }
       }
       sink.add(v[col[0]], v[col[1]], v[col[2]]);
@@ -567,16 +600,19 @@ CloudReadResult parse_pcd(std::string_view bytes, const std::string& name) {
     std::array<std::size_t, 3> off{};
     for (std::size_t k = 0; k < fields.size(); ++k) {
       for (int a = 0; a < 3; ++a) {
-        if (field_of[static_cast<std::size_t>(a)] == static_cast<int>(k)) off[static_cast<std::size_t>(a)] = stride;
+        if (field_of[static_cast<std::size_t>(a)] == static_cast<int>(k))
+          off[static_cast<std::size_t>(a)] = stride;
       }
       stride += sizes[k] * counts[k];
     }
     if (points > data.size() / stride) {
-      throw InputError(name, "PCD binary data truncated (" + std::to_string(points) + " points declared, room for " +
-                                 std::to_string(data.size() / stride) + ")");
+      throw InputError(name, "PCD binary data truncated (" + std::to_string(points) +
+                                 " points declared, room for " + std::to_string(data.size() / stride) + ")");
     }
     std::array<Scalar, 3> st{};
-    for (int a = 0; a < 3; ++a) st[static_cast<std::size_t>(a)] = scalar_of(static_cast<std::size_t>(field_of[static_cast<std::size_t>(a)]));
+    for (int a = 0; a < 3; ++a)
+      st[static_cast<std::size_t>(a)] =
+          scalar_of(static_cast<std::size_t>(field_of[static_cast<std::size_t>(a)]));
     sink.xyz.reserve(3 * points);
     const auto* p = reinterpret_cast<const unsigned char*>(data.data());
     for (std::size_t i = 0; i < points; ++i) {
@@ -615,14 +651,18 @@ CloudReadResult parse_xyz(std::string_view bytes, const std::string& name) {
     std::size_t i = 0;
     bool comment = false;
     while (i < line.size() && n < 3) {
-      while (i < line.size() && (std::isspace(static_cast<unsigned char>(line[i])) || line[i] == ',' || line[i] == ';')) ++i;
+      while (i < line.size() &&
+             (std::isspace(static_cast<unsigned char>(line[i])) || line[i] == ',' || line[i] == ';'))
+        ++i;
       if (i >= line.size()) break;
       if (line[i] == '#' || (n == 0 && line[i] == '/' && i + 1 < line.size() && line[i + 1] == '/')) {
         comment = true;
         break;
       }
       const std::size_t start = i;
-      while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i])) && line[i] != ',' && line[i] != ';') ++i;
+      while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i])) && line[i] != ',' &&
+             line[i] != ';')
+        ++i;
       const std::string_view tok = line.substr(start, i - start);
       if (!parse_double(tok, v[static_cast<std::size_t>(n)])) {
         throw InputError(name, "XYZ line " + std::to_string(line_no) + ": bad number '" +
@@ -655,7 +695,9 @@ std::string read_file(const std::string& path) {
   return std::move(ss).str();
 }
 
-bool is_mesh_extension(const std::string& ext) { return ext == ".obj" || ext == ".stl"; }
+bool is_mesh_extension(const std::string& ext) {
+  return ext == ".obj" || ext == ".stl";
+}
 
 }  // namespace
 
@@ -670,9 +712,12 @@ std::optional<CloudFormat> cloud_format_from_path(const std::string& path) {
 CloudReadResult parse_point_cloud(std::string_view bytes, CloudFormat format, const std::string& name) {
   if (bytes.empty()) throw InputError(name, "empty file");
   switch (format) {
-    case CloudFormat::Pcd: return parse_pcd(bytes, name);
-    case CloudFormat::Ply: return parse_ply(bytes, name);
-    case CloudFormat::Xyz: return parse_xyz(bytes, name);
+    case CloudFormat::Pcd:
+      return parse_pcd(bytes, name);
+    case CloudFormat::Ply:
+      return parse_ply(bytes, name);
+    case CloudFormat::Xyz:
+      return parse_xyz(bytes, name);
   }
   throw InputError(name, "unknown format");
 }
@@ -680,7 +725,8 @@ CloudReadResult parse_point_cloud(std::string_view bytes, CloudFormat format, co
 CloudReadResult read_point_cloud(const std::string& path) {
   const auto format = cloud_format_from_path(path);
   if (!format) {
-    throw InputError(path, "unknown point-cloud format '" + extension_of(path) + "' (expected .pcd, .ply or .xyz)");
+    throw InputError(path,
+                     "unknown point-cloud format '" + extension_of(path) + "' (expected .pcd, .ply or .xyz)");
   }
   const std::string bytes = read_file(path);
   return parse_point_cloud(bytes, *format, path);
@@ -699,7 +745,8 @@ PointCloud sample_mesh(const std::string& path, const TriangleMesh& mesh, const 
 LoadedCloud load_cloud(const std::string& path, const LoadOptions& options) {
   const std::string ext = extension_of(path);
   if (options.mesh_samples == 0 || options.mesh_samples > kMaxMeshSamples) {
-    throw InputError(path, "mesh samples must be in 1..10000000 (got " + std::to_string(options.mesh_samples) + ")");
+    throw InputError(
+        path, "mesh samples must be in 1..10000000 (got " + std::to_string(options.mesh_samples) + ")");
   }
   LoadedCloud out;
   if (is_mesh_extension(ext)) {

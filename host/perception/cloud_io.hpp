@@ -23,11 +23,11 @@ namespace gk::host {
 enum class CloudFormat { Pcd, Ply, Xyz };
 
 struct CloudReadResult {
-  PointCloud points;                  // finite points only
-  std::size_t dropped_non_finite = 0; // points dropped because a coordinate was NaN or Inf
-  std::string first_non_finite;       // where the first of them is, e.g. "XYZ line 4", "PLY vertex 7"
-  std::string format;                 // e.g. "ply binary_little_endian", "pcd ascii", "xyz"
-  std::size_t ply_faces = 0;          // PLY only: number of faces declared in the header
+  PointCloud points;                   // finite points only
+  std::size_t dropped_non_finite = 0;  // points dropped because a coordinate was NaN or Inf
+  std::string first_non_finite;        // where the first of them is, e.g. "XYZ line 4", "PLY vertex 7"
+  std::string format;                  // e.g. "ply binary_little_endian", "pcd ascii", "xyz"
+  std::size_t ply_faces = 0;           // PLY only: number of faces declared in the header
 };
 
 // Format from the file extension (case-insensitive): .pcd, .ply, .xyz/.txt/.pts/.asc.
@@ -53,7 +53,7 @@ struct LoadOptions {
 struct LoadedCloud {
   PointCloud points;
   std::size_t dropped_non_finite = 0;
-  std::string source;                 // "ply binary_little_endian", "mesh obj (1200 triangles)", ...
+  std::string source;  // "ply binary_little_endian", "mesh obj (1200 triangles)", ...
 };
 
 // Loads a cloud from a cloud file (.pcd .ply .xyz ...) or a mesh (.obj .stl, .ply with faces).

@@ -1,10 +1,10 @@
 // Mesh import with assimp and area-weighted surface sampling.
 #include "host/perception/mesh_sampling.hpp"
 
-#include <algorithm>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -57,10 +57,11 @@ TriangleMesh parse_mesh(std::string_view bytes, const std::string& extension, co
     check_stl(bytes, name);
   }
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFileFromMemory(
-      bytes.data(), bytes.size(),
-      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices | aiProcess_SortByPType,
-      ext.c_str());
+  const aiScene* scene =
+      importer.ReadFileFromMemory(bytes.data(), bytes.size(),
+                                  aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                      aiProcess_PreTransformVertices | aiProcess_SortByPType,
+                                  ext.c_str());
   if (scene == nullptr) {
     std::string why = importer.GetErrorString();
     std::replace(why.begin(), why.end(), '\n', ' ');
@@ -140,7 +141,8 @@ PointCloud sample_surface(const TriangleMesh& mesh, std::size_t count, std::uint
     total += triangle_area(mesh, t);
     cumulative[static_cast<std::size_t>(t)] = total;
   }
-  if (!(total > 0.0) || !std::isfinite(total)) throw std::invalid_argument("sample_surface: mesh has no surface area");
+  if (!(total > 0.0) || !std::isfinite(total))
+    throw std::invalid_argument("sample_surface: mesh has no surface area");
   Rng rng(seed);
   PointCloud out(3, static_cast<Eigen::Index>(count));
   for (std::size_t i = 0; i < count; ++i) {

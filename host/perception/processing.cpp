@@ -28,7 +28,8 @@ struct CellHash {
 };
 
 CellKey cell_of(const Eigen::Vector3d& p, double inv) {
-  return {static_cast<std::int64_t>(std::floor(p.x() * inv)), static_cast<std::int64_t>(std::floor(p.y() * inv)),
+  return {static_cast<std::int64_t>(std::floor(p.x() * inv)),
+          static_cast<std::int64_t>(std::floor(p.y() * inv)),
           static_cast<std::int64_t>(std::floor(p.z() * inv))};
 }
 
@@ -52,7 +53,8 @@ Plane fit_plane_lsq(const PointCloud& cloud, const std::vector<std::uint32_t>& i
 std::vector<std::uint32_t> band(const PointCloud& cloud, const Plane& plane, double threshold) {
   std::vector<std::uint32_t> out;
   for (Eigen::Index i = 0; i < cloud.cols(); ++i) {
-    if (std::abs(plane.signed_distance(cloud.col(i))) <= threshold) out.push_back(static_cast<std::uint32_t>(i));
+    if (std::abs(plane.signed_distance(cloud.col(i))) <= threshold)
+      out.push_back(static_cast<std::uint32_t>(i));
   }
   return out;
 }
@@ -195,7 +197,8 @@ TableRemoval remove_table_plane(const PointCloud& cloud, const TableOptions& opt
   return out;
 }
 
-std::vector<std::vector<std::uint32_t>> euclidean_clusters(const PointCloud& cloud, const ClusterOptions& options) {
+std::vector<std::vector<std::uint32_t>> euclidean_clusters(const PointCloud& cloud,
+                                                           const ClusterOptions& options) {
   if (!(options.tolerance > 0.0)) throw std::invalid_argument("euclidean_clusters: tolerance must be > 0");
   const double inv = 1.0 / options.tolerance;
   const double tol2 = options.tolerance * options.tolerance;
@@ -203,7 +206,8 @@ std::vector<std::vector<std::uint32_t>> euclidean_clusters(const PointCloud& clo
   // Bucket points by cell: cell -> list of point indices (via sorted order).
   std::unordered_map<CellKey, std::vector<std::uint32_t>, CellHash> grid;
   grid.reserve(n / 4 + 1);
-  for (std::size_t i = 0; i < n; ++i) grid[cell_of(cloud.col(static_cast<Eigen::Index>(i)), inv)].push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < n; ++i)
+    grid[cell_of(cloud.col(static_cast<Eigen::Index>(i)), inv)].push_back(static_cast<std::uint32_t>(i));
   std::vector<std::uint8_t> seen(n, 0);
   std::vector<std::vector<std::uint32_t>> clusters;
   std::vector<std::uint32_t> stack;
@@ -238,13 +242,15 @@ std::vector<std::vector<std::uint32_t>> euclidean_clusters(const PointCloud& clo
       clusters.push_back(std::move(cluster));
     }
   }
-  std::stable_sort(clusters.begin(), clusters.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  std::stable_sort(clusters.begin(), clusters.end(),
+                   [](const auto& a, const auto& b) { return a.size() > b.size(); });
   return clusters;
 }
 
 PointCloud select(const PointCloud& cloud, const std::vector<std::uint32_t>& indices) {
   PointCloud out(3, static_cast<Eigen::Index>(indices.size()));
-  for (std::size_t k = 0; k < indices.size(); ++k) out.col(static_cast<Eigen::Index>(k)) = cloud.col(indices[k]);
+  for (std::size_t k = 0; k < indices.size(); ++k)
+    out.col(static_cast<Eigen::Index>(k)) = cloud.col(indices[k]);
   return out;
 }
 

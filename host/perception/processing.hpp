@@ -28,7 +28,7 @@ struct RansacOptions {
   std::uint64_t seed = 1;
   // When set, only planes whose normal is within max_angle of this axis are accepted.
   std::optional<Eigen::Vector3d> axis;
-  double max_angle = 0.2;            // rad
+  double max_angle = 0.2;  // rad
 };
 
 struct PlaneFit {
@@ -41,7 +41,7 @@ struct PlaneFit {
 PlaneFit fit_plane_ransac(const PointCloud& cloud, const RansacOptions& options = {});
 
 struct TableOptions {
-  double distance_threshold = 0.01;       // points closer than this to the table belong to it (m)
+  double distance_threshold = 0.01;  // points closer than this to the table belong to it (m)
   int ransac_iterations = 500;
   std::uint64_t seed = 1;
   // Gravity direction (pointing down) if known: the table is then the most populated horizontal slab
@@ -50,24 +50,25 @@ struct TableOptions {
 };
 
 struct TableRemoval {
-  Plane table;                         // normal points up, away from the table (towards the objects)
-  PointCloud objects;                  // points above the table band
+  Plane table;                                // normal points up, away from the table (towards the objects)
+  PointCloud objects;                         // points above the table band
   std::vector<std::uint32_t> object_indices;  // their indices in the input
-  std::size_t table_points = 0;        // points in the band
+  std::size_t table_points = 0;               // points in the band
 };
 
 // Finds the supporting plane and keeps the points above it (points below it are dropped too).
 TableRemoval remove_table_plane(const PointCloud& cloud, const TableOptions& options = {});
 
 struct ClusterOptions {
-  double tolerance = 0.01;             // two points closer than this are in the same cluster (m)
+  double tolerance = 0.01;  // two points closer than this are in the same cluster (m)
   std::size_t min_size = 30;
   std::size_t max_size = SIZE_MAX;
 };
 
 // Connected components under the distance `tolerance`. Clusters outside [min_size, max_size] are
 // dropped. Sorted by size (descending), ties by smallest index; indices ascending within a cluster.
-std::vector<std::vector<std::uint32_t>> euclidean_clusters(const PointCloud& cloud, const ClusterOptions& options = {});
+std::vector<std::vector<std::uint32_t>> euclidean_clusters(const PointCloud& cloud,
+                                                           const ClusterOptions& options = {});
 
 // The columns of `cloud` listed in `indices`.
 PointCloud select(const PointCloud& cloud, const std::vector<std::uint32_t>& indices);

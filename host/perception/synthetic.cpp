@@ -9,7 +9,8 @@ namespace gk::host::synthetic {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-TriangleMesh make(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3i>& t, const Eigen::Isometry3d& pose) {
+TriangleMesh make(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3i>& t,
+                  const Eigen::Isometry3d& pose) {
   TriangleMesh m;
   m.vertices.resize(3, static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) m.vertices.col(static_cast<Eigen::Index>(i)) = pose * v[i];
@@ -114,10 +115,10 @@ TriangleMesh mug() {
 }
 
 TriangleMesh sprayer() {
-  TriangleMesh m = cylinder(0.04, 0.16, 64, at(0, 0, 0.08));        // bottle body
-  append(m, cylinder(0.014, 0.03, 32, at(0, 0, 0.175)));             // neck
-  append(m, box({0.10, 0.036, 0.045}, at(0.02, 0, 0.2125)));         // trigger head
-  append(m, box({0.012, 0.022, 0.055}, at(0.05, 0, 0.165)));         // trigger
+  TriangleMesh m = cylinder(0.04, 0.16, 64, at(0, 0, 0.08));  // bottle body
+  append(m, cylinder(0.014, 0.03, 32, at(0, 0, 0.175)));      // neck
+  append(m, box({0.10, 0.036, 0.045}, at(0.02, 0, 0.2125)));  // trigger head
+  append(m, box({0.012, 0.022, 0.055}, at(0.05, 0, 0.165)));  // trigger
   return m;
 }
 

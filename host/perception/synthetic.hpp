@@ -12,7 +12,8 @@
 namespace gk::host::synthetic {
 
 // Axis-aligned box of full side lengths `extents`, centred at the origin, then moved by `pose`.
-TriangleMesh box(const Eigen::Vector3d& extents, const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
+TriangleMesh box(const Eigen::Vector3d& extents,
+                 const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
 // Closed cylinder along z, centred at the origin.
 TriangleMesh cylinder(double radius, double height, int segments = 48,
                       const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
@@ -24,10 +25,10 @@ TriangleMesh torus_arc(double R, double r, double from, double to, int segments 
 void append(TriangleMesh& mesh, const TriangleMesh& part);
 
 // Test objects (overlapping primitives; their inner faces are part of the mesh).
-TriangleMesh l_shape();     // two 0.20 x 0.05 x 0.05 bars meeting at a corner, in the x-y plane
-TriangleMesh t_shape();     // a 0.20 bar on top of a 0.16 stem, in the x-z plane
-TriangleMesh mug();         // cylinder r 0.04, h 0.10, with a torus handle on +x
-TriangleMesh sprayer();     // bottle body + neck + trigger head (0.25 m tall)
+TriangleMesh l_shape();  // two 0.20 x 0.05 x 0.05 bars meeting at a corner, in the x-y plane
+TriangleMesh t_shape();  // a 0.20 bar on top of a 0.16 stem, in the x-z plane
+TriangleMesh mug();      // cylinder r 0.04, h 0.10, with a torus handle on +x
+TriangleMesh sprayer();  // bottle body + neck + trigger head (0.25 m tall)
 
 // `count` points uniformly inside an axis-aligned box (full sides `extents`) moved by `pose`.
 PointCloud box_volume_points(const Eigen::Vector3d& extents, std::size_t count, std::uint64_t seed,

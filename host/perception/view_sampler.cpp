@@ -17,7 +17,8 @@ PointCloud sample_view(const TriangleMesh& mesh, const DepthCamera& cam) {
   if (!(fwd0.norm() > 0.0)) throw std::invalid_argument("sample_view: camera target equals its position");
   const Eigen::Vector3d fwd = fwd0.normalized();
   const Eigen::Vector3d right0 = fwd.cross(cam.up);
-  if (!(right0.norm() > 1e-9)) throw std::invalid_argument("sample_view: camera up is parallel to the view axis");
+  if (!(right0.norm() > 1e-9))
+    throw std::invalid_argument("sample_view: camera up is parallel to the view axis");
   if (cam.width <= 0 || cam.height <= 0 || !(cam.fov_y > 0.0) || !(cam.fov_y < 3.1)) {
     throw std::invalid_argument("sample_view: bad image size or field of view");
   }
@@ -32,7 +33,8 @@ PointCloud sample_view(const TriangleMesh& mesh, const DepthCamera& cam) {
   const int W = cam.width, H = cam.height;
 
   Eigen::Matrix3Xd vc = R * (mesh.vertices.colwise() - cam.position);
-  std::vector<float> zbuf(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), std::numeric_limits<float>::infinity());
+  std::vector<float> zbuf(static_cast<std::size_t>(W) * static_cast<std::size_t>(H),
+                          std::numeric_limits<float>::infinity());
   std::vector<int> tri(zbuf.size(), -1);
   for (Eigen::Index t = 0; t < mesh.triangles.cols(); ++t) {
     Eigen::Vector3d p[3];
@@ -61,7 +63,8 @@ PointCloud sample_view(const TriangleMesh& mesh, const DepthCamera& cam) {
         const double w2 = 1.0 - w0 - w1;
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
         const double z = 1.0 / (w0 * iz[0] + w1 * iz[1] + w2 * iz[2]);
-        const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(x);
+        const std::size_t k =
+            static_cast<std::size_t>(y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(x);
         if (z < zbuf[k]) {
           zbuf[k] = static_cast<float>(z);
           tri[k] = static_cast<int>(t);
@@ -73,12 +76,14 @@ PointCloud sample_view(const TriangleMesh& mesh, const DepthCamera& cam) {
   std::vector<Eigen::Vector3d> pts;
   for (int y = 0; y < H; ++y) {
     for (int x = 0; x < W; ++x) {
-      const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(x);
+      const std::size_t k =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(x);
       if (tri[k] < 0) continue;
       // Exact hit of the pixel ray with the winning triangle's plane (camera frame, origin at 0).
       const Eigen::Vector3d d = Eigen::Vector3d((x + 0.5 - cx) / f, (y + 0.5 - cy) / f, 1.0).normalized();
       const Eigen::Vector3d a = vc.col(mesh.triangles(0, tri[k]));
-      const Eigen::Vector3d n = (vc.col(mesh.triangles(1, tri[k])) - a).cross(vc.col(mesh.triangles(2, tri[k])) - a);
+      const Eigen::Vector3d n =
+          (vc.col(mesh.triangles(1, tri[k])) - a).cross(vc.col(mesh.triangles(2, tri[k])) - a);
       const double den = n.dot(d);
       double range = std::abs(den) > 1e-15 ? n.dot(a) / den : static_cast<double>(zbuf[k]) / d.z();
       if (!(range > 0.0) || range > cam.max_range) continue;

@@ -15,10 +15,10 @@ struct DepthCamera {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();     // image "up" hint (not parallel to the view axis)
   int width = 320;
   int height = 240;
-  double fov_y = 0.7854;        // vertical field of view (rad)
-  double near_clip = 0.05;      // triangles with a vertex closer than this are skipped (m)
-  double max_range = 10.0;      // farther hits are dropped (m)
-  double noise_sigma = 0.0;     // standard deviation of the range noise along the ray (m)
+  double fov_y = 0.7854;     // vertical field of view (rad)
+  double near_clip = 0.05;   // triangles with a vertex closer than this are skipped (m)
+  double max_range = 10.0;   // farther hits are dropped (m)
+  double noise_sigma = 0.0;  // standard deviation of the range noise along the ray (m)
   std::uint64_t seed = 1;
 };
 

@@ -9,7 +9,8 @@ Eigen::Isometry3d flange_to_tcp_offset(double tcp_offset_m) {
 }
 
 hal::Pose to_wire_pose(const Eigen::Isometry3d& tcp_in_world, const CommandFrames& frames) {
-  const Eigen::Isometry3d base_flange = frames.base_in_world.inverse() * tcp_in_world * frames.flange_to_tcp.inverse();
+  const Eigen::Isometry3d base_flange =
+      frames.base_in_world.inverse() * tcp_in_world * frames.flange_to_tcp.inverse();
   Eigen::Quaterniond q(base_flange.rotation());
   q.normalize();
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();

@@ -39,8 +39,8 @@ struct CommandFrames {
 
 struct CommandOptions {
   std::uint32_t id = 1;
-  double force_limit_n = 40.0;   // grip force limit sent with the command
-  double stroke_m = 0.069;       // the gripper's full opening: the opening is clamped to it
+  double force_limit_n = 40.0;         // grip force limit sent with the command
+  double stroke_m = 0.069;             // the gripper's full opening: the opening is clamped to it
   double min_opening_margin_m = 0.01;  // opening >= object width + this (when the stroke allows)
 };
 

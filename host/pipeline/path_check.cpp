@@ -16,7 +16,8 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 fw::Pose fw_pose(const hal::Pose& p) {
   fw::Pose out;
   out.position = fw::Vec3(p.position_m[0], p.position_m[1], p.position_m[2]);
-  out.orientation = fw::Quat(p.orientation_wxyz[0], p.orientation_wxyz[1], p.orientation_wxyz[2], p.orientation_wxyz[3]);
+  out.orientation =
+      fw::Quat(p.orientation_wxyz[0], p.orientation_wxyz[1], p.orientation_wxyz[2], p.orientation_wxyz[3]);
   out.orientation.normalize();
   return out;
 }
@@ -73,15 +74,17 @@ std::string mm(double m) {
 
 }  // namespace
 
-PathCheck check_grasp_motion(const grasp::GraspHypothesis& h, const hal::GraspCommand& command, const BoxTree& tree,
-                             const std::vector<BoxId>& leaves, const PathCheckConfig& config) {
+PathCheck check_grasp_motion(const grasp::GraspHypothesis& h, const hal::GraspCommand& command,
+                             const BoxTree& tree, const std::vector<BoxId>& leaves,
+                             const PathCheckConfig& config) {
   PathCheck out;
   const fw::IkDls ik(config.ik);
   const fw::ArmKinematics& fk = ik.kinematics();
   const fw::IkResult pre = ik.solve(fw_pose(command.pre_grasp), config.start);
   if (pre.status != Status::kOk) {
-    out.reason = "the firmware's IK of the pre-grasp from the start joints does not converge (it would reject the "
-                 "command: joint-limits)";
+    out.reason =
+        "the firmware's IK of the pre-grasp from the start joints does not converge (it would reject the "
+        "command: joint-limits)";
     return out;
   }
   out.pre_grasp_joints = pre.q;
@@ -96,7 +99,8 @@ PathCheck check_grasp_motion(const grasp::GraspHypothesis& h, const hal::GraspCo
     fw::Mat4 flange_m;
     fk.frames(q, &frames, &flange_m);
     for (int j = 1; j <= fw::kNumJoints; ++j) {
-      const double z = (config.frames.base_in_world * isometry(frames[static_cast<std::size_t>(j)])).translation().z();
+      const double z =
+          (config.frames.base_in_world * isometry(frames[static_cast<std::size_t>(j)])).translation().z();
       lowest = std::min(lowest, z - config.table_z);
       if (z < config.table_z + config.clearance_m) {
         out.reason = std::string(motion) + " at " + pct(s) + ": arm joint " + std::to_string(j) + " origin " +
@@ -104,21 +108,22 @@ PathCheck check_grasp_motion(const grasp::GraspHypothesis& h, const hal::GraspCo
         return false;
       }
     }
-    const Eigen::Isometry3d tcp = config.frames.base_in_world * isometry(flange_m) * config.frames.flange_to_tcp;
+    const Eigen::Isometry3d tcp =
+        config.frames.base_in_world * isometry(flange_m) * config.frames.flange_to_tcp;
     for (const Sample& sp : points) {
       const Eigen::Vector3d p = tcp * sp.p;
       lowest = std::min(lowest, p.z() - config.table_z);
       if (p.z() < config.table_z + config.clearance_m) {
-        out.reason = std::string(motion) + " at " + pct(s) + ": gripper " + sp.part + " " + mm(p.z() - config.table_z) +
-                     " above the table";
+        out.reason = std::string(motion) + " at " + pct(s) + ": gripper " + sp.part + " " +
+                     mm(p.z() - config.table_z) + " above the table";
         return false;
       }
       for (const BoxId id : leaves) {
         if (id == skip) continue;
         const double d = inside_by(tree.box(id), p, config.clearance_m);
         if (d > 0.0) {
-          out.reason = std::string(motion) + " at " + pct(s) + ": gripper " + sp.part + " inside box " + std::to_string(id) +
-                       " grown by " + mm(config.clearance_m);
+          out.reason = std::string(motion) + " at " + pct(s) + ": gripper " + sp.part + " inside box " +
+                       std::to_string(id) + " grown by " + mm(config.clearance_m);
           return false;
         }
       }
@@ -131,7 +136,8 @@ PathCheck check_grasp_motion(const grasp::GraspHypothesis& h, const hal::GraspCo
     const double s = static_cast<double>(i) / n;
     const fw::JointVec q = config.start + s * (pre.q - config.start);
     char motion[96];
-    std::snprintf(motion, sizeof motion, "pre-grasp joint move (largest joint turn %.0f deg)", out.joint_travel_rad * kRadToDeg);
+    std::snprintf(motion, sizeof motion, "pre-grasp joint move (largest joint turn %.0f deg)",
+                  out.joint_travel_rad * kRadToDeg);
     if (!check(q, motion, s, kNoBox)) return out;
   }
   // The approach: a straight line of the flange at a fixed orientation, tracked by IK from the pre-grasp.

@@ -25,34 +25,35 @@ namespace gk::host::pipeline {
 
 // Gripper solids the check samples, in the TCP frame (z = approach, y = jaw axis).
 struct GripperSolids {
-  double finger_length_m = 0.07;    // housing face -> finger tip along z
-  double pad_height_m = 0.03;       // pad extent along z (centred on the TCP)
-  double pad_width_m = 0.025;       // along x
-  double opening_m = 0.069;         // jaw opening during the move (the gripper opens while it moves)
+  double finger_length_m = 0.07;  // housing face -> finger tip along z
+  double pad_height_m = 0.03;     // pad extent along z (centred on the TCP)
+  double pad_width_m = 0.025;     // along x
+  double opening_m = 0.069;       // jaw opening during the move (the gripper opens while it moves)
   Eigen::Vector3d housing_size = Eigen::Vector3d(0.092, 0.070, 0.095);  // x, y (jaw axis), z (tool axis)
 };
 
 struct PathCheckConfig {
-  fw::IkConfig ik;                  // the sequencer's validation IK (fw::SequencerConfig::ik)
+  fw::IkConfig ik;                            // the sequencer's validation IK (fw::SequencerConfig::ik)
   fw::JointVec start = fw::JointVec::Zero();  // the joints the pre-grasp move starts from
   CommandFrames frames;
   GripperSolids gripper;
   double table_z = 0.0;
-  double clearance_m = 0.01;        // keep this far from boxes and the table
-  int samples = 60;                 // along the joint move (the approach line gets samples / 3)
+  double clearance_m = 0.01;  // keep this far from boxes and the table
+  int samples = 60;           // along the joint move (the approach line gets samples / 3)
 };
 
 struct PathCheck {
   bool clear = false;
-  std::string reason;               // why not (one sentence), empty when clear
+  std::string reason;                                    // why not (one sentence), empty when clear
   fw::JointVec pre_grasp_joints = fw::JointVec::Zero();  // IK(pre-grasp) as the firmware will solve it
-  double joint_travel_rad = 0.0;    // max |q1 - q0| of the joint move
+  double joint_travel_rad = 0.0;                         // max |q1 - q0| of the joint move
   double min_table_clearance_m = 0.0;  // lowest gripper sample above the table along both motions
 };
 
 // Replays the sequencer's pre-grasp joint move and approach line of `command` (the wire form of `h`) and
 // checks them against the leaf boxes `leaves` of `tree` (the grasped box is h.box) and the table.
-PathCheck check_grasp_motion(const grasp::GraspHypothesis& h, const hal::GraspCommand& command, const BoxTree& tree,
-                             const std::vector<BoxId>& leaves, const PathCheckConfig& config);
+PathCheck check_grasp_motion(const grasp::GraspHypothesis& h, const hal::GraspCommand& command,
+                             const BoxTree& tree, const std::vector<BoxId>& leaves,
+                             const PathCheckConfig& config);
 
 }  // namespace gk::host::pipeline

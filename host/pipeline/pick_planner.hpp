@@ -16,18 +16,18 @@ namespace gk::host::pipeline {
 
 // The parallel gripper as the planner models it (host/grasp GripperModel) from its datasheet numbers.
 struct GripperGeometry {
-  double stroke_m = 0.069;          // full opening between the pads
-  double finger_length_m = 0.07;    // beyond the housing, along the tool axis
-  double pad_height_m = 0.03;       // pad extent along the tool axis
-  double pad_width_m = 0.025;       // pad extent across
-  double tcp_offset_m = 0.1833;     // flange -> TCP (between the pad centres) along the flange z axis
-  double friction = 0.5;            // pad / object, for the quality metric
+  double stroke_m = 0.069;        // full opening between the pads
+  double finger_length_m = 0.07;  // beyond the housing, along the tool axis
+  double pad_height_m = 0.03;     // pad extent along the tool axis
+  double pad_width_m = 0.025;     // pad extent across
+  double tcp_offset_m = 0.1833;   // flange -> TCP (between the pad centres) along the flange z axis
+  double friction = 0.5;          // pad / object, for the quality metric
 };
 grasp::GripperModel gripper_model(const GripperGeometry& g);
 
 struct PickPlannerConfig {
   DecomposeOptions decomposition;
-  grasp::PlannerConfig planner;     // task, gripper, viewpoint, table_z, reach (base, tcp offset) ...
+  grasp::PlannerConfig planner;  // task, gripper, viewpoint, table_z, reach (base, tcp offset) ...
 };
 
 // Planner settings of a pick with `gripper` by a UR5 at `base_in_world`, seen from `viewpoint`, with the
@@ -38,9 +38,9 @@ PickPlannerConfig pick_config(const GripperGeometry& gripper, const Eigen::Isome
 struct PickPlan {
   BoxTree tree;
   grasp::PlanResult plan;
-  double decompose_s = 0.0;          // wall time of the decomposition
-  double plan_s = 0.0;               // wall time of hypotheses, filters, scoring, ranking
-  std::size_t valid = 0;             // hypotheses that passed every filter
+  double decompose_s = 0.0;  // wall time of the decomposition
+  double plan_s = 0.0;       // wall time of hypotheses, filters, scoring, ranking
+  std::size_t valid = 0;     // hypotheses that passed every filter
 
   const grasp::GraspHypothesis* best() const { return plan.best(); }
   // The valid hypotheses, best first (PlanResult::ranking), at most `max_count`.

@@ -7,25 +7,33 @@ namespace {
 
 using json = nlohmann::json;
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
+json num(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
 json pose_json(const Eigen::Isometry3d& p) {
   Eigen::Quaterniond q(p.rotation());
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();
   json rows = json::array();
   for (int r = 0; r < 3; ++r) rows.push_back(json::array({p(r, 0), p(r, 1), p(r, 2)}));
-  return {{"position", vec(p.translation())}, {"quaternion_wxyz", json::array({q.w(), q.x(), q.y(), q.z()})},
+  return {{"position", vec(p.translation())},
+          {"quaternion_wxyz", json::array({q.w(), q.x(), q.y(), q.z()})},
           {"rotation", rows}};
 }
 
-json wire_pose_json(const hal::Pose& p) { return {{"xyz", p.position_m}, {"wxyz", p.orientation_wxyz}}; }
+json wire_pose_json(const hal::Pose& p) {
+  return {{"xyz", p.position_m}, {"wxyz", p.orientation_wxyz}};
+}
 
 }  // namespace
 
 json hypothesis_json(const grasp::GraspHypothesis& h) {
   json rejections = json::array();
-  for (const auto& r : h.rejections) rejections.push_back({{"filter", grasp::to_string(r.filter)}, {"reason", r.reason}});
+  for (const auto& r : h.rejections)
+    rejections.push_back({{"filter", grasp::to_string(r.filter)}, {"reason", r.reason}});
   const auto& s = h.score;
   return {{"id", h.id},
           {"valid", h.valid()},
@@ -61,7 +69,8 @@ json hypothesis_json(const grasp::GraspHypothesis& h) {
 json plan_json(const PickPlan& p) {
   json rejected = json::object();
   for (std::size_t i = 0; i < grasp::kAllFilters.size(); ++i) {
-    rejected[grasp::to_string(grasp::kAllFilters[i])] = p.plan.applied[i] ? json(p.plan.rejected_by[i]) : json(nullptr);
+    rejected[grasp::to_string(grasp::kAllFilters[i])] =
+        p.plan.applied[i] ? json(p.plan.rejected_by[i]) : json(nullptr);
   }
   const std::vector<BoxId> leaves = p.tree.leaves();
   // Why each hypothesis on the task's box was rejected (what a failed plan needs explained).
@@ -69,8 +78,10 @@ json plan_json(const PickPlan& p) {
   for (const auto& h : p.plan.hypotheses) {
     if (h.box != p.plan.target_box || h.valid()) continue;
     json reasons = json::array();
-    for (const auto& r : h.rejections) reasons.push_back(std::string(grasp::to_string(r.filter)) + ": " + r.reason);
-    target.push_back({{"id", h.id}, {"face", h.face}, {"orientation", h.orientation}, {"rejections", reasons}});
+    for (const auto& r : h.rejections)
+      reasons.push_back(std::string(grasp::to_string(r.filter)) + ": " + r.reason);
+    target.push_back(
+        {{"id", h.id}, {"face", h.face}, {"orientation", h.orientation}, {"rejections", reasons}});
   }
   return {{"points", p.tree.points.cols()},
           {"boxes", p.tree.boxes.size()},
@@ -95,11 +106,11 @@ json grasp_command_json(const hal::GraspCommand& c) {
           {"force_limit_n", c.force_limit_n},
           {"type", c.type == hal::GraspType::kParallelJaw ? "parallel-jaw"
                    : c.type == hal::GraspType::kPower     ? "power"
-                                                           : "pinch"}};
+                                                          : "pinch"}};
 }
 
-std::vector<RenderSegment> hypothesis_segments(const grasp::GraspHypothesis& h, const grasp::GripperModel& gripper,
-                                               double arrow_length_m) {
+std::vector<RenderSegment> hypothesis_segments(const grasp::GraspHypothesis& h,
+                                               const grasp::GripperModel& gripper, double arrow_length_m) {
   const Eigen::Vector3d tcp = h.grasp.translation();
   const Eigen::Vector3d z = h.approach.normalized(), y = h.closing.normalized();
   const double half = 0.5 * h.opening_width;
@@ -107,18 +118,19 @@ std::vector<RenderSegment> hypothesis_segments(const grasp::GraspHypothesis& h, 
   const double tip = 0.5 * gripper.pad_length;                           // TCP -> finger tip along +z
   std::vector<RenderSegment> s;
   const Eigen::Vector3d face = tcp - h.grasp_depth * z;
-  s.push_back({face - arrow_length_m * z, face, {220, 30, 30}, 3});                       // approach
-  for (const double side : {-1.0, 1.0}) {                                                    // fingers
+  s.push_back({face - arrow_length_m * z, face, {220, 30, 30}, 3});  // approach
+  for (const double side : {-1.0, 1.0}) {                            // fingers
     s.push_back({tcp + side * half * y - palm * z, tcp + side * half * y + tip * z, {40, 40, 40}, 3});
   }
-  s.push_back({tcp - half * y - palm * z, tcp + half * y - palm * z, {40, 40, 40}, 2});      // palm
-  s.push_back({tcp - half * y, tcp - 0.3 * half * y, {30, 60, 220}, 2});                     // closing
+  s.push_back({tcp - half * y - palm * z, tcp + half * y - palm * z, {40, 40, 40}, 2});  // palm
+  s.push_back({tcp - half * y, tcp - 0.3 * half * y, {30, 60, 220}, 2});                 // closing
   s.push_back({tcp + half * y, tcp + 0.3 * half * y, {30, 60, 220}, 2});
   return s;
 }
 
-void render_pick_png(const PickPlan& p, const grasp::GraspHypothesis* chosen, const grasp::GripperModel& gripper,
-                     const Eigen::Vector3d& view_direction, const std::string& path) {
+void render_pick_png(const PickPlan& p, const grasp::GraspHypothesis* chosen,
+                     const grasp::GripperModel& gripper, const Eigen::Vector3d& view_direction,
+                     const std::string& path) {
   RenderOptions o;
   o.width = 800;
   o.height = 600;

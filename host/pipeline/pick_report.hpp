@@ -25,12 +25,13 @@ nlohmann::json grasp_command_json(const hal::GraspCommand& c);
 
 // Segments that draw hypothesis `h` on the render: the approach (red arrow onto the face), the two
 // fingers at the grasp pose (dark), the closing direction (blue).
-std::vector<RenderSegment> hypothesis_segments(const grasp::GraspHypothesis& h, const grasp::GripperModel& gripper,
-                                               double arrow_length_m);
+std::vector<RenderSegment> hypothesis_segments(const grasp::GraspHypothesis& h,
+                                               const grasp::GripperModel& gripper, double arrow_length_m);
 
 // PNG of the plan's tree (cloud coloured by leaf, leaf wireframes) seen along `view_direction`, with
 // `chosen` drawn on top when not null. Throws std::runtime_error naming the file on failure.
-void render_pick_png(const PickPlan& p, const grasp::GraspHypothesis* chosen, const grasp::GripperModel& gripper,
-                     const Eigen::Vector3d& view_direction, const std::string& path);
+void render_pick_png(const PickPlan& p, const grasp::GraspHypothesis* chosen,
+                     const grasp::GripperModel& gripper, const Eigen::Vector3d& view_direction,
+                     const std::string& path);
 
 }  // namespace gk::host::pipeline

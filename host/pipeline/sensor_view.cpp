@@ -56,8 +56,9 @@ SensorView sense_object(const TriangleMesh& object_in_world, const SensorViewCon
   const auto clusters = euclidean_clusters(removal.objects, co);
   out.clusters = clusters.size();
   if (clusters.empty()) {
-    throw std::runtime_error("sensor view: no cluster of at least " + std::to_string(config.min_cluster_points) +
-                             " points above the table (" + std::to_string(removal.objects.cols()) + " points)");
+    throw std::runtime_error("sensor view: no cluster of at least " +
+                             std::to_string(config.min_cluster_points) + " points above the table (" +
+                             std::to_string(removal.objects.cols()) + " points)");
   }
   out.object = select(removal.objects, clusters.front());
   out.seen_points = static_cast<std::size_t>(out.object.cols());

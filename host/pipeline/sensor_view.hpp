@@ -34,13 +34,13 @@ struct SensorViewConfig {
 };
 
 struct SensorView {
-  PointCloud scene;                 // every hit of the view (object and table)
-  PointCloud object;                // the largest cluster above the table (+ its footprint, if completed)
-  std::size_t seen_points = 0;      // object points the camera saw
-  std::size_t footprint_points = 0; // points added by footprint completion
-  Plane table;                      // the fitted table plane (normal up)
+  PointCloud scene;                  // every hit of the view (object and table)
+  PointCloud object;                 // the largest cluster above the table (+ its footprint, if completed)
+  std::size_t seen_points = 0;       // object points the camera saw
+  std::size_t footprint_points = 0;  // points added by footprint completion
+  Plane table;                       // the fitted table plane (normal up)
   std::size_t table_points = 0;
-  std::size_t clusters = 0;         // clusters found above the table
+  std::size_t clusters = 0;  // clusters found above the table
 };
 
 // Renders `object_in_world` (its surface, posed in the world) on a table patch and extracts the object.

@@ -115,7 +115,8 @@ GraspQuality evaluate_grasp(const std::vector<Contact>& contacts, const ObjectFr
     double count = 1.0;
     for (const auto& ws : per) count *= static_cast<double>(ws.size() + 1);
     if (count > params.max_linf_points) {
-      q.diagnosis = "Linf Minkowski sum too large (" + std::to_string(static_cast<long long>(count)) + " points)";
+      q.diagnosis =
+          "Linf Minkowski sum too large (" + std::to_string(static_cast<long long>(count)) + " points)";
       return q;
     }
     points.push_back(Wrench::Zero());

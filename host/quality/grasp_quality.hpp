@@ -35,8 +35,8 @@ namespace gk::host::quality {
 enum class WrenchNorm { kL1, kLinf };
 
 struct QualityParams {
-  int cone_edges = 8;          // m >= 3 (smaller values are raised to 3)
-  double torque_scale = 0.0;   // m; <= 0: use ObjectFrame::radius
+  int cone_edges = 8;         // m >= 3 (smaller values are raised to 3)
+  double torque_scale = 0.0;  // m; <= 0: use ObjectFrame::radius
   WrenchNorm norm = WrenchNorm::kL1;
   HullOptions hull;
   int max_linf_points = 20000;  // Linf refuses larger Minkowski sums (diagnosis, epsilon = 0)
@@ -60,12 +60,12 @@ struct GraspQuality {
   double volume = 0.0;         // 6D volume of the GWS; -1 when not computed (compute_volume = false)
   bool force_closure = false;  // epsilon > force_closure_tolerance
   int contacts_used = 0;
-  int contacts_dropped = 0;    // invalid contacts ignored
-  int wrench_count = 0;        // points handed to the hull
-  int wrench_rank = 0;         // affine rank of the wrench set (6 = full)
-  double torque_scale = 0.0;   // the scale actually used, m
-  std::string hull_method;     // "Qt" / "QJ" / ""
-  std::string diagnosis;       // empty when the hull is full-dimensional
+  int contacts_dropped = 0;   // invalid contacts ignored
+  int wrench_count = 0;       // points handed to the hull
+  int wrench_rank = 0;        // affine rank of the wrench set (6 = full)
+  double torque_scale = 0.0;  // the scale actually used, m
+  std::string hull_method;    // "Qt" / "QJ" / ""
+  std::string diagnosis;      // empty when the hull is full-dimensional
 };
 
 // Unit inward normal, tangents and edge forces of one contact's linearised cone (m edges, or 1 when

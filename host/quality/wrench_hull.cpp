@@ -65,7 +65,8 @@ class QhullSession {
   // Returns an empty string on success, else qhull's first message line.
   std::string build(double* coords, int count, const std::string& flags) {
     std::string command = "qhull " + flags;
-    const int exitcode = qh_new_qhull(qh_.get(), kDim, count, coords, False, command.data(), nullptr, sink_.file());
+    const int exitcode =
+        qh_new_qhull(qh_.get(), kDim, count, coords, False, command.data(), nullptr, sink_.file());
     if (exitcode == 0) return {};
     std::string message = sink_.first_line();
     return message.empty() ? "qhull exit code " + std::to_string(exitcode) : message;
@@ -153,17 +154,22 @@ FullRun run_full(const std::vector<Wrench>& points, const std::string& flags, co
 
 std::vector<std::string> method_sequence(HullMethod method) {
   switch (method) {
-    case HullMethod::kUnmerged: return {"Q0"};
-    case HullMethod::kTriangulated: return {"Qt"};
-    case HullMethod::kJoggled: return {"QJ"};
-    case HullMethod::kAuto: break;
+    case HullMethod::kUnmerged:
+      return {"Q0"};
+    case HullMethod::kTriangulated:
+      return {"Qt"};
+    case HullMethod::kJoggled:
+      return {"QJ"};
+    case HullMethod::kAuto:
+      break;
   }
   return {"Q0", "Qt", "QJ"};
 }
 
 // Nearest-facet refinement on an existing qhull hull. Only trivially destructible locals: qhull reports
 // errors by longjmp to qh->errexit. Returns 0 on success (radius/inside set), non-zero on a qhull error.
-int refine_nearest_facet(qhT* qh, double* all, int count, double tol, double* radius, int* inside, int* added) {
+int refine_nearest_facet(qhT* qh, double* all, int count, double tol, double* radius, int* inside,
+                         int* added) {
   *radius = 0.0;
   *inside = 0;
   if (setjmp(qh->errexit)) {
@@ -271,8 +277,9 @@ InnerRadius origin_inner_radius(const std::vector<Wrench>& points, const HullOpt
   const RankInfo info = affine_rank(points, options.flatness_tolerance);
   result.affine_rank = info.rank;
   if (n < kDim + 1 || info.rank < kDim) {
-    result.diagnosis = n == 0 ? "no wrenches" : n < kDim + 1 ? "fewer than 7 wrenches"
-                                                            : "wrenches span fewer than 6 dimensions";
+    result.diagnosis = n == 0         ? "no wrenches"
+                       : n < kDim + 1 ? "fewer than 7 wrenches"
+                                      : "wrenches span fewer than 6 dimensions";
     return result;
   }
   auto fallback = [&] {
@@ -283,7 +290,8 @@ InnerRadius origin_inner_radius(const std::vector<Wrench>& points, const HullOpt
     result.used_full_hull = true;
     result.method_used = hull.method_used;
     result.diagnosis = hull.diagnosis;
-    if (result.diagnosis.empty() && !result.origin_inside) result.diagnosis = "origin not strictly inside the hull";
+    if (result.diagnosis.empty() && !result.origin_inside)
+      result.diagnosis = "origin not strictly inside the hull";
     return result;
   };
   if (options.method == HullMethod::kJoggled) return fallback();

@@ -55,11 +55,11 @@ WrenchHull compute_wrench_hull(const std::vector<Wrench>& points, const HullOpti
 // hull, so its distance is exact. Otherwise add that point and repeat (at most every point once).
 // Falls back to compute_wrench_hull() when the small hull is degenerate or qhull reports an error.
 struct InnerRadius {
-  double radius = 0.0;            // 0 when the origin is not strictly inside or the set is flat
+  double radius = 0.0;  // 0 when the origin is not strictly inside or the set is flat
   bool origin_inside = false;
   int affine_rank = 0;
-  int points_in_hull = 0;         // points the final (partial) hull was built from
-  bool used_full_hull = false;    // the fallback ran
+  int points_in_hull = 0;       // points the final (partial) hull was built from
+  bool used_full_hull = false;  // the fallback ran
   std::string method_used;
   std::string diagnosis;
 };

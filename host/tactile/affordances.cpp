@@ -12,11 +12,17 @@
 namespace gk::host {
 namespace {
 
-double clamp01(double v) { return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v); }
+double clamp01(double v) {
+  return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+}
 
-double accept(double bonus) { return 1.0 + 0.1 * clamp01(bonus); }
+double accept(double bonus) {
+  return 1.0 + 0.1 * clamp01(bonus);
+}
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 // Unit vector perpendicular to n.
 Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& n) {
@@ -42,7 +48,8 @@ std::vector<Eigen::Vector3d> hull_3d(const Face& f) {
 }
 
 // Projected convex polygon (CCW) of a face on the plane (origin o, basis e1, e2).
-Points2 project_hull(const Face& f, const Eigen::Vector3d& o, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2) {
+Points2 project_hull(const Face& f, const Eigen::Vector3d& o, const Eigen::Vector3d& e1,
+                     const Eigen::Vector3d& e2) {
   Points2 pts;
   for (const auto& p : hull_3d(f)) pts.emplace_back((p - o).dot(e1), (p - o).dot(e2));
   return convex_hull_2d(pts);
@@ -78,7 +85,8 @@ const GraspAffordance* AffordanceResult::best() const {
 std::vector<Eigen::Vector3d> smooth_normals(const std::vector<OrientedPoint>& points, double radius_m) {
   std::vector<Eigen::Vector3d> out(points.size());
   PointGrid grid(radius_m);
-  for (std::size_t i = 0; i < points.size(); ++i) grid.insert(static_cast<std::uint32_t>(i), points[i].position);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    grid.insert(static_cast<std::uint32_t>(i), points[i].position);
   const double r2 = radius_m * radius_m;
   for (std::size_t i = 0; i < points.size(); ++i) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -91,7 +99,8 @@ std::vector<Eigen::Vector3d> smooth_normals(const std::vector<OrientedPoint>& po
   return out;
 }
 
-void fit_face(const std::vector<OrientedPoint>& points, const std::vector<Eigen::Vector3d>& normals, Face* f) {
+void fit_face(const std::vector<OrientedPoint>& points, const std::vector<Eigen::Vector3d>& normals,
+              Face* f) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
   for (std::uint32_t i : f->points) {
     c += points[i].position;
@@ -127,8 +136,9 @@ void fit_face(const std::vector<OrientedPoint>& points, const std::vector<Eigen:
   f->hull_centre = f->centroid + hc.x() * f->u + hc.y() * f->v;
 }
 
-std::vector<Face> grow_faces(const std::vector<OrientedPoint>& points, const std::vector<Eigen::Vector3d>& normals,
-                             const AffordanceConfig& c, std::vector<int>* labels_out) {
+std::vector<Face> grow_faces(const std::vector<OrientedPoint>& points,
+                             const std::vector<Eigen::Vector3d>& normals, const AffordanceConfig& c,
+                             std::vector<int>* labels_out) {
   const std::size_t n = points.size();
   std::vector<std::vector<std::uint32_t>> nb(n);
   PointGrid grid(c.grow_radius_m);
@@ -142,7 +152,8 @@ std::vector<Face> grow_faces(const std::vector<OrientedPoint>& points, const std
   }
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return nb[a].size() > nb[b].size(); });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return nb[a].size() > nb[b].size(); });
 
   std::vector<int> label(n, -1);
   std::vector<bool> failed_seed(n, false);
@@ -228,7 +239,8 @@ std::vector<Face> grow_faces(const std::vector<OrientedPoint>& points, const std
   // Largest first, labels renumbered.
   std::vector<std::size_t> idx(faces.size());
   std::iota(idx.begin(), idx.end(), 0u);
-  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return faces[a].area_m2 > faces[b].area_m2; });
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](std::size_t a, std::size_t b) { return faces[a].area_m2 > faces[b].area_m2; });
   std::vector<Face> sorted;
   sorted.reserve(faces.size());
   std::vector<int> rename(faces.size());
@@ -284,7 +296,8 @@ double convex_overlap_area(const std::vector<Eigen::Vector2d>& p, const std::vec
   return out.size() >= 3 ? std::abs(polygon_area(out)) : 0.0;
 }
 
-double visibility_score(const Face& a, const Face& b, const AffordanceConfig& c, double* overlap_m2, double* ratio) {
+double visibility_score(const Face& a, const Face& b, const AffordanceConfig& c, double* overlap_m2,
+                        double* ratio) {
   const Eigen::Vector3d ngp = grasp_plane_normal(a, b);
   const Eigen::Vector3d mid = 0.5 * (a.centroid + b.centroid);
   Eigen::Vector3d e1, e2;
@@ -322,8 +335,8 @@ bool inside_face(const Face& f, const Eigen::Vector3d& x, double margin_m) {
   return true;
 }
 
-FaceChord face_chord(const Face& f, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double margin_m,
-                     double half_range_m, double step_m) {
+FaceChord face_chord(const Face& f, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                     double margin_m, double half_range_m, double step_m) {
   FaceChord ch;
   const int n = static_cast<int>(std::ceil(half_range_m / step_m));
   for (int i = -n; i <= n; ++i) {
@@ -385,8 +398,9 @@ void principal_components(const std::vector<OrientedPoint>& pts, Eigen::Vector3d
   *pc2 = es.eigenvectors().col(1);
 }
 
-void plan_execution(const Face& thumb, const Face& fingers, const Eigen::Vector3d& pc1, const Eigen::Vector3d& pc2,
-                    const Eigen::Vector3d& mass_centre, const AffordanceConfig& c, GraspAffordance* g) {
+void plan_execution(const Face& thumb, const Face& fingers, const Eigen::Vector3d& pc1,
+                    const Eigen::Vector3d& pc2, const Eigen::Vector3d& mass_centre, const AffordanceConfig& c,
+                    GraspAffordance* g) {
   const Eigen::Vector3d ngp = grasp_plane_normal(thumb, fingers);  // thumb face -> finger face
   g->grasp_plane_normal = ngp;
   Eigen::Vector3d d = ngp.cross(pc1);
@@ -403,7 +417,8 @@ void plan_execution(const Face& thumb, const Face& fingers, const Eigen::Vector3
   // Thumb: the smaller face's hull centre, moved towards the mass centre estimate along s while inside.
   Eigen::Vector3d t = thumb.hull_centre;
   const double to_mass = (mass_centre - t).dot(s);
-  for (int i = 0; i < 20 && std::abs(to_mass) > 1e-4; ++i) {  // bisection-free: 5 % steps back from the full move
+  for (int i = 0; i < 20 && std::abs(to_mass) > 1e-4;
+       ++i) {  // bisection-free: 5 % steps back from the full move
     const Eigen::Vector3d cand = t + (1.0 - 0.05 * i) * c.mass_centre_pull * to_mass * s;
     if (inside_face(thumb, cand, c.thumb_margin_m)) {
       t = cand;
@@ -443,7 +458,8 @@ AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, cons
   std::vector<OrientedPoint> clean;
   clean.reserve(points.size());
   for (const auto& p : points)
-    if (p.position.allFinite() && p.normal.allFinite() && p.normal.norm() > 0.5) clean.push_back({p.position, p.normal.normalized()});
+    if (p.position.allFinite() && p.normal.allFinite() && p.normal.norm() > 0.5)
+      clean.push_back({p.position, p.normal.normalized()});
   r.normals = smooth_normals(clean, c.normal_radius_m);
   r.faces = grow_faces(clean, r.normals, c, &r.labels);
   if (clean.size() < 3) return r;
@@ -470,7 +486,8 @@ AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, cons
         // Thumb below the fingers (a top/bottom pair): the Allegro's opposition puts the fingers along
         // palm z from the thumb, so the hand would stand on its fingers' tips with the wrist under it.
         // Swapped, the thumb takes the upper face and the fingers hang down to the lower one.
-        if (grasp_plane_normal(r.faces[g.thumb_face], r.faces[g.finger_face]).dot(c.up) > c.fingers_up_swap_cos) {
+        if (grasp_plane_normal(r.faces[g.thumb_face], r.faces[g.finger_face]).dot(c.up) >
+            c.fingers_up_swap_cos) {
           std::swap(g.thumb_face, g.finger_face);
           g.swapped = true;
         }
@@ -486,8 +503,8 @@ AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, cons
   return r;
 }
 
-hal::GraspCommand to_grasp_command(const GraspAffordance& a, std::uint32_t id, double pre_grasp_m, double clearance_m,
-                                   double force_limit_n, double lift_height_m) {
+hal::GraspCommand to_grasp_command(const GraspAffordance& a, std::uint32_t id, double pre_grasp_m,
+                                   double clearance_m, double force_limit_n, double lift_height_m) {
   hal::GraspCommand g;
   g.id = id;
   g.type = hal::GraspType::kPinch;

@@ -10,9 +10,10 @@
 //    normals near a face border, so regions stop short of the edges and slivers form along them; points
 //    next to a face (largest first), unlabelled or in a sliver (area < min_face_area_m2), whose own raw
 //    normal is within grow_angle_rad of the face normal and that lie within plane_tolerance_m of its
-//    plane join it; faces left with fewer than min_face_points are dropped. A face carries its centroid, mean normal, an in-plane basis
-//    and the convex hull of its points in that plane (area = hull area); its normal is the least-squares
-//    plane normal (oriented by the mean normal; the mean normal if they differ by more than ~25 degrees).
+//    plane join it; faces left with fewer than min_face_points are dropped. A face carries its centroid, mean
+//    normal, an in-plane basis and the convex hull of its points in that plane (area = hull area); its normal
+//    is the least-squares plane normal (oriented by the mean normal; the mean normal if they differ by more
+//    than ~25 degrees).
 // 3. Face pairs pass four filters. Each returns 0 (reject) or 1 + 0.1 b with a bonus b in [0, 1] linear
 //    in how well the criterion is met; a pair is valid when the sum is >= accept_sum (4: every filter
 //    passed, as three perfect scores give 3.3):
@@ -66,25 +67,25 @@ struct AffordanceConfig {
   // Normals and faces.
   double normal_radius_m = 0.01;
   double grow_radius_m = 0.012;
-  double grow_angle_rad = 0.20;       // ~11.5 degrees
+  double grow_angle_rad = 0.20;  // ~11.5 degrees
   double plane_tolerance_m = 0.003;
   std::size_t min_face_points = 6;
   // Filters.
-  double phi_max_rad = 0.26;          // ~15 degrees
-  double min_face_area_m2 = 3e-4;     // about 17 x 17 mm
-  double size_bonus_area_m2 = 2e-3;   // about 45 x 45 mm
+  double phi_max_rad = 0.26;         // ~15 degrees
+  double min_face_area_m2 = 3e-4;    // about 17 x 17 mm
+  double size_bonus_area_m2 = 2e-3;  // about 45 x 45 mm
   double min_overlap_ratio = 0.3;
   double min_width_m = 0.01;
-  double max_width_m = 0.14;          // Allegro thumb-to-finger span
+  double max_width_m = 0.14;  // Allegro thumb-to-finger span
   double preferred_width_m = 0.06;
   double accept_sum = 4.0;
   // Execution.
-  double finger_spacing_m = 0.0435;   // widest spacing of neighbouring fingertips (Allegro base spacing)
+  double finger_spacing_m = 0.0435;     // widest spacing of neighbouring fingertips (Allegro base spacing)
   double min_finger_spacing_m = 0.028;  // closest neighbouring fingertips (the 28 mm tip spheres touch)
   double finger_margin_m = 0.003;
-  double thumb_margin_m = 0.005;      // the thumb target stays this far inside the smaller face's hull
-  double mass_centre_pull = 1.0;      // 0: thumb at the hull centre; 1: at the mass centre's s coordinate
-  double fingers_up_swap_cos = 0.5;   // finger face above the thumb face (within 60 deg of up): swap
+  double thumb_margin_m = 0.005;     // the thumb target stays this far inside the smaller face's hull
+  double mass_centre_pull = 1.0;     // 0: thumb at the hull centre; 1: at the mass centre's s coordinate
+  double fingers_up_swap_cos = 0.5;  // finger face above the thumb face (within 60 deg of up): swap
   double approach_offset_m = 0.10;
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
 };
@@ -95,7 +96,7 @@ struct Face {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // mean smoothed normal, outward
   Eigen::Vector3d u = Eigen::Vector3d::UnitX();       // in-plane basis (u, v, normal right-handed)
   Eigen::Vector3d v = Eigen::Vector3d::UnitY();
-  std::vector<Eigen::Vector2d> hull;                  // counter-clockwise, in (u, v) about the centroid
+  std::vector<Eigen::Vector2d> hull;  // counter-clockwise, in (u, v) about the centroid
   double area_m2 = 0.0;
   Eigen::Vector3d hull_centre = Eigen::Vector3d::Zero();  // area centroid of the hull, 3D
 };
@@ -117,10 +118,10 @@ struct GraspAffordance {
   std::uint32_t thumb_face = 0;   // the smaller face (unless swapped)
   std::uint32_t finger_face = 0;  // the larger face (unless swapped)
   FilterScores scores;
-  double score = 0.0;             // scores.sum()
-  bool valid = false;             // score >= accept_sum
-  bool swapped = false;           // the faces were swapped to put the thumb above the fingers
-  bool executable = false;        // valid and at least one finger target on the larger face
+  double score = 0.0;       // scores.sum()
+  bool valid = false;       // score >= accept_sum
+  bool swapped = false;     // the faces were swapped to put the thumb above the fingers
+  bool executable = false;  // valid and at least one finger target on the larger face
   double angle_rad = 0.0;
   double width_m = 0.0;
   double overlap_m2 = 0.0;
@@ -145,12 +146,15 @@ struct AffordanceResult {
 
 // The steps, exposed for tests and tools.
 std::vector<Eigen::Vector3d> smooth_normals(const std::vector<OrientedPoint>& points, double radius_m);
-std::vector<Face> grow_faces(const std::vector<OrientedPoint>& points, const std::vector<Eigen::Vector3d>& normals,
-                             const AffordanceConfig& config, std::vector<int>* labels);
+std::vector<Face> grow_faces(const std::vector<OrientedPoint>& points,
+                             const std::vector<Eigen::Vector3d>& normals, const AffordanceConfig& config,
+                             std::vector<int>* labels);
 // Fills the plane basis, hull and area of a face from its points.
-void fit_face(const std::vector<OrientedPoint>& points, const std::vector<Eigen::Vector3d>& normals, Face* face);
+void fit_face(const std::vector<OrientedPoint>& points, const std::vector<Eigen::Vector3d>& normals,
+              Face* face);
 
-double parallelism_score(const Face& a, const Face& b, const AffordanceConfig& c, double* angle_rad = nullptr);
+double parallelism_score(const Face& a, const Face& b, const AffordanceConfig& c,
+                         double* angle_rad = nullptr);
 double face_size_score(const Face& a, const Face& b, const AffordanceConfig& c);
 double visibility_score(const Face& a, const Face& b, const AffordanceConfig& c, double* overlap_m2 = nullptr,
                         double* ratio = nullptr);
@@ -169,8 +173,8 @@ struct FaceChord {
   double lo_m = 0.0;
   double hi_m = 0.0;
 };
-FaceChord face_chord(const Face& f, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double margin_m,
-                     double half_range_m = 0.15, double step_m = 0.0005);
+FaceChord face_chord(const Face& f, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                     double margin_m, double half_range_m = 0.15, double step_m = 0.0005);
 // Offsets along s (m, from the thumb's projection) of index, middle, ring on a chord (see 4. above).
 struct FingerSpread {
   std::array<double, 3> offset_m{};
@@ -179,11 +183,13 @@ struct FingerSpread {
 };
 FingerSpread spread_fingers(const FaceChord& chord, const AffordanceConfig& config);
 // The whole pipeline.
-AffordanceResult find_affordances(const std::vector<OrientedPoint>& points, const AffordanceConfig& config = {});
+AffordanceResult find_affordances(const std::vector<OrientedPoint>& points,
+                                  const AffordanceConfig& config = {});
 
 // The best pair as a host-link GraspCommand (kPinch): grasp = the TCP target, pre-grasp offset further
 // along -approach by pre_grasp_m, opening = width + 2 * clearance.
 hal::GraspCommand to_grasp_command(const GraspAffordance& a, std::uint32_t id, double pre_grasp_m = 0.05,
-                                   double clearance_m = 0.02, double force_limit_n = 5.0, double lift_height_m = 0.1);
+                                   double clearance_m = 0.02, double force_limit_n = 5.0,
+                                   double lift_height_m = 0.1);
 
 }  // namespace gk::host

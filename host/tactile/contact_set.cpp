@@ -6,7 +6,9 @@
 namespace gk::host {
 
 ContactSet::ContactSet(const ContactSetConfig& config)
-    : config_(config), grid_(config.density_radius_m > config.merge_radius_m ? config.density_radius_m : config.merge_radius_m) {
+    : config_(config),
+      grid_(config.density_radius_m > config.merge_radius_m ? config.density_radius_m
+                                                            : config.merge_radius_m) {
   if (config_.capacity == 0) config_.capacity = 1;
   points_.reserve(config_.capacity);
   density_.reserve(config_.capacity);
@@ -33,7 +35,8 @@ void ContactSet::evict_one() {
   // The most redundant point: most neighbours, then the oldest.
   std::size_t victim = 0;
   for (std::size_t i = 1; i < points_.size(); ++i) {
-    if (density_[i] > density_[victim] || (density_[i] == density_[victim] && sequence_[i] < sequence_[victim])) {
+    if (density_[i] > density_[victim] ||
+        (density_[i] == density_[victim] && sequence_[i] < sequence_[victim])) {
       victim = i;
     }
   }
@@ -45,7 +48,8 @@ void ContactSet::evict_one() {
   grid_.erase(static_cast<std::uint32_t>(victim), pv);
   const std::size_t last = points_.size() - 1;
   if (victim != last) {
-    grid_.rename(static_cast<std::uint32_t>(last), static_cast<std::uint32_t>(victim), points_[last].position);
+    grid_.rename(static_cast<std::uint32_t>(last), static_cast<std::uint32_t>(victim),
+                 points_[last].position);
     points_[victim] = points_[last];
     density_[victim] = density_[last];
     sequence_[victim] = sequence_[last];

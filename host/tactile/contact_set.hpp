@@ -41,7 +41,7 @@ struct ContactSetConfig {
 
 struct ContactSetCounters {
   std::uint64_t received = 0;
-  std::uint64_t stored = 0;          // accepted (including those that evicted another)
+  std::uint64_t stored = 0;  // accepted (including those that evicted another)
   std::uint64_t merged = 0;
   std::uint64_t evicted = 0;
   std::uint64_t invalid = 0;

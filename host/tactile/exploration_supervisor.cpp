@@ -39,8 +39,8 @@ Status convex_hull_faces(const std::vector<Eigen::Vector3d>& points, std::vector
     qh_zero(qh, quiet_stream());
     char cmd[32];
     std::snprintf(cmd, sizeof cmd, "%s", options);
-    const int exitcode = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False, cmd, nullptr,
-                                      quiet_stream());
+    const int exitcode = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False, cmd,
+                                      nullptr, quiet_stream());
     if (exitcode == 0) {
       facetT* facet;
       FORALLfacets {
@@ -72,7 +72,8 @@ Status convex_hull_faces(const std::vector<Eigen::Vector3d>& points, std::vector
     if (status == Status::kOk) break;
     faces->clear();
   }
-  std::stable_sort(faces->begin(), faces->end(), [](const HullFace& a, const HullFace& b) { return a.area_m2 > b.area_m2; });
+  std::stable_sort(faces->begin(), faces->end(),
+                   [](const HullFace& a, const HullFace& b) { return a.area_m2 > b.area_m2; });
   return status;
 }
 

@@ -40,15 +40,15 @@ struct ExplorationSupervisorConfig {
   std::size_t min_points = 8;              // no command below this many contacts
   double min_face_area_m2 = 2e-5;          // smaller faces are explored already
   double min_centre_distance_m = 0.006;
-  double centre_offset_m = 0.0;            // along the outward face normal (negative: inwards)
+  double centre_offset_m = 0.0;  // along the outward face normal (negative: inwards)
   std::uint32_t first_id = 1;
 };
 
 struct ExplorationSupervisorCounters {
-  std::uint64_t updates = 0;         // hulls computed
-  std::uint64_t commands = 0;        // ExploreCommands produced
+  std::uint64_t updates = 0;   // hulls computed
+  std::uint64_t commands = 0;  // ExploreCommands produced
   std::uint64_t hull_failures = 0;
-  std::uint64_t faces_skipped = 0;   // too small or next to a contact
+  std::uint64_t faces_skipped = 0;  // too small or next to a contact
 };
 
 class ExplorationSupervisor {

@@ -11,21 +11,30 @@ AffordanceConfig curved_affordance_config(const AffordanceConfig& base) {
 
 const char* to_string(ExploreAction::Kind k) {
   switch (k) {
-    case ExploreAction::Kind::kStart: return "start";
-    case ExploreAction::Kind::kAttractors: return "attractors";
-    case ExploreAction::Kind::kStop: return "stop";
-    case ExploreAction::Kind::kExecute: return "execute";
+    case ExploreAction::Kind::kStart:
+      return "start";
+    case ExploreAction::Kind::kAttractors:
+      return "attractors";
+    case ExploreAction::Kind::kStop:
+      return "stop";
+    case ExploreAction::Kind::kExecute:
+      return "execute";
   }
   return "?";
 }
 
 const char* to_string(ExploreFlowPhase p) {
   switch (p) {
-    case ExploreFlowPhase::kIdle: return "idle";
-    case ExploreFlowPhase::kExploring: return "exploring";
-    case ExploreFlowPhase::kSettling: return "settling";
-    case ExploreFlowPhase::kExecuting: return "executing";
-    case ExploreFlowPhase::kDone: return "done";
+    case ExploreFlowPhase::kIdle:
+      return "idle";
+    case ExploreFlowPhase::kExploring:
+      return "exploring";
+    case ExploreFlowPhase::kSettling:
+      return "settling";
+    case ExploreFlowPhase::kExecuting:
+      return "executing";
+    case ExploreFlowPhase::kDone:
+      return "done";
   }
   return "?";
 }
@@ -97,7 +106,8 @@ std::vector<ExploreAction> ExploreFlow::step(std::uint64_t control_step) {
           a.kind = ExploreAction::Kind::kAttractors;
           a.id = next_id_++;
           for (std::size_t i = 0; i < cmd->count; ++i) {
-            a.attractors.emplace_back(cmd->attractors_m[i][0], cmd->attractors_m[i][1], cmd->attractors_m[i][2]);
+            a.attractors.emplace_back(cmd->attractors_m[i][0], cmd->attractors_m[i][1],
+                                      cmd->attractors_m[i][2]);
           }
           updates_.push_back({control_step, a.id, contacts_.size(), a.attractors});
           out.push_back(std::move(a));

@@ -30,14 +30,14 @@
 namespace gk::host {
 
 struct ExploreFlowConfig {
-  fw::ExplorationBox box{};             // rough object estimate, base frame
-  std::uint32_t steps = 2000;           // exploration budget, control steps
-  std::uint32_t interval_steps = 100;   // between two attractor updates
-  std::uint32_t settle_steps = 100;     // after Stop, before Execute (the caller may release the object)
+  fw::ExplorationBox box{};                  // rough object estimate, base frame
+  std::uint32_t steps = 2000;                // exploration budget, control steps
+  std::uint32_t interval_steps = 100;        // between two attractor updates
+  std::uint32_t settle_steps = 100;          // after Stop, before Execute (the caller may release the object)
   ExplorationSupervisorConfig supervisor{};  // faces = 10; its interval_ns is not used (step-driven here)
   ContactSetConfig contacts{};
   AffordanceConfig affordance{};
-  bool curved_retry = true;             // second analysis pass with curved_affordance_config()
+  bool curved_retry = true;  // second analysis pass with curved_affordance_config()
   double lift_height_m = 0.10;
   // Contacts known before this exploration (an earlier run, another explorer); added at the Start like
   // streamed ones.
@@ -52,10 +52,10 @@ struct ExploreAction {
   enum class Kind : std::uint8_t { kStart, kAttractors, kStop, kExecute };
   Kind kind = Kind::kStart;
   std::uint32_t id = 0;
-  fw::ExplorationBox box{};                   // kStart
-  std::vector<Eigen::Vector3d> attractors;    // kAttractors
-  GraspAffordance affordance{};               // kExecute
-  double lift_height_m = 0.0;                 // kExecute
+  fw::ExplorationBox box{};                 // kStart
+  std::vector<Eigen::Vector3d> attractors;  // kAttractors
+  GraspAffordance affordance{};             // kExecute
+  double lift_height_m = 0.0;               // kExecute
 };
 const char* to_string(ExploreAction::Kind k);
 
@@ -65,12 +65,12 @@ const char* to_string(ExploreFlowPhase p);
 struct AttractorUpdate {
   std::uint64_t step = 0;
   std::uint32_t id = 0;
-  std::size_t contacts = 0;     // contact set size when computed
+  std::size_t contacts = 0;  // contact set size when computed
   std::vector<Eigen::Vector3d> attractors;
 };
 
 struct ExploreAnalysis {
-  std::string pass;             // "default" or "curved"
+  std::string pass;  // "default" or "curved"
   AffordanceConfig config;
   AffordanceResult result;
 };

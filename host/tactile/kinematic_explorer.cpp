@@ -6,7 +6,8 @@
 
 namespace gk::host {
 
-double ImplicitObject::signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest, Eigen::Vector3d* normal) const {
+double ImplicitObject::signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest,
+                                       Eigen::Vector3d* normal) const {
   if (kind == Kind::kSphere) {
     const double r = half_extents.x();
     Eigen::Vector3d d = p - centre;
@@ -51,8 +52,9 @@ KinematicExplorerConfig table_scene(ImplicitObject::Kind kind) {
   c.box.size_m = box ? Eigen::Vector3d(0.09, 0.13, 0.11) : Eigen::Vector3d::Constant(0.13);
   if (!box) c.box.centre_m.z() = c.table_z + 0.005 + c.box.size_m.z() / 2;  // clipped at the table
   const Eigen::Vector3d o = c.object.centre + Eigen::Vector3d(0, 0, 0.15);
-  c.start = {o + Eigen::Vector3d(0.03, 0.045, 0), o + Eigen::Vector3d(0.03, 0, 0), o + Eigen::Vector3d(0.03, -0.045, 0),
-             o + Eigen::Vector3d(-0.05, 0.0, 0), o + Eigen::Vector3d(0, 0, 0.1)};
+  c.start = {o + Eigen::Vector3d(0.03, 0.045, 0), o + Eigen::Vector3d(0.03, 0, 0),
+             o + Eigen::Vector3d(0.03, -0.045, 0), o + Eigen::Vector3d(-0.05, 0.0, 0),
+             o + Eigen::Vector3d(0, 0, 0.1)};
   c.dt_s = 0.01;
   return c;
 }
@@ -112,7 +114,8 @@ void KinematicExplorer::step() {
         (void)contacts_.add(tc);
         if (config_.on_contact) config_.on_contact(tc);
       }
-    } else if (config_.table && x_[ks].z() - config_.radius[ks] <= config_.table_z + config_.contact_tolerance_m) {
+    } else if (config_.table &&
+               x_[ks].z() - config_.radius[ks] <= config_.table_z + config_.contact_tolerance_m) {
       r.contact = true;  // the table: tangential motion, but no tactile contact for the host
       r.contact_point_m = Eigen::Vector3d(x_[ks].x(), x_[ks].y(), config_.table_z);
       r.contact_normal = Eigen::Vector3d::UnitZ();
@@ -142,7 +145,8 @@ void KinematicExplorer::step() {
     Eigen::Vector3d c, n;
     const double sd = surface(x_[ks], &c, &n);
     if (sd < config_.radius[ks]) x_[ks] = c + config_.radius[ks] * n;
-    if (config_.table && x_[ks].z() < config_.table_z + config_.radius[ks]) x_[ks].z() = config_.table_z + config_.radius[ks];
+    if (config_.table && x_[ks].z() < config_.table_z + config_.radius[ks])
+      x_[ks].z() = config_.table_z + config_.radius[ks];
   }
   now_ns_ += t.period_ns;
   ++stats_.steps;
@@ -150,7 +154,8 @@ void KinematicExplorer::step() {
   if (config_.supervisor) {
     if (auto cmd = supervisor_.update(now_ns_, contacts_)) {
       std::array<fw::Vec3, hal::kMaxAttractors> pts{};
-      for (std::size_t i = 0; i < cmd->count; ++i) pts[i] = fw::Vec3(cmd->attractors_m[i][0], cmd->attractors_m[i][1], cmd->attractors_m[i][2]);
+      for (std::size_t i = 0; i < cmd->count; ++i)
+        pts[i] = fw::Vec3(cmd->attractors_m[i][0], cmd->attractors_m[i][1], cmd->attractors_m[i][2]);
       (void)field_->set_host_attractors(pts.data(), cmd->count);
       ++stats_.explore_commands;
     }

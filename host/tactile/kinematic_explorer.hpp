@@ -35,32 +35,34 @@ struct ImplicitObject {
   double signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest, Eigen::Vector3d* normal) const;
 };
 
-// Signed distance of p to an object's surface (negative inside), its closest surface point and outward normal.
-using SurfaceFunction = std::function<double(const Eigen::Vector3d& p, Eigen::Vector3d* closest, Eigen::Vector3d* normal)>;
+// Signed distance of p to an object's surface (negative inside), its closest surface point and outward
+// normal.
+using SurfaceFunction =
+    std::function<double(const Eigen::Vector3d& p, Eigen::Vector3d* closest, Eigen::Vector3d* normal)>;
 
 struct KinematicExplorerConfig {
   ImplicitObject object;
-  SurfaceFunction surface;                        // when set, used instead of `object` (composite shapes)
+  SurfaceFunction surface;  // when set, used instead of `object` (composite shapes)
   std::function<void(const TactileContact&)> on_contact;  // every fingertip contact sample, as streamed
   fw::PotentialFieldConfig field{};
-  fw::ExplorationBox box{};                       // the rough object estimate for the initial grid
+  fw::ExplorationBox box{};  // the rough object estimate for the initial grid
   std::array<Eigen::Vector3d, fw::kRcpCount> start{};
   std::array<double, fw::kRcpCount> radius{0.014, 0.014, 0.014, 0.014, 0.04};
-  double dt_s = 0.01;                             // control step
+  double dt_s = 0.01;  // control step
   double contact_tolerance_m = 1e-4;
-  double normal_noise = 0.0;                      // std-dev of each normal component before renormalising
+  double normal_noise = 0.0;  // std-dev of each normal component before renormalising
   std::uint64_t seed = 1;
   bool table = false;
   double table_z = 0.0;
   bool supervisor = true;
   ExplorationSupervisorConfig supervisor_config{};
   ContactSetConfig contacts{};
-  std::size_t trace_every = 0;                    // record RCP positions every n steps (0: never)
+  std::size_t trace_every = 0;  // record RCP positions every n steps (0: never)
 };
 
 struct KinematicExplorerStats {
   std::uint64_t steps = 0;
-  std::uint64_t contact_samples = 0;              // RCP-object touches reported to the field
+  std::uint64_t contact_samples = 0;  // RCP-object touches reported to the field
   std::uint64_t explore_commands = 0;
   std::uint64_t small_reconfigurations = 0;
   std::uint64_t large_reconfigurations = 0;

@@ -56,11 +56,14 @@ class PointGrid {
 
  private:
   Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
-    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell_)),
+                           static_cast<int>(std::floor(p.y() / cell_)),
                            static_cast<int>(std::floor(p.z() / cell_)));
   }
   static std::int64_t pack(const Eigen::Vector3i& c) {
-    const auto u = [](int v) { return static_cast<std::int64_t>(static_cast<std::uint32_t>(v + (1 << 20)) & 0x1FFFFF); };
+    const auto u = [](int v) {
+      return static_cast<std::int64_t>(static_cast<std::uint32_t>(v + (1 << 20)) & 0x1FFFFF);
+    };
     return (u(c.x()) << 42) | (u(c.y()) << 21) | u(c.z());
   }
   std::int64_t key(const Eigen::Vector3d& p) const { return pack(cell_of(p)); }

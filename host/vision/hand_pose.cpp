@@ -22,8 +22,10 @@ Constellation object_constellation(const std::vector<Eigen::Vector3d>& offsets, 
   Constellation c;
   if (offsets.size() > 3) return c;
   const char* names[3] = {"orange", "magenta", "violet"};
-  const MarkerDetectorConfig det[3] = {orange_marker_config(), magenta_marker_config(), violet_marker_config()};
-  for (std::size_t i = 0; i < offsets.size(); ++i) c.markers.push_back({names[i], offsets[i], radius_m, det[i]});
+  const MarkerDetectorConfig det[3] = {orange_marker_config(), magenta_marker_config(),
+                                       violet_marker_config()};
+  for (std::size_t i = 0; i < offsets.size(); ++i)
+    c.markers.push_back({names[i], offsets[i], radius_m, det[i]});
   return c;
 }
 

@@ -3,11 +3,12 @@
 // or the grasp object).
 //
 // Constellation: coloured balls fixed to a body at known offsets in its frame (the flange, DH frame 6, for
-// the wrist; the object frame for object_constellation()); each has its own colour detector. default_constellation() matches what the simulated camera draws (sim/devices/stereo_camera.hpp:
-// the plant's red ball at (0.028, -0.106, 0.02) plus default_flange_markers()); tests pin the two together.
-// fit_rigid(): least-squares rigid transform (Kabsch / Umeyama without scale, Eigen SVD) with
-// measured_i ~= T * model_i; needs >= 3 non-collinear points.
-// Units: m. Ownership: value types. Not real-time (std::vector, std::string).
+// the wrist; the object frame for object_constellation()); each has its own colour detector.
+// default_constellation() matches what the simulated camera draws (sim/devices/stereo_camera.hpp: the plant's
+// red ball at (0.028, -0.106, 0.02) plus default_flange_markers()); tests pin the two together. fit_rigid():
+// least-squares rigid transform (Kabsch / Umeyama without scale, Eigen SVD) with measured_i ~= T * model_i;
+// needs >= 3 non-collinear points. Units: m. Ownership: value types. Not real-time (std::vector,
+// std::string).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -19,7 +20,7 @@
 namespace gk::host {
 
 struct ConstellationMarker {
-  std::string name;                                              // "red", "green" ...
+  std::string name;                                    // "red", "green" ...
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  // ball centre in the body frame (flange / object)
   double radius_m = 0.015;
   MarkerDetectorConfig detector;

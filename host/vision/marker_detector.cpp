@@ -21,21 +21,36 @@ MarkerDetectorConfig hue_band(int hue_min, int hue_max, int dominant_channels) {
 
 }  // namespace
 
-MarkerDetectorConfig red_marker_config() { return MarkerDetectorConfig{}; }
+MarkerDetectorConfig red_marker_config() {
+  return MarkerDetectorConfig{};
+}
 
-MarkerDetectorConfig green_marker_config() { return hue_band(45, 75, 2); }
-MarkerDetectorConfig blue_marker_config() { return hue_band(108, 130, 1); }
-MarkerDetectorConfig yellow_marker_config() { return hue_band(22, 36, 6); }
-MarkerDetectorConfig orange_marker_config() { return hue_band(11, 19, 4); }
-MarkerDetectorConfig magenta_marker_config() { return hue_band(144, 162, 5); }
-MarkerDetectorConfig violet_marker_config() { return hue_band(131, 141, 1); }
+MarkerDetectorConfig green_marker_config() {
+  return hue_band(45, 75, 2);
+}
+MarkerDetectorConfig blue_marker_config() {
+  return hue_band(108, 130, 1);
+}
+MarkerDetectorConfig yellow_marker_config() {
+  return hue_band(22, 36, 6);
+}
+MarkerDetectorConfig orange_marker_config() {
+  return hue_band(11, 19, 4);
+}
+MarkerDetectorConfig magenta_marker_config() {
+  return hue_band(144, 162, 5);
+}
+MarkerDetectorConfig violet_marker_config() {
+  return hue_band(131, 141, 1);
+}
 
 namespace {
 
 cv::Mat mask_from_hsv(const cv::Mat& hsv, const MarkerDetectorConfig& c) {
   cv::Mat mask;
   if (c.hue_min <= c.hue_max) {
-    cv::inRange(hsv, cv::Scalar(c.hue_min, c.saturation_min, c.value_min), cv::Scalar(c.hue_max, 255, 255), mask);
+    cv::inRange(hsv, cv::Scalar(c.hue_min, c.saturation_min, c.value_min), cv::Scalar(c.hue_max, 255, 255),
+                mask);
   } else {
     cv::Mat low, high;
     cv::inRange(hsv, cv::Scalar(0, c.saturation_min, c.value_min), cv::Scalar(c.hue_max, 255, 255), low);
@@ -43,7 +58,8 @@ cv::Mat mask_from_hsv(const cv::Mat& hsv, const MarkerDetectorConfig& c) {
     cv::bitwise_or(low, high, mask);
   }
   if (c.open_kernel_px > 1) {
-    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(c.open_kernel_px, c.open_kernel_px));
+    const cv::Mat k =
+        cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(c.open_kernel_px, c.open_kernel_px));
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k);
   }
   return mask;
@@ -72,8 +88,9 @@ double refine_pass(const cv::Mat& bgr, const MarkerDetectorConfig& c, double r0,
   const double band = c.refine_band_px;
   const cv::Point2d c0 = d->centre_px;
   const int r = static_cast<int>(std::ceil(r0 + band)) + 1;
-  const cv::Rect roi = cv::Rect(static_cast<int>(c0.x) - r, static_cast<int>(c0.y) - r, 2 * r + 1, 2 * r + 1) &
-                       cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect roi =
+      cv::Rect(static_cast<int>(c0.x) - r, static_cast<int>(c0.y) - r, 2 * r + 1, 2 * r + 1) &
+      cv::Rect(0, 0, bgr.cols, bgr.rows);
   double sw = 0.0, sx = 0.0, sy = 0.0;
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
@@ -126,8 +143,8 @@ cv::Mat colour_mask(const cv::Mat& bgr, const MarkerDetectorConfig& c) {
   return mask_from_hsv(hsv, c);
 }
 
-std::vector<MarkerDetection> detect_blobs_hsv(const cv::Mat& bgr, const cv::Mat& hsv, const MarkerDetectorConfig& c,
-                                              int max_blobs) {
+std::vector<MarkerDetection> detect_blobs_hsv(const cv::Mat& bgr, const cv::Mat& hsv,
+                                              const MarkerDetectorConfig& c, int max_blobs) {
   std::vector<MarkerDetection> out;
   if (bgr.empty() || bgr.type() != CV_8UC3 || hsv.size() != bgr.size()) return out;
   const cv::Mat mask = mask_from_hsv(hsv, c);
@@ -143,11 +160,13 @@ std::vector<MarkerDetection> detect_blobs_hsv(const cv::Mat& bgr, const cv::Mat&
     cv::Point2f circle_centre;
     float circle_radius = 0.0f;
     cv::minEnclosingCircle(contour, circle_centre, circle_radius);
-    const double fill = area / (CV_PI * static_cast<double>(circle_radius) * static_cast<double>(circle_radius));
+    const double fill =
+        area / (CV_PI * static_cast<double>(circle_radius) * static_cast<double>(circle_radius));
     if (fill < c.min_circle_fill) continue;
     // Cut by the image border: the centroid is biased inwards.
     const cv::Rect box = cv::boundingRect(contour);
-    if (c.reject_at_border && (box.x <= 0 || box.y <= 0 || box.x + box.width >= bgr.cols || box.y + box.height >= bgr.rows)) {
+    if (c.reject_at_border &&
+        (box.x <= 0 || box.y <= 0 || box.x + box.width >= bgr.cols || box.y + box.height >= bgr.rows)) {
       continue;
     }
     const cv::Moments m = cv::moments(contour);
@@ -162,7 +181,8 @@ std::vector<MarkerDetection> detect_blobs_hsv(const cv::Mat& bgr, const cv::Mat&
   }
   std::stable_sort(out.begin(), out.end(),
                    [](const MarkerDetection& a, const MarkerDetection& b) { return a.area_px > b.area_px; });
-  if (max_blobs >= 0 && out.size() > static_cast<std::size_t>(max_blobs)) out.resize(static_cast<std::size_t>(max_blobs));
+  if (max_blobs >= 0 && out.size() > static_cast<std::size_t>(max_blobs))
+    out.resize(static_cast<std::size_t>(max_blobs));
   for (MarkerDetection& d : out) {
     d.candidates = static_cast<int>(contours.size());
     refine(bgr, c, &d);

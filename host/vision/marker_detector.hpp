@@ -1,11 +1,11 @@
 #pragma once
 // Coloured-ball marker detection in one BGR image: HSV colour segmentation (a hue range that may wrap around
 // 0, as red does), a small morphological opening, external contours, and rejection of implausible blobs by
-// area, circularity (4 pi A / P^2), fill of the minimum enclosing circle and contact with the image border. A blob's centre comes from its
-// contour moments, refined by the centroid of a soft colour-dominance map (dominant channels minus the
-// others) inside the enclosing circle (sub-pixel). detect_marker() returns the largest passing blob;
-// detect_blobs() every passing blob, largest first (for stereo association).
-// Not real-time (OpenCV allocates). Call rate: per camera frame (30 Hz).
+// area, circularity (4 pi A / P^2), fill of the minimum enclosing circle and contact with the image border. A
+// blob's centre comes from its contour moments, refined by the centroid of a soft colour-dominance map
+// (dominant channels minus the others) inside the enclosing circle (sub-pixel). detect_marker() returns the
+// largest passing blob; detect_blobs() every passing blob, largest first (for stereo association). Not
+// real-time (OpenCV allocates). Call rate: per camera frame (30 Hz).
 
 #include <vector>
 
@@ -23,7 +23,7 @@ struct MarkerDetectorConfig {
   int dominant_channels = 4;
   int saturation_min = 100;
   int value_min = 60;
-  int open_kernel_px = 3;    // 0 or 1: no opening
+  int open_kernel_px = 3;  // 0 or 1: no opening
   double min_area_px = 20.0;
   double max_area_px = 200000.0;
   double min_circularity = 0.70;
@@ -46,19 +46,23 @@ MarkerDetectorConfig red_marker_config();
 MarkerDetectorConfig green_marker_config();
 MarkerDetectorConfig blue_marker_config();
 MarkerDetectorConfig yellow_marker_config();
-// Object-marker colours (sim object_marker_colours()): orange H 11..19, magenta H 144..162, violet H 131..141.
+// Object-marker colours (sim object_marker_colours()): orange H 11..19, magenta H 144..162, violet H
+// 131..141.
 MarkerDetectorConfig orange_marker_config();
 MarkerDetectorConfig magenta_marker_config();
 MarkerDetectorConfig violet_marker_config();
 
 // The colour mask (CV_8U, 255 = in range) used by detect_marker.
 cv::Mat colour_mask(const cv::Mat& bgr, const MarkerDetectorConfig& config);
-inline cv::Mat red_mask(const cv::Mat& bgr, const MarkerDetectorConfig& config) { return colour_mask(bgr, config); }
+inline cv::Mat red_mask(const cv::Mat& bgr, const MarkerDetectorConfig& config) {
+  return colour_mask(bgr, config);
+}
 MarkerDetection detect_marker(const cv::Mat& bgr, const MarkerDetectorConfig& config = {});
 // Every blob that passes the checks, largest first, at most max_blobs; candidates in each = blobs seen.
-std::vector<MarkerDetection> detect_blobs(const cv::Mat& bgr, const MarkerDetectorConfig& config, int max_blobs = 4);
+std::vector<MarkerDetection> detect_blobs(const cv::Mat& bgr, const MarkerDetectorConfig& config,
+                                          int max_blobs = 4);
 // detect_blobs() on a precomputed HSV image (saves the conversion when several colours are searched).
-std::vector<MarkerDetection> detect_blobs_hsv(const cv::Mat& bgr, const cv::Mat& hsv, const MarkerDetectorConfig& config,
-                                              int max_blobs = 4);
+std::vector<MarkerDetection> detect_blobs_hsv(const cv::Mat& bgr, const cv::Mat& hsv,
+                                              const MarkerDetectorConfig& config, int max_blobs = 4);
 
 }  // namespace gk::host

@@ -50,7 +50,8 @@ PinholeIntrinsics intrinsics(const json& j, const std::string& path) {
       throw ParseError{path + "distortion: must be an array of 4 or 5 numbers (k1 k2 p1 p2 [k3])"};
     }
     for (std::size_t i = 0; i < d.size(); ++i) {
-      if (!d[i].is_number()) throw ParseError{path + "distortion[" + std::to_string(i) + "]: must be a number"};
+      if (!d[i].is_number())
+        throw ParseError{path + "distortion[" + std::to_string(i) + "]: must be a number"};
       k.distortion[i] = d[i].get<double>();
     }
   }
@@ -68,7 +69,8 @@ RigidTransform transform(const json& j, const std::string& path) {
     }
     for (std::size_t c = 0; c < 3; ++c) {
       if (!r[i][c].is_number()) {
-        throw ParseError{path + "rotation[" + std::to_string(i) + "][" + std::to_string(c) + "]: must be a number"};
+        throw ParseError{path + "rotation[" + std::to_string(i) + "][" + std::to_string(c) +
+                         "]: must be a number"};
       }
       t.rotation(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = r[i][c].get<double>();
     }
@@ -77,7 +79,8 @@ RigidTransform transform(const json& j, const std::string& path) {
   const json& p = j.at("translation_m");
   if (!p.is_array() || p.size() != 3) throw ParseError{path + "translation_m: must be an array of 3 numbers"};
   for (std::size_t i = 0; i < 3; ++i) {
-    if (!p[i].is_number()) throw ParseError{path + "translation_m[" + std::to_string(i) + "]: must be a number"};
+    if (!p[i].is_number())
+      throw ParseError{path + "translation_m[" + std::to_string(i) + "]: must be a number"};
     t.translation_m(static_cast<Eigen::Index>(i)) = p[i].get<double>();
   }
   return t;
@@ -100,7 +103,8 @@ std::string check_intrinsics(const PinholeIntrinsics& k, const std::string& p) {
 std::string check_transform(const RigidTransform& t, const std::string& p) {
   if (!t.rotation.allFinite()) return p + "rotation: must be finite";
   if (!t.translation_m.allFinite()) return p + "translation_m: must be finite";
-  const double ortho = (t.rotation * t.rotation.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double ortho =
+      (t.rotation * t.rotation.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (ortho > 1e-6) return p + "rotation: must be orthonormal (R R^T = I within 1e-6)";
   if (std::abs(t.rotation.determinant() - 1.0) > 1e-6) return p + "rotation: must have determinant +1";
   return "";
@@ -162,7 +166,8 @@ CalibrationLoad parse_stereo_calibration(const std::string& json_text) {
     c.left = intrinsics(object(j, "left", ""), "left.");
     c.right = intrinsics(object(j, "right", ""), "right.");
     c.right_from_left = transform(object(j, "right_from_left", ""), "right_from_left.");
-    if (j.contains("base_from_left")) c.base_from_left = transform(object(j, "base_from_left", ""), "base_from_left.");
+    if (j.contains("base_from_left"))
+      c.base_from_left = transform(object(j, "base_from_left", ""), "base_from_left.");
     out.error = validate(c);
     if (out.error.empty()) out.calibration = c;
   } catch (const ParseError& e) {

@@ -25,7 +25,7 @@ struct PinholeIntrinsics {
   int width = 0;
   int height = 0;
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // px
-  std::array<double, 5> distortion{};            // k1 k2 p1 p2 k3 (OpenCV order)
+  std::array<double, 5> distortion{};             // k1 k2 p1 p2 k3 (OpenCV order)
 
   cv::Matx33d camera_matrix() const { return {fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0}; }
   cv::Mat distortion_coeffs() const;  // 1x5 CV_64F
@@ -50,8 +50,8 @@ struct StereoCalibration {
   cv::Matx34d right_projection() const;
 };
 
-// "" when valid, else "<field>: <problem>" (first problem found): sizes > 0, focal lengths > 0, principal point
-// inside the image, finite distortion, rotations orthonormal with det +1 (tol 1e-6), baseline >= 1 cm.
+// "" when valid, else "<field>: <problem>" (first problem found): sizes > 0, focal lengths > 0, principal
+// point inside the image, finite distortion, rotations orthonormal with det +1 (tol 1e-6), baseline >= 1 cm.
 std::string validate(const StereoCalibration& c);
 
 struct CalibrationLoad {

@@ -39,8 +39,9 @@ cv::Point2d project_right(const StereoCalibration& calib, const Eigen::Vector3d&
 namespace {
 
 // DLT triangulation of normalised (undistorted) image points; the reprojection error against the pixels.
-Triangulation triangulate_normalised(const StereoCalibration& calib, const cv::Point2d& nl, const cv::Point2d& nr,
-                                     const cv::Point2d& left_px, const cv::Point2d& right_px) {
+Triangulation triangulate_normalised(const StereoCalibration& calib, const cv::Point2d& nl,
+                                     const cv::Point2d& nr, const cv::Point2d& left_px,
+                                     const cv::Point2d& right_px) {
   Triangulation t;
   cv::Matx34d pl = cv::Matx34d::eye();
   cv::Matx34d pr;
@@ -67,12 +68,14 @@ Triangulation triangulate_normalised(const StereoCalibration& calib, const cv::P
 
 }  // namespace
 
-cv::Point2d sphere_centre_normalised(const cv::Point2d& silhouette_centre, double radius_m, double distance_m) {
+cv::Point2d sphere_centre_normalised(const cv::Point2d& silhouette_centre, double radius_m,
+                                     double distance_m) {
   const double rho = std::hypot(silhouette_centre.x, silhouette_centre.y);
   if (rho < 1e-12 || !(distance_m > radius_m) || radius_m <= 0.0) return silhouette_centre;
   const double alpha = std::asin(radius_m / distance_m);
   // The silhouette is the section of the cone of half-angle alpha around the centre ray (angle theta off
-  // the axis): its centre is at (tan(theta + alpha) + tan(theta - alpha)) / 2 from the axis. Newton for theta.
+  // the axis): its centre is at (tan(theta + alpha) + tan(theta - alpha)) / 2 from the axis. Newton for
+  // theta.
   double theta = std::atan(rho);
   for (int i = 0; i < 4; ++i) {
     const double a = theta + alpha, b = theta - alpha;
@@ -84,7 +87,8 @@ cv::Point2d sphere_centre_normalised(const cv::Point2d& silhouette_centre, doubl
   return {silhouette_centre.x * scale, silhouette_centre.y * scale};
 }
 
-Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& left_px, const cv::Point2d& right_px) {
+Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& left_px,
+                          const cv::Point2d& right_px) {
   return triangulate_normalised(calib, undistort_normalised(calib.left, left_px),
                                 undistort_normalised(calib.right, right_px), left_px, right_px);
 }
@@ -97,8 +101,9 @@ Triangulation triangulate_sphere(const StereoCalibration& calib, const cv::Point
   for (int i = 0; i < 2 && t.valid && radius_m > 0.0; ++i) {
     const double dl = t.point_left_m.norm();
     const double dr = calib.right_from_left.apply(t.point_left_m).norm();
-    const Triangulation c = triangulate_normalised(calib, sphere_centre_normalised(nl, radius_m, dl),
-                                                   sphere_centre_normalised(nr, radius_m, dr), left_px, right_px);
+    const Triangulation c =
+        triangulate_normalised(calib, sphere_centre_normalised(nl, radius_m, dl),
+                               sphere_centre_normalised(nr, radius_m, dr), left_px, right_px);
     if (!c.valid) break;
     t = c;
   }

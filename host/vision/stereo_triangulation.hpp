@@ -21,7 +21,8 @@ struct Triangulation {
   double reprojection_error_px = 0.0;
 };
 
-Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& left_px, const cv::Point2d& right_px);
+Triangulation triangulate(const StereoCalibration& calib, const cv::Point2d& left_px,
+                          const cv::Point2d& right_px);
 
 // The same for a ball of known radius whose silhouette centres (area centroids) were measured: under
 // perspective a sphere's silhouette is an ellipse whose centre lies further from the principal point than
@@ -33,7 +34,8 @@ Triangulation triangulate_sphere(const StereoCalibration& calib, const cv::Point
                                  const cv::Point2d& right_px, double radius_m);
 // A sphere's centre direction (normalised image coordinates, z = 1) from its silhouette centre, radius and
 // the distance of its centre from the camera (m). Unchanged on the optical axis or for radius <= 0.
-cv::Point2d sphere_centre_normalised(const cv::Point2d& silhouette_centre, double radius_m, double distance_m);
+cv::Point2d sphere_centre_normalised(const cv::Point2d& silhouette_centre, double radius_m,
+                                     double distance_m);
 
 // Projects a left-camera-frame point into the left/right image (with distortion).
 cv::Point2d project_left(const StereoCalibration& calib, const Eigen::Vector3d& p_left_m);

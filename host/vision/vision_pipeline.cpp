@@ -13,12 +13,18 @@ namespace gk::host {
 
 const char* to_string(FrameFailure f) {
   switch (f) {
-    case FrameFailure::kNone: return "none";
-    case FrameFailure::kMissingImage: return "missing-image";
-    case FrameFailure::kCorruptImage: return "corrupt-image";
-    case FrameFailure::kMarkerNotFound: return "marker-not-found";
-    case FrameFailure::kImplausibleTriangulation: return "implausible-triangulation";
-    case FrameFailure::kObjectNotFound: return "object-not-found";
+    case FrameFailure::kNone:
+      return "none";
+    case FrameFailure::kMissingImage:
+      return "missing-image";
+    case FrameFailure::kCorruptImage:
+      return "corrupt-image";
+    case FrameFailure::kMarkerNotFound:
+      return "marker-not-found";
+    case FrameFailure::kImplausibleTriangulation:
+      return "implausible-triangulation";
+    case FrameFailure::kObjectNotFound:
+      return "object-not-found";
   }
   return "?";
 }
@@ -26,7 +32,8 @@ const char* to_string(FrameFailure f) {
 std::string check_pipeline_calibration(const StereoCalibration& c, const VisionPipelineConfig& config) {
   if (std::string e = validate(c); !e.empty()) return e;
   if (c.right.width != c.left.width) return "right.width: must equal left.width (one image size per pair)";
-  if (c.right.height != c.left.height) return "right.height: must equal left.height (one image size per pair)";
+  if (c.right.height != c.left.height)
+    return "right.height: must equal left.height (one image size per pair)";
   if (config.min_markers < 3) return "min_markers: must be >= 3 (an orientation needs three points)";
   if (static_cast<int>(config.constellation.markers.size()) < config.min_markers) {
     return "constellation: needs at least min_markers markers";
@@ -76,7 +83,8 @@ VisionFrameResult VisionPipeline::process(const cv::Mat& left, const cv::Mat& ri
     const cv::Mat& m = side == 0 ? left : right;
     const PinholeIntrinsics& k = side == 0 ? calib_.left : calib_.right;
     const char* name = side == 0 ? "left" : "right";
-    if (m.type() != CV_8UC3) return fail(r, FrameFailure::kCorruptImage, std::string(name) + " image is not 8-bit BGR");
+    if (m.type() != CV_8UC3)
+      return fail(r, FrameFailure::kCorruptImage, std::string(name) + " image is not 8-bit BGR");
     if (m.cols != k.width || m.rows != k.height) {
       return fail(r, FrameFailure::kCorruptImage,
                   std::string(name) + " image " + size_text(m) + " does not match the calibration " +
@@ -90,7 +98,8 @@ VisionFrameResult VisionPipeline::process(const cv::Mat& left, const cv::Mat& ri
   base_from_left.linear() = calib_.base_from_left.rotation;
   base_from_left.translation() = calib_.base_from_left.translation_m;
 
-  const ConstellationFit hand = fit_constellation(config_.constellation, left, right, hsv_l, hsv_r, &r.markers);
+  const ConstellationFit hand =
+      fit_constellation(config_.constellation, left, right, hsv_l, hsv_r, &r.markers);
   if (hand.failure != FrameFailure::kNone) return fail(r, hand.failure, hand.detail);
   r.fit_rms_m = hand.fit.rms_m;
   r.markers_used = hand.used;
@@ -99,9 +108,11 @@ VisionFrameResult VisionPipeline::process(const cv::Mat& left, const cv::Mat& ri
   r.hand_quality = hand.quality;
   r.quality = hand.quality;
   if (!config_.object.markers.empty()) {
-    const ConstellationFit obj = fit_constellation(config_.object, left, right, hsv_l, hsv_r, &r.object_markers);
+    const ConstellationFit obj =
+        fit_constellation(config_.object, left, right, hsv_l, hsv_r, &r.object_markers);
     r.object_fit_rms_m = obj.fit.rms_m;
-    if (obj.failure != FrameFailure::kNone) return fail(r, FrameFailure::kObjectNotFound, "object: " + obj.detail);
+    if (obj.failure != FrameFailure::kNone)
+      return fail(r, FrameFailure::kObjectNotFound, "object: " + obj.detail);
     r.object_measured = true;
     r.object_markers_used = obj.used;
     r.left_from_object = obj.fit.measured_from_model;
@@ -114,10 +125,9 @@ VisionFrameResult VisionPipeline::process(const cv::Mat& left, const cv::Mat& ri
   return r;
 }
 
-VisionPipeline::ConstellationFit VisionPipeline::fit_constellation(const Constellation& c, const cv::Mat& left,
-                                                                   const cv::Mat& right, const cv::Mat& hsv_l,
-                                                                   const cv::Mat& hsv_r,
-                                                                   std::vector<MarkerObservation>* obs) const {
+VisionPipeline::ConstellationFit VisionPipeline::fit_constellation(
+    const Constellation& c, const cv::Mat& left, const cv::Mat& right, const cv::Mat& hsv_l,
+    const cv::Mat& hsv_r, std::vector<MarkerObservation>* obs) const {
   ConstellationFit out;
   auto failed = [&](FrameFailure f, std::string detail) {
     out.failure = f;
@@ -205,7 +215,8 @@ VisionPipeline::ConstellationFit VisionPipeline::fit_constellation(const Constel
     (*obs)[i].used = true;
   }
   out.fit = fit_rigid(model, measured);
-  if (!out.fit.valid) return failed(FrameFailure::kImplausibleTriangulation, "constellation fit failed (degenerate)");
+  if (!out.fit.valid)
+    return failed(FrameFailure::kImplausibleTriangulation, "constellation fit failed (degenerate)");
   if (out.fit.rms_m > config_.max_fit_rms_m) {
     char b[128];
     std::snprintf(b, sizeof b, "constellation fit rms %.1f mm above %.1f mm", 1e3 * out.fit.rms_m,
@@ -239,8 +250,8 @@ Eigen::Isometry3d from_hal_pose(const hal::Pose& p) {
   return t;
 }
 
-std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result, TimeNs capture_time_fw_ns,
-                                                     const hal::Pose& target) {
+std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result,
+                                                     TimeNs capture_time_fw_ns, const hal::Pose& target) {
   if (!result.ok) return std::nullopt;
   hal::VisionMeasurement m;
   m.capture_time_ns = capture_time_fw_ns;
@@ -250,10 +261,12 @@ std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& re
   return m;
 }
 
-std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result, TimeNs capture_time_fw_ns,
+std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result,
+                                                     TimeNs capture_time_fw_ns,
                                                      const Eigen::Isometry3d& object_from_target) {
   if (!result.ok || !result.object_measured) return std::nullopt;
-  return to_measurement(result, capture_time_fw_ns, to_hal_pose(result.base_from_object * object_from_target));
+  return to_measurement(result, capture_time_fw_ns,
+                        to_hal_pose(result.base_from_object * object_from_target));
 }
 
 cv::Mat draw_detections(const cv::Mat& bgr, const VisionFrameResult& result, const StereoCalibration& calib,
@@ -269,8 +282,8 @@ cv::Mat draw_detections(const cv::Mat& bgr, const VisionFrameResult& result, con
       const cv::Scalar colour = o.used ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0);
       cv::circle(out, cv::Point(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y))),
                  static_cast<int>(std::lround(rad + 3.0)), colour, 1, cv::LINE_AA);
-      cv::drawMarker(out, cv::Point(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y))), colour,
-                     cv::MARKER_CROSS, 8, 1);
+      cv::drawMarker(out, cv::Point(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y))),
+                     colour, cv::MARKER_CROSS, 8, 1);
       cv::putText(out, o.name, cv::Point(static_cast<int>(c.x + rad + 5), static_cast<int>(c.y + 4)),
                   cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv::LINE_AA);
     }
@@ -283,16 +296,18 @@ cv::Mat draw_detections(const cv::Mat& bgr, const VisionFrameResult& result, con
     };
     const cv::Point o = proj(Eigen::Vector3d::Zero());
     const cv::Scalar axis_colour[3] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 255, 0), cv::Scalar(255, 0, 0)};
-    for (int a = 0; a < 3; ++a) cv::line(out, o, proj(0.06 * Eigen::Vector3d::Unit(a)), axis_colour[a], 2, cv::LINE_AA);
+    for (int a = 0; a < 3; ++a)
+      cv::line(out, o, proj(0.06 * Eigen::Vector3d::Unit(a)), axis_colour[a], 2, cv::LINE_AA);
   }
   char line[160];
   if (result.ok) {
-    std::snprintf(line, sizeof line, "hand pose: %d markers, fit rms %.2f mm, quality %.2f", result.markers_used,
-                  1e3 * result.fit_rms_m, result.quality);
+    std::snprintf(line, sizeof line, "hand pose: %d markers, fit rms %.2f mm, quality %.2f",
+                  result.markers_used, 1e3 * result.fit_rms_m, result.quality);
   } else {
     std::snprintf(line, sizeof line, "no measurement: %s", to_string(result.failure));
   }
-  cv::putText(out, line, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::putText(out, line, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
   return out;
 }
 

@@ -63,7 +63,8 @@ enum class FrameFailure : std::uint8_t {
   kObjectNotFound,
 };
 inline constexpr int kFrameFailureCount = 6;
-// "none", "missing-image", "corrupt-image", "marker-not-found", "implausible-triangulation", "object-not-found"
+// "none", "missing-image", "corrupt-image", "marker-not-found", "implausible-triangulation",
+// "object-not-found"
 const char* to_string(FrameFailure f);
 
 struct MarkerObservation {
@@ -100,7 +101,7 @@ struct VisionFrameResult {
 
 struct VisionCounters {
   std::uint64_t frames = 0;
-  std::uint64_t measurements = 0;  // frames with ok
+  std::uint64_t measurements = 0;                            // frames with ok
   std::array<std::uint64_t, kFrameFailureCount> failures{};  // indexed by FrameFailure
   std::uint64_t failed(FrameFailure f) const { return failures[static_cast<std::size_t>(f)]; }
 };
@@ -138,7 +139,8 @@ class VisionPipeline {
 };
 
 // "" when the pipeline accepts the calibration, else "field: problem".
-std::string check_pipeline_calibration(const StereoCalibration& calibration, const VisionPipelineConfig& config = {});
+std::string check_pipeline_calibration(const StereoCalibration& calibration,
+                                       const VisionPipelineConfig& config = {});
 
 // A hal::Pose from an isometry (unit quaternion, w >= 0).
 hal::Pose to_hal_pose(const Eigen::Isometry3d& t);
@@ -146,17 +148,18 @@ Eigen::Isometry3d from_hal_pose(const hal::Pose& p);
 
 // The host-link message for an ok frame: hand = result.base_from_hand, the given target (base frame),
 // capture time on the firmware clock. Empty for a failed frame.
-std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result, TimeNs capture_time_fw_ns,
-                                                     const hal::Pose& target);
+std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result,
+                                                     TimeNs capture_time_fw_ns, const hal::Pose& target);
 // Same, with the target from the measured object pose: target = base_from_object * object_from_target
 // (object_from_target: the grasp pose in the object frame, from the host's plan). Empty when the frame
 // failed or has no object pose.
-std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result, TimeNs capture_time_fw_ns,
+std::optional<hal::VisionMeasurement> to_measurement(const VisionFrameResult& result,
+                                                     TimeNs capture_time_fw_ns,
                                                      const Eigen::Isometry3d& object_from_target);
 
 // Draws the detections on a copy of `bgr` (circles and names of the markers seen in that image; the
 // projected flange axes when the fit is ok). left: which image of the pair `bgr` is.
-cv::Mat draw_detections(const cv::Mat& bgr, const VisionFrameResult& result, const StereoCalibration& calibration,
-                        bool left = true);
+cv::Mat draw_detections(const cv::Mat& bgr, const VisionFrameResult& result,
+                        const StereoCalibration& calibration, bool left = true);
 
 }  // namespace gk::host

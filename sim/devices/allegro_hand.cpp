@@ -92,8 +92,8 @@ void AllegroHand::handle(const hal::CanFrame& f, TimeNs now) {
       const std::uint8_t finger = static_cast<std::uint8_t>(command - al::cmd::kSetTorque1);
       const al::TorqueScaling scaling{config_.torque_scale, config_.pwm_limit};
       for (std::size_t j = 0; j < 4; ++j) {
-        const std::int16_t clamped = std::clamp<std::int16_t>((*pwm)[j], static_cast<std::int16_t>(-config_.pwm_limit),
-                                                              config_.pwm_limit);
+        const std::int16_t clamped = std::clamp<std::int16_t>(
+            (*pwm)[j], static_cast<std::int16_t>(-config_.pwm_limit), config_.pwm_limit);
         torque_[finger * 4u + j] = al::pwm_to_torque(clamped, scaling);
       }
       last_torque_ = now;
@@ -101,9 +101,15 @@ void AllegroHand::handle(const hal::CanFrame& f, TimeNs now) {
       if (!servo_on_) counters_.rx_unexpected.inc();  // accepted, but without effect while the servo is off
       return;
     }
-    case al::Kind::kHandInfoRequest: send_info(); return;
-    case al::Kind::kSerialRequest: send(al::encode_serial(config_.serial, config_.device)); return;
-    case al::Kind::kPositionRequest: send_positions(static_cast<std::uint8_t>(command - al::cmd::kFingerPose1)); return;
+    case al::Kind::kHandInfoRequest:
+      send_info();
+      return;
+    case al::Kind::kSerialRequest:
+      send(al::encode_serial(config_.serial, config_.device));
+      return;
+    case al::Kind::kPositionRequest:
+      send_positions(static_cast<std::uint8_t>(command - al::cmd::kFingerPose1));
+      return;
     case al::Kind::kTemperatureRequest:
       send_temperatures(static_cast<std::uint8_t>(command - al::cmd::kTemperature1));
       return;
@@ -131,7 +137,8 @@ void AllegroHand::send_positions(std::uint8_t finger) {
   p.device = config_.device;
   p.finger = finger;
   for (std::size_t j = 0; j < 4; ++j) {
-    p.rad[j] = plant_.hand_joint_position(static_cast<int>(finger * 4u + j)) + noise_.gaussian(config_.position_noise_rad);
+    p.rad[j] = plant_.hand_joint_position(static_cast<int>(finger * 4u + j)) +
+               noise_.gaussian(config_.position_noise_rad);
   }
   const Expected<hal::CanFrame> f = al::encode_positions(p);
   if (f) send(*f);
@@ -190,7 +197,8 @@ void AllegroHand::step(const Tick& tick) {
   if (!powered_) return;
   if (servo_on_ && tick.now_ns - last_torque_ > timeout()) comm_timeout_ = true;
   const bool drive = servo_on_ && !comm_timeout_;
-  for (int i = 0; i < kJoints; ++i) plant_.set_hand_joint_torque(i, drive ? torque_[static_cast<std::size_t>(i)] : 0.0);
+  for (int i = 0; i < kJoints; ++i)
+    plant_.set_hand_joint_torque(i, drive ? torque_[static_cast<std::size_t>(i)] : 0.0);
 }
 
 void AllegroHand::publish(const Tick& tick) {

@@ -15,9 +15,9 @@ constexpr std::array<double, 6> kResolution = {330.0 / 25000, 330.0 / 25000, 990
                                                30.0 / 25000,  30.0 / 25000,  30.0 / 25000};
 // Cross coupling of a real strain-gauge transducer (relative, rows = Fx..Tz, columns = SG0..SG5).
 constexpr double kCoupling[6][6] = {
-    {1.000, 0.031, -0.018, 0.012, -0.025, 0.008},  {-0.022, 1.000, 0.027, -0.015, 0.010, -0.019},
-    {0.014, -0.011, 1.000, 0.021, -0.016, 0.024},  {0.009, 0.017, -0.013, 1.000, 0.028, -0.012},
-    {-0.026, 0.008, 0.019, -0.021, 1.000, 0.015},  {0.011, -0.023, 0.016, 0.013, -0.009, 1.000},
+    {1.000, 0.031, -0.018, 0.012, -0.025, 0.008}, {-0.022, 1.000, 0.027, -0.015, 0.010, -0.019},
+    {0.014, -0.011, 1.000, 0.021, -0.016, 0.024}, {0.009, 0.017, -0.013, 1.000, 0.028, -0.012},
+    {-0.026, 0.008, 0.019, -0.021, 1.000, 0.015}, {0.011, -0.023, 0.016, 0.013, -0.009, 1.000},
 };
 constexpr std::uint32_t kCountsPerUnit = 1000;
 
@@ -41,12 +41,15 @@ AtiFtSensor::AtiFtSensor(hal::CanBus& port, Plant& plant, const AtiFtSensorConfi
   // FT = C (SG - bias) / cpu  =>  SG - bias = C^-1 diag(cpu) FT. Use the float matrix the driver reads.
   Eigen::Matrix<double, 6, 6> c;
   for (int r = 0; r < 6; ++r) {
-    for (int k = 0; k < 6; ++k) c(r, k) = static_cast<double>(calibration_.matrix[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)]);
+    for (int k = 0; k < 6; ++k)
+      c(r, k) =
+          static_cast<double>(calibration_.matrix[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)]);
   }
   Eigen::Matrix<double, 6, 6> g = c.inverse();
   for (int k = 0; k < 6; ++k) g.col(k) *= static_cast<double>(kCountsPerUnit);
   for (int r = 0; r < 6; ++r) {
-    for (int k = 0; k < 6; ++k) gauge_matrix_[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)] = g(r, k);
+    for (int k = 0; k < 6; ++k)
+      gauge_matrix_[static_cast<std::size_t>(r)][static_cast<std::size_t>(k)] = g(r, k);
   }
 }
 
@@ -90,7 +93,9 @@ void AtiFtSensor::send_sample() {
 void AtiFtSensor::handle(const hal::CanFrame& f) {
   const std::uint8_t base = config_.base;
   switch (ft::classify(f, base)) {
-    case ft::Kind::kReadGaugesRequest: send_sample(); return;
+    case ft::Kind::kReadGaugesRequest:
+      send_sample();
+      return;
     case ft::Kind::kReadMatrixRequest: {
       const Expected<std::uint8_t> row = ft::decode_read_matrix(f, base);
       if (!row || *row > 5) break;
@@ -98,7 +103,9 @@ void AtiFtSensor::handle(const hal::CanFrame& f) {
       for (const hal::CanFrame& part : frames.frames) send(part);
       return;
     }
-    case ft::Kind::kSerialRequest: send(ft::encode_serial(config_.serial, base)); return;
+    case ft::Kind::kSerialRequest:
+      send(ft::encode_serial(config_.serial, base));
+      return;
     case ft::Kind::kActiveCalibration: {
       const Expected<std::uint8_t> index = ft::decode_active_calibration(f, base);
       if (!index) break;
@@ -109,10 +116,17 @@ void AtiFtSensor::handle(const hal::CanFrame& f) {
       send(ft::encode_set_active_calibration(0, base));
       return;
     }
-    case ft::Kind::kCountsPerUnitRequest: send(ft::encode_counts_per_unit(calibration_.counts_per_unit, base)); return;
-    case ft::Kind::kUnitCodesRequest: send(ft::encode_unit_codes(calibration_.units, base)); return;
-    case ft::Kind::kReset: return;
-    case ft::Kind::kFirmwareVersionRequest: send(ft::encode_firmware_version(config_.firmware, base)); return;
+    case ft::Kind::kCountsPerUnitRequest:
+      send(ft::encode_counts_per_unit(calibration_.counts_per_unit, base));
+      return;
+    case ft::Kind::kUnitCodesRequest:
+      send(ft::encode_unit_codes(calibration_.units, base));
+      return;
+    case ft::Kind::kReset:
+      return;
+    case ft::Kind::kFirmwareVersionRequest:
+      send(ft::encode_firmware_version(config_.firmware, base));
+      return;
     case ft::Kind::kGauges1:
     case ft::Kind::kGauges2:
     case ft::Kind::kMatrixPart:

@@ -29,10 +29,10 @@ class Plant;
 
 struct AtiFtSensorConfig {
   std::uint8_t base = proto::ati_ft::kDefaultBase;
-  double force_noise_n = 0.0;    // standard deviation per force axis
-  double torque_noise_nm = 0.0;  // standard deviation per torque axis
-  std::array<double, 6> offset{};      // added to the wrench (N, N*m): the unloaded reading
-  std::array<double, 6> gain_error{};  // relative error of the real response per axis
+  double force_noise_n = 0.0;                // standard deviation per force axis
+  double torque_noise_nm = 0.0;              // standard deviation per torque axis
+  std::array<double, 6> offset{};            // added to the wrench (N, N*m): the unloaded reading
+  std::array<double, 6> gain_error{};        // relative error of the real response per axis
   std::array<std::int16_t, 6> gauge_bias{};  // electrical zero of the gauges (counts)
   proto::ati_ft::SerialNumber serial = {'F', 'T', '2', '4', '0', '9', '2', ' '};
   proto::ati_ft::FirmwareVersion firmware{2, 1, 7};

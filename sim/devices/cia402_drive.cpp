@@ -26,9 +26,15 @@ std::int32_t saturate_counts(double counts) {
   return static_cast<std::int32_t>(std::lround(counts));
 }
 
-std::uint32_t as_u32(std::int32_t v) { return static_cast<std::uint32_t>(v); }
-std::int32_t as_i32(std::uint32_t v) { return static_cast<std::int32_t>(v); }
-std::int16_t as_i16(std::uint32_t v) { return static_cast<std::int16_t>(static_cast<std::uint16_t>(v)); }
+std::uint32_t as_u32(std::int32_t v) {
+  return static_cast<std::uint32_t>(v);
+}
+std::int32_t as_i32(std::uint32_t v) {
+  return static_cast<std::int32_t>(v);
+}
+std::int16_t as_i16(std::uint32_t v) {
+  return static_cast<std::int16_t>(static_cast<std::uint16_t>(v));
+}
 
 }  // namespace
 
@@ -49,18 +55,39 @@ void Cia402Drive::build_dictionary() {
   const auto invalid = co::sdo_abort::kInvalidValue;
 
   od_.add(D{co::object::kDeviceType, 0, 4, OdAccess::kConst, config_.device_type, comm, {}, {}});
-  od_.add(D{co::object::kErrorRegister, 0, 1, OdAccess::kReadOnly, 0, comm, [this] { return error_register_; }, {}});
-  od_.add(D{co::object::kCobIdSync, 0, 4, OdAccess::kReadWrite, 0x80, comm, {},
-            [](std::uint32_t v) { return v == 0x80 ? 0u : invalid; }});
+  od_.add(D{co::object::kErrorRegister,
+            0,
+            1,
+            OdAccess::kReadOnly,
+            0,
+            comm,
+            [this] { return error_register_; },
+            {}});
+  od_.add(D{co::object::kCobIdSync, 0, 4, OdAccess::kReadWrite, 0x80, comm, {}, [](std::uint32_t v) {
+              return v == 0x80 ? 0u : invalid;
+            }});
   od_.add(D{co::object::kCommunicationCyclePeriod, 0, 4, OdAccess::kReadWrite, 0, comm, {}, {}});
-  od_.add(D{co::object::kCobIdEmcy, 0, 4, OdAccess::kReadOnly, co::cob_id(co::Function::kEmcy, n), comm, {}, {}});
-  od_.add(D{co::object::kProducerHeartbeatTime, 0, 2, OdAccess::kReadWrite, config_.heartbeat_ms, comm, {},
+  od_.add(
+      D{co::object::kCobIdEmcy, 0, 4, OdAccess::kReadOnly, co::cob_id(co::Function::kEmcy, n), comm, {}, {}});
+  od_.add(D{co::object::kProducerHeartbeatTime,
+            0,
+            2,
+            OdAccess::kReadWrite,
+            config_.heartbeat_ms,
+            comm,
+            {},
             [this](std::uint32_t v) {
               next_heartbeat_ = now_ + ms(static_cast<std::int64_t>(v));
               return 0u;
             }});
   od_.add(D{co::object::kConsumerHeartbeatTime, 0, 1, OdAccess::kConst, 1, comm, {}, {}});
-  od_.add(D{co::object::kConsumerHeartbeatTime, 1, 4, OdAccess::kReadWrite, 0, comm, {},
+  od_.add(D{co::object::kConsumerHeartbeatTime,
+            1,
+            4,
+            OdAccess::kReadWrite,
+            0,
+            comm,
+            {},
             [this, invalid](std::uint32_t v) {
               const co::ConsumerHeartbeat c = co::decode_consumer_heartbeat_entry(v);
               if ((v >> 24) != 0 || (c.time_ms != 0 && !co::is_valid_node(c.node))) return invalid;
@@ -81,12 +108,26 @@ void Cia402Drive::build_dictionary() {
   const std::uint32_t rpdo_cob = co::cob_id(co::Function::kRpdo1, n);
   const std::uint32_t tpdo_cob = co::cob_id(co::Function::kTpdo1, n);
   od_.add(D{co::object::kRpdoCommunication, 0, 1, OdAccess::kConst, 2, comm, {}, {}});
-  od_.add(D{co::object::kRpdoCommunication, 1, 4, OdAccess::kReadWrite, rpdo_cob, comm, {}, cob_write(rpdo_cob)});
-  od_.add(D{co::object::kRpdoCommunication, 2, 1, OdAccess::kReadWrite, co::kTransmissionSyncCyclic, comm, {},
+  od_.add(
+      D{co::object::kRpdoCommunication, 1, 4, OdAccess::kReadWrite, rpdo_cob, comm, {}, cob_write(rpdo_cob)});
+  od_.add(D{co::object::kRpdoCommunication,
+            2,
+            1,
+            OdAccess::kReadWrite,
+            co::kTransmissionSyncCyclic,
+            comm,
+            {},
             [invalid](std::uint32_t v) { return (v <= 240 || v >= 254) ? 0u : invalid; }});
   od_.add(D{co::object::kTpdoCommunication, 0, 1, OdAccess::kConst, 5, comm, {}, {}});
-  od_.add(D{co::object::kTpdoCommunication, 1, 4, OdAccess::kReadWrite, tpdo_cob, comm, {}, cob_write(tpdo_cob)});
-  od_.add(D{co::object::kTpdoCommunication, 2, 1, OdAccess::kReadWrite, co::kTransmissionSyncCyclic, comm, {},
+  od_.add(
+      D{co::object::kTpdoCommunication, 1, 4, OdAccess::kReadWrite, tpdo_cob, comm, {}, cob_write(tpdo_cob)});
+  od_.add(D{co::object::kTpdoCommunication,
+            2,
+            1,
+            OdAccess::kReadWrite,
+            co::kTransmissionSyncCyclic,
+            comm,
+            {},
             [invalid](std::uint32_t v) { return v <= 240 ? 0u : invalid; }});
   od_.add(D{co::object::kTpdoCommunication, 3, 2, OdAccess::kReadWrite, 0, comm, {}, {}});  // inhibit time
   od_.add(D{co::object::kTpdoCommunication, 5, 2, OdAccess::kReadWrite, 0, comm, {}, {}});  // event timer
@@ -96,21 +137,52 @@ void Cia402Drive::build_dictionary() {
   const auto map_count_write = [invalid](std::uint32_t v) { return (v == 0 || v == 2) ? 0u : invalid; };
   const auto map_entry_write = [](std::uint16_t map_index, std::uint32_t fixed) {
     (void)map_index;
-    return [fixed](std::uint32_t v) -> std::uint32_t { return v == fixed ? 0u : co::sdo_abort::kNotMappable; };
+    return
+        [fixed](std::uint32_t v) -> std::uint32_t { return v == fixed ? 0u : co::sdo_abort::kNotMappable; };
   };
   od_.add(D{co::object::kRpdoMapping, 0, 1, OdAccess::kReadWrite, 2, comm, {}, map_count_write});
-  od_.add(D{co::object::kRpdoMapping, 1, 4, OdAccess::kReadWrite, ds::kMapControlword, comm, {},
+  od_.add(D{co::object::kRpdoMapping,
+            1,
+            4,
+            OdAccess::kReadWrite,
+            ds::kMapControlword,
+            comm,
+            {},
             map_entry_write(co::object::kRpdoMapping, ds::kMapControlword)});
-  od_.add(D{co::object::kRpdoMapping, 2, 4, OdAccess::kReadWrite, ds::kMapTargetPosition, comm, {},
+  od_.add(D{co::object::kRpdoMapping,
+            2,
+            4,
+            OdAccess::kReadWrite,
+            ds::kMapTargetPosition,
+            comm,
+            {},
             map_entry_write(co::object::kRpdoMapping, ds::kMapTargetPosition)});
   od_.add(D{co::object::kTpdoMapping, 0, 1, OdAccess::kReadWrite, 2, comm, {}, map_count_write});
-  od_.add(D{co::object::kTpdoMapping, 1, 4, OdAccess::kReadWrite, ds::kMapStatusword, comm, {},
+  od_.add(D{co::object::kTpdoMapping,
+            1,
+            4,
+            OdAccess::kReadWrite,
+            ds::kMapStatusword,
+            comm,
+            {},
             map_entry_write(co::object::kTpdoMapping, ds::kMapStatusword)});
-  od_.add(D{co::object::kTpdoMapping, 2, 4, OdAccess::kReadWrite, ds::kMapPositionActual, comm, {},
+  od_.add(D{co::object::kTpdoMapping,
+            2,
+            4,
+            OdAccess::kReadWrite,
+            ds::kMapPositionActual,
+            comm,
+            {},
             map_entry_write(co::object::kTpdoMapping, ds::kMapPositionActual)});
 
   // CiA 402.
-  od_.add(D{0x6007, 0, 2, OdAccess::kReadWrite, static_cast<std::uint16_t>(config_.abort_connection_option), app, {},
+  od_.add(D{0x6007,
+            0,
+            2,
+            OdAccess::kReadWrite,
+            static_cast<std::uint16_t>(config_.abort_connection_option),
+            app,
+            {},
             [invalid](std::uint32_t v) { return (as_i16(v) >= 0 && as_i16(v) <= 3) ? 0u : invalid; }});
   od_.add(D{ds::object::kErrorCode, 0, 2, OdAccess::kReadOnly, 0, app, [this] { return error_code_; }, {}});
   od_.add(D{ds::object::kControlword, 0, 2, OdAccess::kReadWrite, 0, app, [this] { return controlword_; },
@@ -119,12 +191,25 @@ void Cia402Drive::build_dictionary() {
               return 0u;
             }});
   od_.add(D{ds::object::kStatusword, 0, 2, OdAccess::kReadOnly, 0, app, [this] { return statusword(); }, {}});
-  od_.add(D{ds::object::kQuickStopOptionCode, 0, 2, OdAccess::kReadWrite,
-            static_cast<std::uint16_t>(config_.quick_stop_option), app, {}, [invalid](std::uint32_t v) {
+  od_.add(D{ds::object::kQuickStopOptionCode,
+            0,
+            2,
+            OdAccess::kReadWrite,
+            static_cast<std::uint16_t>(config_.quick_stop_option),
+            app,
+            {},
+            [invalid](std::uint32_t v) {
               const std::int16_t o = as_i16(v);
               return (o >= 0 && o <= 8) ? 0u : invalid;
             }});
-  od_.add(D{ds::object::kModesOfOperation, 0, 1, OdAccess::kReadWrite, 0, app, {}, [this, invalid](std::uint32_t v) {
+  od_.add(D{ds::object::kModesOfOperation,
+            0,
+            1,
+            OdAccess::kReadWrite,
+            0,
+            app,
+            {},
+            [this, invalid](std::uint32_t v) {
               const auto m = static_cast<std::int8_t>(static_cast<std::uint8_t>(v));
               if (m != 0 && m != kCsp && m != kPp) return invalid;
               if (m != mode_) {
@@ -137,19 +222,55 @@ void Cia402Drive::build_dictionary() {
               }
               return 0u;
             }});
-  od_.add(D{ds::object::kModesOfOperationDisplay, 0, 1, OdAccess::kReadOnly, 0, app,
-            [this] { return static_cast<std::uint32_t>(static_cast<std::uint8_t>(mode_)); }, {}});
-  od_.add(D{ds::object::kPositionActual, 0, 4, OdAccess::kReadOnly, 0, app, [this] { return as_u32(position_counts()); },
+  od_.add(D{ds::object::kModesOfOperationDisplay,
+            0,
+            1,
+            OdAccess::kReadOnly,
+            0,
+            app,
+            [this] { return static_cast<std::uint32_t>(static_cast<std::uint8_t>(mode_)); },
+            {}});
+  od_.add(D{ds::object::kPositionActual,
+            0,
+            4,
+            OdAccess::kReadOnly,
+            0,
+            app,
+            [this] { return as_u32(position_counts()); },
             {}});
   const double window_counts = config_.following_error_window_rad * ds::kCountsPerRadian;
-  od_.add(D{ds::object::kFollowingErrorWindow, 0, 4, OdAccess::kReadWrite,
-            static_cast<std::uint32_t>(std::clamp(window_counts, 0.0, 4294967295.0)), app, {}, {}});
+  od_.add(D{ds::object::kFollowingErrorWindow,
+            0,
+            4,
+            OdAccess::kReadWrite,
+            static_cast<std::uint32_t>(std::clamp(window_counts, 0.0, 4294967295.0)),
+            app,
+            {},
+            {}});
   od_.add(D{0x6066, 0, 2, OdAccess::kReadWrite, config_.following_error_timeout_ms, app, {}, {}});
-  od_.add(D{ds::object::kVelocityActual, 0, 4, OdAccess::kReadOnly, 0, app,
-            [this] { return as_u32(saturate_counts(plant_.joint_velocity(config_.joint) * ds::kCountsPerRadian)); }, {}});
-  od_.add(D{0x6076, 0, 4, OdAccess::kConst,
-            static_cast<std::uint32_t>(std::lround(plant_.joint_torque_limit(config_.joint) * 1000.0)), app, {}, {}});
-  od_.add(D{0x6077, 0, 2, OdAccess::kReadOnly, 0, app,
+  od_.add(D{
+      ds::object::kVelocityActual,
+      0,
+      4,
+      OdAccess::kReadOnly,
+      0,
+      app,
+      [this] { return as_u32(saturate_counts(plant_.joint_velocity(config_.joint) * ds::kCountsPerRadian)); },
+      {}});
+  od_.add(D{0x6076,
+            0,
+            4,
+            OdAccess::kConst,
+            static_cast<std::uint32_t>(std::lround(plant_.joint_torque_limit(config_.joint) * 1000.0)),
+            app,
+            {},
+            {}});
+  od_.add(D{0x6077,
+            0,
+            2,
+            OdAccess::kReadOnly,
+            0,
+            app,
             [this] {
               const double limit = plant_.joint_torque_limit(config_.joint);
               const double tau = std::clamp(tau_cmd_, -limit, limit);
@@ -157,33 +278,65 @@ void Cia402Drive::build_dictionary() {
                   static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(1000.0 * tau / limit))));
             },
             {}});
-  od_.add(D{ds::object::kTargetPosition, 0, 4, OdAccess::kReadWrite, 0, app, [this] { return as_u32(target_counts_); },
+  od_.add(D{ds::object::kTargetPosition, 0, 4, OdAccess::kReadWrite, 0, app,
+            [this] { return as_u32(target_counts_); },
             [this](std::uint32_t v) {
               apply_target(as_i32(v), now_);
               return 0u;
             }});
-  od_.add(D{0x6085, 0, 4, OdAccess::kReadWrite,
-            static_cast<std::uint32_t>(std::clamp(config_.quick_stop_decel_rad_s2 * ds::kCountsPerRadian, 1.0, 4294967295.0)),
-            app, {}, [invalid](std::uint32_t v) { return v > 0 ? 0u : invalid; }});
+  od_.add(D{0x6085,
+            0,
+            4,
+            OdAccess::kReadWrite,
+            static_cast<std::uint32_t>(
+                std::clamp(config_.quick_stop_decel_rad_s2 * ds::kCountsPerRadian, 1.0, 4294967295.0)),
+            app,
+            {},
+            [invalid](std::uint32_t v) { return v > 0 ? 0u : invalid; }});
   const auto counts_of = [](double rad) {
     return static_cast<std::uint32_t>(std::clamp(rad * ds::kCountsPerRadian, 1.0, 4294967295.0));
   };
   const auto positive = [invalid](std::uint32_t v) { return v > 0 ? 0u : invalid; };
   od_.add(D{0x6067, 0, 4, OdAccess::kReadWrite, counts_of(config_.position_window_rad), app, {}, {}});
-  od_.add(D{ds::object::kProfileVelocity, 0, 4, OdAccess::kReadWrite, counts_of(config_.profile_velocity_rad_s), app,
-            {}, positive});
-  od_.add(D{ds::object::kProfileAcceleration, 0, 4, OdAccess::kReadWrite,
-            counts_of(config_.profile_acceleration_rad_s2), app, {}, positive});
-  od_.add(D{ds::object::kProfileDeceleration, 0, 4, OdAccess::kReadWrite,
-            counts_of(config_.profile_acceleration_rad_s2), app, {}, positive});
+  od_.add(D{ds::object::kProfileVelocity,
+            0,
+            4,
+            OdAccess::kReadWrite,
+            counts_of(config_.profile_velocity_rad_s),
+            app,
+            {},
+            positive});
+  od_.add(D{ds::object::kProfileAcceleration,
+            0,
+            4,
+            OdAccess::kReadWrite,
+            counts_of(config_.profile_acceleration_rad_s2),
+            app,
+            {},
+            positive});
+  od_.add(D{ds::object::kProfileDeceleration,
+            0,
+            4,
+            OdAccess::kReadWrite,
+            counts_of(config_.profile_acceleration_rad_s2),
+            app,
+            {},
+            positive});
   od_.add(D{ds::object::kInterpolationTimePeriod, 0, 1, OdAccess::kConst, 2, app, {}, {}});
   od_.add(D{ds::object::kInterpolationTimePeriod, 1, 1, OdAccess::kReadWrite, 0, app, {}, {}});
-  od_.add(D{ds::object::kInterpolationTimePeriod, 2, 1, OdAccess::kReadWrite, static_cast<std::uint8_t>(-3), app, {},
+  od_.add(D{ds::object::kInterpolationTimePeriod,
+            2,
+            1,
+            OdAccess::kReadWrite,
+            static_cast<std::uint8_t>(-3),
+            app,
+            {},
             [invalid](std::uint32_t v) {
               const auto e = static_cast<std::int8_t>(static_cast<std::uint8_t>(v));
               return (e >= -6 && e <= 0) ? 0u : invalid;
             }});
-  od_.add(D{ds::object::kSupportedDriveModes, 0, 4, OdAccess::kConst, (1u << (kModeCsp - 1)) | 1u, app, {}, {}});
+  od_.add(
+      D{ds::object::kSupportedDriveModes, 0, 4, OdAccess::kConst, (1u << (kModeCsp - 1)) | 1u, app, {}, {}});
 }
 
 // ---- Power, NMT ----
@@ -233,15 +386,24 @@ void Cia402Drive::boot(TimeNs now, bool reset_application) {
   if (state_ == State::kNotReadyToSwitchOn) enter(State::kSwitchOnDisabled, now);
 }
 
-void Cia402Drive::leave_operational(TimeNs now) { abort_connection(co::emcy_code::kCommunication, now); }
+void Cia402Drive::leave_operational(TimeNs now) {
+  abort_connection(co::emcy_code::kCommunication, now);
+}
 
 void Cia402Drive::abort_connection(std::uint16_t code, TimeNs now) {
   if (state_ != State::kOperationEnabled && state_ != State::kQuickStopActive) return;
   switch (as_i16(od_.get(0x6007, 0))) {
-    case 1: fault(code, co::error_register::kCommunication, now); break;
-    case 2: enter(State::kSwitchOnDisabled, now); break;
-    case 3: enter(State::kQuickStopActive, now); break;
-    default: break;
+    case 1:
+      fault(code, co::error_register::kCommunication, now);
+      break;
+    case 2:
+      enter(State::kSwitchOnDisabled, now);
+      break;
+    case 3:
+      enter(State::kQuickStopActive, now);
+      break;
+    default:
+      break;
   }
 }
 
@@ -257,7 +419,9 @@ void Cia402Drive::on_nmt(const hal::CanFrame& f, TimeNs now) {
   }
   const bool was_operational = nmt_ == co::NmtState::kOperational;
   switch (r->command) {
-    case co::NmtCommand::kStart: nmt_ = co::NmtState::kOperational; break;
+    case co::NmtCommand::kStart:
+      nmt_ = co::NmtState::kOperational;
+      break;
     case co::NmtCommand::kStop:
       nmt_ = co::NmtState::kStopped;
       if (was_operational) leave_operational(now);
@@ -266,7 +430,9 @@ void Cia402Drive::on_nmt(const hal::CanFrame& f, TimeNs now) {
       nmt_ = co::NmtState::kPreOperational;
       if (was_operational) leave_operational(now);
       break;
-    case co::NmtCommand::kResetNode: boot(now, true); break;
+    case co::NmtCommand::kResetNode:
+      boot(now, true);
+      break;
     case co::NmtCommand::kResetCommunication:
       if (was_operational) leave_operational(now);
       boot(now, false);
@@ -288,7 +454,8 @@ void Cia402Drive::handle(const hal::CanFrame& f, TimeNs now) {
   }
   const bool addressed = cob.node == config_.node;
   if (cob.kind == co::CobKind::kNmtErrorControl && !addressed) {
-    const co::ConsumerHeartbeat c = co::decode_consumer_heartbeat_entry(od_.get(co::object::kConsumerHeartbeatTime, 1));
+    const co::ConsumerHeartbeat c =
+        co::decode_consumer_heartbeat_entry(od_.get(co::object::kConsumerHeartbeatTime, 1));
     if (c.time_ms != 0 && cob.node == c.node && co::decode_heartbeat(f)) {
       consumer_last_ = now;
       consumer_armed_ = true;
@@ -351,7 +518,8 @@ void Cia402Drive::on_rpdo(const hal::CanFrame& f, TimeNs now) {
   }
   if (f.rtr || f.len < ds::kPdo1Len) {
     counters_.rx_malformed.inc();
-    send_emcy(co::emcy_code::kPdoLengthError, static_cast<std::uint8_t>(error_register_ | co::error_register::kCommunication));
+    send_emcy(co::emcy_code::kPdoLengthError,
+              static_cast<std::uint8_t>(error_register_ | co::error_register::kCommunication));
     return;
   }
   hal::CanFrame pdo = f;
@@ -376,7 +544,8 @@ void Cia402Drive::on_rpdo(const hal::CanFrame& f, TimeNs now) {
 
 void Cia402Drive::on_sync(TimeNs now) {
   ++syncs_;
-  if (last_sync_ >= 0 && now > last_sync_) sync_interval_ = std::clamp<DurationNs>(now - last_sync_, ms(1), ms(100));
+  if (last_sync_ >= 0 && now > last_sync_)
+    sync_interval_ = std::clamp<DurationNs>(now - last_sync_, ms(1), ms(100));
   last_sync_ = now;
   if (rpdo_pending_) {
     rpdo_pending_ = false;
@@ -384,13 +553,15 @@ void Cia402Drive::on_sync(TimeNs now) {
     apply_controlword(rpdo_cw_, now);
     if (state_ == State::kOperationEnabled) have_target_ = true;
   }
-  if (state_ == State::kOperationEnabled && mode_ == kCsp && have_target_ && (controlword_ & ds::cw::kHalt) == 0) {
+  if (state_ == State::kOperationEnabled && mode_ == kCsp && have_target_ &&
+      (controlword_ & ds::cw::kHalt) == 0) {
     interp_from_ = interpolating_ ? interpolated(now) : setpoint_;
     interp_to_ = ds::counts_to_rad(target_counts_);
     interp_t0_ = now;
     // 0x60C2 when the master set it, else the measured SYNC interval.
     const std::uint32_t value = od_.get(ds::object::kInterpolationTimePeriod, 1);
-    const auto exponent = static_cast<std::int8_t>(static_cast<std::uint8_t>(od_.get(ds::object::kInterpolationTimePeriod, 2)));
+    const auto exponent =
+        static_cast<std::int8_t>(static_cast<std::uint8_t>(od_.get(ds::object::kInterpolationTimePeriod, 2)));
     DurationNs period = sync_interval_;
     if (value > 0) {
       period = static_cast<DurationNs>(value);
@@ -433,7 +604,8 @@ void Cia402Drive::apply_controlword(std::uint16_t cw, TimeNs now) {
   }
   if (state_ == State::kOperationEnabled && mode_ == kPp) {
     const bool rise = (cw & ds::cw::kNewSetPoint) != 0 && (prev & ds::cw::kNewSetPoint) == 0;
-    if (rise && ds::decode_command(static_cast<std::uint16_t>(cw & ~ds::cw::kFaultReset)) == ds::Command::kEnableOperation) {
+    if (rise && ds::decode_command(static_cast<std::uint16_t>(cw & ~ds::cw::kFaultReset)) ==
+                    ds::Command::kEnableOperation) {
       const double goal = ds::counts_to_rad(target_counts_);
       pp_target_ = (cw & ds::cw::kRelative) != 0 ? pp_target_ + goal : goal;
       pp_active_ = true;
@@ -459,22 +631,32 @@ void Cia402Drive::apply_controlword(std::uint16_t cw, TimeNs now) {
       }
       break;
     case State::kSwitchedOn:
-      if (c == C::kEnableOperation) enter(State::kOperationEnabled, now);
-      else if (c == C::kShutdown) enter(State::kReadyToSwitchOn, now);
-      else if (c == C::kDisableVoltage || c == C::kQuickStop) enter(State::kSwitchOnDisabled, now);
+      if (c == C::kEnableOperation)
+        enter(State::kOperationEnabled, now);
+      else if (c == C::kShutdown)
+        enter(State::kReadyToSwitchOn, now);
+      else if (c == C::kDisableVoltage || c == C::kQuickStop)
+        enter(State::kSwitchOnDisabled, now);
       break;
     case State::kOperationEnabled:
-      if (c == C::kSwitchOn) enter(State::kSwitchedOn, now);
-      else if (c == C::kShutdown) enter(State::kReadyToSwitchOn, now);
-      else if (c == C::kDisableVoltage) enter(State::kSwitchOnDisabled, now);
+      if (c == C::kSwitchOn)
+        enter(State::kSwitchedOn, now);
+      else if (c == C::kShutdown)
+        enter(State::kReadyToSwitchOn, now);
+      else if (c == C::kDisableVoltage)
+        enter(State::kSwitchOnDisabled, now);
       else if (c == C::kQuickStop) {
-        if (as_i16(od_.get(ds::object::kQuickStopOptionCode, 0)) == 0) enter(State::kSwitchOnDisabled, now);
-        else enter(State::kQuickStopActive, now);
+        if (as_i16(od_.get(ds::object::kQuickStopOptionCode, 0)) == 0)
+          enter(State::kSwitchOnDisabled, now);
+        else
+          enter(State::kQuickStopActive, now);
       }
       break;
     case State::kQuickStopActive:
-      if (c == C::kDisableVoltage) enter(State::kSwitchOnDisabled, now);
-      else if (c == C::kEnableOperation && quick_stop_stays()) enter(State::kOperationEnabled, now);
+      if (c == C::kDisableVoltage)
+        enter(State::kSwitchOnDisabled, now);
+      else if (c == C::kEnableOperation && quick_stop_stays())
+        enter(State::kOperationEnabled, now);
       break;
     default:
       break;
@@ -589,7 +771,8 @@ void Cia402Drive::engage_brake(bool force) {
 void Cia402Drive::refresh_gains(TimeNs now) {
   if (gains_at_ >= 0 && now - gains_at_ < kGainRefresh) return;
   gains_at_ = now;
-  const JointServo s = plant_.suggest_joint_servo(config_.joint, config_.servo_bandwidth_hz, config_.servo_damping_ratio);
+  const JointServo s =
+      plant_.suggest_joint_servo(config_.joint, config_.servo_bandwidth_hz, config_.servo_damping_ratio);
   kp_ = s.kp;
   kd_ = s.kd;
   const JointServo b = plant_.suggest_joint_servo(config_.joint, config_.brake_bandwidth_hz, 1.0);
@@ -619,7 +802,8 @@ void Cia402Drive::servo(const Tick& tick) {
       brake_slipping_ = false;
       brake_position_ = q;
     }
-    tau = brake_slipping_ ? -4.0 * brake_kd_ * qd + g : brake_kp_ * (brake_position_ - q) - brake_kd_ * qd + g;
+    tau =
+        brake_slipping_ ? -4.0 * brake_kd_ * qd + g : brake_kp_ * (brake_position_ - q) - brake_kd_ * qd + g;
   } else {
     const bool halted = (controlword_ & ds::cw::kHalt) != 0;
     const bool csp = mode_ == kCsp;
@@ -666,7 +850,8 @@ void Cia402Drive::check_faults(const Tick& tick) {
   if (state_ == State::kQuickStopActive && !stopping_ && !quick_stop_stays()) {
     enter(State::kSwitchOnDisabled, t);
   }
-  if (state_ == State::kFaultReactionActive && t - state_since_ >= from_seconds(config_.fault_reaction_time_s)) {
+  if (state_ == State::kFaultReactionActive &&
+      t - state_since_ >= from_seconds(config_.fault_reaction_time_s)) {
     enter(State::kFault, t);
   }
   if (state_ != State::kOperationEnabled) {
@@ -677,7 +862,8 @@ void Cia402Drive::check_faults(const Tick& tick) {
   }
   const std::uint32_t window = od_.get(ds::object::kFollowingErrorWindow, 0);
   const double error = setpoint_ - position_actual();
-  following_error_ = window != 0xFFFFFFFFu && std::fabs(error) * ds::kCountsPerRadian > static_cast<double>(window);
+  following_error_ =
+      window != 0xFFFFFFFFu && std::fabs(error) * ds::kCountsPerRadian > static_cast<double>(window);
   if (following_error_) {
     if (!following_since_) following_since_ = t;
     if (t - *following_since_ >= ms(od_.get(0x6066, 0))) {
@@ -697,7 +883,9 @@ void Cia402Drive::check_faults(const Tick& tick) {
   }
 }
 
-double Cia402Drive::position_actual() const { return plant_.joint_position(config_.joint) + noise_now_; }
+double Cia402Drive::position_actual() const {
+  return plant_.joint_position(config_.joint) + noise_now_;
+}
 
 std::int32_t Cia402Drive::position_counts() const {
   return saturate_counts(position_actual() * ds::kCountsPerRadian);
@@ -722,7 +910,8 @@ std::uint16_t Cia402Drive::statusword() const {
       }
     } else if (mode_ == kPp) {
       if (pp_ack_) sw |= ds::sw::kSetPointAcknowledge;
-      if (!pp_active_ && error_counts <= static_cast<double>(od_.get(0x6067, 0))) sw |= ds::sw::kTargetReached;
+      if (!pp_active_ && error_counts <= static_cast<double>(od_.get(0x6067, 0)))
+        sw |= ds::sw::kTargetReached;
     }
   }
   return sw;
@@ -741,7 +930,8 @@ void Cia402Drive::step(const Tick& tick) {
   if (!booted_ && tick.now_ns >= boot_at_) boot(tick.now_ns, false);
   const bool bus_off = port_.error_state().state == hal::BusErrorState::kBusOff;
   if (was_bus_off_ && !bus_off) {
-    send_emcy(co::emcy_code::kRecoveredFromBusOff, static_cast<std::uint8_t>(error_register_ | co::error_register::kCommunication));
+    send_emcy(co::emcy_code::kRecoveredFromBusOff,
+              static_cast<std::uint8_t>(error_register_ | co::error_register::kCommunication));
   }
   was_bus_off_ = bus_off;
   hal::CanFrame f;
@@ -763,7 +953,8 @@ void Cia402Drive::publish(const Tick& tick) {
   if (consumer_armed_ && !consumer_lost_ && consumer.time_ms != 0 && nmt_ != co::NmtState::kStopped &&
       tick.now_ns - consumer_last_ > ms(consumer.time_ms)) {
     consumer_lost_ = true;
-    send_emcy(co::emcy_code::kHeartbeatError, static_cast<std::uint8_t>(error_register_ | co::error_register::kCommunication));
+    send_emcy(co::emcy_code::kHeartbeatError,
+              static_cast<std::uint8_t>(error_register_ | co::error_register::kCommunication));
     abort_connection(co::emcy_code::kHeartbeatError, tick.now_ns);
   }
   const DurationNs period = ms(od_.get(co::object::kProducerHeartbeatTime, 0));

@@ -67,28 +67,28 @@ struct Cia402DriveConfig {
   std::uint8_t node = 3;
   int joint = 0;  // plant arm joint 0..5
   // Object dictionary defaults.
-  std::uint16_t heartbeat_ms = 100;                // 0x1017
-  double following_error_window_rad = 0.1;         // 0x6065 (stored in counts)
-  std::uint16_t following_error_timeout_ms = 20;   // 0x6066
-  std::int16_t quick_stop_option = 2;              // 0x605A: 0..8 (see above)
-  double quick_stop_decel_rad_s2 = 10.0;           // 0x6085 (stored in counts/s^2)
-  std::int16_t abort_connection_option = 1;        // 0x6007: 0 none, 1 fault, 2 disable voltage, 3 quick stop
-  double profile_velocity_rad_s = 0.5;             // 0x6081 (PP)
-  double profile_acceleration_rad_s2 = 2.0;        // 0x6083 and 0x6084 (PP)
-  double position_window_rad = 0.001;              // 0x6067 (PP target reached)
-  std::uint32_t device_type = 0x00020192;          // 0x1000: CiA 402 servo drive
-  std::uint32_t vendor_id = 0x000000A7;            // 0x1018 sub 1..4
+  std::uint16_t heartbeat_ms = 100;               // 0x1017
+  double following_error_window_rad = 0.1;        // 0x6065 (stored in counts)
+  std::uint16_t following_error_timeout_ms = 20;  // 0x6066
+  std::int16_t quick_stop_option = 2;             // 0x605A: 0..8 (see above)
+  double quick_stop_decel_rad_s2 = 10.0;          // 0x6085 (stored in counts/s^2)
+  std::int16_t abort_connection_option = 1;       // 0x6007: 0 none, 1 fault, 2 disable voltage, 3 quick stop
+  double profile_velocity_rad_s = 0.5;            // 0x6081 (PP)
+  double profile_acceleration_rad_s2 = 2.0;       // 0x6083 and 0x6084 (PP)
+  double position_window_rad = 0.001;             // 0x6067 (PP target reached)
+  std::uint32_t device_type = 0x00020192;         // 0x1000: CiA 402 servo drive
+  std::uint32_t vendor_id = 0x000000A7;           // 0x1018 sub 1..4
   std::uint32_t product_code = 0x00004020;
   std::uint32_t revision = 0x00010000;
-  std::uint32_t serial = 0;                        // 0: 1000 + node
+  std::uint32_t serial = 0;  // 0: 1000 + node
   // Drive behaviour.
-  double servo_bandwidth_hz = 10.0;   // CSP position loop
+  double servo_bandwidth_hz = 10.0;  // CSP position loop
   double servo_damping_ratio = 1.0;
-  double brake_bandwidth_hz = 15.0;   // brake/hold stiffness
+  double brake_bandwidth_hz = 15.0;  // brake/hold stiffness
   double saturation_fault_time_s = 0.5;
   double fault_reaction_time_s = 0.01;
-  double boot_time_s = 0.0;           // power on -> boot-up message
-  double encoder_noise_rad = 0.0;     // added to position actual
+  double boot_time_s = 0.0;        // power on -> boot-up message
+  double encoder_noise_rad = 0.0;  // added to position actual
   std::uint64_t seed = 0;
 };
 
@@ -164,8 +164,8 @@ class Cia402Drive final : public EmulatedDevice {
   std::int32_t rpdo_target_ = 0;
   std::uint32_t emcy_sent_ = 0;
   std::uint32_t sdo_aborts_ = 0;
-  TimeNs consumer_last_ = 0;      // last heartbeat of the consumed node
-  bool consumer_armed_ = false;   // one heartbeat seen: monitoring runs
+  TimeNs consumer_last_ = 0;     // last heartbeat of the consumed node
+  bool consumer_armed_ = false;  // one heartbeat seen: monitoring runs
   bool consumer_lost_ = false;
   bool was_bus_off_ = false;
 
@@ -184,17 +184,17 @@ class Cia402Drive final : public EmulatedDevice {
   bool brake_ = true;
   bool brake_slipping_ = false;  // engaged while moving: decelerating, not yet locked
   double brake_position_ = 0.0;
-  double setpoint_ = 0.0;        // set-point at the last servo update (rad)
-  double setpoint_vel_ = 0.0;    // rad/s
+  double setpoint_ = 0.0;      // set-point at the last servo update (rad)
+  double setpoint_vel_ = 0.0;  // rad/s
   double interp_from_ = 0.0, interp_to_ = 0.0;
   TimeNs interp_t0_ = 0;
   DurationNs interp_period_ = ms(4);
   bool interpolating_ = false;
-  bool stopping_ = false;        // ramping the set-point velocity to zero (quick stop, halt)
-  double pp_target_ = 0.0;       // PP: the set-point being approached (rad)
-  bool pp_active_ = false;       // PP: profile running
-  bool pp_ack_ = false;          // PP: statusword bit 12
-  double kp_ = 0.0, kd_ = 0.0;             // CSP gains
+  bool stopping_ = false;                   // ramping the set-point velocity to zero (quick stop, halt)
+  double pp_target_ = 0.0;                  // PP: the set-point being approached (rad)
+  bool pp_active_ = false;                  // PP: profile running
+  bool pp_ack_ = false;                     // PP: statusword bit 12
+  double kp_ = 0.0, kd_ = 0.0;              // CSP gains
   double brake_kp_ = 0.0, brake_kd_ = 0.0;  // brake gains
   TimeNs gains_at_ = -1;
   double tau_cmd_ = 0.0;  // unclamped PD torque of this tick

@@ -20,7 +20,7 @@ class NoiseSource {
   void reseed(std::uint64_t seed);
   std::uint64_t next() { return gen_.next(); }
   double uniform01() { return gen_.uniform01(); }  // [0, 1), 53 bits
-  double gaussian(double stddev);    // N(0, stddev^2); stddev <= 0 gives 0 without drawing
+  double gaussian(double stddev);                  // N(0, stddev^2); stddev <= 0 gives 0 without drawing
 
  private:
   Xoshiro256 gen_;

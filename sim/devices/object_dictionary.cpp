@@ -38,7 +38,8 @@ OdResult ObjectDictionary::read(std::uint16_t index, std::uint8_t sub) const {
   return {0, v & mask_for(e.def.size), e.def.size};
 }
 
-OdResult ObjectDictionary::write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+OdResult ObjectDictionary::write(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                 std::uint8_t size) {
   const auto it = entries_.find(key(index, sub));
   if (it == entries_.end()) {
     return {has_index(index) ? co::sdo_abort::kNoSubIndex : co::sdo_abort::kNoObject, 0, 0};
@@ -70,7 +71,8 @@ void ObjectDictionary::set(std::uint16_t index, std::uint8_t sub, std::uint32_t 
 void ObjectDictionary::reset(OdArea scope) {
   for (auto& [k, e] : entries_) {
     (void)k;
-    if (scope == OdArea::kApplication || e.def.area == OdArea::kCommunication) e.value = e.def.value & mask_for(e.def.size);
+    if (scope == OdArea::kApplication || e.def.area == OdArea::kCommunication)
+      e.value = e.def.value & mask_for(e.def.size);
   }
 }
 

@@ -42,13 +42,16 @@ void SmpGripper::power_on(TimeNs now) {
   start(Motion::kIdle, now);
 }
 
-double SmpGripper::position_m() const { return plant_.gripper_opening_m(); }
+double SmpGripper::position_m() const {
+  return plant_.gripper_opening_m();
+}
 
 std::uint8_t SmpGripper::state_bits() const {
   std::uint8_t s = 0;
   if (referenced_) s |= smp::state_bit::kReferenced;
-  const bool moving = motion_ == Motion::kReference || motion_ == Motion::kPosition || motion_ == Motion::kCurrent ||
-                      motion_ == Motion::kGrip || (motion_ == Motion::kVelocity && target_ != 0.0);
+  const bool moving = motion_ == Motion::kReference || motion_ == Motion::kPosition ||
+                      motion_ == Motion::kCurrent || motion_ == Motion::kGrip ||
+                      (motion_ == Motion::kVelocity && target_ != 0.0);
   if (moving) s |= smp::state_bit::kMoving;
   if (error_ != 0) s |= smp::state_bit::kError;
   if (motion_ == Motion::kIdle) s |= smp::state_bit::kBrake;
@@ -58,7 +61,8 @@ std::uint8_t SmpGripper::state_bits() const {
 }
 
 void SmpGripper::hold_here() {
-  plant_.command_gripper_position(plant_.gripper_opening_m(), config_.max_velocity_mps, config_.nominal_current_a);
+  plant_.command_gripper_position(plant_.gripper_opening_m(), config_.max_velocity_mps,
+                                  config_.nominal_current_a);
 }
 
 void SmpGripper::start(Motion m, TimeNs now) {
@@ -67,23 +71,32 @@ void SmpGripper::start(Motion m, TimeNs now) {
   slow_since_ = -1;
   if (m != Motion::kIdle && m != Motion::kHold) move_end_ = position_reached_ = false;
   switch (m) {
-    case Motion::kIdle: hold_here(); break;
+    case Motion::kIdle:
+      hold_here();
+      break;
     case Motion::kReference:
-      plant_.command_gripper_position(max_opening_, config_.reference_velocity_mps, config_.nominal_current_a);
+      plant_.command_gripper_position(max_opening_, config_.reference_velocity_mps,
+                                      config_.nominal_current_a);
       break;
     case Motion::kPosition:
       plant_.command_gripper_position(target_, config_.max_velocity_mps, config_.nominal_current_a);
       break;
-    case Motion::kVelocity: plant_.command_gripper_velocity(target_, config_.nominal_current_a); break;
-    case Motion::kCurrent: plant_.set_gripper_current(target_); break;
+    case Motion::kVelocity:
+      plant_.command_gripper_velocity(target_, config_.nominal_current_a);
+      break;
+    case Motion::kCurrent:
+      plant_.set_gripper_current(target_);
+      break;
     case Motion::kGrip: {
       const double direction = target_ >= 0.0 ? -1.0 : 1.0;  // positive current closes
       plant_.command_gripper_velocity(direction * config_.grip_velocity_mps, std::fabs(target_));
       break;
     }
     case Motion::kHold:
-      if (hold_current_ != 0.0) plant_.set_gripper_current(hold_current_);
-      else hold_here();
+      if (hold_current_ != 0.0)
+        plant_.set_gripper_current(hold_current_);
+      else
+        hold_here();
       break;
   }
 }
@@ -206,8 +219,8 @@ void SmpGripper::on_request(const smp::Request& r, TimeNs now) {
       reply_ok(r.command);
       if (error_ != 0) {
         error_ = 0;
-        const Expected<hal::CanFrame> f =
-            smp::encode_reply(config_.module, {0, smp::ReplyKind::kErrorAcknowledged, smp::cmd::kErrorAcknowledged});
+        const Expected<hal::CanFrame> f = smp::encode_reply(
+            config_.module, {0, smp::ReplyKind::kErrorAcknowledged, smp::cmd::kErrorAcknowledged});
         if (f) send(*f);
       }
       return;

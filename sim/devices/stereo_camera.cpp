@@ -16,11 +16,13 @@ namespace {
 
 using Triangle = CameraScene::Triangle;
 
-void add_mesh(const SurfaceMesh& mesh, const Eigen::Isometry3d& pose, const cv::Scalar& colour, double ambient,
-              bool underlay, std::vector<Triangle>* out) {
+void add_mesh(const SurfaceMesh& mesh, const Eigen::Isometry3d& pose, const cv::Scalar& colour,
+              double ambient, bool underlay, std::vector<Triangle>* out) {
   for (const auto& f : mesh.faces) {
     Triangle t;
-    for (int k = 0; k < 3; ++k) t.world[static_cast<std::size_t>(k)] = pose * mesh.vertices[static_cast<std::size_t>(f[static_cast<std::size_t>(k)])];
+    for (int k = 0; k < 3; ++k)
+      t.world[static_cast<std::size_t>(k)] =
+          pose * mesh.vertices[static_cast<std::size_t>(f[static_cast<std::size_t>(k)])];
     t.colour = colour;
     t.ambient = ambient;
     t.underlay = underlay;
@@ -60,7 +62,8 @@ CameraScene scene(const Plant& plant, const StereoCameraConfig& c) {
   std::vector<Triangle>& tris = sc.triangles;
   const TableConfig& table = plant.config().table;
   const SurfaceMesh slab = make_box_mesh(Eigen::Vector3d(table.size.x(), table.size.y(), 1e-3), 0.1);
-  add_mesh(slab, Eigen::Isometry3d(Eigen::Translation3d(table.center.x(), table.center.y(), table.top_z - 0.5e-3)),
+  add_mesh(slab,
+           Eigen::Isometry3d(Eigen::Translation3d(table.center.x(), table.center.y(), table.top_z - 0.5e-3)),
            c.table_colour, c.ambient, true, &tris);
   for (int i = 0; i < plant.object_count(); ++i) {
     add_mesh(plant.object_surface(i), plant.object_pose(i), c.object_colour, c.ambient, false, &tris);
@@ -68,7 +71,8 @@ CameraScene scene(const Plant& plant, const StereoCameraConfig& c) {
   if (c.draw_arm) add_arm(plant, c, &tris);
   for (const ObjectMarker& m : c.object_markers) {
     if (m.object < 0 || m.object >= plant.object_count()) continue;
-    add_sphere(plant.object_pose(m.object) * m.offset_in_object, m.radius_m, m.colour, c.marker_ambient, &sc.spheres);
+    add_sphere(plant.object_pose(m.object) * m.offset_in_object, m.radius_m, m.colour, c.marker_ambient,
+               &sc.spheres);
   }
   if (!c.draw_markers) return sc;
   add_sphere(plant.wrist_marker_center(), plant.config().marker.radius_m, c.marker_colour, c.marker_ambient,
@@ -85,7 +89,10 @@ CameraScene scene(const Plant& plant, const StereoCameraConfig& c) {
 class Raster {
  public:
   Raster(const CameraIntrinsics& k, int s, const cv::Scalar& background)
-      : k_(k), s_(s), w_(k.width * s), h_(k.height * s),
+      : k_(k),
+        s_(s),
+        w_(k.width * s),
+        h_(k.height * s),
         colour_(h_, w_, CV_32FC3, cv::Scalar(background[0], background[1], background[2])),
         depth_(h_, w_, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity())) {}
 
@@ -172,7 +179,8 @@ class Raster {
   cv::Mat colour_, depth_;
 };
 
-cv::Mat render_view(const CameraScene& sc, const CameraIntrinsics& k, const Eigen::Isometry3d& camera_from_world,
+cv::Mat render_view(const CameraScene& sc, const CameraIntrinsics& k,
+                    const Eigen::Isometry3d& camera_from_world,
                     const Eigen::Matrix3d& world_rotation_to_camera, const StereoCameraConfig& c) {
   Raster raster(k, std::clamp(c.supersample, 1, 4), c.background);
   const Eigen::Vector3d light = c.light_direction.normalized();
@@ -189,8 +197,9 @@ cv::Mat render_view(const CameraScene& sc, const CameraIntrinsics& k, const Eige
     n.normalize();
     const double shade = t.ambient + (1.0 - t.ambient) * std::abs(n.dot(light));
     const cv::Scalar col = t.colour * shade;
-    raster.triangle(p, cv::Vec3f(static_cast<float>(col[0]), static_cast<float>(col[1]), static_cast<float>(col[2])),
-                    t.underlay ? 1e-3f : 0.0f);
+    raster.triangle(
+        p, cv::Vec3f(static_cast<float>(col[0]), static_cast<float>(col[1]), static_cast<float>(col[2])),
+        t.underlay ? 1e-3f : 0.0f);
   }
   const Eigen::Vector3d light_camera = world_rotation_to_camera * light;
   for (const CameraScene::Sphere& b : sc.spheres) {
@@ -219,14 +228,15 @@ cv::Mat sensor(const cv::Mat& ideal, double gain, const StereoCameraConfig& c, N
 
 std::vector<FlangeMarker> default_flange_markers() {
   return {
-      {Eigen::Vector3d(0.07, 0.0, -0.025), 0.015, cv::Scalar(40, 190, 40)},     // green
-      {Eigen::Vector3d(0.106, 0.028, 0.02), 0.015, cv::Scalar(220, 50, 40)},    // blue
+      {Eigen::Vector3d(0.07, 0.0, -0.025), 0.015, cv::Scalar(40, 190, 40)},        // green
+      {Eigen::Vector3d(0.106, 0.028, 0.02), 0.015, cv::Scalar(220, 50, 40)},       // blue
       {Eigen::Vector3d(-0.023, -0.087, -0.025), 0.015, cv::Scalar(40, 210, 220)},  // yellow
   };
 }
 
 std::vector<cv::Scalar> object_marker_colours() {
-  return {cv::Scalar(20, 134, 240), cv::Scalar(220, 40, 220), cv::Scalar(230, 30, 130)};  // orange, magenta, violet
+  return {cv::Scalar(20, 134, 240), cv::Scalar(220, 40, 220),
+          cv::Scalar(230, 30, 130)};  // orange, magenta, violet
 }
 
 std::array<Eigen::Isometry3d, 7> arm_dh_frames(const Plant& plant) {
@@ -238,13 +248,15 @@ std::array<Eigen::Isometry3d, 7> arm_dh_frames(const Plant& plant) {
     const double s = a.calibration.link_length_scale[k];
     const ur5::DhRow& dh = ur5::kDh[k];
     const double q = plant.joint_position(i) + a.calibration.joint_offset_rad[k];
-    f[k + 1] = f[k] * Eigen::AngleAxisd(q, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(dh.a * s, 0.0, dh.d * s) *
+    f[k + 1] = f[k] * Eigen::AngleAxisd(q, Eigen::Vector3d::UnitZ()) *
+               Eigen::Translation3d(dh.a * s, 0.0, dh.d * s) *
                Eigen::AngleAxisd(dh.alpha, Eigen::Vector3d::UnitX());
   }
   return f;
 }
 
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& up) {
   const Eigen::Vector3d z = (target - eye).normalized();
   Eigen::Vector3d x = z.cross(up);
   if (x.norm() < 1e-9) x = z.unitOrthogonal();
@@ -269,9 +281,13 @@ bool StereoCamera::update(const Plant& plant, double t, StereoFrame* frame) {
   return true;
 }
 
-CameraScene StereoCamera::snapshot(const Plant& plant) const { return scene(plant, config_); }
+CameraScene StereoCamera::snapshot(const Plant& plant) const {
+  return scene(plant, config_);
+}
 
-StereoFrame StereoCamera::render(const Plant& plant, double t) { return render(snapshot(plant), t); }
+StereoFrame StereoCamera::render(const Plant& plant, double t) {
+  return render(snapshot(plant), t);
+}
 
 StereoFrame StereoCamera::render(const CameraScene& snap, double t) {
   StereoFrame f;
@@ -280,8 +296,8 @@ StereoFrame StereoCamera::render(const CameraScene& snap, double t) {
   f.exposure_gain = std::max(0.2, 1.0 + noise_.gaussian(config_.exposure_sigma));
   const Eigen::Isometry3d left_from_world = config_.world_from_left.inverse();
   const Eigen::Isometry3d right_from_world = config_.right_from_left * left_from_world;
-  f.left = sensor(render_view(snap, config_.left, left_from_world, left_from_world.linear(), config_), f.exposure_gain,
-                  config_, noise_);
+  f.left = sensor(render_view(snap, config_.left, left_from_world, left_from_world.linear(), config_),
+                  f.exposure_gain, config_, noise_);
   f.right = sensor(render_view(snap, config_.right, right_from_world, right_from_world.linear(), config_),
                    f.exposure_gain, config_, noise_);
   return f;

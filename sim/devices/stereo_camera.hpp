@@ -1,14 +1,13 @@
 #pragma once
-// Simulated stereo camera: renders the plant (table, objects with flat shading, coarse arm links as flat-shaded
-// cylinders, the red wrist marker ball and a constellation of further coloured balls fixed to the flange, so
-// the hand's orientation is measurable) into a left and a right BGR image at a fixed rate (30 Hz by default),
-// then applies a sensor model: optical blur (Gaussian), a per-frame exposure gain (1 + N(0, sigma)), and
-// per-pixel Gaussian read noise.
-// Rendering: a depth buffer at supersample x supersample samples per pixel (box-filtered down, so edges are
-// anti-aliased with sub-pixel coverage); triangles are rasterised with perspective-correct depth, marker
-// balls are exact spheres (ray-sphere per sample: true silhouette, per-sample Lambert shading), so every
-// surface occludes every other by depth (links hide markers behind them, a ball in front of a face stays
-// whole). Pixel centres are at integer coordinates (u = fx x / z + cx).
+// Simulated stereo camera: renders the plant (table, objects with flat shading, coarse arm links as
+// flat-shaded cylinders, the red wrist marker ball and a constellation of further coloured balls fixed to the
+// flange, so the hand's orientation is measurable) into a left and a right BGR image at a fixed rate (30 Hz
+// by default), then applies a sensor model: optical blur (Gaussian), a per-frame exposure gain (1 + N(0,
+// sigma)), and per-pixel Gaussian read noise. Rendering: a depth buffer at supersample x supersample samples
+// per pixel (box-filtered down, so edges are anti-aliased with sub-pixel coverage); triangles are rasterised
+// with perspective-correct depth, marker balls are exact spheres (ray-sphere per sample: true silhouette,
+// per-sample Lambert shading), so every surface occludes every other by depth (links hide markers behind
+// them, a ball in front of a face stays whole). Pixel centres are at integer coordinates (u = fx x / z + cx).
 //
 // Frames: camera frames are OpenCV's (x right, y down, z forward). world_from_left places the left camera in
 // the plant's world frame; x_right = right_from_left * x_left. Intrinsics are pinhole without distortion.
@@ -65,11 +64,11 @@ struct StereoCameraConfig {
   Eigen::Isometry3d right_from_left = Eigen::Isometry3d(Eigen::Translation3d(-0.12, 0.0, 0.0));
   Eigen::Isometry3d world_from_left = Eigen::Isometry3d::Identity();  // see look_at()
   double rate_hz = 30.0;
-  double blur_sigma_px = 0.8;     // 0: none
-  double exposure_sigma = 0.05;   // relative gain spread per frame (0: fixed exposure)
-  double noise_sigma = 2.0;       // read noise, 8-bit digital numbers
-  double near_m = 0.05;           // triangles / balls closer than this are not drawn
-  int supersample = 3;            // samples per pixel along each axis (1..4)
+  double blur_sigma_px = 0.8;    // 0: none
+  double exposure_sigma = 0.05;  // relative gain spread per frame (0: fixed exposure)
+  double noise_sigma = 2.0;      // read noise, 8-bit digital numbers
+  double near_m = 0.05;          // triangles / balls closer than this are not drawn
+  int supersample = 3;           // samples per pixel along each axis (1..4)
   std::uint64_t seed = 1;
   // Colours (BGR, 0..255) and lighting.
   cv::Scalar background{70, 70, 75};
@@ -77,14 +76,14 @@ struct StereoCameraConfig {
   cv::Scalar object_colour{180, 160, 60};
   cv::Scalar marker_colour{35, 30, 210};
   Eigen::Vector3d light_direction = Eigen::Vector3d(0.3, 0.2, 1.0);  // towards the light, world
-  double ambient = 0.4;         // objects and table: ambient + (1 - ambient) * |n . l|
-  double marker_ambient = 0.75; // the marker is lit almost evenly (keeps it saturated red all over)
+  double ambient = 0.4;          // objects and table: ambient + (1 - ambient) * |n . l|
+  double marker_ambient = 0.75;  // the marker is lit almost evenly (keeps it saturated red all over)
   std::vector<FlangeMarker> flange_markers = default_flange_markers();
-  bool draw_markers = true;     // false: neither the red ball nor the constellation (occlusion)
-  bool draw_arm = false;        // coarse arm links (cylinders between the DH frame origins)
+  bool draw_markers = true;  // false: neither the red ball nor the constellation (occlusion)
+  bool draw_arm = false;     // coarse arm links (cylinders between the DH frame origins)
   // Cylinder radius per link 1..6 (from DH frame i-1's origin to frame i's); 0: that link is not drawn.
   std::array<double, 6> arm_link_radius_m{0.06, 0.05, 0.04, 0.035, 0.035, 0.03};
-  cv::Scalar arm_colour{150, 150, 155};  // grey: below every marker detector's saturation threshold
+  cv::Scalar arm_colour{150, 150, 155};      // grey: below every marker detector's saturation threshold
   std::vector<ObjectMarker> object_markers;  // default none; drawn regardless of draw_markers
 };
 
@@ -93,10 +92,10 @@ Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& tar
                           const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
 struct StereoFrame {
-  std::uint64_t index = 0;        // frames rendered since construction
-  double capture_time_s = 0.0;    // plant time of the exposure
+  std::uint64_t index = 0;      // frames rendered since construction
+  double capture_time_s = 0.0;  // plant time of the exposure
   double exposure_gain = 1.0;
-  cv::Mat left;                   // CV_8UC3, BGR
+  cv::Mat left;  // CV_8UC3, BGR
   cv::Mat right;
 };
 

@@ -7,7 +7,9 @@
 
 namespace gk::sim {
 
-BusLogWriter::~BusLogWriter() { close(); }
+BusLogWriter::~BusLogWriter() {
+  close();
+}
 
 bool BusLogWriter::open(const std::string& path, std::string& error) {
   close();

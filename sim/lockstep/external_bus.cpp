@@ -5,8 +5,10 @@ namespace gk::sim {
 Status BusTap::send(const hal::CanFrame& frame, TimeNs deadline_ns) {
   (void)deadline_ns;  // nothing is queued here
   const Status s = hub_.forward(frame);
-  if (s == Status::kOk) counters_.tx_frames.inc();
-  else counters_.tx_rejected.inc();
+  if (s == Status::kOk)
+    counters_.tx_frames.inc();
+  else
+    counters_.tx_rejected.inc();
   return s;
 }
 
@@ -24,7 +26,9 @@ Status BusTap::set_filters(std::span<const hal::CanFilter> filters) {
   return Status::kOk;
 }
 
-hal::BusErrorCounters BusTap::error_state() const { return hub_.bus().error_state(); }
+hal::BusErrorCounters BusTap::error_state() const {
+  return hub_.bus().error_state();
+}
 
 void BusTap::push(const hal::CanFrame& frame) {
   if (!hal::filters_accept(filters_, frame)) {
@@ -38,7 +42,8 @@ void BusTap::push(const hal::CanFrame& frame) {
   rx_.push_back(frame);
 }
 
-ExternalBus::ExternalBus(std::unique_ptr<hal::CanBus> bus, std::string name) : bus_(std::move(bus)), name_(std::move(name)) {}
+ExternalBus::ExternalBus(std::unique_ptr<hal::CanBus> bus, std::string name)
+    : bus_(std::move(bus)), name_(std::move(name)) {}
 
 BusTap& ExternalBus::add_tap(std::string name) {
   taps_.push_back(std::make_unique<BusTap>(*this, std::move(name)));

@@ -27,7 +27,8 @@ fw::Params firmware_params_for(const Scenario& scenario, const fw::Params& base)
     p.gripper.max_speed_m_s = g.max_opening_rate_m_per_s;
     p.gripper.max_current_a = std::min(g.max_current_A, scenario.gripper.max_current_a);
     p.gripper.force_constant_n_per_a = g.force_constant_N_per_A;
-    p.gripper.force_limit_max_n = std::min(p.gripper.force_limit_max_n, p.gripper.max_current_a * g.force_constant_N_per_A);
+    p.gripper.force_limit_max_n =
+        std::min(p.gripper.force_limit_max_n, p.gripper.max_current_a * g.force_constant_N_per_A);
   }
   return p;
 }
@@ -48,7 +49,9 @@ class FirmwareInLoop::TamperPort final : public hal::CanBus {
  public:
   TamperPort(hal::CanBus& inner, bool arm_bus, const fw::Params& params)
       : inner_(inner), arm_bus_(arm_bus), params_(params) {}
-  Status send(const hal::CanFrame& frame, TimeNs deadline_ns) override { return inner_.send(frame, deadline_ns); }
+  Status send(const hal::CanFrame& frame, TimeNs deadline_ns) override {
+    return inner_.send(frame, deadline_ns);
+  }
   Status receive(hal::CanFrame& out) override {
     const Status s = inner_.receive(out);
     if (s == Status::kOk && !corruptions_.empty()) tamper(out);
@@ -73,9 +76,12 @@ class FirmwareInLoop::TamperPort final : public hal::CanBus {
         r.node = static_cast<int>(v);
       }
     } else if (!c.target.empty()) {
-      if (c.target == "gripper" || c.target == std::to_string(params_.gripper.module_id)) r.tool_device = 1;
-      else if (c.target == "ft" || c.target == std::to_string(params_.ft.base_id)) r.tool_device = 2;
-      else return false;
+      if (c.target == "gripper" || c.target == std::to_string(params_.gripper.module_id))
+        r.tool_device = 1;
+      else if (c.target == "ft" || c.target == std::to_string(params_.ft.base_id))
+        r.tool_device = 2;
+      else
+        return false;
     }
     corruptions_.push_back(r);
     return true;
@@ -117,10 +123,12 @@ class FirmwareInLoop::TamperPort final : public hal::CanBus {
             (f.data[1] == proto::smp::cmd::kGetState || f.data[1] == proto::smp::cmd::kMoveBlocked ||
              f.data[1] == proto::smp::cmd::kPosReached)) {
           // SMP position (f32, mm): NaN, or a position far beyond the stroke.
-          const float v = c.mode == ValueCorruption::Mode::kNan ? std::numeric_limits<float>::quiet_NaN() : 1.0e6f;
+          const float v =
+              c.mode == ValueCorruption::Mode::kNan ? std::numeric_limits<float>::quiet_NaN() : 1.0e6f;
           std::memcpy(&f.data[2], &v, 4);
           changed = true;
-        } else if ((f.id >> 4) == static_cast<std::uint32_t>(params_.ft.base_id) && (f.id & 0xF) <= 1 && f.len >= 6) {
+        } else if ((f.id >> 4) == static_cast<std::uint32_t>(params_.ft.base_id) && (f.id & 0xF) <= 1 &&
+                   f.len >= 6) {
           // F/T gauges (int16): large readings, below the saturation marker (a huge, implausible wrench).
           const std::size_t first = (f.id & 0xF) == 0 ? 2 : 0;
           for (std::size_t i = first; i + 1 < f.len; i += 2) {
@@ -145,9 +153,11 @@ class FirmwareInLoop::TamperPort final : public hal::CanBus {
   std::uint64_t corrupted_ = 0;
 };
 
-FirmwareInLoop::FirmwareInLoop(Simulator& sim, const fw::Params& params) : sim_(sim), fw_(std::make_unique<fw::Firmware>()) {
+FirmwareInLoop::FirmwareInLoop(Simulator& sim, const fw::Params& params)
+    : sim_(sim), fw_(std::make_unique<fw::Firmware>()) {
   for (const char* b : {"arm", "tool", "host", "hand"}) {
-    if (sim.inproc_bus(b) == nullptr) throw SimError(std::string("firmware in the loop: bus ") + b + " is not in-process");
+    if (sim.inproc_bus(b) == nullptr)
+      throw SimError(std::string("firmware in the loop: bus ") + b + " is not in-process");
   }
   hal::CanBus& arm = sim.attach("arm", "firmware");
   hal::CanBus& tool = sim.attach("tool", "firmware");
@@ -168,19 +178,24 @@ FirmwareInLoop::FirmwareInLoop(Simulator& sim, const fw::Params& params) : sim_(
   sim.set_controller(this);
 }
 
-FirmwareInLoop::~FirmwareInLoop() { sim_.set_controller(nullptr); }
+FirmwareInLoop::~FirmwareInLoop() {
+  sim_.set_controller(nullptr);
+}
 
 void FirmwareInLoop::add_value_corruption(const ValueCorruption& c) {
   if (c.bus == "arm") {
     if (!arm_port_->add(c)) throw SimError("fault '" + c.text + "': no node '" + c.target + "' on bus arm");
   } else if (c.bus == "tool") {
-    if (!tool_port_->add(c)) throw SimError("fault '" + c.text + "': no device '" + c.target + "' on bus tool (gripper, ft)");
+    if (!tool_port_->add(c))
+      throw SimError("fault '" + c.text + "': no device '" + c.target + "' on bus tool (gripper, ft)");
   } else {
     throw SimError("fault '" + c.text + "': value corruption applies to bus arm or tool");
   }
 }
 
-std::uint64_t FirmwareInLoop::corrupted_frames() const { return arm_port_->corrupted() + tool_port_->corrupted(); }
+std::uint64_t FirmwareInLoop::corrupted_frames() const {
+  return arm_port_->corrupted() + tool_port_->corrupted();
+}
 
 void FirmwareInLoop::tick(const Tick& tick) {
   if (task_) task_->tick(tick, *host_);

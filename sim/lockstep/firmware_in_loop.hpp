@@ -64,7 +64,8 @@ struct ValueCorruption {
   enum class Mode : std::uint8_t { kNan, kRange };
   std::string text;  // as written
   std::string bus;   // arm or tool
-  std::string target;  // arm: node number or "nodeN"; tool: "gripper" or "ft" (or its id); empty: every device
+  std::string
+      target;  // arm: node number or "nodeN"; tool: "gripper" or "ft" (or its id); empty: every device
   Mode mode = Mode::kRange;
   TimeNs start_ns = 0;
   TimeNs stop_ns = INT64_MAX;

@@ -12,7 +12,8 @@ GraspScript::GraspScript(const GraspScriptOptions& options, std::vector<hal::Gra
 void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
   const TimeNs now = tick.now_ns;
   const auto& st = host.last_status();
-  if (st && (phases_.empty() || phases_.back().phase != st->phase)) phases_.push_back({to_seconds(st->time_ns), st->phase});
+  if (st && (phases_.empty() || phases_.back().phase != st->phase))
+    phases_.push_back({to_seconds(st->time_ns), st->phase});
   if (st) reported_lift_ = std::max(reported_lift_, static_cast<double>(st->lift_height_m));
   switch (step_) {
     case Step::kWaitStatus:
@@ -46,7 +47,8 @@ void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
         sent_.back().outcome = st->outcome;
         sent_.back().reason = st->reason;
         if (st->outcome == hal::GraspOutcome::kRejected) {
-          const bool not_ready = reason == fw::GraspReason::kSafetyNotReady || reason == fw::GraspReason::kArmNotReady;
+          const bool not_ready =
+              reason == fw::GraspReason::kSafetyNotReady || reason == fw::GraspReason::kArmNotReady;
           if (not_ready && attempts() < static_cast<std::uint32_t>(options_.max_attempts)) {
             reset(host, now);
             break;
@@ -63,7 +65,8 @@ void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
       }
       break;
     case Step::kIdle:
-    case Step::kDone: break;
+    case Step::kDone:
+      break;
   }
 }
 

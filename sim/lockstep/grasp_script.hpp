@@ -1,5 +1,6 @@
 #pragma once
-// The host side of a lockstep grasp: what a planner PC does on the host link, using only what arrives over it.
+// The host side of a lockstep grasp: what a planner PC does on the host link, using only what arrives over
+// it.
 //   1. wait for the firmware's first StatusReport, then for Telemetry with arm positions (the drives stream
 //      TPDOs: bring-up done), at most reset_fallback_s;
 //   2. send a ResetCommand (the firmware moves nothing before a first reset), wait reset_wait_s;
@@ -58,7 +59,9 @@ class GraspScript final : public HostTask {
   TimeNs outcome_at_ns() const { return outcome_at_; }
   const std::vector<SentGrasp>& sent() const { return sent_; }
   const std::vector<HilPhase>& phases() const { return phases_; }
-  hal::SequencerPhase phase() const { return phases_.empty() ? hal::SequencerPhase::kIdle : phases_.back().phase; }
+  hal::SequencerPhase phase() const {
+    return phases_.empty() ? hal::SequencerPhase::kIdle : phases_.back().phase;
+  }
   std::uint32_t attempts() const { return static_cast<std::uint32_t>(sent_.size()); }
   std::uint32_t resets() const { return resets_; }
   double reported_lift_m() const { return reported_lift_; }  // highest StatusReport::lift_height_m

@@ -133,7 +133,8 @@ bool parse_value_corruption(const std::string& text, ValueCorruption& out, std::
 
 const std::vector<FaultKindInfo>& fault_kinds() {
   static const std::vector<FaultKindInfo> kinds = {
-      {"drop", "drop:BUS[.NODE]@T[-T2][:P]", "each delivery to the receivers lost with probability P (default 1)"},
+      {"drop", "drop:BUS[.NODE]@T[-T2][:P]",
+       "each delivery to the receivers lost with probability P (default 1)"},
       {"burst", "burst:BUS[.NODE]@T:S", "every delivery lost for S seconds (or T-T2); S may be written 50ms"},
       {"delay", "delay:BUS[.NODE]@T[-T2]:D", "deliveries late by D (seconds, or 5ms)"},
       {"duplicate", "duplicate:BUS[.NODE]@T[-T2][:P]", "frames delivered twice with probability P"},
@@ -141,13 +142,19 @@ const std::vector<FaultKindInfo>& fault_kinds() {
       {"corrupt", "corrupt:BUS[.NODE]@T[-T2]:nan|range",
        "the device's values reach the firmware as NaN (SMP floats) or far out of range (CiA 402 positions, "
        "F/T gauges); BUS arm or tool, NODE a drive node, gripper or ft"},
-      {"errors", "errors:BUS[.NODE]@T[-T2][:P]", "the node's transmissions destroyed by error frames with probability P"},
-      {"silent", "silent:BUS.NODE@T[:S]", "the node stops sending (heartbeat loss), for S seconds or to the end"},
+      {"errors", "errors:BUS[.NODE]@T[-T2][:P]",
+       "the node's transmissions destroyed by error frames with probability P"},
+      {"silent", "silent:BUS.NODE@T[:S]",
+       "the node stops sending (heartbeat loss), for S seconds or to the end"},
       {"busoff", "busoff:BUS[.NODE]@T[:S]",
-       "the nodes go bus-off once at T (automatic recovery after 128 x 11 bits), or held bus-off for S seconds"},
-      {"babble", "babble:BUS[.NODE]@T[-T2][:ID]", "a babbling node (or a phantom one) floods identifier ID (default 0)"},
-      {"estop", "estop@T[:S]", "the hard-wired emergency-stop line of every device active from T (for S seconds)"},
-      {"reboot", "reboot:BUS[.NODE]@T", "power-cycle the device (or every device on the bus) at T: it boots again"},
+       "the nodes go bus-off once at T (automatic recovery after 128 x 11 bits), or held bus-off for S "
+       "seconds"},
+      {"babble", "babble:BUS[.NODE]@T[-T2][:ID]",
+       "a babbling node (or a phantom one) floods identifier ID (default 0)"},
+      {"estop", "estop@T[:S]",
+       "the hard-wired emergency-stop line of every device active from T (for S seconds)"},
+      {"reboot", "reboot:BUS[.NODE]@T",
+       "power-cycle the device (or every device on the bus) at T: it boots again"},
       {"vision-stale", "vision-stale@T[:S]",
        "without a vision host in the run: accepted and reserved, no effect (gripkit run's vision producer "
        "acts on it in camera scenarios)"},
@@ -180,7 +187,8 @@ bool add_fault(Scenario& scenario, const std::string& spec, std::vector<ValueCor
   }
   FaultEvent ev;
   if (!parse_fault(text, ev, error)) {
-    error = "fault '" + spec + "': " + error.substr(error.find("': ") == std::string::npos ? 0 : error.find("': ") + 3);
+    error = "fault '" + spec +
+            "': " + error.substr(error.find("': ") == std::string::npos ? 0 : error.find("': ") + 3);
     return false;
   }
   if (ev.kind == FaultEvent::Kind::kBus || ev.kind == FaultEvent::Kind::kReboot) {
@@ -195,12 +203,15 @@ bool add_fault(Scenario& scenario, const std::string& spec, std::vector<ValueCor
   return true;
 }
 
-std::string outcome_name(const HilResult& r) { return r.finished ? to_string(r.outcome) : "incomplete"; }
+std::string outcome_name(const HilResult& r) {
+  return r.finished ? to_string(r.outcome) : "incomplete";
+}
 
 // ---------------------------------------------------------------------------------------------------
 // Session
 
-HilSession::HilSession(const Scenario& scenario, const HilOptions& options) : scenario_(scenario), options_(options) {
+HilSession::HilSession(const Scenario& scenario, const HilOptions& options)
+    : scenario_(scenario), options_(options) {
   SimulatorOptions so = options_.sim;
   so.bus_uris.clear();  // lockstep: in-process buses only
   sim_ = std::make_unique<Simulator>(scenario_, so);
@@ -280,7 +291,9 @@ HilResult HilSession::result() const {
     HilFault h;
     h.code = f.code;
     const auto code = static_cast<std::uint8_t>(f.code >> 8);
-    h.name = code < static_cast<std::uint8_t>(fw::FaultCode::kCount) ? fw::to_string(static_cast<fw::FaultCode>(code)) : "unknown";
+    h.name = code < static_cast<std::uint8_t>(fw::FaultCode::kCount)
+                 ? fw::to_string(static_cast<fw::FaultCode>(code))
+                 : "unknown";
     h.device = f.device;
     h.detail = f.detail;
     h.device_error = f.device_error;
@@ -309,7 +322,8 @@ HilResult HilSession::result() const {
     }
     for (const std::string& p : paths) {
       const std::string tail = "/" + name + ".log";
-      if (p.size() >= tail.size() && p.compare(p.size() - tail.size(), tail.size(), tail) == 0) b.log_path = p;
+      if (p.size() >= tail.size() && p.compare(p.size() - tail.size(), tail.size(), tail) == 0)
+        b.log_path = p;
     }
     r.buses.push_back(std::move(b));
   }

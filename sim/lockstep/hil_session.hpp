@@ -66,10 +66,10 @@ struct HilOptions {
   std::optional<double> duration_s;  // virtual-time limit (default: the scenario's)
   bool grasp = true;                 // send the scenario's grasp (when it has one)
   std::vector<ValueCorruption> corruptions;
-  double reset_fallback_s = 3.0;     // reset even without arm telemetry after this long
-  double reset_wait_s = 0.6;         // after a reset, before the grasp
+  double reset_fallback_s = 3.0;  // reset even without arm telemetry after this long
+  double reset_wait_s = 0.6;      // after a reset, before the grasp
   int max_attempts = 6;
-  double settle_s = 0.3;             // keep running after the final outcome
+  double settle_s = 0.3;  // keep running after the final outcome
   bool stop_at_outcome = true;
   FirmwareTickHooks* hooks = nullptr;
 };
@@ -95,16 +95,16 @@ struct HilBus {
 struct HilResult {
   bool finished = false;  // a final outcome arrived
   hal::GraspOutcome outcome = hal::GraspOutcome::kNone;
-  std::uint8_t reason = 0;     // firmware GraspReason of the final status
+  std::uint8_t reason = 0;  // firmware GraspReason of the final status
   std::string reason_name;
   double outcome_time_s = 0.0;
   double grasp_sent_s = 0.0;   // when the (last) GraspCommand was queued
   std::uint32_t attempts = 0;  // GraspCommands sent
   std::uint32_t resets = 0;    // ResetCommands sent
   std::vector<HilFault> faults;
-  std::vector<HilPhase> phases;     // phase changes seen in StatusReports
-  double lift_height_m = 0.0;       // ground truth: highest rise of the object during lift and verify
-  double final_rise_m = 0.0;        // ground truth: object rise at the end of the run
+  std::vector<HilPhase> phases;         // phase changes seen in StatusReports
+  double lift_height_m = 0.0;           // ground truth: highest rise of the object during lift and verify
+  double final_rise_m = 0.0;            // ground truth: object rise at the end of the run
   double reported_lift_height_m = 0.0;  // highest StatusReport::lift_height_m
   double duration_s = 0.0;
   std::uint64_t ticks = 0;
@@ -148,7 +148,6 @@ class HilSession {
   hal::SequencerPhase host_phase() const;
 
  private:
-
   Scenario scenario_;
   HilOptions options_;
   std::unique_ptr<Simulator> sim_;

@@ -70,7 +70,8 @@ void HostLinkClient::poll(TimeNs now) {
   }
   const tp::TxResult before = link_.sender().result();
   if (!muted_ && has_session_ && !link_.sender().busy() && !have_frame_) {
-    if (pending_.empty() && config_.heartbeat_period_ns > 0 && now - last_start_ns_ >= config_.heartbeat_period_ns) {
+    if (pending_.empty() && config_.heartbeat_period_ns > 0 &&
+        now - last_start_ns_ >= config_.heartbeat_period_ns) {
       pending_.push_back(hal::Heartbeat{});
     }
     if (!pending_.empty()) start_transfer(now);
@@ -90,7 +91,8 @@ void HostLinkClient::poll(TimeNs now) {
 
 void HostLinkClient::on_message(const hl::Message& m, const hl::Header& h, TimeNs now) {
   const auto* status = std::get_if<hal::StatusReport>(&m);
-  if (status && (!has_session_ || h.freshness.session != session_) && status->session == h.freshness.session) {
+  if (status && (!has_session_ || h.freshness.session != session_) &&
+      status->session == h.freshness.session) {
     // First contact, or the firmware rebooted: its new session, counters from where it stands.
     has_session_ = true;
     session_ = h.freshness.session;
@@ -134,102 +136,163 @@ void HostLinkClient::on_message(const hl::Message& m, const hl::Header& h, TimeN
 
 const char* to_string(hal::ExplorePhase p) {
   switch (p) {
-    case hal::ExplorePhase::kIdle: return "idle";
-    case hal::ExplorePhase::kExploring: return "exploring";
-    case hal::ExplorePhase::kSmallReconfiguration: return "small-reconfiguration";
-    case hal::ExplorePhase::kLargeReconfiguration: return "large-reconfiguration";
-    case hal::ExplorePhase::kExhausted: return "exhausted";
-    case hal::ExplorePhase::kApproach: return "approach";
-    case hal::ExplorePhase::kClose: return "close";
-    case hal::ExplorePhase::kLift: return "lift";
-    case hal::ExplorePhase::kHold: return "hold";
+    case hal::ExplorePhase::kIdle:
+      return "idle";
+    case hal::ExplorePhase::kExploring:
+      return "exploring";
+    case hal::ExplorePhase::kSmallReconfiguration:
+      return "small-reconfiguration";
+    case hal::ExplorePhase::kLargeReconfiguration:
+      return "large-reconfiguration";
+    case hal::ExplorePhase::kExhausted:
+      return "exhausted";
+    case hal::ExplorePhase::kApproach:
+      return "approach";
+    case hal::ExplorePhase::kClose:
+      return "close";
+    case hal::ExplorePhase::kLift:
+      return "lift";
+    case hal::ExplorePhase::kHold:
+      return "hold";
   }
   return "unknown";
 }
 
 const char* to_string(hal::ExploreOutcome o) {
   switch (o) {
-    case hal::ExploreOutcome::kNone: return "none";
-    case hal::ExploreOutcome::kHeld: return "held";
-    case hal::ExploreOutcome::kLost: return "lost";
-    case hal::ExploreOutcome::kFailed: return "failed";
-    case hal::ExploreOutcome::kRejected: return "rejected";
-    case hal::ExploreOutcome::kStopped: return "stopped";
+    case hal::ExploreOutcome::kNone:
+      return "none";
+    case hal::ExploreOutcome::kHeld:
+      return "held";
+    case hal::ExploreOutcome::kLost:
+      return "lost";
+    case hal::ExploreOutcome::kFailed:
+      return "failed";
+    case hal::ExploreOutcome::kRejected:
+      return "rejected";
+    case hal::ExploreOutcome::kStopped:
+      return "stopped";
   }
   return "unknown";
 }
 
 const char* to_string(hal::ExploreReason r) {
   switch (r) {
-    case hal::ExploreReason::kNone: return "none";
-    case hal::ExploreReason::kBoxNonFinite: return "box-non-finite";
-    case hal::ExploreReason::kBoxBadOrientation: return "box-bad-orientation";
-    case hal::ExploreReason::kBoxEmpty: return "box-empty";
-    case hal::ExploreReason::kBoxInverted: return "box-inverted";
-    case hal::ExploreReason::kBoxOutsideWorkspace: return "box-outside-workspace";
-    case hal::ExploreReason::kHandNotReady: return "hand-not-ready";
-    case hal::ExploreReason::kNoFieldStarted: return "no-field-started";
-    case hal::ExploreReason::kNoFingerAssigned: return "no-finger-assigned";
-    case hal::ExploreReason::kTargetOutsideWorkspace: return "target-outside-workspace";
-    case hal::ExploreReason::kApproachTimeout: return "approach-timeout";
-    case hal::ExploreReason::kCloseTimeout: return "close-timeout";
-    case hal::ExploreReason::kLiftFailed: return "lift-failed";
-    case hal::ExploreReason::kSafetyStop: return "safety-stop";
-    case hal::ExploreReason::kInvalidInput: return "invalid-input";
-    case hal::ExploreReason::kTargetUnreachable: return "target-unreachable";
+    case hal::ExploreReason::kNone:
+      return "none";
+    case hal::ExploreReason::kBoxNonFinite:
+      return "box-non-finite";
+    case hal::ExploreReason::kBoxBadOrientation:
+      return "box-bad-orientation";
+    case hal::ExploreReason::kBoxEmpty:
+      return "box-empty";
+    case hal::ExploreReason::kBoxInverted:
+      return "box-inverted";
+    case hal::ExploreReason::kBoxOutsideWorkspace:
+      return "box-outside-workspace";
+    case hal::ExploreReason::kHandNotReady:
+      return "hand-not-ready";
+    case hal::ExploreReason::kNoFieldStarted:
+      return "no-field-started";
+    case hal::ExploreReason::kNoFingerAssigned:
+      return "no-finger-assigned";
+    case hal::ExploreReason::kTargetOutsideWorkspace:
+      return "target-outside-workspace";
+    case hal::ExploreReason::kApproachTimeout:
+      return "approach-timeout";
+    case hal::ExploreReason::kCloseTimeout:
+      return "close-timeout";
+    case hal::ExploreReason::kLiftFailed:
+      return "lift-failed";
+    case hal::ExploreReason::kSafetyStop:
+      return "safety-stop";
+    case hal::ExploreReason::kInvalidInput:
+      return "invalid-input";
+    case hal::ExploreReason::kTargetUnreachable:
+      return "target-unreachable";
   }
   return "unknown";
 }
 
 const char* to_string(hal::GraspOutcome o) {
   switch (o) {
-    case hal::GraspOutcome::kNone: return "none";
-    case hal::GraspOutcome::kStable: return "stable";
-    case hal::GraspOutcome::kBlocked: return "blocked";
-    case hal::GraspOutcome::kReached: return "reached";
-    case hal::GraspOutcome::kEmpty: return "empty";
-    case hal::GraspOutcome::kLost: return "lost";
-    case hal::GraspOutcome::kTimeout: return "timeout";
-    case hal::GraspOutcome::kAborted: return "aborted";
-    case hal::GraspOutcome::kCollision: return "collision";
-    case hal::GraspOutcome::kRejected: return "rejected";
-    case hal::GraspOutcome::kFault: return "fault";
+    case hal::GraspOutcome::kNone:
+      return "none";
+    case hal::GraspOutcome::kStable:
+      return "stable";
+    case hal::GraspOutcome::kBlocked:
+      return "blocked";
+    case hal::GraspOutcome::kReached:
+      return "reached";
+    case hal::GraspOutcome::kEmpty:
+      return "empty";
+    case hal::GraspOutcome::kLost:
+      return "lost";
+    case hal::GraspOutcome::kTimeout:
+      return "timeout";
+    case hal::GraspOutcome::kAborted:
+      return "aborted";
+    case hal::GraspOutcome::kCollision:
+      return "collision";
+    case hal::GraspOutcome::kRejected:
+      return "rejected";
+    case hal::GraspOutcome::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
 const char* to_string(hal::SequencerPhase p) {
   switch (p) {
-    case hal::SequencerPhase::kIdle: return "idle";
-    case hal::SequencerPhase::kPreGrasp: return "pre-grasp";
-    case hal::SequencerPhase::kApproach: return "approach";
-    case hal::SequencerPhase::kServo: return "servo";
-    case hal::SequencerPhase::kClose: return "close";
-    case hal::SequencerPhase::kLift: return "lift";
-    case hal::SequencerPhase::kVerify: return "verify";
-    case hal::SequencerPhase::kHome: return "home";
-    case hal::SequencerPhase::kReverify: return "reverify";
-    case hal::SequencerPhase::kDone: return "done";
-    case hal::SequencerPhase::kExplore: return "explore";
-    case hal::SequencerPhase::kFault: return "fault";
+    case hal::SequencerPhase::kIdle:
+      return "idle";
+    case hal::SequencerPhase::kPreGrasp:
+      return "pre-grasp";
+    case hal::SequencerPhase::kApproach:
+      return "approach";
+    case hal::SequencerPhase::kServo:
+      return "servo";
+    case hal::SequencerPhase::kClose:
+      return "close";
+    case hal::SequencerPhase::kLift:
+      return "lift";
+    case hal::SequencerPhase::kVerify:
+      return "verify";
+    case hal::SequencerPhase::kHome:
+      return "home";
+    case hal::SequencerPhase::kReverify:
+      return "reverify";
+    case hal::SequencerPhase::kDone:
+      return "done";
+    case hal::SequencerPhase::kExplore:
+      return "explore";
+    case hal::SequencerPhase::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
 const char* to_string(hal::DeviceId d) {
   switch (d) {
-    case hal::DeviceId::kFirmware: return "firmware";
-    case hal::DeviceId::kArm: return "arm";
-    case hal::DeviceId::kGripper: return "gripper";
-    case hal::DeviceId::kHand: return "hand";
-    case hal::DeviceId::kFtSensor: return "ft";
-    case hal::DeviceId::kHostLink: return "host-link";
+    case hal::DeviceId::kFirmware:
+      return "firmware";
+    case hal::DeviceId::kArm:
+      return "arm";
+    case hal::DeviceId::kGripper:
+      return "gripper";
+    case hal::DeviceId::kHand:
+      return "hand";
+    case hal::DeviceId::kFtSensor:
+      return "ft";
+    case hal::DeviceId::kHostLink:
+      return "host-link";
   }
   return "unknown";
 }
 
 bool is_final(hal::GraspOutcome o) {
-  return o != hal::GraspOutcome::kNone && o != hal::GraspOutcome::kBlocked && o != hal::GraspOutcome::kReached;
+  return o != hal::GraspOutcome::kNone && o != hal::GraspOutcome::kBlocked &&
+         o != hal::GraspOutcome::kReached;
 }
 
 }  // namespace gk::sim

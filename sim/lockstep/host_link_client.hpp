@@ -45,9 +45,10 @@ struct HostLinkClientConfig {
   std::uint32_t rx_id = proto::host_link::kFirmwareToHostId;  // firmware -> host
   std::size_t max_frames_per_poll = 256;
   std::size_t max_faults_kept = 256;
-  std::size_t max_contacts_kept = 1 << 20;  // ContactStream contacts kept in contacts(); later ones only counted
+  std::size_t max_contacts_kept =
+      1 << 20;  // ContactStream contacts kept in contacts(); later ones only counted
   proto::host_link::LinkKey key = proto::host_link::kDefaultKey;  // the cell's params host.key
-  DurationNs heartbeat_period_ns = ms(100);  // 0: no Heartbeats
+  DurationNs heartbeat_period_ns = ms(100);                       // 0: no Heartbeats
 };
 
 struct HostLinkClientCounters {
@@ -55,13 +56,13 @@ struct HostLinkClientCounters {
   std::uint64_t telemetry = 0;
   std::uint64_t fault_reports = 0;
   std::uint64_t contact_batches = 0;
-  std::uint64_t contacts = 0;          // contacts in those batches
+  std::uint64_t contacts = 0;  // contacts in those batches
   std::uint64_t explore_statuses = 0;
-  std::uint64_t decode_rejects = 0;    // complete ISO-TP messages the codec refused (bad_mac included)
-  std::uint64_t bad_mac = 0;           // of which: CRC good, MAC wrong (another key, or forged)
-  std::uint64_t wrong_session = 0;     // reports of another session than the current one (dropped)
-  std::uint64_t stale_counter = 0;     // reports whose counter is not above the last one (dropped)
-  std::uint64_t sessions = 0;          // firmware sessions adopted (1 after the first status; more: reboots)
+  std::uint64_t decode_rejects = 0;  // complete ISO-TP messages the codec refused (bad_mac included)
+  std::uint64_t bad_mac = 0;         // of which: CRC good, MAC wrong (another key, or forged)
+  std::uint64_t wrong_session = 0;   // reports of another session than the current one (dropped)
+  std::uint64_t stale_counter = 0;   // reports whose counter is not above the last one (dropped)
+  std::uint64_t sessions = 0;        // firmware sessions adopted (1 after the first status; more: reboots)
   std::uint64_t heartbeats_sent = 0;
   std::uint64_t commands_sent = 0;     // transfers started
   std::uint64_t transfers_failed = 0;  // ISO-TP sender errors (no flow control, overflow...)
@@ -111,9 +112,9 @@ class HostLinkClient {
   bool muted_ = false;
   bool has_session_ = false;
   std::uint32_t session_ = 0;
-  std::uint32_t counter_ = 0;           // last counter sealed into a command
-  std::uint32_t report_counter_ = 0;    // last firmware counter accepted in this session
-  TimeNs last_start_ns_ = 0;            // when the last transfer started
+  std::uint32_t counter_ = 0;         // last counter sealed into a command
+  std::uint32_t report_counter_ = 0;  // last firmware counter accepted in this session
+  TimeNs last_start_ns_ = 0;          // when the last transfer started
   hal::CanFrame frame_{};
   bool have_frame_ = false;
   std::optional<hal::StatusReport> status_;

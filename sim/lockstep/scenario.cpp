@@ -6,10 +6,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -65,15 +65,20 @@ struct KindInfo {
 };
 constexpr KindInfo kKinds[] = {
     {"drop", "drop", FaultEvent::Kind::kBus, inproc::FaultKind::kDrop, KindInfo::Param::kProbability},
-    {"burst", "burst-loss", FaultEvent::Kind::kBus, inproc::FaultKind::kBurstLoss, KindInfo::Param::kDuration},
+    {"burst", "burst-loss", FaultEvent::Kind::kBus, inproc::FaultKind::kBurstLoss,
+     KindInfo::Param::kDuration},
     {"delay", "delay", FaultEvent::Kind::kBus, inproc::FaultKind::kDelay, KindInfo::Param::kDelay},
-    {"duplicate", "dup", FaultEvent::Kind::kBus, inproc::FaultKind::kDuplicate, KindInfo::Param::kProbability},
-    {"corrupt", "corrupt", FaultEvent::Kind::kBus, inproc::FaultKind::kCorrupt, KindInfo::Param::kProbability},
-    {"errors", "error-frames", FaultEvent::Kind::kBus, inproc::FaultKind::kErrorFrames, KindInfo::Param::kProbability},
+    {"duplicate", "dup", FaultEvent::Kind::kBus, inproc::FaultKind::kDuplicate,
+     KindInfo::Param::kProbability},
+    {"corrupt", "corrupt", FaultEvent::Kind::kBus, inproc::FaultKind::kCorrupt,
+     KindInfo::Param::kProbability},
+    {"errors", "error-frames", FaultEvent::Kind::kBus, inproc::FaultKind::kErrorFrames,
+     KindInfo::Param::kProbability},
     {"busoff", "bus-off", FaultEvent::Kind::kBus, inproc::FaultKind::kBusOff, KindInfo::Param::kDuration},
     {"babble", "babble", FaultEvent::Kind::kBus, inproc::FaultKind::kBabble, KindInfo::Param::kIdentifier},
     {"silent", "silent", FaultEvent::Kind::kBus, inproc::FaultKind::kSilent, KindInfo::Param::kDuration},
-    {"estop", "e-stop", FaultEvent::Kind::kEmergencyStop, inproc::FaultKind::kDrop, KindInfo::Param::kDuration},
+    {"estop", "e-stop", FaultEvent::Kind::kEmergencyStop, inproc::FaultKind::kDrop,
+     KindInfo::Param::kDuration},
     {"reboot", "power-cycle", FaultEvent::Kind::kReboot, inproc::FaultKind::kDrop, KindInfo::Param::kNone},
 };
 
@@ -90,7 +95,8 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
   std::string_view tail = text.substr(at + 1);
   const std::size_t colon = head.find(':');
   const std::string_view kind_name = head.substr(0, colon);
-  const std::string_view target = colon == std::string_view::npos ? std::string_view{} : head.substr(colon + 1);
+  const std::string_view target =
+      colon == std::string_view::npos ? std::string_view{} : head.substr(colon + 1);
   const KindInfo* info = nullptr;
   for (const KindInfo& k : kKinds) {
     if (kind_name == k.name || kind_name == k.alias) info = &k;
@@ -103,7 +109,8 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
   ev.text = std::string(text);
   ev.kind = info->kind;
   if (info->kind == FaultEvent::Kind::kBus || info->kind == FaultEvent::Kind::kReboot) {
-    if (colon == std::string_view::npos || target.empty()) return fail("needs a target: KIND:BUS[.NODE]@TIME");
+    if (colon == std::string_view::npos || target.empty())
+      return fail("needs a target: KIND:BUS[.NODE]@TIME");
     const std::size_t dot = target.find('.');
     ev.bus = std::string(target.substr(0, dot));
     if (dot != std::string_view::npos) {
@@ -136,7 +143,8 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
   if (!parse_double(tail.substr(0, dash), start) || start < 0.0) return fail("bad start time (seconds >= 0)");
   if (start > kMaxFaultTimeS) return fail("start time beyond " + std::string(kMaxFaultTimeText) + " s");
   if (dash != std::string_view::npos) {
-    if (!parse_double(tail.substr(dash + 1), stop) || stop <= start) return fail("bad stop time (seconds > start)");
+    if (!parse_double(tail.substr(dash + 1), stop) || stop <= start)
+      return fail("bad stop time (seconds > start)");
     if (stop > kMaxFaultTimeS) return fail("stop time beyond " + std::string(kMaxFaultTimeText) + " s");
   }
   if (info->kind == FaultEvent::Kind::kReboot && dash != std::string_view::npos) {
@@ -160,7 +168,8 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
       break;
     case KindInfo::Param::kDuration:
       if (!param.empty()) {
-        if (!parse_double(param, value) || value <= 0.0) return fail("parameter must be a duration in seconds > 0");
+        if (!parse_double(param, value) || value <= 0.0)
+          return fail("parameter must be a duration in seconds > 0");
         if (value > kMaxFaultTimeS) return fail("duration beyond " + std::string(kMaxFaultTimeText) + " s");
         if (stop >= 0.0) return fail("give either START-STOP or a duration, not both");
         ev.stop_ns = ev.start_ns + from_seconds(value);
@@ -180,7 +189,8 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
       if (!param.empty() && !parse_uint(param, id)) return fail("parameter must be a CAN identifier");
       if (extended && id > 0x1FFFFFFF) return fail("a 29-bit identifier must be <= 0x1FFFFFFF");
       if (!extended && id > 0x7FF) {
-        return fail("an 11-bit identifier must be <= 0x7FF (write a 29-bit one with 8 hex digits, e.g. 0x00000800)");
+        return fail(
+            "an 11-bit identifier must be <= 0x7FF (write a 29-bit one with 8 hex digits, e.g. 0x00000800)");
       }
       spec.babble_id = id;
       spec.babble_extended = extended;
@@ -205,7 +215,8 @@ namespace {
 
 class Reader {
  public:
-  Reader(const json& j, std::string path, const std::string& source) : j_(j), path_(std::move(path)), source_(source) {}
+  Reader(const json& j, std::string path, const std::string& source)
+      : j_(j), path_(std::move(path)), source_(source) {}
 
   [[noreturn]] void fail(const std::string& why) const {
     throw ScenarioError(source_ + ": " + (path_.empty() ? std::string("(top level)") : path_) + ": " + why);
@@ -242,7 +253,8 @@ class Reader {
     return v;
   }
   std::uint64_t uint(std::uint64_t hi) const {
-    if (!j_.is_number_integer() || (j_.is_number_integer() && !j_.is_number_unsigned() && j_.get<std::int64_t>() < 0)) {
+    if (!j_.is_number_integer() ||
+        (j_.is_number_integer() && !j_.is_number_unsigned() && j_.get<std::int64_t>() < 0)) {
       fail("expected a non-negative integer");
     }
     const std::uint64_t v = j_.get<std::uint64_t>();
@@ -299,7 +311,8 @@ Eigen::Isometry3d read_pose(const Reader& r) {
   }
   if (r.has("rpy")) {
     const auto a = r.at("rpy").numbers<3>();
-    pose.linear() = (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
+    pose.linear() = (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
                      Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()))
                         .toRotationMatrix();
   }
@@ -332,8 +345,8 @@ void read_friction(const Reader& r, ContactMaterialConfig& m) {
 }
 
 void read_material(const Reader& r, ContactMaterialConfig& m) {
-  r.expect_object({"hertz_modulus_Pa", "foundation_Pa_per_m", "corner_stiffness_N_per_m", "dissipation_s_per_m",
-                   "mu_static", "mu_dynamic", "mu_viscous"});
+  r.expect_object({"hertz_modulus_Pa", "foundation_Pa_per_m", "corner_stiffness_N_per_m",
+                   "dissipation_s_per_m", "mu_static", "mu_dynamic", "mu_viscous"});
   r.opt("hertz_modulus_Pa", m.hertz_modulus_Pa, 1.0, 1e13);
   r.opt("foundation_Pa_per_m", m.foundation_Pa_per_m, 1.0, 1e15);
   r.opt("corner_stiffness_N_per_m", m.corner_stiffness_N_per_m, 1.0, 1e10);
@@ -347,8 +360,8 @@ void read_material(const Reader& r, ContactMaterialConfig& m) {
 
 // `lowest_z` is set for an object from a mesh file (its lowest vertex in world z), else left alone.
 ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& base_dir, double& lowest_z) {
-  r.expect_object({"name", "builtin", "box", "sphere", "cylinder", "ellipsoid", "mesh", "mesh_scale", "mass_kg", "pose",
-                   "fixed", "friction", "material"});
+  r.expect_object({"name", "builtin", "box", "sphere", "cylinder", "ellipsoid", "mesh", "mesh_scale",
+                   "mass_kg", "pose", "fixed", "friction", "material"});
   const char* shapes[] = {"builtin", "box", "sphere", "cylinder", "ellipsoid", "mesh"};
   int n_shapes = 0;
   for (const char* s : shapes) n_shapes += r.has(s) ? 1 : 0;
@@ -407,12 +420,14 @@ ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& 
       shape.kind = ShapeKind::kMesh;
       const fs::path p(file);
       shape.mesh_file = p.is_absolute() ? file : (fs::path(base_dir) / p).lexically_normal().string();
-      if (!fs::exists(shape.mesh_file)) r.at("mesh").fail("mesh file '" + shape.mesh_file + "' does not exist");
+      if (!fs::exists(shape.mesh_file))
+        r.at("mesh").fail("mesh file '" + shape.mesh_file + "' does not exist");
       if (r.has("mesh_scale")) shape.mesh_scale = r.at("mesh_scale").number(1e-9, 1e6);
       // Read now, so a bad mesh is bad input of the scenario; the plant reads the file again.
       const MeshLoadResult loaded = load_mesh_file(shape.mesh_file, shape.mesh_scale);
       if (!loaded.ok()) r.at("mesh").fail(loaded.error);
-      for (const Eigen::Vector3d& v : loaded.mesh.vertices) mesh_lowest_z = std::min(mesh_lowest_z, (pose * shape.pose * v).z());
+      for (const Eigen::Vector3d& v : loaded.mesh.vertices)
+        mesh_lowest_z = std::min(mesh_lowest_z, (pose * shape.pose * v).z());
     }
     obj.parts.push_back(shape);
     obj.pose = pose;
@@ -439,7 +454,8 @@ double part_lowest_z(const ShapeConfig& part, const Eigen::Isometry3d& object_po
     case ShapeKind::kBox:
       return c.z() - 0.5 * (std::fabs(R(2, 0)) * part.size.x() + std::fabs(R(2, 1)) * part.size.y() +
                             std::fabs(R(2, 2)) * part.size.z());
-    case ShapeKind::kSphere: return c.z() - part.size.x();
+    case ShapeKind::kSphere:
+      return c.z() - part.size.x();
     case ShapeKind::kEllipsoid:
       return c.z() - std::sqrt(std::pow(R(2, 0) * part.size.x(), 2) + std::pow(R(2, 1) * part.size.y(), 2) +
                                std::pow(R(2, 2) * part.size.z(), 2));
@@ -469,20 +485,26 @@ IntegratorKind integrator_from(const Reader& r) {
 }
 
 void read_robot(const Reader& r, Scenario& s) {
-  r.expect_object({"tool", "base_pose", "initial_q", "calibration_error", "hand_initial_q", "gripper_initial_opening_m"});
+  r.expect_object(
+      {"tool", "base_pose", "initial_q", "calibration_error", "hand_initial_q", "gripper_initial_opening_m"});
   PlantConfig& p = s.plant;
   if (r.has("tool")) {
     const std::string t = r.at("tool").string();
-    if (t == "gripper") p.tool = ToolKind::kGripper;
-    else if (t == "hand") p.tool = ToolKind::kHand;
-    else if (t == "none") p.tool = ToolKind::kNone;
-    else r.at("tool").fail("expected gripper, hand or none");
+    if (t == "gripper")
+      p.tool = ToolKind::kGripper;
+    else if (t == "hand")
+      p.tool = ToolKind::kHand;
+    else if (t == "none")
+      p.tool = ToolKind::kNone;
+    else
+      r.at("tool").fail("expected gripper, hand or none");
   }
   if (r.has("base_pose")) p.arm.base_pose = read_pose(r.at("base_pose"));
   if (r.has("initial_q")) {
     const auto q = r.at("initial_q").numbers<6>();
     for (std::size_t i = 0; i < q.size(); ++i) {
-      if (std::fabs(q[i]) > ur5::kJointLimit) r.at("initial_q").at(i).fail("beyond the joint limit +-6.283 rad");
+      if (std::fabs(q[i]) > ur5::kJointLimit)
+        r.at("initial_q").at(i).fail("beyond the joint limit +-6.283 rad");
     }
     std::copy(q.begin(), q.end(), p.arm.initial_q.begin());
   }
@@ -522,7 +544,8 @@ void read_robot(const Reader& r, Scenario& s) {
 }
 
 void read_sensors(const Reader& r, Scenario& s) {
-  r.expect_object({"ft", "tactile", "joint_encoder_noise_rad", "hand_position_noise_rad", "gripper_position_noise_m"});
+  r.expect_object(
+      {"ft", "tactile", "joint_encoder_noise_rad", "hand_position_noise_rad", "gripper_position_noise_m"});
   if (r.has("ft")) {
     const Reader f = r.at("ft");
     f.expect_object({"force_noise_n", "torque_noise_nm", "offset", "gain_error"});
@@ -568,7 +591,8 @@ void read_devices(const Reader& r, Scenario& s) {
       d.quick_stop_option = static_cast<std::int16_t>(o);
     }
     a.opt("quick_stop_decel_rad_s2", d.quick_stop_decel_rad_s2, 0.01, 1000.0);
-    if (a.has("abort_connection_option")) d.abort_connection_option = static_cast<std::int16_t>(a.at("abort_connection_option").uint(3));
+    if (a.has("abort_connection_option"))
+      d.abort_connection_option = static_cast<std::int16_t>(a.at("abort_connection_option").uint(3));
     a.opt("saturation_fault_time_s", d.saturation_fault_time_s, 0.0, 100.0);
     a.opt("servo_bandwidth_hz", d.servo_bandwidth_hz, 0.5, 100.0);
     a.opt("brake_bandwidth_hz", d.brake_bandwidth_hz, 0.5, 100.0);
@@ -576,8 +600,8 @@ void read_devices(const Reader& r, Scenario& s) {
   }
   if (r.has("gripper")) {
     const Reader g = r.at("gripper");
-    g.expect_object({"module", "grip_velocity_mps", "reference_velocity_mps", "nominal_current_a", "start_referenced",
-                     "blocked_time_s", "error_repeat_s"});
+    g.expect_object({"module", "grip_velocity_mps", "reference_velocity_mps", "nominal_current_a",
+                     "start_referenced", "blocked_time_s", "error_repeat_s"});
     g.opt_uint("module", s.gripper.module, 255);
     g.opt("grip_velocity_mps", s.gripper.grip_velocity_mps, 1e-4, 1.0);
     g.opt("reference_velocity_mps", s.gripper.reference_velocity_mps, 1e-4, 1.0);
@@ -620,7 +644,8 @@ void read_grasp(const Reader& r, Scenario& s) {
 
 void read_camera(const Reader& r, Scenario& s) {
   r.expect_object({"eye", "target", "width", "height", "fx", "fy", "cx", "cy", "baseline_m", "rate_hz",
-                   "blur_sigma_px", "exposure_sigma", "noise_sigma", "object_markers", "object_marker_radius_m", "draw_arm"});
+                   "blur_sigma_px", "exposure_sigma", "noise_sigma", "object_markers",
+                   "object_marker_radius_m", "draw_arm"});
   CameraSpec& c = s.camera;
   c.present = true;
   if (r.has("eye")) {
@@ -631,7 +656,8 @@ void read_camera(const Reader& r, Scenario& s) {
     const auto t = r.at("target").numbers<3>();
     c.target = Eigen::Vector3d(t[0], t[1], t[2]);
   }
-  if ((c.target - c.eye).norm() < 0.05) r.at(r.has("target") ? "target" : "eye").fail("eye and target must be >= 5 cm apart");
+  if ((c.target - c.eye).norm() < 0.05)
+    r.at(r.has("target") ? "target" : "eye").fail("eye and target must be >= 5 cm apart");
   double w = c.width, h = c.height;
   r.opt("width", w, 16.0, 8192.0);
   r.opt("height", h, 16.0, 8192.0);
@@ -655,7 +681,8 @@ void read_camera(const Reader& r, Scenario& s) {
   if (r.has("object_markers")) {
     const Reader m = r.at("object_markers");
     if (s.grasp.object.empty()) m.fail("needs grasp.object (the markers sit on the grasp object)");
-    if (!m.raw().is_array() || m.size() != 3) m.fail("expected 3 offsets [x, y, z] (orange, magenta, violet)");
+    if (!m.raw().is_array() || m.size() != 3)
+      m.fail("expected 3 offsets [x, y, z] (orange, magenta, violet)");
     for (std::size_t i = 0; i < m.size(); ++i) {
       const auto v = m.at(i).numbers<3>();
       c.object_markers.emplace_back(v[0], v[1], v[2]);
@@ -679,7 +706,8 @@ void read_explore(const Reader& r, Scenario& s) {
   }
   if (b.has("rpy")) {
     const auto a = b.at("rpy").numbers<3>();
-    pose.linear() = (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
+    pose.linear() = (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
                      Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()))
                         .toRotationMatrix();
   }
@@ -710,8 +738,9 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
     throw ScenarioError(source + ": not valid JSON: " + what);
   }
   const Reader r(j, "", source);
-  r.expect_object({"name", "description", "seed", "duration_s", "tick_s", "robot", "table", "objects", "contact",
-                   "integrator", "gravity", "sensors", "devices", "faults", "grasp", "explore", "camera"});
+  r.expect_object({"name", "description", "seed", "duration_s", "tick_s", "robot", "table", "objects",
+                   "contact", "integrator", "gravity", "sensors", "devices", "faults", "grasp", "explore",
+                   "camera"});
   Scenario s;
   s.source = source;
   s.name = r.has("name") ? r.at("name").string() : fs::path(source).stem().string();
@@ -719,7 +748,8 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
   if (r.has("seed")) s.seed = r.at("seed").uint(std::numeric_limits<std::uint64_t>::max());
   r.opt("duration_s", s.duration_s, 0.001, 1e6);
   r.opt("tick_s", s.tick_s, 1e-5, 0.1);
-  if (std::fabs(std::round(s.tick_s * 1e9) - s.tick_s * 1e9) > 1e-3) r.at("tick_s").fail("must be a whole number of ns");
+  if (std::fabs(std::round(s.tick_s * 1e9) - s.tick_s * 1e9) > 1e-3)
+    r.at("tick_s").fail("must be a whole number of ns");
   if (r.has("robot")) read_robot(r.at("robot"), s);
   if (r.has("table")) {
     const Reader t = r.at("table");
@@ -739,7 +769,8 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
       double mesh_lowest_z = std::nan("");
       ObjectConfig o = read_object(objs.at(i), i, base_dir, mesh_lowest_z);
       // Objects without their own material block take the scenario's default material.
-      if (!objs.at(i).has("material") && !objs.at(i).has("friction") && r.has("contact")) o.material = s.plant.contact.objects;
+      if (!objs.at(i).has("material") && !objs.at(i).has("friction") && r.has("contact"))
+        o.material = s.plant.contact.objects;
       for (const ObjectConfig& other : s.plant.objects) {
         if (other.name == o.name) objs.at(i).fail("duplicate object name '" + o.name + "'");
       }
@@ -748,8 +779,8 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
         const double z = part.mesh_file.empty() ? part_lowest_z(part, o.pose) : mesh_lowest_z;
         if (z < s.plant.table.top_z - kTablePenetrationM) {
           std::ostringstream m;
-          m << "object '" << o.name << "' reaches z = " << z << " m, below the table top " << s.plant.table.top_z
-            << " m (objects must rest on or above it)";
+          m << "object '" << o.name << "' reaches z = " << z << " m, below the table top "
+            << s.plant.table.top_z << " m (objects must rest on or above it)";
           objs.at(i).fail(m.str());
         }
       }
@@ -825,7 +856,8 @@ Scenario load_scenario(const std::string& name_or_path) {
   if (is_path) return load_scenario_file(name_or_path);
   const fs::path p = fs::path(scenario_dir()) / (name_or_path + ".json");
   if (!fs::exists(p)) {
-    throw ScenarioError(name_or_path + ": no such scenario in " + scenario_dir() + " (gripkit-sim --list-scenarios)");
+    throw ScenarioError(name_or_path + ": no such scenario in " + scenario_dir() +
+                        " (gripkit-sim --list-scenarios)");
   }
   return load_scenario_file(p.string());
 }
@@ -847,7 +879,8 @@ std::vector<ScenarioInfo> list_scenarios(const std::string& dir) {
     }
     out.push_back(std::move(info));
   }
-  std::sort(out.begin(), out.end(), [](const ScenarioInfo& a, const ScenarioInfo& b) { return a.name < b.name; });
+  std::sort(out.begin(), out.end(),
+            [](const ScenarioInfo& a, const ScenarioInfo& b) { return a.name < b.name; });
   return out;
 }
 

@@ -51,7 +51,7 @@ class ScenarioError : public std::runtime_error {
 // START-STOP bounds any fault; otherwise it lasts to the end (a busoff without duration is one bus-off).
 struct FaultEvent {
   enum class Kind : std::uint8_t { kBus, kEmergencyStop, kReboot };
-  std::string text;    // as written
+  std::string text;  // as written
   Kind kind = Kind::kBus;
   std::string bus;     // kBus, kReboot
   std::string target;  // endpoint name or number on `bus`; empty = all endpoints (or a phantom babbler)
@@ -80,17 +80,18 @@ struct GraspSpec {
 // Tactile exploration (issue 7; host side in tools/explore): the rough object box the host starts the
 // firmware's exploration with (base = world frame of the plant here: the arm base sits at the origin unless
 // robot.base_pose moves it; the host converts), the budget and the supervisor's interval in control steps
-// (of step_s virtual seconds each: DESIGN 8E's T = 0.04 s), and whether the fixed object is released after exploration so a grasp can lift it.
+// (of step_s virtual seconds each: DESIGN 8E's T = 0.04 s), and whether the fixed object is released after
+// exploration so a grasp can lift it.
 struct ExploreSpec {
   bool present = false;
   std::string object;                                     // object explored and grasped (may be empty)
   Eigen::Isometry3d box = Eigen::Isometry3d::Identity();  // box centre and axes, world frame
   Eigen::Vector3d box_size_m = Eigen::Vector3d::Zero();   // edge lengths along the box axes
   std::uint32_t steps = 2000;                             // exploration budget, control steps
-  double step_s = 0.04;                                   // one control step of the firmware-in-loop run, virtual s
-  std::uint32_t interval_steps = 100;                     // between two attractor updates
-  bool release_after_explore = false;                     // unfix the object before the grasp
-  double hold_s = 2.0;                                    // lifted and held this long = success
+  double step_s = 0.04;                // one control step of the firmware-in-loop run, virtual s
+  std::uint32_t interval_steps = 100;  // between two attractor updates
+  bool release_after_explore = false;  // unfix the object before the grasp
+  double hold_s = 2.0;                 // lifted and held this long = success
 };
 
 // The stereo head for visual servoing (`camera` block; issue 6, producer in tools/gripkit/vision_producer):
@@ -139,7 +140,8 @@ struct Scenario {
 const std::vector<std::string>& simulator_bus_names();
 
 // Parses scenario JSON. `source` names it in errors; mesh paths are relative to `base_dir`.
-Scenario parse_scenario(std::string_view json_text, const std::string& source, const std::string& base_dir = ".");
+Scenario parse_scenario(std::string_view json_text, const std::string& source,
+                        const std::string& base_dir = ".");
 Scenario load_scenario_file(const std::string& path);
 // A scenario by name (searched in scenario_dir()) or by file path (anything with a '/' or ending in .json).
 Scenario load_scenario(const std::string& name_or_path);

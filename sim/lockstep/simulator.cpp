@@ -17,7 +17,9 @@ double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-bool is_inproc_uri(const std::string& uri) { return uri.empty() || uri == "inproc" || uri.rfind("inproc:", 0) == 0; }
+bool is_inproc_uri(const std::string& uri) {
+  return uri.empty() || uri == "inproc" || uri.rfind("inproc:", 0) == 0;
+}
 
 }  // namespace
 
@@ -49,7 +51,8 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorOptions& options)
     b->log = std::make_unique<BusLogWriter>();
     if (!options.log_dir.empty()) {
       std::string error;
-      if (!b->log->open((std::filesystem::path(options.log_dir) / (name + ".log")).string(), error)) throw SimError(error);
+      if (!b->log->open((std::filesystem::path(options.log_dir) / (name + ".log")).string(), error))
+        throw SimError(error);
     }
     const auto it = options.bus_uris.find(name);
     const std::string uri = it == options.bus_uris.end() ? std::string() : it->second;
@@ -73,7 +76,8 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorOptions& options)
   }
 
   for (const FaultEvent& ev : scenario_.faults) {
-    if (ev.kind == FaultEvent::Kind::kBus && ev.spec.kind == inproc::FaultKind::kBusOff && ev.stop_ns != inproc::kForever) {
+    if (ev.kind == FaultEvent::Kind::kBus && ev.spec.kind == inproc::FaultKind::kBusOff &&
+        ev.stop_ns != inproc::kForever) {
       held_bus_offs_.push_back({ev.bus, ev.target, ev.stop_ns, false});
     }
   }
@@ -99,14 +103,16 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorOptions& options)
   if (scenario_.plant.tool == ToolKind::kGripper) {
     SmpGripperConfig cfg = scenario_.gripper;
     cfg.seed = derive_seed(seed_, "gripper");
-    gripper_ = std::make_unique<SmpGripper>(device_port(bus("tool"), "gripper", {std::to_string(cfg.module)}), *plant_, cfg);
+    gripper_ = std::make_unique<SmpGripper>(device_port(bus("tool"), "gripper", {std::to_string(cfg.module)}),
+                                            *plant_, cfg);
     devices_.push_back(gripper_.get());
     device_names_.push_back({"tool", "gripper", std::to_string(cfg.module)});
   }
   {
     AtiFtSensorConfig cfg = scenario_.ft;
     cfg.seed = derive_seed(seed_, "ft");
-    ft_ = std::make_unique<AtiFtSensor>(device_port(bus("tool"), "ft", {std::to_string(cfg.base)}), *plant_, cfg);
+    ft_ = std::make_unique<AtiFtSensor>(device_port(bus("tool"), "ft", {std::to_string(cfg.base)}), *plant_,
+                                        cfg);
     devices_.push_back(ft_.get());
     device_names_.push_back({"tool", "ft", std::to_string(cfg.base)});
   }
@@ -115,7 +121,8 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorOptions& options)
     estop_edges_.push_back({ev.start_ns, true, false});
     if (ev.stop_ns != inproc::kForever) estop_edges_.push_back({ev.stop_ns, false, false});
   }
-  std::stable_sort(estop_edges_.begin(), estop_edges_.end(), [](const Timed& a, const Timed& b) { return a.at < b.at; });
+  std::stable_sort(estop_edges_.begin(), estop_edges_.end(),
+                   [](const Timed& a, const Timed& b) { return a.at < b.at; });
 }
 
 Simulator::~Simulator() {
@@ -166,7 +173,8 @@ inproc::InprocEndpoint& Simulator::add_endpoint(Bus& b, inproc::InprocEndpointCo
   return ep;
 }
 
-hal::CanBus& Simulator::device_port(Bus& b, const std::string& name, const std::vector<std::string>& aliases) {
+hal::CanBus& Simulator::device_port(Bus& b, const std::string& name,
+                                    const std::vector<std::string>& aliases) {
   if (b.external) return b.external->add_tap(name);
   inproc::InprocEndpointConfig cfg;
   cfg.name = name;
@@ -191,7 +199,8 @@ void Simulator::release_bus_off(HeldBusOff& held) {
   if (!b.inproc) return;
   for (auto& ep : b.endpoints) {
     bool targeted = held.target.empty();
-    for (const auto& [alias, index] : b.aliases) targeted = targeted || (alias == held.target && index == ep->index());
+    for (const auto& [alias, index] : b.aliases)
+      targeted = targeted || (alias == held.target && index == ep->index());
     if (targeted && ep->error_state().state == hal::BusErrorState::kBusOff) (void)ep->restart();
   }
 }
@@ -204,11 +213,12 @@ void Simulator::start() {
     Reboot r{ev.start_ns, {}, false};
     for (std::size_t i = 0; i < devices_.size(); ++i) {
       const DeviceNames& n = device_names_[i];
-      if (n.bus == ev.bus && (ev.target.empty() || ev.target == n.name || ev.target == n.number)) r.devices.push_back(i);
+      if (n.bus == ev.bus && (ev.target.empty() || ev.target == n.name || ev.target == n.number))
+        r.devices.push_back(i);
     }
     if (r.devices.empty()) {
-      throw SimError("fault '" + ev.text + "': no device " + (ev.target.empty() ? "" : "'" + ev.target + "' ") + "on bus " +
-                     ev.bus);
+      throw SimError("fault '" + ev.text + "': no device " +
+                     (ev.target.empty() ? "" : "'" + ev.target + "' ") + "on bus " + ev.bus);
     }
     reboots_.push_back(std::move(r));
   }
@@ -240,7 +250,9 @@ void Simulator::start() {
     }
     spec.seed = derive_seed(seed_, "fault:" + ev.text);
     const Expected<inproc::FaultId> id = b->inproc->add_fault(spec);
-    if (!id) throw SimError("fault '" + ev.text + "': the bus refused it (" + std::string(to_string(id.status())) + ")");
+    if (!id)
+      throw SimError("fault '" + ev.text + "': the bus refused it (" + std::string(to_string(id.status())) +
+                     ")");
   }
 }
 
@@ -254,8 +266,10 @@ Status Simulator::step() {
   const Tick tick{now_, tick_ns_, tick_index_};
   // 1. Deliver the frames due now.
   for (auto& b : buses_) {
-    if (b->inproc) b->inproc->advance_to(now_);
-    else b->external->poll(now_);
+    if (b->inproc)
+      b->inproc->advance_to(now_);
+    else
+      b->external->poll(now_);
   }
   for (HeldBusOff& held : held_bus_offs_) {
     if (!held.done && held.until <= now_) release_bus_off(held);

@@ -58,9 +58,9 @@ class SimError : public std::runtime_error {
 struct SimulatorOptions {
   // Bus name -> URI. Missing or "inproc": an in-process bus. Unknown bus names are an error.
   std::map<std::string, std::string> bus_uris;
-  std::optional<std::uint64_t> seed;      // overrides the scenario's seed
-  std::string log_dir;                    // candump -L files DIR/<bus>.log; empty: digests only
-  std::uint32_t bitrate = 1'000'000;      // in-process buses
+  std::optional<std::uint64_t> seed;  // overrides the scenario's seed
+  std::string log_dir;                // candump -L files DIR/<bus>.log; empty: digests only
+  std::uint32_t bitrate = 1'000'000;  // in-process buses
 };
 
 struct SimulatorStats {
@@ -170,7 +170,7 @@ class Simulator {
     std::vector<std::size_t> devices;  // indices into devices_
     bool done = false;
   };
-  std::vector<EmulatedDevice*> devices_;  // in step order
+  std::vector<EmulatedDevice*> devices_;   // in step order
   std::vector<DeviceNames> device_names_;  // parallel to devices_
   std::vector<Reboot> reboots_;
   std::vector<Timed> estop_edges_;

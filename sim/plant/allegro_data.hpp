@@ -30,10 +30,10 @@ struct JointRow {
 inline constexpr double kPalmMass = 0.4154;
 inline constexpr std::array<double, 3> kPalmBoxSize = {0.0408, 0.1130, 0.095};    // m
 inline constexpr std::array<double, 3> kPalmBoxCenter = {-0.0093, 0.0, -0.0475};  // m, in the palm frame
-inline constexpr double kPalmHeight = 0.095;                                     // mount face at z = -0.095
-inline constexpr double kFingertipRadius = 0.014;                                // m
-inline constexpr double kTipMass = 0.0168;                                       // kg, added to the last link
-inline constexpr double kTorqueLimit = 0.7;                                      // Nm
+inline constexpr double kPalmHeight = 0.095;                                      // mount face at z = -0.095
+inline constexpr double kFingertipRadius = 0.014;                                 // m
+inline constexpr double kTipMass = 0.0168;   // kg, added to the last link
+inline constexpr double kTorqueLimit = 0.7;  // Nm
 
 // Distance from the last joint to the fingertip sphere centre, along the last link's z.
 inline constexpr std::array<double, kFingers> kTipOffset = {0.0267, 0.0267, 0.0267, 0.0423};
@@ -55,8 +55,13 @@ inline constexpr std::array<std::array<JointRow, kJointsPerFinger>, kFingers> kF
       {{0.0, 0.0, 0.054}, {0, 0, 0}, {0, 1, 0}, -0.174, 1.709, 0.0355, 0.0384},
       {{0.0, 0.0, 0.0384}, {0, 0, 0}, {0, 1, 0}, -0.227, 1.618, 0.0096, 0.0267}}},
     // thumb (finger 3): a different base and link lengths
-    {{{{-0.0182, 0.019333, -0.045987}, {0.0, -1.65806278845, -1.5707963259}, {-1, 0, 0}, 0.263, 1.396,
-       0.0176, 0.0455},
+    {{{{-0.0182, 0.019333, -0.045987},
+       {0.0, -1.65806278845, -1.5707963259},
+       {-1, 0, 0},
+       0.263,
+       1.396,
+       0.0176,
+       0.0455},
       {{-0.027, 0.005, 0.0399}, {0, 0, 0}, {0, 0, 1}, -0.105, 1.163, 0.0119, 0.0177},
       {{0.0, 0.0, 0.0177}, {0, 0, 0}, {0, 1, 0}, -0.189, 1.644, 0.038, 0.0514},
       {{0.0, 0.0, 0.0514}, {0, 0, 0}, {0, 1, 0}, -0.162, 1.719, 0.0388, 0.0423}}},

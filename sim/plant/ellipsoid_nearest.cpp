@@ -39,8 +39,10 @@ EllipsoidNearest nearest_point_on_ellipsoid(const Eigen::Vector3d& semi_axes, co
   for (int it = 0; it < kEllipsoidNearestMaxIterations; ++it) {
     double slope = 0;
     const double value = f(t, slope);
-    if (value > 0) lo = t;
-    else hi = t;
+    if (value > 0)
+      lo = t;
+    else
+      hi = t;
     if (value == 0 || hi - lo <= 1e-15 * (std::abs(lo) + std::abs(hi)) + 1e-300) break;
     double next = slope < 0 ? t - value / slope : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Newton left the bracket: bisect
@@ -54,7 +56,8 @@ EllipsoidNearest nearest_point_on_ellipsoid(const Eigen::Vector3d& semi_axes, co
   double rest = 0;
   for (int i = 0; i < 3; ++i)
     if (i != k) rest += (x(i) / a(i)) * (x(i) / a(i));
-  if (std::abs(rest + (x(k) / a(k)) * (x(k) / a(k)) - 1.0) > 1e-9) x(k) = a(k) * std::sqrt(std::max(0.0, 1.0 - rest));
+  if (std::abs(rest + (x(k) / a(k)) * (x(k) / a(k)) - 1.0) > 1e-9)
+    x(k) = a(k) * std::sqrt(std::max(0.0, 1.0 - rest));
   for (int i = 0; i < 3; ++i) x(i) = std::copysign(x(i), p(i));  // p(i) = +-0 keeps the + side
   out.point = x;
   const Eigen::Vector3d grad = x.cwiseQuotient(a2);

@@ -17,9 +17,9 @@ namespace gk::sim {
 inline constexpr int kEllipsoidNearestMaxIterations = 200;
 
 struct EllipsoidNearest {
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();     // on the surface, ellipsoid frame (m)
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   // outward unit normal of the surface at `point`
-  bool inside = false;                                 // the query point is strictly inside
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    // on the surface, ellipsoid frame (m)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // outward unit normal of the surface at `point`
+  bool inside = false;                                // the query point is strictly inside
 };
 
 // semi_axes > 0 (m), p in the ellipsoid frame (m, finite). For a point on the medial set of the inside

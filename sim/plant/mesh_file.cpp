@@ -3,8 +3,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
-#include <assimp/Importer.hpp>
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -39,7 +39,8 @@ std::size_t ply_scalar_size(const std::string& t) {
 
 std::uint64_t load_uint(const unsigned char* p, std::size_t n, bool big_endian) {
   std::uint64_t v = 0;
-  for (std::size_t i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(p[big_endian ? i : n - 1 - i]) << (8 * (n - 1 - i));
+  for (std::size_t i = 0; i < n; ++i)
+    v |= static_cast<std::uint64_t>(p[big_endian ? i : n - 1 - i]) << (8 * (n - 1 - i));
   return v;
 }
 
@@ -75,7 +76,8 @@ std::string check_ply(const std::string& bytes) {
       std::string name, count;
       words >> name >> count;
       if (name.empty() || count.empty() || count.size() > 19 ||
-          !std::all_of(count.begin(), count.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; }))
+          !std::all_of(count.begin(), count.end(),
+                       [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; }))
         return "malformed PLY header: bad element line";
       elements.push_back({std::stoull(count), {}, name == "vertex"});
       face = name == "face";
@@ -142,7 +144,8 @@ std::string check_ply(const std::string& bytes) {
             if (!(body >> token)) return "PLY ascii data ends early";
             if (!p.face_index) continue;
             const long long v = std::strtoll(token.c_str(), &end, 10);
-            if (*end != '\0' || v < 0 || static_cast<std::uint64_t>(v) >= vertices) return "PLY face vertex index out of range";
+            if (*end != '\0' || v < 0 || static_cast<std::uint64_t>(v) >= vertices)
+              return "PLY face vertex index out of range";
           }
         }
       }
@@ -197,7 +200,8 @@ std::string check_stl(const std::string& bytes) {
   if (bytes.size() >= 84) std::memcpy(&declared, bytes.data() + 80, 4);
   const bool binary_size = bytes.size() >= 84 && (bytes.size() - 84) / 50 == declared;
   const std::size_t first = bytes.find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && bytes.compare(first, 5, "solid") == 0 && !binary_size) return {};  // ASCII
+  if (first != std::string::npos && bytes.compare(first, 5, "solid") == 0 && !binary_size)
+    return {};  // ASCII
   if (bytes.size() < 84) return "binary STL shorter than its 84-byte header";
   if (declared > (bytes.size() - 84) / 50) {
     return "binary STL declares " + std::to_string(declared) + " triangles, the file holds " +
@@ -209,7 +213,8 @@ std::string check_stl(const std::string& bytes) {
 // Checks the counts a PLY or STL declares against the file. Returns an empty string if they fit.
 std::string check_counts(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
@@ -231,15 +236,14 @@ MeshLoadResult load_mesh_file(const std::string& path, double scale) {
 
   Assimp::Importer importer;
   // Keep only positions and faces; drop normals, UVs and the like before they split vertices.
-  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
-                                                          aiComponent_COLORS | aiComponent_TEXCOORDS |
-                                                          aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
-                                                          aiComponent_TEXTURES | aiComponent_LIGHTS |
-                                                          aiComponent_CAMERAS | aiComponent_MATERIALS);
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_RemoveComponent | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                  aiProcess_PreTransformVertices | aiProcess_FindDegenerates |
-                                  aiProcess_SortByPType);
+  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
+                              aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS | aiComponent_COLORS |
+                                  aiComponent_TEXCOORDS | aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
+                                  aiComponent_TEXTURES | aiComponent_LIGHTS | aiComponent_CAMERAS |
+                                  aiComponent_MATERIALS);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_RemoveComponent | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                aiProcess_PreTransformVertices | aiProcess_FindDegenerates | aiProcess_SortByPType);
   if (scene == nullptr) {
     const std::string why = importer.GetErrorString();
     return failure(path, why.empty() ? "unreadable" : why);
@@ -256,13 +260,15 @@ MeshLoadResult load_mesh_file(const std::string& path, double scale) {
       const aiVector3D& p = am->mVertices[v];
       const Eigen::Vector3d q(scale * p.x, scale * p.y, scale * p.z);
       if (!q.allFinite()) return failure(path, "vertex " + std::to_string(v) + " is not finite");
-      if (q.cwiseAbs().maxCoeff() > 1000.0) return failure(path, "vertex " + std::to_string(v) + " beyond +-1000 m (scaled)");
+      if (q.cwiseAbs().maxCoeff() > 1000.0)
+        return failure(path, "vertex " + std::to_string(v) + " beyond +-1000 m (scaled)");
       mesh.vertices.push_back(q);
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;
-      mesh.faces.push_back({base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+      mesh.faces.push_back({base + static_cast<int>(face.mIndices[0]),
+                            base + static_cast<int>(face.mIndices[1]),
                             base + static_cast<int>(face.mIndices[2])});
     }
   }

@@ -60,7 +60,8 @@ std::optional<BuiltinObject> builtin_object_from_name(std::string_view name) {
 
 ObjectConfig make_builtin_object(BuiltinObject kind, const Eigen::Isometry3d& pose, std::string name) {
   ObjectConfig o;
-  o.name = name.empty() ? std::string(builtin_object_names()[static_cast<std::size_t>(kind)]) : std::move(name);
+  o.name =
+      name.empty() ? std::string(builtin_object_names()[static_cast<std::size_t>(kind)]) : std::move(name);
   o.pose = pose;
   switch (kind) {
     case BuiltinObject::kZwiebackBox:

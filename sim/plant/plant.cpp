@@ -9,13 +9,13 @@
 
 namespace gk::sim {
 
+using detail::to_transform;
 using SimTK::MobilizedBody;
 using SimTK::SpatialVec;
 using SimTK::Stage;
 using SimTK::State;
 using SimTK::Transform;
 using SimTK::Vec3;
-using detail::to_transform;
 
 namespace {
 
@@ -28,7 +28,9 @@ Eigen::Isometry3d to_isometry(const Transform& X) {
   return out;
 }
 
-Eigen::Vector3d to_eigen(const Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+Eigen::Vector3d to_eigen(const Vec3& v) {
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
 
 std::string one_line(std::string s) {
   std::string out;
@@ -45,13 +47,19 @@ std::string one_line(std::string s) {
   return out;
 }
 
-std::unique_ptr<SimTK::Integrator> make_integrator(const SimTK::MultibodySystem& system, IntegratorKind kind) {
+std::unique_ptr<SimTK::Integrator> make_integrator(const SimTK::MultibodySystem& system,
+                                                   IntegratorKind kind) {
   switch (kind) {
-    case IntegratorKind::kRungeKutta3: return std::make_unique<SimTK::RungeKutta3Integrator>(system);
-    case IntegratorKind::kRungeKuttaMerson: return std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
-    case IntegratorKind::kSemiExplicitEuler2: return std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
-    case IntegratorKind::kCPodes: return std::make_unique<SimTK::CPodesIntegrator>(system, SimTK::CPodes::BDF);
-    case IntegratorKind::kVerlet: return std::make_unique<SimTK::VerletIntegrator>(system);
+    case IntegratorKind::kRungeKutta3:
+      return std::make_unique<SimTK::RungeKutta3Integrator>(system);
+    case IntegratorKind::kRungeKuttaMerson:
+      return std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+    case IntegratorKind::kSemiExplicitEuler2:
+      return std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
+    case IntegratorKind::kCPodes:
+      return std::make_unique<SimTK::CPodesIntegrator>(system, SimTK::CPodes::BDF);
+    case IntegratorKind::kVerlet:
+      return std::make_unique<SimTK::VerletIntegrator>(system);
   }
   return std::make_unique<SimTK::RungeKutta3Integrator>(system);
 }
@@ -60,11 +68,16 @@ std::unique_ptr<SimTK::Integrator> make_integrator(const SimTK::MultibodySystem&
 
 const char* to_string(IntegratorKind kind) {
   switch (kind) {
-    case IntegratorKind::kRungeKutta3: return "RungeKutta3";
-    case IntegratorKind::kRungeKuttaMerson: return "RungeKuttaMerson";
-    case IntegratorKind::kSemiExplicitEuler2: return "SemiExplicitEuler2";
-    case IntegratorKind::kCPodes: return "CPodes";
-    case IntegratorKind::kVerlet: return "Verlet";
+    case IntegratorKind::kRungeKutta3:
+      return "RungeKutta3";
+    case IntegratorKind::kRungeKuttaMerson:
+      return "RungeKuttaMerson";
+    case IntegratorKind::kSemiExplicitEuler2:
+      return "SemiExplicitEuler2";
+    case IntegratorKind::kCPodes:
+      return "CPodes";
+    case IntegratorKind::kVerlet:
+      return "Verlet";
   }
   return "unknown";
 }
@@ -165,7 +178,6 @@ JointServo Plant::Impl::suggest_servo(const State& s, const detail::JointInfo& j
   return servo;
 }
 
-
 // ---------------------------------------------------------------------------------------------------
 // Plant
 
@@ -183,7 +195,9 @@ Plant::~Plant() = default;
 Plant::Plant(Plant&&) noexcept = default;
 Plant& Plant::operator=(Plant&&) noexcept = default;
 
-const PlantConfig& Plant::config() const { return impl_->config; }
+const PlantConfig& Plant::config() const {
+  return impl_->config;
+}
 
 Status Plant::step(double dt) noexcept {
   Impl& m = *impl_;
@@ -196,7 +210,8 @@ Status Plant::step(double dt) noexcept {
     while (m.integrator->getTime() < t_end) {
       const SimTK::Integrator::SuccessfulStepStatus status = m.integrator->stepTo(t_end);
       if (status == SimTK::Integrator::EndOfSimulation)
-        throw std::runtime_error(SimTK::Integrator::getTerminationReasonString(m.integrator->getTerminationReason()));
+        throw std::runtime_error(
+            SimTK::Integrator::getTerminationReasonString(m.integrator->getTerminationReason()));
     }
     m.stats.integrator_steps += m.integrator->getNumStepsTaken() - before;
     State& s = m.upd_state();
@@ -218,9 +233,15 @@ Status Plant::step(double dt) noexcept {
   return Status::kOk;
 }
 
-double Plant::time() const { return impl_->state().getTime(); }
-const StepStats& Plant::stats() const { return impl_->stats; }
-const std::string& Plant::fault_reason() const { return impl_->fault; }
+double Plant::time() const {
+  return impl_->state().getTime();
+}
+const StepStats& Plant::stats() const {
+  return impl_->stats;
+}
+const std::string& Plant::fault_reason() const {
+  return impl_->fault;
+}
 
 double Plant::mechanical_energy() const {
   const State& s = impl_->realized(Stage::Dynamics);
@@ -231,14 +252,16 @@ double Plant::mechanical_energy() const {
 
 namespace {
 int arm_joint(int i) {
-  if (i < 0 || i >= ur5::kJoints) throw std::out_of_range("plant: arm joint " + std::to_string(i) + " out of range");
+  if (i < 0 || i >= ur5::kJoints)
+    throw std::out_of_range("plant: arm joint " + std::to_string(i) + " out of range");
   return i;
 }
 }  // namespace
 
 static int hand_joint(const Plant::Impl& m, int i) {
   if (m.hand_joint_base < 0) throw std::logic_error("plant: no hand configured");
-  if (i < 0 || i >= allegro::kJoints) throw std::out_of_range("plant: hand joint " + std::to_string(i) + " out of range");
+  if (i < 0 || i >= allegro::kJoints)
+    throw std::out_of_range("plant: hand joint " + std::to_string(i) + " out of range");
   return m.hand_joint_base + i;
 }
 
@@ -255,10 +278,18 @@ static void set_servo(Plant::Impl& m, int j, const JointServo& servo) {
   c.servo = servo;
 }
 
-void Plant::set_joint_torque(int i, double tau_Nm) { set_torque(*impl_, arm_joint(i), tau_Nm); }
-void Plant::set_joint_servo(int i, const JointServo& servo) { set_servo(*impl_, arm_joint(i), servo); }
-double Plant::joint_position(int i) const { return impl_->actuators->encoder(impl_->state(), arm_joint(i)); }
-double Plant::joint_velocity(int i) const { return impl_->actuators->joint_rate(impl_->state(), arm_joint(i)); }
+void Plant::set_joint_torque(int i, double tau_Nm) {
+  set_torque(*impl_, arm_joint(i), tau_Nm);
+}
+void Plant::set_joint_servo(int i, const JointServo& servo) {
+  set_servo(*impl_, arm_joint(i), servo);
+}
+double Plant::joint_position(int i) const {
+  return impl_->actuators->encoder(impl_->state(), arm_joint(i));
+}
+double Plant::joint_velocity(int i) const {
+  return impl_->actuators->joint_rate(impl_->state(), arm_joint(i));
+}
 double Plant::joint_torque(int i) const {
   return impl_->actuators->joint_torque(impl_->realized(Stage::Velocity), arm_joint(i));
 }
@@ -276,8 +307,12 @@ JointServo Plant::suggest_joint_servo(int i, double bandwidth_hz, double damping
   return s;
 }
 
-void Plant::set_hand_joint_torque(int i, double tau_Nm) { set_torque(*impl_, hand_joint(*impl_, i), tau_Nm); }
-void Plant::set_hand_joint_servo(int i, const JointServo& servo) { set_servo(*impl_, hand_joint(*impl_, i), servo); }
+void Plant::set_hand_joint_torque(int i, double tau_Nm) {
+  set_torque(*impl_, hand_joint(*impl_, i), tau_Nm);
+}
+void Plant::set_hand_joint_servo(int i, const JointServo& servo) {
+  set_servo(*impl_, hand_joint(*impl_, i), servo);
+}
 double Plant::hand_joint_position(int i) const {
   return impl_->actuators->encoder(impl_->state(), hand_joint(*impl_, i));
 }
@@ -301,7 +336,8 @@ JointServo Plant::suggest_hand_joint_servo(int i, double bandwidth_hz, double da
 TactileReading Plant::fingertip_tactile(int finger) const {
   const Impl& m = *impl_;
   if (finger < 0 || finger >= static_cast<int>(m.tool.tip_body.size()))
-    throw std::out_of_range("plant: fingertip " + std::to_string(finger) + " out of range (is a hand configured?)");
+    throw std::out_of_range("plant: fingertip " + std::to_string(finger) +
+                            " out of range (is a hand configured?)");
   const State& s = m.realized(Stage::Velocity);
   const auto f = static_cast<std::size_t>(finger);
   const Transform X_G_tip = m.body(m.tool.tip_body[f]).getBodyTransform(s) * Transform(m.tool.tip_centre[f]);
@@ -311,7 +347,8 @@ TactileReading Plant::fingertip_tactile(int finger) const {
 Eigen::Isometry3d Plant::fingertip_pose(int finger) const {
   const Impl& m = *impl_;
   if (finger < 0 || finger >= static_cast<int>(m.tool.tip_body.size()))
-    throw std::out_of_range("plant: fingertip " + std::to_string(finger) + " out of range (is a hand configured?)");
+    throw std::out_of_range("plant: fingertip " + std::to_string(finger) +
+                            " out of range (is a hand configured?)");
   const auto f = static_cast<std::size_t>(finger);
   return to_isometry(m.body(m.tool.tip_body[f]).getBodyTransform(m.realized(Stage::Position)) *
                      Transform(m.tool.tip_centre[f]));
@@ -332,13 +369,15 @@ Eigen::Isometry3d Plant::ft_sensor_pose() const {
 
 Eigen::Isometry3d Plant::tcp_pose() const {
   const Impl& m = *impl_;
-  return to_isometry(m.body(m.tool.tool_body).getBodyTransform(m.realized(Stage::Position)) * m.tool.X_tool_tcp);
+  return to_isometry(m.body(m.tool.tool_body).getBodyTransform(m.realized(Stage::Position)) *
+                     m.tool.X_tool_tcp);
 }
 
 Eigen::Vector3d Plant::wrist_marker_center() const {
   const Impl& m = *impl_;
   const Eigen::Vector3d& o = m.config.marker.offset_in_flange;
-  return to_eigen(m.body(m.arm_links.back()).getBodyTransform(m.realized(Stage::Position)) * Vec3(o.x(), o.y(), o.z()));
+  return to_eigen(m.body(m.arm_links.back()).getBodyTransform(m.realized(Stage::Position)) *
+                  Vec3(o.x(), o.y(), o.z()));
 }
 
 Wrench Plant::ft_wrench() const {
@@ -386,8 +425,10 @@ void Plant::command_gripper_velocity(double opening_rate_m_per_s, double current
   const double ref = servo_reference_now(*impl_, impl_->actuators->commands(impl_->state()).gripper);
   detail::GripperCommand& c = impl_->actuators->upd_commands(impl_->upd_state()).gripper;
   c.mode = detail::GripperMode::kVelocity;
-  c.rate = std::isfinite(opening_rate_m_per_s) ? std::clamp(opening_rate_m_per_s, -g.max_rate, g.max_rate) : 0.0;
-  c.current_limit = std::isfinite(current_limit_A) ? std::clamp(std::abs(current_limit_A), 0.0, g.max_current) : 0.0;
+  c.rate =
+      std::isfinite(opening_rate_m_per_s) ? std::clamp(opening_rate_m_per_s, -g.max_rate, g.max_rate) : 0.0;
+  c.current_limit =
+      std::isfinite(current_limit_A) ? std::clamp(std::abs(current_limit_A), 0.0, g.max_current) : 0.0;
   c.ref0 = ref;
   c.t0 = impl_->state().getTime();
 }
@@ -399,7 +440,8 @@ void Plant::command_gripper_position(double opening_m, double max_rate_m_per_s, 
   c.mode = detail::GripperMode::kPosition;
   c.target = std::isfinite(opening_m) ? std::clamp(opening_m, 0.0, g.max_opening) : ref;
   c.rate = std::isfinite(max_rate_m_per_s) ? std::clamp(std::abs(max_rate_m_per_s), 0.0, g.max_rate) : 0.0;
-  c.current_limit = std::isfinite(current_limit_A) ? std::clamp(std::abs(current_limit_A), 0.0, g.max_current) : 0.0;
+  c.current_limit =
+      std::isfinite(current_limit_A) ? std::clamp(std::abs(current_limit_A), 0.0, g.max_current) : 0.0;
   c.ref0 = ref;
   c.t0 = impl_->state().getTime();
 }
@@ -416,7 +458,9 @@ double Plant::gripper_force_N() const {
   gripper_info(*impl_);
   return -impl_->actuators->gripper_motor_force(impl_->realized(Stage::Velocity));
 }
-double Plant::gripper_current_A() const { return gripper_force_N() / gripper_info(*impl_).force_constant; }
+double Plant::gripper_current_A() const {
+  return gripper_force_N() / gripper_info(*impl_).force_constant;
+}
 double Plant::gripper_contact_force_N() const {
   gripper_info(*impl_);
   return impl_->contact_probes->pad_normal_force(impl_->realized(Stage::Velocity));
@@ -424,7 +468,9 @@ double Plant::gripper_contact_force_N() const {
 
 // --- objects ---
 
-int Plant::object_count() const { return static_cast<int>(impl_->objects.size()); }
+int Plant::object_count() const {
+  return static_cast<int>(impl_->objects.size());
+}
 
 int Plant::find_object(std::string_view name) const {
   for (std::size_t i = 0; i < impl_->objects.size(); ++i)
@@ -438,7 +484,9 @@ static const detail::ObjectInfo& object_info(const Plant::Impl& m, int index) {
   return m.objects[static_cast<std::size_t>(index)];
 }
 
-const std::string& Plant::object_name(int index) const { return object_info(*impl_, index).name; }
+const std::string& Plant::object_name(int index) const {
+  return object_info(*impl_, index).name;
+}
 
 Expected<Eigen::Isometry3d> Plant::object_pose(std::string_view name) const {
   const int i = find_object(name);
@@ -466,8 +514,10 @@ Status Plant::set_object_fixed(std::string_view name, bool fixed) {
   State& s = m.upd_state();
   const MobilizedBody& mb = m.body(m.objects[static_cast<std::size_t>(i)].mobod);
   if (mb.isLocked(s) == fixed) return Status::kOk;
-  if (fixed) mb.lock(s, SimTK::Motion::Position);
-  else mb.unlock(s);
+  if (fixed)
+    mb.lock(s, SimTK::Motion::Position);
+  else
+    mb.unlock(s);
   m.reinitialize_integrator();
   return Status::kOk;
 }
@@ -491,7 +541,11 @@ Status Plant::set_object_pose(std::string_view name, const Eigen::Isometry3d& po
   return Status::kOk;
 }
 
-const SurfaceMesh& Plant::object_surface(int index) const { return object_info(*impl_, index).surface; }
-double Plant::object_mass(int index) const { return object_info(*impl_, index).mass; }
+const SurfaceMesh& Plant::object_surface(int index) const {
+  return object_info(*impl_, index).surface;
+}
+double Plant::object_mass(int index) const {
+  return object_info(*impl_, index).mass;
+}
 
 }  // namespace gk::sim

@@ -39,9 +39,9 @@ using Twist = Eigen::Matrix<double, 6, 1>;   // [wx wy wz vx vy vz]
 struct JointServo {
   double q_target = 0;
   double qd_target = 0;
-  double kp = 0;       // Nm/rad
-  double kd = 0;       // Nm s/rad
-  double tau_ff = 0;   // Nm, e.g. gravity_torque()
+  double kp = 0;      // Nm/rad
+  double kd = 0;      // Nm s/rad
+  double tau_ff = 0;  // Nm, e.g. gravity_torque()
 };
 
 // What a fingertip's tactile pad reports: no tangential force, as on real pads.
@@ -52,10 +52,10 @@ struct TactileReading {
 };
 
 struct StepStats {
-  long long steps = 0;              // step() calls
-  long long integrator_steps = 0;   // internal steps taken
-  double wall_s = 0;                // wall-clock time spent in step()
-  double sim_s = 0;                 // simulated time advanced
+  long long steps = 0;             // step() calls
+  long long integrator_steps = 0;  // internal steps taken
+  double wall_s = 0;               // wall-clock time spent in step()
+  double sim_s = 0;                // simulated time advanced
   double real_time_factor() const { return wall_s > 0 ? sim_s / wall_s : 0; }
 };
 
@@ -113,11 +113,11 @@ class Plant {
   void command_gripper_velocity(double opening_rate_m_per_s, double current_limit_A);
   // Position servo: move to an opening at up to max_rate with a current limit.
   void command_gripper_position(double opening_m, double max_rate_m_per_s, double current_limit_A);
-  double gripper_opening_m() const;       // distance between the (undeformed) pad surfaces
-  double gripper_velocity() const;        // opening rate, m/s
-  double gripper_current_A() const;       // motor current now, > 0 closing
-  double gripper_force_N() const;         // actuator grip force per jaw = k_f * current
-  double gripper_contact_force_N() const; // normal force on the pads from contact (diagnostic)
+  double gripper_opening_m() const;        // distance between the (undeformed) pad surfaces
+  double gripper_velocity() const;         // opening rate, m/s
+  double gripper_current_A() const;        // motor current now, > 0 closing
+  double gripper_force_N() const;          // actuator grip force per jaw = k_f * current
+  double gripper_contact_force_N() const;  // normal force on the pads from contact (diagnostic)
 
   // --- Hand (tool == kHand), joint 4 f + j ---
   static constexpr int kHandJoints = allegro::kJoints;

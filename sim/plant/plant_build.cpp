@@ -32,8 +32,9 @@ Inertia cylinder_inertia(double m, double r, double length, int axis) {
 }
 
 Inertia box_inertia(double m, const Vec3& size) {
-  return Inertia(m / 12 * Vec3(size[1] * size[1] + size[2] * size[2], size[0] * size[0] + size[2] * size[2],
-                               size[0] * size[0] + size[1] * size[1]));
+  return Inertia(m / 12 *
+                 Vec3(size[1] * size[1] + size[2] * size[2], size[0] * size[0] + size[2] * size[2],
+                      size[0] * size[0] + size[1] * size[1]));
 }
 
 // Mass properties about the body origin from mass, centre of mass and inertia about the centre of mass,
@@ -135,7 +136,8 @@ void Plant::Impl::build() {
   matter.Ground().updBody().addContactSurface(
       Transform(Rotation(Pi / 2, YAxis), Vec3(0, 0, c.table.top_z)),
       ContactSurface(ContactGeometry::HalfSpace(),
-                     ContactMaterial(kTableStiffness, tm.dissipation_s_per_m, tm.mu_static, tm.mu_dynamic, tm.mu_viscous)));
+                     ContactMaterial(kTableStiffness, tm.dissipation_s_per_m, tm.mu_static, tm.mu_dynamic,
+                                     tm.mu_viscous)));
 
   std::vector<detail::JointInfo> joints;
   std::vector<detail::Probe> probes;
@@ -197,9 +199,9 @@ void Plant::Impl::build() {
   auto* act = new detail::ActuatorForce(matter, forces, joints, gripper);
   Force::Custom actuator_force(forces, act);  // the subsystem adopts the implementation
   actuators = act;
-  auto* probe_force = new detail::ProbeContactForce(matter, forces, probes, groups, materials, targets,
-                                                    c.contact.stick_displacement_m, c.contact.stick_damping_time_s,
-                                                    c.contact.transition_velocity_m_per_s);
+  auto* probe_force = new detail::ProbeContactForce(
+      matter, forces, probes, groups, materials, targets, c.contact.stick_displacement_m,
+      c.contact.stick_damping_time_s, c.contact.transition_velocity_m_per_s);
   Force::Custom probe_handle(forces, probe_force);
   contact_probes = probe_force;
 }
@@ -212,19 +214,25 @@ void Plant::Impl::build_arm(MobilizedBody& flange, std::vector<detail::JointInfo
     double r, len;
     int axis;
   };
-  static constexpr std::array<Shape, 6> kShapes = {{{0.06, 0.15, 1}, {0.06, 0.425, 0}, {0.05, 0.392, 0},
-                                                    {0.045, 0.12, 1}, {0.045, 0.12, 1}, {0.0375, 0.0345, 2}}};
+  static constexpr std::array<Shape, 6> kShapes = {{{0.06, 0.15, 1},
+                                                    {0.06, 0.425, 0},
+                                                    {0.05, 0.392, 0},
+                                                    {0.045, 0.12, 1},
+                                                    {0.045, 0.12, 1},
+                                                    {0.0375, 0.0345, 2}}};
   MobilizedBody parent = matter.Ground();
   for (int i = 0; i < ur5::kJoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const double s = a.calibration.link_length_scale[k];
     const ur5::DhRow& dh = ur5::kDh[k];
     // Pin turns about the common z of F (DH frame i-1 on the parent) and M; the child frame is DH frame i.
-    const Transform X_MB = Transform(Vec3(0, 0, dh.d * s)) * Transform(Rotation(dh.alpha, XAxis), Vec3(dh.a * s, 0, 0));
+    const Transform X_MB =
+        Transform(Vec3(0, 0, dh.d * s)) * Transform(Rotation(dh.alpha, XAxis), Vec3(dh.a * s, 0, 0));
     const Transform X_BM = ~X_MB;
     const Vec3 com = s * Vec3(ur5::kLinkCom[k][0], ur5::kLinkCom[k][1], ur5::kLinkCom[k][2]);
     const double m = ur5::kLinkMass[k];
-    Body::Rigid link(mass_properties(m, com, cylinder_inertia(m, kShapes[k].r, kShapes[k].len * s, kShapes[k].axis),
+    Body::Rigid link(mass_properties(m, com,
+                                     cylinder_inertia(m, kShapes[k].r, kShapes[k].len * s, kShapes[k].axis),
                                      a.armature[k], X_BM.z()));
     const Transform X_PF = i == 0 ? to_transform(a.base_pose) : Transform();
     MobilizedBody::Pin pin(parent, X_PF, link, X_BM);
@@ -348,7 +356,8 @@ void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>
       const auto hj = static_cast<std::size_t>(allegro::kJointsPerFinger * f + j);
       const bool last = j == allegro::kJointsPerFinger - 1;
       const Rotation R_axis = z_to(row.axis);
-      const Transform X_PJ(rpy(row.origin_rpy), Vec3(row.origin_xyz[0], row.origin_xyz[1], row.origin_xyz[2]));
+      const Transform X_PJ(rpy(row.origin_rpy),
+                           Vec3(row.origin_xyz[0], row.origin_xyz[1], row.origin_xyz[2]));
       // Link frame = URDF child frame = joint frame at q = 0; the link extends along its z.
       double m = row.child_mass;
       Vec3 com(0, 0, row.child_length / 2);
@@ -359,11 +368,13 @@ void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>
         const double mt = allegro::kTipMass, mtot = m + mt;
         const Vec3 c = (m * com + mt * tip) / mtot;
         I = I.shiftFromMassCenter(c - com, m) +
-            Inertia(Vec3(0.4 * mt * hc.fingertip_radius_m * hc.fingertip_radius_m)).shiftFromMassCenter(c - tip, mt);
+            Inertia(Vec3(0.4 * mt * hc.fingertip_radius_m * hc.fingertip_radius_m))
+                .shiftFromMassCenter(c - tip, mt);
         m = mtot;
         com = c;
       }
-      require(hc.armature[hj] >= 0 && hc.joint_damping[hj] >= 0, "hand joint damping and armature must be >= 0");
+      require(hc.armature[hj] >= 0 && hc.joint_damping[hj] >= 0,
+              "hand joint damping and armature must be >= 0");
       Body::Rigid link(mass_properties(m, com, I, hc.armature[hj], UnitVec3(R_axis.z())));
       MobilizedBody::Pin pin(parent, X_PJ * Transform(R_axis), link, Transform(R_axis));
       robot_bodies.push_back(pin.getMobilizedBodyIndex());
@@ -373,8 +384,8 @@ void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>
       info.damping = hc.joint_damping[hj];
       joints.push_back(info);
       if (hc.joint_stop_stiffness_Nm_per_rad > 0) {
-        Force::MobilityLinearStop stop(forces, pin, MobilizerQIndex(0), hc.joint_stop_stiffness_Nm_per_rad, 0.5,
-                                       row.lower, row.upper);
+        Force::MobilityLinearStop stop(forces, pin, MobilizerQIndex(0), hc.joint_stop_stiffness_Nm_per_rad,
+                                       0.5, row.lower, row.upper);
         (void)stop;
       }
 
@@ -397,7 +408,8 @@ void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>
         p.material = sphere_material;
         probes.push_back(p);
       }
-      if (static_cast<int>(probes.size()) > begin) add_group(groups, probes, begin, pin.getMobilizedBodyIndex());
+      if (static_cast<int>(probes.size()) > begin)
+        add_group(groups, probes, begin, pin.getMobilizedBodyIndex());
       parent = pin;
     }
   }
@@ -419,7 +431,8 @@ void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>
 }
 
 void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vector<detail::Probe>& probes,
-                                std::vector<detail::ProbeGroup>& groups, std::vector<detail::ProbeMaterial>& materials) {
+                                std::vector<detail::ProbeGroup>& groups,
+                                std::vector<detail::ProbeMaterial>& materials) {
   std::set<std::string> names;
   for (std::size_t oi = 0; oi < config.objects.size(); ++oi) {
     const ObjectConfig& oc = config.objects[oi];
@@ -432,10 +445,10 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
 
     struct Part {
       double volume;
-      Eigen::Vector3d centroid;       // object frame
-      Eigen::Matrix3d unit_inertia;   // about its centroid, object axes
-      ContactGeometry geometry;  // Simbody contact (boxes, spheres, ellipsoids) and mesh queries
-      double stiffness = 0;      // of the Simbody contact surface
+      Eigen::Vector3d centroid;      // object frame
+      Eigen::Matrix3d unit_inertia;  // about its centroid, object axes
+      ContactGeometry geometry;      // Simbody contact (boxes, spheres, ellipsoids) and mesh queries
+      double stiffness = 0;          // of the Simbody contact surface
       detail::Target target;
       SurfaceMesh mesh;          // part frame
       SurfaceMesh support_mesh;  // refined; its face centroids touch the table and other objects
@@ -455,7 +468,8 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
           require(s.minCoeff() > 0, pwhere + ": box size must be > 0");
           part.volume = s.prod();
           I_local.diagonal() = Eigen::Vector3d(s.y() * s.y() + s.z() * s.z(), s.x() * s.x() + s.z() * s.z(),
-                                               s.x() * s.x() + s.y() * s.y()) / 12;
+                                               s.x() * s.x() + s.y() * s.y()) /
+                               12;
           part.geometry = ContactGeometry::Brick(to_vec3(s / 2));
           part.stiffness = oc.material.corner_stiffness_N_per_m;
           part.mesh = make_box_mesh(s);
@@ -482,7 +496,8 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
           require(s.minCoeff() > 0, pwhere + ": ellipsoid semi-axes must be > 0");
           part.volume = 4.0 / 3.0 * Pi * s.prod();
           I_local.diagonal() = Eigen::Vector3d(s.y() * s.y() + s.z() * s.z(), s.x() * s.x() + s.z() * s.z(),
-                                               s.x() * s.x() + s.y() * s.y()) / 5;
+                                               s.x() * s.x() + s.y() * s.y()) /
+                               5;
           part.geometry = ContactGeometry::Ellipsoid(to_vec3(s));
           part.stiffness = oc.material.hertz_modulus_Pa;
           part.mesh = make_ellipsoid_mesh(s);
@@ -495,7 +510,8 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
           const double r = s.x(), len = s.z();
           require(r > 0 && len > 0, pwhere + ": cylinder radius and length must be > 0");
           part.volume = Pi * r * r * len;
-          I_local.diagonal() = Eigen::Vector3d((3 * r * r + len * len) / 12, (3 * r * r + len * len) / 12, r * r / 2);
+          I_local.diagonal() =
+              Eigen::Vector3d((3 * r * r + len * len) / 12, (3 * r * r + len * len) / 12, r * r / 2);
           part.mesh = make_cylinder_mesh(r, len);
           t.kind = detail::TargetKind::kCylinder;
           t.size = Vec3(r, r, len / 2);
@@ -524,8 +540,9 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
       }
       if (sc.kind == ShapeKind::kCylinder || sc.kind == ShapeKind::kMesh) {
         // Elastic foundation on the table and other objects through support points (see ProbeContactForce).
-        part.support_mesh = sc.kind == ShapeKind::kCylinder ? make_cylinder_mesh(s.x(), s.z(), kFoundationMaxEdge)
-                                                            : refine_mesh(part.mesh, kFoundationMaxEdge);
+        part.support_mesh = sc.kind == ShapeKind::kCylinder
+                                ? make_cylinder_mesh(s.x(), s.z(), kFoundationMaxEdge)
+                                : refine_mesh(part.mesh, kFoundationMaxEdge);
         part.simbody_contact = false;
         if (sc.kind == ShapeKind::kMesh) {
           Array_<Vec3> vertices;
@@ -572,7 +589,8 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
       I += m * p.unit_inertia + m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
     }
     const Eigen::Matrix3d Is = (I + I.transpose()) / 2;
-    const Mat33 I_com(Is(0, 0), Is(0, 1), Is(0, 2), Is(1, 0), Is(1, 1), Is(1, 2), Is(2, 0), Is(2, 1), Is(2, 2));
+    const Mat33 I_com(Is(0, 0), Is(0, 1), Is(0, 2), Is(1, 0), Is(1, 1), Is(1, 2), Is(2, 0), Is(2, 1),
+                      Is(2, 2));
     Body::Rigid body(mass_properties(oc.mass_kg, to_vec3(com), Inertia(I_com)));
 
     detail::ObjectInfo info;
@@ -582,10 +600,10 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
     for (std::size_t pi = 0; pi < parts.size(); ++pi) {
       Part& p = parts[pi];
       if (p.simbody_contact)
-        body.addContactSurface(to_transform(oc.parts[pi].pose),
-                               ContactSurface(p.geometry,
-                                              ContactMaterial(p.stiffness, m.dissipation_s_per_m, m.mu_static,
-                                                              m.mu_dynamic, m.mu_viscous)));
+        body.addContactSurface(
+            to_transform(oc.parts[pi].pose),
+            ContactSurface(p.geometry, ContactMaterial(p.stiffness, m.dissipation_s_per_m, m.mu_static,
+                                                       m.mu_dynamic, m.mu_viscous)));
       info.surface.append(p.mesh, oc.parts[pi].pose);
     }
     MobilizedBody::Free free(matter.Ground(), Transform(), body, Transform());
@@ -627,9 +645,10 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
     for (std::size_t pi = 0; pi < parts.size(); ++pi) {
       const SurfaceMesh& sm = parts[pi].support_mesh;
       if (sm.faces.empty()) continue;
-      if (materials.empty() || !(materials.back().stiffness == support.stiffness &&
-                                 materials.back().dissipation == support.dissipation && materials.back().mu_s == support.mu_s &&
-                                 materials.back().mu_d == support.mu_d && materials.back().mu_v == support.mu_v))
+      if (materials.empty() ||
+          !(materials.back().stiffness == support.stiffness &&
+            materials.back().dissipation == support.dissipation && materials.back().mu_s == support.mu_s &&
+            materials.back().mu_d == support.mu_d && materials.back().mu_v == support.mu_v))
         materials.push_back(support);
       const int material = static_cast<int>(materials.size()) - 1;
       const int begin = static_cast<int>(probes.size());

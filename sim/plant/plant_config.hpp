@@ -20,11 +20,11 @@ namespace gk::sim {
 
 // Integration method of the whole plant. step(dt) always ends exactly at t + dt.
 enum class IntegratorKind {
-  kRungeKutta3,        // error-controlled 3rd order (default, see docs/plant.md for the measurements)
-  kRungeKuttaMerson,   // error-controlled 4th order, most accurate, about 2x the cost of RK3
-  kSemiExplicitEuler2, // error-controlled 1st/2nd order (drifts in energy; measured, not recommended)
-  kCPodes,             // implicit BDF (variable order), for very stiff contact
-  kVerlet,             // error-controlled explicit Verlet
+  kRungeKutta3,         // error-controlled 3rd order (default, see docs/plant.md for the measurements)
+  kRungeKuttaMerson,    // error-controlled 4th order, most accurate, about 2x the cost of RK3
+  kSemiExplicitEuler2,  // error-controlled 1st/2nd order (drifts in energy; measured, not recommended)
+  kCPodes,              // implicit BDF (variable order), for very stiff contact
+  kVerlet,              // error-controlled explicit Verlet
 };
 const char* to_string(IntegratorKind kind);
 
@@ -44,11 +44,11 @@ struct ContactMaterialConfig {
   double dissipation_s_per_m = 1.0;       // Hunt-Crossley c: F = F_elastic (1 + 1.5 c v)
   double mu_static = 0.5;                 // Coulomb friction; mu_static >= mu_dynamic
   double mu_dynamic = 0.5;
-  double mu_viscous = 0.0;                // s/m, mu = mu_dynamic + mu_viscous * slip speed
+  double mu_viscous = 0.0;  // s/m, mu = mu_dynamic + mu_viscous * slip speed
 };
 
 struct ContactConfig {
-  ContactMaterialConfig objects;           // default material of object parts
+  ContactMaterialConfig objects;  // default material of object parts
   // Simbody's regularised Stribeck friction (object-table, object-object): slip speed at which static
   // friction is fully developed.
   double transition_velocity_m_per_s = 0.01;
@@ -60,8 +60,8 @@ struct ContactConfig {
 
 // Material of a robot-side contact probe (pads, fingertips). Soft rubber against rigid objects.
 struct ProbeMaterialConfig {
-  double hertz_modulus_Pa = 2e6;        // for spherical probes (fingertips, jaw tips)
-  double foundation_Pa_per_m = 2.7e8;   // for pad sample points (pressure per depth)
+  double hertz_modulus_Pa = 2e6;       // for spherical probes (fingertips, jaw tips)
+  double foundation_Pa_per_m = 2.7e8;  // for pad sample points (pressure per depth)
   double dissipation_s_per_m = 1.0;
   double mu_static = 0.5;
   double mu_dynamic = 0.5;
@@ -79,8 +79,8 @@ struct ArmCalibrationError {
 struct ArmConfig {
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // DH frame 0 in world
   // Initial encoder readings (rad). Default: upper arm up, forearm horizontal, tool pointing down.
-  std::array<double, ur5::kJoints> initial_q = {0.0, -units::kPi / 2, units::kPi / 2,
-                                                -units::kPi / 2, -units::kPi / 2, 0.0};
+  std::array<double, ur5::kJoints> initial_q = {
+      0.0, -units::kPi / 2, units::kPi / 2, -units::kPi / 2, -units::kPi / 2, 0.0};
   // Viscous joint friction (Nm s/rad). Assumed values; docs/plant.md.
   std::array<double, ur5::kJoints> joint_damping = {2.0, 2.0, 2.0, 0.5, 0.5, 0.5};
   // Reflected rotor inertia about each joint axis (kg m^2), lumped into the link moved by the joint.
@@ -98,9 +98,9 @@ struct FtSensorConfig {
 struct GripperConfig {
   double housing_mass_kg = 1.4;
   Eigen::Vector3d housing_size = Eigen::Vector3d(0.092, 0.070, 0.095);  // x, y (jaw axis), z (tool axis)
-  double jaw_mass_kg = 0.15;          // each, including the reflected drive inertia
-  double finger_length_m = 0.07;      // jaw finger length beyond the housing, along tool z
-  double max_opening_m = 0.069;       // 0 = closed
+  double jaw_mass_kg = 0.15;      // each, including the reflected drive inertia
+  double finger_length_m = 0.07;  // jaw finger length beyond the housing, along tool z
+  double max_opening_m = 0.069;   // 0 = closed
   double max_opening_rate_m_per_s = 0.082;
   double max_current_A = 3.5;
   double force_constant_N_per_A = 200.0 / 3.5;  // grip force per jaw per ampere (200 N at 3.5 A)
@@ -119,7 +119,7 @@ struct GripperConfig {
 
 // Allegro-class four-finger hand.
 struct HandConfig {
-  std::array<double, allegro::kJoints> initial_q{};  // rad
+  std::array<double, allegro::kJoints> initial_q{};    // rad
   std::array<double, allegro::kJoints> joint_damping;  // Nm s/rad
   std::array<double, allegro::kJoints> armature;       // kg m^2, reflected motor inertia
   double fingertip_radius_m = allegro::kFingertipRadius;
@@ -172,7 +172,7 @@ struct ObjectConfig {
 };
 
 struct TableConfig {
-  double top_z = 0.0;  // m; the table is a half-space below this plane
+  double top_z = 0.0;                                // m; the table is a half-space below this plane
   Eigen::Vector2d size = Eigen::Vector2d(1.6, 1.0);  // for rendering only; contact is unbounded
   Eigen::Vector2d center = Eigen::Vector2d(0.3, 0.0);
 };

@@ -19,10 +19,14 @@ using SimTK::Vector_;
 
 namespace {
 
-double clamp_abs(double x, double limit) { return std::max(-limit, std::min(limit, x)); }
+double clamp_abs(double x, double limit) {
+  return std::max(-limit, std::min(limit, x));
+}
 
 // Harmonic mean, as Simbody combines friction coefficients of two materials.
-double combine(double a, double b) { return a + b > 0 ? 2 * a * b / (a + b) : 0.0; }
+double combine(double a, double b) {
+  return a + b > 0 ? 2 * a * b / (a + b) : 0.0;
+}
 
 }  // namespace
 
@@ -70,7 +74,8 @@ double ActuatorForce::torque_of(const State& s, const JointCommand& c, const Joi
   double tau = c.torque;
   if (c.mode == JointMode::kServo) {
     const JointServo& v = c.servo;
-    tau = v.kp * (v.q_target - (s.getQ()[info.q] - info.offset)) + v.kd * (v.qd_target - s.getU()[info.u]) + v.tau_ff;
+    tau = v.kp * (v.q_target - (s.getQ()[info.q] - info.offset)) + v.kd * (v.qd_target - s.getU()[info.u]) +
+          v.tau_ff;
   }
   if (!std::isfinite(tau)) return 0.0;
   return clamp_abs(tau, info.torque_limit);
@@ -118,7 +123,8 @@ double ActuatorForce::gripper_force_of(const State& s, const GripperCommand& g) 
   if (g.mode == GripperMode::kCurrent) {
     double f = -gripper_.force_constant * clamp_abs(g.current, gripper_.max_current);
     // The drive limits speed: beyond the rated opening rate the motor brakes (continuous dead zone).
-    const double excess = std::abs(rate) > gripper_.max_rate ? rate - std::copysign(gripper_.max_rate, rate) : 0.0;
+    const double excess =
+        std::abs(rate) > gripper_.max_rate ? rate - std::copysign(gripper_.max_rate, rate) : 0.0;
     f -= gripper_.kd * excess;
     return std::isfinite(f) ? f : 0.0;
   }
@@ -143,11 +149,13 @@ void ActuatorForce::post_step(State& s) const {
   u.t0 = s.getTime();
 }
 
-void ActuatorForce::calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector& mobility_forces) const {
+void ActuatorForce::calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&,
+                              Vector& mobility_forces) const {
   const Commands& cmd = commands(s);
   const Vector& u = s.getU();
   for (std::size_t j = 0; j < joints_.size(); ++j)
-    mobility_forces[joints_[j].u] += torque_of(s, cmd.joints[j], joints_[j]) - joints_[j].damping * u[joints_[j].u];
+    mobility_forces[joints_[j].u] +=
+        torque_of(s, cmd.joints[j], joints_[j]) - joints_[j].damping * u[joints_[j].u];
   if (gripper_.present) {
     const double f = gripper_force_of(s, cmd.gripper);
     for (int k : gripper_.u) mobility_forces[k] += f - gripper_.damping * u[k];
@@ -286,7 +294,8 @@ void ProbeContactForce::for_each_contact(const State& s, Visit&& visit) const {
       // points (one-sided elastic foundation), between a supported part and a sphere by the sphere probe;
       // the table and sphere-sphere/-ellipsoid pairs by Simbody.
       if (g.object >= 0) {
-        if (g.sphere_part ? !t.supported : (t.kind == TargetKind::kSphere || (t.supported && t.object < g.object)))
+        if (g.sphere_part ? !t.supported
+                          : (t.kind == TargetKind::kSphere || (t.supported && t.object < g.object)))
           continue;
       }
       const Kinematics& tk = kinematics_[static_cast<std::size_t>(t.slot)];
@@ -308,8 +317,10 @@ void ProbeContactForce::for_each_contact(const State& s, Visit&& visit) const {
         const Vec3 q_S = nearest(t, p_S, inside, n_S);
         const double dist = (p_S - q_S).norm();
         double depth = 0;
-        if (sphere) depth = inside ? probe.radius + dist : probe.radius - dist;
-        else depth = inside ? dist : -1.0;
+        if (sphere)
+          depth = inside ? probe.radius + dist : probe.radius - dist;
+        else
+          depth = inside ? dist : -1.0;
         if (!(depth > 0)) continue;
 
         ContactSample c;
@@ -354,7 +365,8 @@ Vec3 ProbeContactForce::friction(const Anchors& a, const ContactSample& c) const
   const int k = key(c.probe, c.target);
   const auto it = std::lower_bound(a.points.begin(), a.points.end(), k,
                                    [](const std::pair<int, Vec3>& e, int kk) { return e.first < kk; });
-  if (it == a.points.end() || it->first != k) return Vec3(0);  // not anchored yet: frictionless until step end
+  if (it == a.points.end() || it->first != k)
+    return Vec3(0);  // not anchored yet: frictionless until step end
   const Friction& fr = friction_of(probes_[static_cast<std::size_t>(c.probe)].material, c.target);
   const Vec3& n = c.normal_G;
   const Vec3 slip_velocity = c.velocity_G - SimTK::dot(c.velocity_G, n) * n;
@@ -368,7 +380,8 @@ Vec3 ProbeContactForce::friction(const Anchors& a, const ContactSample& c) const
   return f;
 }
 
-void ProbeContactForce::calcForce(const State& s, Vector_<SpatialVec>& body_forces, Vector_<Vec3>&, Vector&) const {
+void ProbeContactForce::calcForce(const State& s, Vector_<SpatialVec>& body_forces, Vector_<Vec3>&,
+                                  Vector&) const {
   try {
     add_forces(s, body_forces);
   } catch (const std::exception& e) {

@@ -19,7 +19,8 @@ void weld_vertices(SurfaceMesh& mesh, double tol = 1e-9) {
   std::vector<Eigen::Vector3d> kept;
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     const Eigen::Vector3d& v = mesh.vertices[i];
-    const auto key = std::make_tuple(std::llround(v.x() / tol), std::llround(v.y() / tol), std::llround(v.z() / tol));
+    const auto key =
+        std::make_tuple(std::llround(v.x() / tol), std::llround(v.y() / tol), std::llround(v.z() / tol));
     auto [it, inserted] = index_of.emplace(key, static_cast<int>(kept.size()));
     if (inserted) kept.push_back(v);
     remap[i] = it->second;
@@ -45,8 +46,8 @@ int add_vertex(SurfaceMesh& m, const Eigen::Vector3d& v) {
 }
 
 // A quad grid patch: corner + u * s + v * t for s, t in [0, 1], nu x nv cells, faces CCW about u x v.
-void add_grid(SurfaceMesh& m, const Eigen::Vector3d& corner, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
-              int nu, int nv) {
+void add_grid(SurfaceMesh& m, const Eigen::Vector3d& corner, const Eigen::Vector3d& u,
+              const Eigen::Vector3d& v, int nu, int nv) {
   const int base = static_cast<int>(m.vertices.size());
   for (int j = 0; j <= nv; ++j)
     for (int i = 0; i <= nu; ++i) add_vertex(m, corner + u * (double(i) / nu) + v * (double(j) / nv));
@@ -100,7 +101,8 @@ std::string check_closed_mesh(const SurfaceMesh& mesh) {
   for (std::size_t k = 0; k < mesh.faces.size(); ++k) {
     const auto& f = mesh.faces[k];
     for (int i : f)
-      if (i < 0 || i >= n) return "face " + std::to_string(k) + " has vertex index " + std::to_string(i) + " out of range";
+      if (i < 0 || i >= n)
+        return "face " + std::to_string(k) + " has vertex index " + std::to_string(i) + " out of range";
     const Eigen::Vector3d e1 = mesh.vertices[f[1]] - mesh.vertices[f[0]];
     const Eigen::Vector3d e2 = mesh.vertices[f[2]] - mesh.vertices[f[0]];
     if (e1.cross(e2).norm() < 1e-14) return "face " + std::to_string(k) + " is degenerate (zero area)";
@@ -111,8 +113,8 @@ std::string check_closed_mesh(const SurfaceMesh& mesh) {
     const int back = reverse == directed.end() ? 0 : reverse->second;
     if (count != 1 || back != 1) {
       std::ostringstream os;
-      os << "not a closed, consistently oriented surface (edge " << edge.first << "-" << edge.second << " used "
-         << count << "x forward, " << back << "x backward)";
+      os << "not a closed, consistently oriented surface (edge " << edge.first << "-" << edge.second
+         << " used " << count << "x forward, " << back << "x backward)";
       return os.str();
     }
   }
@@ -186,8 +188,10 @@ SurfaceMesh make_cylinder_mesh(double radius, double length, double max_edge) {
   for (int j = 0; j < rows; ++j) {
     const double z0 = -length / 2 + length * j / rows, z1 = -length / 2 + length * (j + 1) / rows;
     for (int k = 0; k < seg; ++k) {
-      const int a = add_vertex(m, ring_point(radius, k, z0)), b = add_vertex(m, ring_point(radius, k + 1, z0));
-      const int c = add_vertex(m, ring_point(radius, k + 1, z1)), d = add_vertex(m, ring_point(radius, k, z1));
+      const int a = add_vertex(m, ring_point(radius, k, z0)),
+                b = add_vertex(m, ring_point(radius, k + 1, z0));
+      const int c = add_vertex(m, ring_point(radius, k + 1, z1)),
+                d = add_vertex(m, ring_point(radius, k, z1));
       m.faces.push_back({a, b, c});
       m.faces.push_back({a, c, d});
     }
@@ -201,8 +205,10 @@ SurfaceMesh make_cylinder_mesh(double radius, double length, double max_edge) {
       for (int k = 0; k < seg; ++k) {
         const int b = add_vertex(m, ring_point(r1, k, z)), c = add_vertex(m, ring_point(r1, k + 1, z));
         if (i == 0) {
-          if (top) m.faces.push_back({centre, b, c});
-          else m.faces.push_back({centre, c, b});
+          if (top)
+            m.faces.push_back({centre, b, c});
+          else
+            m.faces.push_back({centre, c, b});
           continue;
         }
         const int a = add_vertex(m, ring_point(r0, k, z)), d = add_vertex(m, ring_point(r0, k + 1, z));
@@ -246,7 +252,8 @@ SurfaceMesh make_torus_arc_mesh(double major, double minor, double arc, int segm
   auto point = [&](int i, int j) {
     const double theta = -arc / 2 + arc * i / segments, phi = 2 * units::kPi * j / sides;
     const Eigen::Vector3d radial(std::cos(theta), 0, std::sin(theta));
-    return Eigen::Vector3d(major * radial + minor * (std::cos(phi) * radial + std::sin(phi) * Eigen::Vector3d::UnitY()));
+    return Eigen::Vector3d(major * radial +
+                           minor * (std::cos(phi) * radial + std::sin(phi) * Eigen::Vector3d::UnitY()));
   };
   for (int i = 0; i < segments; ++i)
     for (int j = 0; j < sides; ++j) {
@@ -261,8 +268,10 @@ SurfaceMesh make_torus_arc_mesh(double major, double minor, double arc, int segm
     const int centre = add_vertex(m, major * Eigen::Vector3d(std::cos(theta), 0, std::sin(theta)));
     for (int j = 0; j < sides; ++j) {
       const int a = add_vertex(m, point(i, j)), b = add_vertex(m, point(i, j + 1));
-      if (end == 0) m.faces.push_back({centre, a, b});
-      else m.faces.push_back({centre, b, a});
+      if (end == 0)
+        m.faces.push_back({centre, a, b});
+      else
+        m.faces.push_back({centre, b, a});
     }
   }
   weld_vertices(m);

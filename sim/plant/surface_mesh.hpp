@@ -22,9 +22,9 @@ struct SurfaceMesh {
 
 // Volume, centre of mass and inertia of a closed mesh of uniform density, from its signed tetrahedra.
 struct MeshMassProperties {
-  double volume = 0;                                         // m^3 (negative if the mesh is inside out)
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();        // m
-  Eigen::Matrix3d unit_inertia = Eigen::Matrix3d::Zero();    // m^2: inertia per unit mass about the centroid
+  double volume = 0;                                       // m^3 (negative if the mesh is inside out)
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();      // m
+  Eigen::Matrix3d unit_inertia = Eigen::Matrix3d::Zero();  // m^2: inertia per unit mass about the centroid
 };
 MeshMassProperties compute_mass_properties(const SurfaceMesh& mesh);
 
@@ -42,8 +42,8 @@ SurfaceMesh refine_mesh(const SurfaceMesh& mesh, double max_edge, std::size_t ma
 
 // Primitive surfaces centred on their frame origin. `max_edge` bounds the triangle size (m); contact by
 // elastic foundation puts one spring per face, so surfaces that touch the table need small faces.
-SurfaceMesh make_box_mesh(const Eigen::Vector3d& size, double max_edge = 1.0);           // full extents
-SurfaceMesh make_cylinder_mesh(double radius, double length, double max_edge = 0.012);   // axis z
+SurfaceMesh make_box_mesh(const Eigen::Vector3d& size, double max_edge = 1.0);          // full extents
+SurfaceMesh make_cylinder_mesh(double radius, double length, double max_edge = 0.012);  // axis z
 SurfaceMesh make_ellipsoid_mesh(const Eigen::Vector3d& semi_axes, int segments = 24);   // sphere if equal
 // A circular tube (torus section) in the x-z plane around the y axis: centre-line radius `major`, tube
 // radius `minor`, from angle -arc/2 to +arc/2 measured from +x, closed by flat end caps.

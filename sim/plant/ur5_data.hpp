@@ -49,6 +49,6 @@ inline constexpr std::array<double, kJoints> kTorqueLimit = {150.0, 150.0, 150.0
 inline constexpr std::array<double, kJoints> kVelocityLimit = {units::kPi, units::kPi, units::kPi,
                                                                units::kPi, units::kPi, units::kPi};  // rad/s
 inline constexpr double kJointLimit = 2 * units::kPi;  // +-, rad
-inline constexpr double kBaseMass = 4.0;              // kg, fixed to the table
+inline constexpr double kBaseMass = 4.0;               // kg, fixed to the table
 
 }  // namespace gk::sim::ur5

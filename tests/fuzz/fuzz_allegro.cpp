@@ -11,8 +11,8 @@
 
 namespace {
 
-using gk::hal::CanFrame;
 using gk::fuzz::require;
+using gk::hal::CanFrame;
 namespace al = gk::proto::allegro;
 namespace tt = gk::proto::tactile;
 
@@ -38,7 +38,8 @@ void check(const CanFrame& f) {
     for (std::int16_t v : *pwm) require(v >= -al::kPwmLimitV4 && v <= al::kPwmLimitV4);
   }
   if (const auto i = al::decode_info(f)) require(al::encode_info(*i, al::split_id(f.id).device) == f);
-  if (const auto p = al::decode_set_period(f)) require(al::encode_set_period(*p, al::split_id(f.id).device) == f);
+  if (const auto p = al::decode_set_period(f))
+    require(al::encode_set_period(*p, al::split_id(f.id).device) == f);
   if (const auto s = al::decode_serial(f)) require(al::encode_serial(*s, al::split_id(f.id).device) == f);
   if (const auto t = al::decode_temperatures(f)) require(*al::encode_temperatures(*t) == f);
   if (const auto tip = tt::decode(f)) {

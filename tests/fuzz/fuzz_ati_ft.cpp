@@ -12,8 +12,8 @@
 
 namespace {
 
-using gk::hal::CanFrame;
 using gk::fuzz::require;
+using gk::hal::CanFrame;
 namespace ft = gk::proto::ati_ft;
 
 float read_float(gk::fuzz::FrameReader& r) {
@@ -64,10 +64,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const CanFrame again = ft::encode_matrix_row(row, base).frames[m->part];
       require(again.id == f.id && std::memcmp(again.data.data(), f.data.data(), 8) == 0);
     }
-    if (const auto c = ft::decode_counts_per_unit(f, base)) require(ft::encode_counts_per_unit(*c, base) == f);
+    if (const auto c = ft::decode_counts_per_unit(f, base))
+      require(ft::encode_counts_per_unit(*c, base) == f);
     if (const auto u = ft::decode_unit_codes(f, base)) require(ft::encode_unit_codes(*u, base) == f);
     if (const auto s = ft::decode_serial(f, base)) require(ft::encode_serial(*s, base) == f);
-    if (const auto v = ft::decode_firmware_version(f, base)) require(ft::encode_firmware_version(*v, base) == f);
+    if (const auto v = ft::decode_firmware_version(f, base))
+      require(ft::encode_firmware_version(*v, base) == f);
     if (const auto row = ft::decode_read_matrix(f, base)) require(*ft::encode_read_matrix(*row, base) == f);
     if (assembler.feed(f)) {
       const ft::GaugeSample& s = assembler.sample();
@@ -79,7 +81,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           for (double v : w->torque) require(std::isfinite(v));
         }
       } else {
-        require(s.saturated() || w.status() == gk::Status::kUnsupported || w.status() == gk::Status::kInvalid);
+        require(s.saturated() || w.status() == gk::Status::kUnsupported ||
+                w.status() == gk::Status::kInvalid);
       }
       bias = s.gauges;
     }

@@ -10,8 +10,8 @@
 
 namespace {
 
-using gk::hal::CanFrame;
 using gk::fuzz::require;
+using gk::hal::CanFrame;
 namespace co = gk::proto::canopen;
 namespace ds = gk::proto::cia402;
 

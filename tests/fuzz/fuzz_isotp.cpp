@@ -16,8 +16,8 @@
 namespace {
 
 using gk::TimeNs;
-using gk::hal::CanFrame;
 using gk::fuzz::require;
+using gk::hal::CanFrame;
 namespace tp = gk::proto::isotp;
 
 constexpr std::uint32_t kData = 0x7E0;  // fuzzer -> endpoint (its rx id)

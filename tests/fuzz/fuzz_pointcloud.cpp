@@ -10,7 +10,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-  for (const auto format : {gk::host::CloudFormat::Ply, gk::host::CloudFormat::Pcd, gk::host::CloudFormat::Xyz}) {
+  for (const auto format :
+       {gk::host::CloudFormat::Ply, gk::host::CloudFormat::Pcd, gk::host::CloudFormat::Xyz}) {
     try {
       const auto result = gk::host::parse_point_cloud(bytes, format, "fuzz");
       if (result.points.cols() < 2 || !result.points.allFinite()) __builtin_trap();

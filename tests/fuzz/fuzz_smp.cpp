@@ -10,8 +10,8 @@
 
 namespace {
 
-using gk::hal::CanFrame;
 using gk::fuzz::require;
+using gk::hal::CanFrame;
 namespace smp = gk::proto::smp;
 
 // Same D-Len + 1 leading bytes (the codec tolerates trailing padding on input).
@@ -20,7 +20,9 @@ bool same_prefix(const CanFrame& encoded, const CanFrame& input) {
          std::memcmp(encoded.data.data(), input.data.data(), encoded.len) == 0;
 }
 
-bool sane(double v) { return std::isfinite(v) && std::fabs(v) < 1e30; }
+bool sane(double v) {
+  return std::isfinite(v) && std::fabs(v) < 1e30;
+}
 
 void check(const CanFrame& f) {
   if (const auto r = smp::decode_request(f)) {
@@ -28,7 +30,8 @@ void check(const CanFrame& f) {
     if (sane(r->value) && !(r->command == smp::cmd::kGetState && r->value < 0.0)) {
       require(again.has_value() && same_prefix(*again, f));
       const auto back = smp::decode_request(*again);
-      require(back.has_value() && back->command == r->command && back->value == r->value && back->mode == r->mode);
+      require(back.has_value() && back->command == r->command && back->value == r->value &&
+              back->mode == r->mode);
     }
   }
   if (const auto r = smp::decode_reply(f)) {
@@ -36,8 +39,8 @@ void check(const CanFrame& f) {
     if (sane(r->value)) {
       require(again.has_value());
       const auto back = smp::decode_reply(*again);
-      require(back.has_value() && back->kind == r->kind && back->value == r->value && back->state == r->state &&
-              back->error == r->error && back->module == r->module);
+      require(back.has_value() && back->kind == r->kind && back->value == r->value &&
+              back->state == r->state && back->error == r->error && back->module == r->module);
       // Canonical form except the error impulse, which is always emitted on 0x300|id.
       if (r->kind != smp::ReplyKind::kError) require(same_prefix(*again, f));
     }

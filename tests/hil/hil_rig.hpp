@@ -48,8 +48,9 @@ inline fw::Params cell_params() {
 
 struct Rig {
   // `faults`: gripkit run fault specs added to the scenario.
-  explicit Rig(const std::string& scenario_name, std::initializer_list<const char*> faults = {}, double duration_s = 10.0,
-               bool grasp = true, std::optional<std::uint64_t> seed = std::nullopt) {
+  explicit Rig(const std::string& scenario_name, std::initializer_list<const char*> faults = {},
+               double duration_s = 10.0, bool grasp = true,
+               std::optional<std::uint64_t> seed = std::nullopt) {
     scenario = sim::load_scenario(scenario_name);
     sim::HilOptions o;
     o.params = cell_params();

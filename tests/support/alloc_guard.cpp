@@ -9,8 +9,8 @@
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(__SANITIZE_HWADDRESS__)
 #define GK_SANITIZER_ALLOCATOR 1
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer) || \
-    __has_feature(hwaddress_sanitizer)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer) || __has_feature(hwaddress_sanitizer)
 #define GK_SANITIZER_ALLOCATOR 1
 #endif
 #endif
@@ -24,10 +24,13 @@ inline void note() {
 }  // namespace
 
 #ifdef GK_SANITIZER_ALLOCATOR
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
-                                                          void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 namespace {
-void on_malloc(const volatile void*, std::size_t) { note(); }
+void on_malloc(const volatile void*, std::size_t) {
+  note();
+}
 void on_free(const volatile void*) {}
 bool install_hook() {
   static const bool installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free) != 0;
@@ -75,7 +78,9 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
 
 namespace gk::test {
 
-std::uint64_t armed_allocations() { return g_count.load(); }
+std::uint64_t armed_allocations() {
+  return g_count.load();
+}
 
 bool malloc_is_counted() {
 #ifdef GK_SANITIZER_ALLOCATOR
@@ -99,7 +104,9 @@ AllocGuard::AllocGuard() : start_(g_count.load()) {
   Eigen::internal::set_is_malloc_allowed(false);
 }
 
-AllocGuard::~AllocGuard() { disarm(); }
+AllocGuard::~AllocGuard() {
+  disarm();
+}
 
 void AllocGuard::disarm() {
   if (!armed_) return;
@@ -107,6 +114,8 @@ void AllocGuard::disarm() {
   if (g_armed.fetch_sub(1) == 1) Eigen::internal::set_is_malloc_allowed(true);
 }
 
-std::uint64_t AllocGuard::allocations() const { return g_count.load() - start_; }
+std::uint64_t AllocGuard::allocations() const {
+  return g_count.load() - start_;
+}
 
 }  // namespace gk::test

@@ -6,7 +6,8 @@
 //                             [--only sphere|receiver|duck] [--config FW.json] [--prior kinematic] [-q]
 //
 // The report's table (docs/tactile-exploration.md "Experiments"), from the tree's root:
-//   build/h-plant/tools/bench/bench_explore_experiments --jobs 2 --json docs/figures/explore-experiments.json --figures docs/figures
+//   build/h-plant/tools/bench/bench_explore_experiments --jobs 2 --json docs/figures/explore-experiments.json
+//   --figures docs/figures
 //
 // Runs (14), each with a budget of `steps` control steps of exploration (firmware: one step = the scenario's
 // explore.step_s of virtual time, 0.04 s, so 2000 steps = 80 s; --step-s overrides):
@@ -29,6 +30,8 @@
 // --figures DIR writes a handful of PNGs (cloud by face, exploration box, last attractors, chosen affordance
 // with finger targets): sphere d500 and d575, receiver yaw000 and yaw180, duck; --all-figures one per run.
 // Names: explore-<experiment>-<run>-<fw|fwprior|kin>.png.
+#include <sys/wait.h>
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
 #include <chrono>
@@ -37,12 +40,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
-#include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <vector>
 
 #include "firmware/runtime/config/config_loader.hpp"
@@ -88,12 +89,14 @@ std::vector<Run> runs(const std::string& only) {
       std::snprintf(b, sizeof b, "yaw%03.0f", yaw);
       r.label = b;
       Eigen::Isometry3d pose = base.plant.objects[0].pose;
-      pose.linear() = Eigen::AngleAxisd(yaw * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
+      pose.linear() =
+          Eigen::AngleAxisd(yaw * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
       gk::explore::place_explored_object(r.scenario, pose);
       out.push_back(std::move(r));
     }
   }
-  if (only.empty() || only == "duck") out.push_back({"duck", "as-is", gk::sim::load_scenario("explore-duck"), 0.0});
+  if (only.empty() || only == "duck")
+    out.push_back({"duck", "as-is", gk::sim::load_scenario("explore-duck"), 0.0});
   return out;
 }
 
@@ -165,9 +168,10 @@ json run_one(const Run& run, ExploreMode m, const Settings& st) {
   if (!st.figures.empty() && figure_wanted(run, st.all_figures)) {
     const std::string png = st.figures + "/explore-" + run.experiment + "-" + run.label + "-" + tag + ".png";
     char cap[256];
-    std::snprintf(cap, sizeof cap, "%s %s (%s, %u steps): %zu contacts, %zu faces, %zu valid pairs, outcome %s",
-                  run.experiment.c_str(), run.label.c_str(), gk::explore::to_string(m), st.steps, r.flow->contacts().size(),
-                  rep["faces"].size(), valid, r.outcome.result.c_str());
+    std::snprintf(cap, sizeof cap,
+                  "%s %s (%s, %u steps): %zu contacts, %zu faces, %zu valid pairs, outcome %s",
+                  run.experiment.c_str(), run.label.c_str(), gk::explore::to_string(m), st.steps,
+                  r.flow->contacts().size(), rep["faces"].size(), valid, r.outcome.result.c_str());
     std::string error;
     if (!gk::explore::write_explore_png(r, png, cap, &error)) throw std::runtime_error(error);
     row["figure"] = png;
@@ -176,44 +180,53 @@ json run_one(const Run& run, ExploreMode m, const Settings& st) {
 }
 
 std::string fw_status(const json& row) {
-  const std::string phase = row["firmware_phase"], outcome = row["firmware_outcome"], reason = row["firmware_reason"];
+  const std::string phase = row["firmware_phase"], outcome = row["firmware_outcome"],
+                    reason = row["firmware_reason"];
   if (phase.empty() && outcome.empty()) return "-";
   return phase + " / " + outcome + " / " + reason;
 }
 
 void print_progress(std::size_t k, std::size_t n, const json& row) {
-  std::printf("[%zu/%zu] %-8s %-7s %-7s %4d contacts, %3d faces, %3d valid, outcome %-14s fw %-34s lift %5.1f mm, "
-              "success %-3s reconf %d/%d, %.1f s wall\n",
-              k, n, row["experiment"].get<std::string>().c_str(), row["run"].get<std::string>().c_str(),
-              row["tag"].get<std::string>().c_str(), row["contacts"].get<int>(), row["faces"].get<int>(),
-              row["valid"].get<int>(), row["result"].get<std::string>().c_str(), fw_status(row).c_str(),
-              1000.0 * row["lift_m"].get<double>(), row["success"].get<bool>() ? "yes" : "no",
-              row["reconfigurations"]["small"].get<int>(), row["reconfigurations"]["large"].get<int>(),
-              row["timing"]["wall_s"].get<double>());
+  std::printf(
+      "[%zu/%zu] %-8s %-7s %-7s %4d contacts, %3d faces, %3d valid, outcome %-14s fw %-34s lift %5.1f mm, "
+      "success %-3s reconf %d/%d, %.1f s wall\n",
+      k, n, row["experiment"].get<std::string>().c_str(), row["run"].get<std::string>().c_str(),
+      row["tag"].get<std::string>().c_str(), row["contacts"].get<int>(), row["faces"].get<int>(),
+      row["valid"].get<int>(), row["result"].get<std::string>().c_str(), fw_status(row).c_str(),
+      1000.0 * row["lift_m"].get<double>(), row["success"].get<bool>() ? "yes" : "no",
+      row["reconfigurations"]["small"].get<int>(), row["reconfigurations"]["large"].get<int>(),
+      row["timing"]["wall_s"].get<double>());
   std::fflush(stdout);
 }
 
 std::string run_name(const json& row) {
   char b[32];
-  if (row["experiment"] == "sphere") std::snprintf(b, sizeof b, "%.3f m", row["value"].get<double>());
-  else if (row["experiment"] == "receiver") std::snprintf(b, sizeof b, "%.0f°", row["value"].get<double>());
-  else std::snprintf(b, sizeof b, "-");
+  if (row["experiment"] == "sphere")
+    std::snprintf(b, sizeof b, "%.3f m", row["value"].get<double>());
+  else if (row["experiment"] == "receiver")
+    std::snprintf(b, sizeof b, "%.0f°", row["value"].get<double>());
+  else
+    std::snprintf(b, sizeof b, "-");
   return b;
 }
 
 // The report's table: one row per run and mode.
 std::string markdown(const json& rows) {
   std::string out =
-      "| experiment | run | mode | contacts | faces / pairs / valid | best score | reconf. small / large | outcome | "
-      "firmware phase / outcome / reason | lift (mm) | success |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| experiment | run | mode | contacts | faces / pairs / valid | best score | reconf. small / large | "
+      "outcome | "
+      "firmware phase / outcome / reason | lift (mm) | success "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   int success = 0, n = 0;
   for (const json& r : rows) {
     char b[512];
-    std::snprintf(b, sizeof b, "| %s | %s | %s | %d | %d / %d / %d | %.2f | %d / %d | %s | %s | %.1f | %s |\n",
-                  r["experiment"].get<std::string>().c_str(), run_name(r).c_str(), r["tag"].get<std::string>().c_str(),
-                  r["contacts"].get<int>(), r["faces"].get<int>(), r["pairs"].get<int>(), r["valid"].get<int>(),
-                  r["best_score"].get<double>(), r["reconfigurations"]["small"].get<int>(),
-                  r["reconfigurations"]["large"].get<int>(), r["result"].get<std::string>().c_str(), fw_status(r).c_str(),
+    std::snprintf(b, sizeof b,
+                  "| %s | %s | %s | %d | %d / %d / %d | %.2f | %d / %d | %s | %s | %.1f | %s |\n",
+                  r["experiment"].get<std::string>().c_str(), run_name(r).c_str(),
+                  r["tag"].get<std::string>().c_str(), r["contacts"].get<int>(), r["faces"].get<int>(),
+                  r["pairs"].get<int>(), r["valid"].get<int>(), r["best_score"].get<double>(),
+                  r["reconfigurations"]["small"].get<int>(), r["reconfigurations"]["large"].get<int>(),
+                  r["result"].get<std::string>().c_str(), fw_status(r).c_str(),
                   1000.0 * r["lift_m"].get<double>(), r["success"].get<bool>() ? "**yes**" : "no");
     out += b;
     success += r["success"].get<bool>();
@@ -226,24 +239,32 @@ std::string markdown(const json& rows) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bench_explore_experiments: tactile exploration experiments (sphere at 5 distances, receiver at 8 "
-               "orientations, duck), contacts / faces / affordances / outcome / lift / grasp success per run"};
+  CLI::App app{
+      "bench_explore_experiments: tactile exploration experiments (sphere at 5 distances, receiver at 8 "
+      "orientations, duck), contacts / faces / affordances / outcome / lift / grasp success per run"};
   std::string mode = "firmware", json_out, markdown_out, only, config;
   Settings st;
   double step_s = 0.0;
   unsigned jobs = 1;
-  app.add_option("--mode", mode, "firmware (in the loop), kinematic, or both")->check(CLI::IsMember({"firmware", "kinematic", "both"}));
-  app.add_option("--steps", st.steps, "exploration budget in control steps (default 2000)")->check(CLI::Range(1u, 1'000'000u));
-  app.add_option("--step-s", step_s, "firmware mode: virtual seconds per control step (default: the scenario's, 0.04)")
+  app.add_option("--mode", mode, "firmware (in the loop), kinematic, or both")
+      ->check(CLI::IsMember({"firmware", "kinematic", "both"}));
+  app.add_option("--steps", st.steps, "exploration budget in control steps (default 2000)")
+      ->check(CLI::Range(1u, 1'000'000u));
+  app.add_option("--step-s", step_s,
+                 "firmware mode: virtual seconds per control step (default: the scenario's, 0.04)")
       ->check(CLI::Range(0.001, 1.0));
-  app.add_option("--jobs", jobs, "experiments run at a time, in forked processes (default 1)")->check(CLI::Range(1u, 16u));
+  app.add_option("--jobs", jobs, "experiments run at a time, in forked processes (default 1)")
+      ->check(CLI::Range(1u, 16u));
   app.add_option("--json", json_out, "write every run's summary as JSON to OUT")->type_name("OUT");
   app.add_option("--markdown", markdown_out, "also write the markdown table to OUT")->type_name("OUT");
-  app.add_option("--figures", st.figures, "write a handful of PNGs into DIR (see --all-figures)")->type_name("DIR");
+  app.add_option("--figures", st.figures, "write a handful of PNGs into DIR (see --all-figures)")
+      ->type_name("DIR");
   app.add_flag("--all-figures", st.all_figures, "with --figures: one PNG per run");
   app.add_option("--only", only, "one experiment")->check(CLI::IsMember({"sphere", "receiver", "duck"}));
-  app.add_option("--config", config, "firmware parameters (default: config/firmware/sim-cell.json of the tree)");
-  app.add_option("--prior", st.prior, "firmware mode: 'kinematic' starts the host's contact set with a kinematic run")
+  app.add_option("--config", config,
+                 "firmware parameters (default: config/firmware/sim-cell.json of the tree)");
+  app.add_option("--prior", st.prior,
+                 "firmware mode: 'kinematic' starts the host's contact set with a kinematic run")
       ->check(CLI::IsMember({"kinematic"}));
   app.add_flag("-q,--quiet", st.quiet, "no per-run lines");
   CLI11_PARSE(app, argc, argv);
@@ -282,7 +303,8 @@ int main(int argc, char** argv) {
   std::vector<json> rows(n);
   const auto wall0 = std::chrono::steady_clock::now();
   if (!st.quiet)
-    std::printf("bench_explore_experiments: %zu runs, %u steps each, %u at a time\n", n, st.steps, jobs), std::fflush(stdout);
+    std::printf("bench_explore_experiments: %zu runs, %u steps each, %u at a time\n", n, st.steps, jobs),
+        std::fflush(stdout);
 
   if (jobs <= 1) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -297,7 +319,8 @@ int main(int argc, char** argv) {
     }
   } else {
     // Workers take runs i = w, w + jobs, ... and each writes its rows to a file the parent reads back.
-    const std::string dir = std::filesystem::temp_directory_path() / ("bench_explore_" + std::to_string(::getpid()));
+    const std::string dir =
+        std::filesystem::temp_directory_path() / ("bench_explore_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     std::vector<pid_t> pids;
     for (unsigned w = 0; w < jobs && w < n; ++w) {
@@ -332,8 +355,10 @@ int main(int argc, char** argv) {
     }
     for (std::size_t i = 0; ok && i < n; ++i) {
       std::ifstream in(dir + "/" + std::to_string(i) + ".json");
-      if (!in) ok = false;
-      else rows[i] = json::parse(in);
+      if (!in)
+        ok = false;
+      else
+        rows[i] = json::parse(in);
     }
     std::filesystem::remove_all(dir);
     if (!ok) {
@@ -355,8 +380,14 @@ int main(int argc, char** argv) {
   }
   if (!json_out.empty()) {
     std::ofstream out(json_out);
-    out << json{{"bench", "explore_experiments"}, {"steps", st.steps}, {"step_s", st.step_s ? json(*st.step_s) : json("scenario")},
-                {"mode", mode}, {"prior", st.prior}, {"jobs", jobs}, {"wall_s", wall}, {"runs", all}}
+    out << json{{"bench", "explore_experiments"},
+                {"steps", st.steps},
+                {"step_s", st.step_s ? json(*st.step_s) : json("scenario")},
+                {"mode", mode},
+                {"prior", st.prior},
+                {"jobs", jobs},
+                {"wall_s", wall},
+                {"runs", all}}
                .dump(2)
         << "\n";
     if (!out) {

@@ -5,7 +5,8 @@
 //                      [--markdown OUT] [--config FW.json] [--check REFERENCE.json] [-q]
 //
 // The table of docs/fault-matrix.md, from the tree's root:
-//   build/release/tools/bench/bench_fault_matrix --json docs/figures/fault-matrix.json --markdown docs/fault-matrix.md
+//   build/release/tools/bench/bench_fault_matrix --json docs/figures/fault-matrix.json --markdown
+//   docs/fault-matrix.md
 //
 // Scenarios: pick = pick-box; servo = servo-calib-error with the rendered stereo head and the visual servo
 // (its approach column is the servo refinement); explore = explore-box with a kinematic prior and a short
@@ -67,7 +68,8 @@ constexpr FaultRow kFaults[] = {
     {"silent gripper / hand", "silent:tool.gripper", "silent:hand.hand", ""},
     {"silent F/T", "silent:tool.ft", "silent:tool.ft", ""},
     {"corrupt values (nan)", "corrupt:tool.gripper", "", ":nan"},
-    {"corrupt values (range)", "corrupt:arm", "", ":range"},  // value corruption is not wired into explore runs
+    {"corrupt values (range)", "corrupt:arm", "",
+     ":range"},  // value corruption is not wired into explore runs
     {"estop", "estop", "estop", ""},
     {"reboot drive", "reboot:arm.5", "reboot:arm.5", ""},
     {"reboot gripper / hand", "reboot:tool.gripper", "reboot:hand", ""},
@@ -80,7 +82,8 @@ struct Family {
   const char* scenario;
   bool hand;
 };
-constexpr Family kFamilies[] = {{"pick", "pick-box", false}, {"servo", "servo-calib-error", false}, {"explore", "explore-box", true}};
+constexpr Family kFamilies[] = {
+    {"pick", "pick-box", false}, {"servo", "servo-calib-error", false}, {"explore", "explore-box", true}};
 
 struct Args {
   std::vector<std::string> only, phases;
@@ -137,7 +140,8 @@ RunOutcome run_grasp(const Family& f, const gk::fw::Params& base, const std::str
   const gk::sim::HilResult r = session.run();
   RunOutcome o;
   o.outcome = gk::sim::outcome_name(r);
-  for (const auto& fr : r.faults) o.reports.push_back({fr.name + " (" + gk::sim::to_string(fr.device) + ")", fr.time_s});
+  for (const auto& fr : r.faults)
+    o.reports.push_back({fr.name + " (" + gk::sim::to_string(fr.device) + ")", fr.time_s});
   o.final_rise_m = r.final_rise_m;
   for (const auto& p : r.phases) {
     if (p.phase == gk::hal::SequencerPhase::kApproach && !servo) add_phase(o, "approach", p.time_s);
@@ -156,8 +160,10 @@ RunOutcome run_explore(const Family& f, const gk::fw::Params& base, const std::s
     std::string error;
     std::vector<gk::sim::ValueCorruption> corruptions;
     std::vector<std::string> reserved;
-    if (!gk::sim::add_fault(scenario, fault, corruptions, reserved, error)) throw std::invalid_argument(error);
-    if (!corruptions.empty()) throw std::invalid_argument("fault '" + fault + "': value corruption is not wired into explore runs");
+    if (!gk::sim::add_fault(scenario, fault, corruptions, reserved, error))
+      throw std::invalid_argument(error);
+    if (!corruptions.empty())
+      throw std::invalid_argument("fault '" + fault + "': value corruption is not wired into explore runs");
   }
   gk::explore::ExploreRunOptions o;
   o.params = base;
@@ -170,7 +176,8 @@ RunOutcome run_explore(const Family& f, const gk::fw::Params& base, const std::s
   for (const std::string& line : r.faults) {
     // "name (device) at T s"
     const std::size_t at = line.rfind(" at ");
-    out.reports.push_back({line.substr(0, at), at == std::string::npos ? 0.0 : std::atof(line.c_str() + at + 4)});
+    out.reports.push_back(
+        {line.substr(0, at), at == std::string::npos ? 0.0 : std::atof(line.c_str() + at + 4)});
   }
   out.final_rise_m = r.outcome.success || r.outcome.lift_m >= kHeldRiseM ? r.outcome.lift_m : 0.0;
   for (const auto& c : r.status_changes) {
@@ -194,8 +201,8 @@ std::string fmt(double v, const char* spec) {
   return b;
 }
 
-json case_json(const Family& f, const FaultRow& row, const std::string& phase, const std::string& spec, double t,
-               const RunOutcome& clean, const RunOutcome& o) {
+json case_json(const Family& f, const FaultRow& row, const std::string& phase, const std::string& spec,
+               double t, const RunOutcome& clean, const RunOutcome& o) {
   json j;
   j["scenario"] = f.key;
   j["fault"] = row.kind;
@@ -207,8 +214,10 @@ json case_json(const Family& f, const FaultRow& row, const std::string& phase, c
   std::vector<std::pair<std::string, int>> names;
   for (const auto& [name, time] : o.reports) {
     auto it = std::find_if(names.begin(), names.end(), [&](const auto& n) { return n.first == name; });
-    if (it == names.end()) names.push_back({name, 1});
-    else ++it->second;
+    if (it == names.end())
+      names.push_back({name, 1});
+    else
+      ++it->second;
   }
   j["reports"] = json::array();
   for (const auto& [name, n] : names) j["reports"].push_back(n > 1 ? name + " x" + std::to_string(n) : name);
@@ -306,7 +315,10 @@ int run(const Args& a) {
         if (std::string(row.kind) == "vision lost" && std::string(f.key) != "servo") continue;
         json c;
         if (!window) {
-          c = {{"scenario", f.key}, {"fault", row.kind}, {"phase", phase}, {"error", "the clean run has no such phase"}};
+          c = {{"scenario", f.key},
+               {"fault", row.kind},
+               {"phase", phase},
+               {"error", "the clean run has no such phase"}};
           ++failures;
         } else {
           const double t = window->first + kPhaseFraction * (window->second - window->first);
@@ -314,31 +326,40 @@ int run(const Args& a) {
           try {
             c = case_json(f, row, phase, spec, std::stod(fmt(t, "%.3f")), clean, run_case(f, params, spec));
           } catch (const std::exception& e) {
-            c = {{"scenario", f.key}, {"fault", row.kind}, {"phase", phase}, {"spec", spec}, {"error", e.what()}};
+            c = {{"scenario", f.key},
+                 {"fault", row.kind},
+                 {"phase", phase},
+                 {"spec", spec},
+                 {"error", e.what()}};
             ++failures;
           }
         }
         if (!a.quiet) {
-          std::printf("%-7s %-8s %-32s %s\n", f.key, phase, c.value("spec", std::string(row.kind)).c_str(),
-                      c.contains("error") ? ("error: " + c["error"].get<std::string>()).c_str()
-                                          : (c["outcome"].get<std::string>() + ", " + c["verdict"].get<std::string>()).c_str());
+          std::printf(
+              "%-7s %-8s %-32s %s\n", f.key, phase, c.value("spec", std::string(row.kind)).c_str(),
+              c.contains("error")
+                  ? ("error: " + c["error"].get<std::string>()).c_str()
+                  : (c["outcome"].get<std::string>() + ", " + c["verdict"].get<std::string>()).c_str());
           std::fflush(stdout);
         }
         if (!reference.is_null()) {
           bool found = false;
           for (const auto& ref : reference["cases"]) {
-            if (ref["scenario"] == c["scenario"] && ref["fault"] == c["fault"] && ref["phase"] == c["phase"]) {
+            if (ref["scenario"] == c["scenario"] && ref["fault"] == c["fault"] &&
+                ref["phase"] == c["phase"]) {
               found = true;
               if (ref != c) {
                 ++differences;
-                std::fprintf(stderr, "bench_fault_matrix: %s / %s / %s differs from %s:\n  now %s\n  ref %s\n", f.key,
+                std::fprintf(stderr,
+                             "bench_fault_matrix: %s / %s / %s differs from %s:\n  now %s\n  ref %s\n", f.key,
                              row.kind, phase, a.check.c_str(), c.dump().c_str(), ref.dump().c_str());
               }
             }
           }
           if (!found) {
             ++differences;
-            std::fprintf(stderr, "bench_fault_matrix: %s / %s / %s is not in %s\n", f.key, row.kind, phase, a.check.c_str());
+            std::fprintf(stderr, "bench_fault_matrix: %s / %s / %s is not in %s\n", f.key, row.kind, phase,
+                         a.check.c_str());
           }
         }
         cases.push_back(c);
@@ -360,8 +381,10 @@ int run(const Args& a) {
   const std::string md = markdown(cases, clean_runs);
   if (!a.markdown_out.empty()) {
     std::ofstream f(a.markdown_out);
-    f << "# Fault matrix\n\nGenerated by `bench_fault_matrix` (tools/bench/bench_fault_matrix.cpp): every fault kind "
-         "injected 40 % into the approach, the close and the lift of three lockstep scenarios, with the firmware in "
+    f << "# Fault matrix\n\nGenerated by `bench_fault_matrix` (tools/bench/bench_fault_matrix.cpp): every "
+         "fault kind "
+         "injected 40 % into the approach, the close and the lift of three lockstep scenarios, with the "
+         "firmware in "
          "the loop. Columns and verdicts are described in docs/hil.md (Fault matrix).\n\n"
       << md;
     if (!f) {
@@ -369,8 +392,11 @@ int run(const Args& a) {
       return 1;
     }
   }
-  if (!a.quiet) std::printf("\n%s\n%zu cases, %d unreported, %d not run\n", md.c_str(), cases.size(), unreported, failures);
-  if (differences > 0) std::fprintf(stderr, "bench_fault_matrix: %d case(s) differ from %s\n", differences, a.check.c_str());
+  if (!a.quiet)
+    std::printf("\n%s\n%zu cases, %d unreported, %d not run\n", md.c_str(), cases.size(), unreported,
+                failures);
+  if (differences > 0)
+    std::fprintf(stderr, "bench_fault_matrix: %d case(s) differ from %s\n", differences, a.check.c_str());
   return differences > 0 || failures > 0 ? 1 : 0;
 }
 
@@ -384,7 +410,8 @@ int main(int argc, char** argv) {
   app.add_option("--json", a.json_out, "write every case as JSON");
   app.add_option("--markdown", a.markdown_out, "write the table as a markdown page");
   app.add_option("--config", a.config, "firmware parameters (default: config/firmware/sim-cell.json)");
-  app.add_option("--check", a.check, "compare every case run with this reference JSON (exit 1 on a difference)");
+  app.add_option("--check", a.check,
+                 "compare every case run with this reference JSON (exit 1 on a difference)");
   app.add_flag("-q,--quiet", a.quiet, "no progress lines");
   try {
     app.parse(argc, argv);

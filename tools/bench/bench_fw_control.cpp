@@ -1,8 +1,8 @@
 // bench_fw_control: cost per step of firmware/control, in microseconds.
 //   IK solves (warm-started as in a trajectory tick, cold from a fixed seed, unreachable worst case),
 //   trajectory steps (joint and Cartesian moves, and the tick that starts a validated Cartesian move),
-//   single-module steps, and a whole control-cell tick (safety + sequencer + trajectory + force-stop + collision)
-//   during a grasp sequence, with p50/p99/max of the per-tick cost as counters.
+//   single-module steps, and a whole control-cell tick (safety + sequencer + trajectory + force-stop +
+//   collision) during a grasp sequence, with p50/p99/max of the per-tick cost as counters.
 // Figures, not tests: run `bench_fw_control --benchmark_min_time=1s` on a quiet machine.
 
 #include <benchmark/benchmark.h>
@@ -129,8 +129,8 @@ void BM_IkSolveUnreachable(benchmark::State& state) {
 }
 BENCHMARK(BM_IkSolveUnreachable)->Unit(benchmark::kMicrosecond);
 
-// Trajectory steady-state steps. Arg 0: joint move, 1: Cartesian move. The move is restarted when it ends (that
-// tick is included; see BM_TrajectoryCartesianStart for its cost alone).
+// Trajectory steady-state steps. Arg 0: joint move, 1: Cartesian move. The move is restarted when it ends
+// (that tick is included; see BM_TrajectoryCartesianStart for its cost alone).
 void BM_TrajectoryStep(benchmark::State& state) {
   const bool cartesian = state.range(0) == 1;
   Trajectory traj;
@@ -228,7 +228,8 @@ BENCHMARK(BM_CollisionStep)->Unit(benchmark::kMicrosecond);
 
 void BM_SafetyStep(benchmark::State& state) {
   SafetyConfig c;
-  for (int i = 0; i < kMaxWatchedDevices; ++i) c.devices[static_cast<std::size_t>(i)] = {true, DeviceRole::kOther, 0.1};
+  for (int i = 0; i < kMaxWatchedDevices; ++i)
+    c.devices[static_cast<std::size_t>(i)] = {true, DeviceRole::kOther, 0.1};
   SafetySupervisor sup(c);
   Tick tick{0, kPeriod, 0};
   SafetyInput in;
@@ -353,8 +354,8 @@ struct Cell {
   }
 };
 
-// Arg 0: every module of the cell, timed per tick through complete grasp sequences (a new command whenever one
-// ends). Counters: p50/p99/max of single ticks (steady_clock; includes clock overhead, ~20 ns).
+// Arg 0: every module of the cell, timed per tick through complete grasp sequences (a new command whenever
+// one ends). Counters: p50/p99/max of single ticks (steady_clock; includes clock overhead, ~20 ns).
 void BM_CellTick(benchmark::State& state) {
   Cell cell;
   std::uint32_t id = 0;
@@ -371,7 +372,8 @@ void BM_CellTick(benchmark::State& state) {
     const auto t0 = std::chrono::steady_clock::now();
     cell.control_tick();
     const auto t1 = std::chrono::steady_clock::now();
-    if (samples.size() < samples.capacity()) samples.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (samples.size() < samples.capacity())
+      samples.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     state.PauseTiming();
     cell.plant();
     state.ResumeTiming();

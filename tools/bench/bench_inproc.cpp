@@ -36,8 +36,8 @@ struct Setup {
 };
 
 void run(benchmark::State& state, const Setup& s) {
-  inproc::InprocBus bus({.rates = {.nominal_bps = 1'000'000, .data_bps = s.fd ? 5'000'000u : 1'000'000u},
-                         .seed = 1});
+  inproc::InprocBus bus(
+      {.rates = {.nominal_bps = 1'000'000, .data_bps = s.fd ? 5'000'000u : 1'000'000u}, .seed = 1});
   std::vector<std::unique_ptr<inproc::InprocEndpoint>> eps;
   for (int i = 0; i < s.endpoints; ++i) eps.push_back(std::make_unique<inproc::InprocEndpoint>(bus));
   inproc::LogDigest digest;
@@ -60,7 +60,8 @@ void run(benchmark::State& state, const Setup& s) {
       if (s.load == Load::kSaturated) {
         while (ep.tx_pending() < 8) ep.send(make_frame(id, len, s.fd), inproc::kNoDeadline);
       } else if ((tick + static_cast<std::uint64_t>(i)) % 2 == 0) {  // a schedule: each node every 2nd tick
-        for (int k = 0; k < 8 / s.endpoints + 1; ++k) ep.send(make_frame(id + static_cast<std::uint32_t>(k), len, s.fd), bus.now() + gk::ms(2));
+        for (int k = 0; k < 8 / s.endpoints + 1; ++k)
+          ep.send(make_frame(id + static_cast<std::uint32_t>(k), len, s.fd), bus.now() + gk::ms(2));
       }
     }
     bus.advance_by(gk::ms(1));
@@ -71,17 +72,30 @@ void run(benchmark::State& state, const Setup& s) {
   }
   const auto frames = static_cast<double>(bus.stats().frames.value() - frames0);
   state.counters["frames/s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
-  state.counters["x_realtime"] = benchmark::Counter(gk::to_seconds(bus.now() - t0), benchmark::Counter::kIsRate);
+  state.counters["x_realtime"] =
+      benchmark::Counter(gk::to_seconds(bus.now() - t0), benchmark::Counter::kIsRate);
   state.counters["load"] = bus.load_total();
   benchmark::DoNotOptimize(digest.digest());
 }
 
-void BM_Classic2(benchmark::State& st) { run(st, {.endpoints = 2}); }
-void BM_Classic2Log(benchmark::State& st) { run(st, {.endpoints = 2, .log = true}); }
-void BM_Classic8LogFaults(benchmark::State& st) { run(st, {.endpoints = 8, .log = true, .faults = true}); }
-void BM_Classic16(benchmark::State& st) { run(st, {.endpoints = 16}); }
-void BM_Fd64Brs4Log(benchmark::State& st) { run(st, {.endpoints = 4, .log = true, .fd = true}); }
-void BM_Schedule4Log(benchmark::State& st) { run(st, {.endpoints = 4, .log = true, .load = Load::kSchedule}); }
+void BM_Classic2(benchmark::State& st) {
+  run(st, {.endpoints = 2});
+}
+void BM_Classic2Log(benchmark::State& st) {
+  run(st, {.endpoints = 2, .log = true});
+}
+void BM_Classic8LogFaults(benchmark::State& st) {
+  run(st, {.endpoints = 8, .log = true, .faults = true});
+}
+void BM_Classic16(benchmark::State& st) {
+  run(st, {.endpoints = 16});
+}
+void BM_Fd64Brs4Log(benchmark::State& st) {
+  run(st, {.endpoints = 4, .log = true, .fd = true});
+}
+void BM_Schedule4Log(benchmark::State& st) {
+  run(st, {.endpoints = 4, .log = true, .load = Load::kSchedule});
+}
 
 BENCHMARK(BM_Classic2)->UseRealTime();
 BENCHMARK(BM_Classic2Log)->UseRealTime();

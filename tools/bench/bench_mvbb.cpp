@@ -88,9 +88,12 @@ int main(int argc, char** argv) {
   int runs = 7, cgal_runs = 3;
   bool cgal = true;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--cgal-runs") && i + 1 < argc) cgal_runs = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--no-cgal")) cgal = false;
+    if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
+      runs = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--cgal-runs") && i + 1 < argc)
+      cgal_runs = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--no-cgal"))
+      cgal = false;
     else {
       std::fprintf(stderr, "usage: bench_mvbb [--runs N] [--cgal-runs N] [--no-cgal]\n");
       return 2;
@@ -100,19 +103,23 @@ int main(int argc, char** argv) {
   std::vector<std::pair<std::string, Eigen::Matrix3Xd>> clouds;
 #ifdef GK_BUNNY_PLY
   if (std::filesystem::exists(GK_BUNNY_PLY)) {
-    clouds.emplace_back("bunny 200k", densify(gk::host::read_point_cloud(GK_BUNNY_PLY).points, 200000, 0.004, 1));
+    clouds.emplace_back("bunny 200k",
+                        densify(gk::host::read_point_cloud(GK_BUNNY_PLY).points, 200000, 0.004, 1));
   } else {
     std::printf("(bunny.ply not found at %s: skipped)\n", GK_BUNNY_PLY);
   }
 #endif
-  clouds.emplace_back("box surface 200k", tilted() * gk::host::sample_surface(syn::box({0.2, 0.1, 0.05}), 200000, 2));
-  clouds.emplace_back("cylinder surface 200k", tilted() * gk::host::sample_surface(syn::cylinder(0.05, 0.2, 128), 200000, 3));
+  clouds.emplace_back("box surface 200k",
+                      tilted() * gk::host::sample_surface(syn::box({0.2, 0.1, 0.05}), 200000, 2));
+  clouds.emplace_back("cylinder surface 200k",
+                      tilted() * gk::host::sample_surface(syn::cylinder(0.05, 0.2, 128), 200000, 3));
   clouds.emplace_back("box volume 200k", syn::box_volume_points({0.2, 0.1, 0.05}, 200000, 4, tilted()));
   clouds.emplace_back("sprayer surface 200k", tilted() * gk::host::sample_surface(syn::sprayer(), 200000, 5));
 
-  std::printf("MVBB, median of %d runs (ours) and %d (CGAL 5.5 oriented_bounding_box, convex hull on)\n", runs, cgal_runs);
-  std::printf("%-24s %9s %9s %9s %9s %12s %12s %8s %9s\n", "cloud", "ours ms", "ours cpu", "cgal ms", "cgal cpu",
-              "ours m^3", "cgal m^3", "ratio", "fast ratio");
+  std::printf("MVBB, median of %d runs (ours) and %d (CGAL 5.5 oriented_bounding_box, convex hull on)\n",
+              runs, cgal_runs);
+  std::printf("%-24s %9s %9s %9s %9s %12s %12s %8s %9s\n", "cloud", "ours ms", "ours cpu", "cgal ms",
+              "cgal cpu", "ours m^3", "cgal m^3", "ratio", "fast ratio");
   for (const auto& [name, pts] : clouds) {
     gk::host::OrientedBox box;
     const Times ours = timed(runs, [&] { box = gk::host::minimum_volume_box(pts); });
@@ -124,8 +131,9 @@ int main(int argc, char** argv) {
     if (cgal) theirs = timed(cgal_runs, [&] { cbox = gk::bench::cgal_oriented_bounding_box(pts, 1); });
     const double ratio = cgal ? box.volume() / cbox.volume() : 0.0;
     const double fast_ratio = cgal ? fast.volume() / cbox.volume() : 0.0;
-    std::printf("%-24s %9.1f %9.1f %9.1f %9.1f %12.5e %12.5e %8.4f %9.4f\n", name.c_str(), 1e3 * ours.wall, 1e3 * ours.cpu,
-                1e3 * theirs.wall, 1e3 * theirs.cpu, box.volume(), cgal ? cbox.volume() : 0.0, ratio, fast_ratio);
+    std::printf("%-24s %9.1f %9.1f %9.1f %9.1f %12.5e %12.5e %8.4f %9.4f\n", name.c_str(), 1e3 * ours.wall,
+                1e3 * ours.cpu, 1e3 * theirs.wall, 1e3 * theirs.cpu, box.volume(), cgal ? cbox.volume() : 0.0,
+                ratio, fast_ratio);
   }
 
   std::printf("\nDecomposition (fit-and-split), median of %d runs\n", std::max(3, runs / 2));
@@ -135,15 +143,16 @@ int main(int argc, char** argv) {
   scenes.emplace_back("sprayer 120k", gk::host::sample_surface(syn::sprayer(), 120000, 6), 0.98);
   scenes.emplace_back("mug 120k", gk::host::sample_surface(syn::mug(), 120000, 7), 0.9);
 #ifdef GK_BUNNY_PLY
-  if (std::filesystem::exists(GK_BUNNY_PLY)) scenes.emplace_back("bunny 30k", gk::host::read_point_cloud(GK_BUNNY_PLY).points, 0.95);
+  if (std::filesystem::exists(GK_BUNNY_PLY))
+    scenes.emplace_back("bunny 30k", gk::host::read_point_cloud(GK_BUNNY_PLY).points, 0.95);
 #endif
   for (const auto& [name, pts, t] : scenes) {
     gk::host::DecomposeOptions o;
     o.gain = t;
     gk::host::BoxTree tree;
     const Times d = timed(std::max(3, runs / 2), [&] { tree = gk::host::decompose(pts, o); });
-    std::printf("%-24s %8.2f %9.1f %9.1f %6zu %7zu\n", name.c_str(), t, 1e3 * d.wall, 1e3 * d.cpu, tree.boxes.size(),
-                tree.leaves().size());
+    std::printf("%-24s %8.2f %9.1f %9.1f %6zu %7zu\n", name.c_str(), t, 1e3 * d.wall, 1e3 * d.cpu,
+                tree.boxes.size(), tree.leaves().size());
   }
   return 0;
 }

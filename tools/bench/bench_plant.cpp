@@ -28,8 +28,8 @@ using gk::sim::BuiltinObject;
 using gk::sim::IntegratorKind;
 using gk::sim::Plant;
 using gk::sim::PlantConfig;
-using gk::sim::test::Joints;
 using gk::sim::test::dh_forward;
+using gk::sim::test::Joints;
 
 Joints ik_tool_down(const Eigen::Vector3d& flange, const Joints& seed) {
   return gk::sim::test::dh_inverse(gk::sim::test::tool_down(flange), seed);
@@ -111,13 +111,15 @@ double gripper_scenario(IntegratorKind kind, double accuracy, Timing& timing, bo
   const Eigen::Vector3d jaw_axis = dh_forward(grasp).linear().col(1);
   const double yaw = std::atan2(jaw_axis.y(), jaw_axis.x()) - M_PI / 2;
   const double mass = 0.3;
-  c.objects.push_back(gk::sim::make_box_object("box", Eigen::Vector3d(0.04, 0.05, 0.08), mass, at(tcp.x(), tcp.y(), 0, yaw)));
+  c.objects.push_back(
+      gk::sim::make_box_object("box", Eigen::Vector3d(0.04, 0.05, 0.08), mass, at(tcp.x(), tcp.y(), 0, yaw)));
   Plant plant(c);
   const Eigen::Vector3d tare = plant.ft_sensor_pose().linear() * plant.ft_wrench().head<3>();
   ok = run(plant, 1.0, timing, [](Plant& p, int k) {
     if (k == 100) p.command_gripper_velocity(-0.05, 0.5);
   });
-  ok = ok && run(plant, 1.0, timing, [&](Plant& p, int k) { servo_arm_towards(p, grasp, lifted, (k + 1) * 1e-3); });
+  ok = ok &&
+       run(plant, 1.0, timing, [&](Plant& p, int k) { servo_arm_towards(p, grasp, lifted, (k + 1) * 1e-3); });
   ok = ok && run(plant, 3.0, timing, [&](Plant& p, int) { servo_arm_towards(p, grasp, lifted, 1.0); });
   const Eigen::Vector3d f = plant.ft_sensor_pose().linear() * plant.ft_wrench().head<3>();
   const double lift = plant.object_pose(0).translation().z();
@@ -133,15 +135,17 @@ int hand_scenario(IntegratorKind kind, double accuracy, bool fixed, Timing& timi
   c.tool = gk::sim::ToolKind::kHand;
   c.integrator.kind = kind;
   c.integrator.accuracy = accuracy;
-  const Joints q = ik_tool_down(Eigen::Vector3d(-0.45, -0.11, 0.30), kHome);  // fingertips 45 mm above the table
+  const Joints q =
+      ik_tool_down(Eigen::Vector3d(-0.45, -0.11, 0.30), kHome);  // fingertips 45 mm above the table
   c.arm.initial_q = q;
   {
     Plant probe(c);
     const Eigen::Isometry3d tcp = probe.tcp_pose();
     const Eigen::Vector3d palm_normal = tcp.linear().col(0);  // palm frame x: the fingers curl this way
     const Eigen::Vector3d p = tcp.translation() + 0.0765 * palm_normal;  // box face 5 mm beyond the tips
-    auto box = gk::sim::make_builtin_object(BuiltinObject::kZwiebackBox,
-                                            at(p.x(), p.y(), 0.0, std::atan2(palm_normal.y(), palm_normal.x()) + M_PI / 2));
+    auto box = gk::sim::make_builtin_object(
+        BuiltinObject::kZwiebackBox,
+        at(p.x(), p.y(), 0.0, std::atan2(palm_normal.y(), palm_normal.x()) + M_PI / 2));
     box.fixed = fixed;
     c.objects.push_back(box);
   }
@@ -221,39 +225,48 @@ int main(int argc, char** argv) {
   const double pinned_accuracy = defaults.integrator.accuracy;
   std::printf("bench_plant: 1 ms steps; load average at start %s\n\n", load_average().c_str());
 
-  std::printf("Real-time factor, default integrator %s @ %.0e\n", gk::sim::to_string(pinned), pinned_accuracy);
+  std::printf("Real-time factor, default integrator %s @ %.0e\n", gk::sim::to_string(pinned),
+              pinned_accuracy);
   std::printf("  %-34s %9s %9s %10s  %s\n", "configuration", "RTF wall", "RTF cpu", "steps/ms", "outcome");
   {
     Timing t;
     bool ok = false;
     const double err = gripper_scenario(pinned, pinned_accuracy, t, ok);
-    std::printf("  %-34s %9.2f %9.2f %10.2f  %s, F/T weight error %.2f%%\n", "arm + gripper + box (grasp, lift)",
-                t.rtf_wall(), t.rtf_cpu(), static_cast<double>(t.integrator_steps) / (t.sim_s * 1e3),
-                ok ? "held" : "FAILED", 100 * err);
+    std::printf("  %-34s %9.2f %9.2f %10.2f  %s, F/T weight error %.2f%%\n",
+                "arm + gripper + box (grasp, lift)", t.rtf_wall(), t.rtf_cpu(),
+                static_cast<double>(t.integrator_steps) / (t.sim_s * 1e3), ok ? "held" : "FAILED", 100 * err);
   }
   for (bool fixed : {true, false}) {
     Timing t;
     bool ok = false;
     const int touching = hand_scenario(pinned, pinned_accuracy, fixed, t, ok);
     std::printf("  %-34s %9.2f %9.2f %10.2f  %s, %d fingertips in contact\n",
-                fixed ? "arm + hand + fixed box (press)" : "arm + hand + free box (push)", t.rtf_wall(), t.rtf_cpu(),
-                static_cast<double>(t.integrator_steps) / (t.sim_s * 1e3), ok ? "ran" : "FAILED", touching);
+                fixed ? "arm + hand + fixed box (press)" : "arm + hand + free box (push)", t.rtf_wall(),
+                t.rtf_cpu(), static_cast<double>(t.integrator_steps) / (t.sim_s * 1e3), ok ? "ran" : "FAILED",
+                touching);
   }
   if (quick) return 0;
 
-  std::printf("\nIntegrator study (passive arm 10 s: energy change in J, start energy %.2f J; free fall: drop error;\n"
-              "grasp and lift: outcome, RTF)\n", energy_study(pinned, pinned_accuracy).e0);
-  std::printf("  %-20s %7s | %10s %10s %10s %8s | %9s | %8s %8s %8s\n", "integrator", "accur.", "dE end", "dE max",
-              "dE min", "RTF cpu", "fall err", "grasp", "RTF cpu", "steps/ms");
+  std::printf(
+      "\nIntegrator study (passive arm 10 s: energy change in J, start energy %.2f J; free fall: drop "
+      "error;\n"
+      "grasp and lift: outcome, RTF)\n",
+      energy_study(pinned, pinned_accuracy).e0);
+  std::printf("  %-20s %7s | %10s %10s %10s %8s | %9s | %8s %8s %8s\n", "integrator", "accur.", "dE end",
+              "dE max", "dE min", "RTF cpu", "fall err", "grasp", "RTF cpu", "steps/ms");
   struct Case {
     IntegratorKind kind;
     double accuracy;
   };
   const std::vector<Case> cases = {
-      {IntegratorKind::kRungeKutta3, 1e-3},      {IntegratorKind::kRungeKutta3, 1e-4},
-      {IntegratorKind::kRungeKutta3, 1e-5},      {IntegratorKind::kRungeKuttaMerson, 1e-3},
-      {IntegratorKind::kRungeKuttaMerson, 1e-4}, {IntegratorKind::kSemiExplicitEuler2, 1e-3},
-      {IntegratorKind::kSemiExplicitEuler2, 1e-4}, {IntegratorKind::kVerlet, 1e-4},
+      {IntegratorKind::kRungeKutta3, 1e-3},
+      {IntegratorKind::kRungeKutta3, 1e-4},
+      {IntegratorKind::kRungeKutta3, 1e-5},
+      {IntegratorKind::kRungeKuttaMerson, 1e-3},
+      {IntegratorKind::kRungeKuttaMerson, 1e-4},
+      {IntegratorKind::kSemiExplicitEuler2, 1e-3},
+      {IntegratorKind::kSemiExplicitEuler2, 1e-4},
+      {IntegratorKind::kVerlet, 1e-4},
       {IntegratorKind::kCPodes, 1e-4},
   };
   for (const Case& c : cases) {
@@ -262,9 +275,10 @@ int main(int argc, char** argv) {
     Timing t;
     bool ok = false;
     const double err = gripper_scenario(c.kind, c.accuracy, t, ok);
-    std::printf("  %-20s %7.0e | %+10.2e %+10.2e %+10.2e %8.1f | %+8.2e | %8s %8.2f %8.2f\n", gk::sim::to_string(c.kind),
-                c.accuracy, e.drift_end, e.drift_max, e.drift_min, e.timing.rtf_cpu(), fall,
-                ok && err < 0.05 ? "held" : "FAILED", t.rtf_cpu(), static_cast<double>(t.integrator_steps) / (t.sim_s * 1e3));
+    std::printf("  %-20s %7.0e | %+10.2e %+10.2e %+10.2e %8.1f | %+8.2e | %8s %8.2f %8.2f\n",
+                gk::sim::to_string(c.kind), c.accuracy, e.drift_end, e.drift_max, e.drift_min,
+                e.timing.rtf_cpu(), fall, ok && err < 0.05 ? "held" : "FAILED", t.rtf_cpu(),
+                static_cast<double>(t.integrator_steps) / (t.sim_s * 1e3));
   }
   std::printf("\nload average at end %s\n", load_average().c_str());
   return 0;

@@ -54,7 +54,9 @@ struct Percentiles {
   void report(benchmark::State& state) {
     if (us.empty()) return;
     std::sort(us.begin(), us.end());
-    auto at = [&](double q) { return us[std::min(us.size() - 1, static_cast<std::size_t>(q * static_cast<double>(us.size())))]; };
+    auto at = [&](double q) {
+      return us[std::min(us.size() - 1, static_cast<std::size_t>(q * static_cast<double>(us.size())))];
+    };
     state.counters["p50_us"] = at(0.5);
     state.counters["p99_us"] = at(0.99);
     state.counters["max_us"] = us.back();
@@ -76,8 +78,8 @@ void fill(gk::fw::PotentialField& f, std::size_t n) {
   for (int i = 0; i < side && k < na; ++i)
     for (int j = 0; j < side && k < na; ++j)
       for (int l = 0; l < side && k < na; ++l, ++k)
-        (void)f.add_source(Vec3(0.425 + 0.15 * i / side, -0.075 + 0.15 * j / side, 0.075 + 0.15 * l / side), 1.0 / static_cast<double>(na),
-                           gk::fw::SourceKind::kGridAttractor);
+        (void)f.add_source(Vec3(0.425 + 0.15 * i / side, -0.075 + 0.15 * j / side, 0.075 + 0.15 * l / side),
+                           1.0 / static_cast<double>(na), gk::fw::SourceKind::kGridAttractor);
   for (std::size_t r = 0; r < n / 4; ++r) {
     const double z = 1.0 - (2.0 * static_cast<double>(r) + 1.0) / static_cast<double>(n / 4);
     const double a = 2.39996 * static_cast<double>(r), s = std::sqrt(1 - z * z);
@@ -93,7 +95,8 @@ gk::fw::PotentialFieldInputs rcps(std::uint64_t i) {
   const double a = 0.01 * static_cast<double>(i % 628);
   for (int k = 0; k < gk::fw::kRcpCount; ++k) {
     in.rcp[static_cast<std::size_t>(k)].position_m =
-        Vec3(0.45 + 0.025 * k + 0.003 * std::cos(a), 0.003 * std::sin(a), 0.26 + (k == gk::fw::kRcpTcp ? 0.08 : 0.0));
+        Vec3(0.45 + 0.025 * k + 0.003 * std::cos(a), 0.003 * std::sin(a),
+             0.26 + (k == gk::fw::kRcpTcp ? 0.08 : 0.0));
   }
   return in;
 }
@@ -125,7 +128,8 @@ void BM_FieldStep(benchmark::State& state) {
   p.report(state);
   state.counters["sources"] = static_cast<double>(field->source_count());
   state.counters["allocs"] = allocations([&](int k) {
-    const auto out = field->step(tick(i + static_cast<std::uint64_t>(k)), rcps(i + static_cast<std::uint64_t>(k)));
+    const auto out =
+        field->step(tick(i + static_cast<std::uint64_t>(k)), rcps(i + static_cast<std::uint64_t>(k)));
     benchmark::DoNotOptimize(out);
   });
 }
@@ -202,7 +206,8 @@ void BM_VmcSolve(benchmark::State& state) {
   qh << 0.05, 0.5, 0.6, 0.5, 0.0, 0.6, 0.5, 0.4, -0.05, 0.5, 0.6, 0.5, 0.9, 0.5, 0.4, 0.5;
   gk::fw::RcpKinematics k;
   gk::fw::VmcCommand cmd;
-  for (int r = 0; r < gk::fw::kRcpCount; ++r) cmd.rcp_velocity_m_s[static_cast<std::size_t>(r)] = Vec3(0.01, -0.005, 0.002 * r);
+  for (int r = 0; r < gk::fw::kRcpCount; ++r)
+    cmd.rcp_velocity_m_s[static_cast<std::size_t>(r)] = Vec3(0.01, -0.005, 0.002 * r);
   for (auto _ : state) {
     vmc.kinematics(arm_q(), qh, &k);
     const auto s = vmc.solve(k, arm_q(), qh, cmd, 0.003);

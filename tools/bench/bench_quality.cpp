@@ -35,7 +35,8 @@ void BM_Epsilon(benchmark::State& state) {
   const int contacts = static_cast<int>(state.range(0));
   q::QualityParams p;
   p.cone_edges = static_cast<int>(state.range(1));
-  const q::HullMethod methods[] = {q::HullMethod::kAuto, q::HullMethod::kTriangulated, q::HullMethod::kJoggled};
+  const q::HullMethod methods[] = {q::HullMethod::kAuto, q::HullMethod::kTriangulated,
+                                   q::HullMethod::kJoggled};
   p.hull.method = methods[state.range(2)];
   const bool jitter = state.range(3) != 0;
   p.compute_volume = state.range(4) != 0;
@@ -66,7 +67,8 @@ gk::host::Box leaf(gk::host::BoxId id, const Vector3d& c, const Vector3d& e) {
 
 void BM_PlanTwoBoxes(benchmark::State& state) {
   gk::host::BoxTree tree;
-  tree.boxes = {leaf(0, Vector3d(0.5, 0.03, 0.04), Vector3d(0.06, 0.11, 0.08)), leaf(1, Vector3d(0.5, 0.0, 0.04), Vector3d(0.06, 0.05, 0.08)),
+  tree.boxes = {leaf(0, Vector3d(0.5, 0.03, 0.04), Vector3d(0.06, 0.11, 0.08)),
+                leaf(1, Vector3d(0.5, 0.0, 0.04), Vector3d(0.06, 0.05, 0.08)),
                 leaf(2, Vector3d(0.5, 0.07, 0.02), Vector3d(0.03, 0.03, 0.04))};
   tree.boxes[0].leaf = false;
   tree.boxes[0].children = {1, 2};
@@ -80,7 +82,8 @@ void BM_PlanTwoBoxes(benchmark::State& state) {
     n += r.hypotheses.size();
     benchmark::DoNotOptimize(r.ranking.data());
   }
-  state.counters["hypotheses_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
+  state.counters["hypotheses_per_s"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PlanTwoBoxes)->ArgNames({"task_filter"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

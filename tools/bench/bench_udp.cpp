@@ -58,7 +58,10 @@ std::int64_t mono_ns() {
 }
 
 [[noreturn]] void usage(const char* why) {
-  std::fprintf(stderr, "bench_udp: %s\nusage: bench_udp [--count N] [--warmup N] [--len BYTES] [--fd] [--spin] [--port P] [--json]\n", why);
+  std::fprintf(stderr,
+               "bench_udp: %s\nusage: bench_udp [--count N] [--warmup N] [--len BYTES] [--fd] [--spin] "
+               "[--port P] [--json]\n",
+               why);
   std::exit(2);
 }
 
@@ -73,15 +76,24 @@ Options parse(int argc, char** argv) {
       if (*end != '\0' || v < 0 || v > 100'000'000) usage(("bad value for " + a).c_str());
       return static_cast<int>(v);
     };
-    if (a == "--count") o.count = value();
-    else if (a == "--warmup") o.warmup = value();
-    else if (a == "--len") o.len = value();
-    else if (a == "--port") o.port = value();
-    else if (a == "--fd") o.fd = true;
-    else if (a == "--spin") o.spin = true;
-    else if (a == "--json") o.json = true;
-    else if (a == "--help" || a == "-h") usage("round-trip latency of the UDP multicast bus between two processes");
-    else usage(("unknown option " + a).c_str());
+    if (a == "--count")
+      o.count = value();
+    else if (a == "--warmup")
+      o.warmup = value();
+    else if (a == "--len")
+      o.len = value();
+    else if (a == "--port")
+      o.port = value();
+    else if (a == "--fd")
+      o.fd = true;
+    else if (a == "--spin")
+      o.spin = true;
+    else if (a == "--json")
+      o.json = true;
+    else if (a == "--help" || a == "-h")
+      usage("round-trip latency of the UDP multicast bus between two processes");
+    else
+      usage(("unknown option " + a).c_str());
   }
   if (o.count < 1) usage("--count must be >= 1");
   if (o.port < 1 || o.port > 65535) usage("--port must be 1..65535");
@@ -126,7 +138,7 @@ int run_pong(const Options& o, int ready_fd) {
   CanFrame f;
   for (;;) {
     if (!wait_frame(bus, kPingId, f, o.spin, 10'000'000'000LL)) return 1;  // parent gone
-    if (f.len == 0) return 0;  // stop
+    if (f.len == 0) return 0;                                              // stop
     f.id = kPongId;
     if (bus.send(f, 0) != Status::kOk) return 1;
   }
@@ -159,7 +171,8 @@ void codec_cost(const Options& o, double& encode_ns, double& decode_ns) {
   t0 = mono_ns();
   for (int i = 0; i < kIters; ++i) {
     buf[len - 1] = static_cast<std::uint8_t>(0xC2 | (i & 1));  // esi false/true: same work, no hoisting
-    if (gk::hal::udp::decode_datagram(std::span<const std::uint8_t>(buf, len), out) == Status::kOk) sum += out.id;
+    if (gk::hal::udp::decode_datagram(std::span<const std::uint8_t>(buf, len), out) == Status::kOk)
+      sum += out.id;
   }
   decode_ns = static_cast<double>(mono_ns() - t0) / kIters;
   if (sum == 42 && n == 42) std::printf("\n");  // keep the loops
@@ -249,16 +262,18 @@ int main(int argc, char** argv) {
   const double p50 = percentile(rtt_us, 50), p90 = percentile(rtt_us, 90), p99 = percentile(rtt_us, 99),
                p999 = percentile(rtt_us, 99.9);
   if (o.json) {
-    std::printf("{\"count\": %zu, \"lost\": %d, \"len\": %d, \"fd\": %s, \"wait\": \"%s\", \"rtt_us\": {\"min\": %.2f, "
-                "\"p50\": %.2f, \"p90\": %.2f, \"p99\": %.2f, \"p99_9\": %.2f, \"max\": %.2f, \"mean\": %.2f}, "
-                "\"encode_ns\": %.1f, \"decode_ns\": %.1f, \"rcvbuf_bytes\": %d}\n",
-                rtt_us.size(), lost, o.len, o.fd ? "true" : "false", o.spin ? "spin" : "poll", rtt_us.front(), p50, p90,
-                p99, p999, rtt_us.back(), mean, enc, dec, bus.rcvbuf_bytes());
+    std::printf(
+        "{\"count\": %zu, \"lost\": %d, \"len\": %d, \"fd\": %s, \"wait\": \"%s\", \"rtt_us\": {\"min\": "
+        "%.2f, "
+        "\"p50\": %.2f, \"p90\": %.2f, \"p99\": %.2f, \"p99_9\": %.2f, \"max\": %.2f, \"mean\": %.2f}, "
+        "\"encode_ns\": %.1f, \"decode_ns\": %.1f, \"rcvbuf_bytes\": %d}\n",
+        rtt_us.size(), lost, o.len, o.fd ? "true" : "false", o.spin ? "spin" : "poll", rtt_us.front(), p50,
+        p90, p99, p999, rtt_us.back(), mean, enc, dec, bus.rcvbuf_bytes());
   } else {
     std::printf("UDP multicast bus round trip, 2 processes, %zu pings of %d bytes%s, wait by %s, %d lost\n",
                 rtt_us.size(), o.len, o.fd ? " (FD)" : "", o.spin ? "busy polling" : "poll()", lost);
-    std::printf("  rtt us: min %.1f  p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  mean %.1f\n", rtt_us.front(),
-                p50, p90, p99, p999, rtt_us.back(), mean);
+    std::printf("  rtt us: min %.1f  p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  mean %.1f\n",
+                rtt_us.front(), p50, p90, p99, p999, rtt_us.back(), mean);
     std::printf("  codec: encode %.0f ns, decode %.0f ns per frame; SO_RCVBUF granted %d bytes\n", enc, dec,
                 bus.rcvbuf_bytes());
   }

@@ -65,10 +65,12 @@ int tracker(int frames, const std::string& json_out, const std::string& figures)
     for (int k = 0; k < 5; ++k) {
       auto t0 = std::chrono::steady_clock::now();
       const gk::sim::StereoFrame f = cam.render(plant, 0.0);
-      render_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      render_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       t0 = std::chrono::steady_clock::now();
       const gk::host::VisionFrameResult r = pipe.process(f.left, f.right);
-      track_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      track_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (!r.ok) {
         ++failed;
         continue;
@@ -91,29 +93,34 @@ int tracker(int frames, const std::string& json_out, const std::string& figures)
     }
   }
   const int n = static_cast<int>(track_ms.size());
-  std::printf("bench_vision: %d stereo pairs 640x480 (%d poses), %d without a measurement\n", n, poses, failed);
+  std::printf("bench_vision: %d stereo pairs 640x480 (%d poses), %d without a measurement\n", n, poses,
+              failed);
   std::printf("  tracker per stereo pair: median %.2f ms, p90 %.2f ms, max %.2f ms\n", pct(track_ms, 0.5),
               pct(track_ms, 0.9), pct(track_ms, 1.0));
   std::printf("  simulated render per pair: median %.2f ms\n", pct(render_ms, 0.5));
-  std::printf("  hand position error: mean %.2f mm, p95 %.2f mm, max %.2f mm\n", mean(pos_mm), pct(pos_mm, 0.95),
-              pct(pos_mm, 1.0));
+  std::printf("  hand position error: mean %.2f mm, p95 %.2f mm, max %.2f mm\n", mean(pos_mm),
+              pct(pos_mm, 0.95), pct(pos_mm, 1.0));
   std::printf("  hand orientation error: mean %.2f deg, p95 %.2f deg, max %.2f deg\n", mean(ang_deg),
               pct(ang_deg, 0.95), pct(ang_deg, 1.0));
   if (!json_out.empty()) {
     json j{{"pairs", n},
            {"poses", poses},
            {"failed", failed},
-           {"tracker_ms", {{"median", pct(track_ms, 0.5)}, {"p90", pct(track_ms, 0.9)}, {"max", pct(track_ms, 1.0)}}},
+           {"tracker_ms",
+            {{"median", pct(track_ms, 0.5)}, {"p90", pct(track_ms, 0.9)}, {"max", pct(track_ms, 1.0)}}},
            {"render_ms_median", pct(render_ms, 0.5)},
-           {"position_error_mm", {{"mean", mean(pos_mm)}, {"p95", pct(pos_mm, 0.95)}, {"max", pct(pos_mm, 1.0)}}},
-           {"orientation_error_deg", {{"mean", mean(ang_deg)}, {"p95", pct(ang_deg, 0.95)}, {"max", pct(ang_deg, 1.0)}}}};
+           {"position_error_mm",
+            {{"mean", mean(pos_mm)}, {"p95", pct(pos_mm, 0.95)}, {"max", pct(pos_mm, 1.0)}}},
+           {"orientation_error_deg",
+            {{"mean", mean(ang_deg)}, {"p95", pct(ang_deg, 0.95)}, {"max", pct(ang_deg, 1.0)}}}};
     std::ofstream(json_out) << j.dump(2) << "\n";
   }
   return 0;
 }
 
 // Error-vs-time curves (linear axes) with OpenCV.
-void write_error_png(const std::string& path, const std::vector<std::vector<std::pair<double, double>>>& curves) {
+void write_error_png(const std::string& path,
+                     const std::vector<std::vector<std::pair<double, double>>>& curves) {
   const int w = 900, h = 500, l = 70, r = 20, t = 40, b = 50;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   double tmax = 0.1, emax = 0.001;
@@ -133,13 +140,16 @@ void write_error_png(const std::string& path, const std::vector<std::vector<std:
     const double y = emax * i / 5.0, x = tmax * i / 5.0;
     char s[32];
     std::snprintf(s, sizeof s, "%.0f", y);
-    cv::putText(img, s, cv::Point(l - 40, px(0, y).y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, s, cv::Point(l - 40, px(0, y).y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0),
+                1, cv::LINE_AA);
     std::snprintf(s, sizeof s, "%.1f", x);
-    cv::putText(img, s, cv::Point(px(x, 0).x - 10, h - b + 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, s, cv::Point(px(x, 0).x - 10, h - b + 18), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   const cv::Point g0 = px(0, 3.0), g1 = px(tmax, 3.0);
   cv::line(img, g0, g1, cv::Scalar(0, 160, 0), 1, cv::LINE_AA);
-  cv::putText(img, "3 mm", cv::Point(g1.x - 40, g1.y - 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 160, 0), 1, cv::LINE_AA);
+  cv::putText(img, "3 mm", cv::Point(g1.x - 40, g1.y - 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(0, 160, 0), 1, cv::LINE_AA);
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const cv::Scalar col(static_cast<double>((k * 67) % 200), static_cast<double>((k * 131) % 200),
                          static_cast<double>((k * 197) % 200));
@@ -148,7 +158,8 @@ void write_error_png(const std::string& path, const std::vector<std::vector<std:
                px(curves[k][i].first, 1e3 * curves[k][i].second), col, 1, cv::LINE_AA);
     }
   }
-  cv::putText(img, "servo-calib-error: true hand-to-target error, mm (clipped at 20), vs s since the first frame",
+  cv::putText(img,
+              "servo-calib-error: true hand-to-target error, mm (clipped at 20), vs s since the first frame",
               cv::Point(l, 25), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
 }
@@ -161,13 +172,15 @@ int seeds(int count, const std::string& gripkit, const std::string& json_out, co
   const std::string tmp = std::filesystem::temp_directory_path().string();
   json rows = json::array();
   std::vector<std::vector<std::pair<double, double>>> curves;
-  std::printf("%4s %10s %14s %14s %13s %11s %9s %8s %9s\n", "seed", "outcome", "open_loop_mm", "servo_mm", "servo_deg",
-              "converge_s", "vision_n", "fails", "track_ms");
-  auto num = [](const json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; };
+  std::printf("%4s %10s %14s %14s %13s %11s %9s %8s %9s\n", "seed", "outcome", "open_loop_mm", "servo_mm",
+              "servo_deg", "converge_s", "vision_n", "fails", "track_ms");
+  auto num = [](const json& j, const char* k) {
+    return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
+  };
   for (int seed = 1; seed <= count; ++seed) {
     const std::string out = tmp + "/bench_vision_seed" + std::to_string(seed) + ".json";
-    const std::string cmd = "'" + gripkit + "' run --scenario servo-calib-error --seed " + std::to_string(seed) +
-                            " --json '" + out + "' --quiet";
+    const std::string cmd = "'" + gripkit + "' run --scenario servo-calib-error --seed " +
+                            std::to_string(seed) + " --json '" + out + "' --quiet";
     const int rc = std::system(cmd.c_str());
     std::ifstream in(out);
     if (!in) {
@@ -180,14 +193,20 @@ int seeds(int count, const std::string& gripkit, const std::string& json_out, co
     if (v.contains("failures")) {
       for (const auto& [k, n] : v["failures"].items()) fails += n.get<std::uint64_t>();
     }
-    const double ol = num(j, "open_loop_error_m"), se = num(j, "servo_error_m"), sr = num(j, "servo_error_rad"),
-                 cs = num(j, "converge_s");
-    std::printf("%4d %10s %14.2f %14.2f %13.2f %11.2f %9llu %8llu %9.2f\n", seed, j.value("outcome", "?").c_str(),
-                1e3 * ol, 1e3 * se, kDeg * sr, cs, static_cast<unsigned long long>(v.value("measurements", 0ull)),
+    const double ol = num(j, "open_loop_error_m"), se = num(j, "servo_error_m"),
+                 sr = num(j, "servo_error_rad"), cs = num(j, "converge_s");
+    std::printf("%4d %10s %14.2f %14.2f %13.2f %11.2f %9llu %8llu %9.2f\n", seed,
+                j.value("outcome", "?").c_str(), 1e3 * ol, 1e3 * se, kDeg * sr, cs,
+                static_cast<unsigned long long>(v.value("measurements", 0ull)),
                 static_cast<unsigned long long>(fails), v.value("tracker_ms_median", 0.0));
-    rows.push_back({{"seed", seed}, {"outcome", j.value("outcome", "?")}, {"open_loop_error_m", ol},
-                    {"servo_error_m", se}, {"servo_error_rad", sr}, {"converge_s", cs},
-                    {"vision_measurements", v.value("measurements", 0ull)}, {"vision_failures", fails},
+    rows.push_back({{"seed", seed},
+                    {"outcome", j.value("outcome", "?")},
+                    {"open_loop_error_m", ol},
+                    {"servo_error_m", se},
+                    {"servo_error_rad", sr},
+                    {"converge_s", cs},
+                    {"vision_measurements", v.value("measurements", 0ull)},
+                    {"vision_failures", fails},
                     {"tracker_ms_median", v.value("tracker_ms_median", 0.0)},
                     {"hand_position_error_mean_mm", v.value("hand_position_error_mean_mm", 0.0)},
                     {"hand_angle_error_mean_deg", v.value("hand_angle_error_mean_deg", 0.0)}});

@@ -20,7 +20,8 @@ using View = OrthoView;
 void draw_panel(cv::Mat& img, const View& v, const ExploreRunResult& r) {
   const host::ExploreFlow& flow = *r.flow;
   cv::rectangle(img, v.origin, v.origin + cv::Point(kPanelW - 1, kPanelH - 1), cv::Scalar(180, 180, 180), 1);
-  cv::putText(img, v.name, v.origin + cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  cv::putText(img, v.name, v.origin + cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(60, 60, 60),
+              1, cv::LINE_AA);
   // Exploration box (its corners' extent in this view).
   const fw::ExplorationBox& b = flow.config().box;
   std::vector<cv::Point> corners;
@@ -36,7 +37,9 @@ void draw_panel(cv::Mat& img, const View& v, const ExploreRunResult& r) {
   const auto& pts = flow.contacts().points();
   std::vector<std::size_t> order(pts.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return v.depth(pts[x].position) < v.depth(pts[y].position); });
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return v.depth(pts[x].position) < v.depth(pts[y].position);
+  });
   for (std::size_t i : order) {
     const int label = a && i < a->result.labels.size() ? a->result.labels[i] : -1;
     const cv::Scalar c = label >= 0 ? label_colour(label) : cv::Scalar(150, 150, 150);
@@ -58,13 +61,15 @@ void draw_panel(cv::Mat& img, const View& v, const ExploreRunResult& r) {
     }
     const cv::Point tcp = v.px(g->tcp_position);
     cv::circle(img, tcp, 6, cv::Scalar(200, 80, 0), 2, cv::LINE_AA);
-    cv::arrowedLine(img, tcp, v.px(g->tcp_position + 0.06 * g->approach), cv::Scalar(200, 80, 0), 2, cv::LINE_AA, 0, 0.2);
+    cv::arrowedLine(img, tcp, v.px(g->tcp_position + 0.06 * g->approach), cv::Scalar(200, 80, 0), 2,
+                    cv::LINE_AA, 0, 0.2);
   }
 }
 
 }  // namespace
 
-bool write_explore_png(const ExploreRunResult& r, const std::string& path, const std::string& caption, std::string* error) {
+bool write_explore_png(const ExploreRunResult& r, const std::string& path, const std::string& caption,
+                       std::string* error) {
   cv::Mat img(kPanelH + kCaptionH, 2 * kPanelW, CV_8UC3, cv::Scalar(255, 255, 255));
   const host::ExploreFlow& flow = *r.flow;
   Eigen::Vector3d centre = flow.config().box.centre_m;
@@ -74,9 +79,14 @@ bool write_explore_png(const ExploreRunResult& r, const std::string& path, const
     extent = std::max(extent, 2.0 * (g->tcp_position - centre).norm());
   }
   const double scale = std::min(kPanelW, kPanelH) * 0.8 / std::max(extent, 0.05);
-  draw_panel(img, View{0, 1, centre, scale, cv::Point(0, 0), cv::Size(kPanelW, kPanelH), "top (x right, y up)"}, r);
-  draw_panel(img, View{0, 2, centre, scale, cv::Point(kPanelW, 0), cv::Size(kPanelW, kPanelH), "side (x right, z up)"}, r);
-  cv::putText(img, caption, cv::Point(8, kPanelH + 22), cv::FONT_HERSHEY_SIMPLEX, 0.48, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  draw_panel(
+      img, View{0, 1, centre, scale, cv::Point(0, 0), cv::Size(kPanelW, kPanelH), "top (x right, y up)"}, r);
+  draw_panel(
+      img,
+      View{0, 2, centre, scale, cv::Point(kPanelW, 0), cv::Size(kPanelW, kPanelH), "side (x right, z up)"},
+      r);
+  cv::putText(img, caption, cv::Point(8, kPanelH + 22), cv::FONT_HERSHEY_SIMPLEX, 0.48, cv::Scalar(0, 0, 0),
+              1, cv::LINE_AA);
   char bar[96];
   std::snprintf(bar, sizeof bar, "scale bar 20 mm");
   const cv::Point s0(8, kPanelH + 42);

@@ -12,6 +12,7 @@
 namespace gk::explore {
 
 // False (with `error`, one line) when the image cannot be written.
-bool write_explore_png(const ExploreRunResult& r, const std::string& path, const std::string& caption, std::string* error);
+bool write_explore_png(const ExploreRunResult& r, const std::string& path, const std::string& caption,
+                       std::string* error);
 
 }  // namespace gk::explore

@@ -9,7 +9,9 @@ namespace {
 
 using json = nlohmann::json;
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 const char* finger_name(std::size_t f) {
   static const char* names[] = {"index", "middle", "ring", "thumb"};
@@ -19,7 +21,8 @@ const char* finger_name(std::size_t f) {
 json affordance_json(const host::GraspAffordance& a) {
   json fingers = json::array();
   for (std::size_t f = 0; f < a.fingers.size(); ++f) {
-    fingers.push_back({{"name", finger_name(f)}, {"position", vec(a.fingers[f].position)}, {"used", a.fingers[f].used}});
+    fingers.push_back(
+        {{"name", finger_name(f)}, {"position", vec(a.fingers[f].position)}, {"used", a.fingers[f].used}});
   }
   const Eigen::Quaterniond q = a.tcp_orientation.normalized();
   return {{"thumb_face", a.thumb_face},
@@ -82,8 +85,8 @@ nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& opti
   json points = json::array();
   if (options.points) {
     for (const auto& c : cs.points()) {
-      points.push_back({c.position.x(), c.position.y(), c.position.z(), c.normal.x(), c.normal.y(), c.normal.z(),
-                        c.fingertip});
+      points.push_back({c.position.x(), c.position.y(), c.position.z(), c.normal.x(), c.normal.y(),
+                        c.normal.z(), c.fingertip});
     }
   }
   contacts["points"] = points;
@@ -99,18 +102,25 @@ nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& opti
       valid += p.valid;
       executable += p.executable;
     }
-    passes.push_back({{"pass", a.pass}, {"faces", a.result.faces.size()}, {"pairs", a.result.pairs.size()},
-                      {"valid", valid}, {"executable", executable}});
+    passes.push_back({{"pass", a.pass},
+                      {"faces", a.result.faces.size()},
+                      {"pairs", a.result.pairs.size()},
+                      {"valid", valid},
+                      {"executable", executable}});
   }
   if (const host::ExploreAnalysis* a = flow.chosen()) {
     for (std::size_t i = 0; i < a->result.faces.size(); ++i) {
       const host::Face& f = a->result.faces[i];
-      faces.push_back({{"id", i}, {"points", f.points.size()}, {"area_m2", f.area_m2}, {"centroid", vec(f.centroid)},
+      faces.push_back({{"id", i},
+                       {"points", f.points.size()},
+                       {"area_m2", f.area_m2},
+                       {"centroid", vec(f.centroid)},
                        {"normal", vec(f.normal)}});
     }
     for (const host::GraspAffordance& p : a->result.pairs) {
       if (affordances.size() >= options.max_affordances) break;
-      if (best < 0 && flow.executed() && same_pair(p, *flow.executed())) best = static_cast<int>(affordances.size());
+      if (best < 0 && flow.executed() && same_pair(p, *flow.executed()))
+        best = static_cast<int>(affordances.size());
       affordances.push_back(affordance_json(p));
     }
   }
@@ -127,7 +137,9 @@ nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& opti
                   {"hold_required_s", o.hold_required_s},
                   {"released", o.released},
                   {"firmware",
-                   {{"phase", o.firmware_phase}, {"outcome", o.firmware_outcome}, {"reason", o.firmware_reason},
+                   {{"phase", o.firmware_phase},
+                    {"outcome", o.firmware_outcome},
+                    {"reason", o.firmware_reason},
                     {"lift_m", o.firmware_lift_m}}},
                   {"detail", o.detail}};
   j["reconfigurations"] = {{"small", r.small_reconfigurations}, {"large", r.large_reconfigurations}};
@@ -141,19 +153,28 @@ nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& opti
   j["attractor_updates"] = updates;
   json cmds = json::array();
   for (const SentCommand& c : r.sent) {
-    cmds.push_back({{"kind", host::to_string(c.kind)}, {"id", c.id}, {"step", c.control_step}, {"time_s", c.time_s},
+    cmds.push_back({{"kind", host::to_string(c.kind)},
+                    {"id", c.id},
+                    {"step", c.control_step},
+                    {"time_s", c.time_s},
                     {"attractors", c.attractors}});
   }
   j["commands"] = cmds;
   json changes = json::array();
   for (const ExploreStatusChange& c : r.status_changes) {
-    changes.push_back({{"time_s", c.time_s}, {"phase", sim::to_string(c.phase)}, {"outcome", sim::to_string(c.outcome)},
-                       {"reason", sim::to_string(c.reason)}, {"command_id", c.command_id}});
+    changes.push_back({{"time_s", c.time_s},
+                       {"phase", sim::to_string(c.phase)},
+                       {"outcome", sim::to_string(c.outcome)},
+                       {"reason", sim::to_string(c.reason)},
+                       {"command_id", c.command_id}});
   }
   j["status_changes"] = changes;
   const Eigen::Quaterniond q(r.object_pose_base.linear());
-  j["object_pose_base"] = {{"xyz", vec(r.object_pose_base.translation())}, {"wxyz", json::array({q.w(), q.x(), q.y(), q.z()})}};
-  j["timing"] = {{"sim_s", r.sim_s}, {"wall_s", r.wall_s}, {"real_time_factor", r.real_time_factor},
+  j["object_pose_base"] = {{"xyz", vec(r.object_pose_base.translation())},
+                           {"wxyz", json::array({q.w(), q.x(), q.y(), q.z()})}};
+  j["timing"] = {{"sim_s", r.sim_s},
+                 {"wall_s", r.wall_s},
+                 {"real_time_factor", r.real_time_factor},
                  {"firmware_ticks", r.firmware_ticks}};
   j["faults"] = r.faults;
   j["warnings"] = r.warnings;

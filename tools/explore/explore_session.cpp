@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "host/tactile/kinematic_explorer.hpp"
 #include "firmware/control/safety_supervisor.hpp"
+#include "host/tactile/kinematic_explorer.hpp"
 #include "sim/lockstep/simulator.hpp"
 #include "sim/plant/plant.hpp"
 #include "tools/explore/object_surface.hpp"
@@ -29,7 +29,8 @@ std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
   return buf;
 }
 
-host::ExploreFlowConfig flow_config(const sim::Scenario& s, const ExploreRunOptions& o, const Eigen::Isometry3d& base_inv) {
+host::ExploreFlowConfig flow_config(const sim::Scenario& s, const ExploreRunOptions& o,
+                                    const Eigen::Isometry3d& base_inv) {
   host::ExploreFlowConfig fc;
   const Eigen::Isometry3d box = base_inv * s.explore.box;
   fc.box.centre_m = box.translation();
@@ -88,7 +89,8 @@ ExploreRunResult run_kinematic(const sim::Scenario& s, const ExploreRunOptions& 
   kc.seed = o.seed.value_or(s.seed);
   kc.table = true;
   kc.table_z = (base_inv * Eigen::Vector3d(0.0, 0.0, s.plant.table.top_z)).z();
-  for (int f = 0; f < 4; ++f) kc.start[static_cast<std::size_t>(f)] = base_inv * plant.fingertip_pose(f).translation();
+  for (int f = 0; f < 4; ++f)
+    kc.start[static_cast<std::size_t>(f)] = base_inv * plant.fingertip_pose(f).translation();
   kc.start[4] = base_inv * plant.tcp_pose().translation();
   host::KinematicExplorer ex(kc);
 
@@ -114,7 +116,8 @@ ExploreRunResult run_kinematic(const sim::Scenario& s, const ExploreRunOptions& 
     if (o.progress && o.progress_s > 0.0 && k > 0 &&
         k % static_cast<std::uint64_t>(std::max(1.0, o.progress_s / o.kinematic_dt_s)) == 0) {
       o.progress(fmt("step %.0f, %.0f contacts stored, phase ", static_cast<double>(k),
-                     static_cast<double>(flow.contacts().size())) + host::to_string(flow.phase()));
+                     static_cast<double>(flow.contacts().size())) +
+                 host::to_string(flow.phase()));
     }
   }
   r.small_reconfigurations = static_cast<std::uint32_t>(ex.stats().small_reconfigurations);
@@ -122,8 +125,9 @@ ExploreRunResult run_kinematic(const sim::Scenario& s, const ExploreRunOptions& 
   ground_truth(r, surface);
   if (r.outcome.result.empty()) {
     r.outcome.result = flow.executed() ? "not-executed" : "no-affordance";
-    r.outcome.detail = flow.executed() ? "kinematic explorer: no plant physics, the chosen affordance is not executed"
-                                       : "no executable face pair in the contact set";
+    r.outcome.detail = flow.executed()
+                           ? "kinematic explorer: no plant physics, the chosen affordance is not executed"
+                           : "no executable face pair in the contact set";
   }
   r.outcome.hold_required_s = s.explore.hold_s;
   r.step_s = o.kinematic_dt_s;
@@ -169,7 +173,8 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
   sim::Plant& plant = simulator.plant();
 
   const double budget_s = static_cast<double>(fc.steps + fc.settle_steps) * step_s;
-  const TimeNs end_ns = from_seconds(o.duration_s.value_or(5.0 + budget_s + o.execute_timeout_s + s.explore.hold_s));
+  const TimeNs end_ns =
+      from_seconds(o.duration_s.value_or(5.0 + budget_s + o.execute_timeout_s + s.explore.hold_s));
   double z0 = plant.object_pose(obj).translation().z();
   TimeNs held_since = -1;  // -1: not lifted and held now
   Eigen::Isometry3d tcp_T_obj = Eigen::Isometry3d::Identity();
@@ -186,7 +191,8 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
     }
     const TimeNs now = simulator.now();
     // Release the explored object once exploration stopped.
-    if (task.stopped_ns() && !out.released && s.explore.release_after_explore && now - *task.stopped_ns() >= ms(50)) {
+    if (task.stopped_ns() && !out.released && s.explore.release_after_explore &&
+        now - *task.stopped_ns() >= ms(50)) {
       (void)plant.set_object_fixed(oc.name, false);
       out.released = true;
       z0 = plant.object_pose(obj).translation().z();
@@ -216,7 +222,8 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
         break;
       }
       const auto& es = task.last_status();
-      const bool final = es && es->command_id == task.executed_id() && es->outcome != hal::ExploreOutcome::kNone;
+      const bool final =
+          es && es->command_id == task.executed_id() && es->outcome != hal::ExploreOutcome::kNone;
       if (final && !final_seen) final_seen = now;
       if (final_seen && now - *final_seen >= from_seconds(0.5) && held_since < 0) break;
       if (now - *task.executed_ns() >= from_seconds(o.execute_timeout_s)) {
@@ -233,7 +240,8 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
       const auto& es = task.last_status();
       if (!es && now - task.start_ns() >= from_seconds(o.no_status_timeout_s)) {
         out.result = "no-firmware-explorer";
-        out.detail = "no ExploreStatus from the firmware within " + fmt("%.1f s", o.no_status_timeout_s) + " of the Start";
+        out.detail = "no ExploreStatus from the firmware within " + fmt("%.1f s", o.no_status_timeout_s) +
+                     " of the Start";
         break;
       }
       if (es && es->outcome == hal::ExploreOutcome::kRejected && !task.executed_ns()) {
@@ -247,8 +255,10 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
       next_progress += from_seconds(o.progress_s);
       const auto& es = task.last_status();
       o.progress(fmt("t=%.2f s, step %.0f, %.0f contacts stored, flow ", to_seconds(now),
-                     static_cast<double>(task.control_step()), static_cast<double>(r.flow->contacts().size())) +
-                 host::to_string(r.flow->phase()) + (es ? std::string(", firmware ") + sim::to_string(es->phase) : ""));
+                     static_cast<double>(task.control_step()),
+                     static_cast<double>(r.flow->contacts().size())) +
+                 host::to_string(r.flow->phase()) +
+                 (es ? std::string(", firmware ") + sim::to_string(es->phase) : ""));
     }
   }
   loop.set_host_task(nullptr);
@@ -268,11 +278,14 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
   for (const std::string& e : task.errors()) r.warnings.push_back(e);
   for (const hal::FaultReport& f : loop.host().faults()) {
     const auto code = static_cast<std::uint8_t>(f.code >> 8);
-    const char* name = code < static_cast<std::uint8_t>(fw::FaultCode::kCount) ? fw::to_string(static_cast<fw::FaultCode>(code))
-                                                                                 : "unknown";
-    r.faults.push_back(std::string(name) + " (" + sim::to_string(f.device) + ") at " + fmt("%.3f s", to_seconds(f.time_ns)));
+    const char* name = code < static_cast<std::uint8_t>(fw::FaultCode::kCount)
+                           ? fw::to_string(static_cast<fw::FaultCode>(code))
+                           : "unknown";
+    r.faults.push_back(std::string(name) + " (" + sim::to_string(f.device) + ") at " +
+                       fmt("%.3f s", to_seconds(f.time_ns)));
   }
-  if (!r.faults.empty() && (out.result == "rejected" || out.result.empty())) out.detail += "; first fault: " + r.faults.front();
+  if (!r.faults.empty() && (out.result == "rejected" || out.result.empty()))
+    out.detail += "; first fault: " + r.faults.front();
   if (out.result.empty()) {
     if (!task.executed_ns()) {
       out.result = "timeout";
@@ -299,7 +312,9 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
 
 }  // namespace
 
-const char* to_string(ExploreMode m) { return m == ExploreMode::kFirmware ? "firmware-in-loop" : "kinematic"; }
+const char* to_string(ExploreMode m) {
+  return m == ExploreMode::kFirmware ? "firmware-in-loop" : "kinematic";
+}
 
 void place_explored_object(sim::Scenario& scenario, const Eigen::Isometry3d& pose_world) {
   const int i = explored_index(scenario);
@@ -311,8 +326,10 @@ void place_explored_object(sim::Scenario& scenario, const Eigen::Isometry3d& pos
 }
 
 ExploreRunResult run_exploration(const sim::Scenario& scenario, const ExploreRunOptions& options) {
-  if (!scenario.explore.present) throw sim::ScenarioError(scenario.source + ": explore: the scenario has no explore section");
-  if (explored_index(scenario) < 0) throw sim::ScenarioError(scenario.source + ": explore: no object to explore");
+  if (!scenario.explore.present)
+    throw sim::ScenarioError(scenario.source + ": explore: the scenario has no explore section");
+  if (explored_index(scenario) < 0)
+    throw sim::ScenarioError(scenario.source + ": explore: no object to explore");
   ExploreRunResult r = options.mode == ExploreMode::kKinematic ? run_kinematic(scenario, options)
                                                                : run_firmware(scenario, options);
   r.scenario = scenario.name;

@@ -23,7 +23,9 @@ hal::ExploreCommand to_explore_command(const host::ExploreAction& a) {
         c.attractors_m[c.count++] = {p.x(), p.y(), p.z()};
       }
       break;
-    case host::ExploreAction::Kind::kStop: c.mode = hal::ExploreMode::kStop; break;
+    case host::ExploreAction::Kind::kStop:
+      c.mode = hal::ExploreMode::kStop;
+      break;
     case host::ExploreAction::Kind::kExecute: {
       c.mode = hal::ExploreMode::kExecute;
       for (std::size_t f = 0; f < hal::kHandFingers && f < a.affordance.fingers.size(); ++f) {
@@ -40,14 +42,16 @@ hal::ExploreCommand to_explore_command(const host::ExploreAction& a) {
   return c;
 }
 
-ExploreHostTask::ExploreHostTask(const ExploreTaskConfig& config, host::ExploreFlow& flow) : config_(config), flow_(flow) {}
+ExploreHostTask::ExploreHostTask(const ExploreTaskConfig& config, host::ExploreFlow& flow)
+    : config_(config), flow_(flow) {}
 
 void ExploreHostTask::tick(const Tick& tick, sim::HostLinkClient& host) {
   const TimeNs now = tick.now_ns;
   const auto& st = host.last_status();
   if (const auto& es = host.last_explore_status()) {
-    const bool changed = !last_status_ || last_status_->phase != es->phase || last_status_->outcome != es->outcome ||
-                         last_status_->reason != es->reason || last_status_->command_id != es->command_id;
+    const bool changed = !last_status_ || last_status_->phase != es->phase ||
+                         last_status_->outcome != es->outcome || last_status_->reason != es->reason ||
+                         last_status_->command_id != es->command_id;
     if (changed) changes_.push_back({to_seconds(now), es->phase, es->outcome, es->reason, es->command_id});
     last_status_ = es;
   }
@@ -76,7 +80,8 @@ void ExploreHostTask::tick(const Tick& tick, sim::HostLinkClient& host) {
       start_ns_ = now;
       started_ = true;
       break;
-    case Stage::kRunning: break;
+    case Stage::kRunning:
+      break;
   }
 
   // Contacts streamed since the last tick.

@@ -8,7 +8,8 @@
 //      contact (HostLinkClient::contacts(), base frame) goes into the flow, and the flow's actions go out as
 //      ExploreCommands (kAttractors every interval, kStop at the budget, kExecute of the best affordance
 //      after the settle steps). A control step is control_period_ns of virtual time from the Start (the
-//      session sets the scenario's explore.step_s, 40 ms = DESIGN 8E's T; the firmware ticks at 333 Hz in it).
+//      session sets the scenario's explore.step_s, 40 ms = DESIGN 8E's T; the firmware ticks at 333 Hz in
+//      it).
 //   3. ExploreStatus reports are recorded (phase changes, outcome, reason, reconfiguration counts).
 // Only what arrives over the link is used; the session (explore_session.hpp) adds the plant's ground truth.
 // Not real-time code; not thread-safe.
@@ -28,8 +29,8 @@ namespace gk::explore {
 
 struct ExploreTaskConfig {
   DurationNs control_period_ns = ms(40);  // one control step
-  double reset_fallback_s = 3.0;         // reset even without arm telemetry after this long
-  double reset_wait_s = 0.6;             // after the reset, before the Start
+  double reset_fallback_s = 3.0;          // reset even without arm telemetry after this long
+  double reset_wait_s = 0.6;              // after the reset, before the Start
 };
 
 struct SentCommand {

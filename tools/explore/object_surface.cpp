@@ -8,7 +8,8 @@ namespace gk::explore {
 namespace {
 
 // Box of half extents h about the origin (local frame).
-double box_distance(const Eigen::Vector3d& l, const Eigen::Vector3d& h, Eigen::Vector3d* c, Eigen::Vector3d* n) {
+double box_distance(const Eigen::Vector3d& l, const Eigen::Vector3d& h, Eigen::Vector3d* c,
+                    Eigen::Vector3d* n) {
   const Eigen::Vector3d q = l.cwiseAbs() - h;
   if ((q.array() > 0.0).any()) {
     *c = l.cwiseMax(-h).cwiseMin(h);
@@ -25,7 +26,8 @@ double box_distance(const Eigen::Vector3d& l, const Eigen::Vector3d& h, Eigen::V
   return q(k);
 }
 
-double ellipsoid_distance(const Eigen::Vector3d& l, const Eigen::Vector3d& a, Eigen::Vector3d* c, Eigen::Vector3d* n) {
+double ellipsoid_distance(const Eigen::Vector3d& l, const Eigen::Vector3d& a, Eigen::Vector3d* c,
+                          Eigen::Vector3d* n) {
   const Eigen::Vector3d pa = l.cwiseQuotient(a);
   const Eigen::Vector3d pa2 = pa.cwiseQuotient(a);
   const double k0 = pa.norm(), k1 = pa2.norm();
@@ -43,9 +45,11 @@ double ellipsoid_distance(const Eigen::Vector3d& l, const Eigen::Vector3d& a, Ei
   return d;
 }
 
-double cylinder_distance(const Eigen::Vector3d& l, double r, double h, Eigen::Vector3d* c, Eigen::Vector3d* n) {
+double cylinder_distance(const Eigen::Vector3d& l, double r, double h, Eigen::Vector3d* c,
+                         Eigen::Vector3d* n) {
   const double rho = std::hypot(l.x(), l.y());
-  const Eigen::Vector2d radial = rho > 1e-12 ? Eigen::Vector2d(l.x() / rho, l.y() / rho) : Eigen::Vector2d(1.0, 0.0);
+  const Eigen::Vector2d radial =
+      rho > 1e-12 ? Eigen::Vector2d(l.x() / rho, l.y() / rho) : Eigen::Vector2d(1.0, 0.0);
   const double dr = rho - r, dz = std::fabs(l.z()) - h;
   if (dr > 0.0 || dz > 0.0) {
     const double rc = std::min(rho, r), zc = std::clamp(l.z(), -h, h);
@@ -73,9 +77,16 @@ ObjectSurface::ObjectSurface(const sim::ObjectConfig& object, const Eigen::Isome
     Part p{s.kind, Eigen::Vector3d::Zero(), frame_T_world * object_pose_world * s.pose};
     Eigen::Vector3d half = Eigen::Vector3d::Zero();
     switch (s.kind) {
-      case sim::ShapeKind::kBox: p.size = half = s.size / 2.0; break;
-      case sim::ShapeKind::kSphere: p.size = s.size; half = Eigen::Vector3d::Constant(s.size.x()); break;
-      case sim::ShapeKind::kEllipsoid: p.size = half = s.size; break;
+      case sim::ShapeKind::kBox:
+        p.size = half = s.size / 2.0;
+        break;
+      case sim::ShapeKind::kSphere:
+        p.size = s.size;
+        half = Eigen::Vector3d::Constant(s.size.x());
+        break;
+      case sim::ShapeKind::kEllipsoid:
+        p.size = half = s.size;
+        break;
       case sim::ShapeKind::kCylinder:
         p.size = Eigen::Vector3d(s.size.x(), 0.0, s.size.z() / 2.0);
         half = Eigen::Vector3d(s.size.x(), s.size.x(), s.size.z() / 2.0);
@@ -100,7 +111,8 @@ ObjectSurface::ObjectSurface(const sim::ObjectConfig& object, const Eigen::Isome
   }
 }
 
-double ObjectSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest, Eigen::Vector3d* normal) const {
+double ObjectSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest,
+                               Eigen::Vector3d* normal) const {
   double best = std::numeric_limits<double>::infinity();
   for (const Part& part : parts_) {
     const Eigen::Vector3d l = part.frame_T_part.inverse() * p;
@@ -114,10 +126,16 @@ double ObjectSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d* closes
         d = m - r;
         break;
       }
-      case sim::ShapeKind::kEllipsoid: d = ellipsoid_distance(l, part.size, &c, &n); break;
-      case sim::ShapeKind::kCylinder: d = cylinder_distance(l, part.size.x(), part.size.z(), &c, &n); break;
+      case sim::ShapeKind::kEllipsoid:
+        d = ellipsoid_distance(l, part.size, &c, &n);
+        break;
+      case sim::ShapeKind::kCylinder:
+        d = cylinder_distance(l, part.size.x(), part.size.z(), &c, &n);
+        break;
       case sim::ShapeKind::kBox:
-      case sim::ShapeKind::kMesh: d = box_distance(l, part.size, &c, &n); break;
+      case sim::ShapeKind::kMesh:
+        d = box_distance(l, part.size, &c, &n);
+        break;
     }
     if (d < best) {
       best = d;

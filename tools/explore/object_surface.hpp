@@ -25,7 +25,8 @@ class ObjectSurface {
  private:
   struct Part {
     sim::ShapeKind kind;
-    Eigen::Vector3d size;        // box: half extents; sphere: radius in x; ellipsoid: semi-axes; cylinder: r, -, half length
+    Eigen::Vector3d
+        size;  // box: half extents; sphere: radius in x; ellipsoid: semi-axes; cylinder: r, -, half length
     Eigen::Isometry3d frame_T_part;
   };
   std::vector<Part> parts_;

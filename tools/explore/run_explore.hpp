@@ -32,7 +32,8 @@ struct RunExploreArgs {
   std::optional<double> duration_s;
   double progress_s = 1.0;
   bool quiet = false;
-  std::string log_dir;  // --log-dir: the buses as candump -L logs (firmware mode; kinematic mode has no buses)
+  std::string
+      log_dir;  // --log-dir: the buses as candump -L logs (firmware mode; kinematic mode has no buses)
 };
 
 // True when `gripkit run` should run this scenario as an exploration.
@@ -40,6 +41,7 @@ bool runs_exploration(const sim::Scenario& scenario);
 // Runs it and writes the JSON; `heap_allocations` (optional) gives the firmware-tick allocation count
 // after the run (its hooks are `hooks`). Returns the outcome (the JSON's outcome.result).
 std::string run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args,
-                 sim::FirmwareTickHooks* hooks, const std::function<std::uint64_t()>& heap_allocations);
+                        sim::FirmwareTickHooks* hooks,
+                        const std::function<std::uint64_t()>& heap_allocations);
 
 }  // namespace gk::explore

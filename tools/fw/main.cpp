@@ -8,10 +8,10 @@
 // Prints one line per change of the safety state, the latched faults or the sequencer phase/outcome.
 // Exit status: 0 clean shutdown, 1 run-time failure (a bus cannot be opened, the JSON write failed), 2 bad
 // arguments, no --config, or refused parameters (one line naming the problem).
-#include <CLI/CLI.hpp>
 #include <signal.h>
 #include <sys/random.h>
 #include <time.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -97,8 +97,10 @@ void body(void* ctx, const gk::Tick& tick) {
   s.safety = safety.state;
   s.fault_total = safety.fault_total;
   s.latched = static_cast<std::uint8_t>(safety.latched.size());
-  s.first_fault = safety.latched.empty() ? 0 : gk::fw::fault_code(safety.latched[0].code, safety.latched[0].index);
-  for (std::size_t i = 0; i < s.faults.size(); ++i) s.faults[i] = i < safety.latched.size() ? safety.latched[i] : gk::fw::FaultRecord{};
+  s.first_fault =
+      safety.latched.empty() ? 0 : gk::fw::fault_code(safety.latched[0].code, safety.latched[0].index);
+  for (std::size_t i = 0; i < s.faults.size(); ++i)
+    s.faults[i] = i < safety.latched.size() ? safety.latched[i] : gk::fw::FaultRecord{};
   s.phase = seq.phase;
   s.outcome = seq.outcome;
   s.reason = seq.reason;
@@ -112,45 +114,61 @@ void body(void* ctx, const gk::Tick& tick) {
 
 const char* device_name(gk::hal::DeviceId d) {
   switch (d) {
-    case gk::hal::DeviceId::kFirmware: return "firmware";
-    case gk::hal::DeviceId::kArm: return "arm";
-    case gk::hal::DeviceId::kGripper: return "gripper";
-    case gk::hal::DeviceId::kHand: return "hand";
-    case gk::hal::DeviceId::kFtSensor: return "ft";
-    case gk::hal::DeviceId::kHostLink: return "host-link";
+    case gk::hal::DeviceId::kFirmware:
+      return "firmware";
+    case gk::hal::DeviceId::kArm:
+      return "arm";
+    case gk::hal::DeviceId::kGripper:
+      return "gripper";
+    case gk::hal::DeviceId::kHand:
+      return "hand";
+    case gk::hal::DeviceId::kFtSensor:
+      return "ft";
+    case gk::hal::DeviceId::kHostLink:
+      return "host-link";
   }
   return "unknown";
 }
 
-double us(gk::DurationNs ns) { return static_cast<double>(ns) * 1e-3; }
+double us(gk::DurationNs ns) {
+  return static_cast<double>(ns) * 1e-3;
+}
 
 void print_timing(const gk::hal::PeriodicStats& s, const char* prefix) {
-  std::printf("%s %llu ticks, wake-up latency p50 %.1f p99 %.1f max %.1f us, tick cost p50 %.1f p99 %.1f max %.1f us, "
-              "%llu overruns, %llu skipped\n",
-              prefix, static_cast<unsigned long long>(s.ticks), us(s.wake_latency.percentile_ns(0.5)),
-              us(s.wake_latency.percentile_ns(0.99)), us(s.wake_latency.max_ns()), us(s.cost.percentile_ns(0.5)),
-              us(s.cost.percentile_ns(0.99)), us(s.cost.max_ns()), static_cast<unsigned long long>(s.overruns),
-              static_cast<unsigned long long>(s.skipped));
+  std::printf(
+      "%s %llu ticks, wake-up latency p50 %.1f p99 %.1f max %.1f us, tick cost p50 %.1f p99 %.1f max %.1f "
+      "us, "
+      "%llu overruns, %llu skipped\n",
+      prefix, static_cast<unsigned long long>(s.ticks), us(s.wake_latency.percentile_ns(0.5)),
+      us(s.wake_latency.percentile_ns(0.99)), us(s.wake_latency.max_ns()), us(s.cost.percentile_ns(0.5)),
+      us(s.cost.percentile_ns(0.99)), us(s.cost.max_ns()), static_cast<unsigned long long>(s.overruns),
+      static_cast<unsigned long long>(s.skipped));
   std::fflush(stdout);
 }
 
 json histogram_json(const gk::hal::LatencyHistogram& h) {
-  return {{"count", h.count()}, {"p50_us", us(h.percentile_ns(0.5))}, {"p99_us", us(h.percentile_ns(0.99))},
-          {"p999_us", us(h.percentile_ns(0.999))}, {"max_us", us(h.max_ns())}, {"mean_us", us(h.mean_ns())}};
+  return {{"count", h.count()},
+          {"p50_us", us(h.percentile_ns(0.5))},
+          {"p99_us", us(h.percentile_ns(0.99))},
+          {"p999_us", us(h.percentile_ns(0.999))},
+          {"max_us", us(h.max_ns())},
+          {"mean_us", us(h.mean_ns())}};
 }
 
 const char* fault_name(std::uint16_t code) {
   const auto c = static_cast<std::uint8_t>(code >> 8);
-  return c < static_cast<std::uint8_t>(gk::fw::FaultCode::kCount) ? gk::fw::to_string(static_cast<gk::fw::FaultCode>(c))
-                                                                 : "unknown";
+  return c < static_cast<std::uint8_t>(gk::fw::FaultCode::kCount)
+             ? gk::fw::to_string(static_cast<gk::fw::FaultCode>(c))
+             : "unknown";
 }
 
 void print_changes(const FirmwareSnapshot& s, const FirmwareSnapshot& before, gk::TimeNs t0) {
   const double t = gk::to_seconds(s.now_ns - t0);
-  if (s.safety != before.safety) std::printf("gripkit-fw: t=%.3f s safety %s\n", t, gk::fw::to_string(s.safety));
+  if (s.safety != before.safety)
+    std::printf("gripkit-fw: t=%.3f s safety %s\n", t, gk::fw::to_string(s.safety));
   if (s.fault_total != before.fault_total || s.latched != before.latched) {
-    std::printf("gripkit-fw: t=%.3f s %u fault(s) latched (%u since start)", t, static_cast<unsigned>(s.latched),
-                static_cast<unsigned>(s.fault_total));
+    std::printf("gripkit-fw: t=%.3f s %u fault(s) latched (%u since start)", t,
+                static_cast<unsigned>(s.latched), static_cast<unsigned>(s.fault_total));
     for (std::size_t i = 0; i < s.latched && i < s.faults.size(); ++i) {
       const auto& f = s.faults[i];
       const std::uint16_t code = gk::fw::fault_code(f.code, f.index);
@@ -159,12 +177,14 @@ void print_changes(const FirmwareSnapshot& s, const FirmwareSnapshot& before, gk
     std::printf("\n");
   }
   if (s.phase != before.phase || s.outcome != before.outcome) {
-    std::printf("gripkit-fw: t=%.3f s sequencer %s, outcome %s (%s), command %u\n", t, gk::fw::to_string(s.phase),
-                gk::fw::to_string(s.outcome), gk::fw::to_string(s.reason), static_cast<unsigned>(s.command_id));
+    std::printf("gripkit-fw: t=%.3f s sequencer %s, outcome %s (%s), command %u\n", t,
+                gk::fw::to_string(s.phase), gk::fw::to_string(s.outcome), gk::fw::to_string(s.reason),
+                static_cast<unsigned>(s.command_id));
   }
   if (s.arm != before.arm || s.gripper != before.gripper || s.ft != before.ft || s.hand != before.hand) {
-    std::printf("gripkit-fw: t=%.3f s devices arm %s, gripper %s, ft %s, hand %s\n", t, gk::hal::to_string(s.arm),
-                gk::hal::to_string(s.gripper), gk::hal::to_string(s.ft), gk::hal::to_string(s.hand));
+    std::printf("gripkit-fw: t=%.3f s devices arm %s, gripper %s, ft %s, hand %s\n", t,
+                gk::hal::to_string(s.arm), gk::hal::to_string(s.gripper), gk::hal::to_string(s.ft),
+                gk::hal::to_string(s.hand));
   }
   std::fflush(stdout);
 }
@@ -180,14 +200,18 @@ int main(int argc, char** argv) {
   double stats_interval = 5.0;
   int priority = 80, cpu = -1;
   CLI::App app{"gripkit-fw: the gripkit firmware as a process on real buses (periodic SCHED_FIFO thread)"};
-  app.add_option("--bus", bus_specs, "NAME=URI for bus arm, hand, tool or host: udp://GROUP:PORT or socketcan://IFACE")
+  app.add_option("--bus", bus_specs,
+                 "NAME=URI for bus arm, hand, tool or host: udp://GROUP:PORT or socketcan://IFACE")
       ->type_name("NAME=URI");
-  app.add_flag("--udp", udp_defaults,
-               "buses not given default to gripkit-sim --realtime's: udp://239.74.163.2:43113 (arm), :43114 (hand), "
-               ":43115 (tool), :43116 (host)");
+  app.add_flag(
+      "--udp", udp_defaults,
+      "buses not given default to gripkit-sim --realtime's: udp://239.74.163.2:43113 (arm), :43114 (hand), "
+      ":43115 (tool), :43116 (host)");
   app.add_option("--config", config_file, "firmware parameters (JSON; docs/firmware.md); required");
-  app.add_flag("--stats", stats, "per-tick timing statistics (wake-up latency, tick cost) and per-module costs");
-  app.add_option("--stats-interval", stats_interval, "with --stats: a timing line every S seconds (0: only at exit)");
+  app.add_flag("--stats", stats,
+               "per-tick timing statistics (wake-up latency, tick cost) and per-module costs");
+  app.add_option("--stats-interval", stats_interval,
+                 "with --stats: a timing line every S seconds (0: only at exit)");
   app.add_option("--period-us", period_us, "base tick period in us (default: 1e6 / executive.base_rate_hz)");
   app.add_option("--duration", duration, "stop after S seconds (default: until SIGINT/SIGTERM)");
   app.add_option("--priority", priority, "SCHED_FIFO priority 1..99 (when permitted)");
@@ -203,12 +227,14 @@ int main(int argc, char** argv) {
   }
   if (priority < 1 || priority > 99) return usage_error("--priority must be in 1..99");
   if (duration && !(*duration > 0.0)) return usage_error("--duration must be > 0");
-  if (!(stats_interval >= 0.0 && stats_interval <= 1e6)) return usage_error("--stats-interval must be in [0, 1e6] s");
+  if (!(stats_interval >= 0.0 && stats_interval <= 1e6))
+    return usage_error("--stats-interval must be in [0, 1e6] s");
   if (duration && *duration > 1e9) return usage_error("--duration must be <= 1e9 s");
 
   // Parameters: always from a file, so a robot never runs on compiled-in defaults by accident.
   gk::fw::Params params;
-  if (config_file.empty()) return usage_error("--config FILE is required (e.g. config/firmware/sim-cell.json)");
+  if (config_file.empty())
+    return usage_error("--config FILE is required (e.g. config/firmware/sim-cell.json)");
   {
     const gk::fw::LoadResult r = gk::fw::load_params_file(config_file.c_str(), params);
     if (!r.ok) return usage_error("--config " + config_file + ": " + r.message.data());
@@ -236,7 +262,8 @@ int main(int argc, char** argv) {
   const gk::fw::ParamError perr = gk::fw::validate(params);
   if (!perr.ok()) {
     return usage_error(std::string("parameters refused: ") + perr.field +
-                       (perr.index >= 0 ? "[" + std::to_string(perr.index) + "]" : std::string()) + ": " + perr.reason);
+                       (perr.index >= 0 ? "[" + std::to_string(perr.index) + "]" : std::string()) + ": " +
+                       perr.reason);
   }
 
   // Buses.
@@ -246,18 +273,22 @@ int main(int argc, char** argv) {
   }
   for (const std::string& spec : bus_specs) {
     const std::size_t eq = spec.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) return usage_error("bad --bus '" + spec + "': expected NAME=URI");
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      return usage_error("bad --bus '" + spec + "': expected NAME=URI");
     const std::string name = spec.substr(0, eq), uri = spec.substr(eq + 1);
     bool known = false;
     for (const char* n : kBusNames) known = known || name == n;
-    if (!known) return usage_error("bad --bus '" + spec + "': unknown bus '" + name + "' (arm, hand, tool, host)");
+    if (!known)
+      return usage_error("bad --bus '" + spec + "': unknown bus '" + name + "' (arm, hand, tool, host)");
     gk::hal::BusUri parsed;
     std::string error;
     if (!gk::hal::parse_bus_uri(uri, parsed, error)) return usage_error("bad --bus '" + spec + "': " + error);
     if (parsed.kind == gk::hal::BusUri::Kind::kInproc) {
-      return usage_error("bad --bus '" + spec + "': inproc buses exist only inside one process (use gripkit run)");
+      return usage_error("bad --bus '" + spec +
+                         "': inproc buses exist only inside one process (use gripkit run)");
     }
-    if (std::count_if(bus_specs.begin(), bus_specs.end(), [&](const std::string& o) { return o.rfind(name + "=", 0) == 0; }) > 1) {
+    if (std::count_if(bus_specs.begin(), bus_specs.end(),
+                      [&](const std::string& o) { return o.rfind(name + "=", 0) == 0; }) > 1) {
       return usage_error("--bus " + name + "= given more than once");
     }
     uris[name] = uri;
@@ -266,7 +297,8 @@ int main(int argc, char** argv) {
                         params.host.enabled};
   for (std::size_t i = 0; i < 4; ++i) {
     if (need[i] && !uris.count(kBusNames[i])) {
-      return usage_error(std::string("no bus for ") + kBusNames[i] + " (--bus " + kBusNames[i] + "=URI, or --udp)");
+      return usage_error(std::string("no bus for ") + kBusNames[i] + " (--bus " + kBusNames[i] +
+                         "=URI, or --udp)");
     }
   }
   // The JSON file is opened now, so a bad path is refused before the firmware starts.
@@ -282,7 +314,8 @@ int main(int argc, char** argv) {
     bo.name = kBusNames[i];
     gk::hal::OpenedBus opened = gk::hal::open_bus(uris[kBusNames[i]], bo);
     if (!opened) {
-      std::fprintf(stderr, "gripkit-fw: bus %s (%s): %s\n", kBusNames[i], uris[kBusNames[i]].c_str(), opened.error.c_str());
+      std::fprintf(stderr, "gripkit-fw: bus %s (%s): %s\n", kBusNames[i], uris[kBusNames[i]].c_str(),
+                   opened.error.c_str());
       return opened.status == gk::Status::kInvalid ? 2 : 1;
     }
     buses[kBusNames[i]] = std::move(opened.bus);
@@ -326,7 +359,8 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < 4; ++i) {
     if (need[i]) std::printf("  %s=%s", kBusNames[i], uris[kBusNames[i]].c_str());
   }
-  std::printf("\ngripkit-fw: %s, %s\n", rt.fifo ? ("SCHED_FIFO " + std::to_string(rt.priority)).c_str() : "SCHED_OTHER",
+  std::printf("\ngripkit-fw: %s, %s\n",
+              rt.fifo ? ("SCHED_FIFO " + std::to_string(rt.priority)).c_str() : "SCHED_OTHER",
               mem.memory_locked ? "memory locked" : "memory not locked");
   if (!mem.ok()) std::printf("gripkit-fw: warning: %s\n", mem.warning.data());
   if (!rt.ok()) std::printf("gripkit-fw: warning: %s\n", rt.warning.data());
@@ -362,22 +396,24 @@ int main(int argc, char** argv) {
 
   const gk::hal::PeriodicStats final_stats = thread.snapshot();
   const gk::fw::Executive& ex = fw.executive();
-  std::printf("gripkit-fw: stopped after %.3f s; safety %s, %zu fault(s) latched, sequencer %s\n",
-              gk::to_seconds(gk::hal::monotonic_ns() - loop.t0), gk::fw::to_string(fw.topics().safety.latest().state),
-              fw.topics().safety.latest().latched.size(), gk::fw::to_string(fw.topics().sequencer.latest().phase));
+  std::printf(
+      "gripkit-fw: stopped after %.3f s; safety %s, %zu fault(s) latched, sequencer %s\n",
+      gk::to_seconds(gk::hal::monotonic_ns() - loop.t0), gk::fw::to_string(fw.topics().safety.latest().state),
+      fw.topics().safety.latest().latched.size(), gk::fw::to_string(fw.topics().sequencer.latest().phase));
   const gk::hal::HostLinkAuth auth = fw.host_endpoint().auth();
   if (params.host.enabled) {
-    std::printf("gripkit-fw: host link session %08x, last host counter %u; refused: bad MAC %u, stale counter %u, "
-                "wrong session %u\n",
-                auth.session, auth.host_counter, auth.bad_mac, auth.stale_counter, auth.wrong_session);
+    std::printf(
+        "gripkit-fw: host link session %08x, last host counter %u; refused: bad MAC %u, stale counter %u, "
+        "wrong session %u\n",
+        auth.session, auth.host_counter, auth.bad_mac, auth.stale_counter, auth.wrong_session);
   }
   if (stats) {
     print_timing(final_stats, "gripkit-fw: timing:");
     for (std::size_t i = 0; i < ex.module_count(); ++i) {
       const auto& e = ex.entry(i);
       std::printf("gripkit-fw:   %-16s runs %8llu  cost p50 %7.2f p99 %7.2f max %8.2f us\n", e.module->name(),
-                  static_cast<unsigned long long>(e.runs), us(e.cost.percentile_ns(0.5)), us(e.cost.percentile_ns(0.99)),
-                  us(e.cost.max_ns()));
+                  static_cast<unsigned long long>(e.runs), us(e.cost.percentile_ns(0.5)),
+                  us(e.cost.percentile_ns(0.99)), us(e.cost.max_ns()));
     }
   }
   if (!json_out.empty()) {
@@ -395,14 +431,18 @@ int main(int argc, char** argv) {
     j["modules"] = json::array();
     for (std::size_t i = 0; i < ex.module_count(); ++i) {
       const auto& e = ex.entry(i);
-      j["modules"].push_back({{"name", e.module->name()}, {"runs", e.runs}, {"p50_us", us(e.cost.percentile_ns(0.5))},
-                              {"p99_us", us(e.cost.percentile_ns(0.99))}, {"max_us", us(e.cost.max_ns())}});
+      j["modules"].push_back({{"name", e.module->name()},
+                              {"runs", e.runs},
+                              {"p50_us", us(e.cost.percentile_ns(0.5))},
+                              {"p99_us", us(e.cost.percentile_ns(0.99))},
+                              {"max_us", us(e.cost.max_ns())}});
     }
     j["host_link"] = {{"session", auth.session},
                       {"host_counter", auth.host_counter},
-                      {"rejected", {{"bad_mac", auth.bad_mac},
-                                    {"stale_counter", auth.stale_counter},
-                                    {"wrong_session", auth.wrong_session}}}};
+                      {"rejected",
+                       {{"bad_mac", auth.bad_mac},
+                        {"stale_counter", auth.stale_counter},
+                        {"wrong_session", auth.wrong_session}}}};
     const auto& safety = fw.topics().safety.latest();
     j["safety"] = gk::fw::to_string(safety.state);
     j["faults"] = json::array();
@@ -410,7 +450,9 @@ int main(int argc, char** argv) {
       const std::uint16_t code = gk::fw::fault_code(f.code, f.index);
       char hex[8];
       std::snprintf(hex, sizeof hex, "0x%04X", code);
-      j["faults"].push_back({{"code", hex}, {"name", fault_name(code)}, {"device", device_name(gk::fw::device_of(f))},
+      j["faults"].push_back({{"code", hex},
+                             {"name", fault_name(code)},
+                             {"device", device_name(gk::fw::device_of(f))},
                              {"time_s", gk::to_seconds(f.time_ns - loop.t0)}});
     }
     json_file << j.dump(2) << "\n";

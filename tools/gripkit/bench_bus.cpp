@@ -33,7 +33,9 @@ namespace {
 
 using json = nlohmann::json;
 
-double r2(double v) { return std::round(v * 100.0) / 100.0; }
+double r2(double v) {
+  return std::round(v * 100.0) / 100.0;
+}
 
 struct Entry {
   std::string bus;
@@ -57,7 +59,8 @@ std::vector<Entry> read_schedule(const std::string& path) {
     for (std::string t; words >> t;) w.push_back(t);
     if (w.empty()) continue;
     const std::string where = path + ":" + std::to_string(lineno) + ": ";
-    if (w.size() < 4) throw UsageError("bench bus: " + where + "expected 'bus id len rate_hz [fd] [brs] [ext] [xN]'");
+    if (w.size() < 4)
+      throw UsageError("bench bus: " + where + "expected 'bus id len rate_hz [fd] [brs] [ext] [xN]'");
     Entry e;
     e.bus = w[0];
     try {
@@ -71,11 +74,16 @@ std::vector<Entry> read_schedule(const std::string& path) {
     }
     if (!(e.rate_hz > 0)) throw UsageError("bench bus: " + where + "rate must be > 0");
     for (std::size_t i = 4; i < w.size(); ++i) {
-      if (w[i] == "fd") e.fd = true;
-      else if (w[i] == "brs") e.brs = true;
-      else if (w[i] == "ext") e.ext = true;
-      else if (w[i].size() > 1 && w[i][0] == 'x' && std::all_of(w[i].begin() + 1, w[i].end(), ::isdigit)) e.count = static_cast<std::uint32_t>(std::stoul(w[i].substr(1)));
-      else throw UsageError("bench bus: " + where + "unknown flag '" + w[i] + "'");
+      if (w[i] == "fd")
+        e.fd = true;
+      else if (w[i] == "brs")
+        e.brs = true;
+      else if (w[i] == "ext")
+        e.ext = true;
+      else if (w[i].size() > 1 && w[i][0] == 'x' && std::all_of(w[i].begin() + 1, w[i].end(), ::isdigit))
+        e.count = static_cast<std::uint32_t>(std::stoul(w[i].substr(1)));
+      else
+        throw UsageError("bench bus: " + where + "unknown flag '" + w[i] + "'");
     }
     if (!e.fd && e.len > 8) throw UsageError("bench bus: " + where + "classic frames carry 0..8 bytes");
     v.push_back(e);
@@ -99,8 +107,9 @@ struct FrameSet {
 };
 
 // Highest rate at which `per_cycle` frames each cycle plus `background_load` stay within budget.
-json max_rate(const std::string& bus, const std::string& variant, const std::vector<FrameSet>& per_cycle, bool fd, bool brs,
-              const hal::Bitrates& rates, double background_load, double budget, double default_rate_hz) {
+json max_rate(const std::string& bus, const std::string& variant, const std::vector<FrameSet>& per_cycle,
+              bool fd, bool brs, const hal::Bitrates& rates, double background_load, double budget,
+              double default_rate_hz) {
   double cycle_s = 0;
   int frames = 0;
   for (const FrameSet& f : per_cycle) {
@@ -132,9 +141,12 @@ json max_rate(const std::string& bus, const std::string& variant, const std::vec
 }  // namespace
 
 void run_bench_bus(const BusOptions& o) {
-  if (!(o.budget_percent > 0 && o.budget_percent <= 100)) throw UsageError("bench bus: --budget must be in (0, 100]");
-  if (!(o.duration_s >= 0 && o.duration_s <= 1e5)) throw UsageError("bench bus: --duration-s must be in [0, 1e5]");
-  const std::string schedule = o.schedule.empty() ? std::string(GK_BENCH_SOURCE_DIR) + "/config/schedules/default.txt" : o.schedule;
+  if (!(o.budget_percent > 0 && o.budget_percent <= 100))
+    throw UsageError("bench bus: --budget must be in (0, 100]");
+  if (!(o.duration_s >= 0 && o.duration_s <= 1e5))
+    throw UsageError("bench bus: --duration-s must be in [0, 1e5]");
+  const std::string schedule =
+      o.schedule.empty() ? std::string(GK_BENCH_SOURCE_DIR) + "/config/schedules/default.txt" : o.schedule;
   const double budget = o.budget_percent / 100.0;
   json out;
   out["benchmark"] = "bus";
@@ -197,10 +209,11 @@ void run_bench_bus(const BusOptions& o) {
       const auto* bus = session->sim().inproc_bus(b);
       if (!bus) continue;
       const double secs = r.duration_s;
-      buses[b] = {{"frames", bus->stats().frames.value()},
-                  {"frames_per_s", r2(secs > 0 ? static_cast<double>(bus->stats().frames.value()) / secs : 0.0)},
-                  {"load_percent", r2(bus->load_total() * 100.0)},
-                  {"peak_100ms_window_load_percent", r2(bus->load_peak_window() * 100.0)}};
+      buses[b] = {
+          {"frames", bus->stats().frames.value()},
+          {"frames_per_s", r2(secs > 0 ? static_cast<double>(bus->stats().frames.value()) / secs : 0.0)},
+          {"load_percent", r2(bus->load_total() * 100.0)},
+          {"peak_100ms_window_load_percent", r2(bus->load_peak_window() * 100.0)}};
     }
     measured.push_back({{"scenario", scenario.name},
                         {"tool", session->firmware().params().hand.enabled ? "hand" : "gripper"},
@@ -213,35 +226,37 @@ void run_bench_bus(const BusOptions& o) {
   // Highest control rates under the budget.
   json rates = json::array();
   const double hb_load = 6 * 10.0 * frame_s(1, false, false, classic);  // heartbeats of the 6 drives
-  for (const auto& [label, fd, brs, data] :
-       std::vector<std::tuple<std::string, bool, bool, std::uint32_t>>{{"classic 1 Mbit/s", false, false, 1'000'000},
-                                                                       {"FD, no BRS", true, false, 1'000'000},
-                                                                       {"FD, BRS 2 Mbit/s", true, true, 2'000'000},
-                                                                       {"FD, BRS 5 Mbit/s", true, true, 5'000'000}}) {
+  for (const auto& [label, fd, brs, data] : std::vector<std::tuple<std::string, bool, bool, std::uint32_t>>{
+           {"classic 1 Mbit/s", false, false, 1'000'000},
+           {"FD, no BRS", true, false, 1'000'000},
+           {"FD, BRS 2 Mbit/s", true, true, 2'000'000},
+           {"FD, BRS 5 Mbit/s", true, true, 5'000'000}}) {
     const hal::Bitrates br{1'000'000, data};
     // Arm: SYNC + 6 RPDO (controlword + target) + 6 TPDO (statusword + position) per cycle.
     rates.push_back(max_rate("arm", label + ": SYNC + 6 RPDO + 6 TPDO (6 B)", {{0, 1}, {6, 12}}, fd, brs, br,
                              hb_load, budget, 250));
     if (!fd) {
       // Hand: 4 position + 4 torque frames of 8 B (and with the 4 tactile frames).
-      rates.push_back(max_rate("hand", label + ": 4 position + 4 torque (8 B)", {{8, 8}}, false, false, br, 0, budget, 333));
-      rates.push_back(max_rate("hand", label + ": 4 position + 4 torque + 4 tactile (8 B)", {{8, 12}}, false, false, br, 0,
+      rates.push_back(max_rate("hand", label + ": 4 position + 4 torque (8 B)", {{8, 8}}, false, false, br, 0,
                                budget, 333));
+      rates.push_back(max_rate("hand", label + ": 4 position + 4 torque + 4 tactile (8 B)", {{8, 12}}, false,
+                               false, br, 0, budget, 333));
     } else {
       // Hand on FD: one 64 B state frame (16 positions + tactile) and one 64 B command frame.
       rates.push_back(max_rate("hand", label + ": 2 x 64 B", {{64, 2}}, true, brs, br, 0, budget, 333));
     }
     // Tool: F/T request + 2 replies per sample, gripper request + reply at 100 Hz in the background.
     const double grip = 2 * 100.0 * frame_s(8, fd, brs, br);
-    rates.push_back(max_rate("tool", label + ": F/T request + 2 replies (0, 8, 6 B)", {{0, 1}, {8, 1}, {6, 1}}, fd, brs, br,
-                             grip, budget, 1000));
+    rates.push_back(max_rate("tool", label + ": F/T request + 2 replies (0, 8, 6 B)",
+                             {{0, 1}, {8, 1}, {6, 1}}, fd, brs, br, grip, budget, 1000));
   }
   out["max_control_rate"] = rates;
   out["load_after"] = load_snapshot();
   write_output(o.json_out, out.dump(2) + "\n");
   if (!o.quiet) {
     for (const std::string& b : order) {
-      std::fprintf(stderr, "bench bus: %-5s computed %5.1f%%\n", b.c_str(), computed[b]["load_percent"].get<double>());
+      std::fprintf(stderr, "bench bus: %-5s computed %5.1f%%\n", b.c_str(),
+                   computed[b]["load_percent"].get<double>());
     }
     for (const json& m : measured) {
       for (const auto& [b, v] : m["buses"].items()) {

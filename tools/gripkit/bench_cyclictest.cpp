@@ -64,8 +64,19 @@ CyclictestRun run_cyclictest(const CyclictestOptions& o) {
   TempDir dir;
   CyclictestRun run;
   const std::string json = dir.path() + "/ct.json";
-  run.argv = {o.program, "-q", "-t1", "-p", std::to_string(o.priority), "-i", std::to_string(o.period_us),
-              "-l", std::to_string(o.loops), "-h", std::to_string(o.histogram_max_us), "-m", "--json=" + json};
+  run.argv = {o.program,
+              "-q",
+              "-t1",
+              "-p",
+              std::to_string(o.priority),
+              "-i",
+              std::to_string(o.period_us),
+              "-l",
+              std::to_string(o.loops),
+              "-h",
+              std::to_string(o.histogram_max_us),
+              "-m",
+              "--json=" + json};
   if (o.priority == 0) run.argv.push_back("--policy=other");
   if (o.cpu >= 0) {
     run.argv.push_back("-a");
@@ -77,8 +88,10 @@ CyclictestRun run_cyclictest(const CyclictestOptions& o) {
 
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, (dir.path() + "/ct.out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, (dir.path() + "/ct.err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, (dir.path() + "/ct.out").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, (dir.path() + "/ct.err").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
   pid_t pid = -1;
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = ::posix_spawnp(&pid, o.program.c_str(), &fa, nullptr, argv.data(), environ);
@@ -113,8 +126,9 @@ CyclictestRun run_cyclictest(const CyclictestOptions& o) {
   run.stderr_text = slurp(dir.path() + "/ct.err");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::string first = run.stderr_text.substr(0, run.stderr_text.find('\n'));
-    throw std::runtime_error("cyclictest failed (status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
-                             ")" + (first.empty() ? "" : ": " + first));
+    throw std::runtime_error("cyclictest failed (status " +
+                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")" +
+                             (first.empty() ? "" : ": " + first));
   }
   run.result = parse_cyclictest(slurp(json), slurp(dir.path() + "/ct.out"), o.histogram_max_us);
   return run;

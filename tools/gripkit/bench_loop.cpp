@@ -37,8 +37,11 @@ using json = nlohmann::json;
 
 json cost_json(const fw::CostStats& c) {
   auto us = [](DurationNs ns) { return std::round(static_cast<double>(ns) * 1e-1) / 100.0; };
-  return {{"runs", c.count()}, {"p50_us", us(c.percentile_ns(0.5))}, {"p99_us", us(c.percentile_ns(0.99))},
-          {"max_us", us(c.max_ns())}, {"mean_us", us(c.mean_ns())}};
+  return {{"runs", c.count()},
+          {"p50_us", us(c.percentile_ns(0.5))},
+          {"p99_us", us(c.percentile_ns(0.99))},
+          {"max_us", us(c.max_ns())},
+          {"mean_us", us(c.mean_ns())}};
 }
 
 json latency_json(const UsHistogram& h, int period_us) {
@@ -118,8 +121,10 @@ struct Usage {
     voluntary_switches += b.ru_nvcsw - a.ru_nvcsw;
   }
   json to_json() const {
-    return {{"minor_page_faults", minor_faults}, {"major_page_faults", major_faults},
-            {"involuntary_context_switches", involuntary_switches}, {"voluntary_context_switches", voluntary_switches}};
+    return {{"minor_page_faults", minor_faults},
+            {"major_page_faults", major_faults},
+            {"involuntary_context_switches", involuntary_switches},
+            {"voluntary_context_switches", voluntary_switches}};
   }
 };
 
@@ -139,18 +144,23 @@ struct Series {
   Usage usage;
   std::uint64_t migrations = 0;  // ours/baseline: periods woken on another CPU than the one before
   json max_event;                // ours/baseline: where the largest latency happened
-  Series(Kind k, std::string n, std::uint32_t hist_max) : kind(k), name(std::move(n)), pooled(hist_max), first(hist_max) {}
+  Series(Kind k, std::string n, std::uint32_t hist_max)
+      : kind(k), name(std::move(n)), pooled(hist_max), first(hist_max) {}
   bool is_cyclictest() const { return kind == Kind::kCyclictest || kind == Kind::kControl; }
   // The overrun count compared across series (see kOverrunDefinition).
   std::uint64_t overruns(int period_us) const {
-    return is_cyclictest() ? pooled.count_at_or_above(static_cast<std::uint64_t>(period_us)) : deadline_overruns;
+    return is_cyclictest() ? pooled.count_at_or_above(static_cast<std::uint64_t>(period_us))
+                           : deadline_overruns;
   }
 };
 
 constexpr const char* kOverrunDefinition =
-    "a period whose next deadline had passed when the loop went back to sleep (it is lost: both skip the deadlines "
-    "that passed instead of running late periods back to back). Ours: hal::PeriodicThread's deadline overruns "
-    "(wake-up latency + work > period). cyclictest goes back to sleep right after reading the clock (its bookkeeping, "
+    "a period whose next deadline had passed when the loop went back to sleep (it is lost: both skip the "
+    "deadlines "
+    "that passed instead of running late periods back to back). Ours: hal::PeriodicThread's deadline "
+    "overruns "
+    "(wake-up latency + work > period). cyclictest goes back to sleep right after reading the clock (its "
+    "bookkeeping, "
     "well under 1 us, is not timed), so its count is its late wake-ups (latency >= period, its skip rule)";
 
 constexpr double kTarget = 1.2;
@@ -171,15 +181,19 @@ void say(bool quiet, const char* fmt, auto... args) {
 }  // namespace
 
 void run_bench_loop(const LoopOptions& o) {
-  if (o.period_us < 100 || o.period_us > 100000) throw UsageError("bench loop: --period-us must be 100..100000");
+  if (o.period_us < 100 || o.period_us > 100000)
+    throw UsageError("bench loop: --period-us must be 100..100000");
   if (o.duration_s < 1 || o.duration_s > 86400) throw UsageError("bench loop: --duration-s must be 1..86400");
   if (o.priority < 0 || o.priority > 99) throw UsageError("bench loop: --priority must be 0..99");
-  if (!(o.segment_s >= 0.5 && o.segment_s <= 86400)) throw UsageError("bench loop: --segment-s must be 0.5..86400");
+  if (!(o.segment_s >= 0.5 && o.segment_s <= 86400))
+    throw UsageError("bench loop: --segment-s must be 0.5..86400");
   if (!(o.record_s >= 0 && o.record_s <= 1e5)) throw UsageError("bench loop: --record-s must be in [0, 1e5]");
   if (!cyclictest_available(o.cyclictest))
-    throw UsageError("bench loop: '" + o.cyclictest + "' not found (install rt-tests, or give --cyclictest PATH)");
+    throw UsageError("bench loop: '" + o.cyclictest +
+                     "' not found (install rt-tests, or give --cyclictest PATH)");
   const std::uint32_t hist_max =
-      o.histogram_max_us ? o.histogram_max_us : std::max<std::uint32_t>(10000, 10u * static_cast<std::uint32_t>(o.period_us));
+      o.histogram_max_us ? o.histogram_max_us
+                         : std::max<std::uint32_t>(10000, 10u * static_cast<std::uint32_t>(o.period_us));
 
   json out;
   out["benchmark"] = "loop";
@@ -203,7 +217,8 @@ void run_bench_loop(const LoopOptions& o) {
 
   const DurationNs period_ns = static_cast<DurationNs>(o.period_us) * 1000;
   const auto total_periods = static_cast<std::uint64_t>(std::llround(o.duration_s * 1e6 / o.period_us));
-  const auto seg_periods = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(o.segment_s * 1e6 / o.period_us)));
+  const auto seg_periods =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(o.segment_s * 1e6 / o.period_us)));
   const std::uint64_t segments = (total_periods + seg_periods - 1) / seg_periods;
 
   // The interleaved series; their index is what segment_order() permutes.
@@ -249,14 +264,17 @@ void run_bench_loop(const LoopOptions& o) {
     pc.realtime.priority = o.priority > 0 ? o.priority : 1;
     pc.realtime.cpu = o.cpu;
     pc.max_catch_up_periods = o.catch_up;
-    if (thread.start(pc, &Segment::body, &ctx) != Status::kOk) throw Failure("bench loop: the periodic thread did not start");
+    if (thread.start(pc, &Segment::body, &ctx) != Status::kOk)
+      throw Failure("bench loop: the periodic thread did not start");
     thread.join();
     rt = thread.realtime();
     const hal::PeriodicStats st = thread.snapshot();
     x.usage.add(ctx.usage_first, ctx.usage_last);
     x.migrations += ctx.migrations;
     if (x.max_event.is_null() || ctx.max_latency_ns > x.max_event["latency_ns"].get<DurationNs>())
-      x.max_event = {{"segment", x.segments.size() + 1}, {"period", ctx.max_period}, {"latency_ns", ctx.max_latency_ns},
+      x.max_event = {{"segment", x.segments.size() + 1},
+                     {"period", ctx.max_period},
+                     {"latency_ns", ctx.max_latency_ns},
                      {"cpu", ctx.max_cpu}};
     x.deadline_overruns += st.overruns;
     x.skipped += st.skipped;
@@ -279,17 +297,21 @@ void run_bench_loop(const LoopOptions& o) {
     }
     if (ct_meta.is_null()) {
       std::string cmd;
-      for (const std::string& a : r.argv) cmd += (cmd.empty() ? "" : " ") + (a.rfind("--json=", 0) == 0 ? "--json=FILE" : a);
-      ct_meta = {{"version", r.result.version}, {"command", cmd}, {"realtime_kernel", r.result.realtime_kernel}};
+      for (const std::string& a : r.argv)
+        cmd += (cmd.empty() ? "" : " ") + (a.rfind("--json=", 0) == 0 ? "--json=FILE" : a);
+      ct_meta = {
+          {"version", r.result.version}, {"command", cmd}, {"realtime_kernel", r.result.realtime_kernel}};
     }
-    if (!r.stderr_text.empty() && ct_stderr.empty()) ct_stderr = r.stderr_text.substr(0, r.stderr_text.find('\n'));
+    if (!r.stderr_text.empty() && ct_stderr.empty())
+      ct_stderr = r.stderr_text.substr(0, r.stderr_text.find('\n'));
     seg = r.result.histogram;
   };
 
   std::string names;
   for (const Series& x : series) names += (names.empty() ? "" : ", ") + x.name;
   say(o.quiet, "bench loop: %llu segments of %llu periods of %d us; series %s in balanced rotating order\n",
-      static_cast<unsigned long long>(segments), static_cast<unsigned long long>(seg_periods), o.period_us, names.c_str());
+      static_cast<unsigned long long>(segments), static_cast<unsigned long long>(seg_periods), o.period_us,
+      names.c_str());
   out["load_before"] = load_snapshot();
   for (std::uint64_t i = 0; i < segments; ++i) {
     const std::uint64_t n = std::min(seg_periods, total_periods - i * seg_periods);
@@ -330,48 +352,55 @@ void run_bench_loop(const LoopOptions& o) {
       sj["control_p99_ratio"] = std::round(ratio(p99_t, p99_c) * 1000.0) / 1000.0;
     }
     seg_json.push_back(sj);
-    say(o.quiet, "bench loop: segment %llu/%llu  ours p99 %.0f us max %llu  cyclictest p99 %.0f us max %llu%s\n",
+    say(o.quiet,
+        "bench loop: segment %llu/%llu  ours p99 %.0f us max %llu  cyclictest p99 %.0f us max %llu%s\n",
         static_cast<unsigned long long>(i + 1), static_cast<unsigned long long>(segments), p99_o,
-        static_cast<unsigned long long>(so_seg.max_us()), p99_t, static_cast<unsigned long long>(st_seg.max_us()),
-        control ? ("  control p99 " + std::to_string(static_cast<long>(control->segments.back().percentile_us(0.99))) + " us").c_str() : "");
+        static_cast<unsigned long long>(so_seg.max_us()), p99_t,
+        static_cast<unsigned long long>(st_seg.max_us()),
+        control ? ("  control p99 " +
+                   std::to_string(static_cast<long>(control->segments.back().percentile_us(0.99))) + " us")
+                      .c_str()
+                : "");
   }
   out["load_after"] = load_snapshot();
 
   const Summary so = ours.pooled.summary(), st = theirs.pooled.summary();
   const std::uint64_t ct_overruns = theirs.overruns(o.period_us);
-  out["config"] = {{"period_us", o.period_us},
-                   {"duration_s", o.duration_s},
-                   {"priority", o.priority},
-                   {"cpu", o.cpu},
-                   {"segment_periods", seg_periods},
-                   {"segments", segments},
-                   {"series", names},
-                   {"histogram_max_us", hist_max},
-                   {"catch_up_periods", o.catch_up},
-                   {"bootstrap_resamples", o.resamples},
-                   {"start_periods", Segment::kStartPeriods},
-                   {"method",
-                    "sequential interleaved segments; in each segment every series runs once, in an order rotated by "
-                    "one per segment and reversed every other round (two series: ABBA); ours is hal::PeriodicThread "
-                    "(the gripkit-fw thread), cyclictest its own; both use clock_nanosleep(CLOCK_MONOTONIC, "
-                    "TIMER_ABSTIME), one thread, the same SCHED_FIFO priority, mlockall and /dev/cpu_dma_latency=0; "
-                    "latency = CLOCK_MONOTONIC read right after the sleep returns minus the deadline, truncated to "
-                    "whole us; percentiles nearest-rank on the same 1 us histogram; intervals: bootstrap over whole "
-                    "segments (paired), 95 %"},
-                   {"overrun_definition", kOverrunDefinition}};
-  out["workload"] = {{"scenario", rec.scenario},
-                     {"firmware_config", rec.firmware_config},
-                     {"recorded_ticks", rec.tick_ns.size()},
-                     {"recorded_frames", rec.frames()},
-                     {"recorded_grasp_outcome", rec.outcome},
-                     {"recorded_grasp_outcome_time_s", rec.outcome_time_s},
-                     {"record_wall_s", rec.wall_s},
-                     {"replayed_ticks", replay.ticks()},
-                     {"stream_wraps", replay.wraps()},
-                     {"replay_tx_mismatches", replay.tx_mismatches()},
-                     {"what",
-                      "the real Firmware (every module of the configuration) ticked once per period against the "
-                      "frames its ports received in a lockstep run of the scenario, at the recorded tick times"}};
+  out["config"] = {
+      {"period_us", o.period_us},
+      {"duration_s", o.duration_s},
+      {"priority", o.priority},
+      {"cpu", o.cpu},
+      {"segment_periods", seg_periods},
+      {"segments", segments},
+      {"series", names},
+      {"histogram_max_us", hist_max},
+      {"catch_up_periods", o.catch_up},
+      {"bootstrap_resamples", o.resamples},
+      {"start_periods", Segment::kStartPeriods},
+      {"method",
+       "sequential interleaved segments; in each segment every series runs once, in an order rotated by "
+       "one per segment and reversed every other round (two series: ABBA); ours is hal::PeriodicThread "
+       "(the gripkit-fw thread), cyclictest its own; both use clock_nanosleep(CLOCK_MONOTONIC, "
+       "TIMER_ABSTIME), one thread, the same SCHED_FIFO priority, mlockall and /dev/cpu_dma_latency=0; "
+       "latency = CLOCK_MONOTONIC read right after the sleep returns minus the deadline, truncated to "
+       "whole us; percentiles nearest-rank on the same 1 us histogram; intervals: bootstrap over whole "
+       "segments (paired), 95 %"},
+      {"overrun_definition", kOverrunDefinition}};
+  out["workload"] = {
+      {"scenario", rec.scenario},
+      {"firmware_config", rec.firmware_config},
+      {"recorded_ticks", rec.tick_ns.size()},
+      {"recorded_frames", rec.frames()},
+      {"recorded_grasp_outcome", rec.outcome},
+      {"recorded_grasp_outcome_time_s", rec.outcome_time_s},
+      {"record_wall_s", rec.wall_s},
+      {"replayed_ticks", replay.ticks()},
+      {"stream_wraps", replay.wraps()},
+      {"replay_tx_mismatches", replay.tx_mismatches()},
+      {"what",
+       "the real Firmware (every module of the configuration) ticked once per period against the "
+       "frames its ports received in a lockstep run of the scenario, at the recorded tick times"}};
   json modules = json::array();
   for (std::size_t i = 0; i < replay.module_count(); ++i) {
     json m = cost_json(replay.module_cost(i));
@@ -380,12 +409,10 @@ void run_bench_loop(const LoopOptions& o) {
   }
   // The first periods of each fresh thread against all of them.
   auto start_json = [&](const Series& x) {
-    return json{{"first_periods_per_segment", Segment::kStartPeriods},
-                {"first_p50_us", x.first.percentile_us(0.5)},
-                {"first_p99_us", x.first.percentile_us(0.99)},
-                {"first_max_us", x.first.max_us()},
-                {"all_p50_us", x.pooled.percentile_us(0.5)},
-                {"all_p99_us", x.pooled.percentile_us(0.99)}};
+    return json{
+        {"first_periods_per_segment", Segment::kStartPeriods}, {"first_p50_us", x.first.percentile_us(0.5)},
+        {"first_p99_us", x.first.percentile_us(0.99)},         {"first_max_us", x.first.max_us()},
+        {"all_p50_us", x.pooled.percentile_us(0.5)},           {"all_p99_us", x.pooled.percentile_us(0.99)}};
   };
   std::vector<double> work = ours.work_us;
   const Summary sw = summarize(work);
@@ -403,7 +430,8 @@ void run_bench_loop(const LoopOptions& o) {
   out["ours"]["sched_fifo_granted"] = rt.fifo;
   out["ours"]["sched_fifo_priority"] = rt.priority;
   out["ours"]["mlockall_granted"] = mem.memory_locked;
-  out["ours"]["realtime_warnings"] = std::string(mem.warning.data()) + (mem.warning[0] && rt.warning[0] ? "; " : "") + rt.warning.data();
+  out["ours"]["realtime_warnings"] =
+      std::string(mem.warning.data()) + (mem.warning[0] && rt.warning[0] ? "; " : "") + rt.warning.data();
   out["ours"]["dma_latency_held"] = dma_all;
   out["ours"]["pinned_cpu"] = rt.pinned ? o.cpu : -1;
   out["ours"]["periodic_thread"] = "hal::PeriodicThread (hal/platform/periodic_thread.hpp), as gripkit-fw";
@@ -416,36 +444,41 @@ void run_bench_loop(const LoopOptions& o) {
     out["baseline"]["start_effect"] = start_json(*idle);
     out["baseline"]["cpu_migrations"] = idle->migrations;
     out["baseline"]["max_event"] = idle->max_event;
-    out["baseline"]["what"] = "the same hal::PeriodicThread and body with no firmware tick: separates the thread from its work";
+    out["baseline"]["what"] =
+        "the same hal::PeriodicThread and body with no firmware tick: separates the thread from its work";
   }
   out["cyclictest"] = latency_json(theirs.pooled, o.period_us);
   out["cyclictest"].update(ct_meta);
   out["cyclictest"]["first_stderr_line"] = ct_stderr;
   // cyclictest warns on stderr when it cannot set its policy or lock its memory.
-  const bool ct_warned = ct_stderr.find("WARN") != std::string::npos || ct_stderr.find("sched") != std::string::npos ||
-                         ct_stderr.find("ermission") != std::string::npos || ct_stderr.find("not permitted") != std::string::npos;
+  const bool ct_warned = ct_stderr.find("WARN") != std::string::npos ||
+                         ct_stderr.find("sched") != std::string::npos ||
+                         ct_stderr.find("ermission") != std::string::npos ||
+                         ct_stderr.find("not permitted") != std::string::npos;
   out["cyclictest"]["sched_fifo_granted"] = o.priority > 0 && !ct_warned;
   out["cyclictest"]["mlockall_granted"] = !ct_warned;
 
   const RatioSpread main_spread = ratio_spread(ours.segments, theirs.segments, 0.99, o.resamples, 1);
   const double p99_ratio = main_spread.pooled;
-  out["comparison"] = {{"p99_ratio", std::round(p99_ratio * 1000.0) / 1000.0},
-                       {"p99_ratio_segment_median", std::round(main_spread.segment_median * 1000.0) / 1000.0},
-                       {"p99_ratio_spread", to_json(main_spread)},
-                       {"p99_9_ratio", std::round(ratio(so.p999, st.p999) * 1000.0) / 1000.0},
-                       {"max_ratio", std::round(ratio(so.max, st.max) * 1000.0) / 1000.0},
-                       {"ours_overruns", ours.overruns(o.period_us)},
-                       {"ours_late_wakeups", ours.pooled.count_at_or_above(static_cast<std::uint64_t>(o.period_us))},
-                       {"cyclictest_overruns", ct_overruns},
-                       {"target", "ours p99 <= 1.2 x cyclictest p99, no more overruns"},
-                       {"target_met", p99_ratio <= kTarget && ours.overruns(o.period_us) <= ct_overruns},
-                       {"p99_verdict", verdict(main_spread)}};
+  out["comparison"] = {
+      {"p99_ratio", std::round(p99_ratio * 1000.0) / 1000.0},
+      {"p99_ratio_segment_median", std::round(main_spread.segment_median * 1000.0) / 1000.0},
+      {"p99_ratio_spread", to_json(main_spread)},
+      {"p99_9_ratio", std::round(ratio(so.p999, st.p999) * 1000.0) / 1000.0},
+      {"max_ratio", std::round(ratio(so.max, st.max) * 1000.0) / 1000.0},
+      {"ours_overruns", ours.overruns(o.period_us)},
+      {"ours_late_wakeups", ours.pooled.count_at_or_above(static_cast<std::uint64_t>(o.period_us))},
+      {"cyclictest_overruns", ct_overruns},
+      {"target", "ours p99 <= 1.2 x cyclictest p99, no more overruns"},
+      {"target_met", p99_ratio <= kTarget && ours.overruns(o.period_us) <= ct_overruns},
+      {"p99_verdict", verdict(main_spread)}};
   if (idle) {
     const RatioSpread is = ratio_spread(idle->segments, theirs.segments, 0.99, o.resamples, 2);
     const RatioSpread oi = ratio_spread(ours.segments, idle->segments, 0.99, o.resamples, 3);
     out["comparison"]["idle_p99_ratio"] = std::round(is.pooled * 1000.0) / 1000.0;
     out["comparison"]["idle_p99_ratio_spread"] = to_json(is);
-    out["comparison"]["idle_p50_ratio"] = std::round(ratio(idle->pooled.percentile_us(0.5), st.p50) * 1000.0) / 1000.0;
+    out["comparison"]["idle_p50_ratio"] =
+        std::round(ratio(idle->pooled.percentile_us(0.5), st.p50) * 1000.0) / 1000.0;
     out["comparison"]["ours_vs_idle_p99_ratio_spread"] = to_json(oi);
   }
   out["comparison"]["p50_ratio"] = std::round(ratio(so.p50, st.p50) * 1000.0) / 1000.0;
@@ -453,13 +486,16 @@ void run_bench_loop(const LoopOptions& o) {
     const RatioSpread cs = ratio_spread(theirs.segments, control->segments, 0.99, o.resamples, 4);
     out["control"] = latency_json(control->pooled, o.period_us);
     out["control"]["what"] =
-        "A/A control: a second, independent cyclictest series in the same rotation; cyclictest against it shows how "
-        "far the p99 ratio of two identical programs strays from 1 on this machine in this run (the noise floor)";
+        "A/A control: a second, independent cyclictest series in the same rotation; cyclictest against it "
+        "shows how "
+        "far the p99 ratio of two identical programs strays from 1 on this machine in this run (the noise "
+        "floor)";
     out["control"]["overruns"] = control->overruns(o.period_us);
     out["control"]["p99_ratio"] = std::round(cs.pooled * 1000.0) / 1000.0;
     out["control"]["p99_ratio_segment_median"] = std::round(cs.segment_median * 1000.0) / 1000.0;
     out["control"]["p99_ratio_spread"] = to_json(cs);
-    out["control"]["p50_ratio"] = std::round(ratio(st.p50, control->pooled.percentile_us(0.5)) * 1000.0) / 1000.0;
+    out["control"]["p50_ratio"] =
+        std::round(ratio(st.p50, control->pooled.percentile_us(0.5)) * 1000.0) / 1000.0;
   }
   out["segments"] = seg_json;
 
@@ -467,8 +503,9 @@ void run_bench_loop(const LoopOptions& o) {
     char aa[48] = "";
     if (control) std::snprintf(aa, sizeof aa, " (A/A %.2f)", out["control"]["p99_ratio"].get<double>());
     char title[256];
-    std::snprintf(title, sizeof title, "bench loop %d us, FIFO %d%s, %d s/series, %s: p99 ratio %.2f%s", o.period_us,
-                  o.priority, rt.fifo ? "" : " (not granted)", o.duration_s, rec.scenario.c_str(), p99_ratio, aa);
+    std::snprintf(title, sizeof title, "bench loop %d us, FIFO %d%s, %d s/series, %s: p99 ratio %.2f%s",
+                  o.period_us, o.priority, rt.fifo ? "" : " (not granted)", o.duration_s,
+                  rec.scenario.c_str(), p99_ratio, aa);
     try {
       std::vector<HistogramSeries> hs = {{"gripkit firmware loop", &ours.pooled, {200, 80, 20}},
                                          {"cyclictest", &theirs.pooled, {30, 120, 240}}};
@@ -481,15 +518,18 @@ void run_bench_loop(const LoopOptions& o) {
   }
   write_output(o.json_out, out.dump(2) + "\n");
   say(o.quiet,
-      "bench loop: ours p50 %.0f p99 %.0f p99.9 %.0f max %.0f us, overruns %llu | cyclictest p50 %.0f p99 %.0f p99.9 %.0f "
-      "max %.0f us, overruns %llu | p99 ratio %.2f [95%% %.2f..%.2f], segment median %.2f IQR %.2f..%.2f%s | firmware "
+      "bench loop: ours p50 %.0f p99 %.0f p99.9 %.0f max %.0f us, overruns %llu | cyclictest p50 %.0f p99 "
+      "%.0f p99.9 %.0f "
+      "max %.0f us, overruns %llu | p99 ratio %.2f [95%% %.2f..%.2f], segment median %.2f IQR %.2f..%.2f%s | "
+      "firmware "
       "tick p99 %.1f us | %llu allocations | replay mismatches %llu\n",
-      so.p50, so.p99, so.p999, so.max, static_cast<unsigned long long>(ours.overruns(o.period_us)), st.p50, st.p99,
-      st.p999, st.max, static_cast<unsigned long long>(ct_overruns), p99_ratio, main_spread.pooled_ci_low,
-      main_spread.pooled_ci_high, main_spread.segment_median, main_spread.segment_p25, main_spread.segment_p75,
+      so.p50, so.p99, so.p999, so.max, static_cast<unsigned long long>(ours.overruns(o.period_us)), st.p50,
+      st.p99, st.p999, st.max, static_cast<unsigned long long>(ct_overruns), p99_ratio,
+      main_spread.pooled_ci_low, main_spread.pooled_ci_high, main_spread.segment_median,
+      main_spread.segment_p25, main_spread.segment_p75,
       control ? (" | A/A control p99 ratio " + out["control"]["p99_ratio"].dump()).c_str() : "",
-      static_cast<double>(replay.tick_cost().percentile_ns(0.99)) * 1e-3, static_cast<unsigned long long>(allocations),
-      static_cast<unsigned long long>(replay.tx_mismatches()));
+      static_cast<double>(replay.tick_cost().percentile_ns(0.99)) * 1e-3,
+      static_cast<unsigned long long>(allocations), static_cast<unsigned long long>(replay.tx_mismatches()));
 }
 
 }  // namespace gk::tools::bench

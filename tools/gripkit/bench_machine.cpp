@@ -5,8 +5,8 @@
 #include <unistd.h>
 
 #include <array>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <iterator>
@@ -80,7 +80,8 @@ nlohmann::json other_rt_threads() {
       if (fields.size() < 39) continue;
       const int policy = std::atoi(fields[38].c_str());
       if (policy != 1 && policy != 2) continue;
-      out.push_back(st.substr(l + 1, r - l - 1) + "(" + t->d_name + ") " + (policy == 1 ? "FIFO " : "RR ") + fields[37]);
+      out.push_back(st.substr(l + 1, r - l - 1) + "(" + t->d_name + ") " + (policy == 1 ? "FIFO " : "RR ") +
+                    fields[37]);
     }
     ::closedir(tasks);
   }
@@ -120,9 +121,10 @@ nlohmann::json machine_description() {
     const auto colon = line.find(':');
     if (colon == std::string::npos) continue;
     const std::string key = trim(line.substr(0, colon));
-    if (key == "Model name" || key == "CPU(s)" || key == "Thread(s) per core" || key == "Core(s) per socket" ||
-        key == "Hypervisor vendor" || key == "Virtualization type" || key == "CPU max MHz" || key == "BogoMIPS" ||
-        key == "L2 cache" || key == "L3 cache" || key == "Vendor ID") {
+    if (key == "Model name" || key == "CPU(s)" || key == "Thread(s) per core" ||
+        key == "Core(s) per socket" || key == "Hypervisor vendor" || key == "Virtualization type" ||
+        key == "CPU max MHz" || key == "BogoMIPS" || key == "L2 cache" || key == "L3 cache" ||
+        key == "Vendor ID") {
       lscpu[key] = trim(line.substr(colon + 1));
     }
   }
@@ -139,11 +141,12 @@ nlohmann::json machine_description() {
     }
   }
   const std::string cmdline = read_first_line("/proc/cmdline");
-  j["virtualisation"] = {{"cpuid_hypervisor_flag", hypervisor_flag},
-                         {"kernel_cmdline_mentions_firecracker", cmdline.find("firecracker") != std::string::npos},
-                         {"detect_virt_vm", run_capture("systemd-detect-virt --vm 2>/dev/null")},
-                         {"detect_virt_container", run_capture("systemd-detect-virt --container 2>/dev/null")},
-                         {"clocksource", read_first_line("/sys/devices/system/clocksource/clocksource0/current_clocksource")}};
+  j["virtualisation"] = {
+      {"cpuid_hypervisor_flag", hypervisor_flag},
+      {"kernel_cmdline_mentions_firecracker", cmdline.find("firecracker") != std::string::npos},
+      {"detect_virt_vm", run_capture("systemd-detect-virt --vm 2>/dev/null")},
+      {"detect_virt_container", run_capture("systemd-detect-virt --container 2>/dev/null")},
+      {"clocksource", read_first_line("/sys/devices/system/clocksource/clocksource0/current_clocksource")}};
   // Preemption model: PREEMPT_RT shows /sys/kernel/realtime = 1; the version string names the build.
   const std::string rt = read_first_line("/sys/kernel/realtime");
   j["preempt_rt"] = rt == "1";
@@ -151,8 +154,10 @@ nlohmann::json machine_description() {
   j["preempt_model"] = dyn.empty() ? std::string("see kernel_version (") + u.version + ")" : dyn;
   // The build's preemption and tick options, when the kernel exposes its config.
   nlohmann::json config = nlohmann::json::array();
-  std::istringstream kc(run_capture(
-      "zcat /proc/config.gz 2>/dev/null | grep -E '^CONFIG_(PREEMPT_NONE|PREEMPT_VOLUNTARY|PREEMPT|PREEMPT_RT|PREEMPT_DYNAMIC|HZ|NO_HZ_IDLE|NO_HZ_FULL)='"));
+  std::istringstream kc(
+      run_capture("zcat /proc/config.gz 2>/dev/null | grep -E "
+                  "'^CONFIG_(PREEMPT_NONE|PREEMPT_VOLUNTARY|PREEMPT|PREEMPT_RT|PREEMPT_DYNAMIC|HZ|NO_HZ_IDLE|"
+                  "NO_HZ_FULL)='"));
   for (std::string line; std::getline(kc, line);) config.push_back(line);
   j["kernel_config"] = config;
   j["sched_rt_runtime_us"] = read_first_line("/proc/sys/kernel/sched_rt_runtime_us");

@@ -26,12 +26,15 @@ double thread_cpu_s() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
-double r2(double v) { return std::round(v * 100.0) / 100.0; }
+double r2(double v) {
+  return std::round(v * 100.0) / 100.0;
+}
 
 }  // namespace
 
 void run_bench_plant(const PlantOptions& o) {
-  if (!(o.duration_s > 0 && o.duration_s <= 3600)) throw UsageError("bench plant: --duration-s must be in (0, 3600]");
+  if (!(o.duration_s > 0 && o.duration_s <= 3600))
+    throw UsageError("bench plant: --duration-s must be in (0, 3600]");
   nlohmann::json out;
   out["benchmark"] = "plant";
   out["machine"] = machine_description();
@@ -79,9 +82,9 @@ void run_bench_plant(const PlantOptions& o) {
         {"plant_share_of_step", r2(plant_share)}};
     rows.push_back(row);
     if (!o.quiet) {
-      std::fprintf(stderr, "bench plant: %s: rtf plant %.2f, lockstep %.2f (cpu %.2f), grasp %s\n", name.c_str(),
-                   row["rtf_plant"].get<double>(), row["rtf_lockstep"].get<double>(), row["rtf_lockstep_cpu"].get<double>(),
-                   row["grasp_outcome"].get<std::string>().c_str());
+      std::fprintf(stderr, "bench plant: %s: rtf plant %.2f, lockstep %.2f (cpu %.2f), grasp %s\n",
+                   name.c_str(), row["rtf_plant"].get<double>(), row["rtf_lockstep"].get<double>(),
+                   row["rtf_lockstep_cpu"].get<double>(), row["grasp_outcome"].get<std::string>().c_str());
     }
   }
   out["scenarios"] = rows;

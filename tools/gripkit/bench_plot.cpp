@@ -16,9 +16,12 @@ constexpr int kW = 1200, kH = 720;
 constexpr int kLeft = 100, kRight = 40, kTop = 70, kBottom = 120;
 const cv::Scalar kBlack(0, 0, 0), kGrey(200, 200, 200), kDark(90, 90, 90);
 
-cv::Scalar colour(const std::array<int, 3>& c) { return cv::Scalar(c[0], c[1], c[2]); }
+cv::Scalar colour(const std::array<int, 3>& c) {
+  return cv::Scalar(c[0], c[1], c[2]);
+}
 
-void text(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.5, const cv::Scalar& c = kBlack, int thick = 1) {
+void text(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.5, const cv::Scalar& c = kBlack,
+          int thick = 1) {
   cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, thick, cv::LINE_AA);
 }
 
@@ -44,8 +47,8 @@ void save(const std::string& path, const cv::Mat& img) {
 
 }  // namespace
 
-void write_latency_png(const std::string& path, const std::string& title, const std::vector<HistogramSeries>& series,
-                       double deadline_us) {
+void write_latency_png(const std::string& path, const std::string& title,
+                       const std::vector<HistogramSeries>& series, double deadline_us) {
   cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
   const int pw = kW - kLeft - kRight, ph = kH - kTop - kBottom;
   constexpr int kPerDecade = 24;
@@ -55,7 +58,9 @@ void write_latency_png(const std::string& path, const std::string& title, const 
   const double x_hi = std::ceil(std::log10(static_cast<double>(std::max<std::uint64_t>(max_us + 1, 10))));
   const double x_lo = 0.0;  // 1 us
   const int nbins = static_cast<int>((x_hi - x_lo) * kPerDecade);
-  auto x_of = [&](double log_us) { return kLeft + static_cast<int>(std::lround((log_us - x_lo) / (x_hi - x_lo) * pw)); };
+  auto x_of = [&](double log_us) {
+    return kLeft + static_cast<int>(std::lround((log_us - x_lo) / (x_hi - x_lo) * pw));
+  };
 
   // Counts per log bin; bin b covers [10^(b/k), 10^((b+1)/k)) us; 0 us goes to bin 0, overflow to its max.
   std::vector<std::vector<double>> counts;
@@ -70,7 +75,8 @@ void write_latency_png(const std::string& path, const std::string& title, const 
     };
     for (std::size_t us = 0; us < bins.size(); ++us)
       if (bins[us]) add(static_cast<double>(us), static_cast<double>(bins[us]));
-    if (s.histogram->overflow()) add(static_cast<double>(s.histogram->max_us()), static_cast<double>(s.histogram->overflow()));
+    if (s.histogram->overflow())
+      add(static_cast<double>(s.histogram->max_us()), static_cast<double>(s.histogram->overflow()));
     for (double v : c) y_max = std::max(y_max, v);
     counts.push_back(std::move(c));
   }
@@ -127,8 +133,9 @@ void write_latency_png(const std::string& path, const std::string& title, const 
     const double p99 = series[i].histogram->percentile_us(0.99);
     dashed_vline(img, x_of(std::log10(std::max(p99, 1.0))), kTop, kTop + ph, c);
     const Summary s = series[i].histogram->summary();
-    const std::string legend = series[i].label + fmt(": n %.0f", static_cast<double>(s.count)) + fmt(", p50 %.0f", s.p50) +
-                               fmt(", p99 %.0f (dashed)", s.p99) + fmt(", p99.9 %.0f", s.p999) + fmt(", max %.0f us", s.max);
+    const std::string legend = series[i].label + fmt(": n %.0f", static_cast<double>(s.count)) +
+                               fmt(", p50 %.0f", s.p50) + fmt(", p99 %.0f (dashed)", s.p99) +
+                               fmt(", p99.9 %.0f", s.p999) + fmt(", max %.0f us", s.max);
     // Legend below the plot (the tail, right, is where the data that matters is).
     const int ly = kH - 8 - static_cast<int>(series.size() - 1 - i) * 16;
     cv::line(img, {kLeft, ly - 5}, {kLeft + 30, ly - 5}, c, 3);
@@ -157,7 +164,9 @@ void write_line_png(const std::string& path, const std::string& title, const std
     top = m * mag;
     if (top >= y_hi * 1.05) break;
   }
-  auto x_of = [&](double x) { return kLeft + static_cast<int>(std::lround((std::log2(x) - x_lo) / (x_hi - x_lo) * pw)); };
+  auto x_of = [&](double x) {
+    return kLeft + static_cast<int>(std::lround((std::log2(x) - x_lo) / (x_hi - x_lo) * pw));
+  };
   auto y_of = [&](double y) { return kTop + ph - static_cast<int>(std::lround(y / top * ph)); };
   for (int k = 0; k <= 5; ++k) {
     const double y = top * k / 5.0;

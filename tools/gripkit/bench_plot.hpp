@@ -18,8 +18,8 @@ struct HistogramSeries {
 
 // Counts per log-spaced bin (24 per decade) of wake-up latency, log-scale counts; a vertical line per
 // series at its p99 and a black one at `deadline_us` (the period) when > 0.
-void write_latency_png(const std::string& path, const std::string& title, const std::vector<HistogramSeries>& series,
-                       double deadline_us);
+void write_latency_png(const std::string& path, const std::string& title,
+                       const std::vector<HistogramSeries>& series, double deadline_us);
 
 struct LineSeries {
   std::string label;

@@ -96,13 +96,14 @@ class Recorder final : public sim::LockstepController {
     ports_[2] = std::make_unique<RecordingPort>(sim.attach("tool", "firmware"), rec.ports[2]);
     ports_[3] = std::make_unique<RecordingPort>(sim.attach("host", "firmware"), rec.ports[3]);
     fw::ParamError err;
-    if (fw_->configure(rec.params, {ports_[0].get(), ports_[1].get(), ports_[2].get(), ports_[3].get()}, &err) !=
-        Status::kOk) {
+    if (fw_->configure(rec.params, {ports_[0].get(), ports_[1].get(), ports_[2].get(), ports_[3].get()},
+                       &err) != Status::kOk) {
       throw UsageError(std::string("firmware parameters refused: ") + err.field + ": " + err.reason);
     }
     // The host script of HilSession (sim/lockstep/grasp_script.hpp): bring-up, reset, the scenario's grasp.
     std::vector<hal::GraspCommand> commands;
-    if (sim.scenario().grasp.present) commands.push_back(sim::grasp_command_for(sim.scenario(), sim.plant(), 100));
+    if (sim.scenario().grasp.present)
+      commands.push_back(sim::grasp_command_for(sim.scenario(), sim.plant(), 100));
     script_ = std::make_unique<sim::GraspScript>(sim::GraspScriptOptions{}, std::move(commands));
     sim.set_controller(this);
   }
@@ -140,7 +141,8 @@ Recording record_scenario(const RecordOptions& o) {
   }
   auto rec = std::make_unique<Recording>();
   rec->scenario = scenario.name;
-  rec->params = sim::firmware_params_for(scenario, load_firmware_params(o.firmware_config, &rec->firmware_config));
+  rec->params =
+      sim::firmware_params_for(scenario, load_firmware_params(o.firmware_config, &rec->firmware_config));
   const double duration = o.duration_s > 0.0 ? o.duration_s : scenario.duration_s;
   const auto ticks = static_cast<std::size_t>(duration / scenario.tick_s + 0.5);
   rec->tick_ns.reserve(ticks);
@@ -199,7 +201,8 @@ Status ReplayPort::receive(hal::CanFrame& out) {
   return Status::kOk;
 }
 
-ReplayFirmware::ReplayFirmware(const Recording& recording) : rec_(recording), fw_(std::make_unique<fw::Firmware>()) {
+ReplayFirmware::ReplayFirmware(const Recording& recording)
+    : rec_(recording), fw_(std::make_unique<fw::Firmware>()) {
   for (std::size_t i = 0; i < kPortCount; ++i) {
     if (rec_.ports[i].present) ports_[i].bind(&rec_.ports[i], port_name(i));
   }

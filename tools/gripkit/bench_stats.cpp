@@ -69,7 +69,9 @@ void UsHistogram::add_us(std::uint64_t us, std::uint64_t count) {
   max_ = std::max(max_, us);
 }
 
-void UsHistogram::add_ns(std::int64_t ns) { add_us(ns > 0 ? static_cast<std::uint64_t>(ns / 1000) : 0); }
+void UsHistogram::add_ns(std::int64_t ns) {
+  add_us(ns > 0 ? static_cast<std::uint64_t>(ns / 1000) : 0);
+}
 
 void UsHistogram::add_overflow(std::uint64_t count, std::uint64_t max_us) {
   if (count == 0) return;
@@ -107,7 +109,8 @@ double UsHistogram::percentile_us(double p) const {
 
 std::uint64_t UsHistogram::count_at_or_above(std::uint64_t us) const {
   std::uint64_t n = overflow_;
-  for (std::size_t i = static_cast<std::size_t>(std::min<std::uint64_t>(us, bins_.size())); i < bins_.size(); ++i) {
+  for (std::size_t i = static_cast<std::size_t>(std::min<std::uint64_t>(us, bins_.size())); i < bins_.size();
+       ++i) {
     n += bins_[i];
   }
   return n;
@@ -140,7 +143,8 @@ UsHistogram UsHistogram::from_json(const nlohmann::json& j) {
   return h;
 }
 
-CyclictestResult parse_cyclictest(std::string_view json_text, std::string_view stdout_text, std::uint32_t max_us) {
+CyclictestResult parse_cyclictest(std::string_view json_text, std::string_view stdout_text,
+                                  std::uint32_t max_us) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(json_text);
@@ -157,7 +161,8 @@ CyclictestResult parse_cyclictest(std::string_view json_text, std::string_view s
     for (const auto& [k, v] : t["histogram"].items()) {
       char* end = nullptr;
       const unsigned long long us = std::strtoull(k.c_str(), &end, 10);
-      if (end == k.c_str() || *end != '\0') throw std::runtime_error("cyclictest histogram key '" + k + "' is not a number");
+      if (end == k.c_str() || *end != '\0')
+        throw std::runtime_error("cyclictest histogram key '" + k + "' is not a number");
       r.histogram.add_us(us, v.get<std::uint64_t>());
       in_range += v.get<std::uint64_t>();
     }
@@ -243,8 +248,8 @@ double percentile_sorted(std::vector<double> v, double p) {
 
 }  // namespace
 
-RatioSpread ratio_spread(const std::vector<UsHistogram>& a, const std::vector<UsHistogram>& b, double p, int resamples,
-                         std::uint64_t seed) {
+RatioSpread ratio_spread(const std::vector<UsHistogram>& a, const std::vector<UsHistogram>& b, double p,
+                         int resamples, std::uint64_t seed) {
   if (a.size() != b.size()) throw std::invalid_argument("ratio_spread: series with different segment counts");
   RatioSpread r;
   if (a.empty()) return r;

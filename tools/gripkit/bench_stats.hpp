@@ -88,10 +88,13 @@ struct CyclictestResult {
 // Parses the --json=FILE text of cyclictest 2.x (one thread, thread "0") and the stdout of a -q -h run
 // ("# Histogram Overflows: 00001"). The histogram gets max_us = the -h value. Throws std::runtime_error
 // with one line when the text is not such a result.
-CyclictestResult parse_cyclictest(std::string_view json_text, std::string_view stdout_text, std::uint32_t max_us);
+CyclictestResult parse_cyclictest(std::string_view json_text, std::string_view stdout_text,
+                                  std::uint32_t max_us);
 
 // Ratio a / b, 0 when b is 0.
-inline double ratio(double a, double b) { return b != 0.0 ? a / b : 0.0; }
+inline double ratio(double a, double b) {
+  return b != 0.0 ? a / b : 0.0;
+}
 // Median of values (copied); 0 for none.
 double median(std::vector<double> values);
 
@@ -104,9 +107,9 @@ std::vector<int> segment_order(int series, std::uint64_t segment);
 // a[i] and b[i] belong to segment i (paired). Segments where b's quantile is 0 have no ratio and are left
 // out of the per-segment figures (not of the pooled one).
 struct RatioSpread {
-  double pooled = 0.0;                               // quantile(all of a) / quantile(all of b): p99_ratio
-  double segment_median = 0.0;                       // median of the per-segment ratios
-  double segment_p25 = 0.0, segment_p75 = 0.0;       // their interquartile range (nearest rank)
+  double pooled = 0.0;                          // quantile(all of a) / quantile(all of b): p99_ratio
+  double segment_median = 0.0;                  // median of the per-segment ratios
+  double segment_p25 = 0.0, segment_p75 = 0.0;  // their interquartile range (nearest rank)
   double segment_min = 0.0, segment_max = 0.0;
   double pooled_ci_low = 0.0, pooled_ci_high = 0.0;  // 95 % bootstrap interval of `pooled`
   double median_ci_low = 0.0, median_ci_high = 0.0;  // 95 % bootstrap interval of `segment_median`

@@ -33,11 +33,16 @@ namespace {
 
 using json = nlohmann::json;
 
-double us2(DurationNs ns) { return std::round(static_cast<double>(ns) * 1e-1) / 100.0; }
+double us2(DurationNs ns) {
+  return std::round(static_cast<double>(ns) * 1e-1) / 100.0;
+}
 
 json cost_json(const fw::CostStats& c) {
-  return {{"runs", c.count()}, {"p50_us", us2(c.percentile_ns(0.5))}, {"p99_us", us2(c.percentile_ns(0.99))},
-          {"max_us", us2(c.max_ns())}, {"mean_us", us2(c.mean_ns())}};
+  return {{"runs", c.count()},
+          {"p50_us", us2(c.percentile_ns(0.5))},
+          {"p99_us", us2(c.percentile_ns(0.99))},
+          {"max_us", us2(c.max_ns())},
+          {"mean_us", us2(c.mean_ns())}};
 }
 
 class MonotonicClock final : public fw::TimeSource {
@@ -92,7 +97,8 @@ class TickHooks final : public sim::FirmwareTickHooks {
   std::uint64_t count_ = 0;
 };
 
-json run_configuration(const std::string& scenario_name, const TickOptions& o, FifoWindow& fifo, std::uint64_t* allocations) {
+json run_configuration(const std::string& scenario_name, const TickOptions& o, FifoWindow& fifo,
+                       std::uint64_t* allocations) {
   sim::Scenario scenario;
   try {
     scenario = sim::load_scenario(scenario_name);
@@ -146,19 +152,23 @@ json run_configuration(const std::string& scenario_name, const TickOptions& o, F
 
 // One potential field of `n` sources (3/4 attractors, 1/4 repulsors, random in a 0.4 m box 0.3 m from
 // the RCPs: nothing is consumed or inserted), stepped `steps` times with 5 valid RCPs, no contact.
-json potential_field_point(fw::PotentialField& pf, int n, int steps, FifoWindow& fifo, std::vector<double>& samples) {
-  if (pf.configure(fw::PotentialFieldConfig{}) != Status::kOk) throw Failure("bench tick: potential field refused its defaults");
+json potential_field_point(fw::PotentialField& pf, int n, int steps, FifoWindow& fifo,
+                           std::vector<double>& samples) {
+  if (pf.configure(fw::PotentialFieldConfig{}) != Status::kOk)
+    throw Failure("bench tick: potential field refused its defaults");
   std::mt19937_64 rng(static_cast<std::uint64_t>(n));
   std::uniform_real_distribution<double> u(0.0, 0.4);
   const int repulsors = n / 4;
   for (int i = 0; i < n; ++i) {
     const fw::Vec3 p(0.3 + u(rng), -0.2 + u(rng), 0.3 + u(rng));
     const auto kind = i < repulsors ? fw::SourceKind::kUserRepulsor : fw::SourceKind::kUserAttractor;
-    if (pf.add_source(p, 0.001, kind) != Status::kOk) throw Failure("bench tick: potential field full at " + std::to_string(i));
+    if (pf.add_source(p, 0.001, kind) != Status::kOk)
+      throw Failure("bench tick: potential field full at " + std::to_string(i));
   }
   if (pf.start() != Status::kOk) throw Failure("bench tick: potential field did not start");
   fw::PotentialFieldInputs in;
-  for (int k = 0; k < fw::kRcpCount; ++k) in.rcp[static_cast<std::size_t>(k)].position_m = fw::Vec3(0.02 * k, 0.0, 0.0);
+  for (int k = 0; k < fw::kRcpCount; ++k)
+    in.rcp[static_cast<std::size_t>(k)].position_m = fw::Vec3(0.02 * k, 0.0, 0.0);
   samples.clear();
   std::uint64_t allocations = 0;
   fw::PotentialFieldOutputs last;
@@ -193,7 +203,8 @@ json potential_field_point(fw::PotentialField& pf, int n, int steps, FifoWindow&
 
 void run_bench_tick(const TickOptions& o) {
   if (o.ticks < 100 || o.ticks > 10'000'000) throw UsageError("bench tick: --ticks must be 100..10000000");
-  if (o.pf_steps < 10 || o.pf_steps > 1'000'000) throw UsageError("bench tick: --pf-steps must be 10..1000000");
+  if (o.pf_steps < 10 || o.pf_steps > 1'000'000)
+    throw UsageError("bench tick: --pf-steps must be 10..1000000");
   for (int n : o.pf_sources) {
     if (n < 1 || n > static_cast<int>(fw::kPfMaxSources))
       throw UsageError("bench tick: --pf-sources values must be 1.." + std::to_string(fw::kPfMaxSources));
@@ -201,28 +212,33 @@ void run_bench_tick(const TickOptions& o) {
   json out;
   out["benchmark"] = "tick";
   out["machine"] = machine_description();
-  out["config"] = {{"ticks", o.ticks},
-                   {"cost_clock", "CLOCK_MONOTONIC through fw::TimeSource (the executive's cost hook)"},
-                   {"percentiles", "fw::CostStats: upper edge of a log-linear bucket (8 per octave: within 12.5%)"},
-                   {"allocation_counting", std::string(test::counting_method()) + ", armed around every Firmware::tick"}};
+  out["config"] = {
+      {"ticks", o.ticks},
+      {"cost_clock", "CLOCK_MONOTONIC through fw::TimeSource (the executive's cost hook)"},
+      {"percentiles", "fw::CostStats: upper edge of a log-linear bucket (8 per octave: within 12.5%)"},
+      {"allocation_counting", std::string(test::counting_method()) + ", armed around every Firmware::tick"}};
   out["load_before"] = load_snapshot();
   json configs = json::array();
   json points = json::array();
   std::uint64_t total_alloc = 0;
-  LineSeries p50{"p50", {}, {}, {200, 80, 20}}, p99{"p99", {}, {}, {30, 120, 240}}, mx{"max", {}, {}, {60, 60, 60}};
+  LineSeries p50{"p50", {}, {}, {200, 80, 20}}, p99{"p99", {}, {}, {30, 120, 240}},
+      mx{"max", {}, {}, {60, 60, 60}};
   FifoWindow fifo(o.priority);
   const std::function<void()> measure = [&] {
     for (const std::string& sc : o.scenarios) {
-      if (!o.quiet) std::fprintf(stderr, "bench tick: %s, %llu ticks in lockstep...\n", sc.c_str(), static_cast<unsigned long long>(o.ticks));
+      if (!o.quiet)
+        std::fprintf(stderr, "bench tick: %s, %llu ticks in lockstep...\n", sc.c_str(),
+                     static_cast<unsigned long long>(o.ticks));
       std::uint64_t a = 0;
       configs.push_back(run_configuration(sc, o, fifo, &a));
       total_alloc += a;
       const json& c = configs.back();
       if (!o.quiet) {
-        std::fprintf(stderr, "bench tick: %s (%s): total p50 %.1f p99 %.1f max %.1f us, %llu allocations, grasp %s\n",
-                     c["configuration"].get<std::string>().c_str(), sc.c_str(), c["total"]["p50_us"].get<double>(),
-                     c["total"]["p99_us"].get<double>(), c["total"]["max_us"].get<double>(),
-                     static_cast<unsigned long long>(a), c["grasp_outcome"].get<std::string>().c_str());
+        std::fprintf(
+            stderr, "bench tick: %s (%s): total p50 %.1f p99 %.1f max %.1f us, %llu allocations, grasp %s\n",
+            c["configuration"].get<std::string>().c_str(), sc.c_str(), c["total"]["p50_us"].get<double>(),
+            c["total"]["p99_us"].get<double>(), c["total"]["max_us"].get<double>(),
+            static_cast<unsigned long long>(a), c["grasp_outcome"].get<std::string>().c_str());
       }
     }
     out["configurations"] = configs;
@@ -246,18 +262,22 @@ void run_bench_tick(const TickOptions& o) {
                      p["p50_us"].get<double>(), p["p99_us"].get<double>(), p["max_us"].get<double>());
       }
     }
-    out["potential_field"] = {{"rcps", fw::kRcpCount},
-                              {"in_firmware_tick", false},
-                              {"note", "firmware/control/potential_field.hpp step(); the hand module does not run it yet "
-                                       "(firmware/runtime/hand_module.hpp), so it is not in the hand tick above"},
-                              {"points", points}};
+    out["potential_field"] = {
+        {"rcps", fw::kRcpCount},
+        {"in_firmware_tick", false},
+        {"note",
+         "firmware/control/potential_field.hpp step(); the hand module does not run it yet "
+         "(firmware/runtime/hand_module.hpp), so it is not in the hand tick above"},
+        {"points", points}};
   };
   hal::RealtimeReport rt;
   if (o.priority > 0) hal::lock_process_memory(rt);
   measure();
   out["config"]["priority"] = o.priority;
   out["config"]["sched_fifo_granted"] = fifo.granted();
-  out["config"]["fifo_scope"] = "SCHED_FIFO only inside each Firmware::tick and each potential-field run (plant and host at SCHED_OTHER)";
+  out["config"]["fifo_scope"] =
+      "SCHED_FIFO only inside each Firmware::tick and each potential-field run (plant and host at "
+      "SCHED_OTHER)";
   out["config"]["mlockall_granted"] = rt.memory_locked;
   out["config"]["realtime_warnings"] = rt.warning.data();
   out["load_after"] = load_snapshot();

@@ -115,7 +115,8 @@ bool CameraStreamServer::listen(const std::string& path, std::string* error) {
     }
     ::unlink(path.c_str());
   }
-  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 || ::listen(listen_fd_, 1) != 0) {
+  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 ||
+      ::listen(listen_fd_, 1) != 0) {
     if (error) *error = "camera socket " + path + ": " + std::strerror(errno);
     ::close(listen_fd_);
     listen_fd_ = -1;
@@ -131,8 +132,10 @@ void CameraStreamServer::close_client() {
 }
 
 bool CameraStreamServer::send(const StreamFrame& f) {
-  if (client_ < 0 && listen_fd_ >= 0) client_ = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-  if (client_ < 0 || f.left.type() != CV_8UC3 || f.right.size() != f.left.size() || f.right.type() != CV_8UC3) {
+  if (client_ < 0 && listen_fd_ >= 0)
+    client_ = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+  if (client_ < 0 || f.left.type() != CV_8UC3 || f.right.size() != f.left.size() ||
+      f.right.type() != CV_8UC3) {
     ++dropped_;
     return false;
   }
@@ -144,8 +147,14 @@ bool CameraStreamServer::send(const StreamFrame& f) {
     return false;
   }
   const std::size_t image = static_cast<std::size_t>(f.left.cols) * static_cast<std::size_t>(f.left.rows) * 3;
-  Header h{kCameraStreamMagic, kCameraStreamVersion, sizeof(Header), static_cast<std::uint32_t>(2 * image),
-           f.index, f.capture_mono_ns, f.plant_time_ns, static_cast<std::uint32_t>(f.left.cols),
+  Header h{kCameraStreamMagic,
+           kCameraStreamVersion,
+           sizeof(Header),
+           static_cast<std::uint32_t>(2 * image),
+           f.index,
+           f.capture_mono_ns,
+           f.plant_time_ns,
+           static_cast<std::uint32_t>(f.left.cols),
            static_cast<std::uint32_t>(f.left.rows)};
   const cv::Mat l = f.left.isContinuous() ? f.left : f.left.clone();
   const cv::Mat r = f.right.isContinuous() ? f.right : f.right.clone();
@@ -192,7 +201,8 @@ int CameraStreamClient::read(StreamFrame* f, int timeout_ms, std::string* error)
   };
   if (got < 0) return corrupt("closed by the sender");
   if (h.magic != kCameraStreamMagic) return corrupt("bad magic");
-  if (h.version != kCameraStreamVersion || h.header_bytes != sizeof(Header)) return corrupt("unsupported version");
+  if (h.version != kCameraStreamVersion || h.header_bytes != sizeof(Header))
+    return corrupt("unsupported version");
   const std::uint64_t pixels = static_cast<std::uint64_t>(h.width) * h.height;
   if (h.width == 0 || h.height == 0 || pixels > kMaxPixels || h.payload_bytes != 2 * pixels * 3) {
     return corrupt("bad image size");
@@ -202,7 +212,8 @@ int CameraStreamClient::read(StreamFrame* f, int timeout_ms, std::string* error)
   f->plant_time_ns = h.plant_time_ns;
   f->left.create(static_cast<int>(h.height), static_cast<int>(h.width), CV_8UC3);
   f->right.create(static_cast<int>(h.height), static_cast<int>(h.width), CV_8UC3);
-  if (read_all(fd_, f->left.data, pixels * 3, 2000) != 1 || read_all(fd_, f->right.data, pixels * 3, 2000) != 1) {
+  if (read_all(fd_, f->left.data, pixels * 3, 2000) != 1 ||
+      read_all(fd_, f->right.data, pixels * 3, 2000) != 1) {
     return corrupt("truncated frame");
   }
   return 1;

@@ -1,6 +1,7 @@
 #pragma once
 // Real-time image transport: stereo frames over a Unix domain stream socket, from gripkit-sim
-// (--camera-socket PATH, the server) to gripkit vision (--camera unix:PATH, the client). One client at a time.
+// (--camera-socket PATH, the server) to gripkit vision (--camera unix:PATH, the client). One client at a
+// time.
 //
 // Wire, one length-prefixed frame (little-endian, as the machine: both ends run on the same host):
 //   u32 magic 'GKSF' (0x46534b47) | u32 version 1 | u32 header bytes (48) | u32 payload bytes

@@ -33,7 +33,9 @@ using gk::tools::UsageError;
 using Clock = std::chrono::steady_clock;
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_stop_signal(int) { g_stop = 1; }
+void on_stop_signal(int) {
+  g_stop = 1;
+}
 
 // SIGINT/SIGTERM end dump and play cleanly (exit 0), interrupting poll() and sleeps.
 void install_stop_handlers() {
@@ -86,9 +88,12 @@ bool sleep_until(Clock::time_point t) {
 
 // An 8-digit id with CAN_ERR_FLAG (0x20000000) is an error frame whose other bits are the CAN_ERR_*
 // classes (all <= 0x7FF); larger class bits cannot be sent, e.g. id 3FFFFFFF.
-bool unsendable_error_frame(const gk::hal::CanFrame& f) { return f.error && f.id > gk::hal::kSffMask; }
+bool unsendable_error_frame(const gk::hal::CanFrame& f) {
+  return f.error && f.id > gk::hal::kSffMask;
+}
 constexpr const char* kErrorFrameText =
-    "id exceeds 1FFFFFFF, the largest 29-bit id (with the error-frame flag 20000000 the class bits must be <= 7FF)";
+    "id exceeds 1FFFFFFF, the largest 29-bit id (with the error-frame flag 20000000 the class bits must be "
+    "<= 7FF)";
 
 std::string trim_line_end(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
@@ -112,7 +117,8 @@ struct DumpOptions {
 
 void run_dump(const DumpOptions& o) {
   if (o.count < 0) throw UsageError("--count must be >= 0 (0: no limit)");
-  if (!(o.timeout_s >= 0) || !std::isfinite(o.timeout_s)) throw UsageError("--timeout must be >= 0 seconds (0: none)");
+  if (!(o.timeout_s >= 0) || !std::isfinite(o.timeout_s))
+    throw UsageError("--timeout must be >= 0 seconds (0: none)");
   gk::hal::OpenedBus opened = open_or_throw(o.bus, o.name);
   gk::hal::CanBus& bus = *opened.bus;
   install_stop_handlers();
@@ -121,7 +127,8 @@ void run_dump(const DumpOptions& o) {
     std::fflush(stderr);
   }
   const bool has_deadline = o.timeout_s > 0;
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.timeout_s));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.timeout_s));
   char line[gk::proto::kMaxLogLine + 2];
   long long printed = 0;
   unsigned long long unprintable = 0;
@@ -139,7 +146,8 @@ void run_dump(const DumpOptions& o) {
       std::fflush(stdout);
       if (o.count > 0 && ++printed >= o.count) return;
     }
-    if (s != gk::Status::kWouldBlock) throw Failure(std::string("receive failed on ") + o.bus + ": " + gk::to_string(s));
+    if (s != gk::Status::kWouldBlock)
+      throw Failure(std::string("receive failed on ") + o.bus + ": " + gk::to_string(s));
     Clock::duration wait = std::chrono::seconds(1);
     if (has_deadline) {
       const auto now = Clock::now();
@@ -148,7 +156,8 @@ void run_dump(const DumpOptions& o) {
     }
     wait_readable(opened.poll_fd, wait);
   }
-  if (unprintable > 0) std::fprintf(stderr, "gripkit: %llu frame(s) without a candump text form skipped\n", unprintable);
+  if (unprintable > 0)
+    std::fprintf(stderr, "gripkit: %llu frame(s) without a candump text form skipped\n", unprintable);
 }
 
 // ---- send ----------------------------------------------------------------------------------------
@@ -242,7 +251,8 @@ void run_play(const PlayOptions& o) {
     }
   }
   if (failed > 0)
-    throw Failure(std::to_string(failed) + " frame(s) not sent on " + o.bus + " (last: " + gk::to_string(last_error) + ")");
+    throw Failure(std::to_string(failed) + " frame(s) not sent on " + o.bus +
+                  " (last: " + gk::to_string(last_error) + ")");
 }
 
 // ---- busload -------------------------------------------------------------------------------------
@@ -288,7 +298,8 @@ std::uint32_t parse_bitrate(const std::string& s) {
 
 bool parse_hex_id(const std::string& s, std::uint32_t& out) {
   std::string digits = s;
-  if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) digits = digits.substr(2);
+  if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X'))
+    digits = digits.substr(2);
   if (digits.empty() || digits.size() > 8) return false;
   for (char c : digits)
     if (!std::isxdigit(static_cast<unsigned char>(c))) return false;
@@ -346,7 +357,8 @@ ScheduleEntry parse_schedule_line(const std::string& line, const std::string& wh
   if (e.brs && !e.fd) throw bad("'brs' needs 'fd'");
   if (e.id > gk::hal::kEffMask) throw bad("id '" + w[1] + "' does not fit 29 bits");
   if (e.id > gk::hal::kSffMask && !e.ext) throw bad("id '" + w[1] + "' does not fit 11 bits; add 'ext'");
-  if (!e.fd && e.len > gk::hal::kClassicMaxLen) throw bad("length " + w[2] + " needs 'fd' (classic CAN carries 0..8)");
+  if (!e.fd && e.len > gk::hal::kClassicMaxLen)
+    throw bad("length " + w[2] + " needs 'fd' (classic CAN carries 0..8)");
   if (e.fd && !gk::hal::is_valid_fd_len(e.len))
     throw bad("length " + w[2] + " is not a CAN FD length (0..8, 12, 16, 20, 24, 32, 48, 64)");
   return e;
@@ -381,7 +393,8 @@ void run_busload(const BusloadOptions& o) {
   const std::uint32_t data = o.fd_bitrate.empty() ? nominal : parse_bitrate(o.fd_bitrate);
   if (data == 0 || data < nominal || data > 20'000'000)
     throw UsageError("--fd-bitrate '" + o.fd_bitrate + "' must be --bitrate..20M bit/s");
-  if (!(o.budget_percent > 0) || o.budget_percent > 100) throw UsageError("--budget must be in (0, 100] percent");
+  if (!(o.budget_percent > 0) || o.budget_percent > 100)
+    throw UsageError("--budget must be in (0, 100] percent");
   const std::vector<ScheduleEntry> entries = read_schedule(o.schedule);
 
   std::vector<BusLoad> loads;
@@ -395,7 +408,8 @@ void run_busload(const BusloadOptions& o) {
     double seconds = 0;
     if (e.fd) {
       const gk::hal::FdBits b = gk::hal::fd_worst_case_bits(e.len, e.ext);
-      seconds = b.arbitration_bits / static_cast<double>(nominal) + b.data_bits / static_cast<double>(e.brs ? data : nominal);
+      seconds = b.arbitration_bits / static_cast<double>(nominal) +
+                b.data_bits / static_cast<double>(e.brs ? data : nominal);
       any_brs = any_brs || e.brs;
     } else {
       seconds = gk::hal::classic_worst_case_bits(e.len, e.ext) / static_cast<double>(nominal);
@@ -405,14 +419,17 @@ void run_busload(const BusloadOptions& o) {
     it->busy_s_per_s += fps * seconds;
   }
   if (any_brs && o.fd_bitrate.empty())
-    std::fprintf(stderr, "gripkit: note: BRS frames computed at the nominal rate; give --fd-bitrate for the data phase\n");
+    std::fprintf(
+        stderr,
+        "gripkit: note: BRS frames computed at the nominal rate; give --fd-bitrate for the data phase\n");
   for (const BusLoad& l : loads) {
     const double pct = 100.0 * l.busy_s_per_s;
     if (pct > 100.0) {
-      std::fprintf(stderr, "gripkit: warning: bus '%s' needs %.1f%% of the bus: the schedule does not fit\n", l.bus.c_str(), pct);
+      std::fprintf(stderr, "gripkit: warning: bus '%s' needs %.1f%% of the bus: the schedule does not fit\n",
+                   l.bus.c_str(), pct);
     } else if (pct > o.budget_percent) {
-      std::fprintf(stderr, "gripkit: warning: bus '%s' load %.1f%% exceeds the %.0f%% budget\n", l.bus.c_str(), pct,
-                   o.budget_percent);
+      std::fprintf(stderr, "gripkit: warning: bus '%s' load %.1f%% exceeds the %.0f%% budget\n",
+                   l.bus.c_str(), pct, o.budget_percent);
     }
   }
   if (o.json) {
@@ -431,12 +448,13 @@ void run_busload(const BusloadOptions& o) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  std::printf("bitrate %u bit/s, FD data phase %u bit/s, worst-case bit stuffing, budget %.0f%%\n", nominal, data,
-              o.budget_percent);
+  std::printf("bitrate %u bit/s, FD data phase %u bit/s, worst-case bit stuffing, budget %.0f%%\n", nominal,
+              data, o.budget_percent);
   std::printf("%-12s %12s %8s\n", "bus", "frames/s", "load");
   for (const BusLoad& l : loads) {
     const double pct = 100.0 * l.busy_s_per_s;
-    std::printf("%-12s %12.1f %7.1f%%%s\n", l.bus.c_str(), l.frames_per_s, pct, pct > o.budget_percent ? "  OVER BUDGET" : "");
+    std::printf("%-12s %12.1f %7.1f%%%s\n", l.bus.c_str(), l.frames_per_s, pct,
+                pct > o.budget_percent ? "  OVER BUDGET" : "");
   }
 }
 
@@ -457,7 +475,8 @@ void add_can(CLI::App& app) {
   d->callback([dump] { run_dump(*dump); });
 
   auto send = std::make_shared<SendOptions>();
-  auto* s = can->add_subcommand("send", "Send frames given in cansend syntax (123#DEADBEEF, 1F334455#R, 123##1AABB)");
+  auto* s = can->add_subcommand("send",
+                                "Send frames given in cansend syntax (123#DEADBEEF, 1F334455#R, 123##1AABB)");
   s->add_option("--bus", send->bus, uri_help)->required();
   s->add_option("FRAME", send->frames, "frames, sent in order")->required();
   s->callback([send] { run_send(*send); });
@@ -473,10 +492,12 @@ void add_can(CLI::App& app) {
   auto load = std::make_shared<BusloadOptions>();
   auto* b = can->add_subcommand("busload", "Worst-case load of each bus from a schedule file");
   b->add_option("--bitrate", load->bitrate, "nominal (arbitration) bit rate, e.g. 1M, 500k (default 1M)");
-  b->add_option("--fd-bitrate", load->fd_bitrate, "CAN FD data-phase bit rate for BRS frames (default: --bitrate)");
+  b->add_option("--fd-bitrate", load->fd_bitrate,
+                "CAN FD data-phase bit rate for BRS frames (default: --bitrate)");
   b->add_option("--budget", load->budget_percent, "warn above this load in percent (default 60)");
   b->add_flag("--json", load->json, "print JSON");
-  b->add_option("SCHEDULE", load->schedule, "schedule: 'bus id len rate_hz [fd] [brs] [ext] [xN]' per line")->required();
+  b->add_option("SCHEDULE", load->schedule, "schedule: 'bus id len rate_hz [fd] [brs] [ext] [xN]' per line")
+      ->required();
   b->callback([load] { run_busload(*load); });
 }
 

@@ -66,7 +66,8 @@ void run_demo(const DemoArgs& a) {
     objects.push_back(o);
   }
   if (objects.empty()) throw UsageError("demo: --objects: no object given (zwieback, salt, sprayer)");
-  if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6)) throw UsageError("demo: --progress must be in [0, 1e6] s");
+  if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6))
+    throw UsageError("demo: --progress must be in [0, 1e6] s");
 
   // Output paths are checked before any run: the directory must be creatable and writable.
   auto check_dir = [](const std::string& option, const std::filesystem::path& dir) {
@@ -86,8 +87,10 @@ void run_demo(const DemoArgs& a) {
   gk::demo::DemoOptions opt;
   std::string config = a.config;
   if (config.empty()) {
-    if (const char* env = std::getenv("GRIPKIT_FIRMWARE_CONFIG"); env != nullptr && *env != '\0') config = env;
-    else if (std::ifstream(GK_DEMO_FIRMWARE_CONFIG).good()) config = GK_DEMO_FIRMWARE_CONFIG;
+    if (const char* env = std::getenv("GRIPKIT_FIRMWARE_CONFIG"); env != nullptr && *env != '\0')
+      config = env;
+    else if (std::ifstream(GK_DEMO_FIRMWARE_CONFIG).good())
+      config = GK_DEMO_FIRMWARE_CONFIG;
   }
   if (!config.empty()) {
     const gk::fw::LoadResult r = gk::fw::load_params_file(config.c_str(), opt.params);
@@ -100,9 +103,12 @@ void run_demo(const DemoArgs& a) {
   opt.out_dir = a.out_dir;
   opt.progress_s = a.quiet ? 0.0 : a.progress_s;
 
-  std::printf("gripkit demo: %zu object(s); lockstep HIL: real firmware (%s) + emulated CAN devices + Simbody plant;\n"
-              "gripkit demo: the host plans from one noisy depth view and sends the grasp over the host link (ISO-TP)\n",
-              objects.size(), config.empty() ? "built-in parameters" : config.c_str());
+  std::printf(
+      "gripkit demo: %zu object(s); lockstep HIL: real firmware (%s) + emulated CAN devices + Simbody "
+      "plant;\n"
+      "gripkit demo: the host plans from one noisy depth view and sends the grasp over the host link "
+      "(ISO-TP)\n",
+      objects.size(), config.empty() ? "built-in parameters" : config.c_str());
   std::fflush(stdout);
 
   json report;
@@ -164,24 +170,32 @@ void run_demo(const DemoArgs& a) {
 void add_demo(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "demo", "the main demo: sensor view -> boxes -> grasp plan -> GraspCommand over the host link -> firmware + "
-              "plant in lockstep HIL, for the zwieback box, the salt cylinder and the sprayer");
-  cmd->add_option("--objects", a->objects, "comma-separated objects: zwieback, salt, sprayer (default: all three)")
+      "demo",
+      "the main demo: sensor view -> boxes -> grasp plan -> GraspCommand over the host link -> firmware + "
+      "plant in lockstep HIL, for the zwieback box, the salt cylinder and the sprayer");
+  cmd->add_option("--objects", a->objects,
+                  "comma-separated objects: zwieback, salt, sprayer (default: all three)")
       ->type_name("LIST");
-  cmd->add_option("--out", a->out_dir, "write DIR/<object>.png (cloud, boxes, chosen grasp), DIR/<object>-boxes.json, "
-                  "DIR/<object>-cloud.xyz and DIR/demo.json")->type_name("DIR");
+  cmd->add_option("--out", a->out_dir,
+                  "write DIR/<object>.png (cloud, boxes, chosen grasp), DIR/<object>-boxes.json, "
+                  "DIR/<object>-cloud.xyz and DIR/demo.json")
+      ->type_name("DIR");
   cmd->add_option("--seed", a->seed, "seed of the simulator and the sensor noise (default: each scenario's)");
-  cmd->add_option("--json", a->json_out, "write the report as JSON to OUT (default: DIR/demo.json with --out)")
+  cmd->add_option("--json", a->json_out,
+                  "write the report as JSON to OUT (default: DIR/demo.json with --out)")
       ->type_name("OUT");
-  cmd->add_option("--config", a->config, "firmware parameters (JSON; default: $GRIPKIT_FIRMWARE_CONFIG or "
+  cmd->add_option("--config", a->config,
+                  "firmware parameters (JSON; default: $GRIPKIT_FIRMWARE_CONFIG or "
                   "config/firmware/sim-cell.json)");
   cmd->add_option("--force", a->force_n, "grip force limit sent in the GraspCommand (N, default 40)");
   cmd->add_option("--progress", a->progress_s, "progress line every S virtual seconds (0: none)");
-  cmd->add_flag("--no-footprint", a->no_footprint, "decompose the raw view (no footprint completion of the object's "
+  cmd->add_flag("--no-footprint", a->no_footprint,
+                "decompose the raw view (no footprint completion of the object's "
                 "points on the table; docs/demo.md)");
   cmd->add_flag("-q,--quiet", a->quiet, "only the one-line outcome per object");
-  cmd->footer("Exit status: 0 every object lifted and stable (firmware verdict and plant ground truth), 1 a failure "
-              "(named), 2 bad input.");
+  cmd->footer(
+      "Exit status: 0 every object lifted and stable (firmware verdict and plant ground truth), 1 a failure "
+      "(named), 2 bad input.");
   cmd->callback([a] { run_demo(*a); });
 }
 

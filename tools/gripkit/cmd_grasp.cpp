@@ -1,8 +1,10 @@
 // gripkit grasp: one GraspCommand over the host link to a running firmware (gripkit-fw, or a robot), then
 // wait for its final Status. The host side of the link is sim/lockstep's HostLinkClient (ISO-TP + codec).
 //
-//   gripkit grasp --bus host=udp://239.74.163.2:43116 --pose 0.487,0.109,0.075,3.14159,0,-1.5708 --width 0.055
-//                 [--force 40] [--timeout 60] [--pre-grasp-distance 0.125] [--tcp-offset 0.1833] --json out.json
+//   gripkit grasp --bus host=udp://239.74.163.2:43116 --pose 0.487,0.109,0.075,3.14159,0,-1.5708 --width
+//   0.055
+//                 [--force 40] [--timeout 60] [--pre-grasp-distance 0.125] [--tcp-offset 0.1833] --json
+//                 out.json
 // The pose is the TCP (between the jaws) in the arm base frame, x,y,z in m and roll,pitch,yaw in rad
 // (R = Rz(yaw) Ry(pitch) Rx(roll)); the approach runs along the TCP's z axis from the pre-grasp pose
 // --pre-grasp-distance before it. The firmware's kinematics end at the flange, so the command carries
@@ -60,7 +62,8 @@ struct GraspArgs {
   std::string config;  // cell configuration (host.key)
 };
 
-constexpr double kFirmwareSilentS = 1.0;  // StatusReports come at host.status_rate_hz: 30 Hz by default, 5 Hz at least
+constexpr double kFirmwareSilentS =
+    1.0;  // StatusReports come at host.status_rate_hz: 30 Hz by default, 5 Hz at least
 
 std::vector<double> parse_numbers(const std::string& s, std::size_t n, const char* what) {
   std::vector<double> out;
@@ -75,8 +78,8 @@ std::vector<double> parse_numbers(const std::string& s, std::size_t n, const cha
     out.push_back(v);
   }
   if (out.size() != n) {
-    throw UsageError(std::string("grasp: ") + what + ": expected " + std::to_string(n) + " comma-separated numbers, got " +
-                     std::to_string(out.size()));
+    throw UsageError(std::string("grasp: ") + what + ": expected " + std::to_string(n) +
+                     " comma-separated numbers, got " + std::to_string(out.size()));
   }
   return out;
 }
@@ -94,7 +97,9 @@ void sleep_ms(int n) {
   nanosleep(&t, nullptr);
 }
 
-json pose_json(const gk::hal::Pose& p) { return {{"xyz", p.position_m}, {"wxyz", p.orientation_wxyz}}; }
+json pose_json(const gk::hal::Pose& p) {
+  return {{"xyz", p.position_m}, {"wxyz", p.orientation_wxyz}};
+}
 
 void run(const GraspArgs& a) {
   // Input.
@@ -107,18 +112,22 @@ void run(const GraspArgs& a) {
   if (!(a.width > 0.0 && a.width <= 1.0)) throw UsageError("grasp: --width must be in (0, 1] m");
   if (!(a.force > 0.0 && a.force <= 1000.0)) throw UsageError("grasp: --force must be in (0, 1000] N");
   if (!(a.timeout > 0.0 && a.timeout <= 3600.0)) throw UsageError("grasp: --timeout must be in (0, 3600] s");
-  if (!(a.pre_distance > 0.0 && a.pre_distance <= 1.0)) throw UsageError("grasp: --pre-grasp-distance must be in (0, 1] m");
-  if (!(a.tcp_offset >= 0.0 && a.tcp_offset <= 1.0)) throw UsageError("grasp: --tcp-offset must be in [0, 1] m");
+  if (!(a.pre_distance > 0.0 && a.pre_distance <= 1.0))
+    throw UsageError("grasp: --pre-grasp-distance must be in (0, 1] m");
+  if (!(a.tcp_offset >= 0.0 && a.tcp_offset <= 1.0))
+    throw UsageError("grasp: --tcp-offset must be in [0, 1] m");
   if (a.json_out.empty()) throw UsageError("grasp: --json OUT is required");
   if (a.attempts < 1) throw UsageError("grasp: --attempts must be >= 1");
   if (!(a.linger >= 0.0 && a.linger <= 60.0)) throw UsageError("grasp: --linger must be in [0, 60] s");
-  if (!(a.reset_wait >= 0.0 && a.reset_wait <= 60.0)) throw UsageError("grasp: --reset-wait must be in [0, 60] s");
+  if (!(a.reset_wait >= 0.0 && a.reset_wait <= 60.0))
+    throw UsageError("grasp: --reset-wait must be in [0, 60] s");
 
   Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
   tcp.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-  tcp.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
-                     .toRotationMatrix();
+  tcp.linear() =
+      (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   const Eigen::Vector3d approach = tcp.linear().col(2);
   Eigen::Isometry3d tcp_pre = tcp;
   tcp_pre.translation() -= a.pre_distance * approach;
@@ -174,7 +183,8 @@ void run(const GraspArgs& a) {
     const auto& st = host.last_status();
     if (st) {
       saw_firmware = true;
-      if (phases.empty() || phases.back().second != st->phase) phases.push_back({gk::to_seconds(now - t0), st->phase});
+      if (phases.empty() || phases.back().second != st->phase)
+        phases.push_back({gk::to_seconds(now - t0), st->phase});
       if (st->command_id == cmd.id) lift = std::max(lift, static_cast<double>(st->lift_height_m));
     }
     switch (step) {
@@ -203,10 +213,12 @@ void run(const GraspArgs& a) {
         }
         break;
       case Step::kWaitOutcome:
-        if (st && st->command_id == cmd.id && gk::sim::is_final(st->outcome) && st->time_ns > status_time_at_send + gk::ms(40)) {
+        if (st && st->command_id == cmd.id && gk::sim::is_final(st->outcome) &&
+            st->time_ns > status_time_at_send + gk::ms(40)) {
           const auto reason = static_cast<gk::fw::GraspReason>(st->reason);
           if (st->outcome == gk::hal::GraspOutcome::kRejected &&
-              (reason == gk::fw::GraspReason::kSafetyNotReady || reason == gk::fw::GraspReason::kArmNotReady) &&
+              (reason == gk::fw::GraspReason::kSafetyNotReady ||
+               reason == gk::fw::GraspReason::kArmNotReady) &&
               attempts < a.attempts && !a.no_reset) {
             host.send(gk::hal::ResetCommand{static_cast<std::uint32_t>(++resets)});
             reset_at = now;
@@ -217,7 +229,8 @@ void run(const GraspArgs& a) {
           step = Step::kDone;
         }
         break;
-      case Step::kDone: break;
+      case Step::kDone:
+        break;
     }
     sleep_ms(1);
   }
@@ -260,7 +273,9 @@ void run(const GraspArgs& a) {
     const auto c = static_cast<std::uint8_t>(f.code >> 8);
     j["faults"].push_back(
         {{"code", hex},
-         {"name", c < static_cast<std::uint8_t>(gk::fw::FaultCode::kCount) ? gk::fw::to_string(static_cast<gk::fw::FaultCode>(c)) : "unknown"},
+         {"name", c < static_cast<std::uint8_t>(gk::fw::FaultCode::kCount)
+                      ? gk::fw::to_string(static_cast<gk::fw::FaultCode>(c))
+                      : "unknown"},
          {"device", gk::sim::to_string(f.device)},
          {"detail", f.detail},
          {"device_error", f.device_error},
@@ -269,13 +284,22 @@ void run(const GraspArgs& a) {
   }
   j["phases"] = json::array();
   for (const auto& [t, p] : phases) j["phases"].push_back({{"time_s", t}, {"phase", gk::sim::to_string(p)}});
-  j["command"] = {{"pre_grasp", pose_json(cmd.pre_grasp)}, {"grasp", pose_json(cmd.grasp)}, {"approach", cmd.approach},
-                  {"opening_m", cmd.opening_m}, {"force_limit_n", cmd.force_limit_n}, {"tcp_offset_m", a.tcp_offset}};
-  j["link"] = {{"statuses", host.counters().statuses}, {"telemetry", host.counters().telemetry},
-               {"fault_reports", host.counters().fault_reports}, {"decode_rejects", host.counters().decode_rejects},
-               {"transfers_failed", host.counters().transfers_failed}, {"bad_mac", host.counters().bad_mac},
-               {"wrong_session", host.counters().wrong_session}, {"stale_counter", host.counters().stale_counter},
-               {"heartbeats_sent", host.counters().heartbeats_sent}, {"session", host.session()},
+  j["command"] = {{"pre_grasp", pose_json(cmd.pre_grasp)},
+                  {"grasp", pose_json(cmd.grasp)},
+                  {"approach", cmd.approach},
+                  {"opening_m", cmd.opening_m},
+                  {"force_limit_n", cmd.force_limit_n},
+                  {"tcp_offset_m", a.tcp_offset}};
+  j["link"] = {{"statuses", host.counters().statuses},
+               {"telemetry", host.counters().telemetry},
+               {"fault_reports", host.counters().fault_reports},
+               {"decode_rejects", host.counters().decode_rejects},
+               {"transfers_failed", host.counters().transfers_failed},
+               {"bad_mac", host.counters().bad_mac},
+               {"wrong_session", host.counters().wrong_session},
+               {"stale_counter", host.counters().stale_counter},
+               {"heartbeats_sent", host.counters().heartbeats_sent},
+               {"session", host.session()},
                {"counter", host.counter()}};
   if (const auto& st = host.last_status()) {
     // What the firmware refused from the host side of the link since it booted.
@@ -287,8 +311,9 @@ void run(const GraspArgs& a) {
   out << j.dump(2) << "\n";
   if (!out) throw Failure("grasp: cannot write '" + a.json_out + "'");
   if (!a.quiet) {
-    std::printf("gripkit grasp: %s (%s) after %.3f s, %zu fault report(s)\n", j["outcome"].get<std::string>().c_str(),
-                j["reason"].get<std::string>().c_str(), j["time_s"].get<double>(), host.faults().size());
+    std::printf("gripkit grasp: %s (%s) after %.3f s, %zu fault report(s)\n",
+                j["outcome"].get<std::string>().c_str(), j["reason"].get<std::string>().c_str(),
+                j["time_s"].get<double>(), host.faults().size());
   }
   if (firmware_lost) {
     char line[64];
@@ -296,30 +321,39 @@ void run(const GraspArgs& a) {
     throw Failure(line);
   }
   if (!saw_firmware && host.counters().bad_mac > 0) {
-    throw Failure("grasp: " + std::to_string(host.counters().bad_mac) +
-                  " firmware message(s) on " + uri + " failed authentication: host.key differs from the firmware's");
+    throw Failure("grasp: " + std::to_string(host.counters().bad_mac) + " firmware message(s) on " + uri +
+                  " failed authentication: host.key differs from the firmware's");
   }
-  if (!saw_firmware) throw Failure("grasp: no firmware answered on " + uri + " within " + std::to_string(a.timeout) + " s");
+  if (!saw_firmware)
+    throw Failure("grasp: no firmware answered on " + uri + " within " + std::to_string(a.timeout) + " s");
   if (!final) throw Failure("grasp: no final outcome within " + std::to_string(a.timeout) + " s");
 }
 
 void add_grasp(CLI::App& app) {
   auto a = std::make_shared<GraspArgs>();
-  CLI::App* cmd = app.add_subcommand("grasp", "send one GraspCommand over the host link to a running firmware, wait for the outcome");
-  cmd->add_option("--bus", a->bus, "host=URI: the host-link bus (udp://GROUP:PORT or socketcan://IFACE)")->required();
-  cmd->add_option("--pose", a->pose, "grasp TCP pose in the arm base frame: x,y,z,roll,pitch,yaw (m, rad)")->required();
+  CLI::App* cmd = app.add_subcommand(
+      "grasp", "send one GraspCommand over the host link to a running firmware, wait for the outcome");
+  cmd->add_option("--bus", a->bus, "host=URI: the host-link bus (udp://GROUP:PORT or socketcan://IFACE)")
+      ->required();
+  cmd->add_option("--pose", a->pose, "grasp TCP pose in the arm base frame: x,y,z,roll,pitch,yaw (m, rad)")
+      ->required();
   cmd->add_option("--width", a->width, "jaw opening before closing (m)")->required();
   cmd->add_option("--force", a->force, "grip force limit (N, default 40)");
   cmd->add_option("--timeout", a->timeout, "seconds to wait for the final outcome (default 60)");
-  cmd->add_option("--pre-grasp-distance", a->pre_distance, "approach length along the TCP z axis (m, default 0.125)");
-  cmd->add_option("--tcp-offset", a->tcp_offset, "flange to TCP along the tool axis (m, default 0.1833: PG70 + F/T)");
-  cmd->add_option("--attempts", a->attempts, "grasps sent at most while the firmware is not ready (default 4)");
+  cmd->add_option("--pre-grasp-distance", a->pre_distance,
+                  "approach length along the TCP z axis (m, default 0.125)");
+  cmd->add_option("--tcp-offset", a->tcp_offset,
+                  "flange to TCP along the tool axis (m, default 0.1833: PG70 + F/T)");
+  cmd->add_option("--attempts", a->attempts,
+                  "grasps sent at most while the firmware is not ready (default 4)");
   cmd->add_option("--reset-wait", a->reset_wait, "seconds between the reset and the grasp (default 0.6)");
-  cmd->add_option("--linger", a->linger, "seconds to keep listening for fault reports after the outcome (default 0.5)");
+  cmd->add_option("--linger", a->linger,
+                  "seconds to keep listening for fault reports after the outcome (default 0.5)");
   cmd->add_flag("--no-reset", a->no_reset, "do not send a Reset before the grasp");
-  cmd->add_option("--config", a->config,
-                  "cell configuration (firmware JSON) holding host.key (default $GRIPKIT_FIRMWARE_CONFIG, else "
-                  "config/firmware/sim-cell.json)");
+  cmd->add_option(
+      "--config", a->config,
+      "cell configuration (firmware JSON) holding host.key (default $GRIPKIT_FIRMWARE_CONFIG, else "
+      "config/firmware/sim-cell.json)");
   cmd->add_option("--json", a->json_out, "write the outcome as JSON to OUT")->required();
   cmd->add_flag("-q,--quiet", a->quiet, "no progress output");
   cmd->callback([a] { run(*a); });

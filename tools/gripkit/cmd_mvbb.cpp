@@ -20,7 +20,9 @@ struct MvbbArgs {
   bool drop_non_finite = false;
 };
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return nlohmann::json::array({v.x(), v.y(), v.z()});
+}
 
 void run_mvbb(const MvbbArgs& a) {
   gk::host::LoadedCloud cloud;
@@ -41,9 +43,9 @@ void run_mvbb(const MvbbArgs& a) {
   if (!box.extents.allFinite() || !std::isfinite(box.volume())) {
     throw gk::tools::UsageError(a.input + ": box extents are not finite (coordinates too large)");
   }
-  std::printf("mvbb: %s: %lld points (%s), extents %.4f x %.4f x %.4f m, volume %.4e m^3, %.1f ms\n", a.input.c_str(),
-              static_cast<long long>(cloud.points.cols()), cloud.source.c_str(), box.extents.x(), box.extents.y(),
-              box.extents.z(), box.volume(), 1e3 * seconds);
+  std::printf("mvbb: %s: %lld points (%s), extents %.4f x %.4f x %.4f m, volume %.4e m^3, %.1f ms\n",
+              a.input.c_str(), static_cast<long long>(cloud.points.cols()), cloud.source.c_str(),
+              box.extents.x(), box.extents.y(), box.extents.z(), box.volume(), 1e3 * seconds);
   if (!a.json.empty()) {
     nlohmann::json j;
     j["input"] = a.input;
@@ -64,12 +66,14 @@ void run_mvbb(const MvbbArgs& a) {
 
 void add_mvbb(CLI::App& app) {
   auto args = std::make_shared<MvbbArgs>();
-  auto* cmd = app.add_subcommand("mvbb", "Minimum-volume oriented bounding box of a cloud (.pcd .ply .xyz) or mesh (.obj .stl)");
+  auto* cmd = app.add_subcommand(
+      "mvbb", "Minimum-volume oriented bounding box of a cloud (.pcd .ply .xyz) or mesh (.obj .stl)");
   cmd->add_option("--input,-i", args->input, "Point cloud or mesh file (metres)")->required();
   cmd->add_option("--json", args->json, "Write {center, axes, extents, volume, num_points, seconds} here");
   cmd->add_option("--samples", args->samples, "Surface samples when the input is a mesh (1..1e7)")
       ->check(CLI::Range(std::size_t{1}, gk::host::kMaxMeshSamples));
-  cmd->add_flag("--drop-non-finite", args->drop_non_finite, "Drop NaN/Inf points (organised sensor clouds) instead of refusing the file");
+  cmd->add_flag("--drop-non-finite", args->drop_non_finite,
+                "Drop NaN/Inf points (organised sensor clouds) instead of refusing the file");
   cmd->add_option("--seed", args->seed, "Seed of mesh sampling and of the direction grid");
   cmd->callback([args] { run_mvbb(*args); });
 }

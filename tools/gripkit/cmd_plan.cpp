@@ -17,8 +17,8 @@
 
 #include "host/decomposition/fit_and_split.hpp"
 #include "host/grasp/grasp_planner.hpp"
-#include "host/pipeline/pick_report.hpp"
 #include "host/perception/cloud_io.hpp"
+#include "host/pipeline/pick_report.hpp"
 #include "tools/gripkit/command.hpp"
 
 namespace {
@@ -48,7 +48,8 @@ struct PlanOptions {
   int top = 5;
 };
 
-std::vector<double> parse_numbers(const std::string& text, const std::string& what, size_t min_count, size_t max_count) {
+std::vector<double> parse_numbers(const std::string& text, const std::string& what, size_t min_count,
+                                  size_t max_count) {
   std::vector<double> out;
   std::stringstream ss(text);
   std::string item;
@@ -60,18 +61,21 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& wh
       out.push_back(v);
     } catch (const std::exception&) {
       throw UsageError(what + ": '" + item + "' is not a number (expected " + std::to_string(min_count) +
-                       (max_count > min_count ? "-" + std::to_string(max_count) : "") + " comma-separated values)");
+                       (max_count > min_count ? "-" + std::to_string(max_count) : "") +
+                       " comma-separated values)");
     }
   }
   if (out.size() < min_count || out.size() > max_count) {
     throw UsageError(what + ": expected " + std::to_string(min_count) +
-                     (max_count > min_count ? " to " + std::to_string(max_count) : "") + " comma-separated values, got '" +
-                     text + "'");
+                     (max_count > min_count ? " to " + std::to_string(max_count) : "") +
+                     " comma-separated values, got '" + text + "'");
   }
   return out;
 }
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 json pose_json(const Eigen::Isometry3d& p) {
   const Eigen::Quaterniond q(p.rotation());
@@ -82,7 +86,6 @@ json pose_json(const Eigen::Isometry3d& p) {
               {"rotation", rows}};
 }
 
-
 // The planner's description of a hypothesis (host/pipeline/pick_report.hpp) plus its rank (null: not valid).
 json hypothesis_json(const grasp::GraspHypothesis& h, int rank) {
   json j = pipeline::hypothesis_json(h);
@@ -92,16 +95,20 @@ json hypothesis_json(const grasp::GraspHypothesis& h, int rank) {
 
 void run_plan(const PlanOptions& o) {
   grasp::PlannerConfig config;
-  if (!grasp::parse_task(o.task, &config.task)) throw UsageError("--task: '" + o.task + "' is not pick or show");
-  if (!(o.gain > 0.0 && o.gain <= 1.0)) throw UsageError("--gain: " + std::to_string(o.gain) + " is outside (0, 1]");
-  if (!(o.aperture > 0.0) || !std::isfinite(o.aperture)) throw UsageError("--aperture: must be a positive width in metres");
+  if (!grasp::parse_task(o.task, &config.task))
+    throw UsageError("--task: '" + o.task + "' is not pick or show");
+  if (!(o.gain > 0.0 && o.gain <= 1.0))
+    throw UsageError("--gain: " + std::to_string(o.gain) + " is outside (0, 1]");
+  if (!(o.aperture > 0.0) || !std::isfinite(o.aperture))
+    throw UsageError("--aperture: must be a positive width in metres");
   if (o.cone_edges < 3 || o.cone_edges > 64) throw UsageError("--cone-edges: must be 3..64");
   if (!(o.friction >= 0.0) || !std::isfinite(o.friction)) throw UsageError("--friction: must be >= 0");
   if (o.restarts < 0 || o.restarts > 100) throw UsageError("--restarts: must be 0..100");
   for (const auto& name : o.no_filter) {
     grasp::FilterKind f;
     if (!grasp::parse_filter(name, &f)) {
-      throw UsageError("--no-filter: unknown filter '" + name + "' (task, visibility, occlusion, graspability, reachability)");
+      throw UsageError("--no-filter: unknown filter '" + name +
+                       "' (task, visibility, occlusion, graspability, reachability)");
     }
     config.enable(f, false);
   }
@@ -109,8 +116,10 @@ void run_plan(const PlanOptions& o) {
     const auto v = parse_numbers(o.viewpoint, "--viewpoint", 3, 3);
     config.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
   }
-  if (o.outermost == "robot") config.outermost = grasp::OutermostReference::kRobotBase;
-  else if (o.outermost != "centroid") throw UsageError("--outermost: '" + o.outermost + "' is not centroid or robot");
+  if (o.outermost == "robot")
+    config.outermost = grasp::OutermostReference::kRobotBase;
+  else if (o.outermost != "centroid")
+    throw UsageError("--outermost: '" + o.outermost + "' is not centroid or robot");
 
   // Cloud.
   gk::host::LoadedCloud cloud;
@@ -140,7 +149,8 @@ void run_plan(const PlanOptions& o) {
   } else {
     const auto b = parse_numbers(o.base, "--base", 3, 4);
     base.translation() = Eigen::Vector3d(b[0], b[1], b[2]);
-    if (b.size() == 4) base.linear() = Eigen::AngleAxisd(b[3] * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    if (b.size() == 4)
+      base.linear() = Eigen::AngleAxisd(b[3] * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   }
   config.reach.base_in_world = base;
   config.reach.restarts = o.restarts;
@@ -162,7 +172,8 @@ void run_plan(const PlanOptions& o) {
   const grasp::PlanResult result = grasp::plan_grasps(tree, config);
 
   std::vector<int> rank_of(result.hypotheses.size(), -1);
-  for (size_t i = 0; i < result.ranking.size(); ++i) rank_of[static_cast<size_t>(result.ranking[i])] = static_cast<int>(i);
+  for (size_t i = 0; i < result.ranking.size(); ++i)
+    rank_of[static_cast<size_t>(result.ranking[i])] = static_cast<int>(i);
 
   if (!o.json_out.empty()) {
     json boxes = json::array();
@@ -170,11 +181,18 @@ void run_plan(const PlanOptions& o) {
       const auto& b = tree.box(id);
       json faces = json::array();
       for (const auto& f : b.faces) {
-        faces.push_back({{"index", f.index}, {"center", vec(f.center)}, {"normal", vec(f.normal)},
-                         {"dimensions", json::array({f.dimensions(0), f.dimensions(1)})}, {"occluded", f.occluded}});
+        faces.push_back({{"index", f.index},
+                         {"center", vec(f.center)},
+                         {"normal", vec(f.normal)},
+                         {"dimensions", json::array({f.dimensions(0), f.dimensions(1)})},
+                         {"occluded", f.occluded}});
       }
-      boxes.push_back({{"id", b.id}, {"level", b.level}, {"points", b.num_points}, {"volume", b.volume},
-                       {"center", vec(b.center)}, {"extents", vec(b.extents)},
+      boxes.push_back({{"id", b.id},
+                       {"level", b.level},
+                       {"points", b.num_points},
+                       {"volume", b.volume},
+                       {"center", vec(b.center)},
+                       {"extents", vec(b.extents)},
                        {"axes", json::array({vec(b.axes.row(0).transpose()), vec(b.axes.row(1).transpose()),
                                              vec(b.axes.row(2).transpose())})},
                        {"faces", faces}});
@@ -182,27 +200,36 @@ void run_plan(const PlanOptions& o) {
     json filters = json::object();
     for (auto f : grasp::kAllFilters) {
       const auto i = static_cast<size_t>(f);
-      filters[grasp::to_string(f)] = {{"enabled", config.enabled(f)}, {"applied", result.applied[i]},
+      filters[grasp::to_string(f)] = {{"enabled", config.enabled(f)},
+                                      {"applied", result.applied[i]},
                                       {"rejected", result.rejected_by[i]}};
     }
     json hyps = json::array();
-    for (const auto& h : result.hypotheses) hyps.push_back(hypothesis_json(h, rank_of[static_cast<size_t>(h.id)]));
-    json doc{{"input", o.input},
-             {"points", pts.cols()},
-             {"task", grasp::to_string(config.task)},
-             {"parameters",
-              {{"gain", o.gain}, {"min_points", o.min_points}, {"aperture", o.aperture},
-               {"viewpoint", config.viewpoint ? vec(*config.viewpoint) : json(nullptr)},
-               {"table_z", config.table_z ? json(*config.table_z) : json(nullptr)},
-               {"base", pose_json(base)}, {"cone_edges", o.cone_edges}, {"friction", o.friction},
-               {"ik_restarts", o.restarts}, {"seed", o.seed}, {"outermost", o.outermost},
-               {"gripper_frame", "z = approach, y = closing direction, x = y cross z; origin between the pads"}}},
-             {"decomposition", {{"boxes", tree.boxes.size()}, {"leaves", boxes}}},
-             {"target_box", result.target_box},
-             {"filters", filters},
-             {"valid", result.ranking.size()},
-             {"ranking", result.ranking},
-             {"hypotheses", hyps}};
+    for (const auto& h : result.hypotheses)
+      hyps.push_back(hypothesis_json(h, rank_of[static_cast<size_t>(h.id)]));
+    json doc{
+        {"input", o.input},
+        {"points", pts.cols()},
+        {"task", grasp::to_string(config.task)},
+        {"parameters",
+         {{"gain", o.gain},
+          {"min_points", o.min_points},
+          {"aperture", o.aperture},
+          {"viewpoint", config.viewpoint ? vec(*config.viewpoint) : json(nullptr)},
+          {"table_z", config.table_z ? json(*config.table_z) : json(nullptr)},
+          {"base", pose_json(base)},
+          {"cone_edges", o.cone_edges},
+          {"friction", o.friction},
+          {"ik_restarts", o.restarts},
+          {"seed", o.seed},
+          {"outermost", o.outermost},
+          {"gripper_frame", "z = approach, y = closing direction, x = y cross z; origin between the pads"}}},
+        {"decomposition", {{"boxes", tree.boxes.size()}, {"leaves", boxes}}},
+        {"target_box", result.target_box},
+        {"filters", filters},
+        {"valid", result.ranking.size()},
+        {"ranking", result.ranking},
+        {"hypotheses", hyps}};
     const std::string text = doc.dump(2) + "\n";
     if (o.json_out == "-") {
       std::fwrite(text.data(), 1, text.size(), stdout);
@@ -215,15 +242,17 @@ void run_plan(const PlanOptions& o) {
   FILE* out = o.json_out == "-" ? stderr : stdout;
   std::fprintf(out, "plan: %s (%ld points, %s), task %s\n", o.input.c_str(), static_cast<long>(pts.cols()),
                cloud.source.c_str(), grasp::to_string(config.task));
-  std::fprintf(out, "decomposition: gain %.3f, %zu boxes, %zu leaves; task box %d; table %s\n", o.gain, tree.boxes.size(),
-               result.leaves.size(), result.target_box, table_text.c_str());
+  std::fprintf(out, "decomposition: gain %.3f, %zu boxes, %zu leaves; task box %d; table %s\n", o.gain,
+               tree.boxes.size(), result.leaves.size(), result.target_box, table_text.c_str());
   std::fprintf(out, "hypotheses: %zu generated, %zu valid; rejected by %s\n", result.hypotheses.size(),
                result.ranking.size(), result.rejection_summary().c_str());
   if (result.ranking.empty()) {
     for (const auto& h : result.hypotheses) {
       std::fprintf(out, "  #%d box %d face %d orient %d: %s: %s%s\n", h.id, h.box, h.face, h.orientation,
                    grasp::to_string(h.rejections.front().filter), h.rejections.front().reason.c_str(),
-                   h.rejections.size() > 1 ? (" (+" + std::to_string(h.rejections.size() - 1) + " more)").c_str() : "");
+                   h.rejections.size() > 1
+                       ? (" (+" + std::to_string(h.rejections.size() - 1) + " more)").c_str()
+                       : "");
     }
     throw Failure("no valid grasp hypothesis: all " + std::to_string(result.hypotheses.size()) +
                   " rejected (" + result.rejection_summary() + ")");
@@ -231,25 +260,28 @@ void run_plan(const PlanOptions& o) {
   for (int r = 0; r < std::min<int>(o.top, static_cast<int>(result.ranking.size())); ++r) {
     const auto& h = result.hypotheses[static_cast<size_t>(result.ranking[static_cast<size_t>(r)])];
     const Eigen::Vector3d p = h.grasp.translation();
-    std::fprintf(out,
-                 "%s #%d box %d face %d orient %d %s: score %.4f (eps %.4f, vol %.3g, fc %s, reach %.3f) "
-                 "at (%.3f, %.3f, %.3f) approach (%.2f, %.2f, %.2f) closing (%.2f, %.2f, %.2f) opening %.3f m\n",
-                 r == 0 ? "best" : "    ", h.id, h.box, h.face, h.orientation, grasp::to_string(h.type), h.score.total,
-                 h.score.epsilon, h.score.volume, h.score.force_closure ? "yes" : "no", h.score.reach_rating, p.x(), p.y(),
-                 p.z(), h.approach.x(), h.approach.y(), h.approach.z(), h.closing.x(), h.closing.y(), h.closing.z(),
-                 h.opening_width);
+    std::fprintf(
+        out,
+        "%s #%d box %d face %d orient %d %s: score %.4f (eps %.4f, vol %.3g, fc %s, reach %.3f) "
+        "at (%.3f, %.3f, %.3f) approach (%.2f, %.2f, %.2f) closing (%.2f, %.2f, %.2f) opening %.3f m\n",
+        r == 0 ? "best" : "    ", h.id, h.box, h.face, h.orientation, grasp::to_string(h.type), h.score.total,
+        h.score.epsilon, h.score.volume, h.score.force_closure ? "yes" : "no", h.score.reach_rating, p.x(),
+        p.y(), p.z(), h.approach.x(), h.approach.y(), h.approach.z(), h.closing.x(), h.closing.y(),
+        h.closing.z(), h.opening_width);
   }
 }
 
 void add_plan(CLI::App& app) {
   auto opts = std::make_shared<PlanOptions>();
-  auto* cmd = app.add_subcommand("plan", "Plan grasps on a point cloud: box decomposition, hypotheses, filters, ranking");
+  auto* cmd = app.add_subcommand(
+      "plan", "Plan grasps on a point cloud: box decomposition, hypotheses, filters, ranking");
   cmd->footer(
       "Frames: the cloud frame is the world, z up. Gripper frame: z = approach, y = closing direction.\n"
       "Filters: task, visibility (needs --viewpoint), occlusion, graspability, reachability.\n"
       "Exit: 0 plan found, 1 every hypothesis rejected (reasons listed), 2 bad input.");
   cmd->add_option("--input,-i", opts->input, "Point cloud (.pcd .ply .xyz) or mesh (.obj .stl)")->required();
-  cmd->add_option("--task", opts->task, "pick (largest box, power grasp) or show (outermost box, pinch grasp)")
+  cmd->add_option("--task", opts->task,
+                  "pick (largest box, power grasp) or show (outermost box, pinch grasp)")
       ->check(CLI::IsMember({"pick", "show"}))
       ->capture_default_str();
   cmd->add_option("--viewpoint", opts->viewpoint, "x,y,z (m): keep faces oriented towards it");
@@ -257,9 +289,13 @@ void add_plan(CLI::App& app) {
   cmd->add_option("--min-points", opts->min_points, "Drop boxes with fewer points")->capture_default_str();
   cmd->add_option("--aperture", opts->aperture, "Gripper aperture (m)")->capture_default_str();
   cmd->add_option("--no-filter", opts->no_filter, "Switch a filter off (repeatable)");
-  cmd->add_option("--json", opts->json_out, "Write every hypothesis, its scores and rejections as JSON ('-': stdout)");
-  cmd->add_option("--table-z", opts->table, "Support plane: auto (lowest point), none, or z in m")->capture_default_str();
-  cmd->add_option("--base", opts->base, "Arm base x,y,z[,yaw_deg] (m, deg); auto = 0.5 m behind the centroid along -x, on the table")
+  cmd->add_option("--json", opts->json_out,
+                  "Write every hypothesis, its scores and rejections as JSON ('-': stdout)");
+  cmd->add_option("--table-z", opts->table, "Support plane: auto (lowest point), none, or z in m")
+      ->capture_default_str();
+  cmd->add_option(
+         "--base", opts->base,
+         "Arm base x,y,z[,yaw_deg] (m, deg); auto = 0.5 m behind the centroid along -x, on the table")
       ->capture_default_str();
   cmd->add_option("--outermost", opts->outermost, "show task: outermost from the centroid or the robot")
       ->check(CLI::IsMember({"centroid", "robot"}))

@@ -9,8 +9,8 @@
 // with --expect OUTCOME, an outcome other than OUTCOME, 2 bad input (unknown scenario, bad fault spec,
 // refused firmware parameters...).
 #include <chrono>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -52,7 +52,9 @@ class AllocationCounter final : public gk::sim::FirmwareTickHooks {
 class SteadyClock final : public gk::fw::TimeSource {
  public:
   gk::TimeNs now_ns() override {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
   }
 };
 
@@ -81,11 +83,13 @@ void check_expect_name(const std::string& expect, bool exploration) {
     if (!word) throw UsageError("run: --expect " + expect + ": not an outcome name");
     return;
   }
-  for (const char* n : {"stable", "empty", "lost", "timeout", "aborted", "collision", "rejected", "fault", "incomplete"}) {
+  for (const char* n :
+       {"stable", "empty", "lost", "timeout", "aborted", "collision", "rejected", "fault", "incomplete"}) {
     if (expect == n) return;
   }
   throw UsageError("run: --expect " + expect +
-                   ": not a grasp outcome (stable, empty, lost, timeout, aborted, collision, rejected, fault, incomplete)");
+                   ": not a grasp outcome (stable, empty, lost, timeout, aborted, collision, rejected, "
+                   "fault, incomplete)");
 }
 
 void check_expected(const std::string& expect, const std::string& outcome) {
@@ -125,15 +129,17 @@ void list_faults() {
   for (const auto& k : gk::sim::fault_kinds()) {
     if (std::string(k.name) != "vision-stale") std::printf("  %-38s %s\n", k.syntax, k.help);  // listed below
   }
-  for (const auto& k : gk::tools::vision_fault_kinds()) std::printf("  %-38s %s\n", k.syntax, k.help);  // camera scenarios
-  std::printf("\nExamples: silent:tool.gripper@6.0  busoff:arm@5.0  delay:tool@2.0:5ms  estop@7.5  "
-              "corrupt:tool.ft@6.0:range\n");
+  for (const auto& k : gk::tools::vision_fault_kinds())
+    std::printf("  %-38s %s\n", k.syntax, k.help);  // camera scenarios
+  std::printf(
+      "\nExamples: silent:tool.gripper@6.0  busoff:arm@5.0  delay:tool@2.0:5ms  estop@7.5  "
+      "corrupt:tool.ft@6.0:range\n");
 }
 
 void print_progress(const gk::sim::HilSession& s) {
   const auto& st = s.sim().stats();
-  std::printf("gripkit run: t=%8.3f s  rtf %6.2f  phase %-9s", gk::to_seconds(s.sim().now()), st.real_time_factor(),
-              gk::sim::to_string(s.host_phase()));
+  std::printf("gripkit run: t=%8.3f s  rtf %6.2f  phase %-9s", gk::to_seconds(s.sim().now()),
+              st.real_time_factor(), gk::sim::to_string(s.host_phase()));
   for (const std::string& b : s.sim().bus_names()) {
     if (const auto* bus = s.sim().inproc_bus(b)) {
       std::printf("  %s %llu", b.c_str(), static_cast<unsigned long long>(bus->stats().frames.value()));
@@ -156,8 +162,10 @@ void run(const RunArgs& a) {
   }
   if (a.scenario.empty()) throw UsageError("run: --scenario is required (see --list-scenarios)");
   if (a.json_out.empty()) throw UsageError("run: --json OUT is required");
-  if (a.duration && !(*a.duration > 0.0 && *a.duration <= 1e5)) throw UsageError("run: --duration must be in (0, 1e5] s");
-  if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6)) throw UsageError("run: --progress must be in [0, 1e6] s");
+  if (a.duration && !(*a.duration > 0.0 && *a.duration <= 1e5))
+    throw UsageError("run: --duration must be in (0, 1e5] s");
+  if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6))
+    throw UsageError("run: --progress must be in [0, 1e6] s");
 
   gk::sim::Scenario scenario;
   try {
@@ -181,7 +189,8 @@ void run(const RunArgs& a) {
     if (!r.ok) throw UsageError(std::string("run: --config ") + config + ": " + r.message.data());
   }
   // Camera scenarios refine with the servo, unless --config or --servo says otherwise.
-  if (const std::string e = gk::tools::apply_servo_mode(a.servo, !a.config.empty(), scenario, opt.params); !e.empty()) {
+  if (const std::string e = gk::tools::apply_servo_mode(a.servo, !a.config.empty(), scenario, opt.params);
+      !e.empty()) {
     throw UsageError("run: " + e);
   }
   opt.sim.seed = a.seed;
@@ -193,8 +202,8 @@ void run(const RunArgs& a) {
   check_expect_name(a.expect, gk::explore::runs_exploration(scenario));
   if (gk::explore::runs_exploration(scenario)) {  // tactile exploration (tools/explore/run_explore.hpp)
     const std::string outcome = gk::explore::run_explore(
-        scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet, a.log_dir}, &allocations,
-        [&allocations] { return allocations.count(); });
+        scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet, a.log_dir},
+        &allocations, [&allocations] { return allocations.count(); });
     return check_expected(a.expect, outcome);
   }
 
@@ -221,12 +230,14 @@ void run(const RunArgs& a) {
     std::printf("gripkit run: scenario %s (seed %llu, %.3f s virtual, firmware %s)\n", scenario.name.c_str(),
                 static_cast<unsigned long long>(session->sim().seed()), gk::to_seconds(session->end_ns()),
                 config.empty() ? "defaults" : config.c_str());
-    for (const std::string& w : reserved) std::printf("gripkit run: fault '%s' is reserved (no effect)\n", w.c_str());
+    for (const std::string& w : reserved)
+      std::printf("gripkit run: fault '%s' is reserved (no effect)\n", w.c_str());
     std::fflush(stdout);
   }
   gk::sim::HilResult r;
   try {
-    r = session->run(a.quiet ? std::function<void(const gk::sim::HilSession&)>{} : print_progress, a.progress_s);
+    r = session->run(a.quiet ? std::function<void(const gk::sim::HilSession&)>{} : print_progress,
+                     a.progress_s);
   } catch (const gk::sim::SimError& e) {
     throw UsageError(std::string("run: ") + e.what());  // a fault naming an unknown endpoint (first step)
   }
@@ -254,14 +265,16 @@ void run(const RunArgs& a) {
     const gk::hal::HostLinkAuth fw_auth = session->firmware().host_endpoint().auth();
     j["host_link"] = {{"session", fw_auth.session},
                       {"host_counter", fw_auth.host_counter},
-                      {"firmware_rejected", {{"bad_mac", fw_auth.bad_mac},
-                                             {"stale_counter", fw_auth.stale_counter},
-                                             {"wrong_session", fw_auth.wrong_session}}},
+                      {"firmware_rejected",
+                       {{"bad_mac", fw_auth.bad_mac},
+                        {"stale_counter", fw_auth.stale_counter},
+                        {"wrong_session", fw_auth.wrong_session}}},
                       {"heartbeats_sent", host.counters().heartbeats_sent},
                       {"commands_sent", host.counters().commands_sent},
-                      {"host_rejected", {{"bad_mac", host.counters().bad_mac},
-                                         {"stale_counter", host.counters().stale_counter},
-                                         {"wrong_session", host.counters().wrong_session}}}};
+                      {"host_rejected",
+                       {{"bad_mac", host.counters().bad_mac},
+                        {"stale_counter", host.counters().stale_counter},
+                        {"wrong_session", host.counters().wrong_session}}}};
   }
   j["lift_height_m"] = r.lift_height_m;
   j["final_rise_m"] = r.final_rise_m;
@@ -292,12 +305,16 @@ void run(const RunArgs& a) {
                     {"force_limit_n", c.force_limit_n}}}};
   }
   j["phases"] = json::array();
-  for (const auto& p : r.phases) j["phases"].push_back({{"time_s", p.time_s}, {"phase", gk::sim::to_string(p.phase)}});
+  for (const auto& p : r.phases)
+    j["phases"].push_back({{"time_s", p.time_s}, {"phase", gk::sim::to_string(p.phase)}});
   j["bus_logs"] = json::object();
   j["buses"] = json::array();
   for (const auto& b : r.buses) {
     if (!b.log_path.empty()) j["bus_logs"][b.name] = b.log_path;
-    j["buses"].push_back({{"name", b.name}, {"digest", hex64(b.digest)}, {"lines", b.lines}, {"frames", b.frames},
+    j["buses"].push_back({{"name", b.name},
+                          {"digest", hex64(b.digest)},
+                          {"lines", b.lines},
+                          {"frames", b.frames},
                           {"load", b.load}});
   }
   j["injected_faults"] = a.faults;
@@ -314,11 +331,12 @@ void run(const RunArgs& a) {
   out << j.dump(2) << "\n";
   if (!out) throw Failure("run: cannot write '" + a.json_out + "'");
   if (!a.quiet) {
-    std::printf("gripkit run: %s (%s) after %.3f s virtual, %llu ticks, rtf %.2f, lift %.3f m, %zu fault(s), "
-                "%llu heap allocations in firmware ticks\n",
-                gk::sim::outcome_name(r).c_str(), j["reason"].get<std::string>().c_str(), r.duration_s,
-                static_cast<unsigned long long>(r.ticks), r.real_time_factor, r.lift_height_m, r.faults.size(),
-                static_cast<unsigned long long>(allocations.count()));
+    std::printf(
+        "gripkit run: %s (%s) after %.3f s virtual, %llu ticks, rtf %.2f, lift %.3f m, %zu fault(s), "
+        "%llu heap allocations in firmware ticks\n",
+        gk::sim::outcome_name(r).c_str(), j["reason"].get<std::string>().c_str(), r.duration_s,
+        static_cast<unsigned long long>(r.ticks), r.real_time_factor, r.lift_height_m, r.faults.size(),
+        static_cast<unsigned long long>(allocations.count()));
     for (const auto& f : r.faults) {
       std::printf("gripkit run:   fault %s %s (%s) at %.3f s\n", hex16(f.code).c_str(), f.name.c_str(),
                   gk::sim::to_string(f.device), f.time_s);
@@ -333,22 +351,27 @@ void run(const RunArgs& a) {
 void add_run(CLI::App& app) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "run", "lockstep HIL: firmware + emulated devices + Simbody plant in virtual time, grasp over the host link");
+      "run",
+      "lockstep HIL: firmware + emulated devices + Simbody plant in virtual time, grasp over the host link");
   cmd->add_option("-s,--scenario", a->scenario, "scenario name (config/scenarios) or JSON file");
-  cmd->add_option("--fault", a->faults, "inject a fault KIND[:TARGET]@START[-STOP][:PARAM] (repeatable; --list-faults)")
+  cmd->add_option("--fault", a->faults,
+                  "inject a fault KIND[:TARGET]@START[-STOP][:PARAM] (repeatable; --list-faults)")
       ->type_name("SPEC");
   cmd->add_option("--seed", a->seed, "seed (default: the scenario's)");
   cmd->add_option("--duration", a->duration, "virtual seconds at most (default: the scenario's)");
   cmd->add_option("--json", a->json_out, "write the result as JSON to OUT")->type_name("OUT");
   cmd->add_option("--log-dir", a->log_dir, "write every bus as a candump -L log DIR/<bus>.log");
-  cmd->add_option("--config", a->config, "firmware parameters (JSON, as gripkit-fw --config; default: "
+  cmd->add_option("--config", a->config,
+                  "firmware parameters (JSON, as gripkit-fw --config; default: "
                   "$GRIPKIT_FIRMWARE_CONFIG or config/firmware/sim-cell.json)");
-  cmd->add_option("--servo", a->servo, "visual servo: auto (on for camera scenarios with a grasp, unless --config "
+  cmd->add_option("--servo", a->servo,
+                  "visual servo: auto (on for camera scenarios with a grasp, unless --config "
                   "is given: then its servo.enabled), on, off (e.g. the open-loop baseline)")
       ->type_name("auto|on|off");
   cmd->add_option("--progress", a->progress_s, "progress line every S virtual seconds (0: none)");
   cmd->add_flag("--no-grasp", a->no_grasp, "bring up and reset only; do not send the scenario's grasp");
-  cmd->add_option("--expect", a->expect, "exit 1 (after writing the JSON) when the outcome is not OUTCOME "
+  cmd->add_option("--expect", a->expect,
+                  "exit 1 (after writing the JSON) when the outcome is not OUTCOME "
                   "(grasp: stable, fault, collision...; exploration: held, no-affordance...)")
       ->type_name("OUTCOME");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress or summary output");

@@ -6,15 +6,16 @@
 //   gripkit vision --camera unix:/tmp/gk-cam --scenario servo-calib-error --bus host=udp://239.74.163.2:43116
 //   gripkit vision --camera unix:/tmp/gk-cam --scenario servo-calib-error --record DIR   (frames -> PNGs)
 //
-// Calibration: --calibration FILE (host/vision/stereo_calibration.hpp JSON), else the scenario's camera block.
-// Target pose (flange, arm base frame): --target x,y,z,qw,qx,qy,qz; else, for a scenario whose camera block
-// has object_markers, the measured object pose (object constellation) * the planned object->grasp transform
-// (as gripkit run's producer: "target_source": "object-markers"); else the scenario's grasp. Clock: the firmware - CLOCK_MONOTONIC offset from StatusReport receive times (the largest
-// of the last 64, the least delayed); capture times of DIR frames are start + index / --rate.
-// Host link: authenticated with host.key of the cell configuration (--config FILE; default as gripkit grasp);
-// measurements wait for the firmware's StatusReport (its session). No Heartbeats: the process that
-// commands the cell (gripkit grasp) keeps the host watchdog fed.
-// Exit: 0 done, 2 bad input (unknown source, calibration refused with the field named), 1 I/O failure.
+// Calibration: --calibration FILE (host/vision/stereo_calibration.hpp JSON), else the scenario's camera
+// block. Target pose (flange, arm base frame): --target x,y,z,qw,qx,qy,qz; else, for a scenario whose camera
+// block has object_markers, the measured object pose (object constellation) * the planned object->grasp
+// transform (as gripkit run's producer: "target_source": "object-markers"); else the scenario's grasp. Clock:
+// the firmware - CLOCK_MONOTONIC offset from StatusReport receive times (the largest of the last 64, the
+// least delayed); capture times of DIR frames are start + index / --rate. Host link: authenticated with
+// host.key of the cell configuration (--config FILE; default as gripkit grasp); measurements wait for the
+// firmware's StatusReport (its session). No Heartbeats: the process that commands the cell (gripkit grasp)
+// keeps the host watchdog fed. Exit: 0 done, 2 bad input (unknown source, calibration refused with the field
+// named), 1 I/O failure.
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -39,10 +40,10 @@
 #include "host/vision/vision_pipeline.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/host_link_client.hpp"
-#include "tools/gripkit/cell_config.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/plant/plant.hpp"
 #include "tools/gripkit/camera_stream.hpp"
+#include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
 #include "tools/gripkit/vision_producer.hpp"
 
@@ -54,7 +55,9 @@ using json = nlohmann::json;
 namespace fs = std::filesystem;
 
 volatile std::sig_atomic_t g_vision_stop = 0;
-void on_vision_stop(int) { g_vision_stop = 1; }
+void on_vision_stop(int) {
+  g_vision_stop = 1;
+}
 
 struct VisionArgs {
   std::string camera;
@@ -118,7 +121,8 @@ gk::hal::Pose parse_target(const std::string& text) {
   while (std::getline(ss, item, ',')) {
     char* end = nullptr;
     const double d = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(d)) throw UsageError("vision: --target: '" + item + "' is not a number");
+    if (item.empty() || *end != '\0' || !std::isfinite(d))
+      throw UsageError("vision: --target: '" + item + "' is not a number");
     v.push_back(d);
   }
   if (v.size() != 7) throw UsageError("vision: --target: expected x,y,z,qw,qx,qy,qz (7 numbers)");
@@ -138,8 +142,8 @@ class Sender {
  public:
   // object_from_target set: the target is the measured object pose * object_from_target (frames without the
   // object constellation send nothing); else the fixed `target`.
-  Sender(const std::string& spec, const gk::hal::Pose& target, std::optional<Eigen::Isometry3d> object_from_target,
-         const gk::proto::host_link::LinkKey& key)
+  Sender(const std::string& spec, const gk::hal::Pose& target,
+         std::optional<Eigen::Isometry3d> object_from_target, const gk::proto::host_link::LinkKey& key)
       : target_(target), object_from_target_(object_from_target) {
     if (spec.rfind("host=", 0) != 0) throw UsageError("vision: --bus: expected host=URI");
     gk::hal::BusOptions o;
@@ -171,8 +175,9 @@ class Sender {
       ++no_clock_;
       return false;
     }
-    const auto m = object_from_target_ ? gk::host::to_measurement(r, capture_mono_ns + *offset_, *object_from_target_)
-                                       : gk::host::to_measurement(r, capture_mono_ns + *offset_, target_);
+    const auto m = object_from_target_
+                       ? gk::host::to_measurement(r, capture_mono_ns + *offset_, *object_from_target_)
+                       : gk::host::to_measurement(r, capture_mono_ns + *offset_, target_);
     if (m && client_->send(*m)) ++sent_;
     return true;
   }
@@ -198,7 +203,8 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 void run_vision(const VisionArgs& a) {
   if (a.camera.empty()) throw UsageError("vision: --camera SOURCE is required (a directory or unix:PATH)");
   if (!(a.rate_hz > 0.0 && a.rate_hz <= 1000.0)) throw UsageError("vision: --rate must be in (0, 1000] Hz");
-  if (!(a.duration_s >= 0.0 && a.duration_s <= 1e6)) throw UsageError("vision: --duration must be in [0, 1e6] s");
+  if (!(a.duration_s >= 0.0 && a.duration_s <= 1e6))
+    throw UsageError("vision: --duration must be in [0, 1e6] s");
   // The JSON file is opened before any frame is read, so a bad path is refused at once.
   std::ofstream json_file;
   if (!a.json_out.empty()) {
@@ -258,7 +264,8 @@ void run_vision(const VisionArgs& a) {
     if (!stream.connect(a.camera.substr(5), &error)) throw Failure("vision: " + error);
   } else {
     std::error_code ec;
-    if (!fs::is_directory(a.camera, ec)) throw UsageError("vision: --camera '" + a.camera + "': not a directory or unix:PATH");
+    if (!fs::is_directory(a.camera, ec))
+      throw UsageError("vision: --camera '" + a.camera + "': not a directory or unix:PATH");
     files = list_pairs(a.camera);
     if (files.empty()) throw UsageError("vision: --camera '" + a.camera + "': no left_*/right_* images");
   }
@@ -270,7 +277,8 @@ void run_vision(const VisionArgs& a) {
   json frames = json::array();
   std::vector<double> tracker_ms;
   const std::int64_t start = gk::tools::monotonic_ns();
-  const auto deadline = a.duration_s > 0.0 ? start + static_cast<std::int64_t>(a.duration_s * 1e9) : INT64_MAX;
+  const auto deadline =
+      a.duration_s > 0.0 ? start + static_cast<std::int64_t>(a.duration_s * 1e9) : INT64_MAX;
   std::uint64_t n = 0;
   std::size_t next_file = 0;
   std::string first_bad_file;  // directory source: the first image that does not decode or has no partner
@@ -310,7 +318,8 @@ void run_vision(const VisionArgs& a) {
         const fs::path& path = side == 0 ? p.left : p.right;
         const cv::Mat& img = side == 0 ? left : right;
         if (!path.empty() && img.empty()) {
-          pre = pipeline.reject(gk::host::FrameFailure::kCorruptImage, path.filename().string() + " does not decode");
+          pre = pipeline.reject(gk::host::FrameFailure::kCorruptImage,
+                                path.filename().string() + " does not decode");
           if (first_bad_file.empty()) first_bad_file = path.filename().string() + " does not decode";
         }
       }
@@ -332,7 +341,8 @@ void run_vision(const VisionArgs& a) {
       fj["quality"] = r.quality;
       if (r.object_measured) {
         fj["object"] = pose_json(gk::host::to_hal_pose(r.base_from_object));
-        if (object_from_target) fj["target"] = pose_json(gk::host::to_hal_pose(r.base_from_object * *object_from_target));
+        if (object_from_target)
+          fj["target"] = pose_json(gk::host::to_hal_pose(r.base_from_object * *object_from_target));
       }
       fj["markers_used"] = r.markers_used;
       fj["fit_rms_mm"] = 1e3 * r.fit_rms_m;
@@ -344,8 +354,9 @@ void run_vision(const VisionArgs& a) {
     if (!a.quiet) {
       if (r.ok) {
         const Eigen::Vector3d p = r.base_from_hand.translation();
-        std::printf("frame %s: ok hand [%.4f %.4f %.4f] m, %d markers, rms %.2f mm, quality %.2f%s\n", name.c_str(),
-                    p.x(), p.y(), p.z(), r.markers_used, 1e3 * r.fit_rms_m, r.quality, sent ? ", sent" : "");
+        std::printf("frame %s: ok hand [%.4f %.4f %.4f] m, %d markers, rms %.2f mm, quality %.2f%s\n",
+                    name.c_str(), p.x(), p.y(), p.z(), r.markers_used, 1e3 * r.fit_rms_m, r.quality,
+                    sent ? ", sent" : "");
       } else {
         std::printf("frame %s: %s (%s)\n", name.c_str(), gk::host::to_string(r.failure), r.detail.c_str());
       }
@@ -382,7 +393,10 @@ void run_vision(const VisionArgs& a) {
   j["sent"] = sender ? sender->sent() : 0;
   j["no_clock"] = sender ? sender->no_clock() : 0;
   if (have_target) j["target"] = pose_json(target);
-  j["target_source"] = !a.target.empty() ? "--target" : object_from_target ? "object-markers" : have_target ? "grasp" : "none";
+  j["target_source"] = !a.target.empty()    ? "--target"
+                       : object_from_target ? "object-markers"
+                       : have_target        ? "grasp"
+                                            : "none";
   j["per_frame"] = frames;
   if (!a.json_out.empty()) {
     json_file << j.dump(2) << "\n";
@@ -390,14 +404,15 @@ void run_vision(const VisionArgs& a) {
     if (!json_file) throw Failure("vision: cannot write '" + a.json_out + "'");
   }
   if (!a.quiet) {
-    std::printf("gripkit vision: %llu frames, %llu measurements (missing %llu, corrupt %llu, marker not found %llu, "
-                "implausible %llu), tracker median %.2f ms, sent %llu\n",
-                static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.measurements),
-                static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kMissingImage)),
-                static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kCorruptImage)),
-                static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kMarkerNotFound)),
-                static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kImplausibleTriangulation)),
-                median, static_cast<unsigned long long>(sender ? sender->sent() : 0));
+    std::printf(
+        "gripkit vision: %llu frames, %llu measurements (missing %llu, corrupt %llu, marker not found %llu, "
+        "implausible %llu), tracker median %.2f ms, sent %llu\n",
+        static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.measurements),
+        static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kMissingImage)),
+        static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kCorruptImage)),
+        static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kMarkerNotFound)),
+        static_cast<unsigned long long>(c.failed(gk::host::FrameFailure::kImplausibleTriangulation)), median,
+        static_cast<unsigned long long>(sender ? sender->sent() : 0));
   }
   // A directory that gave no measurement because of bad files is bad input (the JSON is still written).
   if (!socket && c.measurements == 0 && !first_bad_file.empty()) {
@@ -407,21 +422,28 @@ void run_vision(const VisionArgs& a) {
 
 void add_vision(CLI::App& app) {
   auto a = std::make_shared<VisionArgs>();
-  CLI::App* cmd = app.add_subcommand("vision", "vision process: stereo frames -> hand pose -> VisionMeasurement on the host link");
-  cmd->add_option("--camera", a->camera, "SOURCE: a directory of left_ID/right_ID images, or unix:PATH (gripkit-sim --camera-socket)");
-  cmd->add_option("--bus", a->bus, "host=URI: send VisionMeasurements on this host bus (default: none, analyse only)");
-  cmd->add_option("--config", a->config,
-                  "cell configuration (firmware JSON) holding host.key (default $GRIPKIT_FIRMWARE_CONFIG, else "
-                  "config/firmware/sim-cell.json)");
+  CLI::App* cmd = app.add_subcommand(
+      "vision", "vision process: stereo frames -> hand pose -> VisionMeasurement on the host link");
+  cmd->add_option(
+      "--camera", a->camera,
+      "SOURCE: a directory of left_ID/right_ID images, or unix:PATH (gripkit-sim --camera-socket)");
+  cmd->add_option("--bus", a->bus,
+                  "host=URI: send VisionMeasurements on this host bus (default: none, analyse only)");
+  cmd->add_option(
+      "--config", a->config,
+      "cell configuration (firmware JSON) holding host.key (default $GRIPKIT_FIRMWARE_CONFIG, else "
+      "config/firmware/sim-cell.json)");
   cmd->add_option("--scenario", a->scenario, "scenario: camera calibration and grasp target when not given");
-  cmd->add_option("--calibration", a->calibration, "stereo calibration JSON (host/vision/stereo_calibration.hpp)");
+  cmd->add_option("--calibration", a->calibration,
+                  "stereo calibration JSON (host/vision/stereo_calibration.hpp)");
   cmd->add_option("--target", a->target, "target flange pose x,y,z,qw,qx,qy,qz in the arm base frame");
   cmd->add_option("--rate", a->rate_hz, "frame rate of a directory source, Hz (default 30)");
   cmd->add_option("--duration", a->duration_s, "stop after S seconds (0: at the end of the source)");
   cmd->add_option("--max-frames", a->max_frames, "stop after N frames (0: no limit)");
   cmd->add_option("--json", a->json_out, "write statistics and per-frame results as JSON");
   cmd->add_option("--annotate", a->annotate_dir, "write each left image with the detections drawn into DIR");
-  cmd->add_option("--record", a->record_dir, "write the frames of a socket source as left_ID/right_ID PNGs into DIR");
+  cmd->add_option("--record", a->record_dir,
+                  "write the frames of a socket source as left_ID/right_ID PNGs into DIR");
   cmd->add_flag("-q,--quiet", a->quiet, "no per-frame lines");
   cmd->callback([a] { run_vision(*a); });
 }

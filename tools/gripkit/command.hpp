@@ -42,5 +42,7 @@ int& exit_code();
 
 }  // namespace gk::tools
 
-#define GK_REGISTER_COMMAND(name, fn) \
-  static const ::gk::tools::RegisterCommand gk_register_##name{#name, fn}
+#define GK_REGISTER_COMMAND(name, fn)                            \
+  static const ::gk::tools::RegisterCommand gk_register_##name { \
+#name, fn                                                    \
+  }

@@ -36,7 +36,9 @@ double wall_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 std::string fmt(const char* f, double a) {
   char b[64];
@@ -50,10 +52,12 @@ host::TriangleMesh world_mesh(const sim::Plant& plant, int index) {
   const Eigen::Isometry3d pose = plant.object_pose(index);
   host::TriangleMesh m;
   m.vertices.resize(3, static_cast<Eigen::Index>(s.vertices.size()));
-  for (std::size_t i = 0; i < s.vertices.size(); ++i) m.vertices.col(static_cast<Eigen::Index>(i)) = pose * s.vertices[i];
+  for (std::size_t i = 0; i < s.vertices.size(); ++i)
+    m.vertices.col(static_cast<Eigen::Index>(i)) = pose * s.vertices[i];
   m.triangles.resize(3, static_cast<Eigen::Index>(s.faces.size()));
   for (std::size_t i = 0; i < s.faces.size(); ++i) {
-    m.triangles.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3i(s.faces[i][0], s.faces[i][1], s.faces[i][2]);
+    m.triangles.col(static_cast<Eigen::Index>(i)) =
+        Eigen::Vector3i(s.faces[i][0], s.faces[i][1], s.faces[i][2]);
   }
   return m;
 }
@@ -77,7 +81,9 @@ bool geometric_rejection(fw::GraspReason r) {
          r == fw::GraspReason::kApproachMismatch || r == fw::GraspReason::kInvalidCommand;
 }
 
-bool lifting(hal::SequencerPhase p) { return p == hal::SequencerPhase::kLift || p == hal::SequencerPhase::kVerify; }
+bool lifting(hal::SequencerPhase p) {
+  return p == hal::SequencerPhase::kLift || p == hal::SequencerPhase::kVerify;
+}
 
 }  // namespace
 
@@ -133,8 +139,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   // 1. One sensor view of the object on the table (world frame = the plant's; the arm base is `base`).
   auto t0 = std::chrono::steady_clock::now();
   pipeline::SensorViewConfig view;
-  view.camera = pipeline::make_camera(base * options.camera_in_base, base * options.gaze_in_base, options.noise_sigma_m,
-                                      seed);
+  view.camera = pipeline::make_camera(base * options.camera_in_base, base * options.gaze_in_base,
+                                      options.noise_sigma_m, seed);
   view.table_z = scenario.plant.table.top_z;
   view.footprint_completion = options.footprint_completion;
   pipeline::SensorView sensed;
@@ -162,9 +168,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
                       {"footprint_points", sensed.footprint_points},
                       {"seconds", r.sense_s}};
   say("sensed " + std::to_string(r.points) + " object points + " + std::to_string(sensed.footprint_points) +
-      " footprint points (" + std::to_string(sensed.scene.cols()) +
-      " in the view, table at z " + fmt("%.3f m", -sensed.table.offset) + ", noise " +
-      fmt("%.1f mm", 1e3 * options.noise_sigma_m) + ")");
+      " footprint points (" + std::to_string(sensed.scene.cols()) + " in the view, table at z " +
+      fmt("%.3f m", -sensed.table.offset) + ", noise " + fmt("%.1f mm", 1e3 * options.noise_sigma_m) + ")");
 
   // 2.-3. Decomposition and plan.
   const pipeline::GripperGeometry gripper = gripper_geometry(scenario.plant);
@@ -188,13 +193,14 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   r.plan_s = plan.plan_s;
   report["plan"] = pipeline::plan_json(plan);
   report["plan"]["rejection_summary"] = plan.plan.rejection_summary();
-  say("decomposed into " + std::to_string(r.boxes) + (r.boxes == 1 ? " box (" : " boxes (") + std::to_string(r.leaves) +
-      (r.leaves == 1 ? " leaf) in " : " leaves) in ") +
-      fmt("%.2f s", r.decompose_s) + "; " + std::to_string(r.hypotheses) + " hypotheses, " + std::to_string(r.valid) +
-      " valid in " + fmt("%.2f s", r.plan_s));
+  say("decomposed into " + std::to_string(r.boxes) + (r.boxes == 1 ? " box (" : " boxes (") +
+      std::to_string(r.leaves) + (r.leaves == 1 ? " leaf) in " : " leaves) in ") +
+      fmt("%.2f s", r.decompose_s) + "; " + std::to_string(r.hypotheses) + " hypotheses, " +
+      std::to_string(r.valid) + " valid in " + fmt("%.2f s", r.plan_s));
 
   // 4. The GraspCommands the host will send, best first: the ranked valid hypotheses whose motions (the
-  // firmware's pre-grasp joint move and approach, replayed with its kinematics) clear the boxes and the table.
+  // firmware's pre-grasp joint move and approach, replayed with its kinematics) clear the boxes and the
+  // table.
   pipeline::CommandFrames frames;
   frames.base_in_world = base;
   frames.flange_to_tcp = pipeline::flange_to_tcp_offset(gripper.tcp_offset_m);
@@ -203,7 +209,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   co.stroke_m = gripper.stroke_m;
   pipeline::PathCheckConfig path;
   path.ik = loop.firmware().sequencer_module().sequencer().config().ik;  // the cell's firmware parameters
-  for (int j = 0; j < fw::kNumJoints; ++j) path.start(j) = scenario.plant.arm.initial_q[static_cast<std::size_t>(j)];
+  for (int j = 0; j < fw::kNumJoints; ++j)
+    path.start(j) = scenario.plant.arm.initial_q[static_cast<std::size_t>(j)];
   path.frames = frames;
   path.gripper.finger_length_m = gripper.finger_length_m;
   path.gripper.pad_height_m = gripper.pad_height_m;
@@ -258,7 +265,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   if (candidates.empty()) {
     r.outcome = "no-plan";
     r.failure = plan.valid == 0 ? "no valid hypothesis (" + plan.plan.rejection_summary() + ")"
-                                : "no valid hypothesis with a clear path (" + checks.front()["reason"].get<std::string>() + ")";
+                                : "no valid hypothesis with a clear path (" +
+                                      checks.front()["reason"].get<std::string>() + ")";
     report["picked"] = false;
     report["failure"] = r.failure;
     report["summary"] = summary_line(r);
@@ -267,11 +275,12 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   }
   const auto& best = *candidates.front();
   say("sending hypothesis " + std::to_string(best.id) + " (rank " +
-      std::to_string(std::find(plan.plan.ranking.begin(), plan.plan.ranking.end(), best.id) - plan.plan.ranking.begin() + 1) +
+      std::to_string(std::find(plan.plan.ranking.begin(), plan.plan.ranking.end(), best.id) -
+                     plan.plan.ranking.begin() + 1) +
       "): box " + std::to_string(best.box) + " face " + std::to_string(best.face) + ", approach (" +
-      fmt("%.2f", best.approach.x()) + ", " + fmt("%.2f", best.approach.y()) + ", " + fmt("%.2f", best.approach.z()) +
-      "), width " + fmt("%.3f m", best.object_width) + ", score " + fmt("%.3f", best.score.total) +
-      ", path clear by " + fmt("%.0f mm", 1e3 * first_clear) +
+      fmt("%.2f", best.approach.x()) + ", " + fmt("%.2f", best.approach.y()) + ", " +
+      fmt("%.2f", best.approach.z()) + "), width " + fmt("%.3f m", best.object_width) + ", score " +
+      fmt("%.3f", best.score.total) + ", path clear by " + fmt("%.0f mm", 1e3 * first_clear) +
       " over the table");
 
   // 5. Lockstep HIL: the host script on the host link, the firmware, the devices and the plant.
@@ -309,8 +318,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     }
     if (every > 0 && simulator.now() >= next_progress) {
       next_progress += every;
-      say("t=" + fmt("%5.1f s", to_seconds(simulator.now())) + " phase " + sim::to_string(phase) + ", object z " +
-          fmt("%+.3f m", plant.object_pose(obj).translation().z() - z0) + ", TCP z " +
+      say("t=" + fmt("%5.1f s", to_seconds(simulator.now())) + " phase " + sim::to_string(phase) +
+          ", object z " + fmt("%+.3f m", plant.object_pose(obj).translation().z() - z0) + ", TCP z " +
           fmt("%.3f m", plant.tcp_pose().translation().z()) + ", rtf " +
           fmt("%.2f", simulator.stats().real_time_factor()));
     }
@@ -321,7 +330,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   r.lift_m = lift;
   r.final_rise_m = plant.object_pose(obj).translation().z() - z0;
   for (const sim::SentGrasp& g : script.sent()) {
-    r.commands.push_back({g.id, ids[g.index], to_seconds(g.sent_ns), g.answered ? sim::to_string(g.outcome) : "incomplete",
+    r.commands.push_back({g.id, ids[g.index], to_seconds(g.sent_ns),
+                          g.answered ? sim::to_string(g.outcome) : "incomplete",
                           g.answered ? fw::to_string(static_cast<fw::GraspReason>(g.reason)) : "none"});
   }
   if (const auto& final_status = script.final_status()) {
@@ -347,23 +357,29 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     if (!stable) {
       r.failure = "firmware outcome " + r.outcome + ", reason " + r.reason;
     } else {
-      r.failure = "firmware says stable but the plant disagrees: lift " + fmt("%.3f m", r.lift_m) + ", final rise " +
-                  fmt("%.3f m", r.final_rise_m) + ", slip in the gripper " + fmt("%.3f m", r.slip_m) + " / " +
-                  fmt("%.1f deg", r.slip_deg);
+      r.failure = "firmware says stable but the plant disagrees: lift " + fmt("%.3f m", r.lift_m) +
+                  ", final rise " + fmt("%.3f m", r.final_rise_m) + ", slip in the gripper " +
+                  fmt("%.3f m", r.slip_m) + " / " + fmt("%.1f deg", r.slip_deg);
     }
   }
-  if (simulator.plant_faulted()) r.failure += (r.failure.empty() ? "" : "; ") + std::string("plant fault: ") + simulator.plant_fault();
+  if (simulator.plant_faulted())
+    r.failure += (r.failure.empty() ? "" : "; ") + std::string("plant fault: ") + simulator.plant_fault();
 
   json cmds = json::array();
   for (std::size_t i = 0; i < r.commands.size(); ++i) {
     const DemoCommand& c = r.commands[i];
-    json j = {{"id", c.id}, {"hypothesis", c.hypothesis}, {"sent_s", c.sent_s}, {"outcome", c.outcome}, {"reason", c.reason}};
+    json j = {{"id", c.id},
+              {"hypothesis", c.hypothesis},
+              {"sent_s", c.sent_s},
+              {"outcome", c.outcome},
+              {"reason", c.reason}};
     const auto it = std::find(ids.begin(), ids.end(), c.hypothesis);
     if (it != ids.end()) {
       hal::GraspCommand wire = commands[static_cast<std::size_t>(it - ids.begin())];
       wire.id = c.id;
       j["command"] = pipeline::grasp_command_json(wire);
-      j["hypothesis_detail"] = pipeline::hypothesis_json(plan.plan.hypotheses[static_cast<std::size_t>(c.hypothesis)]);
+      j["hypothesis_detail"] =
+          pipeline::hypothesis_json(plan.plan.hypotheses[static_cast<std::size_t>(c.hypothesis)]);
     }
     cmds.push_back(j);
   }
@@ -383,10 +399,12 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   }
   if (!faults.empty() && !r.picked) {
     r.failure += "; first fault " + faults.front()["name"].get<std::string>() + " (" +
-                 faults.front()["device"].get<std::string>() + ") at " + fmt("%.2f s", faults.front()["time_s"].get<double>());
+                 faults.front()["device"].get<std::string>() + ") at " +
+                 fmt("%.2f s", faults.front()["time_s"].get<double>());
   }
   json phases = json::array();
-  for (const sim::HilPhase& p : script.phases()) phases.push_back({{"time_s", p.time_s}, {"phase", sim::to_string(p.phase)}});
+  for (const sim::HilPhase& p : script.phases())
+    phases.push_back({{"time_s", p.time_s}, {"phase", sim::to_string(p.phase)}});
   report["commands"] = cmds;
   report["hil"] = {{"outcome", r.outcome},
                    {"reason", r.reason},
@@ -398,7 +416,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
                    {"slip_in_gripper_m", r.slip_m},
                    {"slip_in_gripper_deg", r.slip_deg},
                    {"tcp_error_at_close_m", std::isfinite(tcp_error) ? json(tcp_error) : json(nullptr)},
-                   {"jaw_axis_error_at_close_deg", std::isfinite(jaw_axis_error_deg) ? json(jaw_axis_error_deg) : json(nullptr)},
+                   {"jaw_axis_error_at_close_deg",
+                    std::isfinite(jaw_axis_error_deg) ? json(jaw_axis_error_deg) : json(nullptr)},
                    {"sim_s", r.sim_s},
                    {"wall_s", r.run_wall_s},
                    {"real_time_factor", simulator.stats().real_time_factor()},

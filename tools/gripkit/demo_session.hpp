@@ -38,19 +38,19 @@ const std::vector<DemoObject>& demo_objects();
 const DemoObject* find_demo_object(std::string_view key);
 
 struct DemoOptions {
-  fw::Params params;                       // firmware parameters (the cell's: config/firmware/sim-cell.json)
-  std::optional<std::uint64_t> seed;       // simulator and sensor-noise seed (default: the scenario's)
-  std::string out_dir;                     // <key>.png, <key>-boxes.json, <key>-cloud.xyz; empty: none
+  fw::Params params;                  // firmware parameters (the cell's: config/firmware/sim-cell.json)
+  std::optional<std::uint64_t> seed;  // simulator and sensor-noise seed (default: the scenario's)
+  std::string out_dir;                // <key>.png, <key>-boxes.json, <key>-cloud.xyz; empty: none
   // Head camera and its gaze point (the pick area), in the arm base frame (m).
   Eigen::Vector3d camera_in_base = Eigen::Vector3d(-0.10, -0.30, 0.80);
   Eigen::Vector3d gaze_in_base = Eigen::Vector3d(0.49, 0.11, 0.05);
-  double noise_sigma_m = 0.0015;           // range noise of the depth camera
-  bool footprint_completion = true;        // host/pipeline/sensor_view.hpp
-  double force_n = 40.0;                   // grip force limit sent with the GraspCommand
-  std::size_t max_commands = 3;            // ranked hypotheses tried when the firmware rejects one
-  std::optional<double> duration_s;        // virtual-time limit (default: the scenario's)
-  double settle_s = 0.5;                   // run on after the final outcome
-  double progress_s = 2.0;                 // progress every this many virtual seconds (0: none)
+  double noise_sigma_m = 0.0015;                     // range noise of the depth camera
+  bool footprint_completion = true;                  // host/pipeline/sensor_view.hpp
+  double force_n = 40.0;                             // grip force limit sent with the GraspCommand
+  std::size_t max_commands = 3;                      // ranked hypotheses tried when the firmware rejects one
+  std::optional<double> duration_s;                  // virtual-time limit (default: the scenario's)
+  double settle_s = 0.5;                             // run on after the final outcome
+  double progress_s = 2.0;                           // progress every this many virtual seconds (0: none)
   std::function<void(const std::string&)> progress;  // one line each (without the object prefix)
   sim::FirmwareTickHooks* hooks = nullptr;
 };
@@ -65,13 +65,13 @@ struct DemoCommand {
 
 struct DemoResult {
   std::string object;
-  bool picked = false;         // firmware `stable` and held in the gripper (ground truth)
-  std::string outcome;         // firmware outcome of the last command, "incomplete", "no-plan" or "error"
-  std::string reason;          // firmware reason, or why it did not run
-  std::string failure;         // one line when !picked
-  double lift_m = 0.0;         // ground truth: highest rise of the object during lift and verify
-  double final_rise_m = 0.0;   // ground truth: rise at the end (after home and re-verify)
-  double slip_m = 0.0;         // ground truth: the object's move in the gripper, start of lift -> end
+  bool picked = false;        // firmware `stable` and held in the gripper (ground truth)
+  std::string outcome;        // firmware outcome of the last command, "incomplete", "no-plan" or "error"
+  std::string reason;         // firmware reason, or why it did not run
+  std::string failure;        // one line when !picked
+  double lift_m = 0.0;        // ground truth: highest rise of the object during lift and verify
+  double final_rise_m = 0.0;  // ground truth: rise at the end (after home and re-verify)
+  double slip_m = 0.0;        // ground truth: the object's move in the gripper, start of lift -> end
   double slip_deg = 0.0;
   std::size_t points = 0, boxes = 0, leaves = 0, hypotheses = 0, valid = 0;
   std::size_t path_rejected = 0;  // valid hypotheses not sent: their motion would hit a box or the table
@@ -79,7 +79,7 @@ struct DemoResult {
   double sim_s = 0.0, run_wall_s = 0.0;
   std::vector<DemoCommand> commands;
   std::string png;
-  nlohmann::json report;       // everything above and more (docs/demo.md)
+  nlohmann::json report;  // everything above and more (docs/demo.md)
 };
 
 // Runs the whole path for `object`. Never throws for a failed pick (the result says why); throws

@@ -50,9 +50,11 @@ void ServoReport::tick(const Tick& tick, sim::HostLinkClient& host) {
   const sim::GraspSpec& g = session_.scenario().grasp;
   if (last_ == fw::SequencerPhase::kApproach && !open_loop_m_) {
     const fw::GraspSequencer& seq = session_.firmware().sequencer_module().sequencer();
-    const bool standoff = seq.config().visual_servo_enabled && seq.state().command.type == fw::GraspType::kPinch;
+    const bool standoff =
+        seq.config().visual_servo_enabled && seq.state().command.type == fw::GraspType::kPinch;
     const Eigen::Vector3d dir = (g.grasp.translation() - g.pre_grasp.translation()).normalized();
-    const Eigen::Vector3d aim = g.grasp.translation() - (standoff ? seq.config().refine_standoff_m : 0.0) * dir;
+    const Eigen::Vector3d aim =
+        g.grasp.translation() - (standoff ? seq.config().refine_standoff_m : 0.0) * dir;
     open_loop_m_ = tcp_error_m(aim);
   }
   if (p == fw::SequencerPhase::kRefine && !refine_start_s_) refine_start_s_ = t;

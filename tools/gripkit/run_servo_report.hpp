@@ -1,11 +1,13 @@
 #pragma once
-// Ground-truth figures of the visual-servo refinement in a lockstep run (gripkit run, issue 6), from the plant
-// (the firmware never sees them): the true TCP (plant, between the pads) against the scenario's grasp pose.
+// Ground-truth figures of the visual-servo refinement in a lockstep run (gripkit run, issue 6), from the
+// plant (the firmware never sees them): the true TCP (plant, between the pads) against the scenario's grasp
+// pose.
 //
 //   enable_servo_for(scenario, params);          // before the HilSession: servo on for camera scenarios
 //   auto report = attach_servo_report(session);  // after the other host tasks (it calls them first)
 //   ... session.run() ...
-//   if (report) report->write(json);             // open_loop_error_m, servo_error_m, servo_error_rad, converge_s
+//   if (report) report->write(json);             // open_loop_error_m, servo_error_m, servo_error_rad,
+//   converge_s
 //
 // open_loop_error_m: at the end of the approach (first tick the sequencer leaves it), the TCP's distance from
 //   the pose the approach aimed at: the grasp pose, or with the servo on the refine standoff (the grasp pose
@@ -50,7 +52,8 @@ class ServoReport final : public sim::HostTask {
   std::optional<double> servo_error_m() const { return servo_m_; }
   std::optional<double> servo_error_rad() const { return servo_rad_; }
   std::optional<double> converge_s() const { return converge_s_; }
-  // Writes the four fields (null when absent) plus "servo": {enabled, refine_start_s, refine_end_s, end_phase}.
+  // Writes the four fields (null when absent) plus "servo": {enabled, refine_start_s, refine_end_s,
+  // end_phase}.
   void write(nlohmann::json& j) const;
 
  private:

@@ -33,8 +33,10 @@ double wall_ms_since(std::chrono::steady_clock::time_point t0) {
 const std::vector<VisionFaultKind>& vision_fault_kinds() {
   static const std::vector<VisionFaultKind> k = {
       {"vision-drop", "vision-drop:P", "the vision host loses each stereo frame with probability P (0..1)"},
-      {"vision-latency", "vision-latency:S", "every VisionMeasurement reaches the host link S s after capture"},
-      {"vision-occlude", "vision-occlude@T[:S]", "the wrist markers are hidden from T (for S s): no measurements"},
+      {"vision-latency", "vision-latency:S",
+       "every VisionMeasurement reaches the host link S s after capture"},
+      {"vision-occlude", "vision-occlude@T[:S]",
+       "the wrist markers are hidden from T (for S s): no measurements"},
       {"vision-stale", "vision-stale@T[:S]", "same as vision-occlude: vision goes stale from T (for S s)"},
   };
   return k;
@@ -48,11 +50,13 @@ int parse_vision_fault(const std::string& spec, VisionFaults& f, std::string& er
   };
   if (spec.rfind("vision-drop:", 0) == 0) {
     double p = 0.0;
-    if (!parse_number(spec.substr(12), p) || p < 0.0 || p > 1.0) return bad("expected vision-drop:P with P in [0, 1]");
+    if (!parse_number(spec.substr(12), p) || p < 0.0 || p > 1.0)
+      return bad("expected vision-drop:P with P in [0, 1]");
     f.drop_probability = p;
   } else if (spec.rfind("vision-latency:", 0) == 0) {
     double s = 0.0;
-    if (!parse_number(spec.substr(15), s) || s < 0.0 || s > 10.0) return bad("expected vision-latency:S with S in [0, 10] s");
+    if (!parse_number(spec.substr(15), s) || s < 0.0 || s > 10.0)
+      return bad("expected vision-latency:S with S in [0, 10] s");
     f.latency_s = s;
   } else if (spec.rfind("vision-occlude@", 0) == 0 || spec.rfind("vision-stale@", 0) == 0) {
     const std::string rest = spec.substr(spec.find('@') + 1);
@@ -61,13 +65,15 @@ int parse_vision_fault(const std::string& spec, VisionFaults& f, std::string& er
     if (!parse_number(rest.substr(0, colon), t) || t < 0.0 || t > sim::kMaxFaultTimeS) {
       return bad("expected KIND@T[:S] with T in [0, 1e6] s");
     }
-    if (colon != std::string::npos && (!parse_number(rest.substr(colon + 1), d) || d <= 0.0 || d > sim::kMaxFaultTimeS)) {
+    if (colon != std::string::npos &&
+        (!parse_number(rest.substr(colon + 1), d) || d <= 0.0 || d > sim::kMaxFaultTimeS)) {
       return bad("expected KIND@T[:S] with S in (0, 1e6] s");
     }
     f.occlude_from_s = t;
     f.occlude_for_s = d;
   } else {
-    return bad("unknown vision fault (vision-drop:P, vision-latency:S, vision-occlude@T[:S], vision-stale@T[:S])");
+    return bad(
+        "unknown vision fault (vision-drop:P, vision-latency:S, vision-occlude@T[:S], vision-stale@T[:S])");
   }
   f.specs.push_back(spec);
   return 1;
@@ -123,7 +129,8 @@ host::StereoCalibration calibration_for(const sim::Scenario& s, const sim::Stere
 
 namespace {
 const sim::Scenario& require_camera(const sim::Scenario& s) {
-  if (!s.camera.present) throw std::invalid_argument("scenario " + s.name + ": no camera block (vision needs one)");
+  if (!s.camera.present)
+    throw std::invalid_argument("scenario " + s.name + ": no camera block (vision needs one)");
   return s;
 }
 }  // namespace
@@ -146,8 +153,8 @@ std::optional<Eigen::Isometry3d> planned_object_from_target(const sim::Scenario&
   return std::nullopt;
 }
 
-VisionProducer::VisionProducer(const sim::Scenario& scenario, const sim::Plant& plant, const VisionFaults& faults,
-                               std::uint64_t seed)
+VisionProducer::VisionProducer(const sim::Scenario& scenario, const sim::Plant& plant,
+                               const VisionFaults& faults, std::uint64_t seed)
     : scenario_(require_camera(scenario)),
       plant_(plant),
       faults_(faults),
@@ -155,10 +162,13 @@ VisionProducer::VisionProducer(const sim::Scenario& scenario, const sim::Plant& 
       pipeline_(calibration_for(scenario, camera_.config()), pipeline_config_for(scenario)),
       drop_rng_(sim::derive_seed(seed, "vision-drop")),
       period_ns_(from_seconds(1.0 / scenario.camera.rate_hz)) {
-  if (!camera_.config().object_markers.empty()) object_index_ = camera_.config().object_markers.front().object;
+  if (!camera_.config().object_markers.empty())
+    object_index_ = camera_.config().object_markers.front().object;
 }
 
-VisionProducer::~VisionProducer() { detach(); }
+VisionProducer::~VisionProducer() {
+  detach();
+}
 
 void VisionProducer::attach(sim::FirmwareInLoop& loop) {
   detach();
@@ -223,10 +233,10 @@ void VisionProducer::tick(const Tick& tick, sim::HostLinkClient& host) {
   const Eigen::Isometry3d truth = scenario_.plant.arm.base_pose.inverse() * plant_.end_effector_pose();
   const Eigen::Isometry3d base_inv = scenario_.plant.arm.base_pose.inverse();
   // Ground-truth target for the statistics: the planned one, or the real object pose * object_from_target.
-  const Eigen::Isometry3d target = object_index_ >= 0
-                                       ? Eigen::Isometry3d(base_inv * plant_.object_pose(object_index_) *
-                                                           *object_from_target_)
-                                       : host::from_hal_pose(*target_);
+  const Eigen::Isometry3d target =
+      object_index_ >= 0
+          ? Eigen::Isometry3d(base_inv * plant_.object_pose(object_index_) * *object_from_target_)
+          : host::from_hal_pose(*target_);
   VisionTrackSample s;
   s.t_s = t;
   s.true_error_m = (target.translation() - truth.translation()).norm();
@@ -327,7 +337,8 @@ std::unique_ptr<VisionProducer> attach_vision(sim::HilSession& session, const Vi
   const sim::Scenario& s = session.scenario();
   if (!s.camera.present) {
     if (!faults.specs.empty()) {
-      throw std::invalid_argument("fault '" + faults.specs.front() + "': scenario " + s.name + " has no camera block");
+      throw std::invalid_argument("fault '" + faults.specs.front() + "': scenario " + s.name +
+                                  " has no camera block");
     }
     return nullptr;
   }
@@ -336,7 +347,8 @@ std::unique_ptr<VisionProducer> attach_vision(sim::HilSession& session, const Vi
     p->set_target(session.grasp_command().grasp);
     if (p->has_object_markers()) {
       // The plan: grasp pose relative to the object's initial (scenario) pose; fixed for the run.
-      if (const auto t = planned_object_from_target(s, session.grasp_command().grasp)) p->set_object_from_target(*t);
+      if (const auto t = planned_object_from_target(s, session.grasp_command().grasp))
+        p->set_object_from_target(*t);
     }
   }
   p->attach(session.loop());

@@ -47,7 +47,8 @@ namespace gk::tools {
 struct VisionFaults {
   double drop_probability = 0.0;  // vision-drop:P
   double latency_s = 0.0;         // vision-latency:S
-  double occlude_from_s = std::numeric_limits<double>::infinity();  // vision-occlude@T[:S], vision-stale@T[:S]
+  double occlude_from_s =
+      std::numeric_limits<double>::infinity();  // vision-occlude@T[:S], vision-stale@T[:S]
   double occlude_for_s = std::numeric_limits<double>::infinity();
   std::vector<std::string> specs;  // as written
 };
@@ -73,14 +74,15 @@ host::StereoCalibration calibration_for(const sim::Scenario& scenario, const sim
 host::VisionPipelineConfig pipeline_config_for(const sim::Scenario& scenario);
 // The planned grasp in the grasp object's frame: (base_from_object at the object's INITIAL scenario pose)^-1
 // * grasp (flange, base frame). Empty without object_markers, a grasp, or the named object.
-std::optional<Eigen::Isometry3d> planned_object_from_target(const sim::Scenario& scenario, const hal::Pose& grasp);
+std::optional<Eigen::Isometry3d> planned_object_from_target(const sim::Scenario& scenario,
+                                                            const hal::Pose& grasp);
 
 struct VisionTrackSample {
-  double t_s = 0.0;            // capture, plant time
-  double true_error_m = 0.0;   // ground truth: |target - real flange| (position)
-  double true_error_rad = 0.0; // ground truth: rotation angle target vs real flange
-  bool measured = false;       // the frame gave a measurement
-  double meas_error_m = 0.0;   // measured hand vs real flange (position), when measured
+  double t_s = 0.0;             // capture, plant time
+  double true_error_m = 0.0;    // ground truth: |target - real flange| (position)
+  double true_error_rad = 0.0;  // ground truth: rotation angle target vs real flange
+  bool measured = false;        // the frame gave a measurement
+  double meas_error_m = 0.0;    // measured hand vs real flange (position), when measured
   double meas_error_rad = 0.0;
 };
 
@@ -94,10 +96,10 @@ struct VisionProducerStats {
   std::uint64_t send_refused = 0;
   double position_error_mean_m = 0.0, position_error_max_m = 0.0;  // measured vs real flange
   double angle_error_mean_rad = 0.0, angle_error_max_rad = 0.0;
-  std::uint64_t object_measurements = 0;  // frames with an object pose
+  std::uint64_t object_measurements = 0;                                         // frames with an object pose
   double object_position_error_mean_m = 0.0, object_position_error_max_m = 0.0;  // measured vs real object
   double object_angle_error_mean_rad = 0.0, object_angle_error_max_rad = 0.0;
-  double tracker_ms_median = 0.0;     // pipeline wall time per stereo pair
+  double tracker_ms_median = 0.0;  // pipeline wall time per stereo pair
   double render_ms_median = 0.0;
   TimeNs clock_offset_ns = 0;
 };

@@ -27,7 +27,9 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 constexpr const char* kDefaultUdp[] = {"udp://239.74.163.2:43113", "udp://239.74.163.2:43114",
                                        "udp://239.74.163.2:43115", "udp://239.74.163.2:43116"};
@@ -86,8 +88,10 @@ int main(int argc, char** argv) {
                "pace virtual time to the wall clock; buses default to udp://239.74.163.2:43113 (arm), :43114 "
                "(hand), :43115 (tool), :43116 (host) instead of inproc");
   app.add_option("--camera-socket", a.camera_socket,
-                 "render the scenario's stereo camera and stream the frames on this Unix socket (gripkit vision --camera unix:PATH)");
-  app.add_option("--duration", a.duration, "seconds of virtual time (default: the scenario's; 0: until SIGINT)");
+                 "render the scenario's stereo camera and stream the frames on this Unix socket (gripkit "
+                 "vision --camera unix:PATH)");
+  app.add_option("--duration", a.duration,
+                 "seconds of virtual time (default: the scenario's; 0: until SIGINT)");
   app.add_option("--seed", a.seed, "seed (default: the scenario's)");
   app.add_option("--log-dir", a.log_dir, "write each bus as a candump -L log DIR/<bus>.log");
   app.add_option("--progress", a.progress_s, "progress line every S seconds of virtual time (0: none)");
@@ -110,7 +114,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (a.scenario.empty()) return usage_error("--scenario is required (see --list-scenarios)");
-  if (a.duration && (*a.duration < 0.0 || *a.duration > 1e7)) return usage_error("--duration must be in [0, 1e7] s");
+  if (a.duration && (*a.duration < 0.0 || *a.duration > 1e7))
+    return usage_error("--duration must be in [0, 1e7] s");
   if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6)) return usage_error("--progress must be in [0, 1e6] s");
 
   const auto& names = gk::sim::simulator_bus_names();
@@ -130,9 +135,11 @@ int main(int argc, char** argv) {
     if (uri != "inproc" && uri.rfind("inproc:", 0) != 0) {
       gk::hal::BusUri parsed;
       std::string error;
-      if (!gk::hal::parse_bus_uri(uri, parsed, error)) return usage_error("bad --bus '" + spec + "': " + error);
+      if (!gk::hal::parse_bus_uri(uri, parsed, error))
+        return usage_error("bad --bus '" + spec + "': " + error);
     }
-    if (std::count_if(a.buses.begin(), a.buses.end(), [&](const std::string& o) { return o.rfind(name + "=", 0) == 0; }) > 1) {
+    if (std::count_if(a.buses.begin(), a.buses.end(),
+                      [&](const std::string& o) { return o.rfind(name + "=", 0) == 0; }) > 1) {
       return usage_error("--bus " + name + "= given more than once");
     }
     opt.bus_uris[name] = uri;
@@ -154,14 +161,16 @@ int main(int argc, char** argv) {
     gk::sim::Simulator sim(scenario, opt);
     std::unique_ptr<gk::tools::SimCameraStreamer> camera;
     if (!a.camera_socket.empty()) {
-      if (!scenario.camera.present) return usage_error("--camera-socket: scenario " + scenario.name + " has no camera block");
+      if (!scenario.camera.present)
+        return usage_error("--camera-socket: scenario " + scenario.name + " has no camera block");
       camera = std::make_unique<gk::tools::SimCameraStreamer>(scenario, sim.seed());
       std::string error;
       if (!camera->start(a.camera_socket, &error)) return usage_error("--camera-socket: " + error);
     }
     if (!a.quiet) {
       std::printf("gripkit-sim: scenario %s (seed %llu, tick %.3f ms, %s)", scenario.name.c_str(),
-                  static_cast<unsigned long long>(sim.seed()), scenario.tick_s * 1e3, a.realtime ? "realtime" : "lockstep");
+                  static_cast<unsigned long long>(sim.seed()), scenario.tick_s * 1e3,
+                  a.realtime ? "realtime" : "lockstep");
       for (const std::string& b : sim.bus_names()) {
         const auto it = opt.bus_uris.find(b);
         std::printf("  %s=%s", b.c_str(), it == opt.bus_uris.end() ? "inproc" : it->second.c_str());
@@ -186,16 +195,19 @@ int main(int argc, char** argv) {
       if (camera) camera->step(sim.plant(), sim.now());
       if (!warned) {
         warned = true;
-        for (const std::string& w : sim.warnings()) std::fprintf(stderr, "gripkit-sim: warning: %s\n", w.c_str());
+        for (const std::string& w : sim.warnings())
+          std::fprintf(stderr, "gripkit-sim: warning: %s\n", w.c_str());
       }
       if (a.realtime) {
         const std::timespec deadline = add_ns(start, sim.now());
         std::timespec now{};
         clock_gettime(CLOCK_MONOTONIC, &now);
-        if (now.tv_sec > deadline.tv_sec || (now.tv_sec == deadline.tv_sec && now.tv_nsec > deadline.tv_nsec)) {
+        if (now.tv_sec > deadline.tv_sec ||
+            (now.tv_sec == deadline.tv_sec && now.tv_nsec > deadline.tv_nsec)) {
           ++overruns;
         } else {
-          while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR && g_stop == 0) {
+          while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR &&
+                 g_stop == 0) {
           }
         }
       }
@@ -208,9 +220,11 @@ int main(int argc, char** argv) {
       const gk::sim::SimulatorStats& st = sim.stats();
       std::timespec cpu1{};
       clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
-      const double cpu_s = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
-      std::printf("gripkit-sim: done: %.3f s virtual in %.3f s of stepping (real-time factor %.2f, plant alone %.2f",
-                  st.sim_s, st.wall_s, st.real_time_factor(), st.plant_wall_s > 0 ? st.sim_s / st.plant_wall_s : 0.0);
+      const double cpu_s = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) +
+                           1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
+      std::printf(
+          "gripkit-sim: done: %.3f s virtual in %.3f s of stepping (real-time factor %.2f, plant alone %.2f",
+          st.sim_s, st.wall_s, st.real_time_factor(), st.plant_wall_s > 0 ? st.sim_s / st.plant_wall_s : 0.0);
       if (!a.realtime && cpu_s > 0) std::printf("; per CPU second %.2f", st.sim_s / cpu_s);
       std::printf(")");
       if (a.realtime) std::printf(", %llu late ticks", static_cast<unsigned long long>(overruns));
@@ -218,7 +232,8 @@ int main(int argc, char** argv) {
       for (const std::string& p : sim.log_paths()) std::printf("gripkit-sim: log %s\n", p.c_str());
       if (camera) {
         std::printf("gripkit-sim: camera: %llu frames captured, %llu sent, %llu dropped\n",
-                    static_cast<unsigned long long>(camera->captured()), static_cast<unsigned long long>(camera->sent()),
+                    static_cast<unsigned long long>(camera->captured()),
+                    static_cast<unsigned long long>(camera->sent()),
                     static_cast<unsigned long long>(camera->dropped()));
       }
     }

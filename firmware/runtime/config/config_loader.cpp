@@ -29,13 +29,15 @@ __attribute__((format(printf, 2, 3))) LoadResult fail(std::string_view field, co
   if (field.empty()) {
     std::snprintf(r.message.data(), r.message.size(), "%s", reason);
   } else {
-    std::snprintf(r.message.data(), r.message.size(), "%.*s: %s", static_cast<int>(field.size()), field.data(),
-                  reason);
+    std::snprintf(r.message.data(), r.message.size(), "%.*s: %s", static_cast<int>(field.size()),
+                  field.data(), reason);
   }
   return r;
 }
 
-const char* json_type(const Json& j) { return j.type_name(); }
+const char* json_type(const Json& j) {
+  return j.type_name();
+}
 
 struct Walker {
   Params& params;
@@ -84,7 +86,8 @@ struct Walker {
         return;
       }
       if (value.size() != d->count) {
-        result = fail(path, "expected an array of %u numbers, got %zu", static_cast<unsigned>(d->count), value.size());
+        result = fail(path, "expected an array of %u numbers, got %zu", static_cast<unsigned>(d->count),
+                      value.size());
         failed = true;
         return;
       }
@@ -106,9 +109,13 @@ struct Walker {
       failed = true;
       return;
     }
-    const std::string& text = value.get_ref<const std::string&>();  // gk-allow(container): configure-time loader
+    const std::string& text =
+        value.get_ref<const std::string&>();  // gk-allow(container): configure-time loader
     auto digit = [](char c) {
-      return (c >= '0' && c <= '9') ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
+      return (c >= '0' && c <= '9')   ? c - '0'
+             : (c >= 'a' && c <= 'f') ? c - 'a' + 10
+             : (c >= 'A' && c <= 'F') ? c - 'A' + 10
+                                      : -1;
     };
     // The text is not echoed: it may be most of a key.
     if (text.size() != 2u * d.count) {

@@ -4,7 +4,8 @@
 // Firmware::configure(), never from the tick path. Target gk_fw_config (no FIRMWARE flags).
 //
 // File shape: nested objects whose dotted paths are the names in fw::param_table(), e.g.
-//   { "arm": { "sync_rate_hz": 250, "joint_min_rad": [-3, -3, -3, -3, -3, -3] }, "hand": { "enabled": false } }
+//   { "arm": { "sync_rate_hz": 250, "joint_min_rad": [-3, -3, -3, -3, -3, -3] }, "hand": { "enabled": false }
+//   }
 // Fields not in the file keep their value in the `params` passed in (normally the defaults).
 // Keys starting with '_' are comments and ignored. Everything else must be a known parameter with the
 // right JSON type (number, boolean, array of exactly `count` numbers, or for a hex parameter such as

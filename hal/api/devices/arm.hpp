@@ -39,29 +39,38 @@ enum class DriveState : std::uint8_t {
 
 constexpr const char* to_string(DriveState s) {
   switch (s) {
-    case DriveState::kUnknown: return "unknown";
-    case DriveState::kNotReadyToSwitchOn: return "not-ready-to-switch-on";
-    case DriveState::kSwitchOnDisabled: return "switch-on-disabled";
-    case DriveState::kReadyToSwitchOn: return "ready-to-switch-on";
-    case DriveState::kSwitchedOn: return "switched-on";
-    case DriveState::kOperationEnabled: return "operation-enabled";
-    case DriveState::kQuickStopActive: return "quick-stop-active";
-    case DriveState::kFaultReactionActive: return "fault-reaction-active";
-    case DriveState::kFault: return "fault";
+    case DriveState::kUnknown:
+      return "unknown";
+    case DriveState::kNotReadyToSwitchOn:
+      return "not-ready-to-switch-on";
+    case DriveState::kSwitchOnDisabled:
+      return "switch-on-disabled";
+    case DriveState::kReadyToSwitchOn:
+      return "ready-to-switch-on";
+    case DriveState::kSwitchedOn:
+      return "switched-on";
+    case DriveState::kOperationEnabled:
+      return "operation-enabled";
+    case DriveState::kQuickStopActive:
+      return "quick-stop-active";
+    case DriveState::kFaultReactionActive:
+      return "fault-reaction-active";
+    case DriveState::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
 struct ArmFeedback {
-  ArmJoints position_rad{};     // actual position (TPDO1 0x6064), joint frame
-  ArmJoints velocity_rad_s{};   // finite difference of successive TPDO samples (drives do not send it)
+  ArmJoints position_rad{};    // actual position (TPDO1 0x6064), joint frame
+  ArmJoints velocity_rad_s{};  // finite difference of successive TPDO samples (drives do not send it)
   std::array<DriveState, kArmJoints> drive_state{};
   std::array<std::uint16_t, kArmJoints> statusword{};
   std::array<std::uint16_t, kArmJoints> emcy_code{};  // last EMCY error code per joint (0: none)
-  bool operational = false;     // every drive NMT operational and in Operation Enabled
-  bool stale = false;           // some drive's TPDO or heartbeat older than its timeout
-  bool fault = false;           // some drive in Fault / Fault Reaction Active, or EMCY received
-  TimeNs last_update_ns = 0;    // time of the newest complete set of TPDOs
+  bool operational = false;                           // every drive NMT operational and in Operation Enabled
+  bool stale = false;                                 // some drive's TPDO or heartbeat older than its timeout
+  bool fault = false;         // some drive in Fault / Fault Reaction Active, or EMCY received
+  TimeNs last_update_ns = 0;  // time of the newest complete set of TPDOs
 };
 
 class Arm {

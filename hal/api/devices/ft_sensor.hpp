@@ -20,12 +20,12 @@ struct Wrench {
 };
 
 struct FtFeedback {
-  Wrench wrench;                // calibrated, bias removed
-  bool saturated = false;       // some gauge at -32768 or 32767 in the last sample (wrench not updated)
-  bool stale = false;           // no complete sample within the stale timeout
+  Wrench wrench;           // calibrated, bias removed
+  bool saturated = false;  // some gauge at -32768 or 32767 in the last sample (wrench not updated)
+  bool stale = false;      // no complete sample within the stale timeout
   bool tare_in_progress = false;
-  bool tared = false;           // a bias has been taken since configure
-  std::uint16_t status = 0;     // sensor status word of the last sample (0: fine)
+  bool tared = false;        // a bias has been taken since configure
+  std::uint16_t status = 0;  // sensor status word of the last sample (0: fine)
   TimeNs last_update_ns = 0;
 };
 

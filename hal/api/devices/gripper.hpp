@@ -18,18 +18,18 @@
 namespace gk::hal {
 
 struct GripperFeedback {
-  double opening_m = 0.0;       // jaw opening
+  double opening_m = 0.0;  // jaw opening
   double velocity_m_s = 0.0;
-  double current_a = 0.0;       // motor current
-  double force_n = 0.0;         // current * force constant (configured), >= 0 closing
-  bool referenced = false;      // state bit 0
-  bool moving = false;          // state bit 1
-  bool error = false;           // state bit 4, or an error frame seen and not yet acknowledged
-  bool blocked = false;         // a MOVE_BLOCKED impulse since the last motion command
-  bool reached = false;         // a POS_REACHED impulse since the last motion command
-  bool stale = false;           // no state frame within the stale timeout
-  std::uint8_t state_bits = 0;  // raw SMP state byte
-  std::uint8_t error_code = 0;  // SMP error code (0: none)
+  double current_a = 0.0;            // motor current
+  double force_n = 0.0;              // current * force constant (configured), >= 0 closing
+  bool referenced = false;           // state bit 0
+  bool moving = false;               // state bit 1
+  bool error = false;                // state bit 4, or an error frame seen and not yet acknowledged
+  bool blocked = false;              // a MOVE_BLOCKED impulse since the last motion command
+  bool reached = false;              // a POS_REACHED impulse since the last motion command
+  bool stale = false;                // no state frame within the stale timeout
+  std::uint8_t state_bits = 0;       // raw SMP state byte
+  std::uint8_t error_code = 0;       // SMP error code (0: none)
   std::uint32_t blocked_events = 0;  // count of MOVE_BLOCKED impulses
   std::uint32_t reached_events = 0;  // count of POS_REACHED impulses
   double impulse_position_m = 0.0;   // position carried by the latest impulse

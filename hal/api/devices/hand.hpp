@@ -27,9 +27,9 @@ struct TactilePad {
   bool contact = false;
   std::array<double, 2> location_m{};  // contact location on the pad, pad frame
   double normal_force_n = 0.0;
-  bool saturated = false;              // force at or beyond the pad's range
-  bool fault = false;                  // the pad reports itself unusable (contact then reads false)
-  bool stale = false;                  // no tactile frame within the stale timeout (or never: no pad)
+  bool saturated = false;  // force at or beyond the pad's range
+  bool fault = false;      // the pad reports itself unusable (contact then reads false)
+  bool stale = false;      // no tactile frame within the stale timeout (or never: no pad)
   TimeNs last_update_ns = 0;
 };
 
@@ -37,12 +37,12 @@ struct HandFeedback {
   HandJoints position_rad{};
   HandJoints velocity_rad_s{};  // finite difference of successive cycles
   std::array<TactilePad, kHandFingers> tactile{};
-  bool servo_on = false;        // status bit 0 (as reported), or commanded when no status yet
-  bool comm_timeout = false;    // status bit 3: the hand stopped hearing torque frames
+  bool servo_on = false;           // status bit 0 (as reported), or commanded when no status yet
+  bool comm_timeout = false;       // status bit 3: the hand stopped hearing torque frames
   bool temperature_fault = false;  // status bit 1 or 4
-  bool stale = false;           // position frames older than the stale timeout
-  std::uint8_t status = 0;      // raw status byte of the last INFO reply
-  TimeNs last_update_ns = 0;    // time of the last complete set of 4 position frames
+  bool stale = false;              // position frames older than the stale timeout
+  std::uint8_t status = 0;         // raw status byte of the last INFO reply
+  TimeNs last_update_ns = 0;       // time of the last complete set of 4 position frames
 };
 
 class Hand {

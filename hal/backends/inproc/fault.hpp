@@ -48,15 +48,24 @@ enum class FaultKind : std::uint8_t {
 
 constexpr const char* to_string(FaultKind k) {
   switch (k) {
-    case FaultKind::kDrop: return "drop";
-    case FaultKind::kBurstLoss: return "burst-loss";
-    case FaultKind::kDelay: return "delay";
-    case FaultKind::kDuplicate: return "duplicate";
-    case FaultKind::kCorrupt: return "corrupt";
-    case FaultKind::kErrorFrames: return "error-frames";
-    case FaultKind::kBusOff: return "bus-off";
-    case FaultKind::kBabble: return "babble";
-    case FaultKind::kSilent: return "silent";
+    case FaultKind::kDrop:
+      return "drop";
+    case FaultKind::kBurstLoss:
+      return "burst-loss";
+    case FaultKind::kDelay:
+      return "delay";
+    case FaultKind::kDuplicate:
+      return "duplicate";
+    case FaultKind::kCorrupt:
+      return "corrupt";
+    case FaultKind::kErrorFrames:
+      return "error-frames";
+    case FaultKind::kBusOff:
+      return "bus-off";
+    case FaultKind::kBabble:
+      return "babble";
+    case FaultKind::kSilent:
+      return "silent";
   }
   return "unknown";
 }

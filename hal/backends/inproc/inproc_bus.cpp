@@ -154,12 +154,23 @@ Status InprocBus::advance_to(TimeNs t) {
     if (event == Event::kNone || next > t) break;
     pass_time(next);
     switch (event) {
-      case Event::kComplete: complete_flight(); break;
-      case Event::kDelayed: fire_delayed(next); break;
-      case Event::kFaultEdge: fire_fault_edges(next); break;
-      case Event::kRecovery: recover_due(next); break;
-      case Event::kArbitrate: start_arbitration(next); break;
-      case Event::kNone: break;
+      case Event::kComplete:
+        complete_flight();
+        break;
+      case Event::kDelayed:
+        fire_delayed(next);
+        break;
+      case Event::kFaultEdge:
+        fire_fault_edges(next);
+        break;
+      case Event::kRecovery:
+        recover_due(next);
+        break;
+      case Event::kArbitrate:
+        start_arbitration(next);
+        break;
+      case Event::kNone:
+        break;
     }
   }
   pass_time(t);
@@ -440,7 +451,8 @@ void InprocBus::deliver(InprocEndpoint& rx, const CanFrame& frame, TimeNs at) {
         if (f.rng.bernoulli(s.probability)) {
           late = true;
           delay += s.delay_ns;
-          if (s.jitter_ns > 0) delay += static_cast<DurationNs>(f.rng.below(static_cast<std::uint64_t>(s.jitter_ns) + 1));
+          if (s.jitter_ns > 0)
+            delay += static_cast<DurationNs>(f.rng.below(static_cast<std::uint64_t>(s.jitter_ns) + 1));
         }
         break;
       case FaultKind::kDuplicate:
@@ -659,7 +671,8 @@ Expected<FaultId> InprocBus::add_fault(const FaultSpec& spec) {
   if (spec.target != kAllEndpoints && spec.target >= kMaxEndpoints) return Status::kInvalid;
   if (spec.stop_ns <= spec.start_ns || spec.delay_ns < 0 || spec.jitter_ns < 0) return Status::kInvalid;
   if (spec.jitter_ns == kForever) return Status::kInvalid;
-  if (spec.kind == FaultKind::kCorrupt && (spec.bit_flips == 0 || spec.bit_flips > 64)) return Status::kInvalid;
+  if (spec.kind == FaultKind::kCorrupt && (spec.bit_flips == 0 || spec.bit_flips > 64))
+    return Status::kInvalid;
   if (spec.kind == FaultKind::kBabble) {
     const CanFrame f = babble_frame(spec);
     if (!is_well_formed(f) || spec.babble_len > kClassicMaxLen) return Status::kInvalid;

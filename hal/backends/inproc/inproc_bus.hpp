@@ -44,8 +44,8 @@
 #include "hal/api/can_timing.hpp"
 #include "hal/backends/inproc/bus_log.hpp"
 #include "hal/backends/inproc/fault.hpp"
-#include "hal/base/prng.hpp"
 #include "hal/base/counters.hpp"
+#include "hal/base/prng.hpp"
 #include "hal/base/ring_buffer.hpp"
 #include "hal/base/static_vector.hpp"
 #include "hal/base/status.hpp"
@@ -57,7 +57,7 @@ inline constexpr std::size_t kMaxEndpoints = 16;
 inline constexpr std::size_t kTxQueueDepth = 32;   // frames queued per endpoint (incl. one on the wire)
 inline constexpr std::size_t kRxQueueDepth = 256;  // frames waiting for receive() per endpoint
 inline constexpr std::size_t kMaxFaults = 16;
-inline constexpr std::size_t kMaxDelayed = 256;    // late deliveries (kDelay) in flight, whole bus
+inline constexpr std::size_t kMaxDelayed = 256;  // late deliveries (kDelay) in flight, whole bus
 inline constexpr std::size_t kMaxNameLen = proto::kMaxIfaceName;
 inline constexpr TimeNs kNoDeadline = std::numeric_limits<TimeNs>::max();
 
@@ -73,24 +73,24 @@ struct InprocBusConfig {
 };
 
 struct InprocEndpointConfig {
-  std::string_view name = "node";       // CanBus::name(); cut at kMaxNameLen
-  bool loopback = false;                // also receive own frames (CAN_RAW_RECV_OWN_MSGS)
-  bool receive_error_frames = false;    // deliver error frames (bus errors, state changes) to receive()
-  bool auto_bus_off_recovery = true;    // false: stay bus-off until restart()
+  std::string_view name = "node";     // CanBus::name(); cut at kMaxNameLen
+  bool loopback = false;              // also receive own frames (CAN_RAW_RECV_OWN_MSGS)
+  bool receive_error_frames = false;  // deliver error frames (bus errors, state changes) to receive()
+  bool auto_bus_off_recovery = true;  // false: stay bus-off until restart()
   TxOrder tx_order = TxOrder::kFifo;
 };
 
 struct InprocBusStats {
-  Counter frames;           // frames completed on the wire (including babble)
-  Counter error_attempts;   // transmissions destroyed by an injected error
-  Counter babble_frames;    // frames a babbling node put on the wire
-  Counter swallowed;        // transmissions of silent nodes
-  Counter dropped;          // deliveries lost to kDrop / kBurstLoss
-  Counter delayed;          // deliveries made late by kDelay
-  Counter duplicated;       // extra deliveries from kDuplicate
-  Counter corrupted;        // deliveries with flipped bits from kCorrupt
-  Counter delay_overflow;   // late deliveries lost: kMaxDelayed in flight
-  Counter log_failures;     // frames the log could not format (should stay 0)
+  Counter frames;          // frames completed on the wire (including babble)
+  Counter error_attempts;  // transmissions destroyed by an injected error
+  Counter babble_frames;   // frames a babbling node put on the wire
+  Counter swallowed;       // transmissions of silent nodes
+  Counter dropped;         // deliveries lost to kDrop / kBurstLoss
+  Counter delayed;         // deliveries made late by kDelay
+  Counter duplicated;      // extra deliveries from kDuplicate
+  Counter corrupted;       // deliveries with flipped bits from kCorrupt
+  Counter delay_overflow;  // late deliveries lost: kMaxDelayed in flight
+  Counter log_failures;    // frames the log could not format (should stay 0)
 };
 
 class InprocEndpoint;
@@ -150,8 +150,8 @@ class InprocBus {
     bool active = false;
     bool error = false;
     bool babble = false;
-    std::uint8_t sender = 0;       // endpoint index, or kMaxEndpoints + fault slot for a phantom babbler
-    std::uint8_t queue_pos = 0;    // position of the frame in the sender's queue
+    std::uint8_t sender = 0;     // endpoint index, or kMaxEndpoints + fault slot for a phantom babbler
+    std::uint8_t queue_pos = 0;  // position of the frame in the sender's queue
     CanFrame frame;
     TimeNs start = 0;
     TimeNs end = 0;
@@ -210,7 +210,7 @@ class InprocBus {
   std::size_t bus_off_count_ = 0;
 
   TimeNs now_ = 0;
-  TimeNs cur_ = 0;        // time the wire has been simulated to (== now_ outside advance_to)
+  TimeNs cur_ = 0;  // time the wire has been simulated to (== now_ outside advance_to)
   Flight flight_;
   bool stalled_ = false;  // nothing could be sent at the last arbitration; wait for a change
 

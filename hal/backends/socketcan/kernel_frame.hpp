@@ -30,14 +30,14 @@ Status from_kernel(const canfd_frame& in, std::size_t nbytes, CanFrame& out);
 
 // What an error frame says (kernel Documentation/networking/can.rst, linux/can/error.h).
 struct ErrorFrameInfo {
-  std::uint32_t classes = 0;       // CAN_ERR_* class bits
-  bool has_state = false;          // the frame tells the controller's fault-confinement state
+  std::uint32_t classes = 0;  // CAN_ERR_* class bits
+  bool has_state = false;     // the frame tells the controller's fault-confinement state
   BusErrorState state = BusErrorState::kErrorActive;
-  bool has_counters = false;       // CAN_ERR_CNT: data[6] = TEC, data[7] = REC
+  bool has_counters = false;  // CAN_ERR_CNT: data[6] = TEC, data[7] = REC
   std::uint8_t tec = 0;
   std::uint8_t rec = 0;
-  std::uint8_t controller = 0;     // data[1] (CAN_ERR_CRTL_*)
-  std::uint8_t protocol_type = 0;  // data[2] (CAN_ERR_PROT_*)
+  std::uint8_t controller = 0;         // data[1] (CAN_ERR_CRTL_*)
+  std::uint8_t protocol_type = 0;      // data[2] (CAN_ERR_PROT_*)
   std::uint8_t protocol_location = 0;  // data[3]
 };
 
@@ -55,6 +55,7 @@ can_filter to_kernel(const CanFilter& filter);
 
 // Mask of error classes the bus subscribes to with CAN_RAW_ERR_FILTER (everything but BUSERROR, which
 // may flood: one per bit error).
-inline constexpr can_err_mask_t kDefaultErrorMask = CAN_ERR_MASK & ~static_cast<can_err_mask_t>(CAN_ERR_BUSERROR);
+inline constexpr can_err_mask_t kDefaultErrorMask =
+    CAN_ERR_MASK & ~static_cast<can_err_mask_t>(CAN_ERR_BUSERROR);
 
 }  // namespace gk::hal::socketcan

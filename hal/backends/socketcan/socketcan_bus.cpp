@@ -19,7 +19,9 @@
 
 namespace gk::hal::socketcan {
 
-SocketCanBus::~SocketCanBus() { close(); }
+SocketCanBus::~SocketCanBus() {
+  close();
+}
 
 void SocketCanBus::close() {
   if (fd_ >= 0) ::close(fd_);
@@ -50,7 +52,8 @@ Status SocketCanBus::open(const SocketCanConfig& config) {
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd_ < 0) {
     const int err = errno;
-    if (err == EAFNOSUPPORT) return fail(Status::kUnsupported, "AF_CAN not supported by this kernel (EAFNOSUPPORT)", 0);
+    if (err == EAFNOSUPPORT)
+      return fail(Status::kUnsupported, "AF_CAN not supported by this kernel (EAFNOSUPPORT)", 0);
     return fail(Status::kIoError, "socket(PF_CAN, SOCK_RAW, CAN_RAW)", err);
   }
   const unsigned ifindex = ::if_nametoindex(iface);
@@ -135,7 +138,8 @@ void SocketCanBus::apply_error_frame(const CanFrame& frame) {
     error_.rec = info.rec;
   }
   if (info.has_state) {
-    if (info.state == BusErrorState::kBusOff && error_.state != BusErrorState::kBusOff) counters_.bus_off_events.inc();
+    if (info.state == BusErrorState::kBusOff && error_.state != BusErrorState::kBusOff)
+      counters_.bus_off_events.inc();
     error_.state = info.state;
   }
 }
@@ -162,7 +166,8 @@ Status SocketCanBus::receive(CanFrame& out) {
       continue;
     }
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(timespec))) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS &&
+          c->cmsg_len >= CMSG_LEN(sizeof(timespec))) {
         timespec ts{};
         std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
         frame.timestamp_ns = static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;

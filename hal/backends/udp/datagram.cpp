@@ -75,12 +75,12 @@ enum class Kind : std::uint8_t { kNil, kBool, kInt, kFloat, kStr, kBin, kArray, 
 struct Value {
   Kind kind = Kind::kNil;
   bool boolean = false;
-  bool negative = false;       // kInt: true when the value is negative (then it is in sint)
-  std::uint64_t uint = 0;      // kInt, non-negative value
-  std::int64_t sint = 0;       // kInt, negative value
-  double real = 0.0;           // kFloat
+  bool negative = false;              // kInt: true when the value is negative (then it is in sint)
+  std::uint64_t uint = 0;             // kInt, non-negative value
+  std::int64_t sint = 0;              // kInt, negative value
+  double real = 0.0;                  // kFloat
   const std::uint8_t* ptr = nullptr;  // kStr, kBin: payload
-  std::uint32_t count = 0;     // kStr/kBin: bytes; kArray: elements; kMap: pairs
+  std::uint32_t count = 0;            // kStr/kBin: bytes; kArray: elements; kMap: pairs
 };
 
 class Reader {
@@ -108,12 +108,23 @@ class Reader {
     if ((t & 0xF0) == 0x90) return set_container(v, Kind::kArray, t & 0x0Fu);
     if ((t & 0xE0) == 0xA0) return payload(v, Kind::kStr, t & 0x1Fu);
     switch (t) {
-      case 0xC0: v.kind = Kind::kNil; return true;
-      case 0xC2: v.kind = Kind::kBool; v.boolean = false; return true;
-      case 0xC3: v.kind = Kind::kBool; v.boolean = true; return true;
-      case 0xC4: return be(1, x) && payload(v, Kind::kBin, x);
-      case 0xC5: return be(2, x) && payload(v, Kind::kBin, x);
-      case 0xC6: return be(4, x) && payload(v, Kind::kBin, x);
+      case 0xC0:
+        v.kind = Kind::kNil;
+        return true;
+      case 0xC2:
+        v.kind = Kind::kBool;
+        v.boolean = false;
+        return true;
+      case 0xC3:
+        v.kind = Kind::kBool;
+        v.boolean = true;
+        return true;
+      case 0xC4:
+        return be(1, x) && payload(v, Kind::kBin, x);
+      case 0xC5:
+        return be(2, x) && payload(v, Kind::kBin, x);
+      case 0xC6:
+        return be(4, x) && payload(v, Kind::kBin, x);
       case 0xCA: {
         if (!be(4, x)) return false;
         v.kind = Kind::kFloat;
@@ -126,22 +137,38 @@ class Reader {
         v.real = std::bit_cast<double>(x);
         return true;
       }
-      case 0xCC: return be(1, x) && set_uint(v, x);
-      case 0xCD: return be(2, x) && set_uint(v, x);
-      case 0xCE: return be(4, x) && set_uint(v, x);
-      case 0xCF: return be(8, x) && set_uint(v, x);
-      case 0xD0: return be(1, x) && set_sint(v, static_cast<std::int8_t>(x));
-      case 0xD1: return be(2, x) && set_sint(v, static_cast<std::int16_t>(x));
-      case 0xD2: return be(4, x) && set_sint(v, static_cast<std::int32_t>(x));
-      case 0xD3: return be(8, x) && set_sint(v, static_cast<std::int64_t>(x));
-      case 0xD9: return be(1, x) && payload(v, Kind::kStr, x);
-      case 0xDA: return be(2, x) && payload(v, Kind::kStr, x);
-      case 0xDB: return be(4, x) && payload(v, Kind::kStr, x);
-      case 0xDC: return be(2, x) && set_container(v, Kind::kArray, x);
-      case 0xDD: return be(4, x) && set_container(v, Kind::kArray, x);
-      case 0xDE: return be(2, x) && set_container(v, Kind::kMap, x);
-      case 0xDF: return be(4, x) && set_container(v, Kind::kMap, x);
-      default: return false;  // 0xC1 (never used), ext types 0xC7-0xC9, 0xD4-0xD8
+      case 0xCC:
+        return be(1, x) && set_uint(v, x);
+      case 0xCD:
+        return be(2, x) && set_uint(v, x);
+      case 0xCE:
+        return be(4, x) && set_uint(v, x);
+      case 0xCF:
+        return be(8, x) && set_uint(v, x);
+      case 0xD0:
+        return be(1, x) && set_sint(v, static_cast<std::int8_t>(x));
+      case 0xD1:
+        return be(2, x) && set_sint(v, static_cast<std::int16_t>(x));
+      case 0xD2:
+        return be(4, x) && set_sint(v, static_cast<std::int32_t>(x));
+      case 0xD3:
+        return be(8, x) && set_sint(v, static_cast<std::int64_t>(x));
+      case 0xD9:
+        return be(1, x) && payload(v, Kind::kStr, x);
+      case 0xDA:
+        return be(2, x) && payload(v, Kind::kStr, x);
+      case 0xDB:
+        return be(4, x) && payload(v, Kind::kStr, x);
+      case 0xDC:
+        return be(2, x) && set_container(v, Kind::kArray, x);
+      case 0xDD:
+        return be(4, x) && set_container(v, Kind::kArray, x);
+      case 0xDE:
+        return be(2, x) && set_container(v, Kind::kMap, x);
+      case 0xDF:
+        return be(4, x) && set_container(v, Kind::kMap, x);
+      default:
+        return false;  // 0xC1 (never used), ext types 0xC7-0xC9, 0xD4-0xD8
     }
   }
 
@@ -197,7 +224,7 @@ enum Key : std::uint8_t {
 
 // python-can's order; is_rx is accepted on input only.
 constexpr std::string_view kKeyNames[kKeyCount] = {
-    "timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "channel",
+    "timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame",        "channel",
     "dlc",       "data",           "is_fd",          "bitrate_switch",  "error_state_indicator", "is_rx"};
 
 int key_index(const Value& v) {
@@ -394,7 +421,8 @@ Status decode_datagram(std::span<const std::uint8_t> datagram, CanFrame& out, De
   // Message._check()
   if (rtr && err) return fail(error, "frame is both remote and error");
   if (rtr && fd) return fail(error, "CAN FD frame is remote");
-  if (id >= (extended ? 0x20000000u : 0x800u)) return fail(error, "arbitration_id too large for its id width");
+  if (id >= (extended ? 0x20000000u : 0x800u))
+    return fail(error, "arbitration_id too large for its id width");
   if (dlc > (fd ? kFdMaxLen : kClassicMaxLen)) return fail(error, "dlc too large for the frame kind");
   if (!rtr && dlc != data_len) return fail(error, "dlc does not match the data length");
   if (!fd && (brs || esi)) return fail(error, "bitrate_switch or error_state_indicator without is_fd");

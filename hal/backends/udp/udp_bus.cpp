@@ -36,7 +36,9 @@ void close_fd(int& fd) {
 
 }  // namespace
 
-UdpBus::~UdpBus() { close(); }
+UdpBus::~UdpBus() {
+  close();
+}
 
 void UdpBus::close() {
   close_fd(rx_fd_);
@@ -63,7 +65,8 @@ Status UdpBus::open(const UdpBusConfig& config) {
 
   std::uint32_t group = 0;
   if (!parse_ipv4(config.group, group)) return fail(Status::kInvalid, "group is not an IPv4 address", 0);
-  if ((ntohl(group) >> 28) != 0xE) return fail(Status::kInvalid, "group is not a multicast address (224.0.0.0/4)", 0);
+  if ((ntohl(group) >> 28) != 0xE)
+    return fail(Status::kInvalid, "group is not a multicast address (224.0.0.0/4)", 0);
   if (config.port == 0) return fail(Status::kInvalid, "port must be 1..65535", 0);
   group_be_ = group;
   port_be_ = htons(config.port);
@@ -141,7 +144,8 @@ Status UdpBus::send(const CanFrame& frame, TimeNs /*deadline_ns*/) {
   to.sin_port = port_be_;
   to.sin_addr.s_addr = group_be_;
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const ssize_t sent = ::sendto(tx_fd_, tx_buf_, *n, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    const ssize_t sent =
+        ::sendto(tx_fd_, tx_buf_, *n, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&to), sizeof to);
     if (sent == static_cast<ssize_t>(*n)) {
       counters_.tx_frames.inc();
       return Status::kOk;
@@ -182,13 +186,15 @@ Status UdpBus::receive(CanFrame& out) {
       continue;
     }
     CanFrame frame;
-    if (decode_datagram(std::span<const std::uint8_t>(rx_buf_, static_cast<std::size_t>(n)), frame) != Status::kOk) {
+    if (decode_datagram(std::span<const std::uint8_t>(rx_buf_, static_cast<std::size_t>(n)), frame) !=
+        Status::kOk) {
       counters_.rx_malformed.inc();
       continue;
     }
     frame.timestamp_ns = 0;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(timespec))) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS &&
+          c->cmsg_len >= CMSG_LEN(sizeof(timespec))) {
         timespec ts{};
         std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
         frame.timestamp_ns = static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;

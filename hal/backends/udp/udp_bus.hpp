@@ -30,8 +30,8 @@
 #include <string_view>
 
 #include "hal/api/can_bus.hpp"
-#include "hal/base/static_vector.hpp"
 #include "hal/backends/udp/datagram.hpp"
+#include "hal/base/static_vector.hpp"
 
 namespace gk::hal::udp {
 
@@ -43,8 +43,8 @@ inline constexpr int kMaxDatagramsPerReceive = 64;  // bound on work per receive
 struct UdpBusConfig {
   std::string_view group = kDefaultGroup;  // IPv4 multicast group (224.0.0.0/4), dotted quad
   std::uint16_t port = kDefaultPort;
-  std::string_view name = "udp0";          // interface column in logs; at most kMaxNameLen characters
-  int rcvbuf_bytes = 4 << 20;              // requested SO_RCVBUF (the kernel may grant less)
+  std::string_view name = "udp0";  // interface column in logs; at most kMaxNameLen characters
+  int rcvbuf_bytes = 4 << 20;      // requested SO_RCVBUF (the kernel may grant less)
 };
 
 class UdpBus final : public CanBus {
@@ -83,10 +83,10 @@ class UdpBus final : public CanBus {
 
   int rx_fd_ = -1;
   int tx_fd_ = -1;
-  std::uint32_t group_be_ = 0;   // network order
-  std::uint16_t port_be_ = 0;    // network order
-  std::uint16_t tx_port_ = 0;    // host order
-  std::uint32_t tx_addr_be_ = 0; // network order
+  std::uint32_t group_be_ = 0;    // network order
+  std::uint16_t port_be_ = 0;     // network order
+  std::uint16_t tx_port_ = 0;     // host order
+  std::uint32_t tx_addr_be_ = 0;  // network order
   int rcvbuf_bytes_ = 0;
   char name_[kMaxNameLen + 1] = "udp0";
   char error_[192] = "";

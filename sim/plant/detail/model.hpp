@@ -15,11 +15,14 @@
 namespace gk::sim::detail {
 
 // Eigen <-> Simbody at the boundary.
-inline SimTK::Vec3 to_vec3(const Eigen::Vector3d& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
+inline SimTK::Vec3 to_vec3(const Eigen::Vector3d& v) {
+  return SimTK::Vec3(v.x(), v.y(), v.z());
+}
 inline SimTK::Transform to_transform(const Eigen::Isometry3d& X) {
   const Eigen::Matrix3d& L = X.linear();
   const SimTK::Mat33 R(L(0, 0), L(0, 1), L(0, 2), L(1, 0), L(1, 1), L(1, 2), L(2, 0), L(2, 1), L(2, 2));
-  return SimTK::Transform(SimTK::Rotation(R), to_vec3(X.translation()));  // Rotation(Mat33) re-orthonormalises
+  return SimTK::Transform(SimTK::Rotation(R),
+                          to_vec3(X.translation()));  // Rotation(Mat33) re-orthonormalises
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -135,17 +138,17 @@ struct ProbeMaterial {
 struct Probe {
   ProbeKind kind = ProbeKind::kSphere;
   SimTK::Vec3 p_B = SimTK::Vec3(0);  // sphere centre or pad point, in the probe body frame
-  double radius = 0;    // spheres
-  double area = 0;      // points: pad area this point represents (m^2)
+  double radius = 0;                 // spheres
+  double area = 0;                   // points: pad area this point represents (m^2)
   int material = 0;
-  int tactile = -1;     // fingertip index, or -1
-  int pad = -1;         // gripper jaw index, or -1
+  int tactile = -1;  // fingertip index, or -1
+  int pad = -1;      // gripper jaw index, or -1
 };
 
 struct ProbeGroup {
   SimTK::MobilizedBodyIndex body;
-  int slot = 0;     // index into the force element's body list
-  int object = -1;  // owning object for an object's support points, -1 for robot probes
+  int slot = 0;               // index into the force element's body list
+  int object = -1;            // owning object for an object's support points, -1 for robot probes
   bool touches_table = true;  // boxes meet the table through Simbody (corner springs), not these points
   bool sphere_part = false;   // an object's sphere part as a Hertz probe (only against supported parts)
   SimTK::Vec3 centre_B = SimTK::Vec3(0);
@@ -158,29 +161,29 @@ enum class TargetKind { kPlane, kBox, kSphere, kCylinder, kEllipsoid, kMesh };
 struct Target {
   TargetKind kind = TargetKind::kPlane;
   SimTK::MobilizedBodyIndex body;
-  int slot = 0;  // index into the force element's body list
-  SimTK::Transform X_BS;      // shape frame in the body frame
-  SimTK::Vec3 size = SimTK::Vec3(0);  // half extents (box), radius (sphere, x), (radius, radius, half length) (cylinder),
-                                      // semi-axes (ellipsoid)
+  int slot = 0;                       // index into the force element's body list
+  SimTK::Transform X_BS;              // shape frame in the body frame
+  SimTK::Vec3 size = SimTK::Vec3(0);  // half extents (box), radius (sphere, x), (radius, radius, half length)
+                                      // (cylinder), semi-axes (ellipsoid)
   std::shared_ptr<const SimTK::ContactGeometry> geometry;  // mesh queries
-  SimTK::Vec3 bound_centre_S = SimTK::Vec3(0);  // bounding sphere (not used for the plane)
+  SimTK::Vec3 bound_centre_S = SimTK::Vec3(0);             // bounding sphere (not used for the plane)
   double bound_radius = 0;
   double mu_s = 0, mu_d = 0, mu_v = 0;
-  int object = -1;            // object index, or -1 for the table
-  bool supported = false;     // the part has support points of its own
+  int object = -1;         // object index, or -1 for the table
+  bool supported = false;  // the part has support points of its own
 };
 
 struct ContactSample {
   int probe = 0, target = 0;
   SimTK::MobilizedBodyIndex probe_body;
   int probe_slot = 0;
-  SimTK::Transform X_GS;  // target shape frame
-  SimTK::Vec3 point_G;    // contact point (middle of the overlap)
+  SimTK::Transform X_GS;     // target shape frame
+  SimTK::Vec3 point_G;       // contact point (middle of the overlap)
   SimTK::UnitVec3 normal_G;  // from the target towards the probe
   double depth = 0;
-  double elastic = 0;        // elastic normal force, N
-  double normal_force = 0;   // with Hunt-Crossley dissipation, N (> 0)
-  SimTK::Vec3 velocity_G;    // probe material point minus target material point, at point_G
+  double elastic = 0;       // elastic normal force, N
+  double normal_force = 0;  // with Hunt-Crossley dissipation, N (> 0)
+  SimTK::Vec3 velocity_G;   // probe material point minus target material point, at point_G
 };
 
 struct Anchors {
@@ -191,9 +194,9 @@ struct Anchors {
 class ProbeContactForce : public SimTK::Force::Custom::Implementation {
  public:
   ProbeContactForce(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::GeneralForceSubsystem& forces,
-                    std::vector<Probe> probes, std::vector<ProbeGroup> groups, std::vector<ProbeMaterial> materials,
-                    std::vector<Target> targets, double stick_displacement, double stick_damping_time,
-                    double transition_velocity);
+                    std::vector<Probe> probes, std::vector<ProbeGroup> groups,
+                    std::vector<ProbeMaterial> materials, std::vector<Target> targets,
+                    double stick_displacement, double stick_damping_time, double transition_velocity);
 
   // Calls visit(const ContactSample&) for every touching probe-target pair. State realized to Velocity.
   template <class Visit>
@@ -232,7 +235,8 @@ class ProbeContactForce : public SimTK::Force::Custom::Implementation {
     double mu_s = 0, mu_d = 0, mu_v = 0;  // combined coefficients of a probe material and a target
   };
   const Friction& friction_of(int material, int target) const {
-    return friction_table_[static_cast<std::size_t>(material) * targets_.size() + static_cast<std::size_t>(target)];
+    return friction_table_[static_cast<std::size_t>(material) * targets_.size() +
+                           static_cast<std::size_t>(target)];
   }
   double mu_cap(const Friction& f, double slip_speed) const;
 
@@ -263,10 +267,10 @@ struct ObjectInfo {
 
 struct ToolInfo {
   SimTK::MobilizedBodyIndex sensor_body;
-  SimTK::MobilizedBodyIndex tool_body;     // welded to the sensor; its M frame is the measurement frame
+  SimTK::MobilizedBodyIndex tool_body;  // welded to the sensor; its M frame is the measurement frame
   SimTK::Transform X_tool_tcp;
-  std::vector<SimTK::MobilizedBodyIndex> tip_body;   // hand: last link of each finger
-  std::vector<SimTK::Vec3> tip_centre;               // in the tip body frame
+  std::vector<SimTK::MobilizedBodyIndex> tip_body;  // hand: last link of each finger
+  std::vector<SimTK::Vec3> tip_centre;              // in the tip body frame
 };
 
 }  // namespace gk::sim::detail
@@ -287,9 +291,9 @@ struct Plant::Impl {
   std::vector<SimTK::MobilizedBodyIndex> robot_bodies;  // everything but the objects (for gravity torques)
   detail::ToolInfo tool;
   std::vector<detail::ObjectInfo> objects;
-  detail::ActuatorForce* actuators = nullptr;     // owned by the force subsystem
+  detail::ActuatorForce* actuators = nullptr;           // owned by the force subsystem
   detail::ProbeContactForce* contact_probes = nullptr;  // owned by the force subsystem
-  int hand_joint_base = -1;                       // index of hand joint 0 in the actuator joint list
+  int hand_joint_base = -1;                             // index of hand joint 0 in the actuator joint list
 
   std::unique_ptr<SimTK::Integrator> integrator;
   StepStats stats;
@@ -298,8 +302,9 @@ struct Plant::Impl {
   // Building (plant_build.cpp).
   void build();
   void build_arm(SimTK::MobilizedBody& flange, std::vector<detail::JointInfo>& joints);
-  void build_gripper(SimTK::MobilizedBody& tool, detail::GripperInfo& gripper, std::vector<detail::Probe>& probes,
-                     std::vector<detail::ProbeGroup>& groups, std::vector<detail::ProbeMaterial>& materials);
+  void build_gripper(SimTK::MobilizedBody& tool, detail::GripperInfo& gripper,
+                     std::vector<detail::Probe>& probes, std::vector<detail::ProbeGroup>& groups,
+                     std::vector<detail::ProbeMaterial>& materials);
   void build_hand(SimTK::MobilizedBody& tool, std::vector<detail::JointInfo>& joints,
                   std::vector<detail::Probe>& probes, std::vector<detail::ProbeGroup>& groups,
                   std::vector<detail::ProbeMaterial>& materials);
@@ -314,7 +319,7 @@ struct Plant::Impl {
   const SimTK::MobilizedBody& body(SimTK::MobilizedBodyIndex i) const { return matter.getMobilizedBody(i); }
   double gravity_generalized_force(const SimTK::State& s, const SimTK::MobilizedBody& mobod) const;
   JointServo suggest_servo(const SimTK::State& s, const detail::JointInfo& joint, double bandwidth_hz,
-                          double damping_ratio) const;
+                           double damping_ratio) const;
   void reinitialize_integrator();
 };
 

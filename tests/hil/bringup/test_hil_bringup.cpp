@@ -58,7 +58,8 @@ TEST(HilBringUp, PowerOnToReadyCell) {
   EXPECT_EQ(r.resets, 1u);
   EXPECT_EQ(r.attempts, 0u);
   const auto& q0 = rig.scenario.plant.arm.initial_q;
-  for (int j = 0; j < 6; ++j) EXPECT_NEAR(rig.sim().plant().joint_position(j), q0[static_cast<std::size_t>(j)], 2e-3) << j;
+  for (int j = 0; j < 6; ++j)
+    EXPECT_NEAR(rig.sim().plant().joint_position(j), q0[static_cast<std::size_t>(j)], 2e-3) << j;
 }
 
 }  // namespace

@@ -3,10 +3,10 @@
 // every bus (digests and files); another seed gives a different log (sensor noise and fault streams).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "tests/hil/hil_rig.hpp"
 
@@ -78,8 +78,10 @@ TEST(HilDeterminism, SameSeedSameBusLogs) {
     some_differ = some_differ || x.digest != c.result.buses[i].digest;
   }
   EXPECT_TRUE(some_differ) << "another seed must change the logs (F/T noise, frame loss)";
-  std::printf("digests: arm %016llx tool %016llx host %016llx\n", static_cast<unsigned long long>(a.result.buses[0].digest),
-              static_cast<unsigned long long>(a.result.buses[2].digest), static_cast<unsigned long long>(a.result.buses[3].digest));
+  std::printf("digests: arm %016llx tool %016llx host %016llx\n",
+              static_cast<unsigned long long>(a.result.buses[0].digest),
+              static_cast<unsigned long long>(a.result.buses[2].digest),
+              static_cast<unsigned long long>(a.result.buses[3].digest));
   std::error_code ec;
   fs::remove_all(dir, ec);
 }

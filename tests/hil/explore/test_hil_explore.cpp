@@ -36,7 +36,8 @@ void wait_ready(Rig& rig) {
 }
 
 Eigen::Vector3d sphere_centre(Rig& rig) {
-  return *rig.sim().plant().object_pose("sphere") * Eigen::Vector3d(0, 0, kSphereRadius);  // resting on its origin
+  return *rig.sim().plant().object_pose("sphere") *
+         Eigen::Vector3d(0, 0, kSphereRadius);  // resting on its origin
 }
 
 // Runs until the host's latest ExploreStatus satisfies `pred` (or the end).
@@ -51,7 +52,9 @@ bool until_status(Rig& rig, Pred pred) {
 // Steady clock for the executive's per-module cost statistics (test code may read clocks).
 struct SteadyClock final : fw::TimeSource {
   TimeNs now_ns() override {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
   }
 };
 
@@ -92,11 +95,12 @@ TEST(HilExplore, SphereContactsLieOnTheSurfaceInTheBaseFrame) {
     // The normal estimate points away from the centre (from the fingertip orientation).
     EXPECT_GT(n.dot((p - centre).normalized()), 0.7);
   }
-  std::printf("explore-sphere 10 s: %u field contacts, %zu streamed (%zu on the sphere, %zu on the table), "
-              "mean |d| %.2f mm, worst %.2f mm, %u merged, %u dropped, attractors %u, reconfigurations %u/%u\n",
-              st.contacts, host.contacts().size(), on_sphere, on_table, on_sphere ? 1e3 * sum / double(on_sphere) : 0.0,
-              1e3 * worst, rig.fw().hand_module().contacts_merged(), st.contacts_dropped, st.attractors,
-              st.small_reconfigurations, st.large_reconfigurations);
+  std::printf(
+      "explore-sphere 10 s: %u field contacts, %zu streamed (%zu on the sphere, %zu on the table), "
+      "mean |d| %.2f mm, worst %.2f mm, %u merged, %u dropped, attractors %u, reconfigurations %u/%u\n",
+      st.contacts, host.contacts().size(), on_sphere, on_table,
+      on_sphere ? 1e3 * sum / double(on_sphere) : 0.0, 1e3 * worst, rig.fw().hand_module().contacts_merged(),
+      st.contacts_dropped, st.attractors, st.small_reconfigurations, st.large_reconfigurations);
   const fw::Executive& ex = rig.fw().executive();
   for (std::size_t i = 0; i < ex.module_count(); ++i) {
     if (std::string(ex.entry(i).module->name()) != "hand") continue;
@@ -112,7 +116,8 @@ TEST(HilExplore, SphereContactsLieOnTheSurfaceInTheBaseFrame) {
   EXPECT_GE(st.contacts, 10u);
   // Every contact inserted a repulsive source in the field (the module's own status: the last one the host
   // received may be a tick older).
-  EXPECT_EQ(rig.fw().hand_module().controller().field().repulsor_count(), rig.fw().hand_module().status().contacts);
+  EXPECT_EQ(rig.fw().hand_module().controller().field().repulsor_count(),
+            rig.fw().hand_module().status().contacts);
   EXPECT_LE(st.contacts, rig.fw().hand_module().status().contacts);
   EXPECT_EQ(st.contacts_sent, host.contacts().size());
   EXPECT_EQ(st.contacts_dropped, 0u);
@@ -134,7 +139,10 @@ TEST(HilExplore, BadBoxesAreRejectedWithTheReason) {
       {10, {0.49, 0.09, 0.045}, {0.1, 0.0, 0.09}, hal::ExploreReason::kBoxEmpty},
       {11, {0.49, 0.09, 0.045}, {0.1, -0.1, 0.09}, hal::ExploreReason::kBoxInverted},
       {12, {1.5, 0.09, 0.045}, {0.1, 0.1, 0.09}, hal::ExploreReason::kBoxOutsideWorkspace},
-      {13, {0.49, 0.09, -0.03}, {0.1, 0.1, 0.09}, hal::ExploreReason::kBoxOutsideWorkspace},  // under the table
+      {13,
+       {0.49, 0.09, -0.03},
+       {0.1, 0.1, 0.09},
+       hal::ExploreReason::kBoxOutsideWorkspace},  // under the table
   };
   for (const Case& k : cases) {
     hal::ExploreCommand c = start_for(rig.scenario, k.id);
@@ -203,7 +211,7 @@ hal::ExploreCommand sphere_affordance(Rig& rig, std::uint32_t id) {
   y -= x * y.dot(x);
   y.z() = 0.0;
   y.normalize();
-  const double s = 0.4;   // finger spread angle, rad
+  const double s = 0.4;  // finger spread angle, rad
   auto on_sphere = [&](const Eigen::Vector3d& dir, double h = 0.01) {
     const Eigen::Vector3d d = dir.normalized();
     const double rho = std::sqrt(kSphereRadius * kSphereRadius - h * h);
@@ -244,7 +252,8 @@ TEST(HilExplore, CartonExplorationStaysLightOnTheWrist) {
     const hal::ArmFeedback& a = rig.fw().arm_driver().feedback();
     if (tr.valid && tr.phase == fw::TrajectoryPhase::kStreaming) {
       for (int j = 0; j < 6; ++j) {
-        max_lead = std::fmax(max_lead, std::fabs(tr.q_target(j) - a.position_rad[static_cast<std::size_t>(j)]));
+        max_lead =
+            std::fmax(max_lead, std::fabs(tr.q_target(j) - a.position_rad[static_cast<std::size_t>(j)]));
       }
     }
     return false;
@@ -253,10 +262,12 @@ TEST(HilExplore, CartonExplorationStaysLightOnTheWrist) {
   expect_long_clean_run(rig, r);
   EXPECT_TRUE(r.faults.empty());
   const hal::ExploreStatus st = *rig.session->host().last_explore_status();
-  std::printf("explore-box %.1f s: wrist |F| <= %.1f N (the hand weighs ~10 N), |T| <= %.2f N*m, arm target lead <= %.1f "
-              "mrad, %u field contacts, %zu streamed, reconfigurations %u/%u, phase %u\n",
-              rig.t() - t0, max_force, max_torque, 1e3 * max_lead, st.contacts, rig.session->host().contacts().size(),
-              st.small_reconfigurations, st.large_reconfigurations, static_cast<unsigned>(st.phase));
+  std::printf(
+      "explore-box %.1f s: wrist |F| <= %.1f N (the hand weighs ~10 N), |T| <= %.2f N*m, arm target lead <= "
+      "%.1f "
+      "mrad, %u field contacts, %zu streamed, reconfigurations %u/%u, phase %u\n",
+      rig.t() - t0, max_force, max_torque, 1e3 * max_lead, st.contacts, rig.session->host().contacts().size(),
+      st.small_reconfigurations, st.large_reconfigurations, static_cast<unsigned>(st.phase));
   EXPECT_NE(st.outcome, hal::ExploreOutcome::kFailed);
   EXPECT_GE(st.contacts, 10u);  // it did touch the carton
   EXPECT_LT(max_force, 40.0);

@@ -24,7 +24,9 @@ constexpr double kLiftThresholdM = 0.02;
 constexpr double kDriftM = 0.01;
 constexpr double kHoldS = 2.0;
 
-hal::Vec3 h(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+hal::Vec3 h(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 // The host's affordance for the carton's x-face pair (as host/tactile makes it): thumb at the centre of the
 // +x face, index/middle/ring spread along y on the -x face, approach from above, lift 0.1 m. Base frame
@@ -58,7 +60,9 @@ struct ExecRun {
 // Steady clock for the executive's per-module cost statistics (test code may read clocks).
 struct SteadyClock final : fw::TimeSource {
   TimeNs now_ns() override {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
   }
 };
 
@@ -71,7 +75,8 @@ const fw::CostStats& hand_cost(Rig& rig) {
   return ex.entry(0).cost;
 }
 
-ExecRun execute_on_carton(Rig& rig, const std::function<hal::ExploreCommand(const Eigen::Vector3d&)>& make_cmd) {
+ExecRun execute_on_carton(Rig& rig,
+                          const std::function<hal::ExploreCommand(const Eigen::Vector3d&)>& make_cmd) {
   ExecRun r;
   static SteadyClock clock;
   rig.session->firmware().set_time_source(&clock);
@@ -125,7 +130,8 @@ ExecRun execute_on_carton(Rig& rig, const std::function<hal::ExploreCommand(cons
     if (st && st->command_id == cmd.id) {
       if (st->phase != last_phase || st->fingers_in_contact != last_contacts) {
         std::printf("  t %.2f phase %s (%s) contacts %x rise %.3f\n", rig.t(), sim::to_string(st->phase),
-                    fw::to_string(rig.fw().hand_module().execution().approach_stage()), st->fingers_in_contact, rise);
+                    fw::to_string(rig.fw().hand_module().execution().approach_stage()),
+                    st->fingers_in_contact, rise);
         last_phase = st->phase;
         last_contacts = st->fingers_in_contact;
       }
@@ -138,13 +144,16 @@ ExecRun execute_on_carton(Rig& rig, const std::function<hal::ExploreCommand(cons
   }
   r.status = *rig.session->host().last_explore_status();
   const auto& plan = rig.fw().hand_module().execution().plan();
-  std::printf("carton: firmware %s (%s) at %.2f s, lift %.3f m; ground truth rise %.3f m, held %.2f s; used %d%d%d%d "
-              "(dropped %x), residuals %.4f %.4f %.4f %.4f\n",
-              sim::to_string(r.status.outcome), sim::to_string(r.status.reason), r.t_held_fw, r.status.lift_height_m,
-              r.max_rise, r.held_s, plan.used[0], plan.used[1], plan.used[2], plan.used[3], plan.dropped,
-              plan.residual_m[0], plan.residual_m[1], plan.residual_m[2], plan.residual_m[3]);
-  std::printf("hand module while planning: %d runs, worst %.0f us; after the command: %d runs, worst %.0f us, "
-              "%d over 0.5 ms\n", r.plan_ticks, r.max_plan_tick_us, r.runs, r.max_tick_us, r.slow_runs);
+  std::printf(
+      "carton: firmware %s (%s) at %.2f s, lift %.3f m; ground truth rise %.3f m, held %.2f s; used %d%d%d%d "
+      "(dropped %x), residuals %.4f %.4f %.4f %.4f\n",
+      sim::to_string(r.status.outcome), sim::to_string(r.status.reason), r.t_held_fw, r.status.lift_height_m,
+      r.max_rise, r.held_s, plan.used[0], plan.used[1], plan.used[2], plan.used[3], plan.dropped,
+      plan.residual_m[0], plan.residual_m[1], plan.residual_m[2], plan.residual_m[3]);
+  std::printf(
+      "hand module while planning: %d runs, worst %.0f us; after the command: %d runs, worst %.0f us, "
+      "%d over 0.5 ms\n",
+      r.plan_ticks, r.max_plan_tick_us, r.runs, r.max_tick_us, r.slow_runs);
   EXPECT_EQ(r.status.command_id, cmd.id);
   // The palm search is spread over several hand ticks (kPlanCandidatesPerTick candidates a tick).
   EXPECT_GE(r.plan_ticks, fw::kPlanMaxCandidates / fw::AffordanceExecution::kPlanCandidatesPerTick);

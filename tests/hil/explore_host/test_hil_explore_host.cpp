@@ -3,12 +3,12 @@
 // Allegro hand and the Simbody plant. The allocation guard is armed around every firmware tick.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <set>
-#include <unistd.h>
 
 #include "firmware/runtime/config/config_loader.hpp"
 #include "hal/protocol/candump.hpp"
@@ -39,10 +39,12 @@ class AllocationCounter final : public sim::FirmwareTickHooks {
 ExploreRunOptions cell_options(AllocationCounter* hooks) {
   ExploreRunOptions o;
   o.mode = ExploreMode::kFirmware;
-  const fw::LoadResult lr = fw::load_params_file((kSource + "/config/firmware/sim-cell.json").c_str(), o.params);
+  const fw::LoadResult lr =
+      fw::load_params_file((kSource + "/config/firmware/sim-cell.json").c_str(), o.params);
   EXPECT_TRUE(lr.ok) << lr.message.data();
   o.hooks = hooks;
-  o.step_s = 0.003;  // one hand tick per control step: these runs are short (the scenarios' 0.04 s is the bench's)
+  o.step_s =
+      0.003;  // one hand tick per control step: these runs are short (the scenarios' 0.04 s is the bench's)
   return o;
 }
 
@@ -70,7 +72,8 @@ TEST(HilExploreHost, SphereContactsFromTheStreamLieOnTheSurfaceAndGiveFaces) {
   EXPECT_LE(r.flow->contacts().counters().received, r.contacts_streamed);
   EXPECT_GE(r.flow->contacts().counters().received, pts.size());
 
-  // The supervisor's schedule on the link: Start at step 0, attractor updates at the interval, Stop at the budget.
+  // The supervisor's schedule on the link: Start at step 0, attractor updates at the interval, Stop at the
+  // budget.
   ASSERT_GE(r.sent.size(), 3u);
   EXPECT_EQ(r.sent.front().kind, host::ExploreAction::Kind::kStart);
   EXPECT_EQ(r.sent.front().control_step, 0u);
@@ -83,8 +86,9 @@ TEST(HilExploreHost, SphereContactsFromTheStreamLieOnTheSurfaceAndGiveFaces) {
     EXPECT_LE(c.attractors, 10u);
   }
   EXPECT_GE(updates, 1u);
-  const auto stop = std::find_if(r.sent.begin(), r.sent.end(),
-                                 [](const SentCommand& c) { return c.kind == host::ExploreAction::Kind::kStop; });
+  const auto stop = std::find_if(r.sent.begin(), r.sent.end(), [](const SentCommand& c) {
+    return c.kind == host::ExploreAction::Kind::kStop;
+  });
   ASSERT_NE(stop, r.sent.end());
   EXPECT_EQ(stop->control_step, s.explore.steps);
   // The firmware acted on them: it explored, and the Stop ended it.
@@ -112,7 +116,8 @@ TEST(HilExploreHost, BoxAffordanceIsSentForExecutionAndTheFirmwareRunsIt) {
     "devices": {"hand": {"comm_timeout_periods": 10}},
     "explore": {"object": "carton", "box": {"xyz": [0.49, 0.09, 0.045], "size": [0.08, 0.12, 0.09]},
                 "steps": 600, "interval_steps": 100, "release_after_explore": true, "hold_s": 2.0}
-  })", "carton.json");
+  })",
+                                              "carton.json");
   AllocationCounter allocations;
   ExploreRunOptions o = cell_options(&allocations);
   o.kinematic_prior = true;
@@ -133,8 +138,9 @@ TEST(HilExploreHost, BoxAffordanceIsSentForExecutionAndTheFirmwareRunsIt) {
 
   // Execute went out after the Stop and the settle steps, and the firmware took it up (a phase of the
   // execution, or an outcome for that command).
-  const auto exec = std::find_if(r.sent.begin(), r.sent.end(),
-                                 [](const SentCommand& c) { return c.kind == host::ExploreAction::Kind::kExecute; });
+  const auto exec = std::find_if(r.sent.begin(), r.sent.end(), [](const SentCommand& c) {
+    return c.kind == host::ExploreAction::Kind::kExecute;
+  });
   ASSERT_NE(exec, r.sent.end());
   EXPECT_EQ(exec->control_step, s.explore.steps + r.flow->config().settle_steps);
   bool acted = false;
@@ -164,7 +170,8 @@ TEST(HilExploreHost, FirmwareExplorationOfTheCartonAloneGivesSideContactsAndAVal
   const nlohmann::json j = explore_json(r, ReportOptions{false, 100});
   EXPECT_TRUE(r.faults.empty()) << r.faults.front();
   ASSERT_TRUE(s.plant.arm.base_pose.isApprox(Eigen::Isometry3d::Identity()));
-  const Eigen::Vector3d c0 = s.plant.objects[0].pose.translation();  // carton 60 x 100 x 80 mm on its bottom centre
+  const Eigen::Vector3d c0 =
+      s.plant.objects[0].pose.translation();  // carton 60 x 100 x 80 mm on its bottom centre
   std::size_t plus_x = 0, minus_x = 0, low = 0;
   for (const auto& c : r.flow->contacts().points()) {
     const Eigen::Vector3d d = c.position - c0;
@@ -173,9 +180,12 @@ TEST(HilExploreHost, FirmwareExplorationOfTheCartonAloneGivesSideContactsAndAVal
       if (d.z() < 0.055) ++low;  // 25 mm or more down a side (the 80 mm carton)
     }
   }
-  std::printf("carton, firmware alone, %u steps: %zu contacts (+x %zu, -x %zu, %zu of them >= 25 mm below the top), %zu faces, "
-              "reconfigurations %u/%u\n", r.steps, r.flow->contacts().size(), plus_x, minus_x, low, j["faces"].size(),
-              r.small_reconfigurations, r.large_reconfigurations);
+  std::printf(
+      "carton, firmware alone, %u steps: %zu contacts (+x %zu, -x %zu, %zu of them >= 25 mm below the top), "
+      "%zu faces, "
+      "reconfigurations %u/%u\n",
+      r.steps, r.flow->contacts().size(), plus_x, minus_x, low, j["faces"].size(), r.small_reconfigurations,
+      r.large_reconfigurations);
   EXPECT_GE(plus_x, 10u);
   EXPECT_GE(minus_x, 10u);
   EXPECT_GE(low, 5u);

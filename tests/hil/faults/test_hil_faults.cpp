@@ -25,7 +25,7 @@ bool has_fault(const sim::HilResult& r, fw::FaultCode code, hal::DeviceId device
 // What the safe state looks like from the plant, from `t_check` on.
 struct SafeStateProbe {
   double q_ref[6] = {};
-  double max_joint_drift = 0.0;      // rad, after t_check
+  double max_joint_drift = 0.0;  // rad, after t_check
   double z_ref = 0.0, max_object_drop = 0.0;
   double max_opening = 0.0, min_opening = 1.0;
   bool armed = false;
@@ -36,7 +36,8 @@ struct SafeStateProbe {
       for (int j = 0; j < 6; ++j) q_ref[j] = plant.joint_position(j);
       z_ref = rig.object_z(object);
     }
-    for (int j = 0; j < 6; ++j) max_joint_drift = std::max(max_joint_drift, std::fabs(plant.joint_position(j) - q_ref[j]));
+    for (int j = 0; j < 6; ++j)
+      max_joint_drift = std::max(max_joint_drift, std::fabs(plant.joint_position(j) - q_ref[j]));
     max_object_drop = std::max(max_object_drop, z_ref - rig.object_z(object));
     max_opening = std::max(max_opening, plant.gripper_opening_m());
     min_opening = std::min(min_opening, plant.gripper_opening_m());
@@ -51,7 +52,9 @@ struct SilentCase {
   int node = 0;       // arm: the silent CANopen node
 };
 
-void PrintTo(const SilentCase& c, std::ostream* os) { *os << c.fault; }
+void PrintTo(const SilentCase& c, std::ostream* os) {
+  *os << c.fault;
+}
 
 class HilSilentDevice : public ::testing::TestWithParam<SilentCase> {};
 
@@ -80,16 +83,18 @@ TEST_P(HilSilentDevice, HeartbeatLossMidLiftGivesTheSafeState) {
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("%s: outcome %s (%s), first report %.3f s after the fault, %zu fault(s), object %.4f m up, joint drift "
-              "%.2e rad, opening %.4f..%.4f m\n",
-              c.name, sim::outcome_name(r).c_str(), r.reason_name.c_str(), t_report - kLiftFaultS, r.faults.size(),
-              rig.object_z("box") - z0, probe.max_joint_drift, probe.min_opening, probe.max_opening);
+  std::printf(
+      "%s: outcome %s (%s), first report %.3f s after the fault, %zu fault(s), object %.4f m up, joint drift "
+      "%.2e rad, opening %.4f..%.4f m\n",
+      c.name, sim::outcome_name(r).c_str(), r.reason_name.c_str(), t_report - kLiftFaultS, r.faults.size(),
+      rig.object_z("box") - z0, probe.max_joint_drift, probe.min_opening, probe.max_opening);
   // The fault, on the host link, naming the device.
   EXPECT_TRUE(has_fault(r, fw::FaultCode::kDeviceStale, c.device)) << c.name;
   ASSERT_FALSE(r.faults.empty());
   EXPECT_EQ(r.faults.front().detail, c.slot);
   EXPECT_GT(t_report, kLiftFaultS);
-  EXPECT_LT(t_report - kLiftFaultS, 0.35);  // within the staleness timeouts (arm 250 ms, gripper 100 ms, F/T 20 ms)
+  EXPECT_LT(t_report - kLiftFaultS,
+            0.35);  // within the staleness timeouts (arm 250 ms, gripper 100 ms, F/T 20 ms)
   // Only the silent node went quiet: the firmware still hears every other drive.
   for (std::size_t j = 0; j < 6; ++j) {
     const auto& ns = rig.fw().arm_driver().node_status(j);
@@ -114,17 +119,17 @@ TEST_P(HilSilentDevice, HeartbeatLossMidLiftGivesTheSafeState) {
   EXPECT_GT(rig.object_z("box") - z0, 0.01);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Devices, HilSilentDevice,
-    ::testing::Values(SilentCase{"node3", "silent:arm.3", hal::DeviceId::kArm, 0, 3},
-                      SilentCase{"node4", "silent:arm.4", hal::DeviceId::kArm, 0, 4},
-                      SilentCase{"node5", "silent:arm.5", hal::DeviceId::kArm, 0, 5},
-                      SilentCase{"node6", "silent:arm.6", hal::DeviceId::kArm, 0, 6},
-                      SilentCase{"node7", "silent:arm.7", hal::DeviceId::kArm, 0, 7},
-                      SilentCase{"node8", "silent:arm.8", hal::DeviceId::kArm, 0, 8},
-                      SilentCase{"gripper", "silent:tool.gripper", hal::DeviceId::kGripper, 1},
-                      SilentCase{"ft", "silent:tool.ft", hal::DeviceId::kFtSensor, 2}),
-    [](const auto& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Devices, HilSilentDevice,
+                         ::testing::Values(SilentCase{"node3", "silent:arm.3", hal::DeviceId::kArm, 0, 3},
+                                           SilentCase{"node4", "silent:arm.4", hal::DeviceId::kArm, 0, 4},
+                                           SilentCase{"node5", "silent:arm.5", hal::DeviceId::kArm, 0, 5},
+                                           SilentCase{"node6", "silent:arm.6", hal::DeviceId::kArm, 0, 6},
+                                           SilentCase{"node7", "silent:arm.7", hal::DeviceId::kArm, 0, 7},
+                                           SilentCase{"node8", "silent:arm.8", hal::DeviceId::kArm, 0, 8},
+                                           SilentCase{"gripper", "silent:tool.gripper",
+                                                      hal::DeviceId::kGripper, 1},
+                                           SilentCase{"ft", "silent:tool.ft", hal::DeviceId::kFtSensor, 2}),
+                         [](const auto& p) { return std::string(p.param.name); });
 
 // Bus-off of every node on the tool bus during the approach: latched bus-off fault, stop and hold; the bus
 // recovers by itself (128 x 11 recessive bits), the host resets, and the same grasp then succeeds.
@@ -153,7 +158,8 @@ TEST(HilBusOff, ToolBusOffIsReportedAndRecoveredByAReset) {
   bool stable = false;
   rig.run_until([&] {
     const auto& st = host.last_status();
-    stable = st && st->command_id == 500 && st->time_ns > sent_status_ns + ms(40) && st->outcome == hal::GraspOutcome::kStable;
+    stable = st && st->command_id == 500 && st->time_ns > sent_status_ns + ms(40) &&
+             st->outcome == hal::GraspOutcome::kStable;
     return stable;
   });
   EXPECT_TRUE(stable) << "the grasp after the reset: "
@@ -175,7 +181,8 @@ TEST(HilEStop, EStopMidLiftHoldsAndRecoversAfterReleaseAndReset) {
     if (rig.t() >= 6.2 && rig.t() < 6.9) {
       probe.sample(rig, "box");
       bool faulted = true;
-      for (const auto& d : rig.sim().drives()) faulted = faulted && d->state() == proto::cia402::State::kFault;
+      for (const auto& d : rig.sim().drives())
+        faulted = faulted && d->state() == proto::cia402::State::kFault;
       all_faulted = all_faulted || faulted;
     }
     if (!reset_sent && rig.t() >= 7.5) {
@@ -186,8 +193,8 @@ TEST(HilEStop, EStopMidLiftHoldsAndRecoversAfterReleaseAndReset) {
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("estop: outcome %s, %zu fault(s), drift %.2e rad, drop %.4f m\n", sim::outcome_name(r).c_str(), r.faults.size(),
-              probe.max_joint_drift, probe.max_object_drop);
+  std::printf("estop: outcome %s, %zu fault(s), drift %.2e rad, drop %.4f m\n", sim::outcome_name(r).c_str(),
+              r.faults.size(), probe.max_joint_drift, probe.max_object_drop);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kFault);
   EXPECT_TRUE(has_fault(r, fw::FaultCode::kExternal, hal::DeviceId::kArm));
   bool emcy = false;
@@ -198,7 +205,8 @@ TEST(HilEStop, EStopMidLiftHoldsAndRecoversAfterReleaseAndReset) {
   EXPECT_LT(probe.max_object_drop, 0.003);  // the gripper held on
   EXPECT_GT(probe.min_opening, 0.050);
   // Released and reset: drives enabled again, the supervisor normal, the object still in the jaws.
-  for (const auto& d : rig.sim().drives()) EXPECT_EQ(d->state(), proto::cia402::State::kOperationEnabled) << int(d->node());
+  for (const auto& d : rig.sim().drives())
+    EXPECT_EQ(d->state(), proto::cia402::State::kOperationEnabled) << int(d->node());
   EXPECT_EQ(rig.safety(), fw::SafetyState::kNormal);
   EXPECT_EQ(rig.sim().gripper()->error(), 0);
   EXPECT_GT(rig.object_z("box") - z0, 0.01);

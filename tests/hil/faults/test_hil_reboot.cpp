@@ -1,8 +1,8 @@
 // Lockstep HIL: devices that reboot (a drive, all six drives, the gripper, the F/T sensor, the hand) and the
-// loss of the controller on the arm bus. A rebooted device must come back de-energised and unreferenced, stay so while
-// the fault is latched, and be brought back (re-enabled, re-referenced) only after the host's reset. With
-// the controller gone from the arm bus, the drives' heartbeat consumer stops them by themselves.
-// Every run is 10,000+ ticks with the allocation guard armed in every firmware tick.
+// loss of the controller on the arm bus. A rebooted device must come back de-energised and unreferenced, stay
+// so while the fault is latched, and be brought back (re-enabled, re-referenced) only after the host's reset.
+// With the controller gone from the arm bus, the drives' heartbeat consumer stops them by themselves. Every
+// run is 10,000+ ticks with the allocation guard armed in every firmware tick.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,7 +36,9 @@ struct RebootCase {
   std::array<bool, 6> rebooted;  // joints whose drive it power-cycles
 };
 
-void PrintTo(const RebootCase& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const RebootCase& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class HilDriveReboot : public ::testing::TestWithParam<RebootCase> {};
 
@@ -75,11 +77,12 @@ TEST_P(HilDriveReboot, RebootedDrivesStayDisabledUntilTheReset) {
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("%s: outcome %s (%s), %zu fault(s), box %.4f m up before the reset\n", c.name, sim::outcome_name(r).c_str(),
-              r.reason_name.c_str(), r.faults.size(), z_min_before_reset - z0);
+  std::printf("%s: outcome %s (%s), %zu fault(s), box %.4f m up before the reset\n", c.name,
+              sim::outcome_name(r).c_str(), r.reason_name.c_str(), r.faults.size(), z_min_before_reset - z0);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kFault) << r.reason_name;
   EXPECT_TRUE(has_fault(r, fw::FaultCode::kExternal, hal::DeviceId::kArm)) << "the reboot is reported";
-  EXPECT_EQ(energised_before_reset, 0) << "Switch On / Enable Operation sent to a rebooted drive before the reset";
+  EXPECT_EQ(energised_before_reset, 0)
+      << "Switch On / Enable Operation sent to a rebooted drive before the reset";
   EXPECT_GT(cycles_running, 1000) << "the rebooted drives were reconfigured and exchanged PDOs again";
   EXPECT_EQ(enabled_before_reset, 0) << "a rebooted drive was Operation Enabled before the reset";
   EXPECT_GT(z_min_before_reset - z0, 0.01) << "the box stays in the jaws, lifted";
@@ -89,10 +92,11 @@ TEST_P(HilDriveReboot, RebootedDrivesStayDisabledUntilTheReset) {
   EXPECT_EQ(rig.fw().arm_driver().fault(), hal::ArmFault::kNone);
 }
 
-INSTANTIATE_TEST_SUITE_P(Drives, HilDriveReboot,
-                         ::testing::Values(RebootCase{"node5", "reboot:arm.5", {false, false, true, false, false, false}},
-                                           RebootCase{"all", "reboot:arm", {true, true, true, true, true, true}}),
-                         [](const auto& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(
+    Drives, HilDriveReboot,
+    ::testing::Values(RebootCase{"node5", "reboot:arm.5", {false, false, true, false, false, false}},
+                      RebootCase{"all", "reboot:arm", {true, true, true, true, true, true}}),
+    [](const auto& p) { return std::string(p.param.name); });
 
 // The controller vanishes from the arm bus (every frame it sends is lost: no SYNC, no RPDO, no master
 // heartbeat). The drives' heartbeat consumer (3 x arm.master_heartbeat_ms) gives EMCY 0x8130 and the
@@ -108,21 +112,26 @@ TEST(HilControllerLoss, DrivesStopByThemselvesWhenTheMasterHeartbeatStops) {
   rig.run_until([&] {
     if (rig.t() < kLiftFaultS) return false;
     bool all_stopped = true;
-    for (const auto& d : rig.sim().drives()) all_stopped = all_stopped && d->state() != State::kOperationEnabled;
+    for (const auto& d : rig.sim().drives())
+      all_stopped = all_stopped && d->state() != State::kOperationEnabled;
     if (all_stopped && t_all_stopped < 0) {
       t_all_stopped = rig.t();
-      for (int j = 0; j < 6; ++j) q_at_stop[static_cast<std::size_t>(j)] = rig.sim().plant().joint_position(j);
+      for (int j = 0; j < 6; ++j)
+        q_at_stop[static_cast<std::size_t>(j)] = rig.sim().plant().joint_position(j);
     }
     if (t_all_stopped > 0 && rig.t() > t_all_stopped + 0.5) {
       for (int j = 0; j < 6; ++j)
-        max_drift = std::max(max_drift, std::fabs(rig.sim().plant().joint_position(j) - q_at_stop[static_cast<std::size_t>(j)]));
+        max_drift = std::max(max_drift, std::fabs(rig.sim().plant().joint_position(j) -
+                                                  q_at_stop[static_cast<std::size_t>(j)]));
     }
     return false;
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("controller loss: every drive stopped %.3f s after the controller fell silent (consumer time %.3f s), "
-              "drift %.2e rad\n", t_all_stopped - kLiftFaultS, consumer_s, max_drift);
+  std::printf(
+      "controller loss: every drive stopped %.3f s after the controller fell silent (consumer time %.3f s), "
+      "drift %.2e rad\n",
+      t_all_stopped - kLiftFaultS, consumer_s, max_drift);
   ASSERT_GT(t_all_stopped, 0.0) << "the drives kept Operation Enabled without a master";
   EXPECT_LT(t_all_stopped - kLiftFaultS, consumer_s + 0.1);
   for (const auto& d : rig.sim().drives()) EXPECT_NE(d->state(), State::kOperationEnabled) << int(d->node());
@@ -152,9 +161,9 @@ TEST(HilGripperReboot, RebootedGripperIsReferencedAgainOnlyAfterTheReset) {
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("gripper reboot: outcome %s (%s), %zu fault(s), references %u -> %u -> %u\n", sim::outcome_name(r).c_str(),
-              r.reason_name.c_str(), r.faults.size(), references_at_reboot, references_before_reset,
-              rig.fw().gripper_module().references_sent());
+  std::printf("gripper reboot: outcome %s (%s), %zu fault(s), references %u -> %u -> %u\n",
+              sim::outcome_name(r).c_str(), r.reason_name.c_str(), r.faults.size(), references_at_reboot,
+              references_before_reset, rig.fw().gripper_module().references_sent());
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kFault) << r.reason_name;
   EXPECT_TRUE(has_fault(r, fw::FaultCode::kExternal, hal::DeviceId::kGripper)) << "the reboot is reported";
   EXPECT_EQ(references_at_reboot, 1u);
@@ -205,7 +214,8 @@ TEST(HilHandReboot, RebootedHandIsBroughtUpAgainOnlyOnTheReset) {
   hal::HandFault fault_before_reset = hal::HandFault::kNone;
   rig.run_until([&] {
     if (!rebooted && rig.t() >= kRebootS) rebooted = true;
-    if (rebooted && cycles_at_check == 0 && rig.t() >= kRebootS + 0.2) cycles_at_check = rig.fw().hand_driver().cycles();
+    if (rebooted && cycles_at_check == 0 && rig.t() >= kRebootS + 0.2)
+      cycles_at_check = rig.fw().hand_driver().cycles();
     if (!reset_sent && rig.t() >= kResetS) {
       cycles_before_reset = rig.fw().hand_driver().cycles();
       fault_before_reset = rig.fw().hand_driver().fault();
@@ -216,8 +226,8 @@ TEST(HilHandReboot, RebootedHandIsBroughtUpAgainOnlyOnTheReset) {
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("hand reboot: %zu fault(s), position sets %u -> %u before the reset, %u at the end\n", r.faults.size(),
-              cycles_at_check, cycles_before_reset, rig.fw().hand_driver().cycles());
+  std::printf("hand reboot: %zu fault(s), position sets %u -> %u before the reset, %u at the end\n",
+              r.faults.size(), cycles_at_check, cycles_before_reset, rig.fw().hand_driver().cycles());
   EXPECT_TRUE(has_fault(r, fw::FaultCode::kExternal, hal::DeviceId::kHand)) << "the reboot is reported";
   EXPECT_EQ(fault_before_reset, hal::HandFault::kRebooted);
   EXPECT_EQ(cycles_before_reset, cycles_at_check) << "the hand was brought back before the reset";

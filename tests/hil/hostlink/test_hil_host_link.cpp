@@ -68,11 +68,11 @@ Recording record_pick() {
 
 struct ReplayOutcome {
   hal::HostLinkAuth auth;
-  std::uint32_t accepted = 0;   // commands queued by the endpoint
+  std::uint32_t accepted = 0;  // commands queued by the endpoint
   std::uint32_t heartbeats = 0;
   std::uint32_t session = 0;
   double object_rise_m = 0.0;
-  bool moved_normal = false;    // the supervisor ever allowed motion
+  bool moved_normal = false;  // the supervisor ever allowed motion
   fw::SequencerPhase last_phase = fw::SequencerPhase::kIdle;
 };
 
@@ -112,18 +112,19 @@ TEST(HilHostLink, RecordedSessionReplayedIntoANewBootIsRefused) {
   ASSERT_GT(rec.commands, 50u);  // Reset, GraspCommand and ~100 Heartbeats
 
   const ReplayOutcome other = replay_into(rec, 2);
-  std::printf("replay into a new boot: %zu frames, %llu messages recorded under session %08x; new session %08x: "
-              "accepted %u, heartbeats %u, wrong session %u, stale %u, bad MAC %u, rise %.4f m\n",
-              rec.frames.size(), static_cast<unsigned long long>(rec.commands), rec.session, other.session,
-              other.accepted, other.heartbeats, other.auth.wrong_session, other.auth.stale_counter,
-              other.auth.bad_mac, other.object_rise_m);
+  std::printf(
+      "replay into a new boot: %zu frames, %llu messages recorded under session %08x; new session %08x: "
+      "accepted %u, heartbeats %u, wrong session %u, stale %u, bad MAC %u, rise %.4f m\n",
+      rec.frames.size(), static_cast<unsigned long long>(rec.commands), rec.session, other.session,
+      other.accepted, other.heartbeats, other.auth.wrong_session, other.auth.stale_counter,
+      other.auth.bad_mac, other.object_rise_m);
   EXPECT_NE(other.session, rec.session);
   EXPECT_EQ(other.accepted, 0u);
   EXPECT_EQ(other.heartbeats, 0u);
   EXPECT_EQ(other.auth.host_counter, 0u);
-  EXPECT_EQ(other.auth.bad_mac, 0u);  // authentic, only not fresh
+  EXPECT_EQ(other.auth.bad_mac, 0u);                  // authentic, only not fresh
   EXPECT_EQ(other.auth.wrong_session, rec.commands);  // every recorded message arrived whole and was refused
-  EXPECT_FALSE(other.moved_normal);  // the replayed Reset did not enable motion
+  EXPECT_FALSE(other.moved_normal);                   // the replayed Reset did not enable motion
   EXPECT_EQ(other.last_phase, fw::SequencerPhase::kIdle);
   EXPECT_LT(std::abs(other.object_rise_m), 0.002);
 
@@ -151,7 +152,8 @@ struct SafeStateProbe {
       for (int j = 0; j < 6; ++j) q_ref[j] = plant.joint_position(j);
       z_ref = rig.object_z("box");
     }
-    for (int j = 0; j < 6; ++j) max_joint_drift = std::max(max_joint_drift, std::fabs(plant.joint_position(j) - q_ref[j]));
+    for (int j = 0; j < 6; ++j)
+      max_joint_drift = std::max(max_joint_drift, std::fabs(plant.joint_position(j) - q_ref[j]));
     max_object_drop = std::max(max_object_drop, z_ref - rig.object_z("box"));
     max_opening = std::max(max_opening, plant.gripper_opening_m());
     min_opening = std::min(min_opening, plant.gripper_opening_m());
@@ -173,7 +175,8 @@ TEST(HilHostLink, HostSilentMidLiftLatchesTheHostWatchdogAndHolds) {
       heartbeats_at_mute = host.counters().heartbeats_sent;
     }
     const auto& safety = rig.fw().topics().safety.latest();
-    if (t_latched < 0 && (safety.latched_codes & (1u << static_cast<unsigned>(fw::FaultCode::kHostWatchdog))) != 0) {
+    if (t_latched < 0 &&
+        (safety.latched_codes & (1u << static_cast<unsigned>(fw::FaultCode::kHostWatchdog))) != 0) {
       t_latched = t;
     }
     if (t_report < 0 && !host.faults().empty()) t_report = t;
@@ -188,10 +191,11 @@ TEST(HilHostLink, HostSilentMidLiftLatchesTheHostWatchdogAndHolds) {
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("host silent at %.2f s: watchdog latched %.3f s later, report at the host %.3f s later; outcome %s; "
-              "joint drift %.2e rad, opening %.4f..%.4f m, drop %.4f m, object %.4f m up\n",
-              kLiftS, t_latched - kLiftS, t_report - kLiftS, sim::outcome_name(r).c_str(), probe.max_joint_drift,
-              probe.min_opening, probe.max_opening, probe.max_object_drop, rig.object_z("box") - z0);
+  std::printf(
+      "host silent at %.2f s: watchdog latched %.3f s later, report at the host %.3f s later; outcome %s; "
+      "joint drift %.2e rad, opening %.4f..%.4f m, drop %.4f m, object %.4f m up\n",
+      kLiftS, t_latched - kLiftS, t_report - kLiftS, sim::outcome_name(r).c_str(), probe.max_joint_drift,
+      probe.min_opening, probe.max_opening, probe.max_object_drop, rig.object_z("box") - z0);
   EXPECT_EQ(heartbeats_at_unmute, heartbeats_at_mute);  // silent means silent
   // The watchdog: 500 ms after the last Heartbeat (at most 100 ms before the silence).
   ASSERT_GT(t_latched, 0.0);
@@ -227,7 +231,7 @@ TEST(HilHostLink, NormalPickIsAuthenticatedAndKeepsTheWatchdogFed) {
   EXPECT_EQ(host.counters().sessions, 1u);
   EXPECT_EQ(host.session(), link.auth().session);
   EXPECT_NE(host.session(), 0u);
-  EXPECT_GT(host.counters().heartbeats_sent, 80u);  // 10 s at 100 ms
+  EXPECT_GT(host.counters().heartbeats_sent, 80u);                              // 10 s at 100 ms
   EXPECT_LE(host.counters().heartbeats_sent - link.counters().heartbeats, 1u);  // the last may be in flight
   EXPECT_LE(host.counter() - link.auth().host_counter, 1u);
   EXPECT_EQ(link.auth().bad_mac + link.auth().stale_counter + link.auth().wrong_session, 0u);

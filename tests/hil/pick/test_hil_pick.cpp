@@ -16,7 +16,9 @@ struct PickCase {
   double width_m;
 };
 
-void PrintTo(const PickCase& c, std::ostream* os) { *os << c.scenario; }
+void PrintTo(const PickCase& c, std::ostream* os) {
+  *os << c.scenario;
+}
 
 class HilStablePick : public ::testing::TestWithParam<PickCase> {};
 
@@ -26,13 +28,15 @@ TEST_P(HilStablePick, PickedLiftedAndStable) {
   const double z0 = rig.object_z(c.object);
   const sim::HilResult r = rig.finish();
   expect_long_clean_run(rig, r);
-  std::printf("%s: %s after %.3f s, lift %.4f m, final rise %.4f m, rtf %.2f\n", c.scenario, sim::outcome_name(r).c_str(),
-              r.outcome_time_s, r.lift_height_m, r.final_rise_m, r.real_time_factor);
+  std::printf("%s: %s after %.3f s, lift %.4f m, final rise %.4f m, rtf %.2f\n", c.scenario,
+              sim::outcome_name(r).c_str(), r.outcome_time_s, r.lift_height_m, r.final_rise_m,
+              r.real_time_factor);
   ASSERT_TRUE(r.finished);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kStable) << r.reason_name;
   EXPECT_EQ(r.attempts, 1u);
   EXPECT_TRUE(r.faults.empty());
-  // Lifted by the sequencer's 0.10 m (ground truth: the object itself rose), then carried home and still held.
+  // Lifted by the sequencer's 0.10 m (ground truth: the object itself rose), then carried home and still
+  // held.
   EXPECT_GT(r.lift_height_m, 0.09);
   EXPECT_LT(r.lift_height_m, 0.11);
   EXPECT_GT(rig.object_z(c.object) - z0, 0.09);
@@ -53,7 +57,8 @@ TEST_P(HilStablePick, PickedLiftedAndStable) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Objects, HilStablePick,
-                         ::testing::Values(PickCase{"pick-box", "box", 0.055}, PickCase{"pick-cylinder", "salt", 0.055}),
+                         ::testing::Values(PickCase{"pick-box", "box", 0.055},
+                                           PickCase{"pick-cylinder", "salt", 0.055}),
                          [](const auto& p) { return std::string(p.param.object); });
 
 TEST(HilPick, NothingBetweenTheJawsIsEmpty) {
@@ -64,7 +69,7 @@ TEST(HilPick, NothingBetweenTheJawsIsEmpty) {
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kEmpty) << r.reason_name;
   EXPECT_EQ(static_cast<fw::GraspReason>(r.reason), fw::GraspReason::kNoObject);
   EXPECT_TRUE(r.faults.empty());
-  EXPECT_LT(rig.sim().plant().gripper_opening_m(), 0.003);  // closed on nothing
+  EXPECT_LT(rig.sim().plant().gripper_opening_m(), 0.003);                        // closed on nothing
   for (const auto& p : r.phases) EXPECT_NE(p.phase, hal::SequencerPhase::kLift);  // no lift without an object
 }
 
@@ -111,28 +116,30 @@ TEST(HilPick, CollisionDuringApproachStopsTheArm) {
     if (t_detect > 0) {
       max_force_after = std::max(max_force_after, std::fabs(fz - fz_ref));
       travel_after_detect = std::max(travel_after_detect, (p - p_detect).norm());
-      if (t_cmd_still < 0 && rig.fw().topics().trajectory.latest().qd_target.norm() < 1e-9) t_cmd_still = rig.t();
+      if (t_cmd_still < 0 && rig.fw().topics().trajectory.latest().qd_target.norm() < 1e-9)
+        t_cmd_still = rig.t();
       if (t_still < 0 && speed < 0.002) t_still = rig.t();
     }
     return false;
   });
   const sim::HilResult r = rig.session->result();
   expect_long_clean_run(rig, r);
-  std::printf("collision: touch %.3f s, detected %.3f s, command still %.3f s, TCP still %.3f s; speed at detection "
-              "%.4f m/s, travel after detection %.4f m, peak contact force %.1f N\n",
-              t_touch, t_detect, t_cmd_still, t_still, v_at_detect, travel_after_detect, max_force_after);
+  std::printf(
+      "collision: touch %.3f s, detected %.3f s, command still %.3f s, TCP still %.3f s; speed at detection "
+      "%.4f m/s, travel after detection %.4f m, peak contact force %.1f N\n",
+      t_touch, t_detect, t_cmd_still, t_still, v_at_detect, travel_after_detect, max_force_after);
   ASSERT_TRUE(r.finished);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kCollision) << r.reason_name;
   EXPECT_EQ(static_cast<fw::GraspReason>(r.reason), fw::GraspReason::kUnexpectedContact);
   ASSERT_GT(t_touch, 0.0);
   ASSERT_GT(t_detect, 0.0);
-  EXPECT_LE(t_detect - t_touch, 0.030);     // the 8 N watch trips within 30 ms of the first touch (soft pads)
+  EXPECT_LE(t_detect - t_touch, 0.030);  // the 8 N watch trips within 30 ms of the first touch (soft pads)
   ASSERT_GT(t_cmd_still, 0.0);
   EXPECT_LE(t_cmd_still - t_detect, 0.020);  // the commanded arm motion stops within 20 ms of the detection
   EXPECT_LT(travel_after_detect, 0.001);     // the TCP moved on by less than 1 mm
   ASSERT_GT(t_still, 0.0);
-  EXPECT_LE(t_still - t_detect, 0.100);      // and settles (< 2 mm/s, the contact's elastic rebound) soon after
-  EXPECT_LT(max_force_after, 40.0);          // no crushing: the peak stays well below the 120 N hard limit
+  EXPECT_LE(t_still - t_detect, 0.100);  // and settles (< 2 mm/s, the contact's elastic rebound) soon after
+  EXPECT_LT(max_force_after, 40.0);      // no crushing: the peak stays well below the 120 N hard limit
   for (const auto& p : r.phases) EXPECT_NE(p.phase, hal::SequencerPhase::kClose);
 }
 

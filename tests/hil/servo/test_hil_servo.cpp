@@ -25,10 +25,10 @@ namespace gk::hiltest {
 namespace {
 
 struct TruthOptions {
-  double noise_m = 3e-4;        // per axis, on the hand position
-  double noise_rad = 2e-3;      // per axis, on the hand orientation
+  double noise_m = 3e-4;    // per axis, on the hand position
+  double noise_rad = 2e-3;  // per axis, on the hand orientation
   double drop_probability = 0.0;
-  double latency_s = 0.0;       // capture -> host link
+  double latency_s = 0.0;  // capture -> host link
   std::uint64_t seed = 6;
 };
 
@@ -57,10 +57,13 @@ class TruthVision final : public sim::HostTask {
       ++dropped_;
       return;
     }
-    const Eigen::Isometry3d flange = s_.scenario().plant.arm.base_pose.inverse() * s_.sim().plant().end_effector_pose();
-    const Eigen::Vector3d p = flange.translation() + o_.noise_m * Eigen::Vector3d(n_(rng_), n_(rng_), n_(rng_));
+    const Eigen::Isometry3d flange =
+        s_.scenario().plant.arm.base_pose.inverse() * s_.sim().plant().end_effector_pose();
+    const Eigen::Vector3d p =
+        flange.translation() + o_.noise_m * Eigen::Vector3d(n_(rng_), n_(rng_), n_(rng_));
     const Eigen::Vector3d w = o_.noise_rad * Eigen::Vector3d(n_(rng_), n_(rng_), n_(rng_));
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(w.norm(), w.norm() > 0 ? Eigen::Vector3d(w.normalized()) : Eigen::Vector3d::UnitX()) *
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(w.norm(), w.norm() > 0 ? Eigen::Vector3d(w.normalized())
+                                                                        : Eigen::Vector3d::UnitX()) *
                                Eigen::Quaterniond(flange.rotation()));
     hal::VisionMeasurement m;
     m.capture_time_ns = t.now_ns;
@@ -133,7 +136,8 @@ struct ServoRun {
   double standoff_error_m() {
     const Eigen::Vector3d g = scenario.grasp.grasp.translation();
     const Eigen::Vector3d dir = (g - scenario.grasp.pre_grasp.translation()).normalized();
-    const Eigen::Vector3d standoff = g - fw().params().servo.enabled * fw().params().servo.refine_standoff_m * dir;
+    const Eigen::Vector3d standoff =
+        g - fw().params().servo.enabled * fw().params().servo.refine_standoff_m * dir;
     return (session->sim().plant().tcp_pose().translation() - standoff).norm();
   }
   double error_rad() {
@@ -188,7 +192,8 @@ TEST(HilServo, OpenLoopApproachEndsMoreThan10mmOffTheGraspPose) {
   ASSERT_TRUE(run.step_while(fw::SequencerPhase::kApproach));
   EXPECT_EQ(run.phase(), fw::SequencerPhase::kClose);  // no refine with the servo off
   const double e = run.error_m();
-  std::printf("open loop: %.2f mm, %.2f deg at the end of the approach\n", e * 1e3, run.error_rad() * 180 / M_PI);
+  std::printf("open loop: %.2f mm, %.2f deg at the end of the approach\n", e * 1e3,
+              run.error_rad() * 180 / M_PI);
   EXPECT_GT(e, 0.010);
   const sim::HilResult r = run.finish();
   expect_clean(run, r);
@@ -201,7 +206,9 @@ struct ServoCase {
   double drop;
   double latency_s;
 };
-void PrintTo(const ServoCase& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const ServoCase& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class HilServoConverges : public ::testing::TestWithParam<ServoCase> {};
 
@@ -211,10 +218,11 @@ TEST_P(HilServoConverges, ToWithin3mmAnd2degIn3sThenPicks) {
   vo.latency_s = GetParam().latency_s;
   ServoRun run(true, Producer::kTruth, vo);
   const Refined f = refine(run);
-  std::printf("%s: open loop %.2f mm %.2f deg -> servo %.2f mm %.2f deg in %.2f s (frames %llu, dropped %llu)\n",
-              GetParam().name, f.open_loop_m * 1e3, f.open_loop_rad * 180 / M_PI, f.error_m * 1e3,
-              f.error_rad * 180 / M_PI, f.duration_s, static_cast<unsigned long long>(run.truth->frames()),
-              static_cast<unsigned long long>(run.truth->dropped()));
+  std::printf(
+      "%s: open loop %.2f mm %.2f deg -> servo %.2f mm %.2f deg in %.2f s (frames %llu, dropped %llu)\n",
+      GetParam().name, f.open_loop_m * 1e3, f.open_loop_rad * 180 / M_PI, f.error_m * 1e3,
+      f.error_rad * 180 / M_PI, f.duration_s, static_cast<unsigned long long>(run.truth->frames()),
+      static_cast<unsigned long long>(run.truth->dropped()));
   EXPECT_GT(f.open_loop_m, 0.010);
   EXPECT_EQ(f.next, fw::SequencerPhase::kClose);
   EXPECT_LE(f.duration_s, 3.0);
@@ -229,7 +237,8 @@ TEST_P(HilServoConverges, ToWithin3mmAnd2degIn3sThenPicks) {
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kStable) << r.reason_name;
   std::vector<hal::SequencerPhase> seen;
   for (const auto& p : r.phases) {
-    if (p.phase != hal::SequencerPhase::kIdle && (seen.empty() || seen.back() != p.phase)) seen.push_back(p.phase);
+    if (p.phase != hal::SequencerPhase::kIdle && (seen.empty() || seen.back() != p.phase))
+      seen.push_back(p.phase);
   }
   ASSERT_GE(seen.size(), 4u);
   EXPECT_EQ(seen[1], hal::SequencerPhase::kApproach);
@@ -238,7 +247,8 @@ TEST_P(HilServoConverges, ToWithin3mmAnd2degIn3sThenPicks) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Vision, HilServoConverges,
-                         ::testing::Values(ServoCase{"clean", 0.0, 0.0}, ServoCase{"drops10_latency50ms", 0.10, 0.050}),
+                         ::testing::Values(ServoCase{"clean", 0.0, 0.0},
+                                           ServoCase{"drops10_latency50ms", 0.10, 0.050}),
                          [](const auto& p) { return std::string(p.param.name); });
 
 // servo.refine_standoff_m reaches the sequencer: an 80 mm standoff stops the approach 80 mm short (within the
@@ -249,7 +259,8 @@ TEST(HilServo, RefineStandoffIsAParameter) {
   const fw::SequencerOutput& s = run.fw().topics().sequencer.latest();
   EXPECT_EQ(s.refine.stage, 1);
   EXPECT_NEAR(s.refine.target_offset_m.norm(), 0.08, 1e-9);
-  const double short_m = (run.session->sim().plant().tcp_pose().translation() - run.scenario.grasp.grasp.translation()).norm();
+  const double short_m =
+      (run.session->sim().plant().tcp_pose().translation() - run.scenario.grasp.grasp.translation()).norm();
   EXPECT_GT(short_m, 0.08 - 0.016);
   EXPECT_LT(short_m, 0.08 + 0.016);
   EXPECT_LT(run.standoff_error_m(), 0.016);
@@ -266,9 +277,11 @@ TEST(HilServo, RealVisionPipelineConvergesToo) {
   ASSERT_NE(run.camera, nullptr);
   const Refined f = refine(run);
   const tools::VisionProducerStats st = run.camera->stats();
-  std::printf("camera: open loop %.2f mm %.2f deg -> servo %.2f mm %.2f deg in %.2f s (measurements %llu, tracker %.1f ms)\n",
-              f.open_loop_m * 1e3, f.open_loop_rad * 180 / M_PI, f.error_m * 1e3, f.error_rad * 180 / M_PI,
-              f.duration_s, static_cast<unsigned long long>(st.measurements), st.tracker_ms_median);
+  std::printf(
+      "camera: open loop %.2f mm %.2f deg -> servo %.2f mm %.2f deg in %.2f s (measurements %llu, tracker "
+      "%.1f ms)\n",
+      f.open_loop_m * 1e3, f.open_loop_rad * 180 / M_PI, f.error_m * 1e3, f.error_rad * 180 / M_PI,
+      f.duration_s, static_cast<unsigned long long>(st.measurements), st.tracker_ms_median);
   EXPECT_GT(f.open_loop_m, 0.010);
   EXPECT_EQ(f.next, fw::SequencerPhase::kClose);
   EXPECT_LE(f.duration_s, 3.0);
@@ -304,8 +317,8 @@ TEST(HilServo, OccludedMarkerHoldsStillThenFaultsAsVisionLost) {
     run.session->step();
   }
   const double t_fault = run.t() - t_occ;
-  std::printf("occluded: held (target moved %.3g rad, plant speed <= %.3g rad/s), fault after %.2f s\n", moved, speed,
-              t_fault);
+  std::printf("occluded: held (target moved %.3g rad, plant speed <= %.3g rad/s), fault after %.2f s\n",
+              moved, speed, t_fault);
   EXPECT_EQ(moved, 0.0);  // no motion on stale data
   EXPECT_LT(speed, 0.01);
   EXPECT_NEAR(t_fault, 1.0, 0.1);  // servo.vision_timeout_s after the last capture

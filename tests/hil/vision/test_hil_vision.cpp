@@ -17,8 +17,8 @@ namespace gk::tools {
 namespace {
 
 struct Arrival {
-  TimeNs at_ns;       // firmware time it was published
-  TimeNs capture_ns;  // its capture time (firmware clock)
+  TimeNs at_ns;         // firmware time it was published
+  TimeNs capture_ns;    // its capture time (firmware clock)
   double hand_error_m;  // vs the real flange at arrival (the arm is at rest before the grasp)
 };
 
@@ -54,9 +54,11 @@ VisionRun run(std::initializer_list<const char*> specs, double duration_s = 1.0)
     session.step();
     if (topic.published() && topic.stamp_ns() != last_stamp) {
       last_stamp = topic.stamp_ns();
-      const Eigen::Isometry3d truth = scenario.plant.arm.base_pose.inverse() * session.sim().plant().end_effector_pose();
+      const Eigen::Isometry3d truth =
+          scenario.plant.arm.base_pose.inverse() * session.sim().plant().end_effector_pose();
       const Eigen::Isometry3d m = host::from_hal_pose(topic.latest().hand);
-      r.arrivals.push_back({topic.stamp_ns(), topic.latest().capture_time_ns, (m.translation() - truth.translation()).norm()});
+      r.arrivals.push_back(
+          {topic.stamp_ns(), topic.latest().capture_time_ns, (m.translation() - truth.translation()).norm()});
     }
   }
   r.stats = vision->stats();

@@ -70,7 +70,8 @@ TEST(AllocGuard, NothrowNew) {
   EXPECT_GE(counted([] { delete[] escape(new (std::nothrow) int[9]); }), 1u);
   // The raw operators with their matching deletes (std::stable_sort's temporary buffer uses these).
   EXPECT_GE(counted([] { ::operator delete(escape(::operator new(32, std::nothrow)), std::nothrow); }), 1u);
-  EXPECT_GE(counted([] { ::operator delete[](escape(::operator new[](32, std::nothrow)), std::nothrow); }), 1u);
+  EXPECT_GE(counted([] { ::operator delete[](escape(::operator new[](32, std::nothrow)), std::nothrow); }),
+            1u);
   EXPECT_GE(counted([] { ::operator delete(escape(::operator new(32, std::nothrow))); }), 1u);
 }
 
@@ -92,8 +93,12 @@ TEST(AllocGuard, AlignedNew) {
 #ifdef __cpp_sized_deallocation
   EXPECT_GE(counted([al] { ::operator delete[](escape(::operator new[](40, al)), 40, al); }), 1u);
 #endif
-  EXPECT_GE(counted([al] { ::operator delete(escape(::operator new(40, al, std::nothrow)), al, std::nothrow); }), 1u);
-  EXPECT_GE(counted([al] { ::operator delete[](escape(::operator new[](40, al, std::nothrow)), al, std::nothrow); }),
+  EXPECT_GE(
+      counted([al] { ::operator delete(escape(::operator new(40, al, std::nothrow)), al, std::nothrow); }),
+      1u);
+  EXPECT_GE(counted([al] {
+              ::operator delete[](escape(::operator new[](40, al, std::nothrow)), al, std::nothrow);
+            }),
             1u);
 }
 
@@ -129,8 +134,16 @@ TEST(AllocGuard, LibraryAllocations) {
   for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<int>((i * 7919) % 1000);
   EXPECT_GE(counted([&v] { std::stable_sort(v.begin(), v.end()); }), 1u);
   EXPECT_TRUE(std::is_sorted(v.begin(), v.end()));
-  EXPECT_GE(counted([] { auto p = std::make_shared<Wide>(); escape(p.get()); }), 1u);
-  EXPECT_GE(counted([] { std::string s(100, 'x'); escape(s.data()); }), 1u);
+  EXPECT_GE(counted([] {
+              auto p = std::make_shared<Wide>();
+              escape(p.get());
+            }),
+            1u);
+  EXPECT_GE(counted([] {
+              std::string s(100, 'x');
+              escape(s.data());
+            }),
+            1u);
 }
 
 TEST(AllocGuard, AllocationsOnOtherThreadsCountToo) {

@@ -1,7 +1,8 @@
 #pragma once
 // A gtest fixture that runs every test body of firmware/control under the allocation guard: a heap allocation
 // anywhere in a test (construction, configure, step, checks) fails that test. Link gk_test_support.
-// (A failing EXPECT allocates its message, so a failing test also reports allocations; fix the first failure.)
+// (A failing EXPECT allocates its message, so a failing test also reports allocations; fix the first
+// failure.)
 
 #include <gtest/gtest.h>
 

@@ -13,7 +13,9 @@
 namespace gk::fw {
 namespace {
 
-hal::Vec3 h(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+hal::Vec3 h(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 // A 60 mm wide box face pair seen from above: fingers on the face at x = -0.03, thumb on x = +0.03,
 // face centres 40 mm above the table; approach straight down.
@@ -37,7 +39,9 @@ Mat3 hand_down() {  // palm z down, palm x = base -y (the plant's start pose)
   return R;
 }
 
-std::array<Vec3, kHandFingers> tips_now() { return zero_array<Vec3, kHandFingers>(); }
+std::array<Vec3, kHandFingers> tips_now() {
+  return zero_array<Vec3, kHandFingers>();
+}
 
 TEST(FingerIk, ReachesAReachablePointAndStaysInLimitsOtherwise) {
   const HandKinematics hk;
@@ -87,8 +91,8 @@ TEST(AffordancePlan, ThumbOppositionFrameAndReachableTouchPoints) {
   EXPECT_GT(p.palm_position_m.z(), a.fingers[1].position_m[2] + 0.03);
   EXPECT_GT(p.centre_in_palm_m.x(), 0.02);
   std::printf("box pair: centre in palm %.3f %.3f %.3f, residuals %.4f %.4f %.4f %.4f, used %d%d%d%d\n",
-              p.centre_in_palm_m.x(), p.centre_in_palm_m.y(), p.centre_in_palm_m.z(), p.residual_m[0], p.residual_m[1],
-              p.residual_m[2], p.residual_m[3], p.used[0], p.used[1], p.used[2], p.used[3]);
+              p.centre_in_palm_m.x(), p.centre_in_palm_m.y(), p.centre_in_palm_m.z(), p.residual_m[0],
+              p.residual_m[1], p.residual_m[2], p.residual_m[3], p.used[0], p.used[1], p.used[2], p.used[3]);
 }
 
 TEST(AffordancePlan, FingerTargetsAreReorderedByPalmY) {
@@ -99,13 +103,15 @@ TEST(AffordancePlan, FingerTargetsAreReorderedByPalmY) {
   const AffordancePlan p = plan_affordance(a, hand_down(), tips_now(), hk, AffordancePlanConfig{});
   ASSERT_EQ(p.reason, hal::ExploreReason::kNone);
   for (std::size_t f = 0; f < 3; ++f) EXPECT_LT((p.target_m[f] - ref.target_m[f]).norm(), 1e-12) << f;
-  EXPECT_GT((p.palm_rotation.transpose() * p.target_m[0]).y(), (p.palm_rotation.transpose() * p.target_m[2]).y());
+  EXPECT_GT((p.palm_rotation.transpose() * p.target_m[0]).y(),
+            (p.palm_rotation.transpose() * p.target_m[2]).y());
 }
 
 TEST(AffordancePlan, UnreachableThumbIsRejectedAndFarFingersAreDropped) {
   const HandKinematics hk;
   // 0.30 m between the faces: beyond the hand.
-  const AffordancePlan wide = plan_affordance(box_pair(0.30), hand_down(), tips_now(), hk, AffordancePlanConfig{});
+  const AffordancePlan wide =
+      plan_affordance(box_pair(0.30), hand_down(), tips_now(), hk, AffordancePlanConfig{});
   EXPECT_EQ(wide.reason, hal::ExploreReason::kTargetUnreachable);
   // A ring target 0.12 m off along the face: the ring finger cannot get there, the others still grasp.
   hal::AffordanceSpec a = box_pair();
@@ -123,7 +129,8 @@ TEST(AffordancePlan, BadInputIsRejectedWithTheReason) {
   const HandKinematics hk;
   hal::AffordanceSpec none = box_pair();
   for (auto& t : none.fingers) t.used = false;
-  EXPECT_EQ(plan_affordance(none, hand_down(), tips_now(), hk, {}).reason, hal::ExploreReason::kNoFingerAssigned);
+  EXPECT_EQ(plan_affordance(none, hand_down(), tips_now(), hk, {}).reason,
+            hal::ExploreReason::kNoFingerAssigned);
   hal::AffordanceSpec nan = box_pair();
   nan.fingers[3].position_m[0] = std::nan("");
   EXPECT_EQ(plan_affordance(nan, hand_down(), tips_now(), hk, {}).reason, hal::ExploreReason::kInvalidInput);
@@ -142,11 +149,11 @@ TEST(AffordancePlan, AllocationFreeAndBounded) {
     for (int i = 0; i < 10; ++i) p = plan_affordance(a, hand_down(), tips_now(), hk, AffordancePlanConfig{});
     EXPECT_EQ(guard.allocations(), 0u);
   }
-  const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / 10.0;
+  const double us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / 10.0;
   std::printf("plan_affordance: %.0f us per plan\n", us);
   EXPECT_EQ(p.reason, hal::ExploreReason::kNone);
 }
-
 
 TEST(AffordancePlanner, SteppedSearchGivesTheOneShotPlanWithinItsBound) {
   const HandKinematics hk;
@@ -164,7 +171,8 @@ TEST(AffordancePlanner, SteppedSearchGivesTheOneShotPlanWithinItsBound) {
     while (!done && calls < 1000) {
       const auto t0 = std::chrono::steady_clock::now();
       done = planner.step(6);
-      worst_us = std::fmax(worst_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      worst_us = std::fmax(
+          worst_us, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
       ++calls;
     }
     EXPECT_EQ(guard.allocations(), 0u);
@@ -204,7 +212,6 @@ TEST(AffordancePlanner, ThumblessPlanIsOneStepAndBadInputEndsAtBegin) {
   EXPECT_EQ(planner.plan().reason, hal::ExploreReason::kInvalidInput);
 }
 
-
 // Execution's first stages with an ideal plant (joints follow the controller: arm at its CSP target, hand
 // at its PD reference): with a shape recorded at kStart the TCP rises by explore.reshape_rise_m, then the
 // hand joints return to that shape (within reshape_tolerance_rad) and the plan starts from there.
@@ -214,7 +221,8 @@ struct IdealRig {
     PotentialFieldControllerConfig c;
     EXPECT_EQ(ctl.configure(c), Status::kOk);
     in.arm_q << 3.14159265, -1.57079633, 1.57079633, -1.57079633, -1.57079633, 0.0;
-    for (int f = 0; f < kHandFingers; ++f) in.hand_q.segment<4>(4 * f) << (f == kThumb ? 1.0 : 0.1), 0.5, 0.5, 0.5;
+    for (int f = 0; f < kHandFingers; ++f)
+      in.hand_q.segment<4>(4 * f) << (f == kThumb ? 1.0 : 0.1), 0.5, 0.5, 0.5;
     params.arm_enabled = true;
     exec.configure(params, ctl.vmc().hand());
   }
@@ -224,8 +232,8 @@ struct IdealRig {
     kin();
     ControllerStepOptions o;
     std::array<bool, kHandFingers> touching{};
-    const ExecutionTransition t = exec.step(hal::ExplorePhase::kApproach, now, to_seconds(now - seconds(1)), k.palm,
-                                            k.position, in, touching, have ? &out : nullptr, o);
+    const ExecutionTransition t = exec.step(hal::ExplorePhase::kApproach, now, to_seconds(now - seconds(1)),
+                                            k.palm, k.position, in, touching, have ? &out : nullptr, o);
     Tick tk;
     tk.now_ns = now;
     tk.period_ns = ms(3);
@@ -257,7 +265,8 @@ TEST(AffordanceExecution, RiseAndReshapeReturnTheHandToItsStartShapeBeforePlanni
   // The pair under the TCP, 0.15 m down.
   hal::AffordanceSpec a = box_pair();
   const Vec3 below = rig.k.position[kRcpTcp] - Vec3(0.49, 0.09, 0.04) - Vec3(0, 0, 0.15);
-  for (hal::FingerTarget& t : a.fingers) t.position_m = h(Vec3(Vec3(t.position_m[0], t.position_m[1], t.position_m[2]) + below));
+  for (hal::FingerTarget& t : a.fingers)
+    t.position_m = h(Vec3(Vec3(t.position_m[0], t.position_m[1], t.position_m[2]) + below));
   ASSERT_EQ(rig.exec.start(a, rig.k.palm, rig.k.position), hal::ExploreReason::kNone);
   EXPECT_EQ(rig.exec.approach_stage(), ApproachStage::kRise);
   double top = z0;
@@ -276,7 +285,8 @@ TEST(AffordanceExecution, RiseAndReshapeReturnTheHandToItsStartShapeBeforePlanni
   EXPECT_LE((rig.in.hand_q - start).cwiseAbs().maxCoeff(), rig.params.reshape_tolerance_rad + 0.02);
   // Bounded: 0.5 rad at <= 1 rad/s and 4 cm at 5 cm/s take well under 3 s.
   EXPECT_LT(ticks * 0.003, 3.0);
-  std::printf("rise + reshape: %d ticks, rise %.3f m, joint error %.3f rad\n", ticks, top - z0, rig.exec.reshape_error_rad());
+  std::printf("rise + reshape: %d ticks, rise %.3f m, joint error %.3f rad\n", ticks, top - z0,
+              rig.exec.reshape_error_rad());
   // The plan then runs to completion from the reshaped hand.
   int plan_ticks = 0;
   while (rig.exec.approach_stage() == ApproachStage::kPlan && plan_ticks < 200 && rig.tick()) ++plan_ticks;

@@ -43,7 +43,7 @@ TEST(Executive, RateGroupsRunAtTheirDividerAndPhase) {
   for (int k = 0; k < 1000; ++k) exec.tick(ms(k));
   EXPECT_EQ(fast.ticks.size(), 1000u);
   EXPECT_EQ(arm.ticks.size(), 250u);
-  EXPECT_EQ(hand.ticks.size(), 333u);  // ticks 1, 4, ..., 997
+  EXPECT_EQ(hand.ticks.size(), 333u);   // ticks 1, 4, ..., 997
   EXPECT_EQ(status.ticks.size(), 31u);  // ticks 5, 38, ..., 995
   EXPECT_EQ(arm.ticks[1].now_ns, ms(4));
   EXPECT_EQ(arm.ticks[1].period_ns, ms(4));
@@ -133,7 +133,8 @@ TEST(CostStats, PercentilesWithinBucketResolution) {
   EXPECT_LE(p99, 1000e3);  // capped at max
   EXPECT_EQ(s.percentile_ns(1.0), us(1000));
   EXPECT_NEAR(static_cast<double>(s.mean_ns()), 500.5e3, 1.0);
-  for (DurationNs v : {DurationNs{0}, DurationNs{63}, DurationNs{64}, DurationNs{1000}, us(77), ms(3), seconds(5)}) {
+  for (DurationNs v :
+       {DurationNs{0}, DurationNs{63}, DurationNs{64}, DurationNs{1000}, us(77), ms(3), seconds(5)}) {
     const int b = CostStats::bucket_of(v);
     EXPECT_GE(CostStats::bucket_upper_ns(b), v) << v;
     if (b > 0 && b < CostStats::kBuckets - 1) {

@@ -48,7 +48,8 @@ struct Rig {
 
   Status configure(const Params& p = Params{}) {
     ParamError err;
-    const Status s = fw->configure(p, {&arm_bus.fw_bus(), nullptr, &tool_bus.fw_bus(), &host_bus.fw_bus()}, &err);
+    const Status s =
+        fw->configure(p, {&arm_bus.fw_bus(), nullptr, &tool_bus.fw_bus(), &host_bus.fw_bus()}, &err);
     if (s != Status::kOk) ADD_FAILURE() << err.field << ": " << err.reason;
     for (auto& d : drives) d->boot(now);
     return s;
@@ -122,7 +123,8 @@ TEST(Firmware, RefusesBadParametersAndMissingBuses) {
   p.arm.sync_rate_hz = 5000;
   ParamError err;
   BusFixture bus;
-  EXPECT_EQ(rig.fw->configure(p, {&bus.fw_bus(), nullptr, &bus.fw_bus(), &bus.fw_bus()}, &err), Status::kInvalid);
+  EXPECT_EQ(rig.fw->configure(p, {&bus.fw_bus(), nullptr, &bus.fw_bus(), &bus.fw_bus()}, &err),
+            Status::kInvalid);
   EXPECT_STREQ(err.field, "arm.sync_rate_hz");
   EXPECT_FALSE(rig.fw->configured());
   p = Params{};
@@ -130,7 +132,8 @@ TEST(Firmware, RefusesBadParametersAndMissingBuses) {
   EXPECT_STREQ(err.field, "gripper.enabled");
   EXPECT_STREQ(err.reason, "no tool bus given");
   p.hand.enabled = true;
-  EXPECT_EQ(rig.fw->configure(p, {&bus.fw_bus(), nullptr, &bus.fw_bus(), &bus.fw_bus()}, &err), Status::kInvalid);
+  EXPECT_EQ(rig.fw->configure(p, {&bus.fw_bus(), nullptr, &bus.fw_bus(), &bus.fw_bus()}, &err),
+            Status::kInvalid);
   EXPECT_STREQ(err.field, "hand.enabled");
 }
 
@@ -211,12 +214,12 @@ TEST(Firmware, CompleteGraspSequenceEndToEnd) {
   ASSERT_TRUE(done) << to_string(rig.sequencer().phase) << " " << to_string(rig.sequencer().outcome) << " "
                     << to_string(rig.sequencer().reason);
   EXPECT_TRUE(closed);
-  std::printf("grasp done at t = %.3f s, gripper %.4f m, requests %zu\n", to_seconds(rig.now), rig.gripper.position,
-              rig.gripper.requests.size());
+  std::printf("grasp done at t = %.3f s, gripper %.4f m, requests %zu\n", to_seconds(rig.now),
+              rig.gripper.position, rig.gripper.requests.size());
   int grips = 0;
   for (const auto& r : rig.gripper.requests) grips += r.command == test::smp::cmd::kMoveGrip;
   EXPECT_EQ(grips, 1);
-  EXPECT_GT(rig.now, seconds(4));  // pre-grasp, approach, close, lift, verify, home take real motion time
+  EXPECT_GT(rig.now, seconds(4));   // pre-grasp, approach, close, lift, verify, home take real motion time
   EXPECT_NEAR(max_q0, 0.25, 0.05);  // the base joint went to the grasp and came back
   EXPECT_EQ(rig.sequencer().outcome, GraspOutcome::kSuccess) << to_string(rig.sequencer().reason);
   EXPECT_NEAR(rig.gripper.position, 0.03, 1e-3);  // holding the object
@@ -237,7 +240,8 @@ TEST(Firmware, DriveFaultIsReportedStopsAndRecoversAfterReset) {
   rig.run(ms(200));
   EXPECT_NE(rig.safety().state, SafetyState::kNormal);
   ASSERT_GT(rig.host.faults, faults_before);
-  EXPECT_EQ(rig.host.last_fault.code, fault_code(FaultCode::kExternal, static_cast<std::uint8_t>(DeviceSlot::kArm)));
+  EXPECT_EQ(rig.host.last_fault.code,
+            fault_code(FaultCode::kExternal, static_cast<std::uint8_t>(DeviceSlot::kArm)));
   EXPECT_EQ(rig.host.last_fault.device, hal::DeviceId::kArm);
   EXPECT_EQ(rig.host.last_fault.device_error, test::co::emcy_code::kContinuousOverCurrent);
   EXPECT_EQ(rig.host.last_status.phase, hal::SequencerPhase::kFault);
@@ -280,7 +284,7 @@ TEST(FirmwareAllocations, TheGuardSeesAnAllocation) {  // so that the zeros belo
 TEST(FirmwareAllocations, SteadyStateBringUpAndHold) {
   Rig rig;
   ASSERT_EQ(rig.configure(), Status::kOk);
-  rig.host.send(hal::ResetCommand{1});  // too early: refused (bring-up not done)
+  rig.host.send(hal::ResetCommand{1});                     // too early: refused (bring-up not done)
   rig.host.send(hal::ResetCommand{2}, false, seconds(3));  // queued now (allocates), sent at t = 3 s
   std::uint64_t allocations = 0;
   {
@@ -352,7 +356,8 @@ struct HandRig {
     fw = std::make_unique<Firmware>();
   }
   Status configure() {
-    const Status s = fw->configure(params, {&arm_bus.fw_bus(), &hand_bus.fw_bus(), &tool_bus.fw_bus(), &host_bus.fw_bus()});
+    const Status s = fw->configure(
+        params, {&arm_bus.fw_bus(), &hand_bus.fw_bus(), &tool_bus.fw_bus(), &host_bus.fw_bus()});
     for (auto& d : drives) d->boot(now);
     return s;
   }

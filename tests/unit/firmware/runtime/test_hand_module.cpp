@@ -109,7 +109,8 @@ TEST_F(HandModuleTest, RestingContactIsMergedAndMovingContactsAreBatched) {
   const Vec3 tip = module->last_output().rcp_position_m[1];
   for (std::size_t i = 0; i < link.n; ++i) {
     EXPECT_EQ(link.contacts[i].fingertip, 1);
-    const Vec3 p(link.contacts[i].position_m[0], link.contacts[i].position_m[1], link.contacts[i].position_m[2]);
+    const Vec3 p(link.contacts[i].position_m[0], link.contacts[i].position_m[1],
+                 link.contacts[i].position_m[2]);
     EXPECT_NEAR((p - tip).norm(), 0.014, 2e-3);
   }
 }
@@ -130,7 +131,8 @@ TEST_F(HandModuleTest, RefusedStreamKeepsTheNewestAndCountsTheDropped) {
   // The survivors are the newest 64, oldest first.
   ASSERT_EQ(link.n, HandModule::kStreamQueue);
   EXPECT_EQ(link.contacts[link.n - 1].time_ns, last_sample);
-  EXPECT_EQ(link.contacts[0].time_ns, last_sample - ms(3) * static_cast<TimeNs>(HandModule::kStreamQueue - 1));
+  EXPECT_EQ(link.contacts[0].time_ns,
+            last_sample - ms(3) * static_cast<TimeNs>(HandModule::kStreamQueue - 1));
   for (std::size_t i = 1; i < link.n; ++i) EXPECT_GT(link.contacts[i].time_ns, link.contacts[i - 1].time_ns);
   EXPECT_EQ(link.status.contacts_dropped, module->contacts_dropped());
   EXPECT_EQ(link.status.contacts_sent, HandModule::kStreamQueue);
@@ -164,12 +166,14 @@ TEST_F(HandModuleTest, ExploringArmStreamPullsTheTrajectoryTargetBackToTheMeasur
   ASSERT_TRUE(st.active);
   const double gain = Params{}.explore.arm_windup_gain_per_s;
   EXPECT_GT(gain, 0.0);
-  for (int j = 0; j < 6; ++j) EXPECT_NEAR(st.qd_rad_s(j), module->last_output().arm_qdot(j) - gain * lead(j), 1e-12) << j;
+  for (int j = 0; j < 6; ++j)
+    EXPECT_NEAR(st.qd_rad_s(j), module->last_output().arm_qdot(j) - gain * lead(j), 1e-12) << j;
   // A trajectory that is not streaming (holding, moving): the VMC's velocity alone.
   tr.phase = TrajectoryPhase::kHolding;
   topics->trajectory.publish(tr, now);
   tick(0.0);
-  for (int j = 0; j < 6; ++j) EXPECT_NEAR(topics->arm_stream.latest().qd_rad_s(j), module->last_output().arm_qdot(j), 1e-12);
+  for (int j = 0; j < 6; ++j)
+    EXPECT_NEAR(topics->arm_stream.latest().qd_rad_s(j), module->last_output().arm_qdot(j), 1e-12);
 }
 
 }  // namespace

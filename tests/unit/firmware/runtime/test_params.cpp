@@ -145,7 +145,8 @@ TEST(ConfigLoader, LoadsNestedObjectsAndArrays) {
     "arm": {"sync_rate_hz": 200, "joint_max_rad": [1, 2, 3, 1, 2, 3]},
     "hand": {"enabled": true},
     "gripper": {"enabled": false}
-  })", p);
+  })",
+                                        p);
   ASSERT_TRUE(r.ok) << r.message.data();
   EXPECT_DOUBLE_EQ(p.arm.sync_rate_hz, 200);
   EXPECT_DOUBLE_EQ(p.arm.joint_max_rad[2], 3);
@@ -175,9 +176,11 @@ TEST(ConfigLoader, RefusesBadFilesWithFieldAndReason) {
   expect_refused(R"({"arm": {"sync_rate_hz": "fast"}})", "arm.sync_rate_hz", "expected a number, got string");
   expect_refused(R"({"arm": {"enabled": 1}})", "arm.enabled", "expected a boolean");
   expect_refused(R"({"arm": {"first_node": 3.5}})", "arm.first_node", "not an integer");
-  expect_refused(R"({"arm": {"joint_min_rad": [0, 0]}})", "arm.joint_min_rad", "expected an array of 6 numbers, got 2");
+  expect_refused(R"({"arm": {"joint_min_rad": [0, 0]}})", "arm.joint_min_rad",
+                 "expected an array of 6 numbers, got 2");
   expect_refused(R"({"arm": {"joint_min_rad": 0}})", "arm.joint_min_rad", "expected an array");
-  expect_refused(R"({"arm": {"joint_min_rad": [0, 0, 5, 0, 0, 0]}})", "arm.joint_min_rad", "[2] 5: not below");
+  expect_refused(R"({"arm": {"joint_min_rad": [0, 0, 5, 0, 0, 0]}})", "arm.joint_min_rad",
+                 "[2] 5: not below");
   expect_refused(R"({"arm": {"sync_rate_hz": 250,}})", "", "invalid JSON");
   expect_refused(R"([1, 2])", "", "expected an object");
 }
@@ -185,14 +188,17 @@ TEST(ConfigLoader, RefusesBadFilesWithFieldAndReason) {
 // host.key: 32 hex digits in one string; anything else is refused with one line that does not echo it.
 TEST(ConfigLoader, HostKeyIsThirtyTwoHexDigits) {
   Params p;
-  const LoadResult r = load_params_json(R"({"host": {"key": "00112233445566778899AABBCCDDEEff", "boot_nonce": 7}})", p);
+  const LoadResult r =
+      load_params_json(R"({"host": {"key": "00112233445566778899AABBCCDDEEff", "boot_nonce": 7}})", p);
   ASSERT_TRUE(r.ok) << r.message.data();
   EXPECT_EQ(p.host.key[0], 0x00);
   EXPECT_EQ(p.host.key[9], 0x99);
   EXPECT_EQ(p.host.key[15], 0xFF);
   EXPECT_EQ(p.host.boot_nonce, 7);
-  expect_refused(R"({"host": {"key": "0011223344556677"}})", "host.key", "expected exactly 32 hex digits, got 16 characters");
-  expect_refused(R"({"host": {"key": "00112233445566778899aabbccddeefg"}})", "host.key", "character 32 is not a hex digit");
+  expect_refused(R"({"host": {"key": "0011223344556677"}})", "host.key",
+                 "expected exactly 32 hex digits, got 16 characters");
+  expect_refused(R"({"host": {"key": "00112233445566778899aabbccddeefg"}})", "host.key",
+                 "character 32 is not a hex digit");
   expect_refused(R"({"host": {"key": 12345}})", "host.key", "expected a string of 32 hex digits, got number");
   expect_refused(R"({"host": {"key": [0, 1]}})", "host.key", "expected a string");
   expect_refused(R"({"host": {"boot_nonce": -1}})", "host.boot_nonce", "below minimum");
@@ -240,7 +246,8 @@ TEST(ConfigLoader, DefaultJsonListsEveryParameterAtItsDefault) {
       const std::string text = node->get<std::string>();
       ASSERT_EQ(text.size(), 2u * d.count) << d.name;
       for (std::size_t i = 0; i < d.count; ++i) {
-        EXPECT_DOUBLE_EQ(static_cast<double>(std::stoi(text.substr(2 * i, 2), nullptr, 16)), get_param(defaults, d, i))
+        EXPECT_DOUBLE_EQ(static_cast<double>(std::stoi(text.substr(2 * i, 2), nullptr, 16)),
+                         get_param(defaults, d, i))
             << d.name << "[" << i << "]";
       }
       continue;
@@ -258,7 +265,8 @@ TEST(Params, EveryParameterIsDocumented) {
   const std::string doc = read_file(std::string(GK_SOURCE_DIR) + "/docs/firmware.md");
   ASSERT_FALSE(doc.empty());
   for (const ParamDesc& d : param_table()) {
-    EXPECT_NE(doc.find(std::string("| `") + d.name + "` |"), std::string::npos) << d.name << " missing from docs/firmware.md";
+    EXPECT_NE(doc.find(std::string("| `") + d.name + "` |"), std::string::npos)
+        << d.name << " missing from docs/firmware.md";
   }
 }
 

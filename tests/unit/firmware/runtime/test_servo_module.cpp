@@ -178,7 +178,7 @@ TEST(ServoModule, ParamsRefuseInconsistentServoTimesWithTheFieldNamed) {
   p = Params{};
   p.servo.max_measurement_age_s = 2.0;  // 500 ticks at 250 Hz: fine
   EXPECT_TRUE(validate(p).ok());
-  p.arm.sync_rate_hz = 500.0;           // 1000 ticks: beyond the servo's odometry ring
+  p.arm.sync_rate_hz = 500.0;  // 1000 ticks: beyond the servo's odometry ring
   e = validate(p);
   EXPECT_STREQ(e.field, "servo.max_measurement_age_s");
   p = Params{};

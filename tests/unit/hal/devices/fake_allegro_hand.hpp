@@ -41,17 +41,24 @@ class FakeHand final : public FakeDevice {
   void on_frame(const CanFrame& f, TimeNs now) override {
     if (record) order.push_back({f.id, f.rtr});
     switch (al::classify(f)) {
-      case al::Kind::kSystemOn: servo = true; break;
-      case al::Kind::kSystemOff: servo = false; break;
-      case al::Kind::kSetPeriod: period_ms = al::decode_set_period(f)->position_ms; break;
+      case al::Kind::kSystemOn:
+        servo = true;
+        break;
+      case al::Kind::kSystemOff:
+        servo = false;
+        break;
+      case al::Kind::kSetPeriod:
+        period_ms = al::decode_set_period(f)->position_ms;
+        break;
       case al::Kind::kHandInfoRequest:
         if (answer_info) {
           al::HandInfo info;
           info.hw_version = hw_version;
           info.fw_version = 0x0406;
           info.temperature_c = 40;
-          info.status = static_cast<std::uint8_t>((servo ? al::status_bit::kServoOn : 0) |
-                                                  (now - last_torque_ns > ms(50) ? al::status_bit::kCommunicationTimeout : 0));
+          info.status = static_cast<std::uint8_t>(
+              (servo ? al::status_bit::kServoOn : 0) |
+              (now - last_torque_ns > ms(50) ? al::status_bit::kCommunicationTimeout : 0));
           fx_.device_send(al::encode_info(info));
         }
         break;
@@ -64,7 +71,8 @@ class FakeHand final : public FakeDevice {
         last_torque_ns = now;
         break;
       }
-      default: break;
+      default:
+        break;
     }
   }
 

@@ -23,7 +23,8 @@ class FakeFt final : public FakeDevice {
   ft::GaugeSample sample;
   std::array<std::array<float, 6>, 6> matrix{};
   ft::CountsPerUnit cpu{100, 1000};
-  ft::UnitCodes units{static_cast<std::uint8_t>(ft::ForceUnit::kN), static_cast<std::uint8_t>(ft::TorqueUnit::kNmm)};
+  ft::UnitCodes units{static_cast<std::uint8_t>(ft::ForceUnit::kN),
+                      static_cast<std::uint8_t>(ft::TorqueUnit::kNmm)};
   int gauge_requests = 0;
   int calibration_requests = 0;
 
@@ -52,7 +53,8 @@ class FakeFt final : public FakeDevice {
         for (const CanFrame& part : ft::encode_matrix_row(matrix[row]).frames) fx_.device_send(part);
         return;
       }
-      default: return;
+      default:
+        return;
     }
   }
 

@@ -26,10 +26,10 @@ class FakeDrive final : public FakeDevice {
   }
 
   // ---- knobs ----
-  bool silent = false;             // sends nothing at all (dead node)
-  bool answer_reset = true;        // NMT reset communication -> boot-up
-  int drop_sdo_requests = 0;       // ignore this many SDO requests
-  std::uint16_t abort_index = 0;   // abort every access to this object
+  bool silent = false;            // sends nothing at all (dead node)
+  bool answer_reset = true;       // NMT reset communication -> boot-up
+  int drop_sdo_requests = 0;      // ignore this many SDO requests
+  std::uint16_t abort_index = 0;  // abort every access to this object
   bool send_tpdo = true;
   bool send_heartbeat = true;
 
@@ -71,9 +71,16 @@ class FakeDrive final : public FakeDevice {
       const auto req = co::decode_nmt(f);
       if (!req || (req->node != 0 && req->node != node_)) return;
       switch (req->command) {
-        case co::NmtCommand::kStart: nmt_ = co::NmtState::kOperational; ++nmt_starts; break;
-        case co::NmtCommand::kStop: nmt_ = co::NmtState::kStopped; break;
-        case co::NmtCommand::kEnterPreOperational: nmt_ = co::NmtState::kPreOperational; break;
+        case co::NmtCommand::kStart:
+          nmt_ = co::NmtState::kOperational;
+          ++nmt_starts;
+          break;
+        case co::NmtCommand::kStop:
+          nmt_ = co::NmtState::kStopped;
+          break;
+        case co::NmtCommand::kEnterPreOperational:
+          nmt_ = co::NmtState::kPreOperational;
+          break;
         case co::NmtCommand::kResetNode:
         case co::NmtCommand::kResetCommunication:
           ++nmt_resets;
@@ -121,7 +128,8 @@ class FakeDrive final : public FakeDevice {
     }
     if (s->index == abort_index) {
       send(co::sdo_abort_frame(node_, s->index, s->subindex, co::sdo_abort::kNoObject,
-                               co::SdoDirection::kServerToClient).value());
+                               co::SdoDirection::kServerToClient)
+               .value());
       return;
     }
     if (s->kind == co::SdoKind::kDownloadRequest) {
@@ -129,7 +137,8 @@ class FakeDrive final : public FakeDevice {
       const bool known = od_.count({s->index, s->subindex}) || (s->index >= 0x1400 && s->index <= 0x1A03);
       if (!known) {
         send(co::sdo_abort_frame(node_, s->index, s->subindex, co::sdo_abort::kNoObject,
-                                 co::SdoDirection::kServerToClient).value());
+                                 co::SdoDirection::kServerToClient)
+                 .value());
         return;
       }
       od_[{s->index, s->subindex}] = s->data;
@@ -139,11 +148,13 @@ class FakeDrive final : public FakeDevice {
     }
     if (s->kind == co::SdoKind::kUploadRequest) {
       if (s->index == ds::object::kModesOfOperationDisplay) {
-        send(co::sdo_upload_response(node_, s->index, s->subindex, od(ds::object::kModesOfOperation, 0), 1).value());
+        send(co::sdo_upload_response(node_, s->index, s->subindex, od(ds::object::kModesOfOperation, 0), 1)
+                 .value());
         return;
       }
       send(co::sdo_abort_frame(node_, s->index, s->subindex, co::sdo_abort::kNoObject,
-                               co::SdoDirection::kServerToClient).value());
+                               co::SdoDirection::kServerToClient)
+               .value());
     }
   }
 
@@ -158,10 +169,12 @@ class FakeDrive final : public FakeDevice {
       return;
     }
     switch (c) {
-      case ds::Command::kDisableVoltage: state_ = S::kSwitchOnDisabled; break;
+      case ds::Command::kDisableVoltage:
+        state_ = S::kSwitchOnDisabled;
+        break;
       case ds::Command::kQuickStop:
         state_ = state_ == S::kOperationEnabled || state_ == S::kQuickStopActive ? S::kQuickStopActive
-                                                                                  : S::kSwitchOnDisabled;
+                                                                                 : S::kSwitchOnDisabled;
         break;
       case ds::Command::kShutdown:
         if (state_ == S::kSwitchOnDisabled || state_ == S::kSwitchedOn || state_ == S::kOperationEnabled ||
@@ -174,7 +187,8 @@ class FakeDrive final : public FakeDevice {
       case ds::Command::kEnableOperation:
         if (state_ == S::kSwitchedOn) state_ = S::kOperationEnabled;
         break;
-      case ds::Command::kFaultReset: break;
+      case ds::Command::kFaultReset:
+        break;
     }
   }
 

@@ -30,15 +30,15 @@ class FakeHost final : public FakeDevice {
   }
   bool listening = true;
   hl::LinkKey key = hl::kDefaultKey;
-  std::uint32_t session = 0;         // the endpoint's default session
-  std::uint32_t counter = 0;         // last counter used
-  std::uint32_t bad_mac = 0;         // firmware messages that failed authentication
-  DurationNs heartbeat_period = 0;   // > 0: a Heartbeat whenever nothing is queued and nothing was sent for
-                                     // this long (as a real host does; allocation-free)
-  std::uint32_t heartbeats = 0;      // Heartbeats sent
-  bool keep = true;                  // keep every decoded message in `received`
+  std::uint32_t session = 0;        // the endpoint's default session
+  std::uint32_t counter = 0;        // last counter used
+  std::uint32_t bad_mac = 0;        // firmware messages that failed authentication
+  DurationNs heartbeat_period = 0;  // > 0: a Heartbeat whenever nothing is queued and nothing was sent for
+                                    // this long (as a real host does; allocation-free)
+  std::uint32_t heartbeats = 0;     // Heartbeats sent
+  bool keep = true;                 // keep every decoded message in `received`
   std::vector<hl::Message> received;
-  hl::Message last;                  // the last decoded message
+  hl::Message last;  // the last decoded message
   std::uint32_t decoded = 0;
   std::uint32_t statuses = 0, telemetry = 0, faults = 0, contact_batches = 0;
   hal::StatusReport last_status{};

@@ -75,7 +75,8 @@ class FakePg70 final : public FakeDevice {
         error_ = 0;
         reply(smp::encode_reply(id_, {0, smp::ReplyKind::kErrorAcknowledged, smp::cmd::kErrorAcknowledged}));
         break;
-      default: break;
+      default:
+        break;
     }
   }
 
@@ -99,9 +100,9 @@ class FakePg70 final : public FakeDevice {
       }
     }
     if (period_ > 0.0 && now >= next_state_) {
-      const std::uint8_t bits = static_cast<std::uint8_t>((referenced ? smp::state_bit::kReferenced : 0) |
-                                                          (mode_ != Mode::kIdle ? smp::state_bit::kMoving : 0) |
-                                                          (error_ ? smp::state_bit::kError : 0));
+      const std::uint8_t bits = static_cast<std::uint8_t>(
+          (referenced ? smp::state_bit::kReferenced : 0) |
+          (mode_ != Mode::kIdle ? smp::state_bit::kMoving : 0) | (error_ ? smp::state_bit::kError : 0));
       reply(smp::state(id_, position, bits, error_));
       next_state_ = now + from_seconds(period_);
     }

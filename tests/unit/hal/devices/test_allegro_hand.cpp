@@ -19,7 +19,6 @@ namespace tc = proto::tactile;
 using test::BusFixture;
 using test::FakeHand;
 
-
 class HandTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -31,7 +30,8 @@ class HandTest : public ::testing::Test {
     return [this](TimeNs now) { hand.step(now); };
   }
   bool start() {
-    return fx.run_until(ms(100), stepper(), [this] { return hand.health().state == DeviceState::kOperational; });
+    return fx.run_until(ms(100), stepper(),
+                        [this] { return hand.health().state == DeviceState::kOperational; });
   }
 
   BusFixture fx{"hand"};
@@ -61,9 +61,9 @@ TEST_F(HandTest, InitSequenceThenPeriodicPositions) {
 TEST_F(HandTest, TorqueFramesFollowEachCompleteSetScaledAndClamped) {
   ASSERT_TRUE(start());
   HandJoints tau{};
-  tau[0] = 0.25;   // 0.25 x 1200 = 300 PWM
-  tau[5] = -0.1;   // finger 1 joint 1: -120
-  tau[15] = 5.0;   // clamped to the 0.6 limit: 720
+  tau[0] = 0.25;  // 0.25 x 1200 = 300 PWM
+  tau[5] = -0.1;  // finger 1 joint 1: -120
+  tau[15] = 5.0;  // clamped to the 0.6 limit: 720
   ASSERT_EQ(hand.set_torques(tau), Status::kOk);
   fx.run(ms(30), stepper());
   for (int f = 0; f < 4; ++f) {
@@ -148,7 +148,8 @@ TEST_F(HandTest, RebootIsLatchedAndTheHandBroughtUpOnlyByTheFaultReset) {
   }
   EXPECT_EQ(fake.period_ms, 0);
   ASSERT_EQ(hand.fault_reset(), Status::kOk);
-  EXPECT_TRUE(fx.run_until(ms(100), stepper(), [this] { return hand.health().state == DeviceState::kOperational; }));
+  EXPECT_TRUE(
+      fx.run_until(ms(100), stepper(), [this] { return hand.health().state == DeviceState::kOperational; }));
   EXPECT_TRUE(fake.servo);
   EXPECT_EQ(hand.fault(), HandFault::kNone);
 }

@@ -15,7 +15,6 @@ namespace ft = proto::ati_ft;
 using test::BusFixture;
 using test::FakeFt;
 
-
 class FtTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -27,7 +26,8 @@ class FtTest : public ::testing::Test {
     return [this](TimeNs now) { sensor.step(now); };
   }
   bool start() {
-    return fx.run_until(ms(100), stepper(), [this] { return sensor.health().state == DeviceState::kOperational; });
+    return fx.run_until(ms(100), stepper(),
+                        [this] { return sensor.health().state == DeviceState::kOperational; });
   }
 
   BusFixture fx{"tool"};
@@ -43,7 +43,7 @@ TEST_F(FtTest, ReadsCalibrationThenConvertsGaugesToAWrench) {
   EXPECT_FLOAT_EQ(sensor.calibration().matrix[4][4], 0.5f);
   fx.run(ms(5), stepper());
   const Wrench& w = sensor.feedback().wrench;
-  EXPECT_NEAR(w.force_n[0], 2.0, 1e-9);    // 2 x 100 / 100
+  EXPECT_NEAR(w.force_n[0], 2.0, 1e-9);  // 2 x 100 / 100
   EXPECT_NEAR(w.force_n[1], -4.0, 1e-9);
   EXPECT_NEAR(w.force_n[2], 6.0, 1e-9);
   EXPECT_NEAR(w.torque_nm[0], 0.0005, 1e-12);  // 0.5 x 1000 / 1000 N*mm
@@ -131,7 +131,8 @@ TEST_F(FtTest, ConfiguredCalibrationSkipsTheReads) {
   c.read_calibration = false;
   for (int i = 0; i < 6; ++i) c.calibration.matrix[i][i] = 1.0f;
   c.calibration.counts_per_unit = {10, 10};
-  c.calibration.units = {static_cast<std::uint8_t>(ft::ForceUnit::kN), static_cast<std::uint8_t>(ft::TorqueUnit::kNm)};
+  c.calibration.units = {static_cast<std::uint8_t>(ft::ForceUnit::kN),
+                         static_cast<std::uint8_t>(ft::TorqueUnit::kNm)};
   ASSERT_EQ(sensor.configure(c, fx.fw_bus()), Status::kOk);
   fake.sample.gauges = {10, 20, 30, 40, 50, 60};
   ASSERT_TRUE(start());

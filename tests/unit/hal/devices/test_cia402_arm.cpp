@@ -42,7 +42,8 @@ class ArmTest : public ::testing::Test {
   }
   bool bring_up() {
     boot_all();
-    return fx.run_until(ms(500), stepper(), [this] { return arm.health().state == DeviceState::kOperational; });
+    return fx.run_until(ms(500), stepper(),
+                        [this] { return arm.health().state == DeviceState::kOperational; });
   }
   bool enable() {
     if (arm.enable() != Status::kOk) return false;
@@ -87,7 +88,8 @@ TEST_F(ArmTest, EnableWalksTheStateMachineFromStatuswords) {
   EXPECT_EQ(arm.health().state, DeviceState::kOperational);
   EXPECT_TRUE(arm.feedback().operational);
   // Enabling held the actual positions: nothing moved.
-  for (std::size_t j = 0; j < kArmJoints; ++j) EXPECT_NEAR(drives[j]->position(), 0.1 * static_cast<double>(j), 1e-4);
+  for (std::size_t j = 0; j < kArmJoints; ++j)
+    EXPECT_NEAR(drives[j]->position(), 0.1 * static_cast<double>(j), 1e-4);
 }
 
 TEST_F(ArmTest, CspTargetsAreTrackedClampedPerStepAndToLimits) {
@@ -153,7 +155,8 @@ TEST_F(ArmTest, SilentDrivesGetResetCommunicationThenBootTimeout) {
 
 TEST_F(ArmTest, ResetCommunicationRecoversADriveThatMissedItsBootUp) {
   // Drives are up already but silent (no heartbeat configured yet): the master provokes a boot-up.
-  ASSERT_TRUE(fx.run_until(ms(600), stepper(), [this] { return arm.health().state == DeviceState::kOperational; }));
+  ASSERT_TRUE(
+      fx.run_until(ms(600), stepper(), [this] { return arm.health().state == DeviceState::kOperational; }));
   for (const auto& d : drives) EXPECT_EQ(d->nmt_resets, 1);
 }
 

@@ -24,7 +24,10 @@ static_assert(std::is_trivially_copyable_v<FirmwareReport>);
 
 class FakeArm final : public Arm {
  public:
-  Status enable() override { ++enables; return Status::kOk; }
+  Status enable() override {
+    ++enables;
+    return Status::kOk;
+  }
   Status disable() override { return Status::kOk; }
   Status quick_stop() override { return Status::kOk; }
   Status fault_reset() override { return Status::kOk; }

@@ -203,17 +203,19 @@ void put_f32(Buffer& b, std::size_t at, float v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(u >> (8 * i));
 }
 
-constexpr std::size_t kGraspPayload = kHeaderBytes;      // payload offset
+constexpr std::size_t kGraspPayload = kHeaderBytes;        // payload offset
 constexpr std::size_t kPreQuatW = kGraspPayload + 4 + 12;  // pre_grasp orientation w
 constexpr std::size_t kOpening = kGraspPayload + 4 + 2 * kPoseBytes + 12;
 constexpr std::size_t kTypeByte = kGraspPayload + 84;
 
 TEST(HostLinkCodec, RejectsEachMalformation) {
-  expect_reject(Reject::kTooShort, [](Buffer&, std::size_t& n) { n = 7; }, false);
+  expect_reject(
+      Reject::kTooShort, [](Buffer&, std::size_t& n) { n = 7; }, false);
   expect_reject(Reject::kBadVersion, [](Buffer& b, std::size_t&) { b[1] = 1; });
   expect_reject(Reject::kUnknownType, [](Buffer& b, std::size_t&) { b[0] = 0x7F; });
   expect_reject(Reject::kLengthMismatch, [](Buffer&, std::size_t& n) { n -= 1; });
-  expect_reject(Reject::kBadCrc, [](Buffer& b, std::size_t&) { b[kOpening] ^= 0x01; }, false);
+  expect_reject(
+      Reject::kBadCrc, [](Buffer& b, std::size_t&) { b[kOpening] ^= 0x01; }, false);
   // A Reset header over a grasp payload: CRC fine, size wrong for the type.
   expect_reject(Reject::kBadPayloadSize, [](Buffer& b, std::size_t&) { b[0] = 0x04; });
   expect_reject(Reject::kNotFinite, [](Buffer& b, std::size_t&) {
@@ -231,7 +233,8 @@ TEST(HostLinkCodec, RejectsCountOverCapacity) {
   buf[kHeaderBytes] = 17;  // count byte
   seal(std::span<std::uint8_t>(buf.data(), e.bytes), kDefaultKey);
   Message out;
-  EXPECT_EQ(decode(std::span<const std::uint8_t>(buf.data(), e.bytes), kDefaultKey, out).reject, Reject::kCountTooLarge);
+  EXPECT_EQ(decode(std::span<const std::uint8_t>(buf.data(), e.bytes), kDefaultKey, out).reject,
+            Reject::kCountTooLarge);
 }
 
 TEST(HostLinkCodec, EncodeRefusesBadValuesAndSmallBuffers) {

@@ -18,7 +18,6 @@ namespace tp = proto::isotp;
 using test::BusFixture;
 using test::FakeHost;
 
-
 hal::GraspCommand grasp(std::uint32_t id) {
   hal::GraspCommand g;
   g.id = id;
@@ -137,7 +136,7 @@ TEST_F(HostLinkTest, SendQueueLimitsAndInvalidReports) {
 }
 
 TEST_F(HostLinkTest, SilentHostMakesMultiFrameTransfersFail) {
-  host.listening = false;  // no flow control comes back
+  host.listening = false;                               // no flow control comes back
   ASSERT_EQ(link.send(hal::Telemetry{}), Status::kOk);  // 72 bytes: first frame + consecutive frames
   fx.run(ms(1100), stepper());
   EXPECT_EQ(link.counters().tx_failed, 1u);  // N_Bs = 1 s

@@ -117,8 +117,8 @@ TEST_F(HostLinkSecurityTest, WrongKeyIsRefusedBothWays) {
 TEST_F(HostLinkSecurityTest, CounterNotAboveTheLastAcceptedIsRefused) {
   const std::vector<std::uint8_t> five = sealed(hl::Message{grasp(5)}, {kSession, 5}, kCellKey);
   host.send_bytes(five);
-  host.send_bytes(five);                                                   // duplicate
-  host.send_bytes(sealed(hl::Message{grasp(3)}, {kSession, 3}, kCellKey));     // older
+  host.send_bytes(five);                                                          // duplicate
+  host.send_bytes(sealed(hl::Message{grasp(3)}, {kSession, 3}, kCellKey));        // older
   host.send_bytes(sealed(hl::Message{ResetCommand{}}, {kSession, 5}, kCellKey));  // equal
   host.send_bytes(sealed(hl::Message{grasp(6)}, {kSession, 6}, kCellKey));
   run(ms(80));

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "bus_fixture.hpp"
-#include "hal/devices/smp_gripper.hpp"
 #include "fake_pg70.hpp"
+#include "hal/devices/smp_gripper.hpp"
 #include "hal/protocol/smp.hpp"
 
 namespace gk::hal {
@@ -17,7 +17,6 @@ namespace {
 namespace smp = proto::smp;
 using test::BusFixture;
 using test::FakePg70;
-
 
 class GripperTest : public ::testing::Test {
  protected:
@@ -32,11 +31,13 @@ class GripperTest : public ::testing::Test {
     };
   }
   bool start() {
-    return fx.run_until(ms(100), stepper(), [this] { return gripper.health().state == DeviceState::kOperational; });
+    return fx.run_until(ms(100), stepper(),
+                        [this] { return gripper.health().state == DeviceState::kOperational; });
   }
   bool referenced() {
     if (gripper.reference() != Status::kOk) return false;
-    return fx.run_until(ms(1500), stepper(), [this] { return gripper.feedback().referenced && !gripper.feedback().moving; });
+    return fx.run_until(ms(1500), stepper(),
+                        [this] { return gripper.feedback().referenced && !gripper.feedback().moving; });
   }
 
   BusFixture fx{"tool"};

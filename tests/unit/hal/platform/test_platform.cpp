@@ -56,12 +56,18 @@ TEST(PeriodicThread, RunsTheBodyAtExactDeadlines) {
   c.period_ns = ms(1);
   c.realtime.fifo = false;  // plain scheduling: the test must not depend on privileges
   const TimeNs before = monotonic_ns();
-  ASSERT_EQ(t.start(c, [](void* ctx, const Tick& tick) {
-              auto* r = static_cast<Recorder*>(ctx);
-              if (r->ticks.size() < r->ticks.capacity()) r->ticks.push_back(tick);
-              r->n.fetch_add(1);
-            }, &rec), Status::kOk);
-  EXPECT_EQ(t.start(c, [](void*, const Tick&) {}, nullptr), Status::kFull);
+  ASSERT_EQ(t.start(
+                c,
+                [](void* ctx, const Tick& tick) {
+                  auto* r = static_cast<Recorder*>(ctx);
+                  if (r->ticks.size() < r->ticks.capacity()) r->ticks.push_back(tick);
+                  r->n.fetch_add(1);
+                },
+                &rec),
+            Status::kOk);
+  EXPECT_EQ(t.start(
+                c, [](void*, const Tick&) {}, nullptr),
+            Status::kFull);
   while (rec.n.load() < 200) {
     timespec ts{0, 1'000'000};
     nanosleep(&ts, nullptr);
@@ -102,15 +108,19 @@ TEST(PeriodicThread, WakeTimeIsTheOneTheLatencyIsMeasuredAt) {
   PeriodicConfig c;
   c.period_ns = ms(1);
   c.realtime.fifo = false;
-  ASSERT_EQ(t.start(c, [](void* p, const Tick& tick) {
-              auto* x = static_cast<Ctx*>(p);
-              const TimeNs woke = x->thread->wake_ns();
-              const TimeNs now = monotonic_ns();
-              if (woke < tick.now_ns || woke > now) ++x->bad_order;
-              x->min_latency = std::min(x->min_latency, woke - tick.now_ns);
-              x->max_latency = std::max(x->max_latency, woke - tick.now_ns);
-              x->n.fetch_add(1);
-            }, &ctx), Status::kOk);
+  ASSERT_EQ(t.start(
+                c,
+                [](void* p, const Tick& tick) {
+                  auto* x = static_cast<Ctx*>(p);
+                  const TimeNs woke = x->thread->wake_ns();
+                  const TimeNs now = monotonic_ns();
+                  if (woke < tick.now_ns || woke > now) ++x->bad_order;
+                  x->min_latency = std::min(x->min_latency, woke - tick.now_ns);
+                  x->max_latency = std::max(x->max_latency, woke - tick.now_ns);
+                  x->n.fetch_add(1);
+                },
+                &ctx),
+            Status::kOk);
   while (ctx.n.load() < 100) {
     timespec ts{0, 1'000'000};
     nanosleep(&ts, nullptr);
@@ -127,7 +137,9 @@ TEST(PeriodicThread, RefusesABadConfiguration) {
   PeriodicThread t;
   PeriodicConfig c;
   c.period_ns = 0;
-  EXPECT_EQ(t.start(c, [](void*, const Tick&) {}, nullptr), Status::kInvalid);
+  EXPECT_EQ(t.start(
+                c, [](void*, const Tick&) {}, nullptr),
+            Status::kInvalid);
   c.period_ns = ms(1);
   EXPECT_EQ(t.start(c, nullptr, nullptr), Status::kInvalid);
 }
@@ -138,7 +150,9 @@ TEST(Realtime, ReportsWhatItCouldNotDo) {
   PeriodicConfig c;
   c.realtime.fifo = true;
   c.realtime.priority = 10;
-  ASSERT_EQ(t.start(c, [](void*, const Tick&) {}, nullptr), Status::kOk);
+  ASSERT_EQ(t.start(
+                c, [](void*, const Tick&) {}, nullptr),
+            Status::kOk);
   const RealtimeReport r = t.realtime();
   t.request_stop();
   t.join();

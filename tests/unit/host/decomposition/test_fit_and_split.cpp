@@ -24,7 +24,8 @@ void expect_leaves_contain_their_points(const BoxTree& tree) {
     ob.axes = b.axes;
     ob.extents = b.extents;
     ASSERT_EQ(b.point_indices.size(), b.num_points);
-    for (std::uint32_t i : b.point_indices) ASSERT_TRUE(ob.contains(tree.points.col(i), 1e-12)) << "box " << b.id;
+    for (std::uint32_t i : b.point_indices)
+      ASSERT_TRUE(ob.contains(tree.points.col(i), 1e-12)) << "box " << b.id;
   }
 }
 
@@ -64,7 +65,8 @@ TEST(FitAndSplit, ATShapeSplitsIntoTwoOrThreeBoxes) {
   EXPECT_LT(tree.leaf_volume(), 0.5 * tree.root().volume);
   // One leaf is the bar on top: 0.20 long, centred high.
   bool bar = false;
-  for (BoxId id : leaves) bar = bar || (tree.box(id).extents.maxCoeff() > 0.19 && tree.box(id).center.z() > 0.16);
+  for (BoxId id : leaves)
+    bar = bar || (tree.box(id).extents.maxCoeff() > 0.19 && tree.box(id).center.z() > 0.16);
   EXPECT_TRUE(bar);
 }
 
@@ -168,10 +170,12 @@ TEST(BoxGeometry, FacesCornersAndEdgesFollowTheConventions) {
     EXPECT_GT((f.center - b.center).dot(f.normal), 0.0);  // outward
     EXPECT_NEAR(f.u.cross(f.v).dot(f.normal), 1.0, 1e-12);
     EXPECT_NEAR((f.corners[2] - f.corners[0]).norm(), f.dimensions.norm(), 1e-12);
-    EXPECT_GT((f.corners[1] - f.corners[0]).cross(f.corners[2] - f.corners[1]).dot(f.normal), 0.0);  // CCW from outside
+    EXPECT_GT((f.corners[1] - f.corners[0]).cross(f.corners[2] - f.corners[1]).dot(f.normal),
+              0.0);  // CCW from outside
     for (int e = 0; e < 4; ++e) {
       // The neighbour across edge e contains the edge's midpoint.
-      const Eigen::Vector3d mid = 0.5 * (f.corners[static_cast<std::size_t>(e)] + f.corners[static_cast<std::size_t>((e + 1) % 4)]);
+      const Eigen::Vector3d mid =
+          0.5 * (f.corners[static_cast<std::size_t>(e)] + f.corners[static_cast<std::size_t>((e + 1) % 4)]);
       const Face& n = b.faces[static_cast<std::size_t>(f.edge_neighbour[static_cast<std::size_t>(e)])];
       EXPECT_NEAR((mid - n.center).dot(n.normal), 0.0, 1e-12);
       EXPECT_NEAR(std::abs(n.normal.dot(f.normal)), 0.0, 1e-12);
@@ -206,7 +210,8 @@ TEST(FaceAnnotation, TouchingBarsOccludeAndBlockEachOther) {
     // Projections: every leaf face has one, normalised in [0, 1], with data.
     for (const Face& f : b.faces) {
       ASSERT_FALSE(f.projection.empty());
-      EXPECT_EQ(f.projection.depth.size(), static_cast<std::size_t>(f.projection.width * f.projection.height));
+      EXPECT_EQ(f.projection.depth.size(),
+                static_cast<std::size_t>(f.projection.width * f.projection.height));
       EXPECT_LE(std::max(f.projection.width, f.projection.height), 256);
       float lo = 1;
       for (float g : f.projection.grid) {

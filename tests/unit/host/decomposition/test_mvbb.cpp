@@ -55,12 +55,15 @@ TEST(Hull2d, MinAreaRectangleOfARotatedRectangle) {
   const Eigen::Rotation2Dd R(a);
   Points2 pts;
   Rng rng(2);
-  for (int i = 0; i < 500; ++i) pts.push_back(R * Eigen::Vector2d(rng.uniform(-2, 2), rng.uniform(-0.5, 0.5)));
+  for (int i = 0; i < 500; ++i)
+    pts.push_back(R * Eigen::Vector2d(rng.uniform(-2, 2), rng.uniform(-0.5, 0.5)));
   for (double sx : {-2.0, 2.0})
     for (double sy : {-0.5, 0.5}) pts.push_back(R * Eigen::Vector2d(sx, sy));
   const Rectangle2 r = min_area_rectangle(convex_hull_2d(pts));
   EXPECT_NEAR(r.area(), 4.0 * 1.0, 1e-9);
-  EXPECT_NEAR(std::abs(r.u.dot(R * Eigen::Vector2d::UnitX())) + std::abs(r.u.dot(R * Eigen::Vector2d::UnitY())), 1.0, 1e-9);
+  EXPECT_NEAR(
+      std::abs(r.u.dot(R * Eigen::Vector2d::UnitX())) + std::abs(r.u.dot(R * Eigen::Vector2d::UnitY())), 1.0,
+      1e-9);
 }
 
 TEST(Mvbb, RandomRotatedBoxesAreRecoveredWithinOnePercent) {
@@ -72,7 +75,8 @@ TEST(Mvbb, RandomRotatedBoxesAreRecoveredWithinOnePercent) {
     Eigen::Matrix3Xd pts(3, 5008);
     pts.leftCols(5000) = synthetic::box_volume_points(e, 5000, s, pose);
     for (int c = 0; c < 8; ++c) {
-      pts.col(5000 + c) = pose * Eigen::Vector3d((c & 1 ? 0.5 : -0.5) * e.x(), (c & 2 ? 0.5 : -0.5) * e.y(), (c & 4 ? 0.5 : -0.5) * e.z());
+      pts.col(5000 + c) = pose * Eigen::Vector3d((c & 1 ? 0.5 : -0.5) * e.x(), (c & 2 ? 0.5 : -0.5) * e.y(),
+                                                 (c & 4 ? 0.5 : -0.5) * e.z());
     }
     const OrientedBox box = minimum_volume_box(pts);
     expect_contains_all(box, pts);
@@ -103,7 +107,8 @@ TEST(Mvbb, DegenerateInputs) {
   EXPECT_NEAR(b.extents.maxCoeff(), 0.2, 0.01);
   // Collinear.
   Eigen::Matrix3Xd line(3, 50);
-  for (int i = 0; i < 50; ++i) line.col(i) = Eigen::Vector3d(1, 2, 3) + i * 0.01 * Eigen::Vector3d(1, -1, 2).normalized();
+  for (int i = 0; i < 50; ++i)
+    line.col(i) = Eigen::Vector3d(1, 2, 3) + i * 0.01 * Eigen::Vector3d(1, -1, 2).normalized();
   b = minimum_volume_box(line);
   expect_contains_all(b, line);
   EXPECT_NEAR(b.extents.maxCoeff(), 0.49, 1e-9);
@@ -116,7 +121,8 @@ TEST(Mvbb, DegenerateInputs) {
   EXPECT_EQ(minimum_volume_box(same.leftCols(1)).center, Eigen::Vector3d(0.5, 0.5, 0.5));
   // Two, three and four points; a tiny (micrometre) cloud far from the origin.
   for (int n : {2, 3, 4, 7}) {
-    const Eigen::Matrix3Xd few = synthetic::box_volume_points({1, 0.5, 0.2}, static_cast<std::size_t>(n), 10 + n, pose);
+    const Eigen::Matrix3Xd few =
+        synthetic::box_volume_points({1, 0.5, 0.2}, static_cast<std::size_t>(n), 10 + n, pose);
     b = minimum_volume_box(few);
     expect_contains_all(b, few);
   }

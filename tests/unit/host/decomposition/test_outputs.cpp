@@ -33,7 +33,8 @@ class Outputs : public ::testing::Test {
     tree_ = nullptr;
   }
   static BoxTree* tree_;
-  std::filesystem::path dir_ = std::filesystem::temp_directory_path() / ("gk_outputs_" + std::to_string(::getpid()));
+  std::filesystem::path dir_ =
+      std::filesystem::temp_directory_path() / ("gk_outputs_" + std::to_string(::getpid()));
   void TearDown() override { std::filesystem::remove_all(dir_); }
 };
 BoxTree* Outputs::tree_ = nullptr;
@@ -56,7 +57,9 @@ TEST_F(Outputs, XmlHasTheReportFieldsAndCallsTheHook) {
     EXPECT_EQ(b.attribute("leaf").as_bool(), src.leaf);
     EXPECT_EQ(b.attribute("parent").as_int(), src.parent);
     EXPECT_NEAR(b.attribute("volume").as_double(), src.volume, 1e-15);
-    EXPECT_EQ(std::distance(b.child("Corners").children("Corner").begin(), b.child("Corners").children("Corner").end()), 8);
+    EXPECT_EQ(std::distance(b.child("Corners").children("Corner").begin(),
+                            b.child("Corners").children("Corner").end()),
+              8);
     EXPECT_NEAR(b.child("Dimensions").attribute("x").as_double(), src.extents.x(), 1e-15);
     std::size_t faces = 0;
     for (auto f : b.child("Faces").children("Face")) {
@@ -92,7 +95,8 @@ TEST_F(Outputs, JsonHasTheCliFields) {
   EXPECT_EQ(j["root_id"], tree_->root_id);
   ASSERT_EQ(j["boxes"].size(), tree_->boxes.size());
   for (const auto& b : j["boxes"]) {
-    for (const char* key : {"id", "parent", "level", "leaf", "center", "axes", "extents", "volume", "num_points", "children"}) {
+    for (const char* key :
+         {"id", "parent", "level", "leaf", "center", "axes", "extents", "volume", "num_points", "children"}) {
       EXPECT_TRUE(b.contains(key)) << key;
     }
     EXPECT_EQ(b["axes"].size(), 3u);
@@ -122,7 +126,8 @@ TEST_F(Outputs, ProjectionPgmsAndPng) {
       EXPECT_EQ(magic, "P5");
       EXPECT_EQ(w, f.projection.width);
       EXPECT_EQ(h, f.projection.height);
-      EXPECT_EQ(std::filesystem::file_size(f.projection.pgm_path), static_cast<std::uintmax_t>(w * h) + std::to_string(w).size() + std::to_string(h).size() + 9);
+      EXPECT_EQ(std::filesystem::file_size(f.projection.pgm_path),
+                static_cast<std::uintmax_t>(w * h) + std::to_string(w).size() + std::to_string(h).size() + 9);
       ++files;
     }
   }
@@ -139,7 +144,8 @@ TEST_F(Outputs, ProjectionPgmsAndPng) {
   const auto rgb = render_rgb(tree, ro);
   ASSERT_EQ(rgb.size(), 200u * 150u * 3u);
   std::size_t coloured = 0;
-  for (std::size_t i = 0; i < rgb.size(); i += 3) coloured += !(rgb[i] == 255 && rgb[i + 1] == 255 && rgb[i + 2] == 255);
+  for (std::size_t i = 0; i < rgb.size(); i += 3)
+    coloured += !(rgb[i] == 255 && rgb[i + 1] == 255 && rgb[i + 2] == 255);
   EXPECT_GT(coloured, 500u);
   const auto png = (dir_ / "tree.png").string();
   render_png(tree, png, ro);

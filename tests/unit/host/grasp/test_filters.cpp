@@ -20,7 +20,9 @@ PlannerConfig only(std::initializer_list<FilterKind> on) {
   return c;
 }
 
-int count_valid(const PlanResult& r) { return static_cast<int>(r.ranking.size()); }
+int count_valid(const PlanResult& r) {
+  return static_cast<int>(r.ranking.size());
+}
 
 }  // namespace
 
@@ -45,7 +47,8 @@ TEST(Occlusion, OrientedBoxOverlap) {
 }
 
 TEST(Filters, SingleBoxGivesTwentyFourHypothesesMinusFiltered) {
-  const BoxTree tree = test::make_tree({test::make_box(0, Vector3d(0.45, 0.1, 0.025), Vector3d(0.05, 0.04, 0.05))});
+  const BoxTree tree =
+      test::make_tree({test::make_box(0, Vector3d(0.45, 0.1, 0.025), Vector3d(0.05, 0.04, 0.05))});
   auto none = only({});
   const auto all = plan_grasps(tree, none);
   EXPECT_EQ(all.hypotheses.size(), 24u);
@@ -58,19 +61,23 @@ TEST(Filters, SingleBoxGivesTwentyFourHypothesesMinusFiltered) {
   EXPECT_EQ(filtered.hypotheses.size(), 24u);
   EXPECT_EQ(filtered.rejected_by[static_cast<size_t>(FilterKind::kOcclusion)], 12);
   EXPECT_FALSE(filtered.applied[static_cast<size_t>(FilterKind::kVisibility)]);  // no viewpoint
-  EXPECT_EQ(count_valid(filtered), 24 - 12 - filtered.rejected_by[static_cast<size_t>(FilterKind::kReachability)]);
+  EXPECT_EQ(count_valid(filtered),
+            24 - 12 - filtered.rejected_by[static_cast<size_t>(FilterKind::kReachability)]);
   for (const auto& h : filtered.hypotheses) {
     for (const auto& r : h.rejections) EXPECT_FALSE(r.reason.empty());
   }
 }
 
 TEST(Filters, VisibilityKeepsFacesTowardsTheViewpoint) {
-  const BoxTree tree = test::make_tree({test::make_box(0, Vector3d(0.5, 0.0, 0.025), Vector3d(0.05, 0.04, 0.05))});
+  const BoxTree tree =
+      test::make_tree({test::make_box(0, Vector3d(0.5, 0.0, 0.025), Vector3d(0.05, 0.04, 0.05))});
   auto c = only({FilterKind::kVisibility});
   c.viewpoint = Vector3d(0.5, 0.0, 1.0);  // straight above: only the top face
   auto r = plan_grasps(tree, c);
   ASSERT_EQ(count_valid(r), 4);
-  for (int id : r.ranking) EXPECT_GT(tree.box(0).faces[static_cast<size_t>(r.hypotheses[static_cast<size_t>(id)].face)].normal.z(), 0.9);
+  for (int id : r.ranking)
+    EXPECT_GT(tree.box(0).faces[static_cast<size_t>(r.hypotheses[static_cast<size_t>(id)].face)].normal.z(),
+              0.9);
   c.viewpoint = Vector3d(2.0, 0.0, 1.0);  // above and in front (+x): top and +x faces
   r = plan_grasps(tree, c);
   EXPECT_EQ(count_valid(r), 8);
@@ -87,7 +94,8 @@ TEST(Filters, VisibilityKeepsFacesTowardsTheViewpoint) {
 
 TEST(Filters, ApertureRejectsAHundredMillimetreFace) {
   // 0.10 x 0.05 x 0.05 m: closing along the 0.10 m side is too wide for a 69 mm gripper.
-  const BoxTree tree = test::make_tree({test::make_box(0, Vector3d(0.5, 0.0, 0.025), Vector3d(0.10, 0.05, 0.05))});
+  const BoxTree tree =
+      test::make_tree({test::make_box(0, Vector3d(0.5, 0.0, 0.025), Vector3d(0.10, 0.05, 0.05))});
   auto c = only({FilterKind::kGraspability});
   auto r = plan_grasps(tree, c);
   // Faces +-y and +-z have the 0.10 m x side as one of their edges: 4 faces x 2 orientations.
@@ -118,9 +126,11 @@ TEST(Filters, OcclusionBetweenTwoTouchingBoxes) {
   // A's top face is only edge-adjacent to B: free.
   EXPECT_FALSE(face_occlusion(tree, leaves, 1, face_along(tree.box(1), Vector3d::UnitZ()), oc).occluded);
   // A small gap within the touch tolerance still occludes; a large one does not.
-  const BoxTree gap = test::make_tree({a, test::make_box(2, Vector3d(0.480, 0.0, 0.025), Vector3d(0.05, 0.04, 0.05))});
+  const BoxTree gap =
+      test::make_tree({a, test::make_box(2, Vector3d(0.480, 0.0, 0.025), Vector3d(0.05, 0.04, 0.05))});
   EXPECT_TRUE(face_occlusion(gap, gap.leaves(), 1, a_plus_x, oc).occluded);
-  const BoxTree far = test::make_tree({a, test::make_box(2, Vector3d(0.50, 0.0, 0.025), Vector3d(0.05, 0.04, 0.05))});
+  const BoxTree far =
+      test::make_tree({a, test::make_box(2, Vector3d(0.50, 0.0, 0.025), Vector3d(0.05, 0.04, 0.05))});
   EXPECT_FALSE(face_occlusion(far, far.leaves(), 1, a_plus_x, oc).occluded);
 
   auto c = only({FilterKind::kOcclusion});
@@ -148,7 +158,8 @@ TEST(Filters, ReachabilityRejectsPosesOutsideTheWorkspace) {
   auto c = only({FilterKind::kReachability});
   c.viewpoint = Vector3d(0.5, 0.1, 1);
   c.enable(FilterKind::kVisibility, true);  // top face only: 4 hypotheses
-  const BoxTree near = test::make_tree({test::make_box(0, Vector3d(0.5, 0.1, 0.05), Vector3d(0.05, 0.04, 0.1))});
+  const BoxTree near =
+      test::make_tree({test::make_box(0, Vector3d(0.5, 0.1, 0.05), Vector3d(0.05, 0.04, 0.1))});
   const auto rn = plan_grasps(near, c);
   ASSERT_EQ(count_valid(rn), 4);
   for (int id : rn.ranking) {
@@ -158,7 +169,8 @@ TEST(Filters, ReachabilityRejectsPosesOutsideTheWorkspace) {
     EXPECT_LT(s.ik_position_error, 1e-3);
   }
   c.viewpoint = Vector3d(4.0, 0, 1);
-  const BoxTree far = test::make_tree({test::make_box(0, Vector3d(3.0, 0.0, 0.05), Vector3d(0.05, 0.04, 0.1))});
+  const BoxTree far =
+      test::make_tree({test::make_box(0, Vector3d(3.0, 0.0, 0.05), Vector3d(0.05, 0.04, 0.1))});
   const auto rf = plan_grasps(far, c);
   EXPECT_EQ(count_valid(rf), 0);
   int reach_rejected = 0;

@@ -25,7 +25,7 @@ TEST(Hypotheses, TwentyFourPerBoxWithRightHandedFramesAlongTheFaces) {
     EXPECT_NEAR((r.transpose() * r - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
     EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
     const Face& f = b.faces[static_cast<size_t>(h.face)];
-    EXPECT_NEAR((r.col(2) + f.normal).norm(), 0.0, 1e-12);   // z = inward normal = approach
+    EXPECT_NEAR((r.col(2) + f.normal).norm(), 0.0, 1e-12);  // z = inward normal = approach
     EXPECT_NEAR((r.col(2) - h.approach).norm(), 0.0, 1e-12);
     EXPECT_NEAR((r.col(1) - h.closing).norm(), 0.0, 1e-12);  // y = closing
     // Closing along a face edge; width = the face side along it.
@@ -37,8 +37,10 @@ TEST(Hypotheses, TwentyFourPerBoxWithRightHandedFramesAlongTheFaces) {
   EXPECT_EQ(seen.size(), 24u);
   // The four orientations of one face are 90 degrees apart about the approach.
   for (int o = 0; o < 4; ++o) {
-    EXPECT_NEAR(hs[static_cast<size_t>(o)].closing.dot(hs[static_cast<size_t>((o + 1) % 4)].closing), 0.0, 1e-12);
-    EXPECT_NEAR(hs[static_cast<size_t>(o)].closing.dot(hs[static_cast<size_t>((o + 2) % 4)].closing), -1.0, 1e-12);
+    EXPECT_NEAR(hs[static_cast<size_t>(o)].closing.dot(hs[static_cast<size_t>((o + 1) % 4)].closing), 0.0,
+                1e-12);
+    EXPECT_NEAR(hs[static_cast<size_t>(o)].closing.dot(hs[static_cast<size_t>((o + 2) % 4)].closing), -1.0,
+                1e-12);
   }
 }
 
@@ -59,8 +61,10 @@ TEST(Hypotheses, PowerAndPinchExecutionParameters) {
   const Box flat = test::make_box(0, Vector3d(0.5, 0.0, 0.01), Vector3d(0.05, 0.04, 0.02));
   EXPECT_NEAR(make_hypothesis(flat, top, 0, GraspType::kPinch, g).grasp_depth, 0.01, 1e-12);
   // Poses: grasp below the face along the approach, pre-grasp outside it.
-  EXPECT_NEAR((power.grasp.translation() - (f.center + power.grasp_depth * power.approach)).norm(), 0.0, 1e-12);
-  EXPECT_NEAR((power.pregrasp.translation() - (f.center - g.pregrasp_distance * power.approach)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((power.grasp.translation() - (f.center + power.grasp_depth * power.approach)).norm(), 0.0,
+              1e-12);
+  EXPECT_NEAR((power.pregrasp.translation() - (f.center - g.pregrasp_distance * power.approach)).norm(), 0.0,
+              1e-12);
   EXPECT_NEAR(power.execution.approach_distance, g.pregrasp_distance + power.grasp_depth, 1e-12);
   EXPECT_TRUE(power.pregrasp.linear().isApprox(power.grasp.linear()));
   // Opening: width + clearance, capped by the aperture.
@@ -79,7 +83,7 @@ TEST(Hypotheses, JawContactsLieOnTheFacesPerpendicularToTheClosingDirection) {
       const Vector3d local = k.position - b.center;
       EXPECT_NEAR(std::abs(local.dot(h.closing)), 0.5 * h.object_width, 1e-12);  // on a jaw face
       EXPECT_NEAR(std::abs(k.normal.dot(h.closing)), 1.0, 1e-12);
-      EXPECT_LT(k.normal.dot(local), 0.0);  // inward
+      EXPECT_LT(k.normal.dot(local), 0.0);                     // inward
       EXPECT_LE(k.position.z(), b.center.z() + 0.05 + 1e-12);  // inside the box's height
     }
     const auto q = quality::evaluate_grasp(c, object_frame(test::make_tree({b})));

@@ -87,7 +87,8 @@ TEST(Planner, RankingIsDeterministicAndOrdered) {
 
 TEST(Planner, NoValidHypothesisNamesTheFilters) {
   // A box wider than the aperture in both face directions except along its 0.2 m depth.
-  const BoxTree tree = test::make_tree({test::make_box(0, Vector3d(0.5, 0.0, 0.05), Vector3d(0.2, 0.1, 0.1))});
+  const BoxTree tree =
+      test::make_tree({test::make_box(0, Vector3d(0.5, 0.0, 0.05), Vector3d(0.2, 0.1, 0.1))});
   PlannerConfig c;
   const auto r = plan_grasps(tree, c);
   EXPECT_TRUE(r.ranking.empty());

@@ -66,7 +66,8 @@ TEST(CloudIo, PlyAsciiWithExtraPropertiesAndFaces) {
 TEST(CloudIo, PlyBinaryLittleEndianFloatWithElementBeforeVertices) {
   std::string ply =
       "ply\nformat binary_little_endian 1.0\nelement camera 1\nproperty list uchar float k\n"
-      "element vertex 2\nproperty float x\nproperty float y\nproperty float z\nproperty double w\nend_header\n";
+      "element vertex 2\nproperty float x\nproperty float y\nproperty float z\nproperty double "
+      "w\nend_header\n";
   put<std::uint8_t>(ply, 2);
   put<float>(ply, 1.f);
   put<float>(ply, 2.f);
@@ -95,10 +96,12 @@ TEST(CloudIo, PlyBinaryBigEndianDouble) {
 }
 
 TEST(CloudIo, PlyErrors) {
-  EXPECT_NE(error_of("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n", CloudFormat::Ply)
-                .find("lacks x, y or z"),
-            std::string::npos);
-  EXPECT_NE(error_of("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n", CloudFormat::Ply).find("end_header"),
+  EXPECT_NE(
+      error_of("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n", CloudFormat::Ply)
+          .find("lacks x, y or z"),
+      std::string::npos);
+  EXPECT_NE(error_of("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n", CloudFormat::Ply)
+                .find("end_header"),
             std::string::npos);
   EXPECT_NE(error_of("PLX\nformat ascii\n", CloudFormat::Ply).find("magic"), std::string::npos);
   std::string truncated =
@@ -106,29 +109,37 @@ TEST(CloudIo, PlyErrors) {
       "property float z\nend_header\n";
   put<float>(truncated, 1.f);
   EXPECT_NE(error_of(truncated, CloudFormat::Ply).find("truncated"), std::string::npos);
-  EXPECT_NE(error_of("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-                     "end_header\n1 2 3\n4 5\n",
-                     CloudFormat::Ply)
-                .find("declares more items"),
+  EXPECT_NE(
+      error_of(
+          "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+          "end_header\n1 2 3\n4 5\n",
+          CloudFormat::Ply)
+          .find("declares more items"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+          "end_header\n1 2 3 4 five 6\n",
+          CloudFormat::Ply)
+          .find("bad number"),
+      std::string::npos);
+  EXPECT_NE(error_of("ply\nformat weird 1.0\nend_header\n", CloudFormat::Ply).find("unknown format"),
             std::string::npos);
-  EXPECT_NE(error_of("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-                     "end_header\n1 2 3 4 five 6\n",
-                     CloudFormat::Ply)
-                .find("bad number"),
-            std::string::npos);
-  EXPECT_NE(error_of("ply\nformat weird 1.0\nend_header\n", CloudFormat::Ply).find("unknown format"), std::string::npos);
 }
 
 TEST(CloudIo, PcdAsciiAndBinary) {
   const std::string ascii =
-      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH "
+      "3\nHEIGHT 1\n"
       "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3 0.5\n4 5 6 0.5\nnan nan nan 0\n";
   const auto a = parse_point_cloud(ascii, CloudFormat::Pcd);
   EXPECT_EQ(a.points.cols(), 2);
   EXPECT_EQ(a.dropped_non_finite, 1u);
   EXPECT_EQ(a.points.col(1), Eigen::Vector3d(4, 5, 6));
 
-  std::string bin = "VERSION 0.7\nFIELDS intensity x y z\nSIZE 2 8 8 8\nTYPE U F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\nDATA binary\n";
+  std::string bin =
+      "VERSION 0.7\nFIELDS intensity x y z\nSIZE 2 8 8 8\nTYPE U F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT "
+      "1\nDATA binary\n";
   for (int i = 0; i < 2; ++i) {
     put<std::uint16_t>(bin, 7);
     for (double v : {1.0 + i, 2.0 + i, 3.0 + i}) put(bin, v);
@@ -140,20 +151,26 @@ TEST(CloudIo, PcdAsciiAndBinary) {
 }
 
 TEST(CloudIo, PcdErrors) {
-  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nPOINTS 2\nDATA binary_compressed\n", CloudFormat::Pcd)
+  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nPOINTS 2\nDATA binary_compressed\n",
+                     CloudFormat::Pcd)
                 .find("binary_compressed"),
             std::string::npos);
-  EXPECT_NE(error_of("FIELDS x y\nSIZE 4 4\nTYPE F F\nPOINTS 1\nDATA ascii\n1 2\n", CloudFormat::Pcd).find("x, y and z"),
+  EXPECT_NE(error_of("FIELDS x y\nSIZE 4 4\nTYPE F F\nPOINTS 1\nDATA ascii\n1 2\n", CloudFormat::Pcd)
+                .find("x, y and z"),
             std::string::npos);
-  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 100\nDATA binary\n123", CloudFormat::Pcd).find("truncated"),
+  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 100\nDATA binary\n123", CloudFormat::Pcd)
+                .find("truncated"),
             std::string::npos);
-  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n1 2 3\n", CloudFormat::Pcd).find("disagree"),
+  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n1 2 3\n", CloudFormat::Pcd)
+                .find("disagree"),
             std::string::npos);
-  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\n", CloudFormat::Pcd).find("DATA"), std::string::npos);
+  EXPECT_NE(error_of("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\n", CloudFormat::Pcd).find("DATA"),
+            std::string::npos);
 }
 
 TEST(CloudIo, XyzWithCommentsCommasAndExtraColumns) {
-  const auto r = parse_point_cloud("# header\n1 2 3 0 0 1\n\n4,5,6\n  7\t8\t9 # tail\ninf 0 0\n", CloudFormat::Xyz);
+  const auto r =
+      parse_point_cloud("# header\n1 2 3 0 0 1\n\n4,5,6\n  7\t8\t9 # tail\ninf 0 0\n", CloudFormat::Xyz);
   ASSERT_EQ(r.points.cols(), 3);
   EXPECT_EQ(r.points.col(2), Eigen::Vector3d(7, 8, 9));
   EXPECT_EQ(r.dropped_non_finite, 1u);
@@ -164,7 +181,8 @@ TEST(CloudIo, XyzWithCommentsCommasAndExtraColumns) {
 TEST(CloudIo, DegenerateContentErrors) {
   EXPECT_EQ(error_of("", CloudFormat::Xyz), "empty file");
   EXPECT_EQ(error_of("# nothing\n", CloudFormat::Xyz), "no points");
-  EXPECT_NE(error_of("nan nan nan\nnan 0 0\n", CloudFormat::Xyz).find("all 2 points are non-finite"), std::string::npos);
+  EXPECT_NE(error_of("nan nan nan\nnan 0 0\n", CloudFormat::Xyz).find("all 2 points are non-finite"),
+            std::string::npos);
   EXPECT_NE(error_of("inf 0 0\n1e999 0 0\n", CloudFormat::Xyz).find("non-finite"), std::string::npos);
   EXPECT_NE(error_of("1 2 3\n", CloudFormat::Xyz).find("only 1 finite point"), std::string::npos);
   EXPECT_NE(error_of("1 2 3\nnan 1 1\n", CloudFormat::Xyz).find("only 1"), std::string::npos);
@@ -199,9 +217,10 @@ TEST(CloudIo, FilesByExtensionAndErrorsNameTheFile) {
 
 TEST(CloudIo, PlyMeshIsSampledByLoadCloud) {
   TempDir tmp;
-  const auto ply = tmp.write("tri.ply",
-                             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                             "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const auto ply = tmp.write(
+      "tri.ply",
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   LoadOptions o;
   o.mesh_samples = 500;
   const auto mesh_cloud = load_cloud(ply, o);

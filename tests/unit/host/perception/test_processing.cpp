@@ -21,14 +21,17 @@ Eigen::Isometry3d at(double x, double y, double z) {
 }
 
 std::string temp_file(const std::string& name, const std::string& text) {
-  const auto p = (std::filesystem::temp_directory_path() / ("gk_proc_" + std::to_string(::getpid()) + "_" + name)).string();
+  const auto p =
+      (std::filesystem::temp_directory_path() / ("gk_proc_" + std::to_string(::getpid()) + "_" + name))
+          .string();
   std::ofstream(p) << text;
   return p;
 }
 
 // A 2 x 1 x 1 box as OBJ and ASCII STL.
 const char* kObj =
-    "v -1 -0.5 -0.5\nv 1 -0.5 -0.5\nv 1 0.5 -0.5\nv -1 0.5 -0.5\nv -1 -0.5 0.5\nv 1 -0.5 0.5\nv 1 0.5 0.5\nv -1 0.5 0.5\n"
+    "v -1 -0.5 -0.5\nv 1 -0.5 -0.5\nv 1 0.5 -0.5\nv -1 0.5 -0.5\nv -1 -0.5 0.5\nv 1 -0.5 0.5\nv 1 0.5 0.5\nv "
+    "-1 0.5 0.5\n"
     "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
 
 TEST(MeshSampling, ObjAndStlImportAndAreaWeightedSampling) {
@@ -50,7 +53,9 @@ TEST(MeshSampling, ObjAndStlImportAndAreaWeightedSampling) {
   EXPECT_NE(sample_surface(mesh, 100, 7), sample_surface(mesh, 100, 8));
 
   std::string stl = "solid t\n";
-  stl += " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n endfacet\n";
+  stl +=
+      " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n "
+      "endfacet\n";
   stl += "endsolid t\n";
   const auto stl_path = temp_file("tri.stl", stl);
   LoadOptions lo;
@@ -68,7 +73,8 @@ TEST(Processing, VoxelDownsampleKeepsOneCentroidPerVoxel) {
   int k = 0;
   for (int x = 0; x < 10; ++x)
     for (int y = 0; y < 10; ++y)
-      for (int z = 0; z < 10; ++z) grid.col(k++) = Eigen::Vector3d(x, y, z) * 0.01 + Eigen::Vector3d::Constant(0.0005);
+      for (int z = 0; z < 10; ++z)
+        grid.col(k++) = Eigen::Vector3d(x, y, z) * 0.01 + Eigen::Vector3d::Constant(0.0005);
   const PointCloud d = voxel_downsample(grid, 0.02);
   EXPECT_EQ(d.cols(), 125);
   EXPECT_NEAR(d.col(0).x(), 0.0055, 1e-12);  // centroid of 0.0005 and 0.0105
@@ -80,10 +86,12 @@ PointCloud table_scene(std::uint64_t seed) {
   Rng rng(seed);
   PointCloud table(3, 6000);
   for (Eigen::Index i = 0; i < table.cols(); ++i) {
-    table.col(i) = Eigen::Vector3d(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.7 + 0.001 * rng.normal());
+    table.col(i) =
+        Eigen::Vector3d(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.7 + 0.001 * rng.normal());
   }
   const PointCloud a = sample_surface(synthetic::box({0.1, 0.1, 0.2}, at(-0.2, 0, 0.8)), 3000, seed + 1);
-  const PointCloud b = sample_surface(synthetic::cylinder(0.04, 0.12, 32, at(0.2, 0.1, 0.76)), 2000, seed + 2);
+  const PointCloud b =
+      sample_surface(synthetic::cylinder(0.04, 0.12, 32, at(0.2, 0.1, 0.76)), 2000, seed + 2);
   PointCloud all(3, table.cols() + a.cols() + b.cols());
   all << table, a, b;
   return all;
@@ -162,7 +170,8 @@ TEST(ViewSampler, SeesOnlyTheFacingSideWithNoiseAndSeed) {
   cam.noise_sigma = 0.002;
   const PointCloud noisy = sample_view(box, cam);
   EXPECT_EQ(noisy.cols(), clean.cols());
-  const double spread = (noisy.row(0).array() - 0.05).matrix().norm() / std::sqrt(static_cast<double>(noisy.cols()));
+  const double spread =
+      (noisy.row(0).array() - 0.05).matrix().norm() / std::sqrt(static_cast<double>(noisy.cols()));
   EXPECT_NEAR(spread, 0.002, 0.0004);
   EXPECT_EQ(noisy, sample_view(box, cam));
   cam.seed = 2;

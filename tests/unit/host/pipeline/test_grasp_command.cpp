@@ -20,7 +20,8 @@ namespace pl = gk::host::pipeline;
 namespace grasp = gk::host::grasp;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kTcpOffset = 0.1833;  // the cell's PG70: F/T 33.3 mm + housing 95 mm + finger 70 mm - pad 15 mm
+constexpr double kTcpOffset =
+    0.1833;  // the cell's PG70: F/T 33.3 mm + housing 95 mm + finger 70 mm - pad 15 mm
 
 // A box on the table (z up), axis-aligned but turned by `yaw` about z, centred at `c`.
 gk::host::Box table_box(const Eigen::Vector3d& c, const Eigen::Vector3d& extents, double yaw) {
@@ -43,7 +44,8 @@ Eigen::Isometry3d base_pose(double x, double y, double yaw) {
 gk::fw::Pose fw_pose(const gk::hal::Pose& p) {
   gk::fw::Pose out;
   out.position = gk::fw::Vec3(p.position_m[0], p.position_m[1], p.position_m[2]);
-  out.orientation = gk::fw::Quat(p.orientation_wxyz[0], p.orientation_wxyz[1], p.orientation_wxyz[2], p.orientation_wxyz[3]);
+  out.orientation = gk::fw::Quat(p.orientation_wxyz[0], p.orientation_wxyz[1], p.orientation_wxyz[2],
+                                 p.orientation_wxyz[3]);
   return out;
 }
 
@@ -97,7 +99,8 @@ TEST(GraspCommand, WirePoseIsTheFlangeInTheBaseFrameWithTheTcpOrientation) {
   EXPECT_NEAR(wire.position_m[1], flange_base.y(), 1e-12);
   EXPECT_NEAR(wire.position_m[2], flange_base.z(), 1e-12);
   const auto& q = wire.orientation_wxyz;
-  const Eigen::Matrix3d R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();  // (w, x, y, z) order
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();  // (w, x, y, z) order
   const Eigen::Matrix3d base_R = f.base_in_world.linear();
   EXPECT_TRUE((base_R * R.col(1)).isApprox(Eigen::Vector3d(1, 0, 0), 1e-12)) << "flange y = closing";
   EXPECT_TRUE((base_R * R.col(2)).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12)) << "flange z = approach";
@@ -123,7 +126,8 @@ TEST(GraspCommand, FirmwareKinematicsReachTheHypothesisWithJawsAlongTheClosingDi
       gk::fw::IkConfig ik_config;
       ik_config.restarts = 4;
       const gk::fw::IkDls ik(ik_config);
-      const gk::fw::JointVec home = (gk::fw::JointVec() << kPi, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0.0).finished();
+      const gk::fw::JointVec home =
+          (gk::fw::JointVec() << kPi, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0.0).finished();
       const gk::fw::IkResult r = ik.solve(fw_pose(c.grasp), home);
       ASSERT_EQ(r.status, gk::Status::kOk) << "orientation " << orientation;
       const gk::fw::ArmKinematics fk;

@@ -48,8 +48,8 @@ pl::PathCheckConfig cell() {
 TEST(PathCheck, TopGraspOfABoxUnderHomeIsClear) {
   const gk::host::BoxTree t = one_box({0.49, 0.11, 0.0525}, {0.175, 0.055, 0.105}, 1.2);
   const auto& box = t.box(0);
-  const grasp::GraspHypothesis h =
-      grasp::make_hypothesis(box, grasp::face_along(box, Eigen::Vector3d::UnitZ()), 1, grasp::GraspType::kPower, pg70());
+  const grasp::GraspHypothesis h = grasp::make_hypothesis(
+      box, grasp::face_along(box, Eigen::Vector3d::UnitZ()), 1, grasp::GraspType::kPower, pg70());
   const pl::PathCheckConfig c = cell();
   const pl::PathCheck r = pl::check_grasp_motion(h, pl::to_grasp_command(h, c.frames), t, {0}, c);
   EXPECT_TRUE(r.clear) << r.reason;
@@ -62,8 +62,8 @@ TEST(PathCheck, ATallObjectBetweenTheFingersAtHomeIsNotClear) {
   // 240 mm tall and 35 mm thick right under the home TCP: the open fingers straddle it at the start.
   const gk::host::BoxTree t = one_box({0.49, 0.11, 0.12}, {0.07, 0.035, 0.24}, 0.0);
   const auto& box = t.box(0);
-  const grasp::GraspHypothesis h =
-      grasp::make_hypothesis(box, grasp::face_along(box, -Eigen::Vector3d::UnitY()), 0, grasp::GraspType::kPower, pg70());
+  const grasp::GraspHypothesis h = grasp::make_hypothesis(
+      box, grasp::face_along(box, -Eigen::Vector3d::UnitY()), 0, grasp::GraspType::kPower, pg70());
   const pl::PathCheckConfig c = cell();
   const pl::PathCheck r = pl::check_grasp_motion(h, pl::to_grasp_command(h, c.frames), t, {0}, c);
   EXPECT_FALSE(r.clear);
@@ -74,8 +74,8 @@ TEST(PathCheck, ATallObjectBetweenTheFingersAtHomeIsNotClear) {
 TEST(PathCheck, APreGraspBelowTheTableIsNotClear) {
   const gk::host::BoxTree t = one_box({0.49, 0.11, 0.0525}, {0.175, 0.055, 0.105}, 1.2);
   const auto& box = t.box(0);
-  grasp::GraspHypothesis h =
-      grasp::make_hypothesis(box, grasp::face_along(box, Eigen::Vector3d::UnitZ()), 1, grasp::GraspType::kPower, pg70());
+  grasp::GraspHypothesis h = grasp::make_hypothesis(box, grasp::face_along(box, Eigen::Vector3d::UnitZ()), 1,
+                                                    grasp::GraspType::kPower, pg70());
   pl::PathCheckConfig c = cell();
   c.table_z = 0.30;  // the table above the whole motion
   const pl::PathCheck r = pl::check_grasp_motion(h, pl::to_grasp_command(h, c.frames), t, {0}, c);
@@ -86,8 +86,8 @@ TEST(PathCheck, APreGraspBelowTheTableIsNotClear) {
 TEST(PathCheck, AnUnreachablePreGraspIsReportedAsTheFirmwareWouldRejectIt) {
   const gk::host::BoxTree t = one_box({1.6, 0.0, 0.05}, {0.05, 0.05, 0.1}, 0.0);
   const auto& box = t.box(0);
-  const grasp::GraspHypothesis h =
-      grasp::make_hypothesis(box, grasp::face_along(box, Eigen::Vector3d::UnitZ()), 0, grasp::GraspType::kPower, pg70());
+  const grasp::GraspHypothesis h = grasp::make_hypothesis(
+      box, grasp::face_along(box, Eigen::Vector3d::UnitZ()), 0, grasp::GraspType::kPower, pg70());
   const pl::PathCheckConfig c = cell();
   const pl::PathCheck r = pl::check_grasp_motion(h, pl::to_grasp_command(h, c.frames), t, {0}, c);
   EXPECT_FALSE(r.clear);

@@ -41,7 +41,8 @@ TEST(SensorView, SeesTheBoxWithoutTheTable) {
 }
 
 TEST(SensorView, FootprintCompletionClosesTheShellOnTheTableUnderTheObject) {
-  const gk::host::TriangleMesh box = gk::host::synthetic::box(Eigen::Vector3d(0.06, 0.10, 0.12), at(0.5, 0.1, 0.06));
+  const gk::host::TriangleMesh box =
+      gk::host::synthetic::box(Eigen::Vector3d(0.06, 0.10, 0.12), at(0.5, 0.1, 0.06));
   pl::SensorViewConfig c;
   c.camera = pl::make_camera(Eigen::Vector3d(-0.1, -0.3, 0.8), Eigen::Vector3d(0.5, 0.1, 0.05), 0.001, 7);
   const pl::SensorView v = pl::sense_object(box, c);
@@ -60,7 +61,8 @@ TEST(SensorView, FootprintCompletionClosesTheShellOnTheTableUnderTheObject) {
 }
 
 TEST(SensorView, NothingAboveTheTableIsAnError) {
-  gk::host::TriangleMesh far_away = gk::host::synthetic::box(Eigen::Vector3d(0.05, 0.05, 0.05), at(5.0, 5.0, 0.025));
+  gk::host::TriangleMesh far_away =
+      gk::host::synthetic::box(Eigen::Vector3d(0.05, 0.05, 0.05), at(5.0, 5.0, 0.025));
   pl::SensorViewConfig c;
   c.camera = pl::make_camera(Eigen::Vector3d(-0.1, -0.3, 0.8), Eigen::Vector3d(0.5, 0.1, 0.05), 0.001, 7);
   EXPECT_THROW(pl::sense_object(far_away, c), std::runtime_error);

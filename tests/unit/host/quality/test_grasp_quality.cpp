@@ -18,17 +18,22 @@ q::Contact on_face(const Vector3d& outward, const Vector3d& offset, double mu, d
   return {outward * h + offset, -outward, mu};
 }
 
-q::ObjectFrame cube_frame(double h = 0.05) { return {Vector3d::Zero(), std::sqrt(3.0) * h}; }
+q::ObjectFrame cube_frame(double h = 0.05) {
+  return {Vector3d::Zero(), std::sqrt(3.0) * h};
+}
 
 // Two contacts per jaw on opposite x faces, separated by 2a along y (a parallel-jaw grasp).
 std::vector<q::Contact> jaw_grasp(double mu, double a = 0.02, double h = 0.05) {
-  return {on_face(Vector3d::UnitX(), Vector3d(0, a, 0), mu, h), on_face(Vector3d::UnitX(), Vector3d(0, -a, 0), mu, h),
-          on_face(-Vector3d::UnitX(), Vector3d(0, a, 0), mu, h), on_face(-Vector3d::UnitX(), Vector3d(0, -a, 0), mu, h)};
+  return {on_face(Vector3d::UnitX(), Vector3d(0, a, 0), mu, h),
+          on_face(Vector3d::UnitX(), Vector3d(0, -a, 0), mu, h),
+          on_face(-Vector3d::UnitX(), Vector3d(0, a, 0), mu, h),
+          on_face(-Vector3d::UnitX(), Vector3d(0, -a, 0), mu, h)};
 }
 
 // Three contacts at face centres: +x, -x, +y.
 std::vector<q::Contact> three_finger(double mu, double h = 0.05) {
-  return {on_face(Vector3d::UnitX(), Vector3d::Zero(), mu, h), on_face(-Vector3d::UnitX(), Vector3d::Zero(), mu, h),
+  return {on_face(Vector3d::UnitX(), Vector3d::Zero(), mu, h),
+          on_face(-Vector3d::UnitX(), Vector3d::Zero(), mu, h),
           on_face(Vector3d::UnitY(), Vector3d::Zero(), mu, h)};
 }
 
@@ -121,8 +126,11 @@ TEST(GraspQuality, EpsilonMatchesBruteForceFacetEnumeration) {
     std::vector<q::Contact> contacts;
     int edges;
   };
-  const std::vector<Case> cases = {{jaw_grasp(0.5), 4}, {jaw_grasp(0.3, 0.04), 4}, {three_finger(0.5), 6},
-                                   {three_finger(0.8), 4}, {jaw_grasp(0.6), 5}};
+  const std::vector<Case> cases = {{jaw_grasp(0.5), 4},
+                                   {jaw_grasp(0.3, 0.04), 4},
+                                   {three_finger(0.5), 6},
+                                   {three_finger(0.8), 4},
+                                   {jaw_grasp(0.6), 5}};
   for (const auto& cs : cases) {
     q::QualityParams p;
     p.cone_edges = cs.edges;
@@ -219,7 +227,8 @@ TEST(GraspQuality, DegenerateContactSetsGiveZeroEpsilonAndFiniteVolume) {
   cases.push_back({on_face(Vector3d::UnitZ(), Vector3d(0.02, 0.02, 0), 0.5),
                    on_face(Vector3d::UnitZ(), Vector3d(-0.02, 0.02, 0), 0.5),
                    on_face(Vector3d::UnitZ(), Vector3d(0.0, -0.03, 0), 0.5)});
-  cases.push_back({{Vector3d(0.05, 0, 0), Vector3d::Zero(), 0.5}, {Vector3d(-0.05, 0, 0), Vector3d::Zero(), 0.5},
+  cases.push_back({{Vector3d(0.05, 0, 0), Vector3d::Zero(), 0.5},
+                   {Vector3d(-0.05, 0, 0), Vector3d::Zero(), 0.5},
                    {Vector3d(0, 0.05, 0), Vector3d::Zero(), 0.5}});
   cases.push_back({{Vector3d(std::nan(""), 0, 0), Vector3d::UnitX(), 0.5}});
   for (const auto& c : cases) {

@@ -50,9 +50,9 @@ TEST(WrenchHull, HypercubeVolumeAndInradius) {
 TEST(WrenchHull, CrossPolytopeVolumeAndInradius) {
   const auto hull = q::compute_wrench_hull(cross_polytope());
   ASSERT_TRUE(hull.full_dimensional) << hull.diagnosis;
-  EXPECT_NEAR(hull.volume, 64.0 / 720.0, 1e-9);           // 2^n / n!
+  EXPECT_NEAR(hull.volume, 64.0 / 720.0, 1e-9);  // 2^n / n!
   EXPECT_NEAR(q::inner_ball_radius(hull), 1.0 / std::sqrt(6.0), 1e-9);
-  EXPECT_EQ(hull.facets.size(), 64u);                       // 2^6 simplicial facets
+  EXPECT_EQ(hull.facets.size(), 64u);  // 2^6 simplicial facets
 }
 
 TEST(WrenchHull, OriginOutsideGivesZeroRadius) {
@@ -130,7 +130,7 @@ TEST(WrenchHull, IncrementalInnerRadiusMatchesFullHull) {
     }
     inside += expected > 0.0 ? 1 : 0;
   }
-  EXPECT_GT(inside, 5);   // both outcomes are exercised
+  EXPECT_GT(inside, 5);  // both outcomes are exercised
   EXPECT_LT(inside, 40);
 }
 

@@ -118,7 +118,8 @@ TEST(Affordances, SphereGivesFewerAndWorsePairsThanABox) {
   // still scoring below the box's best pair.
   AffordanceConfig loose;
   loose.grow_angle_rad = 0.3;
-  const AffordanceResult sphere_loose = find_affordances(testing::sphere_points(kCentre, 0.05, 900, 0.105), loose);
+  const AffordanceResult sphere_loose =
+      find_affordances(testing::sphere_points(kCentre, 0.05, 900, 0.105), loose);
   double best_sphere = 0.0;
   for (const auto& p : sphere_loose.pairs)
     if (p.valid) best_sphere = std::max(best_sphere, p.score);
@@ -129,11 +130,12 @@ TEST(Affordances, SphereGivesFewerAndWorsePairsThanABox) {
 struct PairFixture {
   Face a, b;
   PairFixture(double b_tilt_rad = 0.0, double b_size = 0.04, double b_shift_y = 0.0, double width = 0.06) {
-    a = testing::face_of(testing::patch(Eigen::Vector3d(0, 0, 0), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
-                                        0.04, 0.04, 0.004));
+    a = testing::face_of(testing::patch(Eigen::Vector3d(0, 0, 0), -Eigen::Vector3d::UnitX(),
+                                        Eigen::Vector3d::UnitY(), 0.04, 0.04, 0.004));
     const Eigen::Vector3d nb(std::cos(b_tilt_rad), std::sin(b_tilt_rad), 0.0);
     const Eigen::Vector3d e1 = Eigen::Vector3d::UnitZ().cross(nb);
-    b = testing::face_of(testing::patch(Eigen::Vector3d(width, b_shift_y, 0), nb, e1, b_size, b_size, b_size / 10));
+    b = testing::face_of(
+        testing::patch(Eigen::Vector3d(width, b_shift_y, 0), nb, e1, b_size, b_size, b_size / 10));
   }
 };
 
@@ -194,8 +196,10 @@ TEST(AffordanceFilters, FaceDistanceRejectsPairsOutsideTheHandsSpan) {
   EXPECT_NEAR(distance_score(w10.a, w10.b, c), 1.05, 1e-9);
   // A pair with one rejecting filter is not valid however good the others are.
   const AffordanceResult r = find_affordances([&] {
-    auto p = testing::patch(Eigen::Vector3d(0, 0, 0), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 0.04, 0.04, 0.004);
-    auto q = testing::patch(Eigen::Vector3d(0.2, 0, 0), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 0.04, 0.04, 0.004);
+    auto p = testing::patch(Eigen::Vector3d(0, 0, 0), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                            0.04, 0.04, 0.004);
+    auto q = testing::patch(Eigen::Vector3d(0.2, 0, 0), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                            0.04, 0.04, 0.004);
     p.insert(p.end(), q.begin(), q.end());
     return p;
   }());
@@ -209,9 +213,12 @@ TEST(Affordances, FingerTargetsOffTheLargerFaceAreNotUsed) {
   // Thumb face 20 x 20 mm at x = -0.03; finger face a 20 mm wide (y), 60 mm tall (z) strip at x = +0.03;
   // a long top strip makes y the first principal component, so the approach is vertical and the fingers
   // spread along y: only the middle finger fits on the strip.
-  auto pts = testing::patch(Eigen::Vector3d(-0.03, 0, 0), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 0.02, 0.02, 0.002);
-  auto strip = testing::patch(Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 0.02, 0.06, 0.002);
-  auto top = testing::patch(Eigen::Vector3d(0.0, 0, 0.06), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(), 0.3, 0.02, 0.003);
+  auto pts = testing::patch(Eigen::Vector3d(-0.03, 0, 0), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                            0.02, 0.02, 0.002);
+  auto strip = testing::patch(Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                              0.02, 0.06, 0.002);
+  auto top = testing::patch(Eigen::Vector3d(0.0, 0, 0.06), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
+                            0.3, 0.02, 0.003);
   pts.insert(pts.end(), strip.begin(), strip.end());
   pts.insert(pts.end(), top.begin(), top.end());
   const AffordanceResult r = find_affordances(pts);
@@ -237,8 +244,10 @@ TEST(AffordanceGeometry, ConvexOverlapOfSquares) {
 TEST(Affordances, TopBottomPairPutsTheThumbOnTop) {
   // A handle: a larger top face (z = 0.06, 80 x 30 mm) over a smaller bottom face (z = 0.03, 60 x 25 mm).
   // By area the thumb would take the bottom and the fingers would point up (wrist under the hand): swapped.
-  auto pts = testing::patch(Eigen::Vector3d(0, 0, 0.06), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.08, 0.03, 0.003);
-  auto bottom = testing::patch(Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.06, 0.025, 0.003);
+  auto pts = testing::patch(Eigen::Vector3d(0, 0, 0.06), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
+                            0.08, 0.03, 0.003);
+  auto bottom = testing::patch(Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ(),
+                               Eigen::Vector3d::UnitX(), 0.06, 0.025, 0.003);
   pts.insert(pts.end(), bottom.begin(), bottom.end());
   const AffordanceResult r = find_affordances(pts);
   const GraspAffordance* best = r.best();
@@ -295,9 +304,11 @@ TEST(FingerSpread, ChordOfASquareFaceAndTheSmallBoxUsesTwoFingers) {
   const FaceChord ch = face_chord(pf.a, pf.a.centroid, Eigen::Vector3d::UnitY(), 0.003);
   ASSERT_TRUE(ch.valid);
   const double half = 0.5 * (ch.hi_m - ch.lo_m);
-  EXPECT_GT(half, 0.012);   // the patch is 40 mm wide (points spaced 4 mm: the hull is a little smaller)
+  EXPECT_GT(half, 0.012);  // the patch is 40 mm wide (points spaced 4 mm: the hull is a little smaller)
   EXPECT_LT(half, 0.0175);
-  EXPECT_FALSE(face_chord(pf.a, pf.a.centroid + Eigen::Vector3d(0.0, 0.0, 0.05), Eigen::Vector3d::UnitY(), 0.003).valid);
+  EXPECT_FALSE(
+      face_chord(pf.a, pf.a.centroid + Eigen::Vector3d(0.0, 0.0, 0.05), Eigen::Vector3d::UnitY(), 0.003)
+          .valid);
   // A 60 x 40 x 40 mm box seen by the pipeline: the larger face's chord along y (~34 mm) takes two fingers
   // (the fixed 43.5 mm spread took the middle alone), both on the face.
   const auto pts = testing::box_points(kCentre, Eigen::Vector3d(0.03, 0.02, 0.02), 0.004);

@@ -29,7 +29,8 @@ TEST(ConvexHullFaces, CubeCornersGiveTwelveOutwardTriangles) {
 
 TEST(ConvexHullFaces, DegenerateInputIsRejectedOrJoggled) {
   std::vector<HullFace> faces;
-  std::vector<Eigen::Vector3d> pts{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
+  std::vector<Eigen::Vector3d> pts{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
+                                   Eigen::Vector3d::UnitY()};
   EXPECT_EQ(convex_hull_faces(pts, &faces), Status::kInvalid);
   pts.emplace_back(NAN, 0, 0);
   EXPECT_EQ(convex_hull_faces(pts, &faces), Status::kInvalid);

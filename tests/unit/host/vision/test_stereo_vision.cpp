@@ -41,10 +41,11 @@ cv::Mat render(const PinholeIntrinsics& k, const cv::Point2d& centre_px, double 
   cv::circle(img, cv::Point(600, 400), 1, cv::Scalar(30, 30, 210), cv::FILLED);
   constexpr int kShift = 4;
   const double r_px = k.fx * radius_m / depth_m;
-  cv::circle(img, cv::Point(static_cast<int>(std::lround(centre_px.x * (1 << kShift))),
-                            static_cast<int>(std::lround(centre_px.y * (1 << kShift)))),
-             static_cast<int>(std::lround(r_px * (1 << kShift))), cv::Scalar(35, 30, 200), cv::FILLED, cv::LINE_AA,
-             kShift);
+  cv::circle(img,
+             cv::Point(static_cast<int>(std::lround(centre_px.x * (1 << kShift))),
+                       static_cast<int>(std::lround(centre_px.y * (1 << kShift)))),
+             static_cast<int>(std::lround(r_px * (1 << kShift))), cv::Scalar(35, 30, 200), cv::FILLED,
+             cv::LINE_AA, kShift);
   cv::GaussianBlur(img, img, cv::Size(5, 5), 1.2);
   cv::Mat noise(img.size(), CV_16SC3);
   cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(noise_sigma));
@@ -79,7 +80,8 @@ TEST(StereoCalibration, ErrorsNameTheField) {
   EXPECT_EQ(error_of("\"cx\": 320", "\"cx\": 900"), "left.cx: must lie inside [0, width]");
   EXPECT_EQ(error_of("\"width\": 640, \"height\": 480, \"fx\": 800", "\"height\": 480, \"fx\": 800"),
             "left.width: missing");
-  EXPECT_EQ(error_of("[0, 1, 0]", "[0, 2, 0]"), "right_from_left.rotation: must be orthonormal (R R^T = I within 1e-6)");
+  EXPECT_EQ(error_of("[0, 1, 0]", "[0, 2, 0]"),
+            "right_from_left.rotation: must be orthonormal (R R^T = I within 1e-6)");
   EXPECT_EQ(error_of("[-0.12, 0.0, 0.0]", "[-0.005, 0.0, 0.0]"),
             "right_from_left.translation_m: baseline must be >= 0.01 m");
   EXPECT_EQ(error_of("[0.0, 0.0, 0.0, 0.0, 0.0]", "[0.0, 0.0]"),
@@ -191,7 +193,8 @@ TEST(MarkerDetector, CentreIgnoresShadingAndTheNeighbourColour) {
           const double px = x - 0.5 + (sx + 0.5) / kSub, py = y - 0.5 + (sy + 0.5) / kSub;
           const double dx = px - centre.x, dy = py - centre.y;
           if (dx * dx + dy * dy <= radius * radius) {
-            const double shade = 0.75 + 0.25 * (0.5 - 0.5 * dy / radius) * (0.5 - 0.5 * dx / radius);  // lit top-left
+            const double shade =
+                0.75 + 0.25 * (0.5 - 0.5 * dy / radius) * (0.5 - 0.5 * dx / radius);  // lit top-left
             acc += cv::Vec3f(35.0f, 30.0f, 210.0f) * static_cast<float>(shade);
           } else {
             acc += px < centre.x ? cv::Vec3f(60, 90, 140) : cv::Vec3f(110, 115, 120);

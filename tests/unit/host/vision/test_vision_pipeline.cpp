@@ -73,9 +73,10 @@ TEST(VisionConstellation, MatchesTheSimulatedCamera) {
     // Each simulated colour is inside its detector's hue range and no other's.
     cv::Mat px(1, 1, CV_8UC3, sim_markers[i].colour), hsv;
     for (std::size_t j = 0; j < c.markers.size(); ++j) {
-      const bool in = colour_mask(px, MarkerDetectorConfig{c.markers[j].detector.hue_min, c.markers[j].detector.hue_max,
-                                                           c.markers[j].detector.dominant_channels, 100, 60, 0})
-                          .at<std::uint8_t>(0, 0) != 0;
+      const bool in =
+          colour_mask(px, MarkerDetectorConfig{c.markers[j].detector.hue_min, c.markers[j].detector.hue_max,
+                                               c.markers[j].detector.dominant_channels, 100, 60, 0})
+              .at<std::uint8_t>(0, 0) != 0;
       EXPECT_EQ(in, j == i + 1) << "colour " << i + 1 << " vs detector " << j;
     }
   }
@@ -157,17 +158,21 @@ TEST(VisionPipeline, HandPoseMatchesPlantGroundTruth) {
     ++n;
   }
   const int frames = 4 * n;
-  std::printf("constellation hand pose, %d frames, 5 arm poses, head-like views: position mean %.2f mm worst %.2f mm, "
-              "orientation mean %.2f deg worst %.2f deg\n",
-              frames, 1e3 * pos_sum / frames, 1e3 * pos_worst, kDeg * ang_sum / frames, kDeg * ang_worst);
+  std::printf(
+      "constellation hand pose, %d frames, 5 arm poses, head-like views: position mean %.2f mm worst %.2f "
+      "mm, "
+      "orientation mean %.2f deg worst %.2f deg\n",
+      frames, 1e3 * pos_sum / frames, 1e3 * pos_worst, kDeg * ang_sum / frames, kDeg * ang_worst);
   EXPECT_LT(kDeg * ang_sum / frames, 0.3);
   EXPECT_LT(1e3 * pos_sum / frames, 0.5);
 }
 
 class PipelineFailures : public ::testing::Test {
  protected:
-  PipelineFailures() : plant_(plant_config({3.14159265, -1.57079633, 1.57079633, -1.57079633, -1.57079633, 0.0})) {
-    cfg_.world_from_left = sim::look_at(Eigen::Vector3d(0.0, -0.6, 0.8), plant_.end_effector_pose().translation());
+  PipelineFailures()
+      : plant_(plant_config({3.14159265, -1.57079633, 1.57079633, -1.57079633, -1.57079633, 0.0})) {
+    cfg_.world_from_left =
+        sim::look_at(Eigen::Vector3d(0.0, -0.6, 0.8), plant_.end_effector_pose().translation());
     calib_ = to_host(cfg_, plant_.config().arm.base_pose);
   }
   sim::Plant plant_;
@@ -253,10 +258,13 @@ TEST_F(PipelineFailures, ADecoyBlobOfAMarkerColourIsNotUsed) {
   EXPECT_LT((d.base_from_hand.translation() - good.base_from_hand.translation()).norm(), 0.002);
 }
 
-const char* r_name(std::size_t i) { return i == 0 ? "orange" : i == 1 ? "magenta" : "violet"; }
+const char* r_name(std::size_t i) {
+  return i == 0 ? "orange" : i == 1 ? "magenta" : "violet";
+}
 
 // The servo-calib-error scene: its arm start, its camera, the zwieback box and its object markers.
-const std::vector<Eigen::Vector3d> kBoxMarkers = {{-0.06, 0.085, 0.03}, {-0.06, 0.0, 0.135}, {-0.135, 0.0, 0.03}};
+const std::vector<Eigen::Vector3d> kBoxMarkers = {
+    {-0.06, 0.085, 0.03}, {-0.06, 0.0, 0.135}, {-0.135, 0.0, 0.03}};
 
 sim::PlantConfig box_scene(const Eigen::Isometry3d& box_pose) {
   sim::PlantConfig c;
@@ -265,12 +273,14 @@ sim::PlantConfig box_scene(const Eigen::Isometry3d& box_pose) {
   return c;
 }
 
-sim::StereoCameraConfig box_camera(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, std::uint64_t seed) {
+sim::StereoCameraConfig box_camera(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                                   std::uint64_t seed) {
   sim::StereoCameraConfig cfg;
   cfg.world_from_left = sim::look_at(eye, target);
   cfg.seed = seed;
   const auto colours = sim::object_marker_colours();
-  for (std::size_t i = 0; i < kBoxMarkers.size(); ++i) cfg.object_markers.push_back({0, kBoxMarkers[i], 0.016, colours[i]});
+  for (std::size_t i = 0; i < kBoxMarkers.size(); ++i)
+    cfg.object_markers.push_back({0, kBoxMarkers[i], 0.016, colours[i]});
   return cfg;
 }
 
@@ -291,8 +301,8 @@ TEST(VisionObjectConstellation, ColoursAreSeparatedFromEveryOtherDetector) {
     for (double shade : {0.75, 1.0}) {
       cv::Mat px(1, 1, CV_8UC3, colours[i] * shade);
       for (std::size_t j = 0; j < all.size(); ++j) {
-        const bool in = colour_mask(px, MarkerDetectorConfig{all[j].hue_min, all[j].hue_max, all[j].dominant_channels,
-                                                             100, 60, 0})
+        const bool in = colour_mask(px, MarkerDetectorConfig{all[j].hue_min, all[j].hue_max,
+                                                             all[j].dominant_channels, 100, 60, 0})
                             .at<std::uint8_t>(0, 0) != 0;
         EXPECT_EQ(in, j == i) << "colour " << i << " shade " << shade << " vs detector " << j;
       }
@@ -305,8 +315,8 @@ TEST(VisionPipeline, ObjectPoseMatchesPlantGroundTruth) {
   struct BoxPose {
     double x, y, yaw;
   };
-  const BoxPose poses[] = {{0.487, 0.109, 1.5708}, {0.45, 0.15, 1.3}, {0.52, 0.07, 1.85},
-                           {0.47, 0.05, 1.6},      {0.50, 0.16, 1.45}};
+  const BoxPose poses[] = {
+      {0.487, 0.109, 1.5708}, {0.45, 0.15, 1.3}, {0.52, 0.07, 1.85}, {0.47, 0.05, 1.6}, {0.50, 0.16, 1.45}};
   const Eigen::Vector3d eye(0.0, -0.7, 0.95), target(0.46, 0.1, 0.28);
   Eigen::Isometry3d object_from_grasp = Eigen::Isometry3d::Identity();  // a grasp 7.5 cm up, flange down
   object_from_grasp.linear() = Eigen::AngleAxisd(3.14159265, Eigen::Vector3d::UnitX()).toRotationMatrix();
@@ -314,7 +324,8 @@ TEST(VisionPipeline, ObjectPoseMatchesPlantGroundTruth) {
   double pos_sum = 0.0, pos_worst = 0.0, ang_sum = 0.0, ang_worst = 0.0, tgt_worst = 0.0;
   int n = 0;
   for (const BoxPose& b : poses) {
-    const Eigen::Isometry3d pose = Eigen::Translation3d(b.x, b.y, 0.0) * Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ());
+    const Eigen::Isometry3d pose =
+        Eigen::Translation3d(b.x, b.y, 0.0) * Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ());
     sim::Plant plant(box_scene(pose));
     const sim::StereoCameraConfig cfg = box_camera(eye, target, static_cast<std::uint64_t>(n + 31));
     sim::StereoCamera cam(cfg);
@@ -348,9 +359,10 @@ TEST(VisionPipeline, ObjectPoseMatchesPlantGroundTruth) {
       EXPECT_LT((from_hal_pose(m->hand).translation() - r.base_from_hand.translation()).norm(), 1e-12);
     }
   }
-  std::printf("object-marker pose, %d frames, 5 box poses: position mean %.2f mm worst %.2f mm, orientation mean "
-              "%.2f deg worst %.2f deg; target (20 cm above the object origin) worst %.2f mm\n",
-              n, 1e3 * pos_sum / n, 1e3 * pos_worst, kDeg * ang_sum / n, kDeg * ang_worst, 1e3 * tgt_worst);
+  std::printf(
+      "object-marker pose, %d frames, 5 box poses: position mean %.2f mm worst %.2f mm, orientation mean "
+      "%.2f deg worst %.2f deg; target (20 cm above the object origin) worst %.2f mm\n",
+      n, 1e3 * pos_sum / n, 1e3 * pos_worst, kDeg * ang_sum / n, kDeg * ang_worst, 1e3 * tgt_worst);
   EXPECT_LT(kDeg * ang_sum / n, 0.45);
   EXPECT_LT(1e3 * tgt_worst, 2.0);
 }
@@ -361,7 +373,8 @@ TEST(VisionPipeline, ObjectPoseMatchesPlantGroundTruth) {
 // steady bias these used to have (shading-weighted centroids, the box's colour blurred into the edge,
 // faceted balls, the perspective offset of a sphere's silhouette) was what biased the object pose.
 TEST(VisionPipeline, ObjectMarkerCentresAreUnbiased) {
-  sim::Plant plant(box_scene(Eigen::Translation3d(0.487, 0.109, 0.0) * Eigen::AngleAxisd(1.5708, Eigen::Vector3d::UnitZ())));
+  sim::Plant plant(box_scene(Eigen::Translation3d(0.487, 0.109, 0.0) *
+                             Eigen::AngleAxisd(1.5708, Eigen::Vector3d::UnitZ())));
   const sim::StereoCameraConfig cfg = box_camera({0.0, -0.7, 0.95}, {0.46, 0.1, 0.28}, 17);
   sim::StereoCamera cam(cfg);
   VisionPipelineConfig pc;
@@ -385,15 +398,17 @@ TEST(VisionPipeline, ObjectMarkerCentresAreUnbiased) {
       const MarkerObservation& o = r.object_markers[i];
       ASSERT_TRUE(o.used);
       err3[i] += (o.position_left_m - truth) / kFrames;
-      const cv::Point2d el = o.left_px - project_left(calib, truth), er = o.right_px - project_right(calib, truth);
+      const cv::Point2d el = o.left_px - project_left(calib, truth),
+                        er = o.right_px - project_right(calib, truth);
       err_px[i] += Eigen::Vector4d(el.x, el.y, er.x, er.y) / kFrames;
     }
   }
   for (std::size_t i = 0; i < 3; ++i) {
-    std::printf("%-8s silhouette centre - projected centre: left (%+.3f, %+.3f) right (%+.3f, %+.3f) px; "
-                "triangulated - true (%+.2f, %+.2f, %+.2f) mm\n",
-                r_name(i), err_px[i][0], err_px[i][1], err_px[i][2], err_px[i][3], 1e3 * err3[i].x(), 1e3 * err3[i].y(),
-                1e3 * err3[i].z());
+    std::printf(
+        "%-8s silhouette centre - projected centre: left (%+.3f, %+.3f) right (%+.3f, %+.3f) px; "
+        "triangulated - true (%+.2f, %+.2f, %+.2f) mm\n",
+        r_name(i), err_px[i][0], err_px[i][1], err_px[i][2], err_px[i][3], 1e3 * err3[i].x(),
+        1e3 * err3[i].y(), 1e3 * err3[i].z());
     // Silhouette centres lie ~0.03 px outward of the projected centres (perspective); beyond that, no bias.
     EXPECT_LT(err_px[i].cwiseAbs().maxCoeff(), 0.12) << r_name(i);
     // Disparity bias 0.1 px is ~1 mm in depth here.
@@ -403,7 +418,8 @@ TEST(VisionPipeline, ObjectMarkerCentresAreUnbiased) {
 }
 
 TEST(VisionPipeline, MissingObjectMarkersAreCountedAndGiveNoMeasurement) {
-  sim::Plant plant(box_scene(Eigen::Translation3d(0.487, 0.109, 0.0) * Eigen::AngleAxisd(1.5708, Eigen::Vector3d::UnitZ())));
+  sim::Plant plant(box_scene(Eigen::Translation3d(0.487, 0.109, 0.0) *
+                             Eigen::AngleAxisd(1.5708, Eigen::Vector3d::UnitZ())));
   sim::StereoCameraConfig cfg = box_camera({0.0, -0.7, 0.95}, {0.46, 0.1, 0.28}, 5);
   cfg.object_markers.pop_back();  // the violet ball is not on the object: 2 of 3 seen
   sim::StereoCamera cam(cfg);

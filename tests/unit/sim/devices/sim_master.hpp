@@ -24,7 +24,8 @@ inline Scenario base_scenario(ToolKind tool) {
   s.name = "test";
   s.source = "<test>";
   s.plant.tool = tool;
-  s.plant.arm.initial_q = {units::kPi, -units::kPi / 2, units::kPi / 2, -units::kPi / 2, -units::kPi / 2, 0.0};
+  s.plant.arm.initial_q = {units::kPi,      -units::kPi / 2, units::kPi / 2,
+                           -units::kPi / 2, -units::kPi / 2, 0.0};
   return s;
 }
 

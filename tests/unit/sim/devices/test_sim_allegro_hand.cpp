@@ -40,7 +40,8 @@ TEST(SimAllegroHand, BroadcastsPositionsAndTactileAtTheSetPeriod) {
   Simulator sim(base_scenario(ToolKind::kHand));
   Master m(sim, "hand");
   m.step(5);
-  EXPECT_EQ(m.count([](const hal::CanFrame& f) { return is_position(f, 0); }), 0u) << "silent until SET_PERIOD";
+  EXPECT_EQ(m.count([](const hal::CanFrame& f) { return is_position(f, 0); }), 0u)
+      << "silent until SET_PERIOD";
   m.send(al::encode_set_period({3, 0, 0, 0, false}));
   m.step(1);
   const std::size_t from = m.mark();
@@ -50,13 +51,15 @@ TEST(SimAllegroHand, BroadcastsPositionsAndTactileAtTheSetPeriod) {
     EXPECT_GE(n, 332u) << "finger " << int(f);
     EXPECT_LE(n, 335u) << "finger " << int(f);
     const std::size_t tactile = m.count(id_is(tc::can_id(f)), from);
-    EXPECT_NEAR(static_cast<double>(tactile), static_cast<double>(n), 1.0) << "one tactile frame per tip and period";
+    EXPECT_NEAR(static_cast<double>(tactile), static_cast<double>(n), 1.0)
+        << "one tactile frame per tip and period";
   }
   // The positions are the plant's joint angles at the encoder resolution.
   const auto last = m.matching([](const hal::CanFrame& fr) { return is_position(fr, 3); }, from).back();
   const auto p = al::decode_positions(last);
   ASSERT_TRUE(p.has_value());
-  for (int j = 0; j < 4; ++j) EXPECT_NEAR(p->rad[static_cast<std::size_t>(j)], sim.plant().hand_joint_position(12 + j), 0.002);
+  for (int j = 0; j < 4; ++j)
+    EXPECT_NEAR(p->rad[static_cast<std::size_t>(j)], sim.plant().hand_joint_position(12 + j), 0.002);
   // Tactile sequence numbers count up per fingertip.
   const auto tips = m.matching(id_is(tc::can_id(1)), from);
   ASSERT_GE(tips.size(), 2u);

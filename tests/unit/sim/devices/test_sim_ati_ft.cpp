@@ -32,8 +32,8 @@ class FtMaster : public Master {
       EXPECT_EQ(parts, 3) << "row " << int(row);
     }
     send(ft::encode_read_counts_per_unit());
-    cal.counts_per_unit = *ft::decode_counts_per_unit(*wait_for(
-        [](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kCountsPerUnit; }, 5));
+    cal.counts_per_unit = *ft::decode_counts_per_unit(
+        *wait_for([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kCountsPerUnit; }, 5));
     send(ft::encode_read_unit_codes());
     cal.units = *ft::decode_unit_codes(
         *wait_for([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kUnitCodes; }, 5));
@@ -74,8 +74,10 @@ TEST(SimAtiFt, ReadsTheToolWeightThroughTheCalibration) {
     EXPECT_NEAR(w->torque[i], truth[static_cast<int>(i) + 3], 0.005) << "T" << i;
   }
   // The known load: the tool's weight, gripper housing and jaws (1.7 kg), hanging straight down.
-  const double mass = sim.plant().config().gripper.housing_mass_kg + 2 * sim.plant().config().gripper.jaw_mass_kg;
-  const double norm = std::sqrt(w->force[0] * w->force[0] + w->force[1] * w->force[1] + w->force[2] * w->force[2]);
+  const double mass =
+      sim.plant().config().gripper.housing_mass_kg + 2 * sim.plant().config().gripper.jaw_mass_kg;
+  const double norm =
+      std::sqrt(w->force[0] * w->force[0] + w->force[1] * w->force[1] + w->force[2] * w->force[2]);
   EXPECT_NEAR(norm, mass * units::kGravity, 0.3);
   EXPECT_NEAR(w->force[2], mass * units::kGravity, 0.3) << "tool z points down";
 }
@@ -128,7 +130,8 @@ TEST(SimAtiFt, AnswersInfoOpcodesAndIgnoresMalformedRequests) {
   FtMaster m(sim, "tool");
   m.step(2);
   m.send(ft::encode_read_serial());
-  const auto serial = m.wait_for([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kSerial; }, 5);
+  const auto serial =
+      m.wait_for([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kSerial; }, 5);
   ASSERT_TRUE(serial.has_value());
   EXPECT_EQ(ft::decode_serial(*serial)->at(0), 'F');
   m.send(ft::encode_read_firmware_version());
@@ -137,15 +140,17 @@ TEST(SimAtiFt, AnswersInfoOpcodesAndIgnoresMalformedRequests) {
   ASSERT_TRUE(fw.has_value());
   EXPECT_EQ(ft::decode_firmware_version(*fw)->major, 2);
   m.send(ft::encode_set_active_calibration(0));
-  EXPECT_TRUE(m.wait_for([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kActiveCalibration; }, 5)
-                  .has_value());
+  EXPECT_TRUE(
+      m.wait_for([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kActiveCalibration; }, 5)
+          .has_value());
   // READ_GAUGES with a payload is no request the sensor knows.
   hal::CanFrame bad = ft::encode_read_gauges();
   bad.len = 3;
   const std::size_t from = m.mark();
   m.send(bad);
   m.step(5);
-  EXPECT_EQ(m.count([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kGauges1; }, from), 0u);
+  EXPECT_EQ(m.count([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kGauges1; }, from),
+            0u);
   EXPECT_EQ(sim.ft()->counters().rx_malformed, 1u);
   m.send(ft::encode_reset());
   m.step(3);

@@ -43,15 +43,16 @@ class ArmMaster : public Master {
   }
   // One SYNC cycle: RPDO1 (controlword + target) to each node, SYNC, then the rest of the period.
   // Returns the TPDO1 of each node received in this cycle.
-  std::map<std::uint8_t, ds::Tpdo1> cycle(const std::map<std::uint8_t, std::pair<std::uint16_t, std::int32_t>>& cmd) {
+  std::map<std::uint8_t, ds::Tpdo1> cycle(
+      const std::map<std::uint8_t, std::pair<std::uint16_t, std::int32_t>>& cmd) {
     for (const auto& [node, c] : cmd) send(ds::encode_rpdo1_counts(node, c.first, c.second));
     send(co::encode_sync());
     const std::size_t from = mark();
     step(kSyncTicks);
     std::map<std::uint8_t, ds::Tpdo1> out;
-    for (const hal::CanFrame& f : matching([](const hal::CanFrame& fr) {
-           return co::classify_cob_id(fr.id).kind == co::CobKind::kTpdo1;
-         }, from)) {
+    for (const hal::CanFrame& f : matching(
+             [](const hal::CanFrame& fr) { return co::classify_cob_id(fr.id).kind == co::CobKind::kTpdo1; },
+             from)) {
       const Expected<ds::Tpdo1> t = ds::decode_tpdo1(f);
       if (t) {
         out[t->node] = *t;
@@ -109,7 +110,8 @@ TEST(SimCia402Drive, BootUpHeartbeatAndNmtStates) {
   Simulator sim(base_scenario(ToolKind::kGripper));
   ArmMaster m(sim, "arm");
   m.step(2);
-  for (std::uint8_t n = 3; n <= 8; ++n) EXPECT_EQ(count_heartbeats(m, n, co::NmtState::kBootUp), 1u) << int(n);
+  for (std::uint8_t n = 3; n <= 8; ++n)
+    EXPECT_EQ(count_heartbeats(m, n, co::NmtState::kBootUp), 1u) << int(n);
   m.step(300);  // heartbeats every 100 ms in pre-operational
   EXPECT_EQ(count_heartbeats(m, 3, co::NmtState::kPreOperational), 3u);
 
@@ -173,7 +175,8 @@ TEST(SimCia402Drive, SdoServerAnswersAndAborts) {
   EXPECT_EQ(abort_code(m.write(4, ds::object::kModesOfOperation, 0, 8, 2)), co::sdo_abort::kLengthMismatch);
   EXPECT_EQ(abort_code(m.write(4, ds::object::kModesOfOperation, 0, 3, 1)), co::sdo_abort::kInvalidValue);
   EXPECT_EQ(abort_code(m.write(4, co::object::kTpdoMapping, 1, 0x60770010, 4)), co::sdo_abort::kNotMappable);
-  EXPECT_EQ(m.write(4, co::object::kTpdoMapping, 1, ds::kMapStatusword, 4)->kind, co::SdoKind::kDownloadResponse);
+  EXPECT_EQ(m.write(4, co::object::kTpdoMapping, 1, ds::kMapStatusword, 4)->kind,
+            co::SdoKind::kDownloadResponse);
   // A segmented download is not supported by this server.
   hal::CanFrame seg = *co::sdo_download(4, 0x1008, 0, 0, 4);
   seg.data[0] = 0x21;
@@ -217,7 +220,9 @@ TEST(SimCia402Drive, StateMachineWalksAndPositionFollowsTargets) {
   const struct {
     std::uint16_t cw;
     ds::State state;
-  } walk[] = {{0x06, ds::State::kReadyToSwitchOn}, {0x07, ds::State::kSwitchedOn}, {0x0F, ds::State::kOperationEnabled}};
+  } walk[] = {{0x06, ds::State::kReadyToSwitchOn},
+              {0x07, ds::State::kSwitchedOn},
+              {0x0F, ds::State::kOperationEnabled}};
   for (const auto& w : walk) {
     for (std::uint8_t n = 3; n <= 8; ++n) cmd[n] = {w.cw, m.counts(n)};
     t = m.cycle(cmd);
@@ -270,9 +275,11 @@ TEST(SimCia402Drive, FollowingErrorFaultsAndFaultResetRecovers) {
   m.bring_up({6});
   const std::int32_t here = m.counts(6);
   const std::size_t from = m.mark();
-  std::map<std::uint8_t, std::pair<std::uint16_t, std::int32_t>> cmd{{6, {0x0F, here + 60000}}};  // +1.05 rad at once
+  std::map<std::uint8_t, std::pair<std::uint16_t, std::int32_t>> cmd{
+      {6, {0x0F, here + 60000}}};  // +1.05 rad at once
   bool fault = false;
-  for (int k = 0; k < 50 && !fault; ++k) fault = ds::decode_state(m.cycle(cmd).at(6).statusword) == ds::State::kFault;
+  for (int k = 0; k < 50 && !fault; ++k)
+    fault = ds::decode_state(m.cycle(cmd).at(6).statusword) == ds::State::kFault;
   ASSERT_TRUE(fault);
   const auto e = last_emcy(m, 6, from);
   ASSERT_TRUE(e.has_value());
@@ -311,7 +318,8 @@ TEST(SimCia402Drive, TorqueSaturationForTooLongFaults) {
   ArmMaster m(sim, "arm");
   m.step(2);
   m.bring_up({4});
-  ASSERT_EQ(m.write(4, ds::object::kFollowingErrorWindow, 0, 0xFFFFFFFFu, 4)->kind, co::SdoKind::kDownloadResponse);
+  ASSERT_EQ(m.write(4, ds::object::kFollowingErrorWindow, 0, 0xFFFFFFFFu, 4)->kind,
+            co::SdoKind::kDownloadResponse);
   const std::size_t from = m.mark();
   std::map<std::uint8_t, std::pair<std::uint16_t, std::int32_t>> cmd{{4, {0x0F, m.counts(4) - 57296}}};
   bool fault = false;
@@ -408,7 +416,8 @@ TEST(SimCia402Drive, ProfilePositionModeWithSetPointHandshake) {
   const std::uint8_t n = 7;
   m.nmt(co::NmtCommand::kStart, n);
   ASSERT_EQ(m.write(n, ds::object::kModesOfOperation, 0, 1, 1)->kind, co::SdoKind::kDownloadResponse);
-  ASSERT_EQ(m.write(n, ds::object::kProfileVelocity, 0, 57296, 4)->kind, co::SdoKind::kDownloadResponse);  // 1 rad/s
+  ASSERT_EQ(m.write(n, ds::object::kProfileVelocity, 0, 57296, 4)->kind,
+            co::SdoKind::kDownloadResponse);  // 1 rad/s
   std::map<std::uint8_t, std::pair<std::uint16_t, std::int32_t>> cmd{{n, {0x00, 0}}};
   m.cycle(cmd);
   const std::int32_t start = m.counts(n);
@@ -458,8 +467,9 @@ TEST(SimCia402Drive, ConsumerHeartbeatLossAbortsTheConnection) {
   Simulator sim(base_scenario(ToolKind::kGripper));
   ArmMaster m(sim, "arm");
   m.step(2);
-  ASSERT_EQ(m.write(3, co::object::kConsumerHeartbeatTime, 1, co::consumer_heartbeat_entry(127, 100), 4)->kind,
-            co::SdoKind::kDownloadResponse);
+  ASSERT_EQ(
+      m.write(3, co::object::kConsumerHeartbeatTime, 1, co::consumer_heartbeat_entry(127, 100), 4)->kind,
+      co::SdoKind::kDownloadResponse);
   m.bring_up({3});
   std::map<std::uint8_t, std::pair<std::uint16_t, std::int32_t>> cmd{{3, {0x0F, m.counts(3)}}};
   for (int k = 0; k < 100; ++k) {  // master heartbeat every 40 ms

@@ -14,8 +14,7 @@ ObjectDictionary make_od(std::uint32_t& applied) {
   od.add({0x1000, 0, 4, OdAccess::kConst, 0x00020192, OdArea::kCommunication, {}, {}});
   od.add({0x1017, 0, 2, OdAccess::kReadWrite, 100, OdArea::kCommunication, {}, {}});
   od.add({0x2000, 0, 1, OdAccess::kConst, 2, OdArea::kApplication, {}, {}});
-  od.add({0x2000, 1, 4, OdAccess::kReadWrite, 7, OdArea::kApplication, {},
-          [&applied](std::uint32_t v) {
+  od.add({0x2000, 1, 4, OdAccess::kReadWrite, 7, OdArea::kApplication, {}, [&applied](std::uint32_t v) {
             if (v > 1000) return co::sdo_abort::kValueTooHigh;
             applied = v;
             return 0u;
@@ -67,13 +66,15 @@ TEST(SimObjectDictionary, SdoServerFrames) {
   EXPECT_EQ(r->data[0], co::sdo_cs::kDownloadResponse);
   EXPECT_EQ(applied, 9u);
   EXPECT_EQ(abort_of(serve_sdo(od, 5, *co::sdo_upload(5, 0x6000, 0))), co::sdo_abort::kNoObject);
-  EXPECT_EQ(abort_of(serve_sdo(od, 5, *co::sdo_download(5, 0x1017, 0, 1, 1))), co::sdo_abort::kLengthMismatch);
+  EXPECT_EQ(abort_of(serve_sdo(od, 5, *co::sdo_download(5, 0x1017, 0, 1, 1))),
+            co::sdo_abort::kLengthMismatch);
   hal::CanFrame f = *co::sdo_upload(5, 0x1000, 0);
   f.data[0] = 0xE0;  // unknown command specifier
   EXPECT_EQ(abort_of(serve_sdo(od, 5, f)), co::sdo_abort::kInvalidCommand);
   // A client abort needs no answer; short frames and other nodes' ids are not for this server.
-  EXPECT_EQ(serve_sdo(od, 5, *co::sdo_abort_frame(5, 0x1000, 0, co::sdo_abort::kTimeout,
-                                                  co::SdoDirection::kClientToServer))
+  EXPECT_EQ(serve_sdo(od, 5,
+                      *co::sdo_abort_frame(5, 0x1000, 0, co::sdo_abort::kTimeout,
+                                           co::SdoDirection::kClientToServer))
                 .status(),
             Status::kEmpty);
   f = *co::sdo_upload(5, 0x1000, 0);

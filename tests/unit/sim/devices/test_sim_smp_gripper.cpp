@@ -70,8 +70,8 @@ TEST(SimSmpGripper, MotionBeforeReferenceIsRefused) {
   Simulator sim(base_scenario(ToolKind::kGripper));
   GripperMaster m(sim, "tool");
   m.step(2);
-  for (const auto& req : {smp::move_pos(kModule, 0.03), smp::move_grip(kModule, 1.0), smp::move_vel(kModule, -0.01),
-                          smp::move_cur(kModule, 1.0)}) {
+  for (const auto& req : {smp::move_pos(kModule, 0.03), smp::move_grip(kModule, 1.0),
+                          smp::move_vel(kModule, -0.01), smp::move_cur(kModule, 1.0)}) {
     const auto r = m.request(req);
     ASSERT_TRUE(r.has_value());
     EXPECT_EQ(r->kind, smp::ReplyKind::kFailed);
@@ -170,7 +170,8 @@ TEST(SimSmpGripper, ErrorImpulseRefusalAndAck) {
   GripperMaster m(sim, "tool");
   m.step(2);
   const std::size_t from = m.mark();
-  ASSERT_EQ(m.request(smp::encode_request(kModule, {0, smp::cmd::kEmergencyStop}))->kind, smp::ReplyKind::kOk);
+  ASSERT_EQ(m.request(smp::encode_request(kModule, {0, smp::cmd::kEmergencyStop}))->kind,
+            smp::ReplyKind::kOk);
   m.step(2);
   const auto errors = m.matching(id_is(smp::error_id(kModule)), from);
   ASSERT_EQ(errors.size(), 1u);

@@ -53,8 +53,8 @@ PlantConfig scene_config() {
 TEST(StereoCamera, RendersAt30Hz) {
   Plant plant(scene_config());
   StereoCameraConfig cfg;
-  cfg.world_from_left = look_at(plant.wrist_marker_center() + Eigen::Vector3d(0.7, 0.5, 0.5),
-                                plant.wrist_marker_center());
+  cfg.world_from_left =
+      look_at(plant.wrist_marker_center() + Eigen::Vector3d(0.7, 0.5, 0.5), plant.wrist_marker_center());
   StereoCamera cam(cfg);
   StereoFrame f;
   int frames = 0;
@@ -81,8 +81,8 @@ TEST(StereoCamera, NoiseAndExposureVaryBetweenFrames) {
   Plant plant(scene_config());
   StereoCameraConfig cfg;
   cfg.exposure_sigma = 0.1;
-  cfg.world_from_left = look_at(plant.wrist_marker_center() + Eigen::Vector3d(0.7, 0.5, 0.5),
-                                plant.wrist_marker_center());
+  cfg.world_from_left =
+      look_at(plant.wrist_marker_center() + Eigen::Vector3d(0.7, 0.5, 0.5), plant.wrist_marker_center());
   StereoCamera cam(cfg);
   const StereoFrame a = cam.render(plant, 0.0);
   const StereoFrame b = cam.render(plant, 0.0);
@@ -131,8 +131,8 @@ TEST(StereoCamera, MarkerOutOfViewIsNotFound) {
   cfg.world_from_left = look_at(Eigen::Vector3d(0.45, 0.25, 0.05) + Eigen::Vector3d(0.3, 0.6, 0.4),
                                 Eigen::Vector3d(0.45, 0.25, 0.05));
   StereoCamera cam(cfg);
-  const host::StereoMarker m = host::track_marker(to_host(cfg), cam.render(plant, 0.0).left,
-                                                  cam.render(plant, 0.0).right);
+  const host::StereoMarker m =
+      host::track_marker(to_host(cfg), cam.render(plant, 0.0).left, cam.render(plant, 0.0).right);
   const Eigen::Vector3d in_cam = cfg.world_from_left.inverse() * marker;
   const double u = cfg.left.fx * in_cam.x() / in_cam.z() + cfg.left.cx;
   const double v = cfg.left.fy * in_cam.y() / in_cam.z() + cfg.left.cy;
@@ -156,7 +156,8 @@ TEST(StereoCamera, ArmLinksFollowThePlantAndOccludeByDepth) {
   StereoCameraConfig cfg;
   cfg.noise_sigma = 0.0;
   cfg.exposure_sigma = 0.0;
-  cfg.right_from_left = Eigen::Isometry3d(Eigen::Translation3d(-0.01, 0.0, 0.0));  // both views behind the link
+  cfg.right_from_left =
+      Eigen::Isometry3d(Eigen::Translation3d(-0.01, 0.0, 0.0));  // both views behind the link
   cfg.world_from_left = look_at(mid + 0.3 * (mid - marker).normalized(), marker);
   const host::StereoCalibration calib = to_host(cfg);
   StereoCamera open(cfg);

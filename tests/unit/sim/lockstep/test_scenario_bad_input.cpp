@@ -92,7 +92,8 @@ TEST(ScenarioBadInput, MeshFileObjectsAreReadAndCheckedWhenTheScenarioLoads) {
   EXPECT_EQ(error_of(ok), "");
   const std::string under = R"({"objects": [{"mesh": ")" + wedge + R"(", "mesh_scale": 0.01, "mass_kg": 0.1,
                                              "pose": {"xyz": [0.5, 0, -0.5]}}]})";
-  EXPECT_NE(error_of(under).find("x.json: objects[0]: object 'object0' reaches z = "), std::string::npos) << error_of(under);
+  EXPECT_NE(error_of(under).find("x.json: objects[0]: object 'object0' reaches z = "), std::string::npos)
+      << error_of(under);
   // A mesh whose header lies is bad input of the scenario, named with the field.
   const std::string lying = ::testing::TempDir() + "/lying_scenario_mesh.ply";
   std::ofstream(lying) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"

@@ -46,7 +46,9 @@ class ScriptedMaster final : public LockstepController {
     while (tool_.receive(f) == Status::kOk) ++tool_rx_;
     const std::uint64_t k = t.index;
     if (k == 5) send(arm_, co::encode_nmt(co::NmtCommand::kStart, 0));
-    if (k >= 6 && k < 12) send(arm_, *co::sdo_download(static_cast<std::uint8_t>(3 + k - 6), ds::object::kModesOfOperation, 0, 8, 1));
+    if (k >= 6 && k < 12)
+      send(arm_,
+           *co::sdo_download(static_cast<std::uint8_t>(3 + k - 6), ds::object::kModesOfOperation, 0, 8, 1));
     if (k == 20) send(tool_, *smp::reference(12));
     if (k == 400) send(tool_, *smp::move_grip(12, 1.0));
     send(tool_, ft::encode_read_gauges());
@@ -54,7 +56,8 @@ class ScriptedMaster final : public LockstepController {
       const std::uint16_t cw = k < 40 ? 0x06 : k < 60 ? 0x07 : 0x0F;
       for (std::uint8_t n = 3; n <= 8; ++n) {
         std::int32_t target = actual_.count(n) ? start_.try_emplace(n, actual_[n]).first->second : 0;
-        if (k >= 80 && (n == 4 || n == 8)) target += static_cast<std::int32_t>(std::min<std::uint64_t>(k - 80, 500) * 20);
+        if (k >= 80 && (n == 4 || n == 8))
+          target += static_cast<std::int32_t>(std::min<std::uint64_t>(k - 80, 500) * 20);
         send(arm_, *ds::encode_rpdo1_counts(n, cw, target));
       }
       send(arm_, co::encode_sync());
@@ -77,7 +80,8 @@ struct RunResult {
   double rtf = 0;
 };
 
-RunResult run(const Scenario& s, double seconds, std::optional<std::uint64_t> seed, const std::string& log_dir) {
+RunResult run(const Scenario& s, double seconds, std::optional<std::uint64_t> seed,
+              const std::string& log_dir) {
   SimulatorOptions o;
   o.seed = seed;
   o.log_dir = log_dir;
@@ -199,14 +203,16 @@ TEST(SimLockstep, ScenarioFaultsReachTheBusesAndDevices) {
   const std::size_t from = tool.mark();
   tool.send(ft::encode_read_gauges());
   tool.step(3);
-  EXPECT_EQ(tool.count([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kGauges1; }, from), 0u);
+  EXPECT_EQ(tool.count([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kGauges1; }, from),
+            0u);
   EXPECT_EQ(sim.ft()->port().error_state().state, hal::BusErrorState::kBusOff);
   tool.step(100);  // held until 0.2 s, then restarted
   EXPECT_EQ(sim.ft()->port().error_state().state, hal::BusErrorState::kErrorActive);
   const std::size_t back = tool.mark();
   tool.send(ft::encode_read_gauges());
   tool.step(3);
-  EXPECT_EQ(tool.count([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kGauges1; }, back), 1u);
+  EXPECT_EQ(tool.count([](const hal::CanFrame& f) { return ft::classify(f, 1) == ft::Kind::kGauges1; }, back),
+            1u);
   tool.step(100);  // emergency stop at 0.3 s
   arm.drain();
   EXPECT_EQ(sim.drive_for_node(3)->state(), ds::State::kFault);

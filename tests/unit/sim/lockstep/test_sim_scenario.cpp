@@ -48,7 +48,8 @@ TEST(SimScenario, EveryShippedScenarioLoads) {
   EXPECT_EQ(load_scenario_file(kDir + "/hand-sphere.json").plant.tool, ToolKind::kHand);
   EXPECT_TRUE(load_scenario_file(kDir + "/pick-empty.json").plant.objects.empty());
   EXPECT_LT(load_scenario_file(kDir + "/pick-slippery.json").plant.objects[0].material.mu_static, 0.2);
-  EXPECT_NE(load_scenario_file(kDir + "/servo-calib-error.json").plant.arm.calibration.joint_offset_rad[2], 0.0);
+  EXPECT_NE(load_scenario_file(kDir + "/servo-calib-error.json").plant.arm.calibration.joint_offset_rad[2],
+            0.0);
   EXPECT_TRUE(load_scenario_file(kDir + "/explore-duck.json").plant.objects[0].fixed);
   EXPECT_EQ(load_scenario_file(kDir + "/pick-box-faults.json").faults.size(), 5u);
 }
@@ -70,7 +71,8 @@ TEST(SimScenario, FieldsMapOntoThePlantAndDevices) {
                 "gripper": {"module": 13}, "hand": {"comm_timeout_periods": 5}, "ft": {"base": 2}},
     "faults": ["drop:arm@1:0.5", "estop@2"],
     "grasp": {"object": "b", "pre_grasp": {"xyz": [0.4, 0, 0.2]}, "grasp": {"xyz": [0.4, 0, 0.05]}, "force_n": 10}
-  })", "mem.json");
+  })",
+                                    "mem.json");
   EXPECT_EQ(s.seed, 42u);
   EXPECT_EQ(s.duration_s, 3.5);
   EXPECT_EQ(s.tick_s, 0.0005);
@@ -105,12 +107,18 @@ TEST(SimScenario, FieldsMapOntoThePlantAndDevices) {
 TEST(SimScenario, MalformedScenariosGiveOneLineWithFileAndField) {
   const std::string unknown = error_of(R"({"robot": {"tool": "gripper", "initial_qq": [0,0,0,0,0,0]}})");
   EXPECT_EQ(unknown, "x.json: robot.initial_qq: unknown field");
-  EXPECT_EQ(error_of(R"({"robot": {"initial_q": [0, 0, 0]}})"), "x.json: robot.initial_q: expected an array of 6 numbers");
-  EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1]}, {"builtin": "teapot"}]})").rfind("x.json: objects[1].builtin: unknown built-in object 'teapot'", 0), 0u);
+  EXPECT_EQ(error_of(R"({"robot": {"initial_q": [0, 0, 0]}})"),
+            "x.json: robot.initial_q: expected an array of 6 numbers");
+  EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1]}, {"builtin": "teapot"}]})")
+                .rfind("x.json: objects[1].builtin: unknown built-in object 'teapot'", 0),
+            0u);
   EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1], "sphere": 0.1}]})"),
             "x.json: objects[0]: give exactly one of builtin, box, sphere, cylinder, ellipsoid, mesh");
-  EXPECT_EQ(error_of(R"({"faults": ["drop:arm@1", "melt:arm@2"]})").rfind("x.json: faults[1]: fault 'melt:arm@2': unknown kind 'melt'", 0), 0u);
-  EXPECT_EQ(error_of(R"({"faults": ["drop:can7@1"]})"), "x.json: faults[0]: unknown bus 'can7' (arm, hand, tool, host)");
+  EXPECT_EQ(error_of(R"({"faults": ["drop:arm@1", "melt:arm@2"]})")
+                .rfind("x.json: faults[1]: fault 'melt:arm@2': unknown kind 'melt'", 0),
+            0u);
+  EXPECT_EQ(error_of(R"({"faults": ["drop:can7@1"]})"),
+            "x.json: faults[0]: unknown bus 'can7' (arm, hand, tool, host)");
   EXPECT_EQ(error_of(R"({"seed": -1})"), "x.json: seed: expected a non-negative integer");
   EXPECT_EQ(error_of(R"({"robot": {"tool": "claw"}})"), "x.json: robot.tool: expected gripper, hand or none");
   EXPECT_EQ(error_of(R"({"grasp": {"object": "nothing", "pre_grasp": {}, "grasp": {}}})"),
@@ -192,7 +200,8 @@ TEST(SimScenario, ExploreSectionGivesBoxBudgetAndRelease) {
     "objects": [{"name": "ball", "sphere": 0.04, "pose": {"xyz": [0.5, 0.1, 0.0]}, "fixed": true}],
     "explore": {"object": "ball", "box": {"xyz": [0.5, 0.1, 0.04], "rpy": [0, 0, 1.5707963], "size": [0.1, 0.09, 0.08]},
                 "steps": 500, "step_s": 0.02, "interval_steps": 50, "release_after_explore": true, "hold_s": 1.5}
-  })", "x.json");
+  })",
+                                    "x.json");
   ASSERT_TRUE(s.explore.present);
   EXPECT_DOUBLE_EQ(s.explore.step_s, 0.02);
   EXPECT_EQ(s.explore.object, "ball");
@@ -204,13 +213,17 @@ TEST(SimScenario, ExploreSectionGivesBoxBudgetAndRelease) {
   EXPECT_TRUE(s.explore.release_after_explore);
   EXPECT_DOUBLE_EQ(s.explore.hold_s, 1.5);
   EXPECT_FALSE(parse_scenario("{}", "y.json").explore.present);
-  EXPECT_DOUBLE_EQ(parse_scenario(R"({"explore": {"box": {"size": [0.1, 0.1, 0.1]}}})", "z.json").explore.step_s, 0.04);
-  EXPECT_NE(error_of(R"({"explore": {"box": {"size": [0.1, 0.1, 0.1]}, "step_s": 0}})").find("explore.step_s"),
-            std::string::npos);
+  EXPECT_DOUBLE_EQ(
+      parse_scenario(R"({"explore": {"box": {"size": [0.1, 0.1, 0.1]}}})", "z.json").explore.step_s, 0.04);
+  EXPECT_NE(
+      error_of(R"({"explore": {"box": {"size": [0.1, 0.1, 0.1]}, "step_s": 0}})").find("explore.step_s"),
+      std::string::npos);
 
   EXPECT_NE(error_of(R"({"explore": {"steps": 10}})").find("explore: needs a box"), std::string::npos);
-  EXPECT_NE(error_of(R"({"explore": {"box": {"size": [0.1, 0, 0.1]}}})").find("explore.box.size: edges"), std::string::npos);
-  EXPECT_NE(error_of(R"({"explore": {"object": "cup", "box": {"size": [0.1, 0.1, 0.1]}}})").find("no object named 'cup'"),
+  EXPECT_NE(error_of(R"({"explore": {"box": {"size": [0.1, 0, 0.1]}}})").find("explore.box.size: edges"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"explore": {"object": "cup", "box": {"size": [0.1, 0.1, 0.1]}}})")
+                .find("no object named 'cup'"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"explore": {"box": {"size": [0.1, 0.1, 0.1]}, "steps": 0}})").find("explore.steps"),
             std::string::npos);
@@ -221,7 +234,8 @@ TEST(SimScenario, CameraObjectMarkersAreOptionalAndChecked) {
     "objects": [{"name": "ball", "sphere": 0.04, "pose": {"xyz": [0.5, 0.1, 0.0]}}],
     "grasp": {"object": "ball", "pre_grasp": {}, "grasp": {}},
     "camera": {"object_markers": [[0.05, 0, 0], [0, 0.05, 0], [0, 0, 0.06]], "object_marker_radius_m": 0.015}
-  })", "x.json");
+  })",
+                                    "x.json");
   ASSERT_EQ(s.camera.object_markers.size(), 3u);
   EXPECT_NEAR(s.camera.object_markers[2].z(), 0.06, 1e-12);
   EXPECT_DOUBLE_EQ(s.camera.object_marker_radius_m, 0.015);
@@ -231,10 +245,12 @@ TEST(SimScenario, CameraObjectMarkersAreOptionalAndChecked) {
   EXPECT_NE(error_of(R"({"camera": {"draw_arm": 1}})").find("camera.draw_arm"), std::string::npos);
   EXPECT_EQ(error_of(R"({"camera": {"object_markers": [[0, 0, 0], [0, 0, 1], [1, 0, 0]]}})"),
             "x.json: camera.object_markers: needs grasp.object (the markers sit on the grasp object)");
-  EXPECT_NE(error_of(R"({"objects": [{"name": "b", "sphere": 0.04}], "grasp": {"object": "b", "pre_grasp": {}, "grasp": {}},
+  EXPECT_NE(
+      error_of(
+          R"({"objects": [{"name": "b", "sphere": 0.04}], "grasp": {"object": "b", "pre_grasp": {}, "grasp": {}},
                         "camera": {"object_markers": [[0, 0, 0], [0, 0, 1]]}})")
-                .find("camera.object_markers: expected 3 offsets"),
-            std::string::npos);
+          .find("camera.object_markers: expected 3 offsets"),
+      std::string::npos);
 }
 
 }  // namespace

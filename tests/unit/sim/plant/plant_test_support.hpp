@@ -55,15 +55,17 @@ inline Joints dh_inverse(const Eigen::Isometry3d& target, Joints seed) {
 // A flange pose with the tool pointing straight down (flange z = -world z) at `flange_position`.
 inline Eigen::Isometry3d tool_down(const Eigen::Vector3d& flange_position, double yaw = 0) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   T.translation() = flange_position;
   return T;
 }
 
 // Moves the arm from its current encoder angles to `goal` along a cosine profile over `duration` s,
 // then holds for `hold` s, with the plant-side servos and gravity feed-forward.
-inline void move_arm(Plant& plant, const Joints& goal, double duration, double hold = 0.2, double bandwidth_hz = 8.0) {
+inline void move_arm(Plant& plant, const Joints& goal, double duration, double hold = 0.2,
+                     double bandwidth_hz = 8.0) {
   Joints start;
   for (int i = 0; i < ur5::kJoints; ++i) start[static_cast<std::size_t>(i)] = plant.joint_position(i);
   const int steps = static_cast<int>(std::lround((duration + hold) / 1e-3));

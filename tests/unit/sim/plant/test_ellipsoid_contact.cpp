@@ -19,7 +19,9 @@ const Eigen::Vector3d kReceiverCup(0.032, 0.03, 0.022);
 // Fingertip centre in the beak's frame at the explore-duck fault (t = 18.137 s): Simbody threw here.
 const Eigen::Vector3d kBeakFaultPoint(0.0062225171001335173, 0.010068664742041182, -0.016667010227960855);
 
-double surface_residual(const Eigen::Vector3d& a, const Eigen::Vector3d& x) { return x.cwiseQuotient(a).squaredNorm() - 1; }
+double surface_residual(const Eigen::Vector3d& a, const Eigen::Vector3d& x) {
+  return x.cwiseQuotient(a).squaredNorm() - 1;
+}
 
 // Smallest distance from p to a dense parametric sampling of the surface (brute force reference).
 double sampled_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& p) {
@@ -29,7 +31,8 @@ double sampled_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& p) {
     const double th = M_PI * i / n;
     for (int j = 0; j < 2 * n; ++j) {
       const double ph = M_PI * j / n;
-      const Eigen::Vector3d x(a.x() * std::sin(th) * std::cos(ph), a.y() * std::sin(th) * std::sin(ph), a.z() * std::cos(th));
+      const Eigen::Vector3d x(a.x() * std::sin(th) * std::cos(ph), a.y() * std::sin(th) * std::sin(ph),
+                              a.z() * std::cos(th));
       best = std::min(best, (x - p).norm());
     }
   }
@@ -113,7 +116,9 @@ TEST(EllipsoidContact, FingertipWhereSimbodysQueryThrewStepsWithoutAPlantFault) 
   Plant plant(c);
   for (int k = 0; k < 200; ++k) ASSERT_EQ(plant.step(1e-3), Status::kOk) << plant.fault_reason();
   // The tip sphere (14 mm) overlaps the beak by 0.1 mm there, as in the run.
-  const double depth = c.hand.fingertip_radius_m - (kBeakFaultPoint - nearest_point_on_ellipsoid(kDuckBeak, kBeakFaultPoint).point).norm();
+  const double depth =
+      c.hand.fingertip_radius_m -
+      (kBeakFaultPoint - nearest_point_on_ellipsoid(kDuckBeak, kBeakFaultPoint).point).norm();
   ASSERT_GT(depth, 0.0);
   const TactileReading t = plant.fingertip_tactile(1);
   EXPECT_TRUE(t.contact);
@@ -136,7 +141,8 @@ TEST(EllipsoidContact, FingertipPressedOnAnEllipsoidFeelsItAlongTheSurfaceNormal
   ASSERT_TRUE(t.contact);
   EXPECT_GT(t.normal_force_N, 0.05);
   EXPECT_LT(t.normal_force_N, 20.0);
-  const Eigen::Vector3d down_in_tip = plant.fingertip_pose(1).linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  const Eigen::Vector3d down_in_tip =
+      plant.fingertip_pose(1).linear().transpose() * Eigen::Vector3d(0, 0, -1);
   EXPECT_GT(t.location.normalized().dot(down_in_tip), 0.95);
 }
 
@@ -167,7 +173,8 @@ TEST(EllipsoidContact, FingersSweepingOverTheDuckFixedThenReleasedNeverFaultTheP
     const double t = k * 1e-3;
     for (int i = 0; i < Plant::kHandJoints; ++i) {
       JointServo s = plant.suggest_hand_joint_servo(i, 8.0, 1.0);
-      s.q_target = c.hand.initial_q[static_cast<std::size_t>(i)] + 0.35 * std::sin(2 * M_PI * 1.5 * t + 0.7 * i);
+      s.q_target =
+          c.hand.initial_q[static_cast<std::size_t>(i)] + 0.35 * std::sin(2 * M_PI * 1.5 * t + 0.7 * i);
       plant.set_hand_joint_servo(i, s);
     }
     if (k == 1000) {

@@ -86,7 +86,8 @@ TEST(MeshFileCounts, BinaryStlCountBeyondTheFileIsRefused) {
 }
 
 TEST(MeshFileCounts, VerticesFarAwayAreRefused) {
-  const std::string path = write("far.obj", "v 0 0 0\nv 1e9 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  const std::string path =
+      write("far.obj", "v 0 0 0\nv 1e9 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
   const std::string e = load_mesh_file(path).error;
   EXPECT_EQ(e.rfind("mesh '" + path + "': vertex ", 0), 0u) << e;
   EXPECT_NE(e.find(" beyond +-1000 m (scaled)"), std::string::npos) << e;

@@ -29,7 +29,8 @@ void run(Plant& plant, double seconds) {
 
 // Flange offset of the gripper TCP along the tool axis: sensor + housing + finger - half pad.
 double gripper_tcp_offset(const PlantConfig& c) {
-  return c.ft_sensor.thickness_m + c.gripper.housing_size.z() + c.gripper.finger_length_m - c.gripper.pad_height_m / 2;
+  return c.ft_sensor.thickness_m + c.gripper.housing_size.z() + c.gripper.finger_length_m -
+         c.gripper.pad_height_m / 2;
 }
 
 // A plant whose gripper TCP starts at `tcp` with the tool pointing down and a 40 x 50 x 80 mm box on the
@@ -49,8 +50,8 @@ GraspScene make_grasp_scene(double box_mass = 0.3) {
   s.config.arm.initial_q = s.q;
   const Eigen::Vector3d jaw_axis = test::dh_forward(s.q).linear().col(1);
   const double yaw = std::atan2(jaw_axis.y(), jaw_axis.x()) - M_PI / 2;  // box y along the jaw axis
-  s.config.objects.push_back(
-      make_box_object("box", Eigen::Vector3d(0.04, 0.05, 0.08), box_mass, at(s.tcp.x(), s.tcp.y(), 0.0, yaw)));
+  s.config.objects.push_back(make_box_object("box", Eigen::Vector3d(0.04, 0.05, 0.08), box_mass,
+                                             at(s.tcp.x(), s.tcp.y(), 0.0, yaw)));
   return s;
 }
 
@@ -89,8 +90,8 @@ TEST(Plant, EveryBuiltinObjectRestsOnTheTable) {
   PlantConfig c;
   const auto& names = builtin_object_names();
   for (std::size_t i = 0; i < names.size(); ++i)
-    c.objects.push_back(
-        make_builtin_object(static_cast<BuiltinObject>(i), at(0.25 + 0.2 * double(i % 3), -0.3 + 0.3 * double(i / 3), 0.0)));
+    c.objects.push_back(make_builtin_object(static_cast<BuiltinObject>(i),
+                                            at(0.25 + 0.2 * double(i % 3), -0.3 + 0.3 * double(i / 3), 0.0)));
   // A user mesh: a closed box surface given as data.
   ObjectConfig mesh_object;
   mesh_object.name = "mesh_box";
@@ -122,7 +123,8 @@ TEST(Plant, ObjectsStackOnEachOther) {
   c.objects.push_back(make_box_object("tray", Eigen::Vector3d(0.3, 0.3, 0.04), 0.5, at(0.45, 0.0, 0.0)));
   c.objects.push_back(make_builtin_object(BuiltinObject::kBall, at(0.37, -0.08, 0.04)));
   c.objects.push_back(make_builtin_object(BuiltinObject::kSaltCylinder, at(0.53, -0.08, 0.04)));
-  c.objects.push_back(make_box_object("cube", Eigen::Vector3d(0.05, 0.05, 0.05), 0.1, at(0.45, 0.08, 0.04, 0.4)));
+  c.objects.push_back(
+      make_box_object("cube", Eigen::Vector3d(0.05, 0.05, 0.05), 0.1, at(0.45, 0.08, 0.04, 0.4)));
   Plant plant(c);
   run(plant, 0.3);
   std::vector<Eigen::Vector3d> p0;
@@ -132,7 +134,8 @@ TEST(Plant, ObjectsStackOnEachOther) {
     EXPECT_NEAR(p0[static_cast<std::size_t>(i)].z(), 0.04, 2e-4) << plant.object_name(i);  // on the tray
     // The ball rolls freely: the loaded tray tilts by micro-radians on its corner springs.
     const double allowed = plant.object_name(i) == "ball" ? 5e-3 : 1e-3;
-    EXPECT_LT((plant.object_pose(i).translation() - p0[static_cast<std::size_t>(i)]).norm(), allowed) << plant.object_name(i);
+    EXPECT_LT((plant.object_pose(i).translation() - p0[static_cast<std::size_t>(i)]).norm(), allowed)
+        << plant.object_name(i);
     EXPECT_NEAR(plant.object_pose(i).translation().z(), 0.04, 2e-4) << plant.object_name(i);
   }
 }
@@ -240,8 +243,8 @@ TEST(Plant, HeldObjectIsLiftedByFrictionAndTheFtSensorReadsItsWeight) {
   run(plant, 0.9);
   ASSERT_NEAR(plant.gripper_opening_m(), 0.050, 1e-3);
   const Eigen::Vector3d box0 = plant.object_pose(0).translation();
-  const test::Joints lifted =
-      test::dh_inverse(test::tool_down(scene.tcp + Eigen::Vector3d(0, 0, gripper_tcp_offset(scene.config) + 0.1)), scene.q);
+  const test::Joints lifted = test::dh_inverse(
+      test::tool_down(scene.tcp + Eigen::Vector3d(0, 0, gripper_tcp_offset(scene.config) + 0.1)), scene.q);
   test::move_arm(plant, lifted, 1.0, 0.5);
   const Eigen::Vector3d box1 = plant.object_pose(0).translation();
   EXPECT_NEAR(box1.z() - box0.z(), 0.1, 2e-3);  // came along
@@ -271,8 +274,10 @@ TEST(Plant, GripFrictionHoldsOnlyAboveTheCoulombLimit) {
     test::move_arm(plant, lifted, 0.5, 0.5);
     const double slip = (plant.tcp_pose().inverse() * plant.object_pose(0)).translation().z() - 0.045;
     const bool holds = 2 * 0.5 * grip > scene.box_mass * kG;
-    if (holds) EXPECT_LT(std::abs(slip), 1e-3) << "grip " << grip << " N";
-    else EXPECT_GT(slip, 0.02) << "grip " << grip << " N";  // stayed behind on the table
+    if (holds)
+      EXPECT_LT(std::abs(slip), 1e-3) << "grip " << grip << " N";
+    else
+      EXPECT_GT(slip, 0.02) << "grip " << grip << " N";  // stayed behind on the table
   }
 }
 
@@ -304,7 +309,8 @@ TEST(Plant, DeviceSidePdAtOneKilohertzIsStableWithTheSuggestedGains) {
     for (int i = 0; i < 6; ++i) {
       const auto j = static_cast<std::size_t>(i);
       const double e = goal[j] - plant.joint_position(i);
-      plant.set_joint_torque(i, gains[j].kp * e - gains[j].kd * plant.joint_velocity(i) + plant.gravity_torque(i));
+      plant.set_joint_torque(
+          i, gains[j].kp * e - gains[j].kd * plant.joint_velocity(i) + plant.gravity_torque(i));
     }
     ASSERT_EQ(plant.step(), Status::kOk) << plant.fault_reason();
   }
@@ -330,9 +336,10 @@ TEST(Plant, PassiveSwingingArmDoesNotGainEnergy) {
     e_min = std::min(e_min, e);
   }
   double swing = 0;
-  for (int i = 0; i < Plant::kArmJoints; ++i) swing += std::abs(plant.joint_position(i) - c.arm.initial_q[static_cast<std::size_t>(i)]);
-  EXPECT_GT(swing, 0.5);  // it really swung
-  EXPECT_LT(e_max - e0, 1e-3);  // J; never above the start
+  for (int i = 0; i < Plant::kArmJoints; ++i)
+    swing += std::abs(plant.joint_position(i) - c.arm.initial_q[static_cast<std::size_t>(i)]);
+  EXPECT_GT(swing, 0.5);         // it really swung
+  EXPECT_LT(e_max - e0, 1e-3);   // J; never above the start
   EXPECT_GT(e_min - e0, -0.05);  // and loses little (RK3 at 1e-4 is slightly dissipative)
   RecordProperty("energy_drift_J", std::to_string(plant.mechanical_energy() - e0));
 }
@@ -349,7 +356,8 @@ TEST(Plant, CalibrationErrorMovesTheRealEndEffectorAwayFromTheNominalModel) {
   c.arm.calibration.joint_offset_rad = {0.0, 0.01, -0.008, 0.0, 0.005, 0.0};
   c.arm.calibration.link_length_scale = {1.0, 1.01, 0.995, 1.0, 1.0, 1.0};
   Plant real(c);
-  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(real.joint_position(i), q[static_cast<std::size_t>(i)]);  // same readings
+  for (int i = 0; i < 6; ++i)
+    EXPECT_DOUBLE_EQ(real.joint_position(i), q[static_cast<std::size_t>(i)]);  // same readings
   const double error = (real.end_effector_pose().translation() - nominal.translation()).norm();
   EXPECT_GT(error, 2e-3);
   // It is exactly the nominal kinematics with the true (erroneous) parameters.
@@ -364,21 +372,24 @@ TEST(Plant, FingertipTactilePadReportsContactLocationAndNormalForce) {
   const Eigen::Isometry3d tip = probe.fingertip_pose(1);  // middle finger
   const double r = c.hand.fingertip_radius_m;
   // A fixed block whose top is 1 mm into the (downward-pointing) middle fingertip.
-  ObjectConfig block = make_box_object("block", Eigen::Vector3d(0.02, 0.02, 0.02), 0.1,
-                                       at(tip.translation().x(), tip.translation().y(), tip.translation().z() - r + 0.001 - 0.02));
+  ObjectConfig block = make_box_object(
+      "block", Eigen::Vector3d(0.02, 0.02, 0.02), 0.1,
+      at(tip.translation().x(), tip.translation().y(), tip.translation().z() - r + 0.001 - 0.02));
   block.fixed = true;
   c.objects.push_back(block);
   Plant plant(c);
   run(probe, 0.5);
   run(plant, 0.5);
-  const Eigen::Vector3d tare = probe.ft_sensor_pose().linear() * probe.ft_wrench().head<3>();  // same hand, no block
+  const Eigen::Vector3d tare =
+      probe.ft_sensor_pose().linear() * probe.ft_wrench().head<3>();  // same hand, no block
   EXPECT_FALSE(probe.fingertip_tactile(1).contact);
   const TactileReading t = plant.fingertip_tactile(1);
   ASSERT_TRUE(t.contact);
   EXPECT_GT(t.normal_force_N, 0.05);
   EXPECT_NEAR(t.location.norm(), r, 1e-9);  // on the pad surface
   // The contact is at the bottom of the tip: world -z seen in the fingertip frame.
-  const Eigen::Vector3d down_in_tip = plant.fingertip_pose(1).linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  const Eigen::Vector3d down_in_tip =
+      plant.fingertip_pose(1).linear().transpose() * Eigen::Vector3d(0, 0, -1);
   EXPECT_GT(t.location.normalized().dot(down_in_tip), 0.98);
   for (int f : {0, 2, 3}) EXPECT_FALSE(plant.fingertip_tactile(f).contact) << "finger " << f;
   // The pad reads the same push the wrist sensor feels (the block pushes the hand up).
@@ -399,7 +410,8 @@ TEST(Plant, HandJointServoTracksAndTorquesAreClamped) {
     ASSERT_EQ(plant.step(), Status::kOk) << plant.fault_reason();
   }
   for (int i = 0; i < Plant::kHandJoints; ++i)
-    EXPECT_NEAR(plant.hand_joint_position(i), c.hand.initial_q[static_cast<std::size_t>(i)] + (i % 4 == 0 ? 0.1 : 0.3), 5e-3)
+    EXPECT_NEAR(plant.hand_joint_position(i),
+                c.hand.initial_q[static_cast<std::size_t>(i)] + (i % 4 == 0 ? 0.1 : 0.3), 5e-3)
         << "hand joint " << i;
   plant.set_hand_joint_torque(3, -5.0);
   EXPECT_DOUBLE_EQ(plant.hand_joint_torque(3), -c.hand.torque_limit_Nm);

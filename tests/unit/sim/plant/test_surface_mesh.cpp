@@ -146,7 +146,8 @@ TEST_F(MeshFileTest, ErrorsAreOneLineNamingTheFileAndReason) {
   EXPECT_EQ(b.error.find('\n'), std::string::npos);
 
   // Three faces of the tetrahedron: not closed.
-  const std::string open = write("open.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n");
+  const std::string open =
+      write("open.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n");
   const MeshLoadResult c = load_mesh_file(open);
   EXPECT_FALSE(c.ok());
   EXPECT_NE(c.error.find("not a closed"), std::string::npos) << c.error;

@@ -55,11 +55,11 @@ TEST(BenchStats, SummarizeSortsAndAverages) {
 
 TEST(BenchStats, HistogramTruncatesToWholeMicroseconds) {
   UsHistogram h(100);
-  h.add_ns(999);    // 0 us
-  h.add_ns(1000);   // 1 us
-  h.add_ns(1999);   // 1 us
-  h.add_ns(-50);    // clamped: 0 us
-  h.add_ns(100000); // 100 us: overflow (bins are 0..99)
+  h.add_ns(999);     // 0 us
+  h.add_ns(1000);    // 1 us
+  h.add_ns(1999);    // 1 us
+  h.add_ns(-50);     // clamped: 0 us
+  h.add_ns(100000);  // 100 us: overflow (bins are 0..99)
   EXPECT_EQ(h.count(), 5u);
   EXPECT_EQ(h.bins()[0], 2u);
   EXPECT_EQ(h.bins()[1], 2u);
@@ -82,7 +82,8 @@ TEST(BenchStats, HistogramPercentilesMatchTheSamples) {
     v.push_back(static_cast<double>(us));
   }
   std::sort(v.begin(), v.end());
-  for (double p : {0.0, 0.1, 0.5, 0.9, 0.99, 0.999, 1.0}) EXPECT_EQ(h.percentile_us(p), nearest_rank(v, p)) << p;
+  for (double p : {0.0, 0.1, 0.5, 0.9, 0.99, 0.999, 1.0})
+    EXPECT_EQ(h.percentile_us(p), nearest_rank(v, p)) << p;
   const Summary s = h.summary();
   EXPECT_EQ(s.min, v.front());
   EXPECT_EQ(s.max, v.back());
@@ -173,7 +174,8 @@ TEST(BenchStats, CyclictestOverflowsFromCyclesWhenStdoutHasNone) {
 TEST(BenchStats, RejectsWhatIsNotACyclictestResult) {
   EXPECT_THROW(parse_cyclictest("not json", "", 100), std::runtime_error);
   EXPECT_THROW(parse_cyclictest(R"({"thread": {}})", "", 100), std::runtime_error);
-  EXPECT_THROW(parse_cyclictest(R"({"thread": {"0": {"histogram": {"x": 1}}}})", "", 100), std::runtime_error);
+  EXPECT_THROW(parse_cyclictest(R"({"thread": {"0": {"histogram": {"x": 1}}}})", "", 100),
+               std::runtime_error);
 }
 
 TEST(BenchStats, MedianAndRatio) {
@@ -192,21 +194,24 @@ TEST(BenchStats, SegmentOrderIsAbbaForTwoAndBalancedForMore) {
   EXPECT_EQ(segment_order(2, 4), (std::vector<int>{0, 1}));
   EXPECT_TRUE(segment_order(0, 3).empty());
   for (int k = 1; k <= 4; ++k) {
-    std::vector<std::vector<int>> at(static_cast<std::size_t>(k), std::vector<int>(static_cast<std::size_t>(k), 0));
+    std::vector<std::vector<int>> at(static_cast<std::size_t>(k),
+                                     std::vector<int>(static_cast<std::size_t>(k), 0));
     for (std::uint64_t seg = 0; seg < static_cast<std::uint64_t>(2 * k); ++seg) {
       const std::vector<int> o = segment_order(k, seg);
       ASSERT_EQ(o.size(), static_cast<std::size_t>(k));
       std::vector<int> sorted = o;
       std::sort(sorted.begin(), sorted.end());
       for (int i = 0; i < k; ++i) EXPECT_EQ(sorted[static_cast<std::size_t>(i)], i) << "a permutation";
-      for (int pos = 0; pos < k; ++pos) ++at[static_cast<std::size_t>(o[static_cast<std::size_t>(pos)])][static_cast<std::size_t>(pos)];
+      for (int pos = 0; pos < k; ++pos)
+        ++at[static_cast<std::size_t>(o[static_cast<std::size_t>(pos)])][static_cast<std::size_t>(pos)];
     }
     for (const auto& series : at)
       for (int n : series) EXPECT_EQ(n, 2) << "each series twice in each position, k = " << k;
   }
 }
 
-// Segment i of a series: `n` samples spread 10..10+n-1 us scaled by `scale`, plus `tail` samples at `tail_us`.
+// Segment i of a series: `n` samples spread 10..10+n-1 us scaled by `scale`, plus `tail` samples at
+// `tail_us`.
 UsHistogram segment(int n, double scale, int tail = 0, std::uint64_t tail_us = 0) {
   UsHistogram h(1000);
   for (int i = 0; i < n; ++i) h.add_us(static_cast<std::uint64_t>(std::lround((10 + i) * scale)));
@@ -248,7 +253,8 @@ TEST(BenchStats, RatioSpreadPoolsLikeMergedHistogramsAndBracketsIt) {
   EXPECT_NEAR(r.segment_max, 2.0, 0.02);
   EXPECT_LE(r.pooled_ci_low, r.pooled);
   EXPECT_GE(r.pooled_ci_high, r.pooled);
-  EXPECT_LT(r.pooled_ci_low, r.pooled_ci_high) << "resampling which segments were slow moves the pooled ratio";
+  EXPECT_LT(r.pooled_ci_low, r.pooled_ci_high)
+      << "resampling which segments were slow moves the pooled ratio";
   EXPECT_LT(r.pooled_ci_low, r.pooled) << "resamples with fewer slow segments";
   // Deterministic for a seed.
   const RatioSpread again = ratio_spread(a, b, 0.99, 1000, 3);

@@ -22,7 +22,8 @@ const std::string kDir = std::string(GK_SOURCE_DIR) + "/config/scenarios";
 
 TEST(ObjectSurface, DistancesOfSphereBoxAndReceiverParts) {
   const Eigen::Isometry3d at(Eigen::Translation3d(0.5, 0.1, 0.0));
-  sim::ObjectConfig ball = sim::make_builtin_object(sim::BuiltinObject::kBall, at);  // r 32.5 mm, centre z 32.5 mm
+  sim::ObjectConfig ball =
+      sim::make_builtin_object(sim::BuiltinObject::kBall, at);  // r 32.5 mm, centre z 32.5 mm
   const ObjectSurface s(ball, ball.pose, Eigen::Isometry3d::Identity());
   Eigen::Vector3d c, n;
   EXPECT_NEAR(s.distance(Eigen::Vector3d(0.55, 0.1, 0.0325), &c, &n), 0.05 - 0.0325, 1e-12);
@@ -37,7 +38,8 @@ TEST(ObjectSurface, DistancesOfSphereBoxAndReceiverParts) {
   const ObjectSurface bs(box, box.pose, Eigen::Isometry3d::Identity());
   EXPECT_NEAR(bs.distance(Eigen::Vector3d(0.5, 0.1, 0.1), &c, &n), 0.02, 1e-12);  // above the top face
   EXPECT_NEAR(n.z(), 1.0, 1e-12);
-  EXPECT_NEAR(bs.distance(Eigen::Vector3d(0.52, 0.1, 0.04), &c, &n), -0.01, 1e-12);  // inside, nearest +x face
+  EXPECT_NEAR(bs.distance(Eigen::Vector3d(0.52, 0.1, 0.04), &c, &n), -0.01,
+              1e-12);  // inside, nearest +x face
   EXPECT_NEAR(n.x(), 1.0, 1e-12);
   EXPECT_NEAR(bs.bounds().max().z(), 0.08, 1e-12);
 
@@ -111,8 +113,8 @@ void check_report_shape(const json& j, const ExploreRunResult& r) {
   ASSERT_TRUE(j["affordances"].is_array());
   for (const auto& a : j["affordances"]) {
     const auto& f = a["filters"];
-    const double sum = f["parallelism"].get<double>() + f["size"].get<double>() + f["visibility"].get<double>() +
-                       f["distance"].get<double>();
+    const double sum = f["parallelism"].get<double>() + f["size"].get<double>() +
+                       f["visibility"].get<double>() + f["distance"].get<double>();
     EXPECT_NEAR(a["score"].get<double>(), sum, 1e-9);
     EXPECT_EQ(a["valid"].get<bool>(), sum >= 4.0);
     ASSERT_EQ(a["fingers"].size(), 4u);
@@ -161,7 +163,8 @@ TEST(ExploreReport, KinematicBoxRunChoosesAnExecutableAffordance) {
     "robot": {"tool": "hand", "initial_q": [3.14159265, -1.57079633, 1.57079633, -1.57079633, -1.57079633, 0.0]},
     "objects": [{"name": "carton", "box": [0.06, 0.1, 0.08], "pose": {"xyz": [0.487, 0.09, 0.0]}, "fixed": true}],
     "explore": {"object": "carton", "box": {"xyz": [0.495, 0.085, 0.045], "size": [0.08, 0.12, 0.09]}}
-  })", "box.json");
+  })",
+                                        "box.json");
   ExploreRunOptions o;
   o.mode = ExploreMode::kKinematic;
   const ExploreRunResult r = run_exploration(s, o);

@@ -72,7 +72,8 @@ TEST_F(ArmKinematicsTest, CalibrationErrorChangesTheModel) {
   const ArmKinematics real(plant);
   JointVec q;
   q << 0.3, -1.2, 1.4, -1.7, -1.57, 0.2;
-  const double d = (nominal.forward(q).topRightCorner<3, 1>() - real.forward(q).topRightCorner<3, 1>()).norm();
+  const double d =
+      (nominal.forward(q).topRightCorner<3, 1>() - real.forward(q).topRightCorner<3, 1>()).norm();
   EXPECT_GT(d, 1e-3);
   EXPECT_LT(d, 1e-2);
 }

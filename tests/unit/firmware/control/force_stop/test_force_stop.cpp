@@ -39,7 +39,8 @@ struct JawSim {
     }
     const double before = opening;
     if (!stuck && in.kind == GripperIntentKind::kMoveGrip) {
-      const double limit_pos = object_width >= 0.0 ? object_width - std::min(in.force_limit_n, force_cap) / stiffness : -1.0;
+      const double limit_pos =
+          object_width >= 0.0 ? object_width - std::min(in.force_limit_n, force_cap) / stiffness : -1.0;
       virtual_pos = std::max(virtual_pos - in.speed_mps * dt, std::max(in.width_m, limit_pos));
       if (object_width >= 0.0 && virtual_pos < object_width) {
         opening = object_width;
@@ -50,13 +51,15 @@ struct JawSim {
       } else {
         opening = virtual_pos;
         force = 0.0;
-        if (opening <= in.width_m + 1e-12 && emit_reached && !reached_sent) reached_impulse = reached_sent = true;
+        if (opening <= in.width_m + 1e-12 && emit_reached && !reached_sent)
+          reached_impulse = reached_sent = true;
       }
     } else if (!stuck && in.kind == GripperIntentKind::kOpen) {
       force = 0.0;
       opening = std::min(opening + in.speed_mps * dt, in.width_m);
       virtual_pos = opening;
-      if (opening >= in.width_m - 1e-12 && emit_reached && !reached_sent) reached_impulse = reached_sent = true;
+      if (opening >= in.width_m - 1e-12 && emit_reached && !reached_sent)
+        reached_impulse = reached_sent = true;
     } else if (in.kind == GripperIntentKind::kStop) {
       force = 0.0;
     }

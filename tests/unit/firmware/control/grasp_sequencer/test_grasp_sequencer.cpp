@@ -32,7 +32,8 @@ JointVec grasp_joints() {
   return q;
 }
 
-// Jaw model (as in the force-stop tests, reduced): moves at the commanded speed, squeezes an object of width w.
+// Jaw model (as in the force-stop tests, reduced): moves at the commanded speed, squeezes an object of width
+// w.
 struct Jaws {
   double opening = 0.02;
   double object_width = 0.03;  // < 0: nothing between the jaws
@@ -65,8 +66,8 @@ struct Jaws {
   }
 };
 
-// One control cell: the modules wired the way a runtime shell would, and a plant: perfect joint tracking, a rigid
-// surface under the TCP (optional) seen by the F/T sensor, and the jaws.
+// One control cell: the modules wired the way a runtime shell would, and a plant: perfect joint tracking, a
+// rigid surface under the TCP (optional) seen by the F/T sensor, and the jaws.
 struct Cell {
   SafetySupervisor safety;
   GraspSequencer seq;
@@ -169,7 +170,8 @@ struct Cell {
 
     CollisionInput ci;
     Vec3 f = ft_bias;
-    if (surface && t_out.valid && tcp().position.z() < surface_z) f.z() += 5000.0 * (surface_z - tcp().position.z());
+    if (surface && t_out.valid && tcp().position.z() < surface_z)
+      f.z() += 5000.0 * (surface_z - tcp().position.z());
     ci.force_n = f;
     ci.torque_nm = Vec3::Zero();
     ci.valid = true;
@@ -208,11 +210,21 @@ struct Cell {
     const VisualServoOutput& so = servo->step(tick, vi);
     refine = RefineFeedback{};
     switch (so.state) {
-      case ServoState::kIdle: refine.state = RefineState::kIdle; break;
-      case ServoState::kRunning: refine.state = RefineState::kRunning; break;
-      case ServoState::kHolding: refine.state = RefineState::kHolding; break;
-      case ServoState::kConverged: refine.state = RefineState::kConverged; break;
-      case ServoState::kFault: refine.state = RefineState::kFailed; break;
+      case ServoState::kIdle:
+        refine.state = RefineState::kIdle;
+        break;
+      case ServoState::kRunning:
+        refine.state = RefineState::kRunning;
+        break;
+      case ServoState::kHolding:
+        refine.state = RefineState::kHolding;
+        break;
+      case ServoState::kConverged:
+        refine.state = RefineState::kConverged;
+        break;
+      case ServoState::kFault:
+        refine.state = RefineState::kFailed;
+        break;
     }
     refine.vision_lost = so.state == ServoState::kFault && so.fault == ServoFault::kVisionTimeout;
     stream.stamp_ns = tick.now_ns;
@@ -279,11 +291,11 @@ TEST_F(GraspSequencerTest, PinchGraspSucceedsEndToEndWithoutAllocating) {
     allocations = guard.allocations();
   }
   EXPECT_EQ(allocations, 0u);
-  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kSuccess) << to_string(cell.q_out.reason) << " in "
-                                                       << to_string(cell.q_out.failed_phase);
-  const SequencerPhase expected[] = {SequencerPhase::kPreGrasp, SequencerPhase::kApproach, SequencerPhase::kClose,
-                                     SequencerPhase::kLift,     SequencerPhase::kVerify,   SequencerPhase::kHome,
-                                     SequencerPhase::kReverify, SequencerPhase::kDone};
+  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kSuccess)
+      << to_string(cell.q_out.reason) << " in " << to_string(cell.q_out.failed_phase);
+  const SequencerPhase expected[] = {
+      SequencerPhase::kPreGrasp, SequencerPhase::kApproach, SequencerPhase::kClose,    SequencerPhase::kLift,
+      SequencerPhase::kVerify,   SequencerPhase::kHome,     SequencerPhase::kReverify, SequencerPhase::kDone};
   ASSERT_EQ(n_visited, 8);
   for (int i = 0; i < 8; ++i) EXPECT_EQ(visited[i], expected[i]) << i;
   EXPECT_TRUE(cell.g_out.grasped);
@@ -333,16 +345,16 @@ TEST_F(GraspSequencerTest, UnexpectedContactDuringPinchApproachIsACollision) {
   EXPECT_EQ(cell.q_out.failed_phase, SequencerPhase::kApproach);
   for (int k = 0; k < 500; ++k) cell.step();
   EXPECT_EQ(cell.t_out.phase, TrajectoryPhase::kHolding);
-  // Stopped within a few mm of the contact: 8 N at 5 kN/m is 1.6 mm, plus 1 ms of detection latency and braking
-  // at the full 1 m/s^2 from 75 mm/s (2.8 mm).
+  // Stopped within a few mm of the contact: 8 N at 5 kN/m is 1.6 mm, plus 1 ms of detection latency and
+  // braking at the full 1 m/s^2 from 75 mm/s (2.8 mm).
   const double penetration = cell.surface_z - cell.tcp().position.z();
   EXPECT_GT(penetration, 0.0);
   EXPECT_LT(penetration, 0.006);
   EXPECT_FALSE(cell.q_out.collision.armed);
 }
 
-// The same contact while the arm's feedback link was disturbed (lost frames jerk the drives): not trusted as a
-// contact; the approach fails as a trajectory failure, a fault.
+// The same contact while the arm's feedback link was disturbed (lost frames jerk the drives): not trusted as
+// a contact; the approach fails as a trajectory failure, a fault.
 TEST_F(GraspSequencerTest, ContactWhileTheArmLinkIsDisturbedIsATrajectoryFailure) {
   Cell cell;
   const GraspCommand cmd = cell.command(4);
@@ -406,7 +418,8 @@ TEST_F(GraspSequencerTest, RejectsMalformedCommands) {
        GraspReason::kInvalidCommand},
       {"zero force", [](GraspCommand& c) { c.force_limit_n = 0.0; }, GraspReason::kInvalidCommand},
       {"too wide", [](GraspCommand& c) { c.opening_width_m = 0.08; }, GraspReason::kInvalidCommand},
-      {"bad quaternion", [](GraspCommand& c) { c.grasp.orientation.coeffs() *= 2.0; }, GraspReason::kInvalidCommand},
+      {"bad quaternion", [](GraspCommand& c) { c.grasp.orientation.coeffs() *= 2.0; },
+       GraspReason::kInvalidCommand},
       {"sideways approach", [](GraspCommand& c) { c.approach_dir = Vec3(1.0, 0.0, 0.0); },
        GraspReason::kApproachMismatch},
   };
@@ -446,8 +459,8 @@ TEST_F(GraspSequencerTest, SafetyFaultAfterTheGraspStopsTheArmAndKeepsTheGrip) {
   EXPECT_EQ(cell.q_out.reason, GraspReason::kSafetyNotReady);
 }
 
-// The real supervisor in the loop: an e-stop while carrying the object home brakes the arm, holds it, keeps the
-// grip, and nothing moves until the e-stop is released and a reset is accepted.
+// The real supervisor in the loop: an e-stop while carrying the object home brakes the arm, holds it, keeps
+// the grip, and nothing moves until the e-stop is released and a reset is accepted.
 TEST_F(GraspSequencerTest, EStopWhileCarryingBrakesHoldsKeepsGripAndNeedsAReset) {
   Cell cell;
   cell.pending = cell.command(25);
@@ -628,7 +641,8 @@ TEST_F(GraspSequencerTest, StaleVisionHoldsStillThenFailsAsVisionLost) {
   double moved = 0.0;
   while (cell.q_out.phase == SequencerPhase::kRefine && cell.tick.now_ns - t_lost < ms(3000)) {
     cell.step();
-    if (cell.q_out.phase == SequencerPhase::kRefine) moved = std::max(moved, (cell.t_out.q_target - held).norm());
+    if (cell.q_out.phase == SequencerPhase::kRefine)
+      moved = std::max(moved, (cell.t_out.q_target - held).norm());
   }
   EXPECT_EQ(moved, 0.0);  // no motion on stale data
   // The servo's vision timeout (1 s) faults the refinement: vision lost, arm stopped, grip not closed.

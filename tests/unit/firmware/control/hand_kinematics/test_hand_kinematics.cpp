@@ -43,7 +43,8 @@ TEST_F(HandKinematicsTest, FirmwareCopyMatchesThePlantsAllegroData) {
     }
   }
   // The TCP convention of the plant: on the palm's inner face.
-  EXPECT_NEAR(-c.tcp_to_palm(0, 3), sim::allegro::kPalmBoxCenter[0] + sim::allegro::kPalmBoxSize[0] / 2, 1e-12);
+  EXPECT_NEAR(-c.tcp_to_palm(0, 3), sim::allegro::kPalmBoxCenter[0] + sim::allegro::kPalmBoxSize[0] / 2,
+              1e-12);
   EXPECT_NEAR(allegro_flange_to_tcp(0.0333)(2, 3), 0.0333 + sim::allegro::kPalmHeight, 1e-12);
 }
 

@@ -200,9 +200,9 @@ TEST_F(IkDlsTest, JointLimitsAreRespectedAndAvoided) {
   EXPECT_GT(bad.position_error_m, 1e-3);
 }
 
-// Targets whose solution has one joint 0.02 rad inside a tight limit, solved from the middle of the range: the
-// limit-avoidance weighting lets the other joints take over, so clearly more targets converge than with plain
-// clamping (limit_margin_rad = 0).
+// Targets whose solution has one joint 0.02 rad inside a tight limit, solved from the middle of the range:
+// the limit-avoidance weighting lets the other joints take over, so clearly more targets converge than with
+// plain clamping (limit_margin_rad = 0).
 TEST_F(IkDlsTest, LimitAvoidanceBeatsPlainClampingNearLimits) {
   auto converged_count = [](double margin) {
     IkConfig c;

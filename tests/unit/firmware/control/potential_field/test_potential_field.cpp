@@ -24,7 +24,8 @@ std::array<Vec3, kRcpCount> parked() {
 
 PotentialFieldInputs inputs(const std::array<Vec3, kRcpCount>& x) {
   PotentialFieldInputs in;
-  for (int k = 0; k < kRcpCount; ++k) in.rcp[static_cast<std::size_t>(k)].position_m = x[static_cast<std::size_t>(k)];
+  for (int k = 0; k < kRcpCount; ++k)
+    in.rcp[static_cast<std::size_t>(k)].position_m = x[static_cast<std::size_t>(k)];
   return in;
 }
 
@@ -162,7 +163,7 @@ TEST_F(PotentialFieldTest, ContactInsertsRepulsorAndMotionBecomesTangential) {
   EXPECT_EQ(field->source(field->attractor_count()).kind, SourceKind::kContactRepulsor);
   EXPECT_GT(field->source(field->attractor_count()).weight, 0.0);
   EXPECT_GE(touch.velocity_m_s[0].z(), -1e-12);  // no motion into the surface
-  EXPECT_GT(touch.velocity_m_s[0].x(), 1e-4);     // slides towards the attractor
+  EXPECT_GT(touch.velocity_m_s[0].x(), 1e-4);    // slides towards the attractor
   EXPECT_NEAR(touch.velocity_m_s[0].y(), 0.0, 1e-9);
 
   // A second contact within min_contact_spacing merges.
@@ -205,7 +206,8 @@ TEST_F(PotentialFieldTest, TcpFollowsTheFingertipsMeanAndNeverPressesATouchingTi
   x[kRcpTcp] = Vec3(0.0, 0.0, 0.15);
   const PotentialFieldOutputs free = field->step(next(), inputs(x));
   // Mean of the four tips: tip 0's velocity / 4 (the parked ones feel almost nothing).
-  EXPECT_LT((free.velocity_m_s[kRcpTcp] - free.velocity_m_s[0] / 4.0).norm(), 1e-3 * free.velocity_m_s[0].norm());
+  EXPECT_LT((free.velocity_m_s[kRcpTcp] - free.velocity_m_s[0] / 4.0).norm(),
+            1e-3 * free.velocity_m_s[0].norm());
   EXPECT_LT(free.velocity_m_s[kRcpTcp].z(), 0.0);
   // Tip 0 touches a plane (normal +z): neither it nor the TCP moves into the plane, both still slide in +x.
   PotentialFieldInputs in = inputs(x);
@@ -224,7 +226,7 @@ TEST_F(PotentialFieldTest, TcpFollowsTheFingertipsMeanAndNeverPressesATouchingTi
   ASSERT_EQ(field->start(), Status::kOk);
   (void)field->step(next(), inputs(x));
   const PotentialFieldOutputs flex = field->step(next(), in);
-  EXPECT_GE(flex.velocity_m_s[0].z(), -1e-12);   // the tip itself stays tangential
+  EXPECT_GE(flex.velocity_m_s[0].z(), -1e-12);     // the tip itself stays tangential
   EXPECT_LT(flex.velocity_m_s[kRcpTcp].z(), 0.0);  // the TCP still descends
   // Off (the default): the TCP's velocity does not depend on the tips.
   ASSERT_EQ(field->configure(plain()), Status::kOk);
@@ -243,7 +245,8 @@ TEST_F(PotentialFieldTest, FloorsStopTheTcpAndTheFingertipsAboveTheTable) {
   double lowest_tip = 1.0, lowest_tcp = 1.0;
   for (int i = 0; i < 4000; ++i) {
     const PotentialFieldOutputs out = field->step(next(), inputs(x));
-    for (int k : {0, kRcpTcp}) x[static_cast<std::size_t>(k)] += out.velocity_m_s[static_cast<std::size_t>(k)] * 0.003;
+    for (int k : {0, kRcpTcp})
+      x[static_cast<std::size_t>(k)] += out.velocity_m_s[static_cast<std::size_t>(k)] * 0.003;
     lowest_tip = std::fmin(lowest_tip, x[0].z());
     lowest_tcp = std::fmin(lowest_tcp, x[kRcpTcp].z());
   }
@@ -310,12 +313,12 @@ TEST_F(PotentialFieldTest, NewContactClearsTheColumnUnderItInsideTheObject) {
   c.contact_clear_depth_m = 0.04;
   ASSERT_EQ(field->configure(c), Status::kOk);
   // Contact at the origin, object below (normal +z).
-  const std::array<Vec3, 6> pts{Vec3(0.0, 0.0, -0.03),    // in the column: cleared
-                                Vec3(0.005, 0.0, -0.039), // in the column: cleared
-                                Vec3(0.0, 0.0, -0.05),    // below the column: kept
-                                Vec3(0.02, 0.0, -0.03),   // beside it: kept
-                                Vec3(0.0, 0.0, 0.03),     // outside the object, above: kept
-                                Vec3(0.0, 0.008, 0.002)}; // in the ball: cleared
+  const std::array<Vec3, 6> pts{Vec3(0.0, 0.0, -0.03),     // in the column: cleared
+                                Vec3(0.005, 0.0, -0.039),  // in the column: cleared
+                                Vec3(0.0, 0.0, -0.05),     // below the column: kept
+                                Vec3(0.02, 0.0, -0.03),    // beside it: kept
+                                Vec3(0.0, 0.0, 0.03),      // outside the object, above: kept
+                                Vec3(0.0, 0.008, 0.002)};  // in the ball: cleared
   for (const Vec3& p : pts) ASSERT_EQ(field->add_source(p, 0.01, SourceKind::kGridAttractor), Status::kOk);
   ASSERT_EQ(field->start(), Status::kOk);
   auto x = parked();
@@ -347,7 +350,7 @@ TEST_F(PotentialFieldTest, FingertipsRepelEachOther) {
   EXPECT_GT(out.velocity_m_s[0].y(), 1e-4);
   EXPECT_LT(out.velocity_m_s[1].y(), -1e-4);
   EXPECT_NEAR(out.velocity_m_s[0].y(), -out.velocity_m_s[1].y(), 1e-6);  // (the parked tips push a little)
-  EXPECT_EQ(out.velocity_m_s[kRcpTcp].norm() < 1e-6, true);  // the TCP takes no part
+  EXPECT_EQ(out.velocity_m_s[kRcpTcp].norm() < 1e-6, true);              // the TCP takes no part
 }
 
 TEST_F(PotentialFieldTest, IsolatedContactGetsEightCubicCharges) {

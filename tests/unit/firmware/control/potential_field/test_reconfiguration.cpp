@@ -128,7 +128,8 @@ class ReconfigurationFieldTest : public pftest::Guarded {
 
 PotentialFieldInputs inputs(const std::array<Vec3, kRcpCount>& x) {
   PotentialFieldInputs in;
-  for (int k = 0; k < kRcpCount; ++k) in.rcp[static_cast<std::size_t>(k)].position_m = x[static_cast<std::size_t>(k)];
+  for (int k = 0; k < kRcpCount; ++k)
+    in.rcp[static_cast<std::size_t>(k)].position_m = x[static_cast<std::size_t>(k)];
   return in;
 }
 
@@ -162,7 +163,8 @@ TEST_F(ReconfigurationFieldTest, SymmetricAttractorsAreAStructuralMinimumThatASm
     if (!saw_small) {
       EXPECT_EQ(out.velocity_m_s[0].norm(), 0.0) << "stuck before the reconfiguration";
     }
-    for (int k = 0; k < kRcpCount; ++k) x[static_cast<std::size_t>(k)] += out.velocity_m_s[static_cast<std::size_t>(k)] * kDt;
+    for (int k = 0; k < kRcpCount; ++k)
+      x[static_cast<std::size_t>(k)] += out.velocity_m_s[static_cast<std::size_t>(k)] * kDt;
   }
   EXPECT_TRUE(saw_small);
   EXPECT_TRUE(saw_inverted_push);
@@ -200,8 +202,10 @@ TEST_F(ReconfigurationFieldTest, RepeatedFailedSmallReconfigurationsEndInALargeO
     }
     const PotentialFieldOutputs out = field->step(next(), in);
     if (out.mode == FieldMode::kLargeReconfiguration) large = true;
-    if (out.event == ReconfigurationEvent::kLargeEnded) reached_home = (x[0] - home).norm() < c.large_tolerance_m;
-    for (int k = 0; k < kRcpCount; ++k) x[static_cast<std::size_t>(k)] += out.velocity_m_s[static_cast<std::size_t>(k)] * kDt;
+    if (out.event == ReconfigurationEvent::kLargeEnded)
+      reached_home = (x[0] - home).norm() < c.large_tolerance_m;
+    for (int k = 0; k < kRcpCount; ++k)
+      x[static_cast<std::size_t>(k)] += out.velocity_m_s[static_cast<std::size_t>(k)] * kDt;
     if (x[0].z() < r) x[0].z() = r;
     if (large && field->mode() == FieldMode::kExplore) break;
   }

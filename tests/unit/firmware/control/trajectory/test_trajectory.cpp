@@ -61,7 +61,8 @@ struct Harness {
   // Largest |second difference| / dt^2 per joint over recorded samples [from, n).
   JointVec max_accel(int from = 0) const {
     JointVec m = JointVec::Zero();
-    for (int k = from + 1; k + 1 < n; ++k) m = m.cwiseMax(((q[k + 1] - 2 * q[k] + q[k - 1]) / (kDt * kDt)).cwiseAbs());
+    for (int k = from + 1; k + 1 < n; ++k)
+      m = m.cwiseMax(((q[k + 1] - 2 * q[k] + q[k - 1]) / (kDt * kDt)).cwiseAbs());
     return m;
   }
   JointVec max_speed(int from = 0) const {
@@ -113,7 +114,8 @@ TEST_F(TrajectoryTest, JointMoveIsSynchronisedAndWithinLimitsWithoutAllocating) 
   // The limiting joint (joint 6, 2 rad: a triangular profile) saturates its acceleration: time-optimal.
   EXPECT_GT(amax(5), 0.99 * c.joint_accel_max(5));
   EXPECT_GT(vmax(5), 0.99 * std::sqrt(c.joint_accel_max(5) * 2.0));
-  // Synchronised: every joint is at the same fraction of its way at every sample (a straight joint-space line).
+  // Synchronised: every joint is at the same fraction of its way at every sample (a straight joint-space
+  // line).
   const JointVec delta = goal - start;
   for (int k = 0; k < h.n; ++k) {
     const double f0 = (h.q[k](0) - start(0)) / delta(0);
@@ -168,7 +170,7 @@ TEST_F(TrajectoryTest, CartesianMoveFollowsAStraightLineWithinSpeedLimits) {
     worst_dev = std::max(worst_dev, (d - d.dot(dir) * dir).norm());
     if (k > first) worst_speed = std::max(worst_speed, (h.p[k] - h.p[k - 1]).norm() / kDt);
   }
-  EXPECT_LT(worst_dev, 1e-4);                                  // within the tracking tolerance of the line
+  EXPECT_LT(worst_dev, 1e-4);  // within the tracking tolerance of the line
   EXPECT_LE(worst_speed, c.linear_speed_max_mps * (1 + 1e-3));
   EXPECT_GT(worst_speed, 0.5 * c.linear_speed_max_mps);
   const JointVec vj = h.max_speed(first);
@@ -184,8 +186,8 @@ TEST_F(TrajectoryTest, LateAndSkippedTicksDoNotFailACartesianMove) {
   int k = 0;
   for (; k < 10000; ++k) {
     h.step();
-    if (k % 7 == 3) h.tick.now_ns += 2 * kPeriod;        // two ticks skipped
-    if (k % 5 == 1) h.tick.now_ns += kPeriod * 4 / 10;   // 0.4 ms late wake-up
+    if (k % 7 == 3) h.tick.now_ns += 2 * kPeriod;       // two ticks skipped
+    if (k % 5 == 1) h.tick.now_ns += kPeriod * 4 / 10;  // 0.4 ms late wake-up
     if (h.out.request_state != RequestState::kActive && h.out.phase == TrajectoryPhase::kHolding) break;
   }
   ASSERT_EQ(h.out.request_state, RequestState::kDone) << to_string(h.out.request_state);
@@ -250,7 +252,8 @@ TEST_F(TrajectoryTest, StopMidMoveDeceleratesWithinLimitsThenHolds) {
   EXPECT_LT(held(0), goal(0) - 0.1);
 }
 
-// A slow move (speed_scale 0.25) still brakes at the full acceleration limit: the stop distance is v^2 / 2a_max.
+// A slow move (speed_scale 0.25) still brakes at the full acceleration limit: the stop distance is v^2 /
+// 2a_max.
 TEST_F(TrajectoryTest, ScaledMoveBrakesAtTheFullAccelerationLimit) {
   Harness h;
   const TrajectoryConfig& c = h.traj.config();
@@ -328,8 +331,8 @@ TEST_F(TrajectoryTest, UnreachableCartesianGoalIsRejected) {
   EXPECT_EQ(h.out.q_target, home());
 }
 
-// When a Cartesian sample would need more joint speed than allowed, the generator brakes in joint space within
-// the acceleration limits and reports kFailed.
+// When a Cartesian sample would need more joint speed than allowed, the generator brakes in joint space
+// within the acceleration limits and reports kFailed.
 TEST_F(TrajectoryTest, JointSpeedExcessFallsBackToJointSpaceBrake) {
   TrajectoryConfig c;
   c.joint_speed_max = JointVec::Constant(0.3);  // slower joints than the Cartesian limits imply

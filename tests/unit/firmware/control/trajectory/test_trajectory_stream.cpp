@@ -87,7 +87,7 @@ TEST_F(TrajectoryStreamTest, OverSpeedCommandIsScaledAsAWholeKeepingTheDirection
   c.joint_speed_max = JointVec::Constant(0.5);
   StreamHarness h(c);
   JointVec qd = JointVec::Zero();
-  qd(0) = 1.0;   // twice the limit
+  qd(0) = 1.0;  // twice the limit
   qd(1) = 0.25;
   h.stream(qd);
   h.run(800);

@@ -19,7 +19,7 @@ class VisualServoTest : public testing::GuardedTest {};
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-constexpr DurationNs kPeriodNs = ms(1);          // 1 kHz arm loop
+constexpr DurationNs kPeriodNs = ms(1);             // 1 kHz arm loop
 constexpr DurationNs kVisionPeriodNs = 33'333'333;  // 30 Hz camera
 
 struct Lcg {
@@ -37,7 +37,8 @@ struct Lcg {
 
 ArmKinematicsConfig true_model() {
   ArmKinematicsConfig c = ArmKinematicsConfig::ur5();
-  const double offsets[kNumJoints] = {0.6 * kDeg, -0.5 * kDeg, 0.7 * kDeg, -0.4 * kDeg, 0.5 * kDeg, 0.3 * kDeg};
+  const double offsets[kNumJoints] = {0.6 * kDeg,  -0.5 * kDeg, 0.7 * kDeg,
+                                      -0.4 * kDeg, 0.5 * kDeg,  0.3 * kDeg};
   for (int i = 0; i < kNumJoints; ++i) c.dh[static_cast<std::size_t>(i)].theta_offset_rad = offsets[i];
   c.dh[1].a_m -= 0.006;
   c.dh[2].a_m += 0.005;
@@ -55,7 +56,8 @@ Pose grasp_pose() {
 Pose offset(const Pose& p, const Vec3& dp, const Vec3& rotvec) {
   Pose o;
   o.position = p.position + dp;
-  o.orientation = (Quat(Eigen::AngleAxis<double>(rotvec.norm(), rotvec.normalized())) * p.orientation).normalized();
+  o.orientation =
+      (Quat(Eigen::AngleAxis<double>(rotvec.norm(), rotvec.normalized())) * p.orientation).normalized();
   return o;
 }
 
@@ -80,9 +82,9 @@ struct LoopOptions {
 struct LoopResult {
   bool converged = false;
   double converge_s = 0.0;
-  double final_position_error_m = 0.0;   // true TCP vs true grasp pose
+  double final_position_error_m = 0.0;  // true TCP vs true grasp pose
   double final_angle_error_rad = 0.0;
-  double open_loop_error_m = 0.0;        // nominal IK to the grasp pose, true FK error
+  double open_loop_error_m = 0.0;  // nominal IK to the grasp pose, true FK error
   double start_error_m = 0.0;
   double max_speed_mps = 0.0;
   std::uint32_t accepted = 0;
@@ -147,7 +149,8 @@ class KinematicLoop {
       const JointVec dq = j.transpose() * jjt.ldlt().solve(twist);
       const Pose before = truth_.forward_pose(q_);
       q_ += dq * to_seconds(kPeriodNs);
-      const double speed = (truth_.forward_pose(q_).position - before.position).norm() / to_seconds(kPeriodNs);
+      const double speed =
+          (truth_.forward_pose(q_).position - before.position).norm() / to_seconds(kPeriodNs);
       if (speed > r.max_speed_mps) r.max_speed_mps = speed;
     }
     const Pose final_true = truth_.forward_pose(q_);
@@ -225,8 +228,9 @@ TEST_F(VisualServoTest, CalibrationErrorCorrectedWithin3s) {
   EXPECT_LE(r.final_position_error_m, 0.003);
   EXPECT_LE(r.final_angle_error_rad, 2.0 * kDeg);
   EXPECT_LE(r.max_speed_mps, 0.10 * 1.1);  // saturation (plus model error)
-  std::printf("open_loop_error_m=%.4f start_error_m=%.4f servo_error_m=%.4f servo_error_rad=%.4f converge_s=%.3f\n",
-              r.open_loop_error_m, r.start_error_m, r.final_position_error_m, r.final_angle_error_rad, r.converge_s);
+  std::printf(
+      "open_loop_error_m=%.4f start_error_m=%.4f servo_error_m=%.4f servo_error_rad=%.4f converge_s=%.3f\n",
+      r.open_loop_error_m, r.start_error_m, r.final_position_error_m, r.final_angle_error_rad, r.converge_s);
 }
 
 TEST_F(VisualServoTest, SurvivesDroppedMeasurementsAndLatency) {
@@ -241,8 +245,9 @@ TEST_F(VisualServoTest, SurvivesDroppedMeasurementsAndLatency) {
   EXPECT_LE(r.final_position_error_m, 0.003);
   EXPECT_LE(r.final_angle_error_rad, 2.0 * kDeg);
   EXPECT_GT(r.accepted, 30u);
-  std::printf("latency 50 ms, 10%% dropped: servo_error_m=%.4f servo_error_rad=%.4f converge_s=%.3f accepted=%u\n",
-              r.final_position_error_m, r.final_angle_error_rad, r.converge_s, r.accepted);
+  std::printf(
+      "latency 50 ms, 10%% dropped: servo_error_m=%.4f servo_error_rad=%.4f converge_s=%.3f accepted=%u\n",
+      r.final_position_error_m, r.final_angle_error_rad, r.converge_s, r.accepted);
 }
 
 TEST_F(VisualServoTest, StaleVisionHoldsThenFaults) {

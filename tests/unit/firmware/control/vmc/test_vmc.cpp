@@ -22,10 +22,10 @@ JointVec arm_posture() {
 }
 HandJointVec hand_posture() {
   HandJointVec q;
-  q << 0.05, 0.5, 0.6, 0.5,   //
-      0.0, 0.6, 0.5, 0.4,     //
-      -0.05, 0.5, 0.6, 0.5,   //
-      0.9, 0.5, 0.4, 0.5;     // thumb
+  q << 0.05, 0.5, 0.6, 0.5,  //
+      0.0, 0.6, 0.5, 0.4,    //
+      -0.05, 0.5, 0.6, 0.5,  //
+      0.9, 0.5, 0.4, 0.5;    // thumb
   return q;
 }
 
@@ -199,7 +199,8 @@ TEST_F(ControllerTest, ExplorerTickDrivesTheFingertipsIntoTheBoxInAKinematicLoop
 
   auto mean_distance = [&](const std::array<Vec3, kRcpCount>& p) {
     double d = 0.0;
-    for (int f = 0; f < kHandFingers; ++f) d += (p[static_cast<std::size_t>(f)] - box.centre_m).norm() / kHandFingers;
+    for (int f = 0; f < kHandFingers; ++f)
+      d += (p[static_cast<std::size_t>(f)] - box.centre_m).norm() / kHandFingers;
     return d;
   };
   const double d0 = mean_distance(k.position);
@@ -261,9 +262,9 @@ TEST_F(ControllerTest, StepOptionsOverrideVelocitiesAndLockTheArm) {
   for (int f = 0; f < kHandFingers; ++f) o.velocity_m_s[static_cast<std::size_t>(f)] = Vec3(0.0, 0.0, 0.02);
   PotentialFieldControllerOutputs out = ctl->step(t, in, o);
   ASSERT_EQ(out.status, Status::kOk);
-  EXPECT_TRUE(out.contacts[1].valid);             // still estimated for the stream
-  EXPECT_EQ(ctl->field().contact_count(), 0u);    // but the field did not run
-  EXPECT_GT(out.arm_qdot.norm(), 1e-3);           // the arm carries the TCP
+  EXPECT_TRUE(out.contacts[1].valid);           // still estimated for the stream
+  EXPECT_EQ(ctl->field().contact_count(), 0u);  // but the field did not run
+  EXPECT_GT(out.arm_qdot.norm(), 1e-3);         // the arm carries the TCP
   EXPECT_NEAR(out.vmc.achieved_m_s[kRcpTcp].z(), 0.02, 2e-3);
   o.arm_locked = true;
   out = ctl->step(t, in, o);

@@ -68,10 +68,10 @@ TEST(InprocArbitration, StandardBeatsExtendedWithTheSameBase) {
   InprocEndpoint a(bus), b(bus), c(bus), d(bus), rx(bus);
   CanFrame rtr = sff(0x123, 0);
   rtr.rtr = true;
-  ASSERT_EQ(a.send(eff(0x123u << 18), kNoDeadline), Status::kOk);         // base 0x123, extended
-  ASSERT_EQ(b.send(rtr, kNoDeadline), Status::kOk);                       // base 0x123, SFF remote
+  ASSERT_EQ(a.send(eff(0x123u << 18), kNoDeadline), Status::kOk);              // base 0x123, extended
+  ASSERT_EQ(b.send(rtr, kNoDeadline), Status::kOk);                            // base 0x123, SFF remote
   ASSERT_EQ(c.send(eff((0x122u << 18) | 0x3FFFF), kNoDeadline), Status::kOk);  // lower base wins first
-  ASSERT_EQ(d.send(sff(0x123), kNoDeadline), Status::kOk);                // SFF data beats SFF remote
+  ASSERT_EQ(d.send(sff(0x123), kNoDeadline), Status::kOk);                     // SFF data beats SFF remote
   ASSERT_EQ(bus.advance_to(ms(2)), Status::kOk);
   const auto got = drain(rx);
   ASSERT_EQ(got.size(), 4u);
@@ -305,8 +305,8 @@ TEST(InprocEndpoint, ReceiveQueueOverflow) {
   InprocEndpoint tx(bus), rx(bus), reader(bus);
   std::size_t sent = 0;
   while (sent < kRxQueueDepth + 5) {
-    while (sent < kRxQueueDepth + 5 && tx.send(sff(0x100, 8, static_cast<std::uint8_t>(sent)), kNoDeadline) ==
-                                           Status::kOk) {
+    while (sent < kRxQueueDepth + 5 &&
+           tx.send(sff(0x100, 8, static_cast<std::uint8_t>(sent)), kNoDeadline) == Status::kOk) {
       ++sent;
     }
     bus.advance_by(ms(1));
@@ -488,7 +488,8 @@ TEST(InprocFaults, CorruptFlipsPayloadBitsOfOneReceiver) {
     ASSERT_EQ(good.size(), 1u);
     EXPECT_EQ(good[0], sent);
     int flipped = 0;
-    for (int k = 0; k < 8; ++k) flipped += std::popcount(static_cast<unsigned>(bad[0].data[k] ^ sent.data[k]));
+    for (int k = 0; k < 8; ++k)
+      flipped += std::popcount(static_cast<unsigned>(bad[0].data[k] ^ sent.data[k]));
     EXPECT_EQ(flipped, 1);
     EXPECT_EQ(bad[0].id, sent.id);
   }
@@ -553,7 +554,8 @@ TEST(InprocFaults, ErrorFramesDriveTheTransmitterToBusOffAndBack) {
   EXPECT_EQ(passive, 1);
   // The log shows 32 error frames and then the frame.
   EXPECT_EQ(log.lines, 33u);
-  EXPECT_NE(log.text.find("(0000000000.000142) can0 20000288#0000010000000800"), std::string::npos) << log.text;
+  EXPECT_NE(log.text.find("(0000000000.000142) can0 20000288#0000010000000800"), std::string::npos)
+      << log.text;
   EXPECT_NE(log.text.find("(0000000000.006087) can0 010#0001020304050607"), std::string::npos) << log.text;
 }
 
@@ -616,7 +618,8 @@ TEST(InprocFaults, PhantomBabblerStarvesTheBusForItsWindow) {
   InprocBus bus({.seed = 9});
   InprocEndpoint a(bus), rx(bus);
   ASSERT_TRUE(bus.add_fault({.kind = FaultKind::kBabble, .start_ns = ms(1), .stop_ns = ms(2)}));
-  for (int i = 0; i < 10; ++i) ASSERT_EQ(a.send(sff(0x100, 8, static_cast<std::uint8_t>(i)), kNoDeadline), Status::kOk);
+  for (int i = 0; i < 10; ++i)
+    ASSERT_EQ(a.send(sff(0x100, 8, static_cast<std::uint8_t>(i)), kNoDeadline), Status::kOk);
   bus.advance_to(ms(4));
   const auto got = drain(rx);
   // a: 8 frames by 1080 us (the 8th was on the wire when the babble began); babble 1080..2025 us
@@ -636,8 +639,8 @@ TEST(InprocFaults, PhantomBabblerStarvesTheBusForItsWindow) {
 TEST(InprocFaults, BabblingEndpointStallsItsQueueAndBeatsOthers) {
   InprocBus bus;
   InprocEndpoint babbler(bus), other(bus), rx(bus);
-  ASSERT_TRUE(bus.add_fault({.kind = FaultKind::kBabble, .target = babbler.index(), .stop_ns = ms(1),
-                             .babble_id = 0x050}));
+  ASSERT_TRUE(bus.add_fault(
+      {.kind = FaultKind::kBabble, .target = babbler.index(), .stop_ns = ms(1), .babble_id = 0x050}));
   babbler.send(sff(0x010), kNoDeadline);  // stalled behind its own babble
   other.send(sff(0x020), kNoDeadline);    // beats the babble id
   other.send(sff(0x060), kNoDeadline);    // loses to it
@@ -720,9 +723,9 @@ TEST(InprocLoad, MeasuredLoadMatchesComputedLoad) {
   InprocEndpoint a(bus), b(bus), rx(bus);
   const CanFrame f1 = sff(0x100, 8), f2 = sff(0x101, 8), f3 = sff(0x200, 6);
   const Bitrates rates{};
-  const double computed =
-      static_cast<double>(frame_duration_ns(f1, rates) + frame_duration_ns(f2, rates) + frame_duration_ns(f3, rates)) /
-      static_cast<double>(ms(1));
+  const double computed = static_cast<double>(frame_duration_ns(f1, rates) + frame_duration_ns(f2, rates) +
+                                              frame_duration_ns(f3, rates)) /
+                          static_cast<double>(ms(1));
   EXPECT_DOUBLE_EQ(computed, 0.385);
   for (int period = 0; period < 300; ++period) {
     a.send(f1, kNoDeadline);
@@ -828,7 +831,8 @@ RunResult run_scenario(std::uint64_t seed, int ticks) {
   bus.set_log_sink(&log);
   bus.add_fault({.kind = FaultKind::kErrorFrames, .probability = 0.05});
   bus.add_fault({.kind = FaultKind::kDrop, .target = hand.index(), .probability = 0.1});
-  bus.add_fault({.kind = FaultKind::kDelay, .target = host.index(), .probability = 0.2, .jitter_ns = us(400)});
+  bus.add_fault(
+      {.kind = FaultKind::kDelay, .target = host.index(), .probability = 0.2, .jitter_ns = us(400)});
   bus.add_fault({.kind = FaultKind::kDuplicate, .probability = 0.05});
   bus.add_fault({.kind = FaultKind::kCorrupt, .target = logger.index(), .probability = 0.1, .bit_flips = 2});
   bus.add_fault({.kind = FaultKind::kBabble, .start_ns = ms(20), .stop_ns = ms(21), .babble_id = 0x001});
@@ -845,7 +849,8 @@ RunResult run_scenario(std::uint64_t seed, int ticks) {
       for (const CanFrame& f : drain(*eps[i])) {
         char buf[proto::kMaxLogLine];
         const std::size_t n = proto::format_log_line(f, "x", buf, sizeof buf);
-        for (std::size_t k = 0; k < n; ++k) digests[i] = (digests[i] ^ static_cast<std::uint8_t>(buf[k])) * 0x100000001B3ull;
+        for (std::size_t k = 0; k < n; ++k)
+          digests[i] = (digests[i] ^ static_cast<std::uint8_t>(buf[k])) * 0x100000001B3ull;
       }
     }
   }

@@ -158,8 +158,10 @@ ErrorFrameInfo decode(const canfd_frame& k) {
 
 TEST(ErrorFrame, ConvertsToAnErrorCanFrame) {
   CanFrame f;
-  ASSERT_EQ(from_kernel(error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, {{1, CAN_ERR_CRTL_TX_WARNING}, {6, 100}, {7, 3}}), CAN_MTU, f),
-            Status::kOk);
+  ASSERT_EQ(
+      from_kernel(error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, {{1, CAN_ERR_CRTL_TX_WARNING}, {6, 100}, {7, 3}}),
+                  CAN_MTU, f),
+      Status::kOk);
   EXPECT_TRUE(f.error);
   EXPECT_FALSE(f.extended);
   EXPECT_EQ(f.id, CAN_ERR_CRTL | CAN_ERR_CNT);
@@ -176,13 +178,17 @@ TEST(ErrorFrame, BusOff) {
   EXPECT_EQ(e.state, BusErrorState::kBusOff);
   EXPECT_FALSE(e.has_counters);
   // Bus-off wins over a passive controller report in the same frame.
-  EXPECT_EQ(decode(error_frame(CAN_ERR_BUSOFF | CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_TX_PASSIVE}})).state, BusErrorState::kBusOff);
+  EXPECT_EQ(decode(error_frame(CAN_ERR_BUSOFF | CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_TX_PASSIVE}})).state,
+            BusErrorState::kBusOff);
 }
 
 TEST(ErrorFrame, ControllerWarningPassiveActive) {
-  EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_RX_WARNING}})).state, BusErrorState::kErrorWarning);
-  EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_TX_WARNING}})).state, BusErrorState::kErrorWarning);
-  EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_RX_PASSIVE}})).state, BusErrorState::kErrorPassive);
+  EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_RX_WARNING}})).state,
+            BusErrorState::kErrorWarning);
+  EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_TX_WARNING}})).state,
+            BusErrorState::kErrorWarning);
+  EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_RX_PASSIVE}})).state,
+            BusErrorState::kErrorPassive);
   EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_TX_PASSIVE | CAN_ERR_CRTL_RX_WARNING}})).state,
             BusErrorState::kErrorPassive);
   EXPECT_EQ(decode(error_frame(CAN_ERR_CRTL, {{1, CAN_ERR_CRTL_ACTIVE}})).state, BusErrorState::kErrorActive);

@@ -17,13 +17,13 @@ using gk::hal::socketcan::SocketCanBus;
 using gk::hal::socketcan::SocketCanConfig;
 
 // Opens `bus` on vcan0 or skips the calling test with the reason.
-#define OPEN_OR_SKIP(bus)                                                                   \
-  do {                                                                                      \
-    SocketCanConfig cfg;                                                                    \
-    cfg.iface = "vcan0";                                                                    \
-    const Status s = (bus).open(cfg);                                                       \
+#define OPEN_OR_SKIP(bus)                                                                       \
+  do {                                                                                          \
+    SocketCanConfig cfg;                                                                        \
+    cfg.iface = "vcan0";                                                                        \
+    const Status s = (bus).open(cfg);                                                           \
     if (s == Status::kUnsupported || s == Status::kInvalid) GTEST_SKIP() << (bus).error_text(); \
-    ASSERT_EQ(s, Status::kOk) << (bus).error_text();                                        \
+    ASSERT_EQ(s, Status::kOk) << (bus).error_text();                                            \
   } while (0)
 
 TEST(SocketCanBus, OpenReportsWhyItCannot) {

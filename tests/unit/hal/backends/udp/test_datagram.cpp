@@ -22,7 +22,8 @@ using gk::hal::udp::kMaxEncodedDatagram;
 
 std::vector<std::uint8_t> from_hex(const std::string& hex) {
   std::vector<std::uint8_t> out;
-  for (std::size_t i = 0; i + 1 < hex.size(); i += 2) out.push_back(static_cast<std::uint8_t>(std::stoul(hex.substr(i, 2), nullptr, 16)));
+  for (std::size_t i = 0; i + 1 < hex.size(); i += 2)
+    out.push_back(static_cast<std::uint8_t>(std::stoul(hex.substr(i, 2), nullptr, 16)));
   return out;
 }
 
@@ -54,32 +55,44 @@ struct Golden {
 std::vector<Golden> goldens() {
   std::vector<Golden> g;
   // Message(arbitration_id=0x123, data=[1,2,3,4], is_extended_id=False)
-  g.push_back({"std4", frame(0x123, {1, 2, 3, 4}),
-               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964cd0123ae69735f657874656e6465645f6964c2af"
-               "69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c6304a464617461c40401"
-               "020304a569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696361746f72c2"});
+  g.push_back(
+      {"std4", frame(0x123, {1, 2, 3, 4}),
+       "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964cd0123ae69735f657874656e6465645"
+       "f6964c2af"
+       "69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c6304a46461746"
+       "1c40401"
+       "020304a569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696361746f72c2"});
   // Message(arbitration_id=0x18FF1234, data=[1,2], is_extended_id=True, timestamp=1797140204.039316)
   CanFrame ext = frame(0x18FF1234, {1, 2}, true);
   ext.timestamp_ns = 1797140204039316000;
   g.push_back({"ext", ext,
-               "8ba974696d657374616d70cb41dac78bbb028427ae6172626974726174696f6e5f6964ce18ff1234ae69735f657874656e6465645f69"
-               "64c3af69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c6302a464617461"
-               "c4020102a569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696361746f72c2"});
+               "8ba974696d657374616d70cb41dac78bbb028427ae6172626974726174696f6e5f6964ce18ff1234ae69735f65787"
+               "4656e6465645f69"
+               "64c3af69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646"
+               "c6302a464617461"
+               "c4020102a569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e646963617"
+               "46f72c2"});
   // Message(arbitration_id=0x7FF, is_remote_frame=True, dlc=7, is_extended_id=False)
   CanFrame rtr = frame(0x7FF, {});
   rtr.rtr = true;
   rtr.len = 7;
   g.push_back({"rtr7", rtr,
-               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964cd07ffae69735f657874656e6465645f6964c2af"
-               "69735f72656d6f74655f6672616d65c3ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c6307a464617461c400a5"
+               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964cd07ffae69735f657874656"
+               "e6465645f6964c2af"
+               "69735f72656d6f74655f6672616d65c3ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c6307a"
+               "464617461c400a5"
                "69735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696361746f72c2"});
-  // Message(arbitration_id=0x123, data=bytes(range(12)), is_fd=True, bitrate_switch=True, is_extended_id=False)
+  // Message(arbitration_id=0x123, data=bytes(range(12)), is_fd=True, bitrate_switch=True,
+  // is_extended_id=False)
   CanFrame fd = frame(0x123, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11});
   fd.fd = fd.brs = true;
   g.push_back({"fd12", fd,
-               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964cd0123ae69735f657874656e6465645f6964c2af"
-               "69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c630ca464617461c40c00"
-               "0102030405060708090a0ba569735f6664c3ae626974726174655f737769746368c3b56572726f725f73746174655f696e64696361746f"
+               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964cd0123ae69735f657874656"
+               "e6465645f6964c2af"
+               "69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c630ca"
+               "464617461c40c00"
+               "0102030405060708090a0ba569735f6664c3ae626974726174655f737769746368c3b56572726f725f73746174655"
+               "f696e64696361746f"
                "72c2"});
   // Message(arbitration_id=0x1ABCDEF0, data=bytes(range(64)), is_fd=True, bitrate_switch=True,
   //         error_state_indicator=True, is_extended_id=True)  -- the largest datagram
@@ -88,18 +101,25 @@ std::vector<Golden> goldens() {
   CanFrame fd64 = frame(0x1ABCDEF0, d64, true);
   fd64.fd = fd64.brs = fd64.esi = true;
   g.push_back({"fd64", fd64,
-               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964ce1abcdef0ae69735f657874656e6465645f69"
-               "64c3af69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646c6340a464617461"
-               "c440000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f202122232425262728292a2b2c2d2e2f30313233"
-               "3435363738393a3b3c3d3e3fa569735f6664c3ae626974726174655f737769746368c3b56572726f725f73746174655f696e64696361"
+               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f6964ce1abcdef0ae69735f65787"
+               "4656e6465645f69"
+               "64c3af69735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656cc0a3646"
+               "c6340a464617461"
+               "c440000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f202122232425262728292a2b2"
+               "c2d2e2f30313233"
+               "3435363738393a3b3c3d3e3fa569735f6664c3ae626974726174655f737769746368c3b56572726f725f737461746"
+               "55f696e64696361"
                "746f72c3"});
   // Message(arbitration_id=0x40, is_error_frame=True, data=[0,0,0,0,0,0,0x10,0x20], is_extended_id=False)
   CanFrame err = frame(0x40, {0, 0, 0, 0, 0, 0, 0x10, 0x20});
   err.error = true;
   g.push_back({"error", err,
-               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f696440ae69735f657874656e6465645f6964c2af69"
-               "735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c3a76368616e6e656cc0a3646c6308a464617461c4080000"
-               "000000001020a569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696361746f72c2"});
+               "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f696440ae69735f657874656e646"
+               "5645f6964c2af69"
+               "735f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c3a76368616e6e656cc0a3646c6308a46"
+               "4617461c4080000"
+               "000000001020a569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696"
+               "361746f72c2"});
   return g;
 }
 
@@ -120,9 +140,12 @@ TEST(Datagram, DecodesPythonCanBytes) {
   }
   // python-can with a channel string: Message(arbitration_id=0x7F, data=b'\xff'*8, channel="vcan0")
   const auto chan = from_hex(
-      "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f69647fae69735f657874656e6465645f6964c2af6973"
-      "5f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656ca57663616e30a3646c6308a464617461c4"
-      "08ffffffffffffffffa569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696361746f72c2");
+      "8ba974696d657374616d70cb0000000000000000ae6172626974726174696f6e5f69647fae69735f657874656e6465645f6964"
+      "c2af6973"
+      "5f72656d6f74655f6672616d65c2ae69735f6572726f725f6672616d65c2a76368616e6e656ca57663616e30a3646c6308a464"
+      "617461c4"
+      "08ffffffffffffffffa569735f6664c2ae626974726174655f737769746368c2b56572726f725f73746174655f696e64696361"
+      "746f72c2");
   CanFrame out;
   ASSERT_EQ(decode_datagram(chan, out), Status::kOk);
   EXPECT_EQ(out, frame(0x7F, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}));
@@ -144,8 +167,9 @@ TEST(Datagram, MsgpackCxxReadsOurEncoding) {
   const msgpack::object& o = oh.get();
   ASSERT_EQ(o.type, msgpack::type::MAP);
   ASSERT_EQ(o.via.map.size, 11u);
-  const char* keys[] = {"timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "channel",
-                        "dlc",       "data",           "is_fd",          "bitrate_switch",  "error_state_indicator"};
+  const char* keys[] = {
+      "timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame",       "channel",
+      "dlc",       "data",           "is_fd",          "bitrate_switch",  "error_state_indicator"};
   for (std::uint32_t i = 0; i < 11; ++i) {
     EXPECT_EQ(o.via.map.ptr[i].key.as<std::string>(), keys[i]);
   }
@@ -171,7 +195,9 @@ class Packed {
   Packed& map(std::uint32_t n) { return pk_.pack_map(n), *this; }
   Packed& key(const std::string& k) { return pk_.pack(k), *this; }
   template <typename T>
-  Packed& val(const T& v) { return pk_.pack(v), *this; }
+  Packed& val(const T& v) {
+    return pk_.pack(v), *this;
+  }
   Packed& nil() { return pk_.pack_nil(), *this; }
   Packed& bin(const std::vector<std::uint8_t>& d) {
     pk_.pack_bin(static_cast<std::uint32_t>(d.size()));
@@ -251,7 +277,13 @@ TEST(Datagram, MissingKeysTakePythonCanDefaults) {
 
 TEST(Datagram, ErrorFramesWithPythonDefaultsAreStandard) {
   Packed p;  // Message(is_error_frame=True, arbitration_id=0x40, data=[0]*8): is_extended_id defaults to True
-  p.map(3).key("is_error_frame").val(true).key("arbitration_id").val(0x40).key("data").bin(std::vector<std::uint8_t>(8, 0));
+  p.map(3)
+      .key("is_error_frame")
+      .val(true)
+      .key("arbitration_id")
+      .val(0x40)
+      .key("data")
+      .bin(std::vector<std::uint8_t>(8, 0));
   CanFrame out;
   ASSERT_EQ(decode(p.bytes(), out), Status::kOk);
   EXPECT_TRUE(out.error);
@@ -261,7 +293,8 @@ TEST(Datagram, ErrorFramesWithPythonDefaultsAreStandard) {
 
 TEST(Datagram, ChannelStringMustBeUtf8) {
   auto with_channel = [](std::vector<std::uint8_t> bytes) {
-    std::vector<std::uint8_t> d = {0x81, 0xA7, 'c', 'h', 'a', 'n', 'n', 'e', 'l', static_cast<std::uint8_t>(0xA0 | bytes.size())};
+    std::vector<std::uint8_t> d = {0x81, 0xA7, 'c', 'h', 'a',
+                                   'n',  'n',  'e', 'l', static_cast<std::uint8_t>(0xA0 | bytes.size())};
     for (std::uint8_t b : bytes) d.push_back(b);
     return d;
   };
@@ -270,15 +303,21 @@ TEST(Datagram, ChannelStringMustBeUtf8) {
   EXPECT_EQ(decode(with_channel({0xC3, 0xA9}), out), Status::kOk);              // U+00E9
   EXPECT_EQ(decode(with_channel({0xF0, 0x9F, 0x98, 0x80}), out), Status::kOk);  // U+1F600
   EXPECT_EQ(decode(with_channel({0xFF}), out), Status::kMalformed);
-  EXPECT_EQ(decode(with_channel({0xC3}), out), Status::kMalformed);              // truncated sequence
-  EXPECT_EQ(decode(with_channel({0xC0, 0x80}), out), Status::kMalformed);        // overlong NUL
-  EXPECT_EQ(decode(with_channel({0xED, 0xA0, 0x80}), out), Status::kMalformed);  // surrogate U+D800
+  EXPECT_EQ(decode(with_channel({0xC3}), out), Status::kMalformed);                    // truncated sequence
+  EXPECT_EQ(decode(with_channel({0xC0, 0x80}), out), Status::kMalformed);              // overlong NUL
+  EXPECT_EQ(decode(with_channel({0xED, 0xA0, 0x80}), out), Status::kMalformed);        // surrogate U+D800
   EXPECT_EQ(decode(with_channel({0xF4, 0x90, 0x80, 0x80}), out), Status::kMalformed);  // > U+10FFFF
 }
 
 TEST(Datagram, FdLengthIsPaddedToADlcLength) {
   Packed p;
-  p.map(3).key("is_fd").val(true).key("is_extended_id").val(false).key("data").bin({1, 2, 3, 4, 5, 6, 7, 8, 9});
+  p.map(3)
+      .key("is_fd")
+      .val(true)
+      .key("is_extended_id")
+      .val(false)
+      .key("data")
+      .bin({1, 2, 3, 4, 5, 6, 7, 8, 9});
   CanFrame out;
   ASSERT_EQ(decode(p.bytes(), out), Status::kOk);
   EXPECT_EQ(out.len, 12);
@@ -295,29 +334,122 @@ struct Bad {
 TEST(Datagram, RejectsWhatPythonCanRejects) {
   std::vector<Bad> bad;
   auto add = [&](const char* what, Packed& p) { bad.push_back({what, p.bytes()}); };
-  { Packed p; p.map(1).key("is_rx_frame").val(true); add("unknown key", p); }
-  { Packed p; p.map(2).key("dlc").val(1).key("dlc").val(1); add("duplicate key", p); }
-  { Packed p; p.val(std::vector<int>{1, 2}); add("array, not map", p); }
-  { Packed p; p.map(1).val(1).val(2); add("int key", p); }
-  { Packed p; p.map(1).key("is_extended_id").val(false); p.raw(0xC0); add("trailing byte", p); }
-  { Packed p; p.map(2).key("is_extended_id").val(false).key("arbitration_id").val(0x800); add("sff id >= 0x800", p); }
-  { Packed p; p.map(1).key("arbitration_id").val(0x20000000); add("eff id >= 2^29", p); }
-  { Packed p; p.map(1).key("arbitration_id").val(-1); add("negative id", p); }
-  { Packed p; p.map(2).key("dlc").val(3).key("data").bin({1, 2}); add("dlc != len(data)", p); }
-  { Packed p; p.map(1).key("data").bin({1, 2, 3, 4, 5, 6, 7, 8, 9}); add("classic 9 bytes", p); }
-  { Packed p; p.map(2).key("is_remote_frame").val(true).key("is_fd").val(true); add("FD remote", p); }
-  { Packed p; p.map(2).key("is_remote_frame").val(true).key("is_error_frame").val(true); add("remote+error", p); }
-  { Packed p; p.map(2).key("is_remote_frame").val(true).key("dlc").val(9); add("RTR dlc 9", p); }
-  { Packed p; p.map(1).key("bitrate_switch").val(true); add("BRS without FD", p); }
-  { Packed p; p.map(1).key("error_state_indicator").val(true); add("ESI without FD", p); }
-  { Packed p; p.map(1).key("is_fd").val(2); add("flag 2", p); }
-  { Packed p; p.map(1).key("is_fd").val(std::string("yes")); add("flag str", p); }
-  { Packed p; p.map(1).key("data").val(std::string("ab")); add("data str", p); }
-  { Packed p; p.map(1).key("data").val(std::vector<int>{1, 256}); add("data element 256", p); }
-  { Packed p; p.map(1).key("channel").val(1.5); add("channel float", p); }
-  { Packed p; p.map(1).key("timestamp").val(std::string("now")); add("timestamp str", p); }
-  { Packed p; p.map(1).key("arbitration_id").val(1.5); add("float id", p); }
-  { Packed p; p.map(1).key("data").bin(std::vector<std::uint8_t>(65, 0)); add("65 data bytes", p); }
+  {
+    Packed p;
+    p.map(1).key("is_rx_frame").val(true);
+    add("unknown key", p);
+  }
+  {
+    Packed p;
+    p.map(2).key("dlc").val(1).key("dlc").val(1);
+    add("duplicate key", p);
+  }
+  {
+    Packed p;
+    p.val(std::vector<int>{1, 2});
+    add("array, not map", p);
+  }
+  {
+    Packed p;
+    p.map(1).val(1).val(2);
+    add("int key", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("is_extended_id").val(false);
+    p.raw(0xC0);
+    add("trailing byte", p);
+  }
+  {
+    Packed p;
+    p.map(2).key("is_extended_id").val(false).key("arbitration_id").val(0x800);
+    add("sff id >= 0x800", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("arbitration_id").val(0x20000000);
+    add("eff id >= 2^29", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("arbitration_id").val(-1);
+    add("negative id", p);
+  }
+  {
+    Packed p;
+    p.map(2).key("dlc").val(3).key("data").bin({1, 2});
+    add("dlc != len(data)", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("data").bin({1, 2, 3, 4, 5, 6, 7, 8, 9});
+    add("classic 9 bytes", p);
+  }
+  {
+    Packed p;
+    p.map(2).key("is_remote_frame").val(true).key("is_fd").val(true);
+    add("FD remote", p);
+  }
+  {
+    Packed p;
+    p.map(2).key("is_remote_frame").val(true).key("is_error_frame").val(true);
+    add("remote+error", p);
+  }
+  {
+    Packed p;
+    p.map(2).key("is_remote_frame").val(true).key("dlc").val(9);
+    add("RTR dlc 9", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("bitrate_switch").val(true);
+    add("BRS without FD", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("error_state_indicator").val(true);
+    add("ESI without FD", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("is_fd").val(2);
+    add("flag 2", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("is_fd").val(std::string("yes"));
+    add("flag str", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("data").val(std::string("ab"));
+    add("data str", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("data").val(std::vector<int>{1, 256});
+    add("data element 256", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("channel").val(1.5);
+    add("channel float", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("timestamp").val(std::string("now"));
+    add("timestamp str", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("arbitration_id").val(1.5);
+    add("float id", p);
+  }
+  {
+    Packed p;
+    p.map(1).key("data").bin(std::vector<std::uint8_t>(65, 0));
+    add("65 data bytes", p);
+  }
   bad.push_back({"empty datagram", {}});
   bad.push_back({"nil", {0xC0}});
   bad.push_back({"reserved 0xC1", {0x81, 0xA3, 'd', 'l', 'c', 0xC1}});

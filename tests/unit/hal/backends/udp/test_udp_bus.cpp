@@ -27,9 +27,9 @@ using gk::hal::udp::UdpBusConfig;
 
 constexpr std::uint16_t kPort = 43113;
 
-#define REQUIRE_NETNS()                                                                   \
-  do {                                                                                    \
-    if (std::getenv("GK_IN_NETNS") == nullptr)                                            \
+#define REQUIRE_NETNS()                                                                     \
+  do {                                                                                      \
+    if (std::getenv("GK_IN_NETNS") == nullptr)                                              \
       GTEST_SKIP() << "multicast test: run it through tests/support/netns.sh (ctest does)"; \
   } while (0)
 
@@ -41,7 +41,8 @@ bool wait_readable(int fd, int timeout_ms = 1000) {
 // Receives one frame, waiting up to a second. Returns the receive() status of the last attempt.
 Status receive_wait(UdpBus& bus, CanFrame& out, int timeout_ms = 1000) {
   Status s = bus.receive(out);
-  for (int i = 0; s == Status::kWouldBlock && i < 10 && wait_readable(bus.fd(), timeout_ms / 10); ++i) s = bus.receive(out);
+  for (int i = 0; s == Status::kWouldBlock && i < 10 && wait_readable(bus.fd(), timeout_ms / 10); ++i)
+    s = bus.receive(out);
   if (s == Status::kWouldBlock && wait_readable(bus.fd(), timeout_ms)) s = bus.receive(out);
   return s;
 }
@@ -55,7 +56,8 @@ CanFrame make(std::uint32_t id, std::uint8_t len, bool ext = false) {
   return f;
 }
 
-void open_or_fail(UdpBus& bus, const char* name, std::uint16_t port = kPort, std::string_view group = "239.74.163.2") {
+void open_or_fail(UdpBus& bus, const char* name, std::uint16_t port = kPort,
+                  std::string_view group = "239.74.163.2") {
   UdpBusConfig cfg;
   cfg.name = name;
   cfg.port = port;
@@ -78,7 +80,8 @@ int raw_sender(std::uint16_t bind_port) {
   return fd;
 }
 
-void raw_send(int fd, const std::vector<std::uint8_t>& bytes, std::uint16_t port = kPort, const char* group = "239.74.163.2") {
+void raw_send(int fd, const std::vector<std::uint8_t>& bytes, std::uint16_t port = kPort,
+              const char* group = "239.74.163.2") {
   sockaddr_in to{};
   to.sin_family = AF_INET;
   to.sin_port = htons(port);
@@ -133,7 +136,7 @@ TEST(UdpBus, DeliversToPeersAndDropsOwnEchoes) {
     EXPECT_LE(got.timestamp_ns, realtime_ns() + gk::ms(1));
   }
   CanFrame none;
-  ASSERT_TRUE(wait_readable(a.fd(), 200));  // the echoes did arrive at a...
+  ASSERT_TRUE(wait_readable(a.fd(), 200));          // the echoes did arrive at a...
   EXPECT_EQ(a.receive(none), Status::kWouldBlock);  // ...and were dropped
   EXPECT_EQ(a.own_echoes(), 3u);
   EXPECT_EQ(a.counters().rx_frames.value(), 0u);
@@ -162,9 +165,9 @@ TEST(UdpBus, CountsAndDropsMalformedDatagrams) {
   UdpBus bus;
   open_or_fail(bus, "b");
   const int fd = raw_sender(0);
-  raw_send(fd, {0x81, 0xA3, 'f', 'o', 'o', 0xC0});        // unknown key
-  raw_send(fd, {0xDE, 0xAD, 0xBE, 0xEF});                  // garbage
-  raw_send(fd, std::vector<std::uint8_t>(3000, 0x8B));     // larger than the receive buffer: truncated
+  raw_send(fd, {0x81, 0xA3, 'f', 'o', 'o', 0xC0});      // unknown key
+  raw_send(fd, {0xDE, 0xAD, 0xBE, 0xEF});               // garbage
+  raw_send(fd, std::vector<std::uint8_t>(3000, 0x8B));  // larger than the receive buffer: truncated
   raw_send(fd, {0x82, 0xA3, 'd', 'l', 'c', 0x01, 0xA4, 'd', 'a', 't', 'a', 0xC4, 0x00});  // dlc 1, no data
   std::uint8_t buf[gk::hal::udp::kMaxEncodedDatagram];
   const CanFrame good = make(0x42, 2);

@@ -14,7 +14,8 @@ int main() {
   std::vector<std::uint8_t> bytes;
   while (std::getline(std::cin, line)) {
     bytes.clear();
-    for (std::size_t i = 0; i + 1 < line.size(); i += 2) bytes.push_back(static_cast<std::uint8_t>(std::stoul(line.substr(i, 2), nullptr, 16)));
+    for (std::size_t i = 0; i + 1 < line.size(); i += 2)
+      bytes.push_back(static_cast<std::uint8_t>(std::stoul(line.substr(i, 2), nullptr, 16)));
     gk::hal::CanFrame f;
     gk::hal::udp::DecodeError e;
     if (gk::hal::udp::decode_datagram(bytes, f, &e) != gk::Status::kOk) {

@@ -126,7 +126,8 @@ TEST(AllegroPosition, RoundTripWithinHalfACount) {
     ASSERT_TRUE(d);
     EXPECT_EQ(d->finger, p.finger);
     EXPECT_EQ(d->device, p.device);
-    for (std::size_t j = 0; j < 4; ++j) EXPECT_LE(std::fabs(d->rad[j] - p.rad[j]), 0.5 * kRadiansPerCount + 1e-12);
+    for (std::size_t j = 0; j < 4; ++j)
+      EXPECT_LE(std::fabs(d->rad[j] - p.rad[j]), 0.5 * kRadiansPerCount + 1e-12);
   }
   EXPECT_EQ(rad_to_counts(10.0), 32767);
   EXPECT_EQ(rad_to_counts(-10.0), -32768);
@@ -142,7 +143,9 @@ TEST(AllegroPeriodAndSystem, Frames) {
   EXPECT_EQ(text(encode_set_period(p)), "204#030000000000");  // ROS v4 init: {3, 0, 0}
   p.has_status = true;
   p.status_ms = 10;
-  EXPECT_EQ(text(encode_set_period(p)), "204#030000000000" "0A00");
+  EXPECT_EQ(text(encode_set_period(p)),
+            "204#030000000000"
+            "0A00");
   const auto d = decode_set_period(cansend("204#0300010002000A00"));
   ASSERT_TRUE(d);
   EXPECT_EQ(d->position_ms, 3);

@@ -180,14 +180,16 @@ TEST(AtiFtConversion, LinearInGaugesProperty) {
     Calibration cal;
     for (auto& row : cal.matrix)
       for (float& v : row) v = m(rng);
-    cal.counts_per_unit = {static_cast<std::uint32_t>(1 + rng() % 100000), static_cast<std::uint32_t>(1 + rng() % 100000)};
+    cal.counts_per_unit = {static_cast<std::uint32_t>(1 + rng() % 100000),
+                           static_cast<std::uint32_t>(1 + rng() % 100000)};
     std::array<std::int16_t, 6> a{}, b{}, sum{}, zero{};
     for (std::size_t j = 0; j < 6; ++j) {
       a[j] = static_cast<std::int16_t>(g(rng) / 2);
       b[j] = static_cast<std::int16_t>(g(rng) / 2);
       sum[j] = static_cast<std::int16_t>(a[j] + b[j]);
     }
-    const auto wa = compute_ft_raw(cal, a, zero), wb = compute_ft_raw(cal, b, zero), ws = compute_ft_raw(cal, sum, zero);
+    const auto wa = compute_ft_raw(cal, a, zero), wb = compute_ft_raw(cal, b, zero),
+               ws = compute_ft_raw(cal, sum, zero);
     // Biasing by b is the same as subtracting b's wrench.
     const auto wsb = compute_ft_raw(cal, sum, b);
     for (std::size_t i = 0; i < 3; ++i) {

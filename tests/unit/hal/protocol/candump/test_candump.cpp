@@ -337,8 +337,10 @@ TEST(CandumpLog, RejectsWithReasons) {
   EXPECT_EQ(reason("(1.0)  \n"), "expected a blank after the timestamp");  // trailing blanks are stripped
   EXPECT_EQ(reason("(1.0) can0"), "missing frame after the interface name");
   EXPECT_EQ(reason("(1.0) can0 123#00 X"), "unexpected text after the frame (only ' R' or ' T' may follow)");
-  EXPECT_EQ(reason("(1.0) can0 123#00 R T"), "unexpected text after the frame (only ' R' or ' T' may follow)");
-  EXPECT_EQ(reason("(1.0) abcdefghijklmnopqrstuvwxyz0123456 123#"), "interface name too long (max 32 characters)");
+  EXPECT_EQ(reason("(1.0) can0 123#00 R T"),
+            "unexpected text after the frame (only ' R' or ' T' may follow)");
+  EXPECT_EQ(reason("(1.0) abcdefghijklmnopqrstuvwxyz0123456 123#"),
+            "interface name too long (max 32 characters)");
   EXPECT_EQ(reason(std::string_view("(1.0) ca\x01n 123#", 16)), "invalid character in interface name");
   EXPECT_EQ(reason("(1.0) can0 123#001"), "data has an odd number of hex digits");
 }

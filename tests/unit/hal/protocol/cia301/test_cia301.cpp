@@ -55,7 +55,7 @@ TEST(Cia301Nmt, EncodesCommandsAndRoundTrips) {
   }
   EXPECT_EQ(decode_nmt(cansend("000#0300")).status(), Status::kMalformed);  // no command 3
   EXPECT_EQ(decode_nmt(cansend("000#01")).status(), Status::kMalformed);
-  EXPECT_EQ(decode_nmt(cansend("000#0180")).status(), Status::kInvalid);   // node 128
+  EXPECT_EQ(decode_nmt(cansend("000#0180")).status(), Status::kInvalid);  // node 128
   EXPECT_EQ(decode_nmt(cansend("001#0100")).status(), Status::kMalformed);
 }
 
@@ -115,8 +115,10 @@ TEST(Cia301Sdo, DecodesTheRealTraces) {
   const struct {
     const char* frame;
     std::uint32_t value;
-  } cases[] = {{"602#2B40600080000000", 0x80}, {"602#2B40600006000000", 0x06},
-               {"602#2B40600007000000", 0x07}, {"602#2B4060000F000000", 0x0F}};
+  } cases[] = {{"602#2B40600080000000", 0x80},
+               {"602#2B40600006000000", 0x06},
+               {"602#2B40600007000000", 0x07},
+               {"602#2B4060000F000000", 0x0F}};
   for (const auto& c : cases) {
     const auto s = decode_sdo(cansend(c.frame));
     ASSERT_TRUE(s) << c.frame;
@@ -173,12 +175,13 @@ TEST(Cia301Sdo, AbortInBothDirections) {
 }
 
 TEST(Cia301Sdo, RejectsWhatIsNotExpedited) {
-  EXPECT_EQ(decode_sdo(cansend("603#2140600004000000")).status(), Status::kUnsupported);  // segmented download
+  EXPECT_EQ(decode_sdo(cansend("603#2140600004000000")).status(),
+            Status::kUnsupported);  // segmented download
   EXPECT_EQ(decode_sdo(cansend("583#4140600004000000")).status(), Status::kUnsupported);  // segmented upload
   EXPECT_EQ(decode_sdo(cansend("603#A040600000000000")).status(), Status::kUnsupported);  // block upload
   EXPECT_EQ(decode_sdo(cansend("603#E040600000000000")).status(), Status::kMalformed);    // ccs 7
-  EXPECT_EQ(decode_sdo(cansend("603#4140600000000000")).status(), Status::kMalformed);    // upload req w/ bits
-  EXPECT_EQ(decode_sdo(cansend("603#2B406000800000")).status(), Status::kMalformed);      // DLC 7
+  EXPECT_EQ(decode_sdo(cansend("603#4140600000000000")).status(), Status::kMalformed);  // upload req w/ bits
+  EXPECT_EQ(decode_sdo(cansend("603#2B406000800000")).status(), Status::kMalformed);    // DLC 7
   EXPECT_EQ(decode_sdo(cansend("683#2B40600080000000")).status(), Status::kMalformed);
   // e=1, s=0: 4 bytes of unspecified size.
   const auto d = decode_sdo(cansend("603#2240600001020304"));

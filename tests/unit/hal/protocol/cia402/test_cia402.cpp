@@ -27,8 +27,8 @@ TEST(Cia402Controlword, CanonicalCommandsDecodeToThemselves) {
   EXPECT_EQ(cw::kCmdShutdown, 0x06);
   EXPECT_EQ(cw::kCmdSwitchOn, 0x07);
   EXPECT_EQ(cw::kCmdEnableOperation, 0x0F);
-  for (const Command c : {Command::kDisableVoltage, Command::kQuickStop, Command::kShutdown, Command::kSwitchOn,
-                          Command::kEnableOperation, Command::kFaultReset}) {
+  for (const Command c : {Command::kDisableVoltage, Command::kQuickStop, Command::kShutdown,
+                          Command::kSwitchOn, Command::kEnableOperation, Command::kFaultReset}) {
     EXPECT_EQ(decode_command(controlword(c)), c) << to_string(c);
     // Op-mode bits and halt do not change the command.
     EXPECT_EQ(decode_command(controlword(c, cw::kHalt | cw::kNewSetPoint)), c);
@@ -42,13 +42,20 @@ TEST(Cia402Controlword, DecodeMatchesTheMaskTable) {
   // The CiA 402 device-control table, checked on all 512 combinations of bits 0..8.
   for (std::uint16_t w = 0; w < 512; ++w) {
     Command expected;
-    if (w & 0x80) expected = Command::kFaultReset;
-    else if ((w & 0x82) == 0x00) expected = Command::kDisableVoltage;
-    else if ((w & 0x86) == 0x02) expected = Command::kQuickStop;
-    else if ((w & 0x87) == 0x06) expected = Command::kShutdown;
-    else if ((w & 0x8F) == 0x07) expected = Command::kSwitchOn;
-    else if ((w & 0x8F) == 0x0F) expected = Command::kEnableOperation;
-    else FAIL() << "table not exhaustive at " << w;
+    if (w & 0x80)
+      expected = Command::kFaultReset;
+    else if ((w & 0x82) == 0x00)
+      expected = Command::kDisableVoltage;
+    else if ((w & 0x86) == 0x02)
+      expected = Command::kQuickStop;
+    else if ((w & 0x87) == 0x06)
+      expected = Command::kShutdown;
+    else if ((w & 0x8F) == 0x07)
+      expected = Command::kSwitchOn;
+    else if ((w & 0x8F) == 0x0F)
+      expected = Command::kEnableOperation;
+    else
+      FAIL() << "table not exhaustive at " << w;
     EXPECT_EQ(decode_command(w), expected) << std::hex << w;
   }
 }
@@ -67,9 +74,9 @@ TEST(Cia402Statusword, EightStatesWithTheReferenceMasks) {
   EXPECT_EQ(decode_state(0x0250), State::kSwitchOnDisabled);
   EXPECT_EQ(decode_state(0x0218), State::kFault);
   EXPECT_EQ(decode_state(0x0001), State::kUnknown);
-  for (const State s : {State::kNotReadyToSwitchOn, State::kSwitchOnDisabled, State::kReadyToSwitchOn,
-                        State::kSwitchedOn, State::kOperationEnabled, State::kQuickStopActive,
-                        State::kFaultReactionActive, State::kFault}) {
+  for (const State s :
+       {State::kNotReadyToSwitchOn, State::kSwitchOnDisabled, State::kReadyToSwitchOn, State::kSwitchedOn,
+        State::kOperationEnabled, State::kQuickStopActive, State::kFaultReactionActive, State::kFault}) {
     const std::uint16_t bits = statusword_bits(s);
     EXPECT_EQ(decode_state(bits), s) << to_string(s);
     // Every bit outside 0x6F (and bit 4, 7, 9..15) may be added freely.

@@ -135,7 +135,7 @@ TEST(HostLinkAuth, ReplayGuardAcceptsOnlyIncreasingCountersOfItsSession) {
   EXPECT_EQ(g.accept({1000, 5}), Verdict::kFresh);         // gaps are fine
   EXPECT_EQ(g.accept({1000, 4}), Verdict::kStaleCounter);  // older
   EXPECT_EQ(g.accept({1000, 0}), Verdict::kStaleCounter);
-  EXPECT_EQ(g.accept({999, 6}), Verdict::kWrongSession);   // an earlier boot
+  EXPECT_EQ(g.accept({999, 6}), Verdict::kWrongSession);  // an earlier boot
   EXPECT_EQ(g.last_counter(), 5u);
   EXPECT_EQ(g.accept({1000, 0xFFFFFFFFu}), Verdict::kFresh);
   EXPECT_EQ(g.accept({1000, 0xFFFFFFFFu}), Verdict::kStaleCounter);  // exhausted: nothing more until a reboot

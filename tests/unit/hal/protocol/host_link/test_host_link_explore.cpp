@@ -174,7 +174,8 @@ TEST(HostLinkExplore, EncodeRefusesOutOfRange) {
   EXPECT_EQ(encode(Message{s}, 0, {}, kDefaultKey, buf).reject, Reject::kBadValue);
 }
 
-// Encodes `in`, lets `mutate` change payload bytes (MAC and CRC resealed afterwards), expects `want`, output untouched.
+// Encodes `in`, lets `mutate` change payload bytes (MAC and CRC resealed afterwards), expects `want`, output
+// untouched.
 template <typename F>
 void expect_reject(const Message& in, Reject want, F mutate) {
   Buffer buf{};
@@ -217,15 +218,18 @@ TEST(HostLinkExplore, DecodeRejectsEachMalformation) {
   // A used flag other than 0/1.
   expect_reject(exec, Reject::kBadEnum, [](Buffer& b, std::size_t&) { b[kMode + 1 + 12] = 2; });
   // Lift above 1 m, non-unit approach.
-  expect_reject(exec, Reject::kBadValue, [](Buffer& b, std::size_t&) { put_f32(b, kMode + 1 + 52 + 12, 2.0f); });
-  expect_reject(exec, Reject::kBadValue, [](Buffer& b, std::size_t&) { put_f32(b, kMode + 1 + 52 + 8, -0.2f); });
+  expect_reject(exec, Reject::kBadValue,
+                [](Buffer& b, std::size_t&) { put_f32(b, kMode + 1 + 52 + 12, 2.0f); });
+  expect_reject(exec, Reject::kBadValue,
+                [](Buffer& b, std::size_t&) { put_f32(b, kMode + 1 + 52 + 8, -0.2f); });
   // Attractor count over capacity, and a count that disagrees with the size.
   hal::ExploreCommand a;
   a.count = 1;
   expect_reject(Message{a}, Reject::kCountTooLarge, [](Buffer& b, std::size_t&) { b[kMode + 1] = 33; });
   expect_reject(Message{a}, Reject::kBadPayloadSize, [](Buffer& b, std::size_t&) { b[kMode + 1] = 2; });
   // Status: phase out of range.
-  expect_reject(Message{status()}, Reject::kBadEnum, [](Buffer& b, std::size_t&) { b[kHeaderBytes + 12] = 9; });
+  expect_reject(Message{status()}, Reject::kBadEnum,
+                [](Buffer& b, std::size_t&) { b[kHeaderBytes + 12] = 9; });
 }
 
 }  // namespace

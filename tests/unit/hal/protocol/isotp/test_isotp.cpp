@@ -122,7 +122,9 @@ struct Wire {
   }
 };
 
-hal::CanFrame raw(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) { return test::frame(id, bytes); }
+hal::CanFrame raw(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {
+  return test::frame(id, bytes);
+}
 
 // ---------------------------------------------------------------- constants and layouts
 
@@ -390,7 +392,9 @@ TEST(IsoTpTransfer, CanFdFramesUpTo64Bytes) {
 TEST(IsoTpErrors, LostConsecutiveFrameIsDetected) {
   Wire w;
   int cf_seen = 0;
-  w.drop = [&](const Sent& s) { return s.from == 'A' && frame_type(s.frame) == FrameType::kConsecutive && ++cf_seen == 3; };
+  w.drop = [&](const Sent& s) {
+    return s.from == 'A' && frame_type(s.frame) == FrameType::kConsecutive && ++cf_seen == 3;
+  };
   const auto msg = pattern(100);
   ASSERT_EQ(w.a.send(msg.data(), msg.size()), Status::kOk);
   w.run();
@@ -406,7 +410,9 @@ TEST(IsoTpErrors, LostCfWithBlockSizeEndsInSenderTimeout) {
   b.block_size = 4;
   Wire w(config_a(), b);
   int cf_seen = 0;
-  w.drop = [&](const Sent& s) { return s.from == 'A' && frame_type(s.frame) == FrameType::kConsecutive && ++cf_seen == 2; };
+  w.drop = [&](const Sent& s) {
+    return s.from == 'A' && frame_type(s.frame) == FrameType::kConsecutive && ++cf_seen == 2;
+  };
   const auto msg = pattern(200);
   ASSERT_EQ(w.a.send(msg.data(), msg.size()), Status::kOk);
   w.run();
@@ -453,7 +459,9 @@ TEST(IsoTpErrors, ReceiverTimesOutWhenConsecutiveFramesStop) {
   b.n_cr_ns = ms(150);
   Wire w(config_a(), b);
   int cf_seen = 0;
-  w.drop = [&](const Sent& s) { return s.from == 'A' && frame_type(s.frame) == FrameType::kConsecutive && ++cf_seen > 2; };
+  w.drop = [&](const Sent& s) {
+    return s.from == 'A' && frame_type(s.frame) == FrameType::kConsecutive && ++cf_seen > 2;
+  };
   const auto msg = pattern(100);
   ASSERT_EQ(w.a.send(msg.data(), msg.size()), Status::kOk);
   w.run();
@@ -556,11 +564,12 @@ TEST(IsoTpErrors, InvalidFlowStatusAborts) {
 
 TEST(IsoTpErrors, BadLengthsAreCountedAndIgnored) {
   Receiver r(config_b());
-  EXPECT_EQ(r.on_frame(raw(kIdA, {0x05, 1, 2, 3}), 0), RxEvent::kRejected);  // SF_DL 5 > 3 bytes
+  EXPECT_EQ(r.on_frame(raw(kIdA, {0x05, 1, 2, 3}), 0), RxEvent::kRejected);              // SF_DL 5 > 3 bytes
   EXPECT_EQ(r.on_frame(raw(kIdA, {0x00, 1, 2, 3, 4, 5, 6, 7}), 0), RxEvent::kRejected);  // SF_DL 0 classic
   EXPECT_EQ(r.on_frame(raw(kIdA, {0x10, 0x07, 1, 2, 3, 4, 5, 6}), 0), RxEvent::kRejected);  // FF_DL 7
   EXPECT_EQ(r.on_frame(raw(kIdA, {0x10, 0x20, 1, 2, 3, 4, 5}), 0), RxEvent::kRejected);     // FF DLC 7
-  EXPECT_EQ(r.on_frame(raw(kIdA, {0x10, 0x00, 0, 0, 0x0F, 0xFF, 1, 2}), 0), RxEvent::kRejected);  // escape <= 4095
+  EXPECT_EQ(r.on_frame(raw(kIdA, {0x10, 0x00, 0, 0, 0x0F, 0xFF, 1, 2}), 0),
+            RxEvent::kRejected);  // escape <= 4095
   EXPECT_EQ(r.counters().bad_length.value(), 5u);
   // A short CF that is not the last aborts the reception.
   EXPECT_EQ(r.on_frame(raw(kIdA, {0x10, 30, 1, 2, 3, 4, 5, 6}), 0), RxEvent::kStarted);

@@ -138,7 +138,7 @@ TEST(SmpFraming, RejectsInconsistentFrames) {
   EXPECT_EQ(decode_request(cansend("50C#00B0")).status(), Status::kMalformed);          // D-Len 0
   EXPECT_EQ(decode_request(cansend("50C#04B0000020")).status(), Status::kMalformed);    // 3 param bytes
   EXPECT_EQ(decode_request(cansend("50C#05")).status(), Status::kMalformed);
-  EXPECT_EQ(decode_request(cansend("70C#0192")).status(), Status::kMalformed);          // wrong direction
+  EXPECT_EQ(decode_request(cansend("70C#0192")).status(), Status::kMalformed);  // wrong direction
   EXPECT_EQ(decode_request(cansend("50C#0142")).status(), Status::kUnsupported);
   EXPECT_EQ(decode_reply(cansend("50C#03B74F4B")).status(), Status::kMalformed);
   EXPECT_EQ(decode_reply(cansend("70C#04B74F4B00")).status(), Status::kUnsupported);
@@ -157,7 +157,8 @@ TEST(SmpRoundTrip, RandomValuesThroughFloatMillimetres) {
     ASSERT_TRUE(r);
     EXPECT_EQ(r->module, module);
     EXPECT_NEAR(r->value, p, 5e-9);  // float mm: half an ulp is 3.8e-6 mm at 64 mm
-    const auto s = decode_reply(*state(module, p, static_cast<std::uint8_t>(rng()), static_cast<std::uint8_t>(rng())));
+    const auto s =
+        decode_reply(*state(module, p, static_cast<std::uint8_t>(rng()), static_cast<std::uint8_t>(rng())));
     ASSERT_TRUE(s);
     EXPECT_NEAR(s->value, p, 5e-9);
   }

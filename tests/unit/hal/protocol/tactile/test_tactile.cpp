@@ -20,8 +20,8 @@ TEST(Tactile, IdsAreClearOfEveryAllegroCommand) {
   EXPECT_EQ(can_id(2), 0x1C8u);
   EXPECT_EQ(can_id(3), 0x1CCu);
   // No Allegro v4 command (any finger, any device) lands on a tactile id.
-  const std::uint8_t firsts[] = {allegro::cmd::kFingerPose1, allegro::cmd::kTemperature1, allegro::cmd::kSetTorque1,
-                                 allegro::cmd::kSetPose1};
+  const std::uint8_t firsts[] = {allegro::cmd::kFingerPose1, allegro::cmd::kTemperature1,
+                                 allegro::cmd::kSetTorque1, allegro::cmd::kSetPose1};
   const std::uint8_t singles[] = {allegro::cmd::kImuData, allegro::cmd::kSystemOn, allegro::cmd::kSystemOff,
                                   allegro::cmd::kConfig,  allegro::cmd::kHandInfo, allegro::cmd::kSetPeriod,
                                   allegro::cmd::kSerial};
@@ -47,8 +47,8 @@ TEST(Tactile, LayoutAndUnits) {
   t.finger = 2;
   t.contact = true;
   t.sequence = 0x11;
-  t.u_m = 0.0123;   // 123 x 0.1 mm
-  t.v_m = -0.0045;  // -45
+  t.u_m = 0.0123;          // 123 x 0.1 mm
+  t.v_m = -0.0045;         // -45
   t.normal_force_n = 1.5;  // 1500 mN
   const auto f = encode(t);
   ASSERT_TRUE(f);

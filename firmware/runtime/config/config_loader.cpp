@@ -109,8 +109,8 @@ struct Walker {
       failed = true;
       return;
     }
-    const std::string& text =
-        value.get_ref<const std::string&>();  // gk-allow(container): configure-time loader
+    // Configure-time loader: the string is nlohmann's, not a firmware container.
+    const auto& text = value.get_ref<const std::string&>();  // gk-allow(container): configure-time
     auto digit = [](char c) {
       return (c >= '0' && c <= '9')   ? c - '0'
              : (c >= 'a' && c <= 'f') ? c - 'a' + 10

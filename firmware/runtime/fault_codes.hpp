@@ -19,10 +19,13 @@ enum class DeviceSlot : std::uint8_t { kArm = 0, kGripper = 1, kFtSensor = 2, kH
 // latches per index 0..15).
 inline constexpr std::uint8_t kExternalFtSaturated = 8;  // F/T overload (a gauge at its limit)
 // A grasp that failed for a reason no latched fault explains (SafetyModule): the gripper's (gripper fault
-// or timeout), the vision's (vision lost, refinement failed) or the arm's (trajectory failed, step timeout).
+// or timeout), the vision's (vision lost, refinement failed) or the arm's (trajectory failed, step timeout);
+// an affordance execution that failed or lost the object after a disturbance of the arm's or the hand's
+// link (kExternalGraspArm, kExternalGraspHand).
 inline constexpr std::uint8_t kExternalGraspGripper = 9;
 inline constexpr std::uint8_t kExternalGraspVision = 10;
 inline constexpr std::uint8_t kExternalGraspArm = 11;
+inline constexpr std::uint8_t kExternalGraspHand = 12;
 
 constexpr std::uint16_t fault_code(FaultCode code, std::uint8_t index) {
   return static_cast<std::uint16_t>((static_cast<std::uint16_t>(code) << 8) | index);
@@ -77,6 +80,8 @@ inline hal::DeviceId device_of(const FaultRecord& r) {
           return hal::DeviceId::kHostLink;  // the measurements come over the host link
         case kExternalGraspArm:
           return hal::DeviceId::kArm;
+        case kExternalGraspHand:
+          return hal::DeviceId::kHand;
         default:
           return device_of_slot(r.index);
       }

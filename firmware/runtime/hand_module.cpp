@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "firmware/runtime/conversions.hpp"
+#include "firmware/runtime/fault_codes.hpp"
 
 namespace gk::fw {
 namespace {
@@ -120,6 +121,10 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
   touch_ticks_ = {};
   miss_ticks_ = {};
   execution_.configure(e, controller_.vmc().hand());
+  arm_gap_.configure(static_cast<DurationNs>(std::llround(2.5e9 / params.arm.sync_rate_hz)));
+  hand_gap_.configure(static_cast<DurationNs>(std::llround(2.5e6 * params.hand.period_ms)));
+  disturbed_link_ = 0;
+  end_pending_ = false;
   seen_ = {};
   have_streamed_ = {};
   queue_head_ = queue_count_ = 0;
@@ -138,6 +143,21 @@ void HandModule::finish(ExploreOutcome outcome, ExploreReason reason) {
   status_.outcome = outcome;
   status_.reason = reason;
   status_dirty_ = true;
+  if (is_executing(phase_)) {
+    execution_end_ = ExecutionEnd{status_.command_id, outcome, reason, disturbed_link_};
+    end_pending_ = true;
+  }
+}
+
+void HandModule::watch_links(bool hand_ok, bool arm_ok) {
+  const bool arm_gap = arm_ && arm_gap_.update(arm_->feedback().last_update_ns);
+  const bool hand_gap = hand_gap_.update(hand_->feedback().last_update_ns);
+  if (!is_executing(phase_) || disturbed_link_ != 0) return;
+  if (arm_gap || !arm_ok) {
+    disturbed_link_ = kExternalGraspArm;
+  } else if (hand_gap || !hand_ok) {
+    disturbed_link_ = kExternalGraspHand;
+  }
 }
 
 void HandModule::enter(ExplorePhase p, const Tick& tick) {
@@ -236,6 +256,7 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
       status_.command_id = c.id;
       status_.lift_height_m = 0.0;
       finish(ExploreOutcome::kNone, ExploreReason::kNone);
+      disturbed_link_ = 0;
       enter(ExplorePhase::kApproach, tick);
       return;
     }
@@ -244,14 +265,14 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
   }
 }
 
-void HandModule::stop_outputs(const Tick& tick) {
+void HandModule::stop_outputs(const Tick& tick, bool feedback_ok) {
   (void)hand_->set_torques(hal::HandJoints{});
   controller_.reset_pd();
   have_out_ = false;
   touch_ticks_ = {};
   miss_ticks_ = {};
   if (is_exploring(phase_) || is_executing(phase_)) {
-    finish(ExploreOutcome::kFailed, ExploreReason::kSafetyStop);
+    finish(ExploreOutcome::kFailed, feedback_ok ? ExploreReason::kSafetyStop : ExploreReason::kHandNotReady);
     enter(ExplorePhase::kIdle, tick);
   }
 }
@@ -451,8 +472,9 @@ void HandModule::run(const Tick& tick) {
   const bool hand_ok = fb.last_update_ns != 0 && !fb.stale;
   const bool arm_ok = arm_ && arm_->feedback().last_update_ns != 0 && !arm_->feedback().stale;
   const bool motion_ok = topics_->safety.latest().allow_motion;
+  watch_links(hand_ok, arm_ok);
   if (!hand_ok || !arm_ok || !motion_ok) {
-    stop_outputs(tick);
+    stop_outputs(tick, hand_ok && arm_ok);
   } else {
     PotentialFieldControllerInputs in;
     in.arm_q = to_joint_vec(arm_->feedback().position_rad);
@@ -474,6 +496,10 @@ void HandModule::run(const Tick& tick) {
     stream_contacts(tick);
   }
   send_status(tick);
+  if (end_pending_) {
+    topics_->execution_end.publish(execution_end_, tick.now_ns);
+    end_pending_ = false;
+  }
 }
 
 }  // namespace gk::fw

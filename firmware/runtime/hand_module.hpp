@@ -35,7 +35,11 @@
 //   kStop        back to idle: zero RCP velocities, the PD holds the last reference.
 // A host Reset or a safety stop ends any activity (outcome kStopped / kFailed with kSafetyStop).
 // Not ready (hand or arm feedback stale or absent): zero torque, no stream, commands rejected
-// kHandNotReady.
+// kHandNotReady; an activity it interrupts ends kFailed with kHandNotReady.
+// Link watch: during an execution, a gap of more than 2.5 periods between complete feedback sets of the
+// arm (SYNC) or the hand (hand period), or stale feedback, marks that link disturbed; the end of every
+// execution is published on Topics::execution_end with the link (the safety module reports a failure the
+// disturbance explains and no fault does).
 //
 // Contact-stream drop policy (overflow is counted, never corrupts memory):
 //   1. least informative first: a contact within explore.stream_spacing_m of the last streamed contact
@@ -53,6 +57,7 @@
 
 #include "firmware/control/vmc.hpp"
 #include "firmware/runtime/affordance_execution.hpp"
+#include "firmware/runtime/feedback_gap.hpp"
 #include "firmware/runtime/module.hpp"
 #include "firmware/runtime/params.hpp"
 #include "firmware/runtime/topic.hpp"
@@ -94,13 +99,14 @@ class HandModule final : public Module {
   void handle(const hal::ExploreCommand& c, const Tick& tick);
   void reject(std::uint32_t id, hal::ExploreReason reason);
   void finish(hal::ExploreOutcome outcome, hal::ExploreReason reason);
+  void watch_links(bool hand_ok, bool arm_ok);
   void enter(hal::ExplorePhase p, const Tick& tick);
   void control(const Tick& tick, const PotentialFieldControllerInputs& in);
   void stream_contacts(const Tick& tick);
   void queue_contact(const hal::Contact& c);
   void flush(const Tick& tick);
   void send_status(const Tick& tick);
-  void stop_outputs(const Tick& tick);
+  void stop_outputs(const Tick& tick, bool feedback_ok);  // feedback_ok: stopped by safety, not staleness
   bool in_contact(std::size_t f) const { return touch_ticks_[f] >= params_.contact_debounce_ticks; }
 
   ExploreParams params_{};
@@ -130,6 +136,11 @@ class HandModule final : public Module {
   std::array<std::int32_t, kHandFingers> miss_ticks_{};
 
   AffordanceExecution execution_{};  // kExecute phases
+  FeedbackGap arm_gap_;
+  FeedbackGap hand_gap_;
+  std::uint8_t disturbed_link_ = 0;  // this execution's (ExecutionEnd::disturbed_link)
+  bool end_pending_ = false;         // execution_end_ waits for publication at the end of run()
+  ExecutionEnd execution_end_{};
 
   // Contact stream.
   std::array<TimeNs, kHandFingers> seen_{};

@@ -53,6 +53,7 @@ Status SafetyModule::configure(const SafetyConfig& config, const SafetyDevices& 
   dev_ = devices;
   topics_ = &topics;
   reset_sub_.bind(topics.reset);
+  execution_end_sub_.bind(topics.execution_end);
   reset_settle_ns_ = reset_settle_ns;
   unexplained_grace_ns_ = unexplained_grace_ns;
   return Status::kOk;
@@ -64,16 +65,23 @@ void SafetyModule::watch_grasp_outcome(TimeNs now, std::size_t latched) {
   if (final && seq.command_id != 0 && seq.command_id != outcome_seen_id_) {
     outcome_seen_id_ = seq.command_id;
     const std::uint8_t index = grasp_failure_index(seq.reason);
-    if (index != 0 && latched == 0) {
-      unexplained_pending_ = true;
-      unexplained_deadline_ns_ = now + unexplained_grace_ns_;
-      unexplained_fault_total_ = last_fault_total_;
-      unexplained_index_ = index;
-      unexplained_reason_ = static_cast<std::uint16_t>(seq.reason);
-    }
+    if (index != 0 && latched == 0) expect_explanation(now, index, static_cast<std::uint16_t>(seq.reason));
+  }
+  ExecutionEnd end;
+  if (execution_end_sub_.update(end) && end.disturbed_link != 0 && latched == 0 &&
+      (end.outcome == hal::ExploreOutcome::kLost || end.outcome == hal::ExploreOutcome::kFailed)) {
+    expect_explanation(now, end.disturbed_link, static_cast<std::uint16_t>(end.reason));
   }
   if (unexplained_pending_ && last_fault_total_ != unexplained_fault_total_)
     unexplained_pending_ = false;  // explained
+}
+
+void SafetyModule::expect_explanation(TimeNs now, std::uint8_t index, std::uint16_t reason) {
+  unexplained_pending_ = true;
+  unexplained_deadline_ns_ = now + unexplained_grace_ns_;
+  unexplained_fault_total_ = last_fault_total_;
+  unexplained_index_ = index;
+  unexplained_reason_ = reason;
 }
 
 int SafetyModule::faulted_device(std::uint16_t* device_error) const {

@@ -14,7 +14,10 @@
 //  - A grasp that ends failed for a device or input reason (GraspReason gripper fault/timeout, vision lost,
 //    refinement failed, trajectory failed, step timeout) while nothing is latched, and with no fault latched
 //    within unexplained_grace after it, is latched as external fault kExternalGrasp* (FaultReport
-//    device_error = the GraspReason): every failed grasp comes with a fault report.
+//    device_error = the GraspReason): every failed grasp comes with a fault report. Likewise an affordance
+//    execution that ends lost or failed after a disturbance of the arm's or the hand's link
+//    (Topics::execution_end) is latched as kExternalGraspArm / kExternalGraspHand (device_error = the
+//    ExploreReason).
 //  - Every newly latched supervisor fault is sent once as a FaultReport on the host link.
 // Real-time safe, bounded.
 
@@ -56,11 +59,13 @@ class SafetyModule final : public Module {
  private:
   int faulted_device(std::uint16_t* device_error) const;
   void watch_grasp_outcome(TimeNs now, std::size_t latched);
+  void expect_explanation(TimeNs now, std::uint8_t index, std::uint16_t reason);
 
   SafetySupervisor supervisor_;
   SafetyDevices dev_;
   Topics* topics_ = nullptr;
   Subscription<ResetRequest> reset_sub_;
+  Subscription<ExecutionEnd> execution_end_sub_;
   DurationNs reset_settle_ns_ = ms(500);
   bool reset_pending_ = false;
   bool hand_restarting_ = false;

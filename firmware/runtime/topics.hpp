@@ -28,6 +28,16 @@ struct ResetRequest {
   std::uint32_t token = 0;
 };
 
+// The end of an affordance execution (HandModule), for the safety module's failure attribution.
+struct ExecutionEnd {
+  std::uint32_t command_id = 0;  // the ExploreCommand executed
+  hal::ExploreOutcome outcome = hal::ExploreOutcome::kNone;
+  hal::ExploreReason reason = hal::ExploreReason::kNone;
+  // The link disturbed during the execution (feedback gap or stale feedback): kExternalGraspArm,
+  // kExternalGraspHand (firmware/runtime/fault_codes.hpp), or 0.
+  std::uint8_t disturbed_link = 0;
+};
+
 struct Topics {
   Topic<SafetyOutput> safety;            // SafetyModule, 1 kHz
   Topic<SequencerOutput> sequencer;      // SequencerModule, arm rate
@@ -39,6 +49,7 @@ struct Topics {
   Topic<HostGrasp> grasp_command;        // HostCommandModule, on arrival
   Topic<ResetRequest> reset;             // HostCommandModule, on arrival
   Topic<hal::ExploreCommand> explore;    // HostCommandModule -> HandModule
+  Topic<ExecutionEnd> execution_end;     // HandModule, when an affordance execution ends
   Topic<hal::VisionMeasurement> vision;  // HostCommandModule, on arrival; read by ServoModule
   Topic<VisualServoOutput> servo;        // ServoModule, arm rate (the sequencer's refine feedback)
 };

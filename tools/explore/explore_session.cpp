@@ -284,8 +284,6 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
     r.faults.push_back(std::string(name) + " (" + sim::to_string(f.device) + ") at " +
                        fmt("%.3f s", to_seconds(f.time_ns)));
   }
-  if (!r.faults.empty() && (out.result == "rejected" || out.result.empty()))
-    out.detail += "; first fault: " + r.faults.front();
   if (out.result.empty()) {
     if (!task.executed_ns()) {
       out.result = "timeout";
@@ -299,6 +297,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
       out.detail = fmt("object rose %.3f m, held %.2f s of %.2f s", out.lift_m, out.held_s, s.explore.hold_s);
     }
   }
+  if (!r.faults.empty() && !out.success) out.detail += "; first fault: " + r.faults.front();
   const ObjectSurface surface(oc, oc.pose, base_inv);
   ground_truth(r, surface);
   r.firmware_ticks = loop.firmware_ticks();

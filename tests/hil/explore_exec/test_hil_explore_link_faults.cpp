@@ -17,6 +17,7 @@ namespace gk::hiltest {
 namespace {
 
 struct LinkCase {
+  const char* name;  // the test's name
   const char* fault;
   const char* firmware_outcome;  // the execution's ExploreStatus outcome
   const char* report;            // the fault report's name (device)
@@ -63,10 +64,11 @@ TEST_P(HilExploreLinkFault, FailedExecutionIsReported) {
 
 INSTANTIATE_TEST_SUITE_P(
     Links, HilExploreLinkFault,
-    ::testing::Values(LinkCase{"burst:arm@6.108:0.05", "failed", "external (arm)"},      // approach
-                      LinkCase{"delay:hand@11.787:0.005", "failed", "external (hand)"},  // close
-                      LinkCase{"burst:arm@14.108:0.05", "failed", "external (arm)"},     // lift
-                      LinkCase{"delay:hand@14.108:0.005", "lost", "external (hand)"}));  // lift
+    ::testing::Values(LinkCase{"ArmBurstInApproach", "burst:arm@6.108:0.05", "failed", "external (arm)"},
+                      LinkCase{"HandDelayInClose", "delay:hand@11.787:0.005", "failed", "external (hand)"},
+                      LinkCase{"ArmBurstInLift", "burst:arm@14.108:0.05", "failed", "external (arm)"},
+                      LinkCase{"HandDelayInLift", "delay:hand@14.108:0.005", "lost", "external (hand)"}),
+    [](const ::testing::TestParamInfo<LinkCase>& i) { return std::string(i.param.name); });
 
 // The clean run holds the carton and reports nothing: the link watch does not fire on its own.
 TEST(HilExploreLinkFault, CleanRunReportsNothing) {

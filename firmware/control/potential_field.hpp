@@ -1,5 +1,5 @@
 #pragma once
-// Dynamic potential field for tactile exploration (DESIGN 5 "Potential-field finger control", 8E).
+// Dynamic potential field for tactile exploration (Bierbaum et al.; docs/references.md).
 //
 // Field. Phi(x) = sum_i w_i / sqrt(|x - p_i|^2 + eps^2), w_i = s_i q_i with charge q_i > 0 and sign
 //   s_i = -1 for an attractive source (Phi has a well there) and s_i = +1 for a repulsive one (a hill).
@@ -40,7 +40,8 @@
 // Initial field: init_from_box() puts attractors on a uniform grid over the exploration box (rough
 //   object pose and size), grid_total_charge shared between them so that the field strength does not
 //   depend on the resolution. The spacing grows (bounded loop) until the grid fits max_grid_attractors.
-// Host attractors (ExploreCommand, DESIGN 8E): set_host_attractors() replaces all previous host
+// Host attractors (ExploreCommand, from the exploration supervisor): set_host_attractors() replaces all
+// previous host
 //   attractors.
 // Capacity: kPfMaxSources sources and kPfMaxContacts contacts, compile-time. A source or contact that
 //   does not fit is dropped and counted (sources_rejected / contacts_rejected); nothing else changes.
@@ -241,7 +242,7 @@ class PotentialField {
   // Inserts one source (charge > 0; the sign comes from the kind). kFull when the field is full
   // (counted), kInvalid for a non-finite point or charge.
   Status add_source(const Vec3& position_m, double charge, SourceKind kind);
-  // Replaces all host attractors by these (DESIGN 8E). Points that are non-finite or outside the
+  // Replaces all host attractors by these. Points that are non-finite or outside the
   // workspace are skipped and counted; kFull if some did not fit; kInvalid if points is null and count > 0.
   Status set_host_attractors(const Vec3* points, std::size_t count);
   // Initial configuration for large reconfigurations (otherwise the first step's positions).

@@ -1,6 +1,6 @@
 #pragma once
-// Reconfiguration observer of the potential-field explorer (DESIGN 5: "small and large reconfiguration
-// escape structural minima").
+// Reconfiguration observer of the potential-field explorer (small and large reconfigurations
+// escape structural minima of the field).
 //
 // A structural minimum shows as the robot standing still while attractors remain: the TCP speed and the
 // mean fingertip-RCP speed (measured, low-pass filtered with time constant speed_filter_tau_s) both stay

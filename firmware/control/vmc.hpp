@@ -1,5 +1,5 @@
 #pragma once
-// Virtual model control of arm + hand for the potential-field explorer (DESIGN 5 "Joints"), and the
+// Virtual model control of arm + hand for the potential-field explorer, and the
 // whole explorer tick (PotentialFieldController: FK -> field -> VMC -> joint PD).
 //
 // Stacked task (18 rows) over the 22 joints (arm 6, then hand 16 in hand order):

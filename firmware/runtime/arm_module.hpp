@@ -9,7 +9,7 @@
 //    re-aligned to the measured position whenever it holds, so enabling never jumps.
 //  - Drives are enabled while the supervisor allows motion and the arm device is operational (after
 //    the supervisor's reset); they are not disabled on a fault: the controlled stop, then hold, keeps
-//    them powered and holding (stop category 1 of DESIGN section 5).
+//    them powered and holding.
 // Rate: the arm rate group (SYNC rate), before the arm driver's step. Real-time safe (bounded IK).
 
 #include "firmware/control/trajectory.hpp"

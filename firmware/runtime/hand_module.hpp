@@ -1,6 +1,6 @@
 #pragma once
 // Module of the hand: tactile exploration by the dynamic potential field and execution of a grasp
-// affordance (DESIGN 5 "Potential-field finger control", 8E; docs/tactile-exploration.md).
+// affordance (docs/tactile-exploration.md).
 //
 // Every hand tick (333 Hz, before the hand driver):
 //   inputs   hand joints + tactile pads (hal::Hand), arm joints (hal::Arm, for the arm FK), the latest

@@ -1,7 +1,7 @@
 #pragma once
 // CANopen CiA 301 communication objects: COB-IDs, NMT, SYNC, heartbeat/boot-up, EMCY and
 // expedited SDO. Pure encode/decode, no I/O, no clocks, no allocation; callable from any rate.
-// Wire facts: docs/can-protocol.md (arm bus) and ../shared/reference/can-protocols.md section 4.
+// Wire facts: docs/can-protocol.md (arm bus); the standard is CiA 301 (docs/references.md).
 // All multi-byte CANopen values are little-endian.
 
 #include <array>

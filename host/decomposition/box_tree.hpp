@@ -1,5 +1,5 @@
 #pragma once
-// Box decomposition data model (DESIGN 8A): a tree of oriented boxes fitted to a point cloud by
+// Box decomposition data model: a tree of oriented boxes fitted to a point cloud by
 // fit-and-split. Plain data; built by decompose() (host/decomposition/fit_and_split.hpp), written by
 // the XML/JSON writers. Units: metres, cubic metres. Frames: all vectors in the cloud frame.
 //
@@ -38,7 +38,7 @@ struct ProjectionImage {
   double pixel_size = 0.0;          // metres per pixel (square pixels)
   double max_depth = 0.0;           // box depth along the normal (metres): normalisation of the grid
   std::vector<float> depth;         // row-major width*height; NaN = no point in that pixel
-  static constexpr int kGrid = 15;  // the learning input of DESIGN 8B: a 15x15 grid
+  static constexpr int kGrid = 15;  // the input of grasp-scoring networks: a 15x15 grid
   // Normalised depth grid, row-major 15x15: min depth / max_depth in [0, 1]; 1 where no point.
   std::array<float, kGrid * kGrid> grid{};
   std::string pgm_path;  // file written by write_projection_pgms(), empty if none

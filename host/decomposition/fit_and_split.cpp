@@ -205,7 +205,7 @@ struct HalfAreas {
   }
 };
 
-// DESIGN 8A steps 2-5 on one projection.
+// Steps 2-5 of the cut search (fit_and_split.hpp) on one projection.
 FaceCut best_cut_2d(const Silhouette& sil, double larger_side, const DecomposeOptions& opt) {
   FaceCut best;
   Points2 hull;

@@ -1,5 +1,5 @@
 #pragma once
-// Fit-and-split box decomposition (DESIGN 8A, Huebner et al.): the root is the MVBB of the cloud; a
+// Fit-and-split box decomposition (Huebner et al.; docs/references.md): the root is the MVBB of the cloud; a
 // box is split by the best planar cut found on its three face projections and the split is kept when
 // the decomposition's volume gain Theta* is below t. See docs/decomposition.md for the method and the
 // interpretation choices (V(rest), the build order, dropped halves).
@@ -28,9 +28,9 @@ struct DecomposeOptions {
                                       // larger side are not cut from
   int projection_grid = 40;           // raster cells along the larger side of a face projection
   int max_depth = 10;                 // boxes at this level are not split further
-  // 1 (DESIGN 8A): the cut with the lowest area ratio over the three projections is fitted. 2 or 3:
-  // the best cut of each of that many projections (by area ratio) is fitted and the one with the
-  // smallest V(C1) + V(C2) is kept (still independent of t).
+  // 1 (the published method): the cut with the lowest area ratio over the three projections is fitted. 2 or
+  // 3: the best cut of each of that many projections (by area ratio) is fitted and the one with the smallest
+  // V(C1) + V(C2) is kept (still independent of t).
   int projections_fitted = 3;
   MvbbOptions mvbb = fast_mvbb();  // fits of the root and of every half
 
@@ -48,7 +48,7 @@ struct DecomposeOptions {
   FaceAnnotationOptions faces;  // occlusion, blocked edges and projection images of the leaves
 };
 
-// The best cut of one box (DESIGN 8A steps 1-5), in the box frame.
+// The best cut of one box (steps 1-5 in docs/decomposition.md), in the box frame.
 struct BoxCut {
   bool valid = false;
   int projection_axis = -1;  // k: points projected along box axis k (onto face 2k)

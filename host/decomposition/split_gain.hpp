@@ -1,5 +1,5 @@
 #pragma once
-// The split acceptance measure of DESIGN 8A, shared by the builder and BoxTree::leaves_at() so that
+// The split acceptance measure of fit-and-split, shared by the builder and BoxTree::leaves_at() so that
 // both evaluate it with identical arithmetic.
 //   Theta* = (V(C1) + V(C2) + V(rest)) / (V(P) + V(rest))
 // V(rest) is the volume of the other current leaves (the frontier of the breadth-first build minus P).

@@ -1,4 +1,4 @@
-# gk_host_grasp: grasp hypotheses on decomposition boxes (DESIGN 8B): generation, filters (task,
+# gk_host_grasp: grasp hypotheses on decomposition boxes: generation, filters (task,
 # visibility, occlusion, graspability, IK reachability on firmware/control's arm model), GWS scoring.
 gk_library(gk_host_grasp
   SOURCES hypothesis_generation.cpp occlusion.cpp reachability.cpp grasp_scoring.cpp grasp_planner.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// Grasp hypotheses on boxes (DESIGN 8B): the data model shared by generation, filters, scoring and the
+// Grasp hypotheses on boxes: the data model shared by generation, filters, scoring and the
 // planner.
 //
 // Gripper frame convention (the TCP frame of a parallel-jaw gripper):
@@ -23,7 +23,7 @@ namespace gk::host::grasp {
 enum class GraspType { kPower, kPinch };
 const char* to_string(GraspType t);
 
-// The filters of DESIGN 8B, in the order the planner applies them. Each can be switched off.
+// The hypothesis filters, in the order the planner applies them. Each can be switched off.
 enum class FilterKind { kTask, kVisibility, kOcclusion, kGraspability, kReachability };
 inline constexpr std::array<FilterKind, 5> kAllFilters = {FilterKind::kTask, FilterKind::kVisibility,
                                                           FilterKind::kOcclusion, FilterKind::kGraspability,
@@ -49,7 +49,7 @@ struct GripperModel {
   double friction = 0.5;            // pad/object Coulomb friction for the quality metric
 };
 
-// Execution of a hypothesis (DESIGN 8B): power = approach along z until contact, back up by
+// Execution of a hypothesis: power = approach along z until contact, back up by
 // `backoff`, close; pinch = move the TCP to `grasp` (on the approach line at the box-centre depth),
 // close.
 struct GraspExecution {

@@ -1,5 +1,5 @@
 #pragma once
-// The box-based grasp planner (DESIGN 8B): hypotheses on the leaf boxes of a decomposition, the five
+// The box-based grasp planner: hypotheses on the leaf boxes of a decomposition, the five
 // switchable filters, GWS + reachability scoring and a deterministic ranking.
 //
 // Pipeline (plan_grasps):

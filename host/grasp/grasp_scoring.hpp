@@ -1,5 +1,5 @@
 #pragma once
-// Grasp-wrench-space scoring of a hypothesis (DESIGN 8B selection).
+// Grasp-wrench-space scoring of a hypothesis (the selection step of the planner).
 //
 // Jaw contacts: the pads close along y onto the two box faces perpendicular to y. On each jaw the pad
 // (pad_length along z, centred on the TCP; pad_width along x) overlaps the box face in a rectangle;

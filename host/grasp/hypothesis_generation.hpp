@@ -1,5 +1,5 @@
 #pragma once
-// Generation of grasp hypotheses on a box (DESIGN 8B): every face gives 4 hypotheses, approach along
+// Generation of grasp hypotheses on a box: every face gives 4 hypotheses, approach along
 // the inward face normal, closing direction along the face's edges (face.u, face.v, -face.u, -face.v:
 // 4 orientations at 90 degrees about the approach). See grasp_hypothesis.hpp for the gripper frame.
 //

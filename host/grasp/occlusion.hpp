@@ -1,5 +1,5 @@
 #pragma once
-// Occlusion and blocking between the leaf boxes of a decomposition (DESIGN 8B filter 3).
+// Occlusion and blocking between the leaf boxes of a decomposition (the third planner filter).
 //
 // A face is occluded when another box (or the optional support plane) occupies the region in front of
 // it: the face rectangle, shrunk in-plane by `edge_margin` (so that side-by-side boxes that only share

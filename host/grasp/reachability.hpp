@@ -1,5 +1,5 @@
 #pragma once
-// Reachability of gripper poses by the arm (DESIGN 8B filter 5): inverse kinematics from the natural
+// Reachability of gripper poses by the arm (the fifth planner filter): inverse kinematics from the natural
 // posture and from seeded random restarts, rated by the distance of the solution to the natural posture.
 //
 // Arm model: firmware/control's ArmKinematics / IkDls (UR5 DH table: d1 = 0.089159, a2 = -0.425,

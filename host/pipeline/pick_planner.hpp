@@ -1,6 +1,6 @@
 #pragma once
-// The planning half of a pick: an object's cloud -> box decomposition (DESIGN 8A) -> grasp hypotheses,
-// filters and ranking (DESIGN 8B) with the task, the gripper, the sensor's viewpoint, the table and the
+// The planning half of a pick: an object's cloud -> box decomposition -> grasp hypotheses,
+// filters and ranking with the task, the gripper, the sensor's viewpoint, the table and the
 // arm's base, and the candidates in the order a host tries them. Timed. Deterministic for a given input.
 // Units: metres, seconds; frames: world (the cloud's), z up. Not real-time.
 

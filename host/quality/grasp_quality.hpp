@@ -11,7 +11,8 @@
 // - Primitive wrenches w_ik = [f_ik ; (p_i - c) x f_ik / torque_scale], c = object centre. The torque
 //   scale (m) makes torques commensurate with forces; default: the object's characteristic radius
 //   (max distance of its points from c), which makes epsilon invariant to the object's size.
-// - L1 metric (DESIGN 8B, "Q1"): W_L1 = ConvexHull(union of all w_ik) -- the wrenches reachable with
+// - L1 metric (Ferrari-Canny "Q1", the default): W_L1 = ConvexHull(union of all w_ik) -- the wrenches
+// reachable with
 //   sum_i (normal force_i) <= 1.
 //   Linf metric ("Qinf"): W_Linf = Minkowski sum over contacts of ConvexHull({0} u {w_ik}_k) -- each
 //   contact's normal force <= 1 independently. Needs (m+1)^k points; refused above `max_linf_points`.

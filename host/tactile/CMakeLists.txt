@@ -1,5 +1,5 @@
 # gk_host_tactile: tactile exploration supervisor (qhull faces -> ExploreCommand), the contact set with
-# its overflow policy, grasp affordances from tactile point sets (DESIGN 8E), and a kinematic exploration
+# its overflow policy, grasp affordances from tactile point sets, and a kinematic exploration
 # loop around firmware/control's potential field, and the host's exploration flow (start, attractors, stop,
 # affordances, execute).
 find_package(Qhull REQUIRED)

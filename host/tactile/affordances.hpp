@@ -1,5 +1,5 @@
 #pragma once
-// Grasp affordances from a tactile point set (DESIGN 8E).
+// Grasp affordances from a tactile point set (Bierbaum et al.; docs/references.md).
 //
 // 1. Normals: each contact's normal (from the fingertip orientation) is replaced by the normalised mean
 //    of the normals of all contacts within normal_radius_m (spherical neighbourhood, itself included).

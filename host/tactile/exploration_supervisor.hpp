@@ -1,5 +1,5 @@
 #pragma once
-// Exploration supervisor (DESIGN 8E): at fixed intervals, triangulate the contact point set by its 3D
+// Exploration supervisor: at fixed intervals, triangulate the contact point set by its 3D
 // convex hull (qhull, triangulated facets) and send attractors at the centres of the largest faces back
 // to the firmware as an ExploreCommand (which replaces the previous host attractors there).
 //

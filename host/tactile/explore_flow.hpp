@@ -1,5 +1,5 @@
 #pragma once
-// The exploration supervisor as the host runs it (issue 7, DESIGN 8E), independent of the transport:
+// The exploration supervisor as the host runs it, independent of the transport:
 //
 //   control step 0                       Start (the rough object box)
 //   every interval_steps, while exploring   Attractors: the centres of the 10 largest faces of the contact

@@ -77,10 +77,10 @@ struct GraspSpec {
   double force_n = 0.0;  // grip force
 };
 
-// Tactile exploration (issue 7; host side in tools/explore): the rough object box the host starts the
+// Tactile exploration (host side in tools/explore): the rough object box the host starts the
 // firmware's exploration with (base = world frame of the plant here: the arm base sits at the origin unless
 // robot.base_pose moves it; the host converts), the budget and the supervisor's interval in control steps
-// (of step_s virtual seconds each: DESIGN 8E's T = 0.04 s), and whether the fixed object is released after
+// (of step_s virtual seconds each, 0.04 s by default), and whether the fixed object is released after
 // exploration so a grasp can lift it.
 struct ExploreSpec {
   bool present = false;
@@ -94,7 +94,7 @@ struct ExploreSpec {
   double hold_s = 2.0;                 // lifted and held this long = success
 };
 
-// The stereo head for visual servoing (`camera` block; issue 6, producer in tools/gripkit/vision_producer):
+// The stereo head for visual servoing (`camera` block; producer in tools/gripkit/vision_producer):
 // a pinhole pair at `eye` looking at `target` (world, image up = world z), the right camera `baseline_m`
 // to the left camera's +x. Rendering settings as sim/devices/stereo_camera.hpp.
 struct CameraSpec {

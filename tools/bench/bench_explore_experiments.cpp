@@ -1,5 +1,5 @@
-// bench_explore_experiments: the tactile exploration experiments of issue 7 (DESIGN 8E), as a program that
-// reports figures (not a test).
+// bench_explore_experiments: the tactile exploration experiments (docs/tactile-exploration.md), as a program
+// that reports figures (not a test).
 //
 //   bench_explore_experiments [--mode firmware|kinematic|both] [--steps 2000] [--step-s S] [--jobs N]
 //                             [--json OUT] [--figures DIR] [--all-figures] [--markdown OUT]

@@ -1,5 +1,5 @@
 // bench_quality: cost of the grasp-wrench-space epsilon (L1, qhull) per grasp.
-// Figures: median/p90 time per evaluate_grasp() (DESIGN 7: grasp-quality cost per grasp; budget 1 ms
+// Figures: median/p90 time per evaluate_grasp() (grasp-quality cost per grasp; budget 1 ms
 // for epsilon with 4 contacts x 8 edges), epsilon only (nearest-facet refinement) and epsilon + volume
 // (whole hull), per qhull method and a few contact/edge counts, on jaw-like grasps of a box: exactly
 // symmetric (the degenerate worst case for qhull) and jittered (generic input).
@@ -54,7 +54,7 @@ void BM_Epsilon(benchmark::State& state) {
   state.counters["force_closure"] = benchmark::Counter(fc, benchmark::Counter::kAvgIterations);
 }
 
-// Planner throughput (DESIGN 7: hypotheses per second): two leaf boxes, 48 hypotheses, every filter,
+// Planner throughput (hypotheses per second): two leaf boxes, 48 hypotheses, every filter,
 // GWS scoring and IK (8 restarts) on the survivors. Counter: hypotheses generated per second.
 gk::host::Box leaf(gk::host::BoxId id, const Vector3d& c, const Vector3d& e) {
   gk::host::Box b;

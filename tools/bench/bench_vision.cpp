@@ -1,4 +1,4 @@
-// bench_vision: figures of the vision side of visual servoing (issue 6). Reports; asserts nothing.
+// bench_vision: figures of the vision side of visual servoing. Reports; asserts nothing.
 //
 //   bench_vision [--frames N] [--json OUT] [--figures docs/figures]
 //       renders N stereo pairs of servo-calib-error's camera over arm poses around the grasp, times

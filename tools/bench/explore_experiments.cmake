@@ -1,4 +1,4 @@
-# bench_explore_experiments: tactile exploration experiments of issue 7 (sphere at 5 distances, receiver at
+# bench_explore_experiments: tactile exploration experiments (sphere at 5 distances, receiver at
 # 8 orientations, duck; firmware in the loop and/or the kinematic explorer), PNGs for docs/figures.
 # gk_tool_explore is defined in tools/explore (added after tools/bench; resolved at generate time).
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/explore/CMakeLists.txt)

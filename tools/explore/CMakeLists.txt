@@ -1,4 +1,4 @@
-# gk_tool_explore: the host side of tactile exploration in the lockstep loop (issue 7): ExploreHostTask
+# gk_tool_explore: the host side of tactile exploration in the lockstep loop: ExploreHostTask
 # (host::ExploreFlow over the host link), the run session (firmware in the loop, or the kinematic explorer),
 # the object surface for ground truth, the JSON report and the PNG plot. Used by gripkit run
 # (cmd_explore.cmake), tools/bench/explore_experiments.cmake and tests/hil/explore_host.

@@ -1,5 +1,5 @@
 #pragma once
-// One tactile exploration run of a scenario with an `explore` section (issue 7), in one of two modes:
+// One tactile exploration run of a scenario with an `explore` section, in one of two modes:
 //
 //  - kFirmware: lockstep HIL. The real firmware (its hand module runs the potential-field explorer and the
 //    affordance execution), the emulated devices and the Simbody plant in virtual time; the host side is

@@ -1,5 +1,5 @@
 #pragma once
-// The host side of tactile exploration in the lockstep loop (issue 7): a sim::HostTask that runs
+// The host side of tactile exploration in the lockstep loop: a sim::HostTask that runs
 // host::ExploreFlow over the host link, as a planner PC would.
 //
 //   1. wait for the firmware's first StatusReport and arm Telemetry (bring-up), send a ResetCommand,
@@ -8,7 +8,7 @@
 //      contact (HostLinkClient::contacts(), base frame) goes into the flow, and the flow's actions go out as
 //      ExploreCommands (kAttractors every interval, kStop at the budget, kExecute of the best affordance
 //      after the settle steps). A control step is control_period_ns of virtual time from the Start (the
-//      session sets the scenario's explore.step_s, 40 ms = DESIGN 8E's T; the firmware ticks at 333 Hz in
+//      session sets the scenario's explore.step_s, 40 ms by default; the firmware ticks at 333 Hz in
 //      it).
 //   3. ExploreStatus reports are recorded (phase changes, outcome, reason, reconfiguration counts).
 // Only what arrives over the link is used; the session (explore_session.hpp) adds the plant's ground truth.

@@ -34,7 +34,7 @@ void add_run_explore_options(CLI::App* run) {
       ->check(CLI::Range(1u, 10'000'000u));
   run->add_option("--explore-step-s", cli().step_s,
                   "explore scenarios, firmware mode: virtual seconds per control "
-                  "step (default: the scenario's explore.step_s, 0.04 = DESIGN 8E's T)")
+                  "step (default: the scenario's explore.step_s, 0.04 in the shipped scenarios)")
       ->check(CLI::Range(0.001, 1.0));
   run->add_option("--explore-png", cli().png,
                   "explore scenarios: draw cloud, faces and chosen affordance to FILE")

@@ -1,4 +1,5 @@
-// gripkit bench: the figures of DESIGN section 7 (docs/benchmarks.md is generated from their JSON).
+// gripkit bench: tick cost, loop latency, heap use, bus load, plant speed (docs/benchmarks.md is generated
+// from their JSON).
 //
 //   gripkit bench loop  --period-us P --duration-s D [--priority N] [--cpu C] [--json OUT] [--png OUT]
 //   gripkit bench tick  [--ticks N] [--json OUT] [--png OUT]

@@ -99,8 +99,7 @@ void run_decompose(const DecomposeArgs& a) {
 
 void add_decompose(CLI::App& app) {
   auto args = std::make_shared<DecomposeArgs>();
-  auto* cmd =
-      app.add_subcommand("decompose", "Fit-and-split box decomposition (DESIGN 8A) of a cloud or mesh");
+  auto* cmd = app.add_subcommand("decompose", "Fit-and-split box decomposition of a cloud or mesh");
   cmd->add_option("--input,-i", args->input, "Point cloud (.pcd .ply .xyz) or mesh (.obj .stl), metres")
       ->required();
   cmd->add_option("--gain,-t", args->gain, "Accept a split when Theta* < gain (0.90..0.98 typical)")

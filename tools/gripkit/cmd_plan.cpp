@@ -1,5 +1,5 @@
 // gripkit plan: reads a cloud, decomposes it into boxes, generates grasp hypotheses on the leaf boxes,
-// filters and ranks them (DESIGN 8A/8B; docs/grasp-planning.md).
+// filters and ranks them (docs/grasp-planning.md).
 //
 //   gripkit plan --input F --task pick|show [--viewpoint x,y,z] [--gain T] [--aperture M]
 //                [--no-filter NAME]... [--json OUT] ...

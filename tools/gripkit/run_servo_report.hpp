@@ -1,5 +1,5 @@
 #pragma once
-// Ground-truth figures of the visual-servo refinement in a lockstep run (gripkit run, issue 6), from the
+// Ground-truth figures of the visual-servo refinement in a lockstep run (gripkit run), from the
 // plant (the firmware never sees them): the true TCP (plant, between the pads) against the scenario's grasp
 // pose.
 //

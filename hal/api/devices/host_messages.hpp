@@ -49,7 +49,7 @@ enum class SequencerPhase : std::uint8_t {
 };
 inline constexpr std::uint8_t kSequencerPhaseCount = 12;
 
-// Outcome of the last grasp (section 5 of DESIGN: blocked, reached, empty, lost, timeout distinct).
+// Outcome of the last grasp (blocked, reached, empty, lost and timeout are distinct).
 enum class GraspOutcome : std::uint8_t {
   kNone = 0,   // nothing finished yet
   kStable,     // held through lift and return home

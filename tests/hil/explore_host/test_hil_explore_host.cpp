@@ -1,4 +1,4 @@
-// Lockstep HIL, host side of tactile exploration (issue 7): tools/explore's ExploreHostTask runs the
+// Lockstep HIL, host side of tactile exploration: tools/explore's ExploreHostTask runs the
 // exploration supervisor over the host link against the real firmware (HandModule explorer), the emulated
 // Allegro hand and the Simbody plant. The allocation guard is armed around every firmware tick.
 #include <gtest/gtest.h>

@@ -61,13 +61,13 @@ TEST_F(ObserverTest, RepeatedFailuresStartALargeOneAndProgressResetsThem) {
   ReconfigurationConfig c;
   c.max_small_failures = 2;
   ReconfigurationObserver o(c);
-  ASSERT_GT(run_until_change(o, still(), 5.0), 0.0);  // small #1
+  ASSERT_GT(run_until_change(o, still(), 5.0), 0.0);  // first small
   ASSERT_EQ(o.mode(), ReconfigurationMode::kSmall);
   (void)run_until_change(o, still(), 5.0);  // ends
   // Settle time + stall time before the next trigger.
   const double t = run_until_change(o, still(), 5.0);
   EXPECT_GT(t, c.settle_time_s + c.stall_time_s - kDt);
-  ASSERT_EQ(o.mode(), ReconfigurationMode::kSmall);  // small #2 (1 failure)
+  ASSERT_EQ(o.mode(), ReconfigurationMode::kSmall);  // second small (1 failure)
   EXPECT_EQ(o.consecutive_failures(), 1);
   (void)run_until_change(o, still(), 5.0);
   (void)run_until_change(o, still(), 5.0);

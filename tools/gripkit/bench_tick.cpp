@@ -266,8 +266,8 @@ void run_bench_tick(const TickOptions& o) {
         {"rcps", fw::kRcpCount},
         {"in_firmware_tick", false},
         {"note",
-         "firmware/control/potential_field.hpp step(); the hand module does not run it yet "
-         "(firmware/runtime/hand_module.hpp), so it is not in the hand tick above"},
+         "firmware/control/potential_field.hpp step(), measured alone; the hand module runs it only while "
+         "exploring (firmware/runtime/hand_module.hpp), so it is not in the hand tick above"},
         {"points", points}};
   };
   hal::RealtimeReport rt;

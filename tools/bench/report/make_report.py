@@ -456,10 +456,10 @@ in the table too: the difference between the two columns of ours is periods that
 over the deadline.
 
 **Systematic differences between the two loops, checked.** (1) *Where the clock is read:* both read
-CLOCK_MONOTONIC first thing after `clock_nanosleep` returns; ours used to read it again inside the body, after
-the thread's own bookkeeping; it now uses the thread's own wake-up time (`PeriodicThread::wake_ns()`). The bias
-was small: a one-off probe (10000 periods at SCHED_FIFO 80, loaded machine) put the body's first clock read
-90 ns (median), 0.23 µs (p99) and at most 0.52 µs after the thread's, so it never moved a p99 by more than 1 µs. (2) *Skip rule:* as above, the same up to the work.
+CLOCK_MONOTONIC first thing after `clock_nanosleep` returns; ours takes the thread's own wake-up time
+(`PeriodicThread::wake_ns()`), not a second read inside the body after the thread's own bookkeeping. That
+second read would lag by 90 ns (median), 0.23 µs (p99) and at most 0.52 µs (a probe of 10000 periods at
+SCHED_FIFO 80, loaded machine), less than 1 µs on any p99. (2) *Skip rule:* as above, the same up to the work.
 (3) *A fresh thread per segment:* each of our segments starts a new thread, as each cyclictest segment starts a
 new process; the report gives the first periods of ours separately (start effect). (4) *Memory locking and process size:* both
 mlockall (ours locks the whole process, about 260 MB with the recording, before the first segment; no page
@@ -594,9 +594,9 @@ def section_limits(f):
     if "tick" in f:
         pf = f["tick"].get("potential_field", {})
         if pf and not pf.get("in_firmware_tick", True):
-            out.append("- **The hand tick has no potential field yet.** The hand module of this firmware commands zero "
-                       "torque and streams contacts; the potential field is measured on its own (table above): add its "
-                       "step cost at the source count in use to the hand tick.")
+            out.append("- **The hand tick above has no potential field.** The hand module runs it only while exploring; "
+                       "the potential field is measured on its own (table above): add its step cost at the source "
+                       "count in use to the hand tick of an exploration.")
         for cfg in f["tick"]["configurations"]:
             if cfg["grasp_outcome"] in ("incomplete", "timeout"):
                 out.append(f"- **{cfg['scenario']} does not finish its grasp within the measured ticks** (outcome "

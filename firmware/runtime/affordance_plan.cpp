@@ -14,8 +14,8 @@ constexpr int kCoarseZ = 9;            // m_z -0.04 .. 0.12 (kPlanCoarseCandidat
 constexpr double kCoarseStep = 0.02;
 constexpr double kFineStep = 0.007;  // refine: 3 x 3 x 3 around the coarse best
 // Among reachable placements prefer the grasp centre kPreferredPalmDistanceM in front of the palm (palm x):
-// the search's first zero-residual candidate used to be the nearest one (m_x ~0.04), which put the palm
-// on a carton's top (safety stop); 1 cm off costs as much as 0.3 mm of residual.
+// without this term the search's first zero-residual candidate is the nearest one (m_x ~0.04), which puts
+// the palm on a carton's top (safety stop); 1 cm off costs as much as 0.3 mm of residual.
 constexpr double kPreferredPalmDistanceM = 0.075;
 constexpr double kPalmDistanceWeight = 0.03;
 

@@ -1,5 +1,5 @@
 #pragma once
-// Writers of a box tree: the report's XML (pugixml) and JSON (nlohmann). Both list every box flat
+// Writers of a box tree: XML (pugixml) and JSON (nlohmann). Both list every box flat
 // with its parent/children ids (root first, breadth-first ids). Hypotheses: each box's generic
 // HypothesisRecord list is written, and an optional hook may add anything per box (host/grasp uses it).
 // Not real-time.

@@ -43,6 +43,7 @@ with tempfile.TemporaryDirectory() as d:
         (doc, "See DESIGN.md section 4.\n", "design-doc"),
         (doc, "Facts: ../shared/reference/can-protocols.md.\n", "external-path"),
         (doc, "Vision (issue 6, host side).\n", "issue-number"),
+        (hpp, "// Reference table (can-protocols.md section 8).\nint x;\n", "external-doc"),
         (doc, "Fixed in #13.\n", "issue-number"),
         (doc, "As in the source report.\n", "source-report"),
         (doc, "Rise and reshape (`7effaf2`).\n", "commit-hash"),

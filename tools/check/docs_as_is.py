@@ -25,6 +25,7 @@ CODE_EXT = {".cpp", ".hpp", ".h", ".cc", ".py", ".cmake"}
 TEXT_RULES = [
     ("design-doc", re.compile(r"\bDESIGN(\.md)?\b")),
     ("external-path", re.compile(r"\.\./shared\b")),
+    ("external-doc", re.compile(r"\b(?:can-protocols|style-anchors)\.md\b")),
     ("issue-number", re.compile(r"\b(?:issues?|tickets?|PRs?|pull requests?)\s*#?\d+\b", re.I)),
     ("source-report", re.compile(r"\bsource report\b", re.I)),
     ("time-of-day", re.compile(r"\b\d{1,2}:\d{2}(?::\d{2})?\s*UTC\b")),

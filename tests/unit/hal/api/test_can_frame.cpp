@@ -32,7 +32,7 @@ TEST(CanFrame, WellFormed) {
 }
 
 TEST(CanTiming, ClassicWorstCaseMatchesReference) {
-  // Reference table (can-protocols.md section 8): SFF 0 B = 55, 6 B = 115, 8 B = 135, EFF 8 B = 160.
+  // Worst-case bit-stuffed frame lengths, bits: SFF 0 B = 55, 6 B = 115, 8 B = 135, EFF 8 B = 160.
   EXPECT_EQ(classic_worst_case_bits(0, false), 55u);
   EXPECT_EQ(classic_worst_case_bits(6, false), 115u);
   EXPECT_EQ(classic_worst_case_bits(8, false), 135u);

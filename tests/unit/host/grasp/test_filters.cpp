@@ -106,7 +106,7 @@ TEST(Filters, ApertureRejectsAHundredMillimetreFace) {
       EXPECT_NE(h.rejections[0].reason.find("0.100 m"), std::string::npos);
     }
   }
-  c.gripper.max_aperture = 0.12;  // the report's gripper
+  c.gripper.max_aperture = 0.12;  // a 120 mm aperture
   EXPECT_EQ(count_valid(plan_grasps(tree, c)), 24);
 }
 

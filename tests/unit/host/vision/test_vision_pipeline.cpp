@@ -370,8 +370,8 @@ TEST(VisionPipeline, ObjectPoseMatchesPlantGroundTruth) {
 // Per object marker in the servo-calib-error scene (the violet ball in front of the box's end, the orange
 // beside its long side, the magenta above it): the detected silhouette centre against the projected true
 // centre in each image, and the triangulated centre against the true one, averaged over noisy frames. The
-// steady bias these used to have (shading-weighted centroids, the box's colour blurred into the edge,
-// faceted balls, the perspective offset of a sphere's silhouette) was what biased the object pose.
+// pipeline removes the steady biases that would otherwise shift the object pose (shading-weighted
+// centroids, the box's colour blurred into the edge, faceted balls, a sphere's perspective offset).
 TEST(VisionPipeline, ObjectMarkerCentresAreUnbiased) {
   sim::Plant plant(box_scene(Eigen::Translation3d(0.487, 0.109, 0.0) *
                              Eigen::AngleAxisd(1.5708, Eigen::Vector3d::UnitZ())));

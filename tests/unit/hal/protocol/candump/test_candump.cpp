@@ -284,7 +284,7 @@ TEST(CandumpLog, ParsesCandumpLine) {
 }
 
 TEST(CandumpLog, ParsesPythonCanLines) {
-  // Lines python-can 4.1's CanutilsLogWriter produced (can-protocols.md 7.5).
+  // Lines python-can 4.1's CanutilsLogWriter produced (candump -L format with a direction suffix).
   const char* lines[] = {
       "(1797140204.039316) vcan0 080#CAFDBDFE90FFCEFF R",
       "(1797140204.089585) vcan0 080#R R",

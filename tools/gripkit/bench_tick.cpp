@@ -51,7 +51,7 @@ class MonotonicClock final : public fw::TimeSource {
 };
 
 // SCHED_FIFO for the calling thread only while a measured piece of firmware runs, SCHED_OTHER otherwise:
-// the firmware tick is then not preempted by the other engineers' processes, and the lockstep's plant (which
+// the firmware tick is then not preempted by other processes, and the lockstep's plant (which
 // runs flat out, faster than real time) does not hold a CPU at real-time priority (that would trip the
 // kernel's RT throttling and starve everyone else on that CPU).
 class FifoWindow {

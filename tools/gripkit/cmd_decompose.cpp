@@ -122,7 +122,7 @@ void add_decompose(CLI::App& app) {
                 "Drop NaN/Inf points (organised sensor clouds) instead of refusing the file");
   cmd->add_option("--seed", args->seed, "Seed of mesh sampling and MVBB direction grids");
   cmd->add_option("--json", args->json, "Write the box tree as JSON");
-  cmd->add_option("--xml", args->xml, "Write the box tree as the report's XML (BoxDecomposition)");
+  cmd->add_option("--xml", args->xml, "Write the box tree as XML (BoxDecomposition)");
   cmd->add_option("--png", args->png, "Render cloud and leaf boxes to a PNG");
   cmd->add_option("--view", args->view, "PNG view direction x,y,z (the camera looks along it)")
       ->expected(3)

@@ -1,23 +1,14 @@
 #!/usr/bin/env python3
 """The layer and firmware-rule checks must reject what they exist to reject."""
 import pathlib
-import subprocess
 import sys
 import tempfile
 
-root = pathlib.Path(sys.argv[1]).resolve()
-failures = 0
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from checklib import Checks  # noqa: E402
 
-
-def run(script, tree):
-    return subprocess.run([sys.executable, str(root / "tools/check" / script), str(tree)],
-                          capture_output=True, text=True)
-
-
-def expect(name, cond, detail=""):
-    global failures
-    print(("ok   " if cond else "FAIL ") + name + (f": {detail}" if detail and not cond else ""))
-    failures += 0 if cond else 1
+checks = Checks(sys.argv[1])
+run, expect = checks.run, checks.expect
 
 
 with tempfile.TemporaryDirectory() as d:
@@ -50,5 +41,4 @@ with tempfile.TemporaryDirectory() as d:
     f.write_text("\n")
     expect("sim/devices -> hal/devices is forbidden", run("layers.py", t).returncode == 1)
 
-print(f"{failures} failed")
-sys.exit(1 if failures else 0)
+sys.exit(checks.finish())

@@ -1,23 +1,18 @@
 #!/usr/bin/env python3
 """docs_as_is.py must reject external references and run-log residue, and accept what is normal."""
 import pathlib
-import subprocess
 import sys
 import tempfile
 
-root = pathlib.Path(sys.argv[1]).resolve()
-failures = 0
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from checklib import Checks  # noqa: E402
+
+checks = Checks(sys.argv[1])
+expect = checks.expect
 
 
 def run(tree):
-    return subprocess.run([sys.executable, str(root / "tools/check/docs_as_is.py"), str(tree)],
-                          capture_output=True, text=True)
-
-
-def expect(name, cond, detail=""):
-    global failures
-    print(("ok   " if cond else "FAIL ") + name + (f": {detail}" if detail and not cond else ""))
-    failures += 0 if cond else 1
+    return checks.run("docs_as_is.py", tree)
 
 
 with tempfile.TemporaryDirectory() as d:
@@ -70,5 +65,4 @@ with tempfile.TemporaryDirectory() as d:
         cml.write_text(clean_cml)
         readme.write_text("# x\n")
 
-print(f"{failures} failed")
-sys.exit(1 if failures else 0)
+sys.exit(checks.finish())

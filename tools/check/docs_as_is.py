@@ -3,14 +3,15 @@
 
 Usage: docs_as_is.py ROOT
 
-Scans README.md and docs/**/*.md (whole text), and the comments and string literals of C++, Python and
-CMake sources and the comments of config/**/*.txt, for
+Scans README.md and docs/**/*.md (whole text), the comments and string literals of C++, Python, shell and
+CMake sources (and of the scripts in tools/) and the comments of config/**/*.txt, for
   - references to documents outside the repository: design-document citations ("DESIGN", "DESIGN 8A"),
     "../shared/" paths, issue numbers ("issue 7", "#13"), "the source report";
   - run-log residue: commit hashes (`c8d9d08`, "commit 1a2b3c4"), times of day ("15:30 UTC",
     "the tree of 15:30"), dates and timestamps ("2026-12-13", "2026-12-13T13:05:52Z"), "UTC".
-Papers are cited by author and title in docs/references.md instead. Commit hashes are only recognised in
-prose and comments, so protocol constants and test vectors in code are not affected.
+Papers are cited by author and title in docs/references.md instead. Commit hashes, dates, "UTC" and "#N" are
+only recognised in prose and comments, so protocol constants, test vectors and timestamp formats in code
+are not affected; build code may name the shared test data (../shared/data/), which is a file, not a document.
 Prints one line per finding (path:line: [rule] text) to stderr; exit 1 if any, else 0.
 """
 import pathlib
@@ -19,7 +20,7 @@ import sys
 
 SELF = {"tools/check/docs_as_is.py", "tests/check/test_docs_as_is.py"}  # they spell the patterns out
 SKIP_DIRS = {"build", ".git", "node_modules", "figures", "fixtures", "corpus"}
-CODE_EXT = {".cpp", ".hpp", ".h", ".cc", ".py", ".cmake"}
+CODE_EXT = {".cpp", ".hpp", ".h", ".cc", ".py", ".cmake", ".sh"}
 
 # Rules for any text (prose, comments, strings).
 TEXT_RULES = [
@@ -30,13 +31,14 @@ TEXT_RULES = [
     ("source-report", re.compile(r"\bsource report\b", re.I)),
     ("time-of-day", re.compile(r"\b\d{1,2}:\d{2}(?::\d{2})?\s*UTC\b")),
     ("time-of-day", re.compile(r"\b(?:tree|run|table|build|session|state) (?:of|at) \d{1,2}:\d{2}\b")),
-    ("time-of-day", re.compile(r"\bUTC\b")),
-    ("date", re.compile(r"\b20\d\d-[01]\d-[0-3]\d(?:T\d\d:\d\d(?::\d\d)?Z?)?\b")),
 ]
 DATA_PATH = re.compile(r"\.\./shared/data/")
 # A commit hash: 7..12 lowercase hex digits with at least one letter and one digit quoted in backticks,
 # 7..12 in backticks after "fixed in", "on", "tree" ..., or 7..40 after the word "commit".
+# Rules for prose and comments only (code strings may hold timestamp formats and test data).
 COMMENT_RULES = [
+    ("time-of-day", re.compile(r"\bUTC\b")),
+    ("date", re.compile(r"\b20\d\d-[01]\d-[0-3]\d(?:T\d\d:\d\d(?::\d\d)?Z?)?\b")),
     ("issue-number", re.compile(r"(?:^|[\s(\[,;])#\d+\b(?! SMP)")),
     ("commit-hash", re.compile(r"`(?=[0-9a-f]*[a-f])(?=[0-9a-f]*[0-9])[0-9a-f]{7,12}`")),
     ("commit-hash", re.compile(r"\bcommits?\s+`?[0-9a-f]{7,40}\b", re.I)),
@@ -107,7 +109,7 @@ def findings(path, rel):
         parts = ((no, "comment", s) for no, s in enumerate(text.split("\n"), 1))
     elif suffix in (".cpp", ".hpp", ".h", ".cc"):
         parts = cpp_parts(text)
-    elif suffix in (".py", ".cmake") or path.name == "CMakeLists.txt":
+    elif suffix in (".py", ".cmake", ".sh", "") or path.name == "CMakeLists.txt":
         parts = hash_parts(text, "#")
     elif suffix == ".txt":
         parts = ((no, "comment", s[s.index("#") + 1:]) for no, s in enumerate(text.split("\n"), 1) if "#" in s)
@@ -135,6 +137,9 @@ def files(root):
             if top == "docs" and p.suffix != ".md":
                 continue
             if top == "config" and p.suffix != ".txt":
+                continue
+            if top == "tools" and not p.suffix and p.read_bytes()[:2] == b"#!":
+                yield p  # a script (bash or python): '#' comments and quoted strings
                 continue
             if p.suffix in CODE_EXT or p.suffix in (".md", ".txt") or p.name == "CMakeLists.txt":
                 if p.suffix == ".txt" and top != "config" and p.name != "CMakeLists.txt":

@@ -18,7 +18,7 @@ std::size_t to_kernel(const CanFrame& f, canfd_frame& out) {
     return CANFD_MTU;
   }
   if (f.rtr) k.can_id |= CAN_RTR_FLAG;
-  k.len = f.len;  // can_frame.len (was can_dlc); for RTR the requested length
+  k.len = f.len;  // can_frame.len (can_dlc in older kernel headers); for RTR the requested length
   if (!f.rtr) std::memcpy(k.data, f.data.data(), f.len);
   out = k;
   return CAN_MTU;

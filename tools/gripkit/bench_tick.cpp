@@ -51,7 +51,7 @@ class MonotonicClock final : public fw::TimeSource {
 };
 
 // SCHED_FIFO for the calling thread only while a measured piece of firmware runs, SCHED_OTHER otherwise:
-// the firmware tick is then not preempted by the other engineers' processes, and the lockstep's plant (which
+// the firmware tick is then not preempted by other processes, and the lockstep's plant (which
 // runs flat out, faster than real time) does not hold a CPU at real-time priority (that would trip the
 // kernel's RT throttling and starve everyone else on that CPU).
 class FifoWindow {
@@ -266,8 +266,8 @@ void run_bench_tick(const TickOptions& o) {
         {"rcps", fw::kRcpCount},
         {"in_firmware_tick", false},
         {"note",
-         "firmware/control/potential_field.hpp step(); the hand module does not run it yet "
-         "(firmware/runtime/hand_module.hpp), so it is not in the hand tick above"},
+         "firmware/control/potential_field.hpp step(), measured alone; the hand module runs it only while "
+         "exploring (firmware/runtime/hand_module.hpp), so it is not in the hand tick above"},
         {"points", points}};
   };
   hal::RealtimeReport rt;

@@ -99,8 +99,7 @@ void run_decompose(const DecomposeArgs& a) {
 
 void add_decompose(CLI::App& app) {
   auto args = std::make_shared<DecomposeArgs>();
-  auto* cmd =
-      app.add_subcommand("decompose", "Fit-and-split box decomposition (DESIGN 8A) of a cloud or mesh");
+  auto* cmd = app.add_subcommand("decompose", "Fit-and-split box decomposition of a cloud or mesh");
   cmd->add_option("--input,-i", args->input, "Point cloud (.pcd .ply .xyz) or mesh (.obj .stl), metres")
       ->required();
   cmd->add_option("--gain,-t", args->gain, "Accept a split when Theta* < gain (0.90..0.98 typical)")
@@ -123,7 +122,7 @@ void add_decompose(CLI::App& app) {
                 "Drop NaN/Inf points (organised sensor clouds) instead of refusing the file");
   cmd->add_option("--seed", args->seed, "Seed of mesh sampling and MVBB direction grids");
   cmd->add_option("--json", args->json, "Write the box tree as JSON");
-  cmd->add_option("--xml", args->xml, "Write the box tree as the report's XML (BoxDecomposition)");
+  cmd->add_option("--xml", args->xml, "Write the box tree as XML (BoxDecomposition)");
   cmd->add_option("--png", args->png, "Render cloud and leaf boxes to a PNG");
   cmd->add_option("--view", args->view, "PNG view direction x,y,z (the camera looks along it)")
       ->expected(3)

@@ -15,4 +15,6 @@ gk_library(gk_fw_control FIRMWARE
     hand_kinematics.cpp
     vmc.cpp
     visual_servo.cpp
+    affordance_plan.cpp
+    affordance_execution.cpp
   PUBLIC_DEPS gk_hal_base Eigen3::Eigen)

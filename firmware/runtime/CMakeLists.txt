@@ -9,8 +9,6 @@ gk_library(gk_fw_runtime FIRMWARE
     arm_module.cpp
     servo_module.cpp
     gripper_module.cpp
-    affordance_plan.cpp
-    affordance_execution.cpp
     hand_module.cpp
     status_module.cpp
     firmware.cpp

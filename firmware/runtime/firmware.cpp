@@ -190,6 +190,74 @@ CollisionDetectorConfig collision_config(const Params& p) {
   return c;
 }
 
+HandModuleConfig hand_module_config(const Params& p) {
+  const ExploreParams& e = p.explore;
+  HandModuleConfig h;
+  PotentialFieldControllerConfig& c = h.controller;
+  c.field.softening_m = e.softening_m;
+  c.field.grid_spacing_m = e.grid_spacing_m;
+  c.field.max_grid_attractors = static_cast<std::uint32_t>(e.max_grid_attractors);
+  c.field.contact_charge = e.contact_charge;
+  c.field.workspace_min_m = to_vec3(e.workspace_min_m);
+  c.field.workspace_max_m = to_vec3(e.workspace_max_m);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kRcpFingertips); ++k) {
+    c.field.gain[k] = e.fingertip_gain;
+    c.field.max_speed_m_s[k] = e.fingertip_max_speed_m_s;
+  }
+  // The TCP is a control point of the field (explore.tcp_field_gain), carries the fingers (follows their mean
+  // velocity) and stays above its floor; the fingertips stay above theirs.
+  c.field.gain[kRcpTcp] = e.tcp_field_gain;
+  c.field.tcp_follow = e.tcp_follow;
+  c.field.tcp_tangential_to_tips = false;
+  c.field.max_speed_m_s[kRcpTcp] = e.tcp_max_speed_m_s;
+  c.field.reconfiguration.stall_tcp_speed_m_s = e.stall_speed_m_s;
+  c.field.reconfiguration.stall_rcp_speed_m_s = e.stall_speed_m_s;
+  c.field.reconfiguration.stall_time_s = e.stall_time_s;
+  c.field.reconfiguration.small_duration_s = e.small_duration_s;
+  c.field.speed_window_s = e.stall_window_s;
+  c.field.reconfiguration.max_small_failures = e.max_small_failures;
+  c.vmc.arm_q_min = to_joint_vec(p.arm.joint_min_rad);
+  c.vmc.arm_q_max = to_joint_vec(p.arm.joint_max_rad);
+  c.vmc.torque_limit_nm = p.hand.torque_limit;
+  c.vmc.arm_weight = e.arm_weight;
+  c.vmc.kp_nm_per_rad = HandJointVec::Constant(e.joint_kp_nm_per_rad);
+  c.vmc.kd_nm_s_per_rad = HandJointVec::Constant(e.joint_kd_nm_s_per_rad);
+  c.min_contact_force_n = e.min_contact_force_n;
+
+  AffordanceExecutionConfig& x = h.execution;
+  x.workspace_min_m = to_vec3(e.workspace_min_m);
+  x.workspace_max_m = to_vec3(e.workspace_max_m);
+  x.arm_enabled = e.arm_enabled;
+  x.tcp_gain_per_s = e.tcp_gain_per_s;
+  x.tcp_max_speed_m_s = e.tcp_max_speed_m_s;
+  x.fingertip_max_speed_m_s = e.fingertip_max_speed_m_s;
+  x.approach_tolerance_m = e.approach_tolerance_m;
+  x.approach_timeout_s = e.approach_timeout_s;
+  x.approach_standoff_m = e.approach_standoff_m;
+  x.close_speed_m_s = e.close_speed_m_s;
+  x.close_timeout_s = e.close_timeout_s;
+  x.lift_speed_m_s = e.lift_speed_m_s;
+  x.lift_timeout_s = e.lift_timeout_s;
+  x.hold_time_s = e.hold_time_s;
+  x.grip_force_n = e.grip_force_n;
+  x.reshape_rise_m = e.reshape_rise_m;
+  x.reshape_speed_rad_s = e.reshape_speed_rad_s;
+  x.reshape_tolerance_rad = e.reshape_tolerance_rad;
+  x.plan.opening_m = e.preshape_offset_m;
+  x.plan.squeeze_m = e.squeeze_depth_m;
+  x.plan.clearance_m = e.approach_clearance_m;
+
+  h.arm_enabled = e.arm_enabled;
+  h.tcp_floor_height_m = e.tcp_floor_height_m;
+  h.tip_floor_height_m = e.tip_floor_height_m;
+  h.arm_windup_gain_per_s = e.arm_windup_gain_per_s;
+  h.contact_debounce_ticks = e.contact_debounce_ticks;
+  h.stream_spacing_m = e.stream_spacing_m;
+  h.batch_period_ns = ms_of(e.batch_period_ms);
+  h.status_period_ns = ms_of(e.status_period_ms);
+  return h;
+}
+
 }  // namespace
 
 Firmware::Firmware()
@@ -309,7 +377,8 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
     host_commands_.configure(host_, topics_);
     status_module_.configure(host_, StatusSources{arm(), gripper(), ft_sensor()}, topics_);
   }
-  if (p.hand.enabled && hand_module_.configure(p, hand_, host_link(), arm(), topics_) != Status::kOk)
+  if (p.hand.enabled &&
+      hand_module_.configure(hand_module_config(p), hand_, host_link(), arm(), topics_) != Status::kOk)
     return fail(error, "explore", "rejected by the potential-field controller");
 
   // Schedule: registration order is run order within a tick. The first refusal is kept.

@@ -44,6 +44,87 @@ ExplorePhase to_phase(FieldMode m) {
   }
 }
 
+ExploreReason to_reason(AffordanceReason r) {
+  switch (r) {
+    case AffordanceReason::kNone:
+      return ExploreReason::kNone;
+    case AffordanceReason::kNotConfigured:
+      return ExploreReason::kHandNotReady;
+    case AffordanceReason::kNoFingerAssigned:
+      return ExploreReason::kNoFingerAssigned;
+    case AffordanceReason::kTargetOutsideWorkspace:
+      return ExploreReason::kTargetOutsideWorkspace;
+    case AffordanceReason::kInvalidInput:
+      return ExploreReason::kInvalidInput;
+    case AffordanceReason::kTargetUnreachable:
+      return ExploreReason::kTargetUnreachable;
+    case AffordanceReason::kApproachTimeout:
+      return ExploreReason::kApproachTimeout;
+    case AffordanceReason::kCloseTimeout:
+      return ExploreReason::kCloseTimeout;
+    case AffordanceReason::kLiftFailed:
+      return ExploreReason::kLiftFailed;
+  }
+  return ExploreReason::kInvalidInput;
+}
+
+ExploreOutcome to_outcome(ExecutionOutcome o) {
+  switch (o) {
+    case ExecutionOutcome::kNone:
+      return ExploreOutcome::kNone;
+    case ExecutionOutcome::kHeld:
+      return ExploreOutcome::kHeld;
+    case ExecutionOutcome::kLost:
+      return ExploreOutcome::kLost;
+    case ExecutionOutcome::kFailed:
+      return ExploreOutcome::kFailed;
+  }
+  return ExploreOutcome::kFailed;
+}
+
+ExplorePhase to_explore_phase(ExecutionPhase p) {
+  switch (p) {
+    case ExecutionPhase::kIdle:
+      return ExplorePhase::kIdle;
+    case ExecutionPhase::kApproach:
+      return ExplorePhase::kApproach;
+    case ExecutionPhase::kClose:
+      return ExplorePhase::kClose;
+    case ExecutionPhase::kLift:
+      return ExplorePhase::kLift;
+    case ExecutionPhase::kHold:
+      return ExplorePhase::kHold;
+  }
+  return ExplorePhase::kIdle;
+}
+
+// The execution phase of an executing explore phase (kIdle for any other).
+ExecutionPhase to_execution_phase(ExplorePhase p) {
+  switch (p) {
+    case ExplorePhase::kApproach:
+      return ExecutionPhase::kApproach;
+    case ExplorePhase::kClose:
+      return ExecutionPhase::kClose;
+    case ExplorePhase::kLift:
+      return ExecutionPhase::kLift;
+    case ExplorePhase::kHold:
+      return ExecutionPhase::kHold;
+    default:
+      return ExecutionPhase::kIdle;
+  }
+}
+
+Affordance to_affordance(const hal::AffordanceSpec& a) {
+  Affordance out;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
+    out.target_m[f] = to_vec3(a.fingers[f].position_m);
+    out.used[f] = a.fingers[f].used;
+  }
+  out.approach = to_vec3(a.approach);
+  out.lift_height_m = a.lift_height_m;
+  return out;
+}
+
 constexpr std::int32_t kReleaseFactor = 4;  // a contact ends after 4 x contact_debounce_ticks without touch
 
 // Exploring with the TCP in the field (to become explore.* parameters; tuned on the explore scenarios).
@@ -58,56 +139,19 @@ bool is_executing(ExplorePhase p) {
          p == ExplorePhase::kHold;
 }
 
-Vec3 v3(const std::array<double, 3>& a) {
-  return Vec3(a[0], a[1], a[2]);
-}
-
 }  // namespace
 
-Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLink* host, hal::Arm* arm,
-                             Topics& topics) {
-  const ExploreParams& e = params.explore;
-  PotentialFieldControllerConfig c;
-  c.field.softening_m = e.softening_m;
-  c.field.grid_spacing_m = e.grid_spacing_m;
-  c.field.max_grid_attractors = static_cast<std::uint32_t>(e.max_grid_attractors);
-  c.field.contact_charge = e.contact_charge;
-  c.field.workspace_min_m = v3(e.workspace_min_m);
-  c.field.workspace_max_m = v3(e.workspace_max_m);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(kRcpFingertips); ++k) {
-    c.field.gain[k] = e.fingertip_gain;
-    c.field.max_speed_m_s[k] = e.fingertip_max_speed_m_s;
-  }
-  // The TCP is a control point of the field (explore.tcp_field_gain), carries the fingers (follows their mean
-  // velocity) and stays above its floor; the fingertips stay above theirs.
-  c.field.gain[kRcpTcp] = e.tcp_field_gain;
-  c.field.tcp_follow = e.tcp_follow;
-  c.field.tcp_tangential_to_tips = false;
-  c.field.max_speed_m_s[kRcpTcp] = e.tcp_max_speed_m_s;
-  c.field.reconfiguration.stall_tcp_speed_m_s = e.stall_speed_m_s;
-  c.field.reconfiguration.stall_rcp_speed_m_s = e.stall_speed_m_s;
-  c.field.reconfiguration.stall_time_s = e.stall_time_s;
-  c.field.reconfiguration.small_duration_s = e.small_duration_s;
-  c.field.speed_window_s = e.stall_window_s;
-  c.field.reconfiguration.max_small_failures = e.max_small_failures;
-  c.vmc.arm_q_min = to_joint_vec(params.arm.joint_min_rad);
-  c.vmc.arm_q_max = to_joint_vec(params.arm.joint_max_rad);
-  c.vmc.torque_limit_nm = params.hand.torque_limit;
-  c.vmc.arm_weight = e.arm_weight;
-  c.vmc.kp_nm_per_rad = HandJointVec::Constant(e.joint_kp_nm_per_rad);
-  c.vmc.kd_nm_s_per_rad = HandJointVec::Constant(e.joint_kd_nm_s_per_rad);
-  c.min_contact_force_n = e.min_contact_force_n;
-  if (controller_.configure(c) != Status::kOk) return Status::kInvalid;
+Status HandModule::configure(const HandModuleConfig& config, hal::Hand& hand, hal::HostLink* host,
+                             hal::Arm* arm, Topics& topics) {
+  if (controller_.configure(config.controller) != Status::kOk) return Status::kInvalid;
 
-  params_ = e;
+  config_ = config;
   hand_ = &hand;
   host_ = host;
   arm_ = arm;
   topics_ = &topics;
   explore_sub_.bind(topics.explore);
   reset_sub_.bind(topics.reset);
-  batch_period_ns_ = ms(e.batch_period_ms);
-  status_period_ns_ = ms(e.status_period_ms);
 
   phase_ = ExplorePhase::kIdle;
   status_ = hal::ExploreStatus{};
@@ -119,7 +163,7 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
   small_base_ = large_base_ = contacts_base_ = 0;
   touch_ticks_ = {};
   miss_ticks_ = {};
-  execution_.configure(e, controller_.vmc().hand());
+  execution_.configure(config.execution, controller_.vmc().hand());
   seen_ = {};
   have_streamed_ = {};
   queue_head_ = queue_count_ = 0;
@@ -143,7 +187,7 @@ void HandModule::finish(ExploreOutcome outcome, ExploreReason reason) {
 void HandModule::enter(ExplorePhase p, const Tick& tick) {
   if (p != phase_) status_dirty_ = true;
   if (is_exploring(phase_) || is_executing(phase_)) {
-    if (!is_exploring(p) && !is_executing(p) && arm_ && params_.arm_enabled) {
+    if (!is_exploring(p) && !is_executing(p) && arm_ && config_.arm_enabled) {
       topics_->arm_stream.publish(ArmStream{false, JointVec::Zero(), tick.now_ns}, tick.now_ns);
     }
   }
@@ -184,8 +228,8 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         const Vec3 s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
         bottom = std::fmin(bottom, (box.centre_m + R * s.cwiseProduct(box.size_m)).z());
       }
-      controller_.field().set_floors(bottom + params_.tcp_floor_height_m,
-                                     bottom + params_.tip_floor_height_m);
+      controller_.field().set_floors(bottom + config_.tcp_floor_height_m,
+                                     bottom + config_.tip_floor_height_m);
       field_started_ = true;
       const PotentialField& f = controller_.field();
       small_base_ = f.observer().small_count();
@@ -231,8 +275,8 @@ void HandModule::handle(const hal::ExploreCommand& c, const Tick& tick) {
         x = k.position;
         palm = k.palm;
       }
-      const ExploreReason r = execution_.start(c.affordance, palm, x);
-      if (r != ExploreReason::kNone) return reject(c.id, r);
+      const AffordanceReason r = execution_.start(to_affordance(c.affordance), palm, x);
+      if (r != AffordanceReason::kNone) return reject(c.id, to_reason(r));
       status_.command_id = c.id;
       status_.lift_height_m = 0.0;
       finish(ExploreOutcome::kNone, ExploreReason::kNone);
@@ -258,7 +302,7 @@ void HandModule::stop_outputs(const Tick& tick) {
 
 void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs& in) {
   ControllerStepOptions o;
-  o.arm_locked = !params_.arm_enabled;
+  o.arm_locked = !config_.arm_enabled;
   // RCP positions of the last tick (one hand period old); FK now on the first tick.
   std::array<Vec3, kRcpCount> x;
   Mat4 palm;
@@ -293,13 +337,13 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
     case ExplorePhase::kHold: {
       std::array<bool, kHandFingers> touching{};
       for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) touching[f] = in_contact(f);
-      const ExecutionTransition t = execution_.step(phase_, tick.now_ns, elapsed, palm, x, in, touching,
-                                                    have_out_ ? &out_ : nullptr, o);
+      const ExecutionTransition t = execution_.step(to_execution_phase(phase_), tick.now_ns, elapsed, palm, x,
+                                                    in, touching, have_out_ ? &out_ : nullptr, o);
       if (phase_ == ExplorePhase::kLift || phase_ == ExplorePhase::kHold) {
         status_.lift_height_m = execution_.lift_height_m();
       }
-      if (t.finish) finish(t.outcome, t.reason);
-      if (t.change_phase) enter(t.phase, tick);
+      if (t.finish) finish(to_outcome(t.outcome), to_reason(t.reason));
+      if (t.change_phase) enter(to_explore_phase(t.phase), tick);
       break;
     }
   }
@@ -330,7 +374,7 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
     tau[j] = std::fmin(std::fmax(t, -limit), limit);
   }
   (void)hand_->set_torques(tau);
-  if (arm_ && params_.arm_enabled && phase_ != ExplorePhase::kIdle) {
+  if (arm_ && config_.arm_enabled && phase_ != ExplorePhase::kIdle) {
     JointVec qd = out_.arm_qdot;
     if (is_exploring(phase_)) {
       // Anti wind-up: the trajectory integrates the stream into its own target. A blocked arm (hand resting
@@ -339,7 +383,7 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
       // joints: a blocked arm then leads by |qdot| / gain only.
       const TrajectoryOutput& tr = topics_->trajectory.latest();
       if (tr.valid && tr.phase == TrajectoryPhase::kStreaming) {
-        qd += params_.arm_windup_gain_per_s * (in.arm_q - tr.q_target);
+        qd += config_.arm_windup_gain_per_s * (in.arm_q - tr.q_target);
       }
     }
     topics_->arm_stream.publish(ArmStream{true, qd, tick.now_ns}, tick.now_ns);
@@ -360,7 +404,7 @@ void HandModule::flush(const Tick& tick) {
   if (queue_count_ == 0) return;
   const TimeNs oldest = queue_[queue_head_].time_ns;
   const bool full = queue_count_ >= hal::kMaxContactsPerBatch;
-  if (!full && tick.now_ns - oldest < batch_period_ns_) return;
+  if (!full && tick.now_ns - oldest < config_.batch_period_ns) return;
   if (!host_) {  // nowhere to send: everything pending is dropped
     contacts_dropped_ += static_cast<std::uint32_t>(queue_count_);
     queue_count_ = 0;
@@ -388,14 +432,14 @@ void HandModule::stream_contacts(const Tick& tick) {
     // without (the pad's force noise near the threshold must not flicker a grasp into "lost").
     if (ce.valid) {
       miss_ticks_[f] = 0;
-      if (touch_ticks_[f] < params_.contact_debounce_ticks) ++touch_ticks_[f];
-    } else if (++miss_ticks_[f] >= kReleaseFactor * params_.contact_debounce_ticks) {
+      if (touch_ticks_[f] < config_.contact_debounce_ticks) ++touch_ticks_[f];
+    } else if (++miss_ticks_[f] >= kReleaseFactor * config_.contact_debounce_ticks) {
       touch_ticks_[f] = 0;
     }
     const hal::TactilePad& pad = fb.tactile[f];
     if (!ce.valid || pad.last_update_ns == seen_[f]) continue;
     seen_[f] = pad.last_update_ns;
-    if (have_streamed_[f] && (ce.point_m - last_streamed_[f]).norm() < params_.stream_spacing_m) {
+    if (have_streamed_[f] && (ce.point_m - last_streamed_[f]).norm() < config_.stream_spacing_m) {
       ++contacts_merged_;
       continue;
     }
@@ -431,7 +475,7 @@ void HandModule::send_status(const Tick& tick) {
   status_.contacts_sent = contacts_sent_;
   status_.contacts_dropped = contacts_dropped_;
   if (!host_) return;
-  if (!status_dirty_ && tick.now_ns - last_status_ns_ < status_period_ns_) return;
+  if (!status_dirty_ && tick.now_ns - last_status_ns_ < config_.status_period_ns) return;
   if (host_->send(status_) == Status::kOk) {
     status_dirty_ = false;
     last_status_ns_ = tick.now_ns;

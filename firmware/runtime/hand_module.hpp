@@ -9,7 +9,7 @@
 //            DLS) -> hand joint PD. Hand torques go to the Allegro driver; the arm part of the solution
 //            is streamed as joint velocities on Topics::arm_stream (explore.arm_enabled; otherwise the arm
 //            is locked out of the solve and stays still).
-//   contacts each new tactile sample with contact (force >= explore.min_contact_force_n) becomes a
+//   contacts each new tactile sample with contact (force >= controller.min_contact_force_n) becomes a
 //            Contact in the BASE frame: point on the fingertip surface from the pad (u, v) and the
 //            fingertip pose (hand FK on the arm FK), normal from the fingertip orientation, fingertip id,
 //            the sample's time. Contacts are streamed in ContactStream batches.
@@ -30,7 +30,7 @@
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
 //   kExecute     the affordance is checked and executed by AffordanceExecution (the hand shape at the
 //                last accepted kStart is its reshape goal)
-//                (firmware/runtime/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,
+//                (firmware/control/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,
 //                kLost or kFailed with the step's reason.
 //   kStop        back to idle: zero RCP velocities, the PD holds the last reference.
 // A host Reset or a safety stop ends any activity (outcome kStopped / kFailed with kSafetyStop).
@@ -51,10 +51,9 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/control/affordance_execution.hpp"
 #include "firmware/control/vmc.hpp"
-#include "firmware/runtime/affordance_execution.hpp"
 #include "firmware/runtime/module.hpp"
-#include "firmware/runtime/params.hpp"
 #include "firmware/runtime/topic.hpp"
 #include "firmware/runtime/topics.hpp"
 #include "hal/api/devices/arm.hpp"
@@ -63,6 +62,19 @@
 #include "hal/api/devices/host_messages.hpp"
 
 namespace gk::fw {
+
+struct HandModuleConfig {
+  PotentialFieldControllerConfig controller{};  // field, VMC and joint PD
+  AffordanceExecutionConfig execution{};        // kExecute
+  bool arm_enabled = true;              // stream the arm part of the VMC solution (Topics::arm_stream)
+  double tcp_floor_height_m = 0.155;    // exploring: TCP floor above the box bottom
+  double tip_floor_height_m = 0.025;    // exploring: fingertip-centre floor above the box bottom
+  double arm_windup_gain_per_s = 10.0;  // exploring: pull of the trajectory's target to the measured joints
+  std::int32_t contact_debounce_ticks = 5;  // hand ticks a fingertip must touch to count as in contact
+  double stream_spacing_m = 0.002;          // a contact this close to the tip's last streamed one is merged
+  DurationNs batch_period_ns = ms(100);     // a ContactStream batch leaves this long after its first contact
+  DurationNs status_period_ns = ms(100);    // ExploreStatus period (also sent on every change)
+};
 
 class HandModule final : public Module {
  public:
@@ -73,8 +85,9 @@ class HandModule final : public Module {
   HandModule& operator=(const HandModule&) = delete;
 
   // `arm` may be null (no arm: nothing is ready). `topics` must outlive the module.
-  // kInvalid when the controller refuses the parameters. Configure-time code.
-  Status configure(const Params& params, hal::Hand& hand, hal::HostLink* host, hal::Arm* arm, Topics& topics);
+  // kInvalid when the controller refuses its configuration. Configure-time code.
+  Status configure(const HandModuleConfig& config, hal::Hand& hand, hal::HostLink* host, hal::Arm* arm,
+                   Topics& topics);
   const char* name() const override { return "hand"; }
   void run(const Tick& tick) override;
 
@@ -101,9 +114,9 @@ class HandModule final : public Module {
   void flush(const Tick& tick);
   void send_status(const Tick& tick);
   void stop_outputs(const Tick& tick);
-  bool in_contact(std::size_t f) const { return touch_ticks_[f] >= params_.contact_debounce_ticks; }
+  bool in_contact(std::size_t f) const { return touch_ticks_[f] >= config_.contact_debounce_ticks; }
 
-  ExploreParams params_{};
+  HandModuleConfig config_{};
   PotentialFieldController controller_{};
   hal::Hand* hand_ = nullptr;
   hal::HostLink* host_ = nullptr;
@@ -111,8 +124,6 @@ class HandModule final : public Module {
   Topics* topics_ = nullptr;
   Subscription<hal::ExploreCommand> explore_sub_;
   Subscription<ResetRequest> reset_sub_;
-  DurationNs batch_period_ns_ = 0;
-  DurationNs status_period_ns_ = 0;
 
   // State.
   hal::ExplorePhase phase_ = hal::ExplorePhase::kIdle;

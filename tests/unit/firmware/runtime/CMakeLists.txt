@@ -10,4 +10,3 @@ foreach(t test_fw_executive test_fw_params test_fw_firmware test_fw_servo_module
   target_compile_options(${t} PRIVATE -fno-sanitize=vptr)
 endforeach()
 gk_test(test_fw_hand_module SOURCES test_hand_module.cpp DEPS gk_fw_runtime gk_test_support)
-gk_test(test_fw_affordance_plan SOURCES test_affordance_plan.cpp DEPS gk_fw_runtime gk_test_support)

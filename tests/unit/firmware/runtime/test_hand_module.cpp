@@ -66,10 +66,10 @@ class HandModuleTest : public ::testing::Test {
     SafetyOutput s;
     s.allow_motion = true;
     topics->safety.publish(s, 0);
-    Params p;
-    p.arm.joint_min_rad.fill(-6.2);
-    p.arm.joint_max_rad.fill(6.2);
-    EXPECT_EQ(module->configure(p, hand, &link, &arm, *topics), Status::kOk);
+    HandModuleConfig c;
+    c.controller.vmc.arm_q_min = JointVec::Constant(-6.2);
+    c.controller.vmc.arm_q_max = JointVec::Constant(6.2);
+    EXPECT_EQ(module->configure(c, hand, &link, &arm, *topics), Status::kOk);
   }
   // One hand tick with a fresh pad sample on finger 1 that moved by `step_m` along u.
   void tick(double step_m) {
@@ -164,7 +164,7 @@ TEST_F(HandModuleTest, ExploringArmStreamPullsTheTrajectoryTargetBackToTheMeasur
   EXPECT_EQ(guard.allocations(), 0u);
   const ArmStream& st = topics->arm_stream.latest();
   ASSERT_TRUE(st.active);
-  const double gain = Params{}.explore.arm_windup_gain_per_s;
+  const double gain = HandModuleConfig{}.arm_windup_gain_per_s;
   EXPECT_GT(gain, 0.0);
   for (int j = 0; j < 6; ++j)
     EXPECT_NEAR(st.qd_rad_s(j), module->last_output().arm_qdot(j) - gain * lead(j), 1e-12) << j;

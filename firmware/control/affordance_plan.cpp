@@ -1,9 +1,7 @@
-#include "firmware/runtime/affordance_plan.hpp"
+#include "firmware/control/affordance_plan.hpp"
 
 #include <Eigen/Cholesky>
 #include <cmath>
-
-#include "firmware/runtime/conversions.hpp"
 
 namespace gk::fw {
 namespace {
@@ -67,9 +65,9 @@ FingerJointVec finger_ik_seed(int finger) {
   return q;
 }
 
-hal::ExploreReason AffordancePlanner::begin(const hal::AffordanceSpec& a, const Mat3& palm_now,
-                                            const std::array<Vec3, kHandFingers>& tips_now_palm,
-                                            const HandKinematics& hand, const AffordancePlanConfig& config) {
+AffordanceReason AffordancePlanner::begin(const Affordance& a, const Mat3& palm_now,
+                                          const std::array<Vec3, kHandFingers>& tips_now_palm,
+                                          const HandKinematics& hand, const AffordancePlanConfig& config) {
   hand_ = &hand;
   config_ = config;
   tips_now_palm_ = tips_now_palm;
@@ -84,11 +82,11 @@ hal::ExploreReason AffordancePlanner::begin(const hal::AffordanceSpec& a, const 
   Vec3 centre = Vec3::Zero();
   Vec3 fingers_centre = Vec3::Zero();
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
-    p.target_m[f] = to_vec3(a.fingers[f].position_m);
-    p.used[f] = a.fingers[f].used;
+    p.target_m[f] = a.target_m[f];
+    p.used[f] = a.used[f];
     if (!p.used[f]) continue;
     if (!finite(p.target_m[f])) {
-      p.reason = hal::ExploreReason::kInvalidInput;
+      p.reason = AffordanceReason::kInvalidInput;
       return p.reason;
     }
     centre += p.target_m[f];
@@ -98,13 +96,13 @@ hal::ExploreReason AffordancePlanner::begin(const hal::AffordanceSpec& a, const 
       ++used_fingers;
     }
   }
-  const Vec3 approach_raw = to_vec3(a.approach);
+  const Vec3 approach_raw = a.approach;
   if (!finite(approach_raw) || approach_raw.norm() < 1e-9) {
-    p.reason = hal::ExploreReason::kInvalidInput;
+    p.reason = AffordanceReason::kInvalidInput;
     return p.reason;
   }
   if (used_ == 0) {
-    p.reason = hal::ExploreReason::kNoFingerAssigned;
+    p.reason = AffordanceReason::kNoFingerAssigned;
     return p.reason;
   }
   centre /= static_cast<double>(used_);
@@ -182,7 +180,7 @@ hal::ExploreReason AffordancePlanner::begin(const hal::AffordanceSpec& a, const 
   } else {
     stage_ = Stage::kCoarse;
   }
-  p.reason = hal::ExploreReason::kNone;
+  p.reason = AffordanceReason::kNone;
   return p.reason;
 }
 
@@ -253,7 +251,7 @@ void AffordancePlanner::finish() {
   int left_fingers = 0;
   for (std::size_t f = 0; f < 3; ++f) left_fingers += p.used[f] ? 1 : 0;
   if ((thumb_ && !p.used[th]) || (p.opposition && left_fingers == 0) || (!thumb_ && left_fingers == 0)) {
-    p.reason = hal::ExploreReason::kTargetUnreachable;
+    p.reason = AffordanceReason::kTargetUnreachable;
     return;
   }
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
@@ -282,11 +280,11 @@ void AffordancePlanner::finish() {
   }
 }
 
-AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_now,
+AffordancePlan plan_affordance(const Affordance& a, const Mat3& palm_now,
                                const std::array<Vec3, kHandFingers>& tips_now_palm,
                                const HandKinematics& hand, const AffordancePlanConfig& config) {
   AffordancePlanner planner;
-  if (planner.begin(a, palm_now, tips_now_palm, hand, config) == hal::ExploreReason::kNone) {
+  if (planner.begin(a, palm_now, tips_now_palm, hand, config) == AffordanceReason::kNone) {
     (void)planner.step(kPlanMaxCandidates);
   }
   return planner.plan();

@@ -34,10 +34,10 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/control/affordance.hpp"
 #include "firmware/control/hand_kinematics.hpp"
 #include "firmware/control/math_types.hpp"
 #include "firmware/control/potential_field.hpp"  // zero_array
-#include "hal/api/devices/host_messages.hpp"
 
 namespace gk::fw {
 
@@ -68,10 +68,10 @@ struct AffordancePlanConfig {
 };
 
 struct AffordancePlan {
-  hal::ExploreReason reason = hal::ExploreReason::kNone;  // kNone: a plan
-  Mat3 palm_rotation = Mat3::Identity();                  // base <- palm at the grasp
-  Vec3 palm_position_m = Vec3::Zero();                    // palm origin at the grasp, base frame
-  Vec3 approach = Vec3(0.0, 0.0, -1.0);                   // unit, base
+  AffordanceReason reason = AffordanceReason::kNone;  // kNone: a plan
+  Mat3 palm_rotation = Mat3::Identity();              // base <- palm at the grasp
+  Vec3 palm_position_m = Vec3::Zero();                // palm origin at the grasp, base frame
+  Vec3 approach = Vec3(0.0, 0.0, -1.0);               // unit, base
   Vec3 grasp_axis = Vec3::UnitX();       // unit, base: thumb face -> finger face (palm z with the thumb)
   Vec3 centre_m = Vec3::Zero();          // used targets' centroid, base
   Vec3 centre_in_palm_m = Vec3::Zero();  // m: the centroid in the palm frame
@@ -94,9 +94,9 @@ struct AffordancePlan {
 // kPlanMaxCandidates steps at most. Allocation-free, clock-free; `hand` must outlive the planning.
 class AffordancePlanner {
  public:
-  hal::ExploreReason begin(const hal::AffordanceSpec& a, const Mat3& palm_now,
-                           const std::array<Vec3, kHandFingers>& tips_now_palm, const HandKinematics& hand,
-                           const AffordancePlanConfig& config);
+  AffordanceReason begin(const Affordance& a, const Mat3& palm_now,
+                         const std::array<Vec3, kHandFingers>& tips_now_palm, const HandKinematics& hand,
+                         const AffordancePlanConfig& config);
   bool step(int max_candidates);
   bool done() const { return stage_ == Stage::kDone; }
   int evaluated() const { return evaluated_; }  // candidate steps so far
@@ -126,7 +126,7 @@ class AffordancePlanner {
 // The whole plan in one call (begin + every step). `palm_now`: base <- palm now; `tips_now_palm`: present tip
 // centres in the palm frame (unused thumb). Fails with kNoFingerAssigned (nothing used), kTargetUnreachable
 // (see above) or kInvalidInput (non-finite targets or approach).
-AffordancePlan plan_affordance(const hal::AffordanceSpec& a, const Mat3& palm_now,
+AffordancePlan plan_affordance(const Affordance& a, const Mat3& palm_now,
                                const std::array<Vec3, kHandFingers>& tips_now_palm,
                                const HandKinematics& hand, const AffordancePlanConfig& config);
 

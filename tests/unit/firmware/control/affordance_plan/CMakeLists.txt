@@ -1,0 +1,1 @@
+gk_test(test_fw_affordance_plan SOURCES test_affordance_plan.cpp DEPS gk_fw_control gk_test_support)

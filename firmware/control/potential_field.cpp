@@ -347,7 +347,8 @@ Vec3 PotentialField::descent_fast(const Vec3& x) const {
   block_sum(att_, p, a, &ma);
   block_sum(rep_, p, r, &mr);
   const double sa = mode_ == FieldMode::kSmallReconfiguration ? 1.0 : -1.0;
-  return Vec3(r[0] + sa * a[0], r[1] + sa * a[1], r[2] + sa * a[2]);
+  const auto d = [](float v) { return static_cast<double>(v); };
+  return Vec3(d(r[0]) + sa * d(a[0]), d(r[1]) + sa * d(a[1]), d(r[2]) + sa * d(a[2]));
 }
 
 double PotentialField::potential(const Vec3& x) const {
@@ -358,7 +359,7 @@ double PotentialField::potential(const Vec3& x) const {
     const double sign = a == &att_ ? sa : 1.0;
     for (std::size_t i = 0; i < a->n; ++i) {
       const Vec3 d = x - Vec3(a->x[i], a->y[i], a->z[i]);
-      phi += sign * a->q[i] / std::sqrt(d.squaredNorm() + eps2);
+      phi += sign * static_cast<double>(a->q[i]) / std::sqrt(d.squaredNorm() + eps2);
     }
   }
   return phi;
@@ -373,7 +374,7 @@ Vec3 PotentialField::gradient(const Vec3& x) const {
     for (std::size_t i = 0; i < a->n; ++i) {
       const Vec3 d = x - Vec3(a->x[i], a->y[i], a->z[i]);
       const double s = d.squaredNorm() + eps2;
-      g -= sign * a->q[i] * d / (s * std::sqrt(s));
+      g -= sign * static_cast<double>(a->q[i]) * d / (s * std::sqrt(s));
     }
   }
   return g;
@@ -387,7 +388,7 @@ SourceView PotentialField::source(std::size_t i) const {
   if (j >= a.n) return v;
   v.position_m = Vec3(a.x[j], a.y[j], a.z[j]);
   const double sa = mode_ == FieldMode::kSmallReconfiguration ? 1.0 : -1.0;
-  v.weight = (attr ? sa : 1.0) * a.q[j];
+  v.weight = (attr ? sa : 1.0) * static_cast<double>(a.q[j]);
   v.kind = a.kind[j];
   return v;
 }

@@ -9,24 +9,14 @@
 
 #include "firmware/control/affordance_execution.hpp"
 #include "tests/support/alloc_guard.hpp"
+#include "tests/unit/firmware/control/affordance_fixture.hpp"
 
 namespace gk::fw {
 namespace {
 
 constexpr double kEps = 1e-9;
 
-// A 60 mm wide box face pair seen from above (fingers on x = -0.03, thumb on x = +0.03 of its centre),
-// approach straight down, shifted by `offset`.
-Affordance box_pair(const Vec3& offset, double width = 0.06) {
-  Affordance a;
-  const Vec3 c = Vec3(0.49, 0.09, 0.04) + offset;
-  a.target_m = {c + Vec3(-width / 2, -0.03, 0.0), c + Vec3(-width / 2, 0.0, 0.0),
-                c + Vec3(-width / 2, 0.03, 0.0), c + Vec3(width / 2, 0.0, 0.0)};
-  a.used = {true, true, true, true};
-  a.approach = Vec3(0.0, 0.0, -1.0);
-  a.lift_height_m = 0.1;
-  return a;
-}
+using testing::box_pair;
 
 // The controller's kinematics at the hand's start pose, an execution on it and a clock. The controller
 // (~300 kB) lives on the heap.
@@ -43,13 +33,18 @@ struct Rig {
   void kin() { ctl->vmc().kinematics(in.arm_q, in.hand_q, &k); }
   // The box pair 0.15 m under the TCP.
   Affordance under_tcp(double width = 0.06) const {
-    return box_pair(k.position[kRcpTcp] - Vec3(0.49, 0.09, 0.04) - Vec3(0, 0, 0.15), width);
+    return box_pair(width, k.position[kRcpTcp] - Vec3(0.49, 0.09, 0.04) - Vec3(0, 0, 0.15));
   }
   // This tick's inputs at `now` (advances the execution's clocks); the caller may edit them.
   ExecutionTick at(double elapsed_s = 0.0) {
     ExecutionTick t = exec.begin_tick(now, elapsed_s, k.palm, k.position, in, touching, nullptr);
     now += ms(3);
     return t;
+  }
+  // plan_to_clear(), then `stage`.
+  void planned_at(ApproachStage stage) {
+    plan_to_clear();
+    exec.state().stage = stage;
   }
   // Starts under_tcp() (no start shape) and runs the plan stage to its end (stage kClear).
   void plan_to_clear() {
@@ -223,8 +218,7 @@ TEST(AffordanceExecutionClear, RisesFirstWhenBelowThenGoesAcrossAtItsHeight) {
 
 TEST(AffordanceExecutionOrient, PalmTurnsAtABoundedRateAndTheTcpGoesDownOnlyOnceTurned) {
   Rig r;
-  r.plan_to_clear();
-  r.exec.state().stage = ApproachStage::kOrient;
+  r.planned_at(ApproachStage::kOrient);
   const Vec3 c = r.exec.state().tcp_clear_m;
   ExecutionTick t = r.at();
   ASSERT_GT(t.rotation_error.norm(), 0.5);  // the plan turns the palm
@@ -269,8 +263,7 @@ TEST(AffordanceExecutionOrient, PalmTurnsAtABoundedRateAndTheTcpGoesDownOnlyOnce
 
 TEST(AffordanceExecutionDescend, ClosesAtTheGraspPoseOnceTheTipsAreOpenOrAfterTwoSeconds) {
   Rig r;
-  r.plan_to_clear();
-  r.exec.state().stage = ApproachStage::kDescend;
+  r.planned_at(ApproachStage::kDescend);
   const Vec3 goal = r.exec.state().tcp_goal_m;
   const Vec3 approach = r.exec.plan().approach;
   ExecutionTick t = r.at();
@@ -302,10 +295,7 @@ TEST(AffordanceExecutionDescend, ClosesAtTheGraspPoseOnceTheTipsAreOpenOrAfterTw
 
 // The close with every tip at its touch point and the TCP at the grasp pose.
 struct CloseRig : Rig {
-  CloseRig() {
-    plan_to_clear();
-    exec.state().stage = ApproachStage::kDone;
-  }
+  CloseRig() { planned_at(ApproachStage::kDone); }
   ExecutionTick touch_tick(double elapsed_s = 0.0) {
     ExecutionTick t = at(elapsed_s);
     t.x[kRcpTcp] = exec.state().tcp_goal_m;
@@ -569,7 +559,7 @@ TEST(AffordanceExecution, IdealPlantRiseAndReshapeReturnTheHandToItsStartShapeBe
   rig.kin();
   const double z0 = rig.k.position[kRcpTcp].z();
   // The pair under the TCP, 0.15 m down.
-  const Affordance a = box_pair(rig.k.position[kRcpTcp] - Vec3(0.49, 0.09, 0.04) - Vec3(0, 0, 0.15));
+  const Affordance a = box_pair(0.06, rig.k.position[kRcpTcp] - Vec3(0.49, 0.09, 0.04) - Vec3(0, 0, 0.15));
   ASSERT_EQ(rig.exec.start(a, rig.k.palm, rig.k.position), AffordanceReason::kNone);
   EXPECT_EQ(rig.exec.approach_stage(), ApproachStage::kRise);
   double top = z0;

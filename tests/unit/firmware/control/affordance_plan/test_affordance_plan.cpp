@@ -8,22 +8,12 @@
 
 #include "firmware/control/affordance_plan.hpp"
 #include "tests/support/alloc_guard.hpp"
+#include "tests/unit/firmware/control/affordance_fixture.hpp"
 
 namespace gk::fw {
 namespace {
 
-// A 60 mm wide box face pair seen from above: fingers on the face at x = -0.03, thumb on x = +0.03,
-// face centres 40 mm above the table; approach straight down.
-Affordance box_pair(double width = 0.06, bool index = true, bool ring = true) {
-  Affordance a;
-  const Vec3 c(0.49, 0.09, 0.04);
-  a.target_m = {c + Vec3(-width / 2, -0.03, 0.0), c + Vec3(-width / 2, 0.0, 0.0),
-                c + Vec3(-width / 2, 0.03, 0.0), c + Vec3(width / 2, 0.0, 0.0)};
-  a.used = {index, true, ring, true};
-  a.approach = Vec3(0.0, 0.0, -1.0);
-  a.lift_height_m = 0.1;
-  return a;
-}
+using testing::box_pair;
 
 Mat3 hand_down() {  // palm z down, palm x = base -y (the plant's start pose)
   Mat3 R;

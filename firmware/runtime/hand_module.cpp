@@ -127,8 +127,6 @@ Affordance to_affordance(const hal::AffordanceSpec& a) {
 
 constexpr std::int32_t kReleaseFactor = 4;  // a contact ends after 4 x contact_debounce_ticks without touch
 
-// Exploring with the TCP in the field (to become explore.* parameters; tuned on the explore scenarios).
-
 bool is_exploring(ExplorePhase p) {
   return p == ExplorePhase::kExploring || p == ExplorePhase::kSmallReconfiguration ||
          p == ExplorePhase::kLargeReconfiguration || p == ExplorePhase::kExhausted;

@@ -7,7 +7,7 @@
 //            ExploreCommand (Topics::explore), host Reset (Topics::reset, stops), the safety verdict.
 //   control  PotentialFieldController (firmware/control/vmc.hpp): FK -> field -> VMC (stacked Jacobians,
 //            DLS) -> hand joint PD. Hand torques go to the Allegro driver; the arm part of the solution
-//            is streamed as joint velocities on Topics::arm_stream (explore.arm_enabled; otherwise the arm
+//            is streamed as joint velocities on Topics::arm_stream (arm_enabled; otherwise the arm
 //            is locked out of the solve and stays still).
 //   contacts each new tactile sample with contact (force >= controller.min_contact_force_n) becomes a
 //            Contact in the BASE frame: point on the fingertip surface from the pad (u, v) and the
@@ -15,18 +15,18 @@
 //            the sample's time. Contacts are streamed in ContactStream batches.
 //   contact  a fingertip is in contact after contact_debounce_ticks touching samples and out of it after
 //            4 x contact_debounce_ticks without (hysteresis against pad noise near the force threshold).
-//   status   ExploreStatus every explore.status_period_ms and on every change of phase/outcome/reason.
+//   status   ExploreStatus every status_period_ns and on every change of phase/outcome/reason.
 //
 // Modes (ExploreCommand::mode):
-//   kStart       the box is checked (empty, inverted, outside explore.workspace_* -> rejected with the
+//   kStart       the box is checked (empty, inverted, outside the field's workspace -> rejected with the
 //                reason); the field is laid over it. The TCP and the fingertips follow the field (field
 //                descent, contact insertion, consumption, tangential motion in contact, small and large
 //                reconfigurations); the TCP also follows the fingertips' mean velocity and stays above a
-//                floor (explore.tcp_floor_height_m over the box bottom; tips above
-//                explore.tip_floor_height_m); TCP gain explore.tcp_field_gain, follow explore.tcp_follow. The
+//                floor (tcp_floor_height_m over the box bottom; tips above
+//                tip_floor_height_m); TCP gain and follow from the field config. The
 //                reconfiguration home is the configuration at the Start. The streamed arm velocity also pulls
 //                the trajectory's integrated target back to the measured joints
-//                (explore.arm_windup_gain_per_s): a blocked arm never presses the hand with a lead.
+//                (arm_windup_gain_per_s): a blocked arm never presses the hand with a lead.
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
 //   kExecute     the affordance is checked and executed by AffordanceExecution (the hand shape at the
 //                last accepted kStart is its reshape goal)
@@ -38,13 +38,14 @@
 // kHandNotReady.
 //
 // Contact-stream drop policy (overflow is counted, never corrupts memory):
-//   1. least informative first: a contact within explore.stream_spacing_m of the last streamed contact
+//   1. least informative first: a contact within stream_spacing_m of the last streamed contact
 //      of the same fingertip is not streamed (counted in contacts_merged());
 //   2. a pending queue of kStreamQueue contacts; a batch of up to kMaxContactsPerBatch leaves when full or
-//      batch_period_ms after its oldest contact; a batch the host link refuses stays queued and is retried
+//      batch_period_ns after its oldest contact; a batch the host link refuses stays queued and is retried
 //      next tick. When the queue is full the OLDEST pending contact is dropped (contacts_dropped(),
 //      also ExploreStatus::contacts_dropped).
 //
+// Configuration: HandModuleConfig (the firmware builds it from the `explore` parameters).
 // Ownership: the module holds the controller (~300 kB): a member of the (static) Firmware only.
 // Real-time: run() is allocation-free, no clock reads, bounded (the field's step bound plus O(fingers)).
 

@@ -255,6 +255,8 @@ HandModuleConfig hand_module_config(const Params& p) {
   h.stream_spacing_m = e.stream_spacing_m;
   h.batch_period_ns = ms_of(e.batch_period_ms);
   h.status_period_ns = ms_of(e.status_period_ms);
+  h.arm_feedback_gap_ns = static_cast<DurationNs>(std::llround(2.5e9 / p.arm.sync_rate_hz));
+  h.hand_feedback_gap_ns = static_cast<DurationNs>(std::llround(2.5e6 * p.hand.period_ms));
   return h;
 }
 

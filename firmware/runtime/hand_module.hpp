@@ -35,7 +35,11 @@
 //   kStop        back to idle: zero RCP velocities, the PD holds the last reference.
 // A host Reset or a safety stop ends any activity (outcome kStopped / kFailed with kSafetyStop).
 // Not ready (hand or arm feedback stale or absent): zero torque, no stream, commands rejected
-// kHandNotReady.
+// kHandNotReady; an activity it interrupts ends kFailed with kHandNotReady.
+// Link watch: during an execution, a gap of more than 2.5 periods between complete feedback sets of the
+// arm (SYNC) or the hand (hand period), or stale feedback, marks that link disturbed; the end of every
+// execution is published on Topics::execution_end with the link (the safety module reports a failure the
+// disturbance explains and no fault does).
 //
 // Contact-stream drop policy (overflow is counted, never corrupts memory):
 //   1. least informative first: a contact within stream_spacing_m of the last streamed contact
@@ -54,6 +58,7 @@
 
 #include "firmware/control/affordance_execution.hpp"
 #include "firmware/control/vmc.hpp"
+#include "firmware/runtime/feedback_gap.hpp"
 #include "firmware/runtime/module.hpp"
 #include "firmware/runtime/topic.hpp"
 #include "firmware/runtime/topics.hpp"
@@ -75,6 +80,8 @@ struct HandModuleConfig {
   double stream_spacing_m = 0.002;          // a contact this close to the tip's last streamed one is merged
   DurationNs batch_period_ns = ms(100);     // a ContactStream batch leaves this long after its first contact
   DurationNs status_period_ns = ms(100);    // ExploreStatus period (also sent on every change)
+  DurationNs arm_feedback_gap_ns = 10'000'000;  // link watch: 2.5 SYNC periods (250 Hz)
+  DurationNs hand_feedback_gap_ns = 7'500'000;  // link watch: 2.5 hand periods (3 ms)
 };
 
 class HandModule final : public Module {
@@ -108,13 +115,14 @@ class HandModule final : public Module {
   void handle(const hal::ExploreCommand& c, const Tick& tick);
   void reject(std::uint32_t id, hal::ExploreReason reason);
   void finish(hal::ExploreOutcome outcome, hal::ExploreReason reason);
+  void watch_links(bool hand_ok, bool arm_ok);
   void enter(hal::ExplorePhase p, const Tick& tick);
   void control(const Tick& tick, const PotentialFieldControllerInputs& in);
   void stream_contacts(const Tick& tick);
   void queue_contact(const hal::Contact& c);
   void flush(const Tick& tick);
   void send_status(const Tick& tick);
-  void stop_outputs(const Tick& tick);
+  void stop_outputs(const Tick& tick, bool feedback_ok);  // feedback_ok: stopped by safety, not staleness
   bool in_contact(std::size_t f) const { return touch_ticks_[f] >= config_.contact_debounce_ticks; }
 
   HandModuleConfig config_{};
@@ -142,6 +150,11 @@ class HandModule final : public Module {
   std::array<std::int32_t, kHandFingers> miss_ticks_{};
 
   AffordanceExecution execution_{};  // kExecute phases
+  FeedbackGap arm_gap_;
+  FeedbackGap hand_gap_;
+  std::uint8_t disturbed_link_ = 0;  // this execution's (ExecutionEnd::disturbed_link)
+  bool end_pending_ = false;         // execution_end_ waits for publication at the end of run()
+  ExecutionEnd execution_end_{};
 
   // Contact stream.
   std::array<TimeNs, kHandFingers> seen_{};

@@ -7,30 +7,30 @@
 //            ExploreCommand (Topics::explore), host Reset (Topics::reset, stops), the safety verdict.
 //   control  PotentialFieldController (firmware/control/vmc.hpp): FK -> field -> VMC (stacked Jacobians,
 //            DLS) -> hand joint PD. Hand torques go to the Allegro driver; the arm part of the solution
-//            is streamed as joint velocities on Topics::arm_stream (explore.arm_enabled; otherwise the arm
+//            is streamed as joint velocities on Topics::arm_stream (arm_enabled; otherwise the arm
 //            is locked out of the solve and stays still).
-//   contacts each new tactile sample with contact (force >= explore.min_contact_force_n) becomes a
+//   contacts each new tactile sample with contact (force >= controller.min_contact_force_n) becomes a
 //            Contact in the BASE frame: point on the fingertip surface from the pad (u, v) and the
 //            fingertip pose (hand FK on the arm FK), normal from the fingertip orientation, fingertip id,
 //            the sample's time. Contacts are streamed in ContactStream batches.
 //   contact  a fingertip is in contact after contact_debounce_ticks touching samples and out of it after
 //            4 x contact_debounce_ticks without (hysteresis against pad noise near the force threshold).
-//   status   ExploreStatus every explore.status_period_ms and on every change of phase/outcome/reason.
+//   status   ExploreStatus every status_period_ns and on every change of phase/outcome/reason.
 //
 // Modes (ExploreCommand::mode):
-//   kStart       the box is checked (empty, inverted, outside explore.workspace_* -> rejected with the
+//   kStart       the box is checked (empty, inverted, outside the field's workspace -> rejected with the
 //                reason); the field is laid over it. The TCP and the fingertips follow the field (field
 //                descent, contact insertion, consumption, tangential motion in contact, small and large
 //                reconfigurations); the TCP also follows the fingertips' mean velocity and stays above a
-//                floor (explore.tcp_floor_height_m over the box bottom; tips above
-//                explore.tip_floor_height_m); TCP gain explore.tcp_field_gain, follow explore.tcp_follow. The
+//                floor (tcp_floor_height_m over the box bottom; tips above
+//                tip_floor_height_m); TCP gain and follow from the field config. The
 //                reconfiguration home is the configuration at the Start. The streamed arm velocity also pulls
 //                the trajectory's integrated target back to the measured joints
-//                (explore.arm_windup_gain_per_s): a blocked arm never presses the hand with a lead.
+//                (arm_windup_gain_per_s): a blocked arm never presses the hand with a lead.
 //   kAttractors  replace the host attractors (needs a started field, else rejected kNoFieldStarted).
 //   kExecute     the affordance is checked and executed by AffordanceExecution (the hand shape at the
 //                last accepted kStart is its reshape goal)
-//                (firmware/runtime/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,
+//                (firmware/control/affordance_execution.hpp): approach, close, lift, hold; outcome kHeld,
 //                kLost or kFailed with the step's reason.
 //   kStop        back to idle: zero RCP velocities, the PD holds the last reference.
 // A host Reset or a safety stop ends any activity (outcome kStopped / kFailed with kSafetyStop).
@@ -42,24 +42,24 @@
 // disturbance explains and no fault does).
 //
 // Contact-stream drop policy (overflow is counted, never corrupts memory):
-//   1. least informative first: a contact within explore.stream_spacing_m of the last streamed contact
+//   1. least informative first: a contact within stream_spacing_m of the last streamed contact
 //      of the same fingertip is not streamed (counted in contacts_merged());
 //   2. a pending queue of kStreamQueue contacts; a batch of up to kMaxContactsPerBatch leaves when full or
-//      batch_period_ms after its oldest contact; a batch the host link refuses stays queued and is retried
+//      batch_period_ns after its oldest contact; a batch the host link refuses stays queued and is retried
 //      next tick. When the queue is full the OLDEST pending contact is dropped (contacts_dropped(),
 //      also ExploreStatus::contacts_dropped).
 //
+// Configuration: HandModuleConfig (the firmware builds it from the `explore` parameters).
 // Ownership: the module holds the controller (~300 kB): a member of the (static) Firmware only.
 // Real-time: run() is allocation-free, no clock reads, bounded (the field's step bound plus O(fingers)).
 
 #include <array>
 #include <cstdint>
 
+#include "firmware/control/affordance_execution.hpp"
 #include "firmware/control/vmc.hpp"
-#include "firmware/runtime/affordance_execution.hpp"
 #include "firmware/runtime/feedback_gap.hpp"
 #include "firmware/runtime/module.hpp"
-#include "firmware/runtime/params.hpp"
 #include "firmware/runtime/topic.hpp"
 #include "firmware/runtime/topics.hpp"
 #include "hal/api/devices/arm.hpp"
@@ -68,6 +68,21 @@
 #include "hal/api/devices/host_messages.hpp"
 
 namespace gk::fw {
+
+struct HandModuleConfig {
+  PotentialFieldControllerConfig controller{};  // field, VMC and joint PD
+  AffordanceExecutionConfig execution{};        // kExecute
+  bool arm_enabled = true;              // stream the arm part of the VMC solution (Topics::arm_stream)
+  double tcp_floor_height_m = 0.155;    // exploring: TCP floor above the box bottom
+  double tip_floor_height_m = 0.025;    // exploring: fingertip-centre floor above the box bottom
+  double arm_windup_gain_per_s = 10.0;  // exploring: pull of the trajectory's target to the measured joints
+  std::int32_t contact_debounce_ticks = 5;  // hand ticks a fingertip must touch to count as in contact
+  double stream_spacing_m = 0.002;          // a contact this close to the tip's last streamed one is merged
+  DurationNs batch_period_ns = ms(100);     // a ContactStream batch leaves this long after its first contact
+  DurationNs status_period_ns = ms(100);    // ExploreStatus period (also sent on every change)
+  DurationNs arm_feedback_gap_ns = 10'000'000;  // link watch: 2.5 SYNC periods (250 Hz)
+  DurationNs hand_feedback_gap_ns = 7'500'000;  // link watch: 2.5 hand periods (3 ms)
+};
 
 class HandModule final : public Module {
  public:
@@ -78,8 +93,9 @@ class HandModule final : public Module {
   HandModule& operator=(const HandModule&) = delete;
 
   // `arm` may be null (no arm: nothing is ready). `topics` must outlive the module.
-  // kInvalid when the controller refuses the parameters. Configure-time code.
-  Status configure(const Params& params, hal::Hand& hand, hal::HostLink* host, hal::Arm* arm, Topics& topics);
+  // kInvalid when the controller refuses its configuration. Configure-time code.
+  Status configure(const HandModuleConfig& config, hal::Hand& hand, hal::HostLink* host, hal::Arm* arm,
+                   Topics& topics);
   const char* name() const override { return "hand"; }
   void run(const Tick& tick) override;
 
@@ -107,9 +123,9 @@ class HandModule final : public Module {
   void flush(const Tick& tick);
   void send_status(const Tick& tick);
   void stop_outputs(const Tick& tick, bool feedback_ok);  // feedback_ok: stopped by safety, not staleness
-  bool in_contact(std::size_t f) const { return touch_ticks_[f] >= params_.contact_debounce_ticks; }
+  bool in_contact(std::size_t f) const { return touch_ticks_[f] >= config_.contact_debounce_ticks; }
 
-  ExploreParams params_{};
+  HandModuleConfig config_{};
   PotentialFieldController controller_{};
   hal::Hand* hand_ = nullptr;
   hal::HostLink* host_ = nullptr;
@@ -117,8 +133,6 @@ class HandModule final : public Module {
   Topics* topics_ = nullptr;
   Subscription<hal::ExploreCommand> explore_sub_;
   Subscription<ResetRequest> reset_sub_;
-  DurationNs batch_period_ns_ = 0;
-  DurationNs status_period_ns_ = 0;
 
   // State.
   hal::ExplorePhase phase_ = hal::ExplorePhase::kIdle;

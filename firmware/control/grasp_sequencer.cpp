@@ -12,8 +12,8 @@ const char* to_string(SequencerPhase p) {
       return "pre-grasp";
     case SequencerPhase::kApproach:
       return "approach";
-    case SequencerPhase::kRefine:
-      return "refine";
+    case SequencerPhase::kServo:
+      return "servo";
     case SequencerPhase::kClose:
       return "close";
     case SequencerPhase::kLift:
@@ -36,8 +36,8 @@ const char* to_string(GraspOutcome o) {
       return "none";
     case GraspOutcome::kRunning:
       return "running";
-    case GraspOutcome::kSuccess:
-      return "success";
+    case GraspOutcome::kStable:
+      return "stable";
     case GraspOutcome::kEmpty:
       return "empty";
     case GraspOutcome::kLost:
@@ -52,52 +52,6 @@ const char* to_string(GraspOutcome o) {
       return "rejected";
     case GraspOutcome::kAborted:
       return "aborted";
-  }
-  return "unknown";
-}
-
-const char* to_string(GraspReason r) {
-  switch (r) {
-    case GraspReason::kNone:
-      return "none";
-    case GraspReason::kInvalidCommand:
-      return "invalid-command";
-    case GraspReason::kOutsideWorkspace:
-      return "outside-workspace";
-    case GraspReason::kJointLimits:
-      return "joint-limits";
-    case GraspReason::kApproachMismatch:
-      return "approach-mismatch";
-    case GraspReason::kBusy:
-      return "busy";
-    case GraspReason::kArmNotReady:
-      return "arm-not-ready";
-    case GraspReason::kSafetyNotReady:
-      return "safety-not-ready";
-    case GraspReason::kSafetyFault:
-      return "safety-fault";
-    case GraspReason::kTrajectoryRejected:
-      return "trajectory-rejected";
-    case GraspReason::kTrajectoryFailed:
-      return "trajectory-failed";
-    case GraspReason::kGripperFault:
-      return "gripper-fault";
-    case GraspReason::kGripperTimeout:
-      return "gripper-timeout";
-    case GraspReason::kStepTimeout:
-      return "step-timeout";
-    case GraspReason::kRefineFailed:
-      return "refine-failed";
-    case GraspReason::kUnexpectedContact:
-      return "unexpected-contact";
-    case GraspReason::kNoObject:
-      return "no-object";
-    case GraspReason::kObjectLost:
-      return "object-lost";
-    case GraspReason::kAbortRequested:
-      return "abort-requested";
-    case GraspReason::kVisionLost:
-      return "vision-lost";
   }
   return "unknown";
 }
@@ -142,7 +96,7 @@ double GraspSequencer::timeout_s(SequencerPhase p) const {
       return config_.pre_grasp_timeout_s;
     case SequencerPhase::kApproach:
       return config_.approach_timeout_s;
-    case SequencerPhase::kRefine:
+    case SequencerPhase::kServo:
       return config_.refine_timeout_s;
     case SequencerPhase::kClose:
       return config_.close_timeout_s;
@@ -286,7 +240,7 @@ void GraspSequencer::fail(GraspOutcome outcome, GraspReason reason) {
 
 void GraspSequencer::succeed() {
   state_.phase = SequencerPhase::kDone;
-  state_.outcome = GraspOutcome::kSuccess;
+  state_.outcome = GraspOutcome::kStable;
   state_.reason = GraspReason::kNone;
   state_.collision.armed = false;
   counters_.succeeded.inc();
@@ -324,7 +278,7 @@ void GraspSequencer::enter(SequencerPhase p, const Tick& tick, const SequencerIn
       state_.collision.clear = true;
       state_.collision.tare_request_id = ++state_.next_tare_id;
       break;
-    case SequencerPhase::kRefine:
+    case SequencerPhase::kServo:
       state_.refine.active = true;
       state_.refine.target = c.grasp;
       state_.refine.stage = standoff_m() > 0.0 ? 1 : 2;
@@ -436,7 +390,7 @@ void GraspSequencer::run_phase(const Tick& tick, const SequencerInput& in) {
           }
           if (arm == Progress::kDone) {
             state_.collision.armed = false;
-            enter(config_.visual_servo_enabled ? SequencerPhase::kRefine : SequencerPhase::kClose, tick, in);
+            enter(config_.visual_servo_enabled ? SequencerPhase::kServo : SequencerPhase::kClose, tick, in);
           }
           return;
         case ApproachStep::kContactStop:
@@ -451,12 +405,12 @@ void GraspSequencer::run_phase(const Tick& tick, const SequencerInput& in) {
           return;
         case ApproachStep::kBackoff:
           if (arm == Progress::kDone) {
-            enter(config_.visual_servo_enabled ? SequencerPhase::kRefine : SequencerPhase::kClose, tick, in);
+            enter(config_.visual_servo_enabled ? SequencerPhase::kServo : SequencerPhase::kClose, tick, in);
           }
           return;
       }
       return;
-    case SequencerPhase::kRefine:
+    case SequencerPhase::kServo:
       if (in.refine.state == RefineState::kConverged) {
         if (state_.refine.stage == 1) {  // aligned at the standoff: now down to the grasp pose
           state_.refine.stage = 2;

@@ -19,7 +19,7 @@
 //            power: to the grasp pose + power_overtravel_m along the approach; a contact stops the arm, then
 //            it moves to the contact point (the TCP target when contact was detected) backed off by
 //            power_backoff_m against the approach (reaching the end without contact also proceeds).
-//  refine    (only with visual_servo_enabled) the pinch approach then stops refine_standoff_m short of the
+//  servo     (only with visual_servo_enabled) the pinch approach then stops refine_standoff_m short of the
 //  grasp
 //            pose (back along the approach: an uncorrected arm calibration error would put the jaws on the
 //            object), and after the approach move ended, refine.active is set with the grasp pose. Stage 1
@@ -32,7 +32,7 @@
 //  close     ForceStop kGrasp(force_limit): kBlocked continues; kEmpty/kReached -> kEmpty; kTimeout; kFault.
 //  lift      straight line up by lift_height_m (base +z).      verify   ForceStop recheck after lift.
 //  home      joint move to home_joints.                          reverify ForceStop recheck after home ->
-//  kSuccess.
+//  kStable.
 // Exit on any failure (safety not allowing motion, a rejected or failed arm motion, a gripper fault, a step
 // timeout, collision, abort): the arm gets a kStop request (controlled stop, then hold), the gripper kHold
 // (keep the grip, never open), the collision watch is disarmed, and the outcome, reason and failed phase are
@@ -47,6 +47,7 @@
 // command runs up to three IK solves (at most ik.max_iterations * (1 + ik.restarts) + 2 * ik.max_iterations
 // iterations). Call rate: every tick of the arm rate group.
 
+#include <cstddef>
 #include <cstdint>
 
 #include "firmware/control/arm_motion.hpp"
@@ -77,7 +78,7 @@ enum class SequencerPhase : std::uint8_t {
   kIdle = 0,
   kPreGrasp,
   kApproach,
-  kRefine,
+  kServo,  // visual-servo refinement (only with visual_servo_enabled)
   kClose,
   kLift,
   kVerify,
@@ -90,7 +91,7 @@ const char* to_string(SequencerPhase p);
 enum class GraspOutcome : std::uint8_t {
   kNone = 0,
   kRunning,
-  kSuccess,    // stable after lift and after home
+  kStable,     // held through lift and return home
   kEmpty,      // closed on nothing
   kLost,       // the object was lost (verify or re-verify)
   kTimeout,    // a step exceeded its timeout
@@ -121,9 +122,9 @@ enum class GraspReason : std::uint8_t {
   kNoObject,
   kObjectLost,
   kAbortRequested,
-  kVisionLost,  // refine: no fresh vision measurement within the servo's timeout
+  kVisionLost,  // servo: no fresh vision measurement within the servo's timeout
 };
-const char* to_string(GraspReason r);
+inline constexpr std::size_t kGraspReasonCount = 20;
 
 // Visual-servo refinement hook.
 enum class RefineState : std::uint8_t { kIdle = 0, kRunning, kConverged, kFailed, kHolding };

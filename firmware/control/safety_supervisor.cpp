@@ -21,40 +21,6 @@ bool debounce(bool over, std::uint8_t* run) {
 
 }  // namespace
 
-const char* to_string(FaultCode c) {
-  switch (c) {
-    case FaultCode::kNone:
-      return "none";
-    case FaultCode::kDeviceStale:
-      return "device-stale";
-    case FaultCode::kJointPosition:
-      return "joint-position";
-    case FaultCode::kJointVelocity:
-      return "joint-velocity";
-    case FaultCode::kJointTorque:
-      return "joint-torque";
-    case FaultCode::kFtCollision:
-      return "ft-collision";
-    case FaultCode::kHostWatchdog:
-      return "host-watchdog";
-    case FaultCode::kEStop:
-      return "e-stop";
-    case FaultCode::kBusPassive:
-      return "bus-passive";
-    case FaultCode::kBusOff:
-      return "bus-off";
-    case FaultCode::kInvalidInput:
-      return "invalid-input";
-    case FaultCode::kStopTimeout:
-      return "stop-timeout";
-    case FaultCode::kExternal:
-      return "external";
-    case FaultCode::kCount:
-      break;
-  }
-  return "unknown";
-}
-
 const char* to_string(SafetyState s) {
   switch (s) {
     case SafetyState::kNotReady:

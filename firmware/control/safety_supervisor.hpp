@@ -32,6 +32,7 @@
 // Call rate: every tick of the fastest rate group (1 kHz), before the modules it gates.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "firmware/control/math_types.hpp"
@@ -65,9 +66,8 @@ enum class FaultCode : std::uint8_t {
   kInvalidInput,  // index 0: joints, 1: F/T
   kStopTimeout,   // the arm did not report rest within max_stop_time_s
   kExternal,      // raised by another module; index chosen by the shell
-  kCount
 };
-const char* to_string(FaultCode c);
+inline constexpr std::size_t kFaultCodeCount = 13;
 
 enum class SafetyState : std::uint8_t { kNotReady = 0, kNormal, kStopping, kHolding };
 const char* to_string(SafetyState s);
@@ -158,7 +158,7 @@ class SafetySupervisor {
     bool started = false;
     TimeNs start_ns = 0;
     TimeNs stop_t0_ns = 0;
-    std::array<std::uint16_t, static_cast<std::size_t>(FaultCode::kCount)> latched_mask{};
+    std::array<std::uint16_t, kFaultCodeCount> latched_mask{};
     std::uint32_t latched_codes = 0;
     LatchedFaults latched{};
     std::array<std::uint8_t, kNumJoints> pos_run{}, vel_run{}, torque_run{};

@@ -1,6 +1,9 @@
 #pragma once
 // Conversions between hal/api value types (std::array, plain structs) and firmware/control's fixed-size
-// Eigen types, plus the sequencer/host enum mappings. Header-only, allocation-free, real-time safe.
+// Eigen types, plus the explicit mappings from the sequencer's enums to the wire vocabulary of
+// hal/api/devices/host_messages.hpp (each switch names every enumerator: -Wswitch fails the build when one
+// is added without a mapping; tests/unit/firmware/runtime pins the wire values). Header-only,
+// allocation-free, real-time safe.
 
 #include "firmware/control/grasp_sequencer.hpp"
 #include "firmware/control/math_types.hpp"
@@ -31,7 +34,14 @@ inline Pose to_pose(const hal::Pose& p) {
 }
 
 inline GraspType to_grasp_type(hal::GraspType t) {
-  return t == hal::GraspType::kPower ? GraspType::kPower : GraspType::kPinch;  // parallel jaw: a pinch
+  switch (t) {
+    case hal::GraspType::kParallelJaw:  // a parallel gripper closes like a pinch
+    case hal::GraspType::kPinch:
+      return GraspType::kPinch;
+    case hal::GraspType::kPower:
+      return GraspType::kPower;
+  }
+  return GraspType::kPinch;
 }
 
 inline hal::SequencerPhase to_wire(SequencerPhase p) {
@@ -42,7 +52,7 @@ inline hal::SequencerPhase to_wire(SequencerPhase p) {
       return hal::SequencerPhase::kPreGrasp;
     case SequencerPhase::kApproach:
       return hal::SequencerPhase::kApproach;
-    case SequencerPhase::kRefine:
+    case SequencerPhase::kServo:
       return hal::SequencerPhase::kServo;
     case SequencerPhase::kClose:
       return hal::SequencerPhase::kClose;
@@ -65,7 +75,7 @@ inline hal::GraspOutcome to_wire(GraspOutcome o) {
     case GraspOutcome::kNone:
     case GraspOutcome::kRunning:
       return hal::GraspOutcome::kNone;
-    case GraspOutcome::kSuccess:
+    case GraspOutcome::kStable:
       return hal::GraspOutcome::kStable;
     case GraspOutcome::kEmpty:
       return hal::GraspOutcome::kEmpty;
@@ -83,6 +93,53 @@ inline hal::GraspOutcome to_wire(GraspOutcome o) {
       return hal::GraspOutcome::kAborted;
   }
   return hal::GraspOutcome::kNone;
+}
+
+static_assert(kGraspReasonCount == hal::kGraspReasonCount);
+inline hal::GraspReason to_wire(GraspReason r) {
+  switch (r) {
+    case GraspReason::kNone:
+      return hal::GraspReason::kNone;
+    case GraspReason::kInvalidCommand:
+      return hal::GraspReason::kInvalidCommand;
+    case GraspReason::kOutsideWorkspace:
+      return hal::GraspReason::kOutsideWorkspace;
+    case GraspReason::kJointLimits:
+      return hal::GraspReason::kJointLimits;
+    case GraspReason::kApproachMismatch:
+      return hal::GraspReason::kApproachMismatch;
+    case GraspReason::kBusy:
+      return hal::GraspReason::kBusy;
+    case GraspReason::kArmNotReady:
+      return hal::GraspReason::kArmNotReady;
+    case GraspReason::kSafetyNotReady:
+      return hal::GraspReason::kSafetyNotReady;
+    case GraspReason::kSafetyFault:
+      return hal::GraspReason::kSafetyFault;
+    case GraspReason::kTrajectoryRejected:
+      return hal::GraspReason::kTrajectoryRejected;
+    case GraspReason::kTrajectoryFailed:
+      return hal::GraspReason::kTrajectoryFailed;
+    case GraspReason::kGripperFault:
+      return hal::GraspReason::kGripperFault;
+    case GraspReason::kGripperTimeout:
+      return hal::GraspReason::kGripperTimeout;
+    case GraspReason::kStepTimeout:
+      return hal::GraspReason::kStepTimeout;
+    case GraspReason::kRefineFailed:
+      return hal::GraspReason::kRefineFailed;
+    case GraspReason::kUnexpectedContact:
+      return hal::GraspReason::kUnexpectedContact;
+    case GraspReason::kNoObject:
+      return hal::GraspReason::kNoObject;
+    case GraspReason::kObjectLost:
+      return hal::GraspReason::kObjectLost;
+    case GraspReason::kAbortRequested:
+      return hal::GraspReason::kAbortRequested;
+    case GraspReason::kVisionLost:
+      return hal::GraspReason::kVisionLost;
+  }
+  return hal::GraspReason::kNone;
 }
 
 }  // namespace gk::fw

@@ -1,13 +1,15 @@
 #pragma once
 // Fault codes the firmware reports on the host link (FaultReport::code, StatusReport::first_fault_code):
-// the safety supervisor's FaultCode (firmware/control/safety_supervisor.hpp) in the high byte and its
-// index in the low byte, so 0x0203 = kJointPosition of joint 3. FaultReport::device names the device,
-// FaultReport::device_error carries the device's own code (EMCY, SMP error, F/T status) when the
-// fault came from a device (kExternal). Table in docs/firmware.md.
+// the safety supervisor's FaultCode (firmware/control/safety_supervisor.hpp) mapped to the wire's
+// hal::FaultCode and packed with its index (hal/api/devices/fault_code.hpp), so 0x0203 = kJointPosition of
+// joint 3. FaultReport::device names the device, FaultReport::device_error carries the device's own code
+// (EMCY, SMP error, F/T status) when the fault came from a device (kExternal). Table in docs/firmware.md.
+// Header-only, allocation-free, real-time safe.
 
 #include <cstdint>
 
 #include "firmware/control/safety_supervisor.hpp"
+#include "hal/api/devices/fault_code.hpp"
 #include "hal/api/devices/host_messages.hpp"
 
 namespace gk::fw {
@@ -24,8 +26,43 @@ inline constexpr std::uint8_t kExternalGraspGripper = 9;
 inline constexpr std::uint8_t kExternalGraspVision = 10;
 inline constexpr std::uint8_t kExternalGraspArm = 11;
 
+// The wire's name for a supervisor fault code. Every enumerator is named (-Wswitch).
+static_assert(kFaultCodeCount == hal::kFaultCodeCount);
+constexpr hal::FaultCode to_wire(FaultCode code) {
+  switch (code) {
+    case FaultCode::kNone:
+      return hal::FaultCode::kNone;
+    case FaultCode::kDeviceStale:
+      return hal::FaultCode::kDeviceStale;
+    case FaultCode::kJointPosition:
+      return hal::FaultCode::kJointPosition;
+    case FaultCode::kJointVelocity:
+      return hal::FaultCode::kJointVelocity;
+    case FaultCode::kJointTorque:
+      return hal::FaultCode::kJointTorque;
+    case FaultCode::kFtCollision:
+      return hal::FaultCode::kFtCollision;
+    case FaultCode::kHostWatchdog:
+      return hal::FaultCode::kHostWatchdog;
+    case FaultCode::kEStop:
+      return hal::FaultCode::kEStop;
+    case FaultCode::kBusPassive:
+      return hal::FaultCode::kBusPassive;
+    case FaultCode::kBusOff:
+      return hal::FaultCode::kBusOff;
+    case FaultCode::kInvalidInput:
+      return hal::FaultCode::kInvalidInput;
+    case FaultCode::kStopTimeout:
+      return hal::FaultCode::kStopTimeout;
+    case FaultCode::kExternal:
+      return hal::FaultCode::kExternal;
+  }
+  return hal::FaultCode::kNone;
+}
+
+// The packed wire code of supervisor fault `code` with `index`.
 constexpr std::uint16_t fault_code(FaultCode code, std::uint8_t index) {
-  return static_cast<std::uint16_t>((static_cast<std::uint16_t>(code) << 8) | index);
+  return hal::pack_fault_code(to_wire(code), index);
 }
 
 inline hal::DeviceId device_of_slot(std::uint8_t slot) {

@@ -69,7 +69,7 @@ void SafetyModule::watch_grasp_outcome(TimeNs now, std::size_t latched) {
       unexplained_deadline_ns_ = now + unexplained_grace_ns_;
       unexplained_fault_total_ = last_fault_total_;
       unexplained_index_ = index;
-      unexplained_reason_ = static_cast<std::uint16_t>(seq.reason);
+      unexplained_reason_ = static_cast<std::uint16_t>(to_wire(seq.reason));  // the wire GraspReason
     }
   }
   if (unexplained_pending_ && last_fault_total_ != unexplained_fault_total_)

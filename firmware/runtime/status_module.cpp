@@ -24,7 +24,7 @@ void StatusModule::run(const Tick& tick) {
   if (safety.state == SafetyState::kStopping || safety.state == SafetyState::kHolding)
     s.phase = hal::SequencerPhase::kFault;
   s.outcome = to_wire(seq.outcome);
-  s.reason = static_cast<std::uint8_t>(seq.reason);
+  s.reason = to_wire(seq.reason);
   s.active_faults = static_cast<std::uint16_t>(safety.latched.size());
   s.first_fault_code =
       safety.latched.empty() ? 0 : fault_code(safety.latched[0].code, safety.latched[0].index);

@@ -214,6 +214,7 @@ Reject validate(const StatusReport& m) {
   Check c;
   c.enumeration(static_cast<std::uint8_t>(m.phase) < hal::kSequencerPhaseCount);
   c.enumeration(static_cast<std::uint8_t>(m.outcome) < hal::kGraspOutcomeCount);
+  c.enumeration(static_cast<std::uint8_t>(m.reason) < hal::kGraspReasonCount);
   c.finite(m.lift_height_m);
   return c.r;
 }
@@ -321,7 +322,7 @@ void write(Writer& w, const StatusReport& m) {
   w.u8(static_cast<std::uint8_t>(m.outcome));
   w.u16(m.active_faults);
   w.u16(m.first_fault_code);
-  w.u8(m.reason);
+  w.u8(static_cast<std::uint8_t>(m.reason));
   w.f32(m.lift_height_m);
   w.u32(m.session);
   w.u32(m.host_counter);
@@ -476,7 +477,7 @@ Reject read(std::span<const std::uint8_t> p, StatusReport& m) {
   m.outcome = static_cast<hal::GraspOutcome>(r.u8());
   m.active_faults = r.u16();
   m.first_fault_code = r.u16();
-  m.reason = r.u8();
+  m.reason = static_cast<hal::GraspReason>(r.u8());
   m.lift_height_m = r.f32();
   m.session = r.u32();
   m.host_counter = r.u32();

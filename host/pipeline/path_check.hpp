@@ -35,7 +35,7 @@ struct GripperSolids {
 struct PathCheckConfig {
   fw::IkConfig ik;                            // the sequencer's validation IK (fw::SequencerConfig::ik)
   fw::JointVec start = fw::JointVec::Zero();  // the joints the pre-grasp move starts from
-  CommandFrames frames;
+  link::CommandFrames frames;
   GripperSolids gripper;
   double table_z = 0.0;
   double clearance_m = 0.01;  // keep this far from boxes and the table

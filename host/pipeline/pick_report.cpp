@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "host/link/vocabulary.hpp"
+
 namespace gk::host::pipeline {
 namespace {
 
@@ -104,9 +106,7 @@ json grasp_command_json(const hal::GraspCommand& c) {
           {"approach", c.approach},
           {"opening_m", c.opening_m},
           {"force_limit_n", c.force_limit_n},
-          {"type", c.type == hal::GraspType::kParallelJaw ? "parallel-jaw"
-                   : c.type == hal::GraspType::kPower     ? "power"
-                                                          : "pinch"}};
+          {"type", link::to_string(c.type)}};
 }
 
 std::vector<RenderSegment> hypothesis_segments(const grasp::GraspHypothesis& h,

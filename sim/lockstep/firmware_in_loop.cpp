@@ -163,9 +163,9 @@ FirmwareInLoop::FirmwareInLoop(Simulator& sim, const fw::Params& params)
   hal::CanBus& tool = sim.attach("tool", "firmware");
   hal::CanBus& host_fw = sim.attach("host", "firmware");
   hal::CanBus* hand = params.hand.enabled ? &sim.attach("hand", "firmware") : nullptr;
-  HostLinkClientConfig hc;
+  host::link::HostLinkClientConfig hc;
   hc.key = params.host.key;
-  host_ = std::make_unique<HostLinkClient>(sim.attach("host", "host"), hc);
+  host_ = std::make_unique<host::link::HostLinkClient>(sim.attach("host", "host"), hc);
   arm_port_ = std::make_unique<TamperPort>(arm, true, params);
   tool_port_ = std::make_unique<TamperPort>(tool, false, params);
   const fw::Params booted = with_boot_nonce(params, sim.seed());

@@ -29,7 +29,7 @@
 #include "firmware/runtime/params.hpp"
 #include "hal/api/can_bus.hpp"
 #include "hal/base/time.hpp"
-#include "sim/lockstep/host_link_client.hpp"
+#include "host/link/host_link_client.hpp"
 #include "sim/lockstep/lockstep_controller.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
@@ -47,7 +47,7 @@ class FirmwareTickHooks {
 class HostTask {
  public:
   virtual ~HostTask() = default;
-  virtual void tick(const Tick& tick, HostLinkClient& host) = 0;
+  virtual void tick(const Tick& tick, host::link::HostLinkClient& host) = 0;
 };
 
 // `base` adjusted to what the scenario builds: gripper or hand enabled by the tool, CiA 402 first node,
@@ -88,8 +88,8 @@ class FirmwareInLoop final : public LockstepController {
 
   fw::Firmware& firmware() { return *fw_; }
   const fw::Firmware& firmware() const { return *fw_; }
-  HostLinkClient& host() { return *host_; }
-  const HostLinkClient& host() const { return *host_; }
+  host::link::HostLinkClient& host() { return *host_; }
+  const host::link::HostLinkClient& host() const { return *host_; }
   Simulator& simulator() { return sim_; }
   std::uint64_t firmware_ticks() const { return fw_ticks_; }
   std::uint64_t corrupted_frames() const;
@@ -101,7 +101,7 @@ class FirmwareInLoop final : public LockstepController {
   std::unique_ptr<fw::Firmware> fw_;
   std::unique_ptr<TamperPort> arm_port_;
   std::unique_ptr<TamperPort> tool_port_;
-  std::unique_ptr<HostLinkClient> host_;
+  std::unique_ptr<host::link::HostLinkClient> host_;
   FirmwareTickHooks* hooks_ = nullptr;
   HostTask* task_ = nullptr;
   std::uint64_t fw_ticks_ = 0;

@@ -3,13 +3,15 @@
 #include <algorithm>
 #include <utility>
 
+#include "host/link/vocabulary.hpp"
+
 namespace gk::sim {
 
 GraspScript::GraspScript(const GraspScriptOptions& options, std::vector<hal::GraspCommand> commands,
-                         std::function<bool(fw::GraspReason)> next_on)
+                         std::function<bool(hal::GraspReason)> next_on)
     : options_(options), commands_(std::move(commands)), next_on_(std::move(next_on)) {}
 
-void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
+void GraspScript::tick(const Tick& tick, host::link::HostLinkClient& host) {
   const TimeNs now = tick.now_ns;
   const auto& st = host.last_status();
   if (st && (phases_.empty() || phases_.back().phase != st->phase))
@@ -40,15 +42,15 @@ void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
       }
       break;
     case Step::kWaitOutcome:
-      if (st && !sent_.empty() && st->command_id == sent_.back().id && is_final(st->outcome) &&
+      if (st && !sent_.empty() && st->command_id == sent_.back().id && host::link::is_final(st->outcome) &&
           st->time_ns > status_time_at_send_ + ms(40)) {
-        const auto reason = static_cast<fw::GraspReason>(st->reason);
+        const hal::GraspReason reason = st->reason;
         sent_.back().answered = true;
         sent_.back().outcome = st->outcome;
         sent_.back().reason = st->reason;
         if (st->outcome == hal::GraspOutcome::kRejected) {
           const bool not_ready =
-              reason == fw::GraspReason::kSafetyNotReady || reason == fw::GraspReason::kArmNotReady;
+              reason == hal::GraspReason::kSafetyNotReady || reason == hal::GraspReason::kArmNotReady;
           if (not_ready && attempts() < static_cast<std::uint32_t>(options_.max_attempts)) {
             reset(host, now);
             break;
@@ -70,13 +72,14 @@ void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
   }
 }
 
-void GraspScript::reset(HostLinkClient& host, TimeNs now) {
+void GraspScript::reset(host::link::HostLinkClient& host, TimeNs now) {
   host.send(hal::ResetCommand{++resets_});
   reset_at_ = now;
   step_ = Step::kResetWait;
 }
 
-void GraspScript::send(HostLinkClient& host, TimeNs now, const std::optional<hal::StatusReport>& st) {
+void GraspScript::send(host::link::HostLinkClient& host, TimeNs now,
+                       const std::optional<hal::StatusReport>& st) {
   hal::GraspCommand c = commands_[next_];
   c.id = options_.first_id + static_cast<std::uint32_t>(sent_.size());
   status_time_at_send_ = st ? st->time_ns : 0;

@@ -18,10 +18,8 @@
 #include <optional>
 #include <vector>
 
-#include "firmware/control/grasp_sequencer.hpp"
 #include "hal/api/devices/host_messages.hpp"
 #include "sim/lockstep/firmware_in_loop.hpp"
-#include "sim/lockstep/host_link_client.hpp"
 
 namespace gk::sim {
 
@@ -43,15 +41,15 @@ struct SentGrasp {
   TimeNs sent_ns = 0;     // simulation time it was queued
   bool answered = false;  // a final StatusReport of this command arrived
   hal::GraspOutcome outcome = hal::GraspOutcome::kNone;
-  std::uint8_t reason = 0;  // firmware GraspReason
+  hal::GraspReason reason = hal::GraspReason::kNone;
 };
 
 class GraspScript final : public HostTask {
  public:
   GraspScript(const GraspScriptOptions& options, std::vector<hal::GraspCommand> commands,
-              std::function<bool(fw::GraspReason)> next_on = {});
+              std::function<bool(hal::GraspReason)> next_on = {});
 
-  void tick(const Tick& tick, HostLinkClient& host) override;
+  void tick(const Tick& tick, host::link::HostLinkClient& host) override;
 
   bool done() const { return step_ == Step::kDone; }  // a final outcome arrived
   bool idle() const { return step_ == Step::kIdle; }  // reset done, nothing to send
@@ -68,12 +66,12 @@ class GraspScript final : public HostTask {
 
  private:
   enum class Step : std::uint8_t { kWaitStatus, kWaitArm, kResetWait, kWaitOutcome, kIdle, kDone };
-  void reset(HostLinkClient& host, TimeNs now);
-  void send(HostLinkClient& host, TimeNs now, const std::optional<hal::StatusReport>& st);
+  void reset(host::link::HostLinkClient& host, TimeNs now);
+  void send(host::link::HostLinkClient& host, TimeNs now, const std::optional<hal::StatusReport>& st);
 
   GraspScriptOptions options_;
   std::vector<hal::GraspCommand> commands_;
-  std::function<bool(fw::GraspReason)> next_on_;
+  std::function<bool(hal::GraspReason)> next_on_;
   std::size_t next_ = 0;
   Step step_ = Step::kWaitStatus;
   TimeNs first_status_ = 0, reset_at_ = 0, outcome_at_ = 0, status_time_at_send_ = 0;

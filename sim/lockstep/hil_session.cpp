@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "firmware/control/grasp_sequencer.hpp"
-#include "firmware/control/safety_supervisor.hpp"
+#include "host/link/vocabulary.hpp"
+#include "host/link/wire_pose.hpp"
 
 namespace gk::sim {
 
@@ -15,25 +15,16 @@ namespace gk::sim {
 hal::GraspCommand grasp_command_for(const Scenario& scenario, const Plant& plant, std::uint32_t id,
                                     double opening_margin_m) {
   const GraspSpec& g = scenario.grasp;
-  const Eigen::Isometry3d flange_T_tcp = plant.end_effector_pose().inverse() * plant.tcp_pose();
-  const Eigen::Isometry3d base_inv = scenario.plant.arm.base_pose.inverse();
-  auto to_wire = [&](const Eigen::Isometry3d& world_tcp) {
-    const Eigen::Isometry3d base_flange = base_inv * world_tcp * flange_T_tcp.inverse();
-    hal::Pose p;
-    const Eigen::Vector3d t = base_flange.translation();
-    const Eigen::Quaterniond q(base_flange.rotation());
-    p.position_m = {t.x(), t.y(), t.z()};
-    p.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
-    return p;
-  };
+  host::link::CommandFrames frames;
+  frames.base_in_world = scenario.plant.arm.base_pose;
+  frames.flange_to_tcp = plant.end_effector_pose().inverse() * plant.tcp_pose();
   hal::GraspCommand c;
   c.id = id;
-  c.pre_grasp = to_wire(g.pre_grasp);
-  c.grasp = to_wire(g.grasp);
-  Eigen::Vector3d approach = base_inv.linear() * (g.grasp.translation() - g.pre_grasp.translation());
-  if (approach.norm() < 1e-9) approach = base_inv.linear() * g.grasp.linear().col(2);
-  approach.normalize();
-  c.approach = {approach.x(), approach.y(), approach.z()};
+  c.pre_grasp = host::link::to_wire_pose(g.pre_grasp, frames);
+  c.grasp = host::link::to_wire_pose(g.grasp, frames);
+  Eigen::Vector3d approach = g.grasp.translation() - g.pre_grasp.translation();
+  if (approach.norm() < 1e-9) approach = g.grasp.linear().col(2);
+  c.approach = host::link::to_wire_direction(approach, frames);
   const double stroke = scenario.plant.gripper.max_opening_m;
   c.opening_m = g.width_m > 0.0 ? std::min(stroke, g.width_m + opening_margin_m) : stroke;
   c.force_limit_n = g.force_n > 0.0 ? g.force_n : 40.0;
@@ -204,7 +195,7 @@ bool add_fault(Scenario& scenario, const std::string& spec, std::vector<ValueCor
 }
 
 std::string outcome_name(const HilResult& r) {
-  return r.finished ? to_string(r.outcome) : "incomplete";
+  return r.finished ? host::link::to_string(r.outcome) : "incomplete";
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -281,7 +272,7 @@ HilResult HilSession::result() const {
   if (const auto& f = s.final_status()) {
     r.outcome = f->outcome;
     r.reason = f->reason;
-    r.reason_name = fw::to_string(static_cast<fw::GraspReason>(f->reason));
+    r.reason_name = host::link::to_string(f->reason);
     r.outcome_time_s = to_seconds(s.outcome_at_ns());
   }
   r.grasp_sent_s = s.sent().empty() ? 0.0 : to_seconds(s.sent().back().sent_ns);
@@ -290,10 +281,7 @@ HilResult HilSession::result() const {
   for (const hal::FaultReport& f : host().faults()) {
     HilFault h;
     h.code = f.code;
-    const auto code = static_cast<std::uint8_t>(f.code >> 8);
-    h.name = code < static_cast<std::uint8_t>(fw::FaultCode::kCount)
-                 ? fw::to_string(static_cast<fw::FaultCode>(code))
-                 : "unknown";
+    h.name = host::link::fault_name(f.code);
     h.device = f.device;
     h.detail = f.detail;
     h.device_error = f.device_error;

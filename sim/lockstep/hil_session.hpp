@@ -95,7 +95,7 @@ struct HilBus {
 struct HilResult {
   bool finished = false;  // a final outcome arrived
   hal::GraspOutcome outcome = hal::GraspOutcome::kNone;
-  std::uint8_t reason = 0;  // firmware GraspReason of the final status
+  hal::GraspReason reason = hal::GraspReason::kNone;  // of the final status
   std::string reason_name;
   double outcome_time_s = 0.0;
   double grasp_sent_s = 0.0;   // when the (last) GraspCommand was queued
@@ -138,8 +138,8 @@ class HilSession {
   FirmwareInLoop& loop() { return *loop_; }
   fw::Firmware& firmware() { return loop_->firmware(); }
   const fw::Firmware& firmware() const { return loop_->firmware(); }
-  HostLinkClient& host() { return loop_->host(); }
-  const HostLinkClient& host() const { return loop_->host(); }
+  host::link::HostLinkClient& host() { return loop_->host(); }
+  const host::link::HostLinkClient& host() const { return loop_->host(); }
   const Scenario& scenario() const { return scenario_; }
   TimeNs end_ns() const { return end_ns_; }
   // The GraspCommand the script sends (valid when the scenario has a grasp).

@@ -49,6 +49,18 @@ with tempfile.TemporaryDirectory() as d:
     (t / "sim/devices/d.cpp").write_text('#include "hal/devices/cia402_master.hpp"\n')
     f.write_text("\n")
     expect("sim/devices -> hal/devices is forbidden", run("layers.py", t).returncode == 1)
+    (t / "sim/devices/d.cpp").write_text("\n")
+    (t / "host/link").mkdir(parents=True)
+    (t / "host/pipeline").mkdir(parents=True)
+    link = t / "host/link/l.cpp"
+    link.write_text('#include "hal/protocol/isotp.hpp"\n')
+    (t / "host/pipeline/p.cpp").write_text('#include "host/link/wire_pose.hpp"\n')
+    expect("host/link -> hal and host -> host/link pass", run("layers.py", t).returncode == 0,
+           run("layers.py", t).stderr)
+    for bad in ["sim/lockstep/scenario.hpp", "host/grasp/grasp_planner.hpp", "firmware/control/ik_dls.hpp"]:
+        link.write_text(f'#include "{bad}"\n')
+        expect(f"host/link -> {bad.split('/')[0]}/{bad.split('/')[1]} is forbidden",
+               run("layers.py", t).returncode == 1)
 
 print(f"{failures} failed")
 sys.exit(1 if failures else 0)

@@ -33,8 +33,9 @@
 #include <vector>
 
 #include "firmware/runtime/config/config_loader.hpp"
+#include "host/link/host_link_client.hpp"
+#include "host/link/vocabulary.hpp"
 #include "sim/lockstep/hil_session.hpp"
-#include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "tools/explore/explore_session.hpp"
 #include "tools/gripkit/run_servo_report.hpp"
@@ -141,7 +142,7 @@ RunOutcome run_grasp(const Family& f, const gk::fw::Params& base, const std::str
   RunOutcome o;
   o.outcome = gk::sim::outcome_name(r);
   for (const auto& fr : r.faults)
-    o.reports.push_back({fr.name + " (" + gk::sim::to_string(fr.device) + ")", fr.time_s});
+    o.reports.push_back({fr.name + " (" + gk::host::link::to_string(fr.device) + ")", fr.time_s});
   o.final_rise_m = r.final_rise_m;
   for (const auto& p : r.phases) {
     if (p.phase == gk::hal::SequencerPhase::kApproach && !servo) add_phase(o, "approach", p.time_s);

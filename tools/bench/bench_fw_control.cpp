@@ -365,7 +365,7 @@ void BM_CellTick(benchmark::State& state) {
   for (auto _ : state) {
     if (cell.q_out.phase == SequencerPhase::kIdle || cell.q_out.phase == SequencerPhase::kDone ||
         cell.q_out.outcome == GraspOutcome::kRejected) {
-      if (cell.q_out.outcome == GraspOutcome::kSuccess) ++successes;
+      if (cell.q_out.outcome == GraspOutcome::kStable) ++successes;
       cell.cmd.id = ++id;
       ++grasps;
     }

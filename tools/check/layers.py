@@ -27,8 +27,11 @@ ALLOWED = {
     "sim/plant": ["hal/base"],
     "sim/devices": HAL_LOW + ["sim/plant"],
     "sim/lockstep": HAL_LOW + ["hal/devices", "hal/backends/inproc", "hal/backends",
-                                "firmware/control", "firmware/runtime", "sim/plant", "sim/devices"],
-    "host": HAL_LOW + ["firmware/control"],
+                                "firmware/control", "firmware/runtime", "sim/plant", "sim/devices",
+                                "host/link"],
+    # The host side of the host link: hal only, so a host that talks to a robot links no simulator.
+    "host/link": HAL_LOW,
+    "host": HAL_LOW + ["firmware/control", "host/link"],
 }
 # Folders that may include anything of gripkit.
 FREE = ["tools", "tests"]

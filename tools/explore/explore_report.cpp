@@ -1,8 +1,9 @@
 #include "tools/explore/explore_report.hpp"
+#include "host/link/vocabulary.hpp"
 
 #include <cmath>
 
-#include "sim/lockstep/host_link_client.hpp"
+#include "host/link/host_link_client.hpp"
 
 namespace gk::explore {
 namespace {
@@ -163,9 +164,9 @@ nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& opti
   json changes = json::array();
   for (const ExploreStatusChange& c : r.status_changes) {
     changes.push_back({{"time_s", c.time_s},
-                       {"phase", sim::to_string(c.phase)},
-                       {"outcome", sim::to_string(c.outcome)},
-                       {"reason", sim::to_string(c.reason)},
+                       {"phase", host::link::to_string(c.phase)},
+                       {"outcome", host::link::to_string(c.outcome)},
+                       {"reason", host::link::to_string(c.reason)},
                        {"command_id", c.command_id}});
   }
   j["status_changes"] = changes;

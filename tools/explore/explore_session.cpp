@@ -1,4 +1,5 @@
 #include "tools/explore/explore_session.hpp"
+#include "host/link/vocabulary.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -247,7 +248,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
       if (es && es->outcome == hal::ExploreOutcome::kRejected && !task.executed_ns()) {
         out.result = "rejected";
         out.detail = std::string("the firmware rejected command ") + std::to_string(es->command_id) + ": " +
-                     sim::to_string(es->reason);
+                     host::link::to_string(es->reason);
         break;
       }
     }
@@ -258,7 +259,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
                      static_cast<double>(task.control_step()),
                      static_cast<double>(r.flow->contacts().size())) +
                  host::to_string(r.flow->phase()) +
-                 (es ? std::string(", firmware ") + sim::to_string(es->phase) : ""));
+                 (es ? std::string(", firmware ") + host::link::to_string(es->phase) : ""));
     }
   }
   loop.set_host_task(nullptr);
@@ -270,19 +271,15 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
     r.small_reconfigurations = es->small_reconfigurations;
     r.large_reconfigurations = es->large_reconfigurations;
     r.contacts_dropped_fw = es->contacts_dropped;
-    out.firmware_phase = sim::to_string(es->phase);
-    out.firmware_outcome = sim::to_string(es->outcome);
-    out.firmware_reason = sim::to_string(es->reason);
+    out.firmware_phase = host::link::to_string(es->phase);
+    out.firmware_outcome = host::link::to_string(es->outcome);
+    out.firmware_reason = host::link::to_string(es->reason);
     out.firmware_lift_m = es->lift_height_m;
   }
   for (const std::string& e : task.errors()) r.warnings.push_back(e);
   for (const hal::FaultReport& f : loop.host().faults()) {
-    const auto code = static_cast<std::uint8_t>(f.code >> 8);
-    const char* name = code < static_cast<std::uint8_t>(fw::FaultCode::kCount)
-                           ? fw::to_string(static_cast<fw::FaultCode>(code))
-                           : "unknown";
-    r.faults.push_back(std::string(name) + " (" + sim::to_string(f.device) + ") at " +
-                       fmt("%.3f s", to_seconds(f.time_ns)));
+    r.faults.push_back(std::string(host::link::fault_name(f.code)) + " (" + host::link::to_string(f.device) +
+                       ") at " + fmt("%.3f s", to_seconds(f.time_ns)));
   }
   if (!r.faults.empty() && (out.result == "rejected" || out.result.empty()))
     out.detail += "; first fault: " + r.faults.front();

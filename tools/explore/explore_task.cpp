@@ -45,7 +45,7 @@ hal::ExploreCommand to_explore_command(const host::ExploreAction& a) {
 ExploreHostTask::ExploreHostTask(const ExploreTaskConfig& config, host::ExploreFlow& flow)
     : config_(config), flow_(flow) {}
 
-void ExploreHostTask::tick(const Tick& tick, sim::HostLinkClient& host) {
+void ExploreHostTask::tick(const Tick& tick, host::link::HostLinkClient& host) {
   const TimeNs now = tick.now_ns;
   const auto& st = host.last_status();
   if (const auto& es = host.last_explore_status()) {

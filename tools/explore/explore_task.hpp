@@ -21,9 +21,9 @@
 
 #include "hal/api/devices/host_messages.hpp"
 #include "hal/base/time.hpp"
+#include "host/link/host_link_client.hpp"
 #include "host/tactile/explore_flow.hpp"
 #include "sim/lockstep/firmware_in_loop.hpp"
-#include "sim/lockstep/host_link_client.hpp"
 
 namespace gk::explore {
 
@@ -57,7 +57,7 @@ class ExploreHostTask final : public sim::HostTask {
   // `flow` is owned by the caller and outlives the task.
   ExploreHostTask(const ExploreTaskConfig& config, host::ExploreFlow& flow);
 
-  void tick(const Tick& tick, sim::HostLinkClient& host) override;
+  void tick(const Tick& tick, host::link::HostLinkClient& host) override;
 
   const host::ExploreFlow& flow() const { return flow_; }
   bool started() const { return started_; }

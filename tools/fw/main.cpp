@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "firmware/runtime/config/config_loader.hpp"
+#include "firmware/runtime/conversions.hpp"
 #include "firmware/runtime/fault_codes.hpp"
 #include "firmware/runtime/firmware.hpp"
 #include "firmware/runtime/time_source.hpp"
@@ -33,6 +34,7 @@
 #include "hal/platform/clock.hpp"
 #include "hal/platform/periodic_thread.hpp"
 #include "hal/platform/realtime.hpp"
+#include "host/link/vocabulary.hpp"
 
 namespace {
 
@@ -112,24 +114,6 @@ void body(void* ctx, const gk::Tick& tick) {
   loop->mutex.unlock();
 }
 
-const char* device_name(gk::hal::DeviceId d) {
-  switch (d) {
-    case gk::hal::DeviceId::kFirmware:
-      return "firmware";
-    case gk::hal::DeviceId::kArm:
-      return "arm";
-    case gk::hal::DeviceId::kGripper:
-      return "gripper";
-    case gk::hal::DeviceId::kHand:
-      return "hand";
-    case gk::hal::DeviceId::kFtSensor:
-      return "ft";
-    case gk::hal::DeviceId::kHostLink:
-      return "host-link";
-  }
-  return "unknown";
-}
-
 double us(gk::DurationNs ns) {
   return static_cast<double>(ns) * 1e-3;
 }
@@ -155,13 +139,6 @@ json histogram_json(const gk::hal::LatencyHistogram& h) {
           {"mean_us", us(h.mean_ns())}};
 }
 
-const char* fault_name(std::uint16_t code) {
-  const auto c = static_cast<std::uint8_t>(code >> 8);
-  return c < static_cast<std::uint8_t>(gk::fw::FaultCode::kCount)
-             ? gk::fw::to_string(static_cast<gk::fw::FaultCode>(c))
-             : "unknown";
-}
-
 void print_changes(const FirmwareSnapshot& s, const FirmwareSnapshot& before, gk::TimeNs t0) {
   const double t = gk::to_seconds(s.now_ns - t0);
   if (s.safety != before.safety)
@@ -172,14 +149,15 @@ void print_changes(const FirmwareSnapshot& s, const FirmwareSnapshot& before, gk
     for (std::size_t i = 0; i < s.latched && i < s.faults.size(); ++i) {
       const auto& f = s.faults[i];
       const std::uint16_t code = gk::fw::fault_code(f.code, f.index);
-      std::printf("  0x%04X %s (%s)", code, fault_name(code), device_name(gk::fw::device_of(f)));
+      std::printf("  0x%04X %s (%s)", code, gk::host::link::fault_name(code),
+                  gk::host::link::to_string(gk::fw::device_of(f)));
     }
     std::printf("\n");
   }
   if (s.phase != before.phase || s.outcome != before.outcome) {
     std::printf("gripkit-fw: t=%.3f s sequencer %s, outcome %s (%s), command %u\n", t,
-                gk::fw::to_string(s.phase), gk::fw::to_string(s.outcome), gk::fw::to_string(s.reason),
-                static_cast<unsigned>(s.command_id));
+                gk::fw::to_string(s.phase), gk::fw::to_string(s.outcome),
+                gk::host::link::to_string(gk::fw::to_wire(s.reason)), static_cast<unsigned>(s.command_id));
   }
   if (s.arm != before.arm || s.gripper != before.gripper || s.ft != before.ft || s.hand != before.hand) {
     std::printf("gripkit-fw: t=%.3f s devices arm %s, gripper %s, ft %s, hand %s\n", t,
@@ -451,8 +429,8 @@ int main(int argc, char** argv) {
       char hex[8];
       std::snprintf(hex, sizeof hex, "0x%04X", code);
       j["faults"].push_back({{"code", hex},
-                             {"name", fault_name(code)},
-                             {"device", device_name(gk::fw::device_of(f))},
+                             {"name", gk::host::link::fault_name(code)},
+                             {"device", gk::host::link::to_string(gk::fw::device_of(f))},
                              {"time_s", gk::to_seconds(f.time_ns - loop.t0)}});
     }
     json_file << j.dump(2) << "\n";

@@ -1,4 +1,5 @@
 #include "tools/gripkit/bench_replay.hpp"
+#include "host/link/vocabulary.hpp"
 
 #include <chrono>
 #include <cstdlib>
@@ -9,10 +10,10 @@
 #include "firmware/control/grasp_sequencer.hpp"
 #include "firmware/runtime/config/config_loader.hpp"
 #include "hal/platform/clock.hpp"
+#include "host/link/host_link_client.hpp"
 #include "sim/lockstep/firmware_in_loop.hpp"
 #include "sim/lockstep/grasp_script.hpp"
 #include "sim/lockstep/hil_session.hpp"
-#include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
 #include "tools/gripkit/command.hpp"
@@ -88,9 +89,9 @@ class Recorder final : public sim::LockstepController {
  public:
   Recorder(sim::Simulator& sim, Recording& rec) : sim_(sim), rec_(rec) {
     const bool hand = rec.params.hand.enabled;
-    sim::HostLinkClientConfig hc;
+    host::link::HostLinkClientConfig hc;
     hc.key = rec.params.host.key;
-    host_ = std::make_unique<sim::HostLinkClient>(sim.attach("host", "host"), hc);
+    host_ = std::make_unique<host::link::HostLinkClient>(sim.attach("host", "host"), hc);
     ports_[0] = std::make_unique<RecordingPort>(sim.attach("arm", "firmware"), rec.ports[0]);
     if (hand) ports_[1] = std::make_unique<RecordingPort>(sim.attach("hand", "firmware"), rec.ports[1]);
     ports_[2] = std::make_unique<RecordingPort>(sim.attach("tool", "firmware"), rec.ports[2]);
@@ -125,7 +126,7 @@ class Recorder final : public sim::LockstepController {
   sim::Simulator& sim_;
   Recording& rec_;
   std::unique_ptr<fw::Firmware> fw_ = std::make_unique<fw::Firmware>();  // ~60 KB: not on the stack
-  std::unique_ptr<sim::HostLinkClient> host_;
+  std::unique_ptr<host::link::HostLinkClient> host_;
   std::array<std::unique_ptr<RecordingPort>, kPortCount> ports_;
   std::unique_ptr<sim::GraspScript> script_;
 };
@@ -157,7 +158,7 @@ Recording record_scenario(const RecordOptions& o) {
     Recorder recorder(sim, *rec);
     for (std::size_t k = 0; k < ticks; ++k) sim.step();
     const auto& final_status = recorder.script().final_status();
-    rec->outcome = final_status ? sim::to_string(final_status->outcome) : "incomplete";
+    rec->outcome = final_status ? host::link::to_string(final_status->outcome) : "incomplete";
     rec->outcome_time_s = to_seconds(recorder.script().outcome_at_ns());
     rec->grasp_attempts = recorder.script().attempts();
   } catch (const sim::SimError& e) {

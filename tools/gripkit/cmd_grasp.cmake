@@ -1,2 +1,3 @@
-# gripkit grasp: the host-link client (sim/lockstep/host_link_client), bus factory, platform clock, reason names.
-target_link_libraries(gripkit PRIVATE gk_sim_lockstep gk_fw_control gk_backends gk_hal_platform)
+# gripkit grasp: the host side of the link (host/link: client, names, wire poses), bus factory, platform
+# clock and the cell configuration (host.key). Nothing of the simulator.
+target_link_libraries(gripkit PRIVATE gk_host_link gk_fw_config gk_backends gk_hal_platform)

@@ -1,5 +1,5 @@
 // gripkit grasp: one GraspCommand over the host link to a running firmware (gripkit-fw, or a robot), then
-// wait for its final Status. The host side of the link is sim/lockstep's HostLinkClient (ISO-TP + codec).
+// wait for its final Status. The host side of the link is host/link's HostLinkClient (ISO-TP + codec).
 //
 //   gripkit grasp --bus host=udp://239.74.163.2:43116 --pose 0.487,0.109,0.075,3.14159,0,-1.5708 --width
 //   0.055
@@ -8,7 +8,8 @@
 // The pose is the TCP (between the jaws) in the arm base frame, x,y,z in m and roll,pitch,yaw in rad
 // (R = Rz(yaw) Ry(pitch) Rx(roll)); the approach runs along the TCP's z axis from the pre-grasp pose
 // --pre-grasp-distance before it. The firmware's kinematics end at the flange, so the command carries
-// flange poses: TCP minus --tcp-offset along the tool axis (the simulated cell's PG70 + F/T: 0.1833 m).
+// flange poses (host/link/wire_pose.hpp): TCP minus --tcp-offset along the tool axis (the simulated cell's
+// PG70 + F/T: 0.1833 m).
 // Before the grasp the host sends a Reset (the firmware moves nothing before one) unless --no-reset; a
 // grasp rejected because the arm or the supervisor was not ready yet is retried after a new reset.
 // The link is authenticated (docs/can-protocol.md): the key is host.key of the cell configuration
@@ -31,11 +32,11 @@
 #include <string>
 #include <vector>
 
-#include "firmware/control/grasp_sequencer.hpp"
-#include "firmware/control/safety_supervisor.hpp"
 #include "hal/backends/bus_factory.hpp"
 #include "hal/platform/clock.hpp"
-#include "sim/lockstep/host_link_client.hpp"
+#include "host/link/host_link_client.hpp"
+#include "host/link/vocabulary.hpp"
+#include "host/link/wire_pose.hpp"
 #include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
 
@@ -44,6 +45,7 @@ namespace {
 using gk::tools::Failure;
 using gk::tools::UsageError;
 using json = nlohmann::json;
+namespace link = gk::host::link;
 
 struct GraspArgs {
   std::string bus;  // host=URI
@@ -82,14 +84,6 @@ std::vector<double> parse_numbers(const std::string& s, std::size_t n, const cha
                      " comma-separated numbers, got " + std::to_string(out.size()));
   }
   return out;
-}
-
-gk::hal::Pose to_wire(const Eigen::Isometry3d& p) {
-  gk::hal::Pose w;
-  const Eigen::Quaterniond q(p.rotation());
-  w.position_m = {p.translation().x(), p.translation().y(), p.translation().z()};
-  w.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
-  return w;
 }
 
 void sleep_ms(int n) {
@@ -131,12 +125,12 @@ void run(const GraspArgs& a) {
   const Eigen::Vector3d approach = tcp.linear().col(2);
   Eigen::Isometry3d tcp_pre = tcp;
   tcp_pre.translation() -= a.pre_distance * approach;
-  Eigen::Isometry3d flange_T_tcp = Eigen::Isometry3d::Identity();
-  flange_T_tcp.translation() = Eigen::Vector3d(0, 0, a.tcp_offset);
+  link::CommandFrames frames;  // the pose is given in the arm base frame
+  frames.flange_to_tcp = link::flange_to_tcp_offset(a.tcp_offset);
   gk::hal::GraspCommand cmd;
-  cmd.grasp = to_wire(tcp * flange_T_tcp.inverse());
-  cmd.pre_grasp = to_wire(tcp_pre * flange_T_tcp.inverse());
-  cmd.approach = {approach.x(), approach.y(), approach.z()};
+  cmd.grasp = link::to_wire_pose(tcp, frames);
+  cmd.pre_grasp = link::to_wire_pose(tcp_pre, frames);
+  cmd.approach = link::to_wire_direction(approach, frames);
   cmd.opening_m = a.width;
   cmd.force_limit_n = a.force;
   cmd.type = gk::hal::GraspType::kParallelJaw;
@@ -153,9 +147,9 @@ void run(const GraspArgs& a) {
     if (opened.status == gk::Status::kInvalid) throw UsageError("grasp: --bus " + uri + ": " + opened.error);
     throw Failure("grasp: bus " + uri + ": " + opened.error);
   }
-  gk::sim::HostLinkClientConfig hc;
+  link::HostLinkClientConfig hc;
   hc.key = cell.host.key;
-  gk::sim::HostLinkClient host(*opened.bus, hc);
+  link::HostLinkClient host(*opened.bus, hc);
 
   // The host script: wait for the firmware, reset, grasp, wait for the outcome.
   enum class Step { kWaitFirmware, kResetWait, kWaitOutcome, kDone };
@@ -213,12 +207,11 @@ void run(const GraspArgs& a) {
         }
         break;
       case Step::kWaitOutcome:
-        if (st && st->command_id == cmd.id && gk::sim::is_final(st->outcome) &&
+        if (st && st->command_id == cmd.id && link::is_final(st->outcome) &&
             st->time_ns > status_time_at_send + gk::ms(40)) {
-          const auto reason = static_cast<gk::fw::GraspReason>(st->reason);
           if (st->outcome == gk::hal::GraspOutcome::kRejected &&
-              (reason == gk::fw::GraspReason::kSafetyNotReady ||
-               reason == gk::fw::GraspReason::kArmNotReady) &&
+              (st->reason == gk::hal::GraspReason::kSafetyNotReady ||
+               st->reason == gk::hal::GraspReason::kArmNotReady) &&
               attempts < a.attempts && !a.no_reset) {
             host.send(gk::hal::ResetCommand{static_cast<std::uint32_t>(++resets)});
             reset_at = now;
@@ -247,16 +240,16 @@ void run(const GraspArgs& a) {
   j["attempts"] = attempts;
   j["resets"] = resets;
   j["firmware_seen"] = saw_firmware;
-  j["outcome"] = final           ? gk::sim::to_string(final->outcome)
+  j["outcome"] = final           ? link::to_string(final->outcome)
                  : firmware_lost ? "firmware-lost"
                  : saw_firmware  ? "incomplete"
                                  : "no-firmware";
-  j["reason"] = final ? gk::fw::to_string(static_cast<gk::fw::GraspReason>(final->reason)) : "none";
+  j["reason"] = final ? link::to_string(final->reason) : "none";
   j["time_s"] = gk::to_seconds(gk::hal::monotonic_ns() - t0);
   j["lift_height_m"] = lift;
   if (const auto& st = host.last_status()) {
-    j["status"] = {{"phase", gk::sim::to_string(st->phase)},
-                   {"outcome", gk::sim::to_string(st->outcome)},
+    j["status"] = {{"phase", link::to_string(st->phase)},
+                   {"outcome", link::to_string(st->outcome)},
                    {"active_faults", st->active_faults},
                    {"first_fault_code", st->first_fault_code},
                    {"firmware_time_s", gk::to_seconds(st->time_ns)}};
@@ -270,20 +263,17 @@ void run(const GraspArgs& a) {
   for (const auto& f : host.faults()) {
     char hex[8];
     std::snprintf(hex, sizeof hex, "0x%04X", f.code);
-    const auto c = static_cast<std::uint8_t>(f.code >> 8);
     j["faults"].push_back(
         {{"code", hex},
-         {"name", c < static_cast<std::uint8_t>(gk::fw::FaultCode::kCount)
-                      ? gk::fw::to_string(static_cast<gk::fw::FaultCode>(c))
-                      : "unknown"},
-         {"device", gk::sim::to_string(f.device)},
+         {"name", link::fault_name(f.code)},
+         {"device", link::to_string(f.device)},
          {"detail", f.detail},
          {"device_error", f.device_error},
          {"before_grasp", f.time_ns <= first_send_fw_ns},  // latched at start-up and cleared by the reset
          {"firmware_time_s", gk::to_seconds(f.time_ns)}});
   }
   j["phases"] = json::array();
-  for (const auto& [t, p] : phases) j["phases"].push_back({{"time_s", t}, {"phase", gk::sim::to_string(p)}});
+  for (const auto& [t, p] : phases) j["phases"].push_back({{"time_s", t}, {"phase", link::to_string(p)}});
   j["command"] = {{"pre_grasp", pose_json(cmd.pre_grasp)},
                   {"grasp", pose_json(cmd.grasp)},
                   {"approach", cmd.approach},

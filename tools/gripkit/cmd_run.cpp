@@ -19,6 +19,7 @@
 
 #include "firmware/runtime/config/config_loader.hpp"
 #include "firmware/runtime/time_source.hpp"
+#include "host/link/vocabulary.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "tests/support/alloc_guard.hpp"
@@ -139,7 +140,7 @@ void list_faults() {
 void print_progress(const gk::sim::HilSession& s) {
   const auto& st = s.sim().stats();
   std::printf("gripkit run: t=%8.3f s  rtf %6.2f  phase %-9s", gk::to_seconds(s.sim().now()),
-              st.real_time_factor(), gk::sim::to_string(s.host_phase()));
+              st.real_time_factor(), gk::host::link::to_string(s.host_phase()));
   for (const std::string& b : s.sim().bus_names()) {
     if (const auto* bus = s.sim().inproc_bus(b)) {
       std::printf("  %s %llu", b.c_str(), static_cast<unsigned long long>(bus->stats().frames.value()));
@@ -254,7 +255,7 @@ void run(const RunArgs& a) {
   for (const auto& f : r.faults) {
     j["faults"].push_back({{"code", hex16(f.code)},
                            {"name", f.name},
-                           {"device", gk::sim::to_string(f.device)},
+                           {"device", gk::host::link::to_string(f.device)},
                            {"detail", f.detail},
                            {"device_error", hex16(f.device_error)},
                            {"time_s", f.time_s}});
@@ -306,7 +307,7 @@ void run(const RunArgs& a) {
   }
   j["phases"] = json::array();
   for (const auto& p : r.phases)
-    j["phases"].push_back({{"time_s", p.time_s}, {"phase", gk::sim::to_string(p.phase)}});
+    j["phases"].push_back({{"time_s", p.time_s}, {"phase", gk::host::link::to_string(p.phase)}});
   j["bus_logs"] = json::object();
   j["buses"] = json::array();
   for (const auto& b : r.buses) {
@@ -339,7 +340,7 @@ void run(const RunArgs& a) {
         static_cast<unsigned long long>(allocations.count()));
     for (const auto& f : r.faults) {
       std::printf("gripkit run:   fault %s %s (%s) at %.3f s\n", hex16(f.code).c_str(), f.name.c_str(),
-                  gk::sim::to_string(f.device), f.time_s);
+                  gk::host::link::to_string(f.device), f.time_s);
     }
     for (const auto& b : r.buses) {
       if (!b.log_path.empty()) std::printf("gripkit run: log %s\n", b.log_path.c_str());

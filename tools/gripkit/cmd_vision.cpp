@@ -37,9 +37,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "hal/backends/bus_factory.hpp"
+#include "host/link/host_link_client.hpp"
 #include "host/vision/vision_pipeline.hpp"
 #include "sim/lockstep/hil_session.hpp"
-#include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/plant/plant.hpp"
 #include "tools/gripkit/camera_stream.hpp"
@@ -153,10 +153,10 @@ class Sender {
       if (opened_.status == gk::Status::kInvalid) throw UsageError("vision: --bus: " + opened_.error);
       throw Failure("vision: --bus: " + opened_.error);
     }
-    gk::sim::HostLinkClientConfig hc;
+    gk::host::link::HostLinkClientConfig hc;
     hc.key = key;
     hc.heartbeat_period_ns = 0;
-    client_ = std::make_unique<gk::sim::HostLinkClient>(*opened_.bus, hc);
+    client_ = std::make_unique<gk::host::link::HostLinkClient>(*opened_.bus, hc);
   }
   void poll() {
     const std::int64_t now = gk::tools::monotonic_ns();
@@ -189,7 +189,7 @@ class Sender {
   gk::hal::Pose target_;
   std::optional<Eigen::Isometry3d> object_from_target_;
   gk::hal::OpenedBus opened_;
-  std::unique_ptr<gk::sim::HostLinkClient> client_;
+  std::unique_ptr<gk::host::link::HostLinkClient> client_;
   gk::TimeNs last_status_ = -1;
   std::deque<std::int64_t> offsets_;
   std::optional<std::int64_t> offset_;

@@ -12,17 +12,16 @@
 #include <optional>
 #include <stdexcept>
 
-#include "firmware/control/grasp_sequencer.hpp"
-#include "firmware/control/safety_supervisor.hpp"
 #include "hal/api/devices/host_messages.hpp"
 #include "host/decomposition/box_tree_io.hpp"
+#include "host/link/vocabulary.hpp"
+#include "host/link/wire_pose.hpp"
 #include "host/pipeline/grasp_command.hpp"
 #include "host/pipeline/path_check.hpp"
 #include "host/pipeline/pick_planner.hpp"
 #include "host/pipeline/pick_report.hpp"
 #include "host/pipeline/sensor_view.hpp"
 #include "sim/lockstep/grasp_script.hpp"
-#include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
 
@@ -31,6 +30,7 @@ namespace {
 
 using json = nlohmann::json;
 namespace pipeline = gk::host::pipeline;
+namespace link = gk::host::link;
 
 double wall_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -76,9 +76,9 @@ pipeline::GripperGeometry gripper_geometry(const sim::PlantConfig& c) {
 }
 
 // Reasons for which the next ranked hypothesis is worth sending: the firmware judged this one's geometry.
-bool geometric_rejection(fw::GraspReason r) {
-  return r == fw::GraspReason::kJointLimits || r == fw::GraspReason::kOutsideWorkspace ||
-         r == fw::GraspReason::kApproachMismatch || r == fw::GraspReason::kInvalidCommand;
+bool geometric_rejection(hal::GraspReason r) {
+  return r == hal::GraspReason::kJointLimits || r == hal::GraspReason::kOutsideWorkspace ||
+         r == hal::GraspReason::kApproachMismatch || r == hal::GraspReason::kInvalidCommand;
 }
 
 bool lifting(hal::SequencerPhase p) {
@@ -176,7 +176,7 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   {
     // The host's gripper model must put the TCP where the plant has it (between the pad centres).
     const Eigen::Isometry3d flange_tcp = plant.end_effector_pose().inverse() * plant.tcp_pose();
-    const Eigen::Isometry3d model = pipeline::flange_to_tcp_offset(gripper.tcp_offset_m);
+    const Eigen::Isometry3d model = link::flange_to_tcp_offset(gripper.tcp_offset_m);
     if (!flange_tcp.isApprox(model, 1e-6)) {
       throw sim::SimError("demo: the plant's flange -> TCP transform differs from the gripper model's " +
                           fmt("%.4f m offset", gripper.tcp_offset_m));
@@ -201,9 +201,9 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   // 4. The GraspCommands the host will send, best first: the ranked valid hypotheses whose motions (the
   // firmware's pre-grasp joint move and approach, replayed with its kinematics) clear the boxes and the
   // table.
-  pipeline::CommandFrames frames;
+  link::CommandFrames frames;
   frames.base_in_world = base;
-  frames.flange_to_tcp = pipeline::flange_to_tcp_offset(gripper.tcp_offset_m);
+  frames.flange_to_tcp = link::flange_to_tcp_offset(gripper.tcp_offset_m);
   pipeline::CommandOptions co;
   co.force_limit_n = options.force_n;
   co.stroke_m = gripper.stroke_m;
@@ -318,7 +318,7 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     }
     if (every > 0 && simulator.now() >= next_progress) {
       next_progress += every;
-      say("t=" + fmt("%5.1f s", to_seconds(simulator.now())) + " phase " + sim::to_string(phase) +
+      say("t=" + fmt("%5.1f s", to_seconds(simulator.now())) + " phase " + link::to_string(phase) +
           ", object z " + fmt("%+.3f m", plant.object_pose(obj).translation().z() - z0) + ", TCP z " +
           fmt("%.3f m", plant.tcp_pose().translation().z()) + ", rtf " +
           fmt("%.2f", simulator.stats().real_time_factor()));
@@ -331,12 +331,12 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   r.final_rise_m = plant.object_pose(obj).translation().z() - z0;
   for (const sim::SentGrasp& g : script.sent()) {
     r.commands.push_back({g.id, ids[g.index], to_seconds(g.sent_ns),
-                          g.answered ? sim::to_string(g.outcome) : "incomplete",
-                          g.answered ? fw::to_string(static_cast<fw::GraspReason>(g.reason)) : "none"});
+                          g.answered ? link::to_string(g.outcome) : "incomplete",
+                          g.answered ? link::to_string(g.reason) : "none"});
   }
   if (const auto& final_status = script.final_status()) {
-    r.outcome = sim::to_string(final_status->outcome);
-    r.reason = fw::to_string(static_cast<fw::GraspReason>(final_status->reason));
+    r.outcome = link::to_string(final_status->outcome);
+    r.reason = link::to_string(final_status->reason);
   } else {
     r.outcome = "incomplete";
     r.reason = "no final outcome within " + fmt("%.1f s", to_seconds(end));
@@ -385,14 +385,11 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   }
   json faults = json::array();
   for (const hal::FaultReport& f : loop.host().faults()) {
-    const auto code = static_cast<std::uint8_t>(f.code >> 8);
     char hex[8];
     std::snprintf(hex, sizeof hex, "0x%04X", f.code);
     faults.push_back({{"code", hex},
-                      {"name", code < static_cast<std::uint8_t>(fw::FaultCode::kCount)
-                                   ? fw::to_string(static_cast<fw::FaultCode>(code))
-                                   : "unknown"},
-                      {"device", sim::to_string(f.device)},
+                      {"name", link::fault_name(f.code)},
+                      {"device", link::to_string(f.device)},
                       {"detail", f.detail},
                       {"device_error", f.device_error},
                       {"time_s", to_seconds(f.time_ns)}});
@@ -404,7 +401,7 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   }
   json phases = json::array();
   for (const sim::HilPhase& p : script.phases())
-    phases.push_back({{"time_s", p.time_s}, {"phase", sim::to_string(p.phase)}});
+    phases.push_back({{"time_s", p.time_s}, {"phase", link::to_string(p.phase)}});
   report["commands"] = cmds;
   report["hil"] = {{"outcome", r.outcome},
                    {"reason", r.reason},

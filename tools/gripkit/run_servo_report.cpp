@@ -41,7 +41,7 @@ double ServoReport::tcp_error_rad() const {
   return a.angularDistance(b);
 }
 
-void ServoReport::tick(const Tick& tick, sim::HostLinkClient& host) {
+void ServoReport::tick(const Tick& tick, host::link::HostLinkClient& host) {
   if (previous_) previous_->tick(tick, host);
   // The phase the firmware published in its last tick (this task runs before the next one).
   const fw::SequencerPhase p = session_.firmware().topics().sequencer.latest().phase;
@@ -57,8 +57,8 @@ void ServoReport::tick(const Tick& tick, sim::HostLinkClient& host) {
         g.grasp.translation() - (standoff ? seq.config().refine_standoff_m : 0.0) * dir;
     open_loop_m_ = tcp_error_m(aim);
   }
-  if (p == fw::SequencerPhase::kRefine && !refine_start_s_) refine_start_s_ = t;
-  if (last_ == fw::SequencerPhase::kRefine && !refine_end_s_) {
+  if (p == fw::SequencerPhase::kServo && !refine_start_s_) refine_start_s_ = t;
+  if (last_ == fw::SequencerPhase::kServo && !refine_end_s_) {
     refine_end_s_ = t;
     servo_m_ = tcp_error_m(g.grasp.translation());
     servo_rad_ = tcp_error_rad();

@@ -46,7 +46,7 @@ class ServoReport final : public sim::HostTask {
   ServoReport(const ServoReport&) = delete;
   ServoReport& operator=(const ServoReport&) = delete;
 
-  void tick(const Tick& tick, sim::HostLinkClient& host) override;
+  void tick(const Tick& tick, host::link::HostLinkClient& host) override;
 
   std::optional<double> open_loop_error_m() const { return open_loop_m_; }
   std::optional<double> servo_error_m() const { return servo_m_; }

@@ -183,7 +183,7 @@ void VisionProducer::detach() {
   previous_ = nullptr;
 }
 
-void VisionProducer::update_clock(const sim::HostLinkClient& host) {
+void VisionProducer::update_clock(const host::link::HostLinkClient& host) {
   const auto& st = host.last_status();
   if (!st || st->time_ns == last_status_time_) return;
   last_status_time_ = st->time_ns;
@@ -192,7 +192,7 @@ void VisionProducer::update_clock(const sim::HostLinkClient& host) {
   offset_ns_ = *std::max_element(offsets_.begin(), offsets_.end());
 }
 
-void VisionProducer::tick(const Tick& tick, sim::HostLinkClient& host) {
+void VisionProducer::tick(const Tick& tick, host::link::HostLinkClient& host) {
   if (previous_) previous_->tick(tick, host);
   update_clock(host);
   const TimeNs now = tick.now_ns;

@@ -120,7 +120,7 @@ class VisionProducer final : public sim::HostTask {
   void attach(sim::FirmwareInLoop& loop);
   void detach();
 
-  void tick(const Tick& tick, sim::HostLinkClient& host) override;
+  void tick(const Tick& tick, host::link::HostLinkClient& host) override;
 
   VisionProducerStats stats() const;
   const host::VisionCounters& counters() const { return pipeline_.counters(); }
@@ -132,7 +132,7 @@ class VisionProducer final : public sim::HostTask {
     TimeNs due_host_ns;
     hal::VisionMeasurement m;
   };
-  void update_clock(const sim::HostLinkClient& host);
+  void update_clock(const host::link::HostLinkClient& host);
 
   sim::Scenario scenario_;
   const sim::Plant& plant_;

@@ -65,6 +65,31 @@ enum class GraspOutcome : std::uint8_t {
 };
 inline constexpr std::uint8_t kGraspOutcomeCount = 11;
 
+// Why the last grasp failed or was rejected (StatusReport::reason; docs/firmware.md).
+enum class GraspReason : std::uint8_t {
+  kNone = 0,
+  kInvalidCommand,  // non-finite, non-unit, or out of the gripper's range
+  kOutsideWorkspace,
+  kJointLimits,       // no IK solution within the joint limits
+  kApproachMismatch,  // pre-grasp -> grasp is not along the approach vector
+  kBusy,              // a sequence is running
+  kArmNotReady,       // the arm has no valid position yet
+  kSafetyNotReady,    // motion not allowed when the command arrived
+  kSafetyFault,       // motion no longer allowed during the sequence
+  kTrajectoryRejected,
+  kTrajectoryFailed,  // stopped or failed while moving
+  kGripperFault,
+  kGripperTimeout,
+  kStepTimeout,
+  kRefineFailed,  // the visual servo failed
+  kUnexpectedContact,
+  kNoObject,
+  kObjectLost,
+  kAbortRequested,
+  kVisionLost,  // servo: no fresh vision measurement within the servo's timeout
+};
+inline constexpr std::uint8_t kGraspReasonCount = 20;
+
 // Which device a fault concerns.
 enum class DeviceId : std::uint8_t { kFirmware = 0, kArm, kGripper, kHand, kFtSensor, kHostLink };
 inline constexpr std::uint8_t kDeviceIdCount = 6;
@@ -142,11 +167,10 @@ struct StatusReport {
   std::uint32_t command_id = 0;  // id of the current/last GraspCommand
   SequencerPhase phase = SequencerPhase::kIdle;
   GraspOutcome outcome = GraspOutcome::kNone;
-  std::uint16_t active_faults = 0;     // latched faults (0: none)
-  std::uint16_t first_fault_code = 0;  // code of the first latched fault (0: none)
-  std::uint8_t reason =
-      0;  // why the last grasp failed or was rejected (firmware GraspReason, docs/firmware.md)
-  double lift_height_m = 0.0;  // current TCP height above the grasp pose
+  std::uint16_t active_faults = 0;          // latched faults (0: none)
+  std::uint16_t first_fault_code = 0;       // fault_code.hpp packing of the first latched fault (0: none)
+  GraspReason reason = GraspReason::kNone;  // why the last grasp failed or was rejected
+  double lift_height_m = 0.0;               // current TCP height above the grasp pose
   // Host-link authentication state (hal/protocol/host_link_auth.hpp).
   std::uint32_t session = 0;           // this boot's session: hosts authenticate their commands under it
   std::uint32_t host_counter = 0;      // last accepted host counter: a host continues above it
@@ -239,7 +263,7 @@ struct ContactStream {
 };
 
 struct FaultReport {
-  std::uint16_t code = 0;  // firmware fault code (docs/firmware.md)
+  std::uint16_t code = 0;  // FaultCode and index, packed as in fault_code.hpp (docs/firmware.md)
   DeviceId device = DeviceId::kFirmware;
   std::uint8_t detail = 0;         // node / finger / unit index
   std::uint16_t device_error = 0;  // device's own error code (EMCY, SMP), 0 when none

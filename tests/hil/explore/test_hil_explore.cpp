@@ -10,7 +10,8 @@
 #include <cstdio>
 #include <string>
 
-#include "sim/lockstep/host_link_client.hpp"
+#include "host/link/host_link_client.hpp"
+#include "host/link/vocabulary.hpp"
 #include "tests/hil/hil_rig.hpp"
 
 namespace gk::hiltest {
@@ -152,7 +153,7 @@ TEST(HilExplore, BadBoxesAreRejectedWithTheReason) {
     ASSERT_TRUE(until_status(rig, [&](const hal::ExploreStatus& s) { return s.command_id == k.id; })) << k.id;
     const hal::ExploreStatus s = *rig.session->host().last_explore_status();
     EXPECT_EQ(s.outcome, hal::ExploreOutcome::kRejected) << k.id;
-    EXPECT_EQ(s.reason, k.want) << k.id << ": " << sim::to_string(s.reason);
+    EXPECT_EQ(s.reason, k.want) << k.id << ": " << host::link::to_string(s.reason);
     EXPECT_EQ(s.phase, hal::ExplorePhase::kIdle) << k.id;
   }
   // Attractors before any accepted Start are refused too.
@@ -294,7 +295,8 @@ TEST(HilExplore, ExecuteClosesUntilEveryAssignedFingertipTouches) {
   }
   const hal::ExploreStatus st = *rig.session->host().last_explore_status();
   std::printf("execute on the fixed sphere: lift started %s with tips %x in contact; outcome %s (%s)\n",
-              lifted ? "yes" : "no", mask_at_lift, sim::to_string(st.outcome), sim::to_string(st.reason));
+              lifted ? "yes" : "no", mask_at_lift, host::link::to_string(st.outcome),
+              host::link::to_string(st.reason));
   EXPECT_TRUE(seen_close);
   EXPECT_TRUE(lifted);
   EXPECT_EQ(mask_at_lift & 0b0111, 0b0111);  // every assigned tip touched when the lift began

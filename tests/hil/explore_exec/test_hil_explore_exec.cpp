@@ -11,10 +11,11 @@
 #include <functional>
 #include <string>
 
+#include "host/link/vocabulary.hpp"
 #include "host/tactile/affordances.hpp"
 #include "tools/explore/explore_session.hpp"
 
-#include "sim/lockstep/host_link_client.hpp"
+#include "host/link/host_link_client.hpp"
 #include "tests/hil/hil_rig.hpp"
 
 namespace gk::hiltest {
@@ -129,9 +130,9 @@ ExecRun execute_on_carton(Rig& rig,
     const auto& st = rig.session->host().last_explore_status();
     if (st && st->command_id == cmd.id) {
       if (st->phase != last_phase || st->fingers_in_contact != last_contacts) {
-        std::printf("  t %.2f phase %s (%s) contacts %x rise %.3f\n", rig.t(), sim::to_string(st->phase),
-                    fw::to_string(rig.fw().hand_module().execution().approach_stage()),
-                    st->fingers_in_contact, rise);
+        std::printf(
+            "  t %.2f phase %s (%s) contacts %x rise %.3f\n", rig.t(), host::link::to_string(st->phase),
+            fw::to_string(rig.fw().hand_module().execution().approach_stage()), st->fingers_in_contact, rise);
         last_phase = st->phase;
         last_contacts = st->fingers_in_contact;
       }
@@ -147,9 +148,9 @@ ExecRun execute_on_carton(Rig& rig,
   std::printf(
       "carton: firmware %s (%s) at %.2f s, lift %.3f m; ground truth rise %.3f m, held %.2f s; used %d%d%d%d "
       "(dropped %x), residuals %.4f %.4f %.4f %.4f\n",
-      sim::to_string(r.status.outcome), sim::to_string(r.status.reason), r.t_held_fw, r.status.lift_height_m,
-      r.max_rise, r.held_s, plan.used[0], plan.used[1], plan.used[2], plan.used[3], plan.dropped,
-      plan.residual_m[0], plan.residual_m[1], plan.residual_m[2], plan.residual_m[3]);
+      host::link::to_string(r.status.outcome), host::link::to_string(r.status.reason), r.t_held_fw,
+      r.status.lift_height_m, r.max_rise, r.held_s, plan.used[0], plan.used[1], plan.used[2], plan.used[3],
+      plan.dropped, plan.residual_m[0], plan.residual_m[1], plan.residual_m[2], plan.residual_m[3]);
   std::printf(
       "hand module while planning: %d runs, worst %.0f us; after the command: %d runs, worst %.0f us, "
       "%d over 0.5 ms\n",

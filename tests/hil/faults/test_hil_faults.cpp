@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdio>
 
+#include "host/link/vocabulary.hpp"
 #include "tests/hil/hil_rig.hpp"
 
 namespace gk::hiltest {
@@ -163,7 +164,8 @@ TEST(HilBusOff, ToolBusOffIsReportedAndRecoveredByAReset) {
     return stable;
   });
   EXPECT_TRUE(stable) << "the grasp after the reset: "
-                      << (host.last_status() ? sim::to_string(host.last_status()->outcome) : "no status");
+                      << (host.last_status() ? host::link::to_string(host.last_status()->outcome)
+                                             : "no status");
   const sim::HilResult r = rig.finish();
   expect_long_clean_run(rig, r);
   EXPECT_EQ(r.faults.size(), first.faults.size());  // nothing new latched after the reset

@@ -67,7 +67,7 @@ TEST(HilPick, NothingBetweenTheJawsIsEmpty) {
   expect_long_clean_run(rig, r);
   ASSERT_TRUE(r.finished);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kEmpty) << r.reason_name;
-  EXPECT_EQ(static_cast<fw::GraspReason>(r.reason), fw::GraspReason::kNoObject);
+  EXPECT_EQ(r.reason, hal::GraspReason::kNoObject);
   EXPECT_TRUE(r.faults.empty());
   EXPECT_LT(rig.sim().plant().gripper_opening_m(), 0.003);                        // closed on nothing
   for (const auto& p : r.phases) EXPECT_NE(p.phase, hal::SequencerPhase::kLift);  // no lift without an object
@@ -80,7 +80,7 @@ TEST(HilPick, LowFrictionObjectIsLost) {
   expect_long_clean_run(rig, r);
   ASSERT_TRUE(r.finished);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kLost) << r.reason_name;
-  EXPECT_EQ(static_cast<fw::GraspReason>(r.reason), fw::GraspReason::kObjectLost);
+  EXPECT_EQ(r.reason, hal::GraspReason::kObjectLost);
   EXPECT_TRUE(r.faults.empty());
   EXPECT_LT(rig.object_z("slick") - z0, 0.01);  // it stayed on (or fell back to) the table
   bool closed = false;
@@ -130,7 +130,7 @@ TEST(HilPick, CollisionDuringApproachStopsTheArm) {
       t_touch, t_detect, t_cmd_still, t_still, v_at_detect, travel_after_detect, max_force_after);
   ASSERT_TRUE(r.finished);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kCollision) << r.reason_name;
-  EXPECT_EQ(static_cast<fw::GraspReason>(r.reason), fw::GraspReason::kUnexpectedContact);
+  EXPECT_EQ(r.reason, hal::GraspReason::kUnexpectedContact);
   ASSERT_GT(t_touch, 0.0);
   ASSERT_GT(t_detect, 0.0);
   EXPECT_LE(t_detect - t_touch, 0.030);  // the 8 N watch trips within 30 ms of the first touch (soft pads)

@@ -43,7 +43,7 @@ class TruthVision final : public sim::HostTask {
   }
   void occlude(bool on) { occluded_ = on; }
 
-  void tick(const Tick& t, sim::HostLinkClient& host) override {
+  void tick(const Tick& t, host::link::HostLinkClient& host) override {
     if (previous_) previous_->tick(t, host);
     while (!pending_.empty() && pending_.front().first <= t.now_ns) {
       if (host.send(pending_.front().second)) ++sent_;
@@ -172,11 +172,11 @@ Refined refine(ServoRun& run) {
   Refined out;
   EXPECT_TRUE(run.step_until(fw::SequencerPhase::kApproach));
   EXPECT_TRUE(run.step_while(fw::SequencerPhase::kApproach));
-  EXPECT_EQ(run.phase(), fw::SequencerPhase::kRefine);
+  EXPECT_EQ(run.phase(), fw::SequencerPhase::kServo);
   out.open_loop_m = run.standoff_error_m();
   out.open_loop_rad = run.error_rad();
   const double t0 = run.t();
-  run.step_while(fw::SequencerPhase::kRefine);
+  run.step_while(fw::SequencerPhase::kServo);
   out.duration_s = run.t() - t0;
   out.error_m = run.error_m();
   out.error_rad = run.error_rad();
@@ -255,7 +255,7 @@ INSTANTIATE_TEST_SUITE_P(Vision, HilServoConverges,
 // open-loop error), stage 1 aims there, and the grasp still converges and picks.
 TEST(HilServo, RefineStandoffIsAParameter) {
   ServoRun run(true, Producer::kTruth, {}, 12.0, false, 0.08);
-  ASSERT_TRUE(run.step_until(fw::SequencerPhase::kRefine));
+  ASSERT_TRUE(run.step_until(fw::SequencerPhase::kServo));
   const fw::SequencerOutput& s = run.fw().topics().sequencer.latest();
   EXPECT_EQ(s.refine.stage, 1);
   EXPECT_NEAR(s.refine.target_offset_m.norm(), 0.08, 1e-9);
@@ -264,7 +264,7 @@ TEST(HilServo, RefineStandoffIsAParameter) {
   EXPECT_GT(short_m, 0.08 - 0.016);
   EXPECT_LT(short_m, 0.08 + 0.016);
   EXPECT_LT(run.standoff_error_m(), 0.016);
-  run.step_while(fw::SequencerPhase::kRefine);
+  run.step_while(fw::SequencerPhase::kServo);
   EXPECT_EQ(run.phase(), fw::SequencerPhase::kClose);
   EXPECT_LE(run.error_m(), 0.003);
   const sim::HilResult r = run.finish();
@@ -297,19 +297,19 @@ TEST(HilServo, OccludedMarkerHoldsStillThenFaultsAsVisionLost) {
   ServoRun run(true, Producer::kTruth);
   ASSERT_TRUE(run.step_until(fw::SequencerPhase::kApproach));
   ASSERT_TRUE(run.step_while(fw::SequencerPhase::kApproach));
-  ASSERT_EQ(run.phase(), fw::SequencerPhase::kRefine);
+  ASSERT_EQ(run.phase(), fw::SequencerPhase::kServo);
   const double t_refine = run.t();
   while (run.t() < t_refine + 0.3) run.session->step();  // servoing
-  ASSERT_EQ(run.phase(), fw::SequencerPhase::kRefine);
+  ASSERT_EQ(run.phase(), fw::SequencerPhase::kServo);
   run.truth->occlude(true);
   const double t_occ = run.t();
   // hold_age_s (0.2 s) after the last capture the servo holds; give the arm 0.1 s to come to rest.
   while (run.t() < t_occ + 0.3) run.session->step();
-  ASSERT_EQ(run.phase(), fw::SequencerPhase::kRefine);
+  ASSERT_EQ(run.phase(), fw::SequencerPhase::kServo);
   EXPECT_EQ(run.fw().topics().servo.latest().state, fw::ServoState::kHolding);
   const fw::JointVec held = run.fw().topics().trajectory.latest().q_target;
   double moved = 0.0, speed = 0.0;
-  while (run.phase() == fw::SequencerPhase::kRefine && run.t() < t_occ + 3.0) {
+  while (run.phase() == fw::SequencerPhase::kServo && run.t() < t_occ + 3.0) {
     moved = std::max(moved, (run.fw().topics().trajectory.latest().q_target - held).norm());
     double s = 0;
     for (int j = 0; j < 6; ++j) s += std::fabs(run.session->sim().plant().joint_velocity(j));
@@ -327,7 +327,7 @@ TEST(HilServo, OccludedMarkerHoldsStillThenFaultsAsVisionLost) {
   expect_clean(run, r);
   ASSERT_TRUE(r.finished);
   EXPECT_EQ(r.outcome, hal::GraspOutcome::kFault);
-  EXPECT_EQ(static_cast<fw::GraspReason>(r.reason), fw::GraspReason::kVisionLost) << r.reason_name;
+  EXPECT_EQ(r.reason, hal::GraspReason::kVisionLost) << r.reason_name;
   EXPECT_EQ(r.reason_name, "vision-lost");
 }
 

@@ -136,7 +136,7 @@ def mode_pick(sim_exe, fw_exe, gripkit, src, tmp):
         phases = [p["phase"] for p in r["phases"]]
         check(all(p in phases for p in ("pre-grasp", "approach", "close", "lift", "verify", "home", "done")),
               f"every sequencer phase seen over the link ({phases})")
-        check(fw.wait_line("sequencer done, outcome success", 2) is not None, "gripkit-fw logged the success")
+        check(fw.wait_line("sequencer done, outcome stable", 2) is not None, "gripkit-fw logged the stable outcome")
     finally:
         fw_rc = fw.stop(signal.SIGTERM)
         sim.stop(signal.SIGTERM)

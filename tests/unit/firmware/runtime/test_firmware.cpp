@@ -212,7 +212,7 @@ TEST(Firmware, CompleteGraspSequenceEndToEnd) {
     return rig.sequencer().phase == SequencerPhase::kDone;
   });
   ASSERT_TRUE(done) << to_string(rig.sequencer().phase) << " " << to_string(rig.sequencer().outcome) << " "
-                    << to_string(rig.sequencer().reason);
+                    << static_cast<int>(rig.sequencer().reason);
   EXPECT_TRUE(closed);
   std::printf("grasp done at t = %.3f s, gripper %.4f m, requests %zu\n", to_seconds(rig.now),
               rig.gripper.position, rig.gripper.requests.size());
@@ -221,7 +221,7 @@ TEST(Firmware, CompleteGraspSequenceEndToEnd) {
   EXPECT_EQ(grips, 1);
   EXPECT_GT(rig.now, seconds(4));   // pre-grasp, approach, close, lift, verify, home take real motion time
   EXPECT_NEAR(max_q0, 0.25, 0.05);  // the base joint went to the grasp and came back
-  EXPECT_EQ(rig.sequencer().outcome, GraspOutcome::kSuccess) << to_string(rig.sequencer().reason);
+  EXPECT_EQ(rig.sequencer().outcome, GraspOutcome::kStable) << static_cast<int>(rig.sequencer().reason);
   EXPECT_NEAR(rig.gripper.position, 0.03, 1e-3);  // holding the object
   for (std::size_t j = 0; j < 6; ++j) EXPECT_NEAR(rig.drives[j]->position(), kHome[j], 1e-3) << j;
   rig.run(ms(100));

@@ -44,7 +44,7 @@ struct ServoRig {
   }
   void refine(bool on) {
     SequencerOutput s;
-    s.phase = on ? SequencerPhase::kRefine : SequencerPhase::kClose;
+    s.phase = on ? SequencerPhase::kServo : SequencerPhase::kClose;
     s.refine.active = on;
     topics.sequencer.publish(s, tick.now_ns);
   }

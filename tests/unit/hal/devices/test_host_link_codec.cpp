@@ -120,7 +120,7 @@ TEST(HostLinkCodec, VisionResetStatusTelemetryFaultRoundTrip) {
   s.outcome = hal::GraspOutcome::kBlocked;
   s.active_faults = 2;
   s.first_fault_code = 0x0103;
-  s.reason = 17;
+  s.reason = hal::GraspReason::kObjectLost;
   s.lift_height_m = 0.05;
   const auto so = std::get<hal::StatusReport>(round_trip(s));
   EXPECT_EQ(so.time_ns, s.time_ns);
@@ -128,7 +128,7 @@ TEST(HostLinkCodec, VisionResetStatusTelemetryFaultRoundTrip) {
   EXPECT_EQ(so.outcome, hal::GraspOutcome::kBlocked);
   EXPECT_EQ(so.active_faults, 2);
   EXPECT_EQ(so.first_fault_code, 0x0103);
-  EXPECT_EQ(so.reason, 17);
+  EXPECT_EQ(so.reason, hal::GraspReason::kObjectLost);
   EXPECT_NEAR(so.lift_height_m, 0.05, 1e-7);
 
   hal::Telemetry t;
@@ -249,6 +249,9 @@ TEST(HostLinkCodec, EncodeRefusesBadValuesAndSmallBuffers) {
   EXPECT_EQ(encode(Message{g}, 0, {}, kDefaultKey, buf).reject, Reject::kNotFinite);
   hal::StatusReport s;
   s.phase = static_cast<hal::SequencerPhase>(200);
+  EXPECT_EQ(encode(Message{s}, 0, {}, kDefaultKey, buf).reject, Reject::kBadEnum);
+  s.phase = hal::SequencerPhase::kIdle;
+  s.reason = static_cast<hal::GraspReason>(hal::kGraspReasonCount);
   EXPECT_EQ(encode(Message{s}, 0, {}, kDefaultKey, buf).reject, Reject::kBadEnum);
   std::array<std::uint8_t, kOverheadBytes + 4> small{};
   EXPECT_EQ(encode(Message{grasp()}, 0, {}, kDefaultKey, small).reject, Reject::kBufferTooSmall);

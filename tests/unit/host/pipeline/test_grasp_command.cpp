@@ -14,7 +14,7 @@
 
 namespace {
 
-using gk::host::pipeline::CommandFrames;
+using gk::host::link::CommandFrames;
 using gk::host::pipeline::CommandOptions;
 namespace pl = gk::host::pipeline;
 namespace grasp = gk::host::grasp;
@@ -66,46 +66,6 @@ grasp::GraspHypothesis top_hypothesis(const gk::host::Box& b, int orientation) {
   return grasp::make_hypothesis(b, face, orientation, grasp::GraspType::kPower, g);
 }
 
-TEST(GraspCommand, WirePoseRoundTripsWithATurnedAndShiftedBase) {
-  CommandFrames f;
-  f.base_in_world = base_pose(0.3, -0.2, 0.7);
-  f.flange_to_tcp = pl::flange_to_tcp_offset(kTcpOffset);
-  for (int k = 0; k < 20; ++k) {
-    Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
-    tcp.linear() = Eigen::Quaterniond(Eigen::Vector4d::Random()).normalized().toRotationMatrix();
-    tcp.translation() = Eigen::Vector3d::Random() * 0.5;
-    const gk::hal::Pose wire = pl::to_wire_pose(tcp, f);
-    EXPECT_GE(wire.orientation_wxyz[0], 0.0);
-    const Eigen::Isometry3d back = pl::tcp_from_wire_pose(wire, f);
-    EXPECT_TRUE(back.isApprox(tcp, 1e-9)) << k;
-  }
-}
-
-TEST(GraspCommand, WirePoseIsTheFlangeInTheBaseFrameWithTheTcpOrientation) {
-  CommandFrames f;
-  f.base_in_world = base_pose(0.1, 0.05, kPi / 2);
-  f.flange_to_tcp = pl::flange_to_tcp_offset(kTcpOffset);
-  // TCP pointing down (z = -Z_world), closing along world x (y = +X_world): the pick-box scenario's grasp.
-  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
-  tcp.linear().col(0) = Eigen::Vector3d(0, 1, 0);
-  tcp.linear().col(1) = Eigen::Vector3d(1, 0, 0);
-  tcp.linear().col(2) = Eigen::Vector3d(0, 0, -1);
-  tcp.translation() = Eigen::Vector3d(0.5, 0.1, 0.07);
-  const gk::hal::Pose wire = pl::to_wire_pose(tcp, f);
-  // Flange = TCP moved back along the tool axis (up), then expressed in the base frame (base turned +90 deg).
-  const Eigen::Vector3d flange_world = tcp.translation() + Eigen::Vector3d(0, 0, kTcpOffset);
-  const Eigen::Vector3d flange_base = f.base_in_world.inverse() * flange_world;
-  EXPECT_NEAR(wire.position_m[0], flange_base.x(), 1e-12);
-  EXPECT_NEAR(wire.position_m[1], flange_base.y(), 1e-12);
-  EXPECT_NEAR(wire.position_m[2], flange_base.z(), 1e-12);
-  const auto& q = wire.orientation_wxyz;
-  const Eigen::Matrix3d R =
-      Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();  // (w, x, y, z) order
-  const Eigen::Matrix3d base_R = f.base_in_world.linear();
-  EXPECT_TRUE((base_R * R.col(1)).isApprox(Eigen::Vector3d(1, 0, 0), 1e-12)) << "flange y = closing";
-  EXPECT_TRUE((base_R * R.col(2)).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12)) << "flange z = approach";
-}
-
 // The convention end to end against the firmware's arm model: IK of the wire grasp pose (what the
 // sequencer solves), FK back, the plant's TCP offset applied -> the planned TCP, jaws along the closing.
 TEST(GraspCommand, FirmwareKinematicsReachTheHypothesisWithJawsAlongTheClosingDirection) {
@@ -113,7 +73,7 @@ TEST(GraspCommand, FirmwareKinematicsReachTheHypothesisWithJawsAlongTheClosingDi
     for (const int orientation : {0, 1, 2, 3}) {
       CommandFrames f;
       f.base_in_world = base_pose(-0.02, 0.03, base_yaw);
-      f.flange_to_tcp = pl::flange_to_tcp_offset(kTcpOffset);
+      f.flange_to_tcp = gk::host::link::flange_to_tcp_offset(kTcpOffset);
       const gk::host::Box box = table_box(f.base_in_world * Eigen::Vector3d(0.49, 0.11, 0.0525),
                                           Eigen::Vector3d(0.175, 0.055, 0.105), 1.2);
       const grasp::GraspHypothesis h = top_hypothesis(box, orientation);

@@ -41,7 +41,7 @@ pl::PathCheckConfig cell() {
   c.ik.q_min = gk::fw::JointVec::Constant(-6.2);
   c.ik.q_max = gk::fw::JointVec::Constant(6.2);
   c.start << kPi, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0.0;  // home: tool down above (0.49, 0.11)
-  c.frames.flange_to_tcp = pl::flange_to_tcp_offset(0.1833);
+  c.frames.flange_to_tcp = gk::host::link::flange_to_tcp_offset(0.1833);
   return c;
 }
 

@@ -291,8 +291,8 @@ TEST_F(GraspSequencerTest, PinchGraspSucceedsEndToEndWithoutAllocating) {
     allocations = guard.allocations();
   }
   EXPECT_EQ(allocations, 0u);
-  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kSuccess)
-      << to_string(cell.q_out.reason) << " in " << to_string(cell.q_out.failed_phase);
+  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kStable)
+      << static_cast<int>(cell.q_out.reason) << " in " << to_string(cell.q_out.failed_phase);
   const SequencerPhase expected[] = {
       SequencerPhase::kPreGrasp, SequencerPhase::kApproach, SequencerPhase::kClose,    SequencerPhase::kLift,
       SequencerPhase::kVerify,   SequencerPhase::kHome,     SequencerPhase::kReverify, SequencerPhase::kDone};
@@ -380,7 +380,7 @@ TEST_F(GraspSequencerTest, PowerGraspApproachesUntilContactBacksOffAndCloses) {
   const double z = cell.tcp().position.z();
   EXPECT_NEAR(z, cell.surface_z + 0.005 - 8.0 / 5000.0, 0.001);
   cell.run(60000);
-  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kSuccess) << to_string(cell.q_out.reason);
+  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kStable) << static_cast<int>(cell.q_out.reason);
 }
 
 TEST_F(GraspSequencerTest, RejectsPosesOutsideTheWorkspace) {
@@ -538,7 +538,7 @@ TEST_F(GraspSequencerTest, BusyCommandIsRefusedWithoutDisturbingTheRunningOne) {
   EXPECT_EQ(cell.q_out.rejected_id, 41u);
   EXPECT_EQ(cell.q_out.rejected_reason, GraspReason::kBusy);
   cell.run(60000);
-  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kSuccess);
+  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kStable);
   EXPECT_EQ(cell.q_out.command_id, 40u);
 }
 
@@ -559,8 +559,8 @@ TEST_F(GraspSequencerTest, VisualServoHookIsOffByDefaultAndWaitsForTheServoWhenO
   EXPECT_FALSE(SequencerConfig{}.visual_servo_enabled);
   Cell cell(Cell::sequencer_config(true));
   cell.pending = cell.command(60);
-  cell.run_until_phase(SequencerPhase::kRefine, 60000);
-  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kRefine);
+  cell.run_until_phase(SequencerPhase::kServo, 60000);
+  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kServo);
   EXPECT_TRUE(cell.q_out.refine.active);
   EXPECT_LT((cell.q_out.refine.target.position - cell.command(60).grasp.position).norm(), 1e-12);
   // The approach stopped refine_standoff_m short of the grasp pose, back along the approach.
@@ -570,10 +570,10 @@ TEST_F(GraspSequencerTest, VisualServoHookIsOffByDefaultAndWaitsForTheServoWhenO
   EXPECT_LT((cell.q_out.refine.target_offset_m + 0.06 * c60.approach_dir).norm(), 1e-12);
   cell.refine.state = RefineState::kRunning;
   for (int k = 0; k < 100; ++k) cell.step();
-  EXPECT_EQ(cell.q_out.phase, SequencerPhase::kRefine);
+  EXPECT_EQ(cell.q_out.phase, SequencerPhase::kServo);
   cell.refine.state = RefineState::kConverged;  // stage 1 (standoff) converged: stage 2 to the grasp pose
   cell.step();
-  EXPECT_EQ(cell.q_out.phase, SequencerPhase::kRefine);
+  EXPECT_EQ(cell.q_out.phase, SequencerPhase::kServo);
   EXPECT_EQ(cell.q_out.refine.stage, 2);
   EXPECT_EQ(cell.q_out.refine.target_offset_m, Vec3::Zero());
   cell.refine.state = RefineState::kRunning;
@@ -583,11 +583,11 @@ TEST_F(GraspSequencerTest, VisualServoHookIsOffByDefaultAndWaitsForTheServoWhenO
   EXPECT_EQ(cell.q_out.phase, SequencerPhase::kClose);
   EXPECT_FALSE(cell.q_out.refine.active);
   cell.run(60000);
-  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kSuccess);
+  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kStable);
 
   Cell failing(Cell::sequencer_config(true));
   failing.pending = failing.command(61);
-  failing.run_until_phase(SequencerPhase::kRefine, 60000);
+  failing.run_until_phase(SequencerPhase::kServo, 60000);
   failing.refine.state = RefineState::kFailed;
   failing.step();
   EXPECT_EQ(failing.q_out.outcome, GraspOutcome::kFault);
@@ -602,24 +602,24 @@ TEST_F(GraspSequencerTest, RefineWithTheServoRemovesACalibrationErrorBeforeClosi
   cell.calib_offset = Vec3(0.012, -0.006, 0.004);  // 14 mm: the true TCP is off the nominal one
   const GraspCommand cmd = cell.command(70);
   cell.pending = cmd;
-  cell.run_until_phase(SequencerPhase::kRefine, 60000);
-  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kRefine);
+  cell.run_until_phase(SequencerPhase::kServo, 60000);
+  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kServo);
   // The approach ended on the nominal grasp pose, so the true error is the calibration error.
   EXPECT_GT((cell.true_tcp() - cmd.grasp.position).norm(), 0.010);
   const TimeNs t0 = cell.tick.now_ns;
   bool streamed = false;
-  while (cell.q_out.phase == SequencerPhase::kRefine && cell.tick.now_ns - t0 < ms(5000)) {
+  while (cell.q_out.phase == SequencerPhase::kServo && cell.tick.now_ns - t0 < ms(5000)) {
     cell.step();
     streamed = streamed || cell.t_out.phase == TrajectoryPhase::kStreaming;
   }
   EXPECT_TRUE(streamed);
-  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kClose) << to_string(cell.q_out.reason);
+  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kClose) << static_cast<int>(cell.q_out.reason);
   EXPECT_LT(to_seconds(cell.tick.now_ns - t0), 3.0);
   EXPECT_LT((cell.true_tcp() - cmd.grasp.position).norm(), 0.003);
   EXPECT_FALSE(cell.q_out.refine.active);
   EXPECT_FALSE(cell.stream.active);
   cell.run(60000);
-  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kSuccess) << to_string(cell.q_out.reason);
+  EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kStable) << static_cast<int>(cell.q_out.reason);
 }
 
 TEST_F(GraspSequencerTest, StaleVisionHoldsStillThenFailsAsVisionLost) {
@@ -628,20 +628,20 @@ TEST_F(GraspSequencerTest, StaleVisionHoldsStillThenFailsAsVisionLost) {
   cell.servo = &servo;
   cell.calib_offset = Vec3(0.015, 0.0, 0.0);
   cell.pending = cell.command(71);
-  cell.run_until_phase(SequencerPhase::kRefine, 60000);
+  cell.run_until_phase(SequencerPhase::kServo, 60000);
   for (int k = 0; k < 150; ++k) cell.step();  // servoing
-  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kRefine);
+  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kServo);
   cell.vision_on = false;  // occluded from here
   const TimeNs t_lost = cell.tick.now_ns;
   // Hold after hold_age_s (0.2 s): the stream commands zero, the arm decelerates, then the target is still.
   while (cell.tick.now_ns - t_lost < ms(300)) cell.step();
   EXPECT_EQ(cell.refine.state, RefineState::kHolding);
-  EXPECT_EQ(cell.q_out.phase, SequencerPhase::kRefine);
+  EXPECT_EQ(cell.q_out.phase, SequencerPhase::kServo);
   const JointVec held = cell.t_out.q_target;
   double moved = 0.0;
-  while (cell.q_out.phase == SequencerPhase::kRefine && cell.tick.now_ns - t_lost < ms(3000)) {
+  while (cell.q_out.phase == SequencerPhase::kServo && cell.tick.now_ns - t_lost < ms(3000)) {
     cell.step();
-    if (cell.q_out.phase == SequencerPhase::kRefine)
+    if (cell.q_out.phase == SequencerPhase::kServo)
       moved = std::max(moved, (cell.t_out.q_target - held).norm());
   }
   EXPECT_EQ(moved, 0.0);  // no motion on stale data
@@ -649,12 +649,11 @@ TEST_F(GraspSequencerTest, StaleVisionHoldsStillThenFailsAsVisionLost) {
   EXPECT_EQ(cell.q_out.phase, SequencerPhase::kDone);
   EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kFault);
   EXPECT_EQ(cell.q_out.reason, GraspReason::kVisionLost);
-  EXPECT_EQ(cell.q_out.failed_phase, SequencerPhase::kRefine);
+  EXPECT_EQ(cell.q_out.failed_phase, SequencerPhase::kServo);
   EXPECT_NEAR(to_seconds(cell.tick.now_ns - t_lost), 1.0, 0.05);
   EXPECT_EQ(cell.q_out.arm.kind, ArmMotionKind::kStop);
   for (int k = 0; k < 500; ++k) cell.step();
   EXPECT_EQ(cell.t_out.phase, TrajectoryPhase::kHolding);
-  EXPECT_STREQ(to_string(GraspReason::kVisionLost), "vision-lost");
 }
 
 TEST_F(GraspSequencerTest, RefineThatNeverConvergesTimesOut) {
@@ -662,14 +661,14 @@ TEST_F(GraspSequencerTest, RefineThatNeverConvergesTimesOut) {
   sc.refine_timeout_s = 0.5;
   Cell cell(sc);
   cell.pending = cell.command(72);
-  cell.run_until_phase(SequencerPhase::kRefine, 60000);
-  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kRefine);
+  cell.run_until_phase(SequencerPhase::kServo, 60000);
+  ASSERT_EQ(cell.q_out.phase, SequencerPhase::kServo);
   cell.refine.state = RefineState::kHolding;  // a servo that keeps waiting
   const int ticks = cell.run(2000);
   EXPECT_NEAR(ticks, 500, 5);
   EXPECT_EQ(cell.q_out.outcome, GraspOutcome::kTimeout);
   EXPECT_EQ(cell.q_out.reason, GraspReason::kStepTimeout);
-  EXPECT_EQ(cell.q_out.failed_phase, SequencerPhase::kRefine);
+  EXPECT_EQ(cell.q_out.failed_phase, SequencerPhase::kServo);
 }
 
 }  // namespace

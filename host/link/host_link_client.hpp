@@ -2,7 +2,7 @@
 // The host side of the host link, as a planner PC runs it: an ISO-TP endpoint (hal/protocol/isotp.hpp)
 // plus the host-link codec (hal/protocol/host_link.hpp) over any CanBus (an in-process endpoint in
 // lockstep, a UDP or SocketCAN bus in real time). Written from hal/protocol only, like a real host;
-// it never touches the firmware's objects.
+// it never touches the firmware's objects or the simulator.
 //
 //   HostLinkClient host(bus, {.key = params.host.key});
 //   host.send(hal::ResetCommand{1});         // checked now, queued
@@ -38,7 +38,7 @@
 #include "hal/protocol/host_link.hpp"
 #include "hal/protocol/isotp.hpp"
 
-namespace gk::sim {
+namespace gk::host::link {
 
 struct HostLinkClientConfig {
   std::uint32_t tx_id = proto::host_link::kHostToFirmwareId;  // host -> firmware
@@ -126,14 +126,4 @@ class HostLinkClient {
   HostLinkClientCounters counters_;
 };
 
-// Names for reports and JSON (lower case, hyphenated).
-const char* to_string(hal::GraspOutcome o);
-const char* to_string(hal::SequencerPhase p);
-const char* to_string(hal::DeviceId d);
-const char* to_string(hal::ExplorePhase p);
-const char* to_string(hal::ExploreOutcome o);
-const char* to_string(hal::ExploreReason r);
-// True for outcomes that end a grasp (everything but kNone, kBlocked and kReached).
-bool is_final(hal::GraspOutcome o);
-
-}  // namespace gk::sim
+}  // namespace gk::host::link

@@ -1,9 +1,9 @@
 #include "tools/explore/explore_report.hpp"
-#include "host/link/vocabulary.hpp"
 
 #include <cmath>
 
 #include "host/link/host_link_client.hpp"
+#include "host/link/vocabulary.hpp"
 
 namespace gk::explore {
 namespace {

@@ -1,5 +1,4 @@
 #include "tools/explore/explore_session.hpp"
-#include "host/link/vocabulary.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,6 +6,7 @@
 #include <cstdio>
 
 #include "firmware/control/safety_supervisor.hpp"
+#include "host/link/vocabulary.hpp"
 #include "host/tactile/kinematic_explorer.hpp"
 #include "sim/lockstep/simulator.hpp"
 #include "sim/plant/plant.hpp"
@@ -281,8 +281,6 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
     r.faults.push_back(std::string(host::link::fault_name(f.code)) + " (" + host::link::to_string(f.device) +
                        ") at " + fmt("%.3f s", to_seconds(f.time_ns)));
   }
-  if (!r.faults.empty() && (out.result == "rejected" || out.result.empty()))
-    out.detail += "; first fault: " + r.faults.front();
   if (out.result.empty()) {
     if (!task.executed_ns()) {
       out.result = "timeout";
@@ -296,6 +294,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
       out.detail = fmt("object rose %.3f m, held %.2f s of %.2f s", out.lift_m, out.held_s, s.explore.hold_s);
     }
   }
+  if (!r.faults.empty() && !out.success) out.detail += "; first fault: " + r.faults.front();
   const ObjectSurface surface(oc, oc.pose, base_inv);
   ground_truth(r, surface);
   r.firmware_ticks = loop.firmware_ticks();

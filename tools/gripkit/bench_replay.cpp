@@ -1,5 +1,4 @@
 #include "tools/gripkit/bench_replay.hpp"
-#include "host/link/vocabulary.hpp"
 
 #include <chrono>
 #include <cstdlib>
@@ -11,6 +10,7 @@
 #include "firmware/runtime/config/config_loader.hpp"
 #include "hal/platform/clock.hpp"
 #include "host/link/host_link_client.hpp"
+#include "host/link/vocabulary.hpp"
 #include "sim/lockstep/firmware_in_loop.hpp"
 #include "sim/lockstep/grasp_script.hpp"
 #include "sim/lockstep/hil_session.hpp"

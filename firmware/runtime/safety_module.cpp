@@ -65,7 +65,8 @@ void SafetyModule::watch_grasp_outcome(TimeNs now, std::size_t latched) {
   if (final && seq.command_id != 0 && seq.command_id != outcome_seen_id_) {
     outcome_seen_id_ = seq.command_id;
     const std::uint8_t index = grasp_failure_index(seq.reason);
-    if (index != 0 && latched == 0) expect_explanation(now, index, static_cast<std::uint16_t>(seq.reason));
+    if (index != 0 && latched == 0)
+      expect_explanation(now, index, static_cast<std::uint16_t>(to_wire(seq.reason)));
   }
   ExecutionEnd end;
   if (execution_end_sub_.update(end) && end.disturbed_link != 0 && latched == 0 &&

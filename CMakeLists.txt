@@ -30,6 +30,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Eigen may be told at run time that heap use is forbidden (the allocation guard does so).
 add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 include(opencv)
+include(params)
 
 if(GK_BUILD_TESTS)
   enable_testing()
@@ -46,6 +47,9 @@ add_custom_target(gk_check_layers ALL
 add_custom_target(gk_check_firmware_rules ALL
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/check/firmware_rules.py ${CMAKE_CURRENT_SOURCE_DIR}
   COMMENT "Checking firmware rules (no heap, exceptions, RTTI or clock reads)" VERBATIM)
+add_custom_target(gk_check_units ALL
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/check/units.py ${CMAKE_CURRENT_SOURCE_DIR}
+  COMMENT "Checking the unit-suffix convention" VERBATIM)
 
 # Lower layers first. A folder is added once it has a CMakeLists.txt.
 set(GK_FOLDERS

@@ -15,9 +15,10 @@ foreach(list_file IN LISTS GK_TEST_LISTS)
   endif()
 endforeach()
 
-# Layer and firmware-rule checks, also as tests (including that they catch a violation).
+# Layer, firmware-rule and unit-suffix checks, also as tests (including that they catch a violation).
 add_test(NAME check.layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check/layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME check.firmware_rules
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check/firmware_rules.py ${PROJECT_SOURCE_DIR})
+add_test(NAME check.units COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check/units.py ${PROJECT_SOURCE_DIR})
 add_test(NAME check.self_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/check/test_checks.py
   ${PROJECT_SOURCE_DIR})

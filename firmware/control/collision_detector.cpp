@@ -9,7 +9,7 @@ CollisionDetector::CollisionDetector(const CollisionDetectorConfig& config) {
 }
 
 Status CollisionDetector::configure(const CollisionDetectorConfig& c) {
-  if (!(c.force_threshold_n > 0.0) || !(c.torque_threshold_nm > 0.0)) return Status::kInvalid;
+  if (!(c.force_threshold_n > 0.0) || !(c.torque_threshold_n_m > 0.0)) return Status::kInvalid;
   if (c.debounce_samples < 1 || c.debounce_samples > kMaxDebounceSamples) return Status::kInvalid;
   if (c.tare_samples < 1 || c.tare_samples > kMaxTareSamples || c.max_invalid_run < 1)
     return Status::kInvalid;
@@ -33,7 +33,7 @@ CollisionOutput CollisionDetector::step(const Tick& tick, const CollisionInput& 
     s.above_run = 0;
   }
 
-  const bool valid = in.valid && in.force_n.allFinite() && in.torque_nm.allFinite();
+  const bool valid = in.valid && in.force_n.allFinite() && in.torque_n_m.allFinite();
   if (!valid) {
     counters_.invalid_samples.inc();
     if (s.invalid_run < config_.max_invalid_run + 1) ++s.invalid_run;
@@ -42,7 +42,7 @@ CollisionOutput CollisionDetector::step(const Tick& tick, const CollisionInput& 
     s.invalid_run = 0;
     if (s.taring) {
       s.force_sum += in.force_n;
-      s.torque_sum += in.torque_nm;
+      s.torque_sum += in.torque_n_m;
       if (++s.tare_count >= config_.tare_samples) {
         const double n = static_cast<double>(s.tare_count);
         s.force_bias = s.force_sum / n;
@@ -54,10 +54,10 @@ CollisionOutput CollisionDetector::step(const Tick& tick, const CollisionInput& 
       }
     }
     s.force = in.force_n - s.force_bias;
-    s.torque = in.torque_nm - s.torque_bias;
+    s.torque = in.torque_n_m - s.torque_bias;
     if (in.armed && s.tared && !s.taring && !s.collision) {
       const bool above =
-          s.force.norm() > config_.force_threshold_n || s.torque.norm() > config_.torque_threshold_nm;
+          s.force.norm() > config_.force_threshold_n || s.torque.norm() > config_.torque_threshold_n_m;
       s.above_run = above ? s.above_run + 1 : 0;
       if (s.above_run >= config_.debounce_samples) {
         s.collision = true;
@@ -78,9 +78,9 @@ CollisionOutput CollisionDetector::step(const Tick& tick, const CollisionInput& 
   o.sensor_fault = s.invalid_run > config_.max_invalid_run;
   o.tare_id = s.tare_id;
   o.force_n = s.force;
-  o.torque_nm = s.torque;
+  o.torque_n_m = s.torque;
   o.force_magnitude_n = s.force.norm();
-  o.torque_magnitude_nm = s.torque.norm();
+  o.torque_magnitude_n_m = s.torque.norm();
   o.detected_at_ns = s.detected_at_ns;
   o.detected_force_n = s.detected_force_n;
   return o;

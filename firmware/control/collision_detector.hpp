@@ -4,7 +4,7 @@
 //
 // Tare: a new tare_request_id starts averaging the next tare_samples valid samples into the bias (keep the
 // arm still meanwhile). Detection is paused during a tare; the output says tared once a bias exists.
-// Detection (while armed and tared): |F - F_bias| > force_threshold_n or |T - T_bias| > torque_threshold_nm
+// Detection (while armed and tared): |F - F_bias| > force_threshold_n or |T - T_bias| > torque_threshold_n_m
 // for debounce_samples consecutive valid samples. The detection latches (collision = true, with the time and
 // magnitude of the first detecting sample) until `clear` or a new tare. Latency from a force step to
 // detection is (debounce_samples - 1) sample periods: 1 ms with the default of 2 at 1 kHz. Invalid samples
@@ -18,6 +18,7 @@
 
 #include "firmware/control/math_types.hpp"
 #include "hal/base/counters.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/base/status.hpp"
 #include "hal/base/time.hpp"
 
@@ -26,17 +27,18 @@ namespace gk::fw {
 inline constexpr int kMaxDebounceSamples = 64;
 inline constexpr int kMaxTareSamples = 10000;
 
+// Defaults of fields that are firmware parameters are the parameters' (collision.*).
 struct CollisionDetectorConfig {
-  double force_threshold_n = 8.0;
-  double torque_threshold_nm = 1.0;
-  int debounce_samples = 2;  // 1..kMaxDebounceSamples
-  int tare_samples = 50;     // 1..kMaxTareSamples
+  double force_threshold_n = param_defaults::collision::force_threshold_n;
+  double torque_threshold_n_m = param_defaults::collision::torque_threshold_n_m;
+  int debounce_samples = param_defaults::collision::debounce_samples;  // 1..kMaxDebounceSamples
+  int tare_samples = param_defaults::collision::tare_samples;          // 1..kMaxTareSamples
   int max_invalid_run = 20;  // consecutive invalid samples before sensor_fault
 };
 
 struct CollisionInput {
   Vec3 force_n = Vec3::Zero();
-  Vec3 torque_nm = Vec3::Zero();
+  Vec3 torque_n_m = Vec3::Zero();
   bool valid = false;
   bool armed = false;                 // level: detect only while set
   std::uint32_t tare_request_id = 0;  // a new non-zero id starts a tare
@@ -51,9 +53,9 @@ struct CollisionOutput {
   bool sensor_fault = false;
   std::uint32_t tare_id = 0;    // last completed tare request
   Vec3 force_n = Vec3::Zero();  // bias-compensated, last valid sample
-  Vec3 torque_nm = Vec3::Zero();
+  Vec3 torque_n_m = Vec3::Zero();
   double force_magnitude_n = 0.0;
-  double torque_magnitude_nm = 0.0;
+  double torque_magnitude_n_m = 0.0;
   TimeNs detected_at_ns = 0;  // first detecting sample (valid when collision)
   double detected_force_n = 0.0;
 };

@@ -61,9 +61,9 @@ Status ForceStop::configure(const ForceStopConfig& c) {
   if (p == ForceStopPhase::kOpening || p == ForceStopPhase::kClosing || p == ForceStopPhase::kRechecking) {
     return Status::kWouldBlock;
   }
-  const bool positive = c.stroke_m > 0.0 && c.speed_max_mps > 0.0 && c.closing_speed_mps > 0.0 &&
-                        c.opening_speed_mps > 0.0 && c.force_limit_max_n > 0.0 && c.newton_per_amp > 0.0 &&
-                        c.position_tolerance_m > 0.0 && c.still_speed_mps > 0.0 &&
+  const bool positive = c.stroke_m > 0.0 && c.speed_max_m_s > 0.0 && c.closing_speed_m_s > 0.0 &&
+                        c.opening_speed_m_s > 0.0 && c.force_limit_max_n > 0.0 && c.newton_per_amp > 0.0 &&
+                        c.position_tolerance_m > 0.0 && c.still_speed_m_s > 0.0 &&
                         c.progress_window_s > 0.0 && c.progress_min_m > 0.0 && c.close_timeout_s > 0.0 &&
                         c.open_timeout_s > 0.0 && c.recheck_window_s > 0.0 && c.stale_timeout_s > 0.0;
   if (!positive) return Status::kInvalid;  // also rejects NaN
@@ -71,7 +71,7 @@ Status ForceStop::configure(const ForceStopConfig& c) {
       !(c.contact_force_n >= 0.0) || !(c.shrink_tolerance_m >= 0.0)) {
     return Status::kInvalid;
   }
-  if (c.closing_speed_mps > c.speed_max_mps || c.opening_speed_mps > c.speed_max_mps) return Status::kInvalid;
+  if (c.closing_speed_m_s > c.speed_max_m_s || c.opening_speed_m_s > c.speed_max_m_s) return Status::kInvalid;
   if (!(c.blocked_force_ratio > 0.0 && c.blocked_force_ratio <= 1.0) ||
       !(c.hold_force_ratio >= 0.0 && c.hold_force_ratio <= 1.0) || c.force_debounce_samples < 1) {
     return Status::kInvalid;
@@ -90,15 +90,15 @@ bool ForceStop::closed(double opening) const {
   return opening <= config_.closed_width_m + config_.position_tolerance_m;
 }
 
-void ForceStop::set_intent(GripperIntentKind kind, double force_n, double width_m, double speed_mps) {
+void ForceStop::set_intent(GripperIntentKind kind, double force_n, double width_m, double speed_m_s) {
   GripperIntent& i = state_.intent;
-  if (i.kind == kind && i.force_limit_n == force_n && i.width_m == width_m && i.speed_mps == speed_mps)
+  if (i.kind == kind && i.force_limit_n == force_n && i.width_m == width_m && i.speed_m_s == speed_m_s)
     return;
   i.kind = kind;
   i.force_limit_n = force_n;
   i.current_limit_a = force_n / config_.newton_per_amp;
   i.width_m = width_m;
-  i.speed_mps = speed_mps;
+  i.speed_m_s = speed_m_s;
   ++i.seq;
 }
 
@@ -121,7 +121,7 @@ ForceStopOutput ForceStop::step(const Tick& tick, const ForceStopInput& in) {
   bool fresh = in.valid;
   if (fresh) {
     const bool finite =
-        std::isfinite(in.opening_m) && std::isfinite(in.velocity_mps) && std::isfinite(in.force_n);
+        std::isfinite(in.opening_m) && std::isfinite(in.velocity_m_s) && std::isfinite(in.force_n);
     const double slack = 0.005;  // m: readings slightly outside the stroke are still plausible
     const bool plausible = finite && in.opening_m > -slack && in.opening_m < config_.stroke_m + slack;
     if (!plausible) {
@@ -131,7 +131,7 @@ ForceStopOutput ForceStop::step(const Tick& tick, const ForceStopInput& in) {
   }
   if (fresh) {
     state_.opening_m = in.opening_m;
-    state_.velocity_mps = in.velocity_mps;
+    state_.velocity_m_s = in.velocity_m_s;
     state_.force_n = in.force_n < 0.0 ? 0.0 : in.force_n;
     state_.last_valid_ns = tick.now_ns;
     state_.ever_valid = true;
@@ -142,7 +142,7 @@ ForceStopOutput ForceStop::step(const Tick& tick, const ForceStopInput& in) {
     const ForceStopPhase p = state_.phase;
     if (p == ForceStopPhase::kOpening) {
       const bool at = std::abs(state_.opening_m - state_.target_width_m) <= config_.position_tolerance_m &&
-                      std::abs(state_.velocity_mps) <= config_.still_speed_mps;
+                      std::abs(state_.velocity_m_s) <= config_.still_speed_m_s;
       if (in.reached_impulse || at) {
         finish(ForceStopPhase::kIdle, GripOutcome::kReached);
       } else if (in.blocked_impulse) {
@@ -167,7 +167,7 @@ ForceStopOutput ForceStop::step(const Tick& tick, const ForceStopInput& in) {
                            (stalled && (contact || closed(state_.opening_m)));
       const bool at_target =
           in.reached_impulse || (state_.opening_m <= state_.target_width_m + config_.position_tolerance_m &&
-                                 std::abs(state_.velocity_mps) <= config_.still_speed_mps);
+                                 std::abs(state_.velocity_m_s) <= config_.still_speed_m_s);
       if (blocked || at_target) {
         if (closed(state_.opening_m)) {
           state_.grasped = false;
@@ -270,7 +270,7 @@ void ForceStop::accept(const Tick& tick, const ForceStopCommand& c, bool fresh) 
       state_.grasped = false;
       state_.grip_ok = false;
       state_.after_lift = state_.after_home = GripOutcome::kNone;
-      set_intent(GripperIntentKind::kOpen, 0.0, c.width_m, config_.opening_speed_mps);
+      set_intent(GripperIntentKind::kOpen, 0.0, c.width_m, config_.opening_speed_m_s);
       return;
     case ForceStopCommandKind::kGrasp:
       if (!(c.force_limit_n > 0.0 && c.force_limit_n <= config_.force_limit_max_n) ||
@@ -290,7 +290,7 @@ void ForceStop::accept(const Tick& tick, const ForceStopCommand& c, bool fresh) 
       state_.grasp_width_m = 0.0;
       state_.grasp_force_n = 0.0;
       state_.after_lift = state_.after_home = GripOutcome::kNone;
-      set_intent(GripperIntentKind::kMoveGrip, c.force_limit_n, c.width_m, config_.closing_speed_mps);
+      set_intent(GripperIntentKind::kMoveGrip, c.force_limit_n, c.width_m, config_.closing_speed_m_s);
       return;
     case ForceStopCommandKind::kRecheck:
       if (state_.phase == ForceStopPhase::kHolding && state_.grasped) {

@@ -36,6 +36,7 @@
 #include <cstdint>
 
 #include "hal/base/counters.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/base/status.hpp"
 #include "hal/base/time.hpp"
 
@@ -54,7 +55,7 @@ struct GripperIntent {
   double force_limit_n = 0.0;    // kMoveGrip, kHold
   double current_limit_a = 0.0;  // force_limit_n / newton_per_amp (MOVE_GRIP takes a current)
   double width_m = 0.0;          // kOpen target opening; kMoveGrip target (0 = fully closed)
-  double speed_mps = 0.0;        // kMoveGrip, kOpen
+  double speed_m_s = 0.0;        // kMoveGrip, kOpen
   std::uint32_t seq = 0;         // increments on every change
 };
 
@@ -72,7 +73,7 @@ struct ForceStopCommand {
 struct ForceStopInput {
   ForceStopCommand command{};
   double opening_m = 0.0;
-  double velocity_mps = 0.0;
+  double velocity_m_s = 0.0;
   double force_n = 0.0;
   bool blocked_impulse = false;  // SMP MOVE_BLOCKED arrived this tick
   bool reached_impulse = false;  // SMP POS_REACHED arrived this tick
@@ -104,23 +105,27 @@ enum class GripOutcome : std::uint8_t {
 const char* to_string(GripOutcome o);
 const char* to_string(ForceStopPhase p);
 
+// Defaults of fields that are firmware parameters are the parameters' (gripper.*).
 struct ForceStopConfig {
-  double stroke_m = 0.069;  // fully open
-  double speed_max_mps = 0.082;
-  double closing_speed_mps = 0.05;
-  double opening_speed_mps = 0.08;
-  double force_limit_max_n = 200.0;
-  double newton_per_amp = 40.0;   // jaw force per motor current (for current_limit_a)
-  double closed_width_m = 0.001;  // opening at/below this (+ position_tolerance_m) is fully closed
+  double stroke_m = param_defaults::gripper::max_opening_m;  // fully open
+  double speed_max_m_s = param_defaults::gripper::max_speed_m_s;
+  double closing_speed_m_s = param_defaults::gripper::closing_speed_m_s;
+  double opening_speed_m_s = param_defaults::gripper::opening_speed_m_s;
+  double force_limit_max_n = param_defaults::gripper::force_limit_max_n;
+  double newton_per_amp =
+      param_defaults::gripper::force_constant_n_per_a;  // jaw force per motor current (for current_limit_a)
+  double closed_width_m = param_defaults::gripper::closed_width_m;  // opening at/below this (+
+                                                                    // position_tolerance_m) is fully closed
   double position_tolerance_m = 0.0005;
-  double still_speed_mps = 0.002;    // |velocity| below this counts as at rest
+  double still_speed_m_s = 0.002;    // |velocity| below this counts as at rest
   double blocked_force_ratio = 0.9;  // force >= ratio * limit counts as at the limit
-  double contact_force_n = 3.0;      // force that shows an object between the jaws
+  double contact_force_n =
+      param_defaults::gripper::contact_force_n;  // force that shows an object between the jaws
   int force_debounce_samples = 3;
   double progress_window_s = 0.06;  // no-progress window
   double progress_min_m = 0.0005;   // the opening must shrink at least this per window while closing
   double start_grace_s = 0.1;       // motor start-up: no-progress check disabled
-  double close_timeout_s = 2.5;     // full stroke at 50 mm/s is 1.4 s
+  double close_timeout_s = param_defaults::gripper::close_timeout_s;  // full stroke at 50 mm/s is 1.4 s
   double open_timeout_s = 2.5;
   double recheck_window_s = 0.1;
   double shrink_tolerance_m = 0.002;  // allowed closing beyond the blocked width
@@ -175,7 +180,7 @@ class ForceStop {
     GripOutcome after_lift = GripOutcome::kNone;
     GripOutcome after_home = GripOutcome::kNone;
     double opening_m = 0.0;  // last valid sample
-    double velocity_mps = 0.0;
+    double velocity_m_s = 0.0;
     double force_n = 0.0;
   };
 
@@ -193,7 +198,7 @@ class ForceStop {
   void evaluate(const Tick& tick, bool fresh);
   void evaluate_recheck(const Tick& tick);
   void finish(ForceStopPhase phase, GripOutcome outcome);
-  void set_intent(GripperIntentKind kind, double force_n, double width_m, double speed_mps);
+  void set_intent(GripperIntentKind kind, double force_n, double width_m, double speed_m_s);
   void keep_grip_intent();
   bool closed(double opening) const;
   ForceStopOutput output() const;

@@ -56,6 +56,7 @@
 #include "firmware/control/math_types.hpp"
 #include "firmware/control/trajectory.hpp"
 #include "hal/base/counters.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/base/status.hpp"
 #include "hal/base/time.hpp"
 
@@ -145,6 +146,7 @@ struct WorkspaceLimits {
   double max_z_m = 1.0;
 };
 
+// Defaults of fields that are firmware parameters are the parameters' (sequencer.*, gripper.*, servo.*).
 struct SequencerConfig {
   IkConfig ik = [] {
     IkConfig c;
@@ -152,23 +154,25 @@ struct SequencerConfig {
     c.max_iterations = 60;
     return c;
   }();
-  JointVec home_joints = (JointVec() << 0.0, -1.2, 1.5, -1.9, -1.5708, 0.0).finished();
+  JointVec home_joints =
+      JointVec(Eigen::Map<const JointVec>(param_defaults::sequencer::home_joints_rad.data()));
   WorkspaceLimits workspace{};
-  double opening_max_m = 0.069;
-  double force_limit_max_n = 200.0;
+  double opening_max_m = param_defaults::gripper::max_opening_m;
+  double force_limit_max_n = param_defaults::gripper::force_limit_max_n;
   double approach_alignment_max_rad = 0.35;
   double min_approach_distance_m = 0.005;
-  double power_overtravel_m = 0.03;
-  double power_backoff_m = 0.005;
-  double lift_height_m = 0.10;
-  double approach_speed_scale = 0.3;
-  double refine_standoff_m = 0.06;  // servo on, pinch: the approach stops this short; refine does the rest
+  double power_overtravel_m = param_defaults::sequencer::power_overtravel_m;
+  double power_backoff_m = param_defaults::sequencer::power_backoff_m;
+  double lift_height_m = param_defaults::sequencer::lift_height_m;
+  double approach_speed_scale = param_defaults::sequencer::approach_speed_scale;
+  double refine_standoff_m = param_defaults::servo::refine_standoff_m;  // servo on, pinch: the approach stops
+                                                                        // this short; refine does the rest
   double move_speed_scale = 1.0;
-  bool visual_servo_enabled = false;
-  double pre_grasp_timeout_s = 15.0;
-  double approach_timeout_s = 15.0;
-  double refine_timeout_s = 5.0;
-  double close_timeout_s = 5.0;
+  bool visual_servo_enabled = param_defaults::servo::enabled;
+  double pre_grasp_timeout_s = param_defaults::sequencer::pre_grasp_timeout_s;
+  double approach_timeout_s = param_defaults::sequencer::approach_timeout_s;
+  double refine_timeout_s = param_defaults::servo::refine_timeout_s;
+  double close_timeout_s = param_defaults::sequencer::close_timeout_s;
   double lift_timeout_s = 10.0;
   double verify_timeout_s = 2.0;
   double home_timeout_s = 15.0;

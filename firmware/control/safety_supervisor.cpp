@@ -92,7 +92,7 @@ Status SafetySupervisor::configure(const SafetyConfig& c) {
       c.ft_debounce_samples > 255) {
     return Status::kInvalid;
   }
-  if (!(c.ft_force_limit_n > 0.0) || !(c.ft_torque_limit_nm > 0.0) || !(c.host_timeout_s > 0.0) ||
+  if (!(c.ft_force_limit_n > 0.0) || !(c.ft_torque_limit_n_m > 0.0) || !(c.host_timeout_s > 0.0) ||
       !(c.max_stop_time_s > 0.0)) {
     return Status::kInvalid;
   }
@@ -163,17 +163,17 @@ std::uint32_t SafetySupervisor::watch(const Tick& tick, const SafetyInput& in, s
   }
 
   if (config_.ft_enabled && in.ft_valid) {
-    if (!in.ft_force_n.allFinite() || !in.ft_torque_nm.allFinite()) {
+    if (!in.ft_force_n.allFinite() || !in.ft_torque_n_m.allFinite()) {
       present |= bit(FaultCode::kInvalidInput);
       raise(FaultCode::kInvalidInput, 1, now, 0.0);
     } else {
       const auto n = static_cast<std::uint8_t>(config_.ft_debounce_samples);
-      const double f = in.ft_force_n.norm(), t = in.ft_torque_nm.norm();
+      const double f = in.ft_force_n.norm(), t = in.ft_torque_n_m.norm();
       if (debounce(f > config_.ft_force_limit_n, &state_.ft_force_run)) {
         present |= bit(FaultCode::kFtCollision);
         if (state_.ft_force_run >= n) raise(FaultCode::kFtCollision, 0, now, f);
       }
-      if (debounce(t > config_.ft_torque_limit_nm, &state_.ft_torque_run)) {
+      if (debounce(t > config_.ft_torque_limit_n_m, &state_.ft_torque_run)) {
         present |= bit(FaultCode::kFtCollision);
         if (state_.ft_torque_run >= n) raise(FaultCode::kFtCollision, 1, now, t);
       }

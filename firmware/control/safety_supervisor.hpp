@@ -9,7 +9,7 @@
 //    and blocks a reset from the start.
 //  - joint position (outside [q_min, q_max]), velocity (|qd| > qd_max) and torque (|tau| > torque_max), each
 //    debounced by limit_debounce_samples; non-finite joint data is kInvalidInput.
-//  - F/T: |F| > ft_force_limit_n or |T| > ft_torque_limit_nm (bias-compensated input, e.g. the
+//  - F/T: |F| > ft_force_limit_n or |T| > ft_torque_limit_n_m (bias-compensated input, e.g. the
 //  CollisionDetector
 //    output), debounced by ft_debounce_samples. This is the hard collision limit, above the approach watch.
 //  - host-link watchdog, e-stop input, bus error state per bus (warning = a warning bit only; error passive =
@@ -36,6 +36,7 @@
 
 #include "firmware/control/math_types.hpp"
 #include "hal/base/counters.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/base/ring_buffer.hpp"
 #include "hal/base/static_vector.hpp"
 #include "hal/base/status.hpp"
@@ -85,23 +86,25 @@ struct DeviceWatchConfig {
   double timeout_s = 0.1;
 };
 
+// Defaults of fields that are firmware parameters are the parameters' (safety.*).
 struct SafetyConfig {
   std::array<DeviceWatchConfig, kMaxWatchedDevices> devices{};
   JointVec q_min = JointVec::Constant(-2.0 * 3.14159265358979323846);
   JointVec q_max = JointVec::Constant(2.0 * 3.14159265358979323846);
-  JointVec qd_max = JointVec::Constant(3.3);  // rad/s, above the trajectory's pi
+  JointVec qd_max = JointVec(Eigen::Map<const JointVec>(
+      param_defaults::safety::qd_max_rad_s.data()));  // rad/s, above the trajectory's pi
   JointVec torque_max = (JointVec() << 150.0, 150.0, 150.0, 28.0, 28.0, 28.0).finished();  // Nm, UR5-class
-  int limit_debounce_samples = 3;
+  int limit_debounce_samples = param_defaults::safety::limit_debounce_samples;
   bool ft_enabled = true;
-  double ft_force_limit_n = 120.0;
-  double ft_torque_limit_nm = 10.0;
-  int ft_debounce_samples = 2;
+  double ft_force_limit_n = param_defaults::safety::ft_force_limit_n;
+  double ft_torque_limit_n_m = param_defaults::safety::ft_torque_limit_n_m;
+  int ft_debounce_samples = param_defaults::safety::ft_debounce_samples;
   bool host_watchdog_enabled = true;
   double host_timeout_s = 0.5;
   std::array<bool, kMaxBuses> bus_enabled{true, true, true, true};
-  bool bus_passive_is_fault = true;
-  double max_stop_time_s = 2.0;
-  bool require_reset_at_start = true;
+  bool bus_passive_is_fault = param_defaults::safety::bus_passive_is_fault;
+  double max_stop_time_s = param_defaults::safety::max_stop_time_s;
+  bool require_reset_at_start = param_defaults::safety::require_reset_at_start;
 };
 
 struct DeviceHeartbeat {
@@ -116,7 +119,7 @@ struct SafetyInput {
   JointVec torque = JointVec::Zero();
   bool joints_valid = false;
   Vec3 ft_force_n = Vec3::Zero();
-  Vec3 ft_torque_nm = Vec3::Zero();
+  Vec3 ft_torque_n_m = Vec3::Zero();
   bool ft_valid = false;
   DeviceHeartbeat host{};
   bool estop = false;  // true = e-stop pressed / chain open

@@ -59,8 +59,8 @@ Status Trajectory::configure(const TrajectoryConfig& c) {
       (c.joint_speed_max.array() <= 0.0).any() || (c.joint_accel_max.array() <= 0.0).any()) {
     return Status::kInvalid;
   }
-  if (!(c.linear_speed_max_mps > 0.0) || !(c.linear_accel_max_mps2 > 0.0) ||
-      !(c.angular_speed_max_rps > 0.0) || !(c.angular_accel_max_rps2 > 0.0)) {
+  if (!(c.linear_speed_max_m_s > 0.0) || !(c.linear_accel_max_m_s2 > 0.0) ||
+      !(c.angular_speed_max_rad_s > 0.0) || !(c.angular_accel_max_rad_s2 > 0.0)) {
     return Status::kInvalid;
   }
   if (c.ik_iterations_per_tick < 1 || c.ik_iterations_per_tick > c.ik.max_iterations) return Status::kInvalid;
@@ -252,12 +252,12 @@ Status Trajectory::start_cartesian(const Tick& tick, const ArmMotionRequest& r) 
   }
   double sd_max = 1e300, sdd_full = 1e300;
   if (length >= kMinPathLength) {
-    sd_max = std::min(sd_max, config_.linear_speed_max_mps * r.speed_scale / length);
-    sdd_full = std::min(sdd_full, config_.linear_accel_max_mps2 / length);
+    sd_max = std::min(sd_max, config_.linear_speed_max_m_s * r.speed_scale / length);
+    sdd_full = std::min(sdd_full, config_.linear_accel_max_m_s2 / length);
   }
   if (angle >= kMinPathLength) {
-    sd_max = std::min(sd_max, config_.angular_speed_max_rps * r.speed_scale / angle);
-    sdd_full = std::min(sdd_full, config_.angular_accel_max_rps2 / angle);
+    sd_max = std::min(sd_max, config_.angular_speed_max_rad_s * r.speed_scale / angle);
+    sdd_full = std::min(sdd_full, config_.angular_accel_max_rad_s2 / angle);
   }
   state_.profile = TrapezoidProfile::plan(1.0, sd_max, sdd_full * r.speed_scale);
   state_.path_accel = sdd_full;

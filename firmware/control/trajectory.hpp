@@ -45,6 +45,7 @@
 #include "firmware/control/math_types.hpp"
 #include "firmware/control/time_scaling.hpp"
 #include "hal/base/counters.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/base/status.hpp"
 #include "hal/base/time.hpp"
 
@@ -63,14 +64,17 @@ inline IkConfig trajectory_ik_defaults() {
   return c;
 }
 
+// Defaults of fields that are firmware parameters are the parameters' (motion.*).
 struct TrajectoryConfig {
-  IkConfig ik = trajectory_ik_defaults();                                 // kinematics and joint limits
-  JointVec joint_speed_max = JointVec::Constant(3.14159265358979323846);  // rad/s
-  JointVec joint_accel_max = JointVec::Constant(3.0);                     // rad/s^2
-  double linear_speed_max_mps = 0.25;
-  double linear_accel_max_mps2 = 1.0;
-  double angular_speed_max_rps = 1.0;
-  double angular_accel_max_rps2 = 2.0;
+  IkConfig ik = trajectory_ik_defaults();  // kinematics and joint limits
+  JointVec joint_speed_max =
+      JointVec(Eigen::Map<const JointVec>(param_defaults::motion::joint_speed_max_rad_s.data()));  // rad/s
+  JointVec joint_accel_max =
+      JointVec(Eigen::Map<const JointVec>(param_defaults::motion::joint_accel_max_rad_s2.data()));  // rad/s^2
+  double linear_speed_max_m_s = param_defaults::motion::linear_speed_max_m_s;
+  double linear_accel_max_m_s2 = param_defaults::motion::linear_accel_max_m_s2;
+  double angular_speed_max_rad_s = param_defaults::motion::angular_speed_max_rad_s;
+  double angular_accel_max_rad_s2 = param_defaults::motion::angular_accel_max_rad_s2;
   int ik_iterations_per_tick = 8;               // 1..ik.max_iterations
   double tracking_position_tolerance_m = 1e-4;  // per-sample IK residual that counts as on track
   double tracking_orientation_tolerance_rad = 1e-3;

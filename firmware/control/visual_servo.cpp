@@ -61,8 +61,8 @@ double adaptive_gain(const VisualServoConfig& c, double error_norm) {
 Status VisualServo::configure(const VisualServoConfig& c) {
   const bool ok = finite_positive(c.gain_at_goal) && finite_positive(c.gain_far) &&
                   std::isfinite(c.gain_slope) && c.gain_slope >= 0.0 &&
-                  finite_positive(c.rotation_length_m) && finite_positive(c.max_linear_mps) &&
-                  finite_positive(c.max_angular_radps) && std::isfinite(c.min_quality) &&
+                  finite_positive(c.rotation_length_m) && finite_positive(c.max_linear_m_s) &&
+                  finite_positive(c.max_angular_rad_s) && std::isfinite(c.min_quality) &&
                   c.min_quality >= 0.0 && c.min_quality <= 1.0 && finite_positive(c.max_measurement_age_s) &&
                   std::isfinite(c.future_tolerance_s) && c.future_tolerance_s >= 0.0 &&
                   finite_positive(c.hold_age_s) && finite_positive(c.vision_timeout_s) &&
@@ -143,8 +143,8 @@ bool VisualServo::accept(const Tick& tick, const ServoMeasurement& m) {
 }
 
 void VisualServo::zero_twist(const VisualServoInput& in) {
-  out_.linear_mps.setZero();
-  out_.angular_radps.setZero();
+  out_.linear_m_s.setZero();
+  out_.angular_rad_s.setZero();
   out_.tcp_target = in.tcp_nominal;
   out_.gain = 0.0;
 }
@@ -209,16 +209,16 @@ const VisualServoOutput& VisualServo::step(const Tick& tick, const VisualServoIn
   const double l = config_.rotation_length_m * out_.error_rad;
   const double norm = std::sqrt(out_.error_m * out_.error_m + l * l);
   out_.gain = adaptive_gain(config_, norm);
-  out_.linear_mps = saturate(out_.gain * out_.error_position_m, config_.max_linear_mps);
-  out_.angular_radps = saturate(out_.gain * out_.error_rotation_rad, config_.max_angular_radps);
+  out_.linear_m_s = saturate(out_.gain * out_.error_position_m, config_.max_linear_m_s);
+  out_.angular_rad_s = saturate(out_.gain * out_.error_rotation_rad, config_.max_angular_rad_s);
 
   const double dt = tick.dt_s();
-  out_.tcp_target.position = in.tcp_nominal.position + out_.linear_mps * dt;
+  out_.tcp_target.position = in.tcp_nominal.position + out_.linear_m_s * dt;
   out_.tcp_target.orientation =
-      (exp_rotvec(out_.angular_radps * dt) * in.tcp_nominal.orientation).normalized();
+      (exp_rotvec(out_.angular_rad_s * dt) * in.tcp_nominal.orientation).normalized();
   // Commanded odometry over the coming period.
-  odo_.position += out_.linear_mps * dt;
-  odo_.orientation = (exp_rotvec(out_.angular_radps * dt) * odo_.orientation).normalized();
+  odo_.position += out_.linear_m_s * dt;
+  odo_.orientation = (exp_rotvec(out_.angular_rad_s * dt) * odo_.orientation).normalized();
   return out_;
 }
 

@@ -10,7 +10,7 @@
 //   lambda(x) = (l0 - linf) * exp(-slope0 * x / |l0 - linf|) + linf,   x = sqrt(|t|^2 + (L |theta-u|)^2),
 // lambda(0) = gain_at_goal (l0), lambda(inf) = gain_far (linf), slope at 0 = slope0 * sign(linf - l0).
 // Default: high far away, gentle near the goal. The linear and the angular parts are saturated independently
-// (direction kept) to max_linear_mps / max_angular_radps.
+// (direction kept) to max_linear_m_s / max_angular_rad_s.
 //
 // Latency: measurements (30 Hz) carry their capture time. Every tick the servo integrates its own commanded
 // twist into a cumulative "commanded odometry" kept in a fixed ring (one entry per tick, kServoHistory deep).
@@ -37,6 +37,7 @@
 #include <cstdint>
 
 #include "firmware/control/math_types.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/base/status.hpp"
 #include "hal/base/time.hpp"
 
@@ -44,21 +45,26 @@ namespace gk::fw {
 
 inline constexpr int kServoHistory = 512;  // ticks of commanded odometry kept (0.5 s at 1 kHz)
 
+// Defaults are the firmware parameters' (servo.*).
 struct VisualServoConfig {
-  double gain_at_goal = 1.5;       // l0, 1/s
-  double gain_far = 4.0;           // linf, 1/s
-  double gain_slope = 30.0;        // l0', 1/(s m) of the combined error norm
-  double rotation_length_m = 0.1;  // L: metres per radian in the combined error norm
-  double max_linear_mps = 0.10;
-  double max_angular_radps = 0.5;
-  double min_quality = 0.2;             // measurements below are ignored
-  double max_measurement_age_s = 0.25;  // older captures are ignored (at arrival)
-  double future_tolerance_s = 0.005;    // a capture at most this far in the future is taken as now
-  double hold_age_s = 0.2;              // no fresh measurement for this long: hold
-  double vision_timeout_s = 1.0;        // no fresh measurement for this long: fault
-  double converge_position_m = 0.003;
-  double converge_angle_rad = 2.0 * 3.14159265358979323846 / 180.0;
-  int converge_ticks = 50;
+  double gain_at_goal = param_defaults::servo::gain_at_goal;  // l0, 1/s
+  double gain_far = param_defaults::servo::gain_far;          // linf, 1/s
+  double gain_slope = param_defaults::servo::gain_slope;      // l0', 1/(s m) of the combined error norm
+  double rotation_length_m =
+      param_defaults::servo::rotation_length_m;  // L: metres per radian in the combined error norm
+  double max_linear_m_s = param_defaults::servo::max_linear_m_s;
+  double max_angular_rad_s = param_defaults::servo::max_angular_rad_s;
+  double min_quality = param_defaults::servo::min_quality;  // measurements below are ignored
+  double max_measurement_age_s =
+      param_defaults::servo::max_measurement_age_s;  // older captures are ignored (at arrival)
+  double future_tolerance_s =
+      param_defaults::servo::future_tolerance_s;  // a capture at most this far in the future is taken as now
+  double hold_age_s = param_defaults::servo::hold_age_s;  // no fresh measurement for this long: hold
+  double vision_timeout_s =
+      param_defaults::servo::vision_timeout_s;  // no fresh measurement for this long: fault
+  double converge_position_m = param_defaults::servo::converge_position_m;
+  double converge_angle_rad = param_defaults::servo::converge_angle_rad;
+  int converge_ticks = param_defaults::servo::converge_ticks;
 };
 
 // One vision result (hal VisionMeasurement, copied field by field by the shell).
@@ -83,8 +89,8 @@ const char* to_string(ServoFault f);
 struct VisualServoOutput {
   ServoState state = ServoState::kIdle;
   ServoFault fault = ServoFault::kNone;
-  Vec3 linear_mps = Vec3::Zero();          // commanded TCP velocity, base frame
-  Vec3 angular_radps = Vec3::Zero();       // commanded TCP angular velocity, base frame
+  Vec3 linear_m_s = Vec3::Zero();          // commanded TCP velocity, base frame
+  Vec3 angular_rad_s = Vec3::Zero();       // commanded TCP angular velocity, base frame
   Pose tcp_target{};                       // tcp_nominal moved by the twist over one period
   Vec3 error_position_m = Vec3::Zero();    // latency-compensated t
   Vec3 error_rotation_rad = Vec3::Zero();  // latency-compensated theta-u

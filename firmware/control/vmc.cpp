@@ -42,10 +42,10 @@ Status Vmc::configure(const VmcConfig& c) {
               std::isfinite(c.hand_velocity_limit_rad_s) && c.hand_velocity_limit_rad_s > 0.0 &&
               finite_nonneg(c.damping) && std::isfinite(c.arm_weight) && c.arm_weight > 0.0 &&
               std::isfinite(c.hand_weight) && c.hand_weight > 0.0 && finite_nonneg(c.orientation_weight) &&
-              finite_nonneg(c.limit_margin_rad) && c.kp_nm_per_rad.allFinite() &&
-              (c.kp_nm_per_rad.array() >= 0.0).all() && c.kd_nm_s_per_rad.allFinite() &&
-              (c.kd_nm_s_per_rad.array() >= 0.0).all() && std::isfinite(c.torque_limit_nm) &&
-              c.torque_limit_nm > 0.0 && finite_nonneg(c.max_tracking_error_rad);
+              finite_nonneg(c.limit_margin_rad) && c.kp_n_m_per_rad.allFinite() &&
+              (c.kp_n_m_per_rad.array() >= 0.0).all() && c.kd_n_m_s_per_rad.allFinite() &&
+              (c.kd_n_m_s_per_rad.array() >= 0.0).all() && std::isfinite(c.torque_limit_n_m) &&
+              c.torque_limit_n_m > 0.0 && finite_nonneg(c.max_tracking_error_rad);
   if (!good) return Status::kInvalid;
   config_ = c;
   arm_ = arm;
@@ -184,8 +184,8 @@ HandJointVec HandJointPd::step(const VmcConfig& c, const HandKinematics& hand, c
   q_ref_ = q_ref_.cwiseMax(q - e).cwiseMin(q + e);
   q_ref_ = hand.clamp_to_limits(q_ref_);
   HandJointVec tau =
-      c.kp_nm_per_rad.cwiseProduct(q_ref_ - q) + c.kd_nm_s_per_rad.cwiseProduct(qdot_cmd - qdot);
-  return tau.cwiseMax(-c.torque_limit_nm).cwiseMin(c.torque_limit_nm);
+      c.kp_n_m_per_rad.cwiseProduct(q_ref_ - q) + c.kd_n_m_s_per_rad.cwiseProduct(qdot_cmd - qdot);
+  return tau.cwiseMax(-c.torque_limit_n_m).cwiseMin(c.torque_limit_n_m);
 }
 
 Status PotentialFieldController::configure(const PotentialFieldControllerConfig& c) {
@@ -260,7 +260,7 @@ PotentialFieldControllerOutputs PotentialFieldController::step(const Tick& tick,
   out.hand_qdot = out.vmc.hand_qdot;
   if (options.override_hand_qdot && options.hand_qdot.allFinite()) out.hand_qdot = options.hand_qdot;
   out.arm_q_target = in.arm_q + out.arm_qdot * dt;
-  out.hand_torque_nm = pd_.step(config_.vmc, vmc_.hand(), in.hand_q, in.hand_qdot, out.hand_qdot, dt);
+  out.hand_torque_n_m = pd_.step(config_.vmc, vmc_.hand(), in.hand_q, in.hand_qdot, out.hand_qdot, dt);
   out.hand_q_ref = pd_.reference();
   out.status = out.vmc.status;
   return out;

@@ -15,7 +15,7 @@
 // demand saturates slows only itself (its direction kept), not the arm and the other fingers.
 // Hand torques (Allegro torque frames): a joint PD on a reference q_ref that integrates the commanded
 // hand qdot and stays within max_tracking_error_rad of the measured q (anti wind-up) and within the
-// joint limits:  tau = kp (q_ref - q) + kd (qdot_cmd - qdot), |tau| <= torque_limit_nm.
+// joint limits:  tau = kp (q_ref - q) + kd (qdot_cmd - qdot), |tau| <= torque_limit_n_m.
 // Arm: CSP target q_arm + qdot_arm dt.
 //
 // Units: m, rad, s, N m. Ownership: value types (the controller holds a PotentialField: ~300 kB, give it
@@ -56,9 +56,9 @@ struct VmcConfig {
   double orientation_weight = 1.0;  // rows 15..17; 0 frees the palm orientation
   double limit_margin_rad = 0.02;
   // Hand joint PD.
-  HandJointVec kp_nm_per_rad = HandJointVec::Constant(1.2);
-  HandJointVec kd_nm_s_per_rad = HandJointVec::Constant(0.04);
-  double torque_limit_nm = 0.7;  // Allegro v4 motors
+  HandJointVec kp_n_m_per_rad = HandJointVec::Constant(1.2);
+  HandJointVec kd_n_m_s_per_rad = HandJointVec::Constant(0.04);
+  double torque_limit_n_m = 0.7;  // Allegro v4 motors
   double max_tracking_error_rad = 0.2;
 
   // UR5 with the Allegro on the default F/T sensor (allegro_flange_to_tcp()).
@@ -166,7 +166,7 @@ struct PotentialFieldControllerOutputs {
   JointVec arm_qdot = JointVec::Zero();
   HandJointVec hand_qdot = HandJointVec::Zero();
   HandJointVec hand_q_ref = HandJointVec::Zero();
-  HandJointVec hand_torque_nm = HandJointVec::Zero();
+  HandJointVec hand_torque_n_m = HandJointVec::Zero();
   std::array<Vec3, kRcpCount> rcp_position_m = zero_array<Vec3, kRcpCount>();
   Mat4 palm = Mat4::Identity();  // base -> palm at the step's configuration
   std::array<ContactEstimate, kHandFingers> contacts{};

@@ -4,6 +4,8 @@ gk_library(gk_fw_runtime FIRMWARE
     cost_stats.cpp
     executive.cpp
     params.cpp
+    ${GK_GEN_DIR}/firmware/runtime/params_table.cpp
+    ${GK_GEN_DIR}/firmware/runtime/params_configs.cpp
     host_command_module.cpp
     safety_module.cpp
     arm_module.cpp

@@ -44,7 +44,7 @@
 //             slipping off alone is tolerated); lift_timeout_s -> kFailed kLiftFailed.
 //
 // The HandModule owns one AffordanceExecution, keeps the phase, the status and the contact debounce, and
-// applies the returned ExecutionTransition (finish, then enter) and grip_torque_nm().
+// applies the returned ExecutionTransition (finish, then enter) and grip_torque_n_m().
 // Units: m, s, rad, N, N m, base frame unless named palm. Real-time: step() is allocation-free, clock-free,
 // O(fingers) plus, in the plan stage, kPlanCandidatesPerTick palm candidates; start() is O(fingers).
 // Called at the hand rate (333 Hz).
@@ -96,14 +96,14 @@ class AffordanceExecution {
   // One hand tick in `phase` (kApproach, kClose, kLift or kHold), `elapsed_s` since the phase began.
   // `palm`, `x`: kinematics of the last tick; `in`: this tick's inputs (hand q, pad forces);
   // `in_contact`: debounced fingertip contact; `last`: the last controller output (null on the first tick).
-  // Fills `o` (velocity overrides, palm angular velocity, run_field false) and grip_torque_nm().
+  // Fills `o` (velocity overrides, palm angular velocity, run_field false) and grip_torque_n_m().
   ExecutionTransition step(hal::ExplorePhase phase, TimeNs now_ns, double elapsed_s, const Mat4& palm,
                            const std::array<Vec3, kRcpCount>& x, const PotentialFieldControllerInputs& in,
                            const std::array<bool, kHandFingers>& in_contact,
                            const PotentialFieldControllerOutputs* last, ControllerStepOptions& o);
 
   // Hand joint torques to add to the PD's this tick (grip feed-forward; zero outside close/lift/hold).
-  const HandJointVec& grip_torque_nm() const { return grip_tau_; }
+  const HandJointVec& grip_torque_n_m() const { return grip_tau_; }
   // TCP rise since the start of the lift (0 before).
   double lift_height_m() const { return lift_height_m_; }
   // The plan; complete once approach_stage() is past kPlan.

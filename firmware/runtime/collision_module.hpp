@@ -30,7 +30,7 @@ class CollisionModule final : public Module {
     const CollisionControl& ctl = topics_->sequencer.latest().collision;
     CollisionInput in;
     in.force_n = to_vec3(fb.wrench.force_n);
-    in.torque_nm = to_vec3(fb.wrench.torque_nm);
+    in.torque_n_m = to_vec3(fb.wrench.torque_n_m);
     in.valid = fresh && !fb.stale && !fb.saturated;
     in.armed = ctl.armed;
     in.tare_request_id = ctl.tare_request_id;

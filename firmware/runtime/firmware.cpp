@@ -2,70 +2,26 @@
 
 #include <cmath>
 
-#include "firmware/runtime/conversions.hpp"
 #include "firmware/runtime/fault_codes.hpp"
+#include "firmware/runtime/params_configs.hpp"
 
 namespace gk::fw {
 namespace {
 
-DurationNs ms_of(std::int32_t v) {
-  return ms(v);
-}
 DurationNs period_of(double hz) {
   return static_cast<DurationNs>(std::llround(1e9 / hz));
 }
 
+// Driver and module configs: the parameter fields come from the generated builders
+// (firmware/runtime/params_configs.hpp); what is derived from several parameters is set here.
 hal::Cia402ArmConfig arm_config(const Params& p, DurationNs sync_period_ns) {
-  hal::Cia402ArmConfig c;
-  c.first_node = static_cast<std::uint8_t>(p.arm.first_node);
+  hal::Cia402ArmConfig c = arm_driver_config(p);
   c.sync_period_ns = sync_period_ns;
-  c.boot_timeout_ns = ms_of(p.arm.boot_timeout_ms);
-  c.sdo_timeout_ns = ms_of(p.arm.sdo_timeout_ms);
-  c.sdo_retries = static_cast<std::uint8_t>(p.arm.sdo_retries);
-  c.heartbeat_producer_ms = static_cast<std::uint16_t>(p.arm.heartbeat_producer_ms);
-  c.heartbeat_timeout_ns = ms_of(p.arm.heartbeat_timeout_ms);
-  c.master_heartbeat_ms = static_cast<std::uint16_t>(p.arm.master_heartbeat_ms);
-  c.master_node = static_cast<std::uint8_t>(p.arm.master_node);
-  c.tpdo_timeout_ns = ms_of(p.arm.tpdo_timeout_ms);
-  c.enable_timeout_ns = ms_of(p.arm.enable_timeout_ms);
-  c.max_target_step_rad = p.arm.max_target_step_rad;
-  c.joint_min_rad = p.arm.joint_min_rad;
-  c.joint_max_rad = p.arm.joint_max_rad;
-  return c;
-}
-
-hal::SmpGripperConfig gripper_config(const Params& p) {
-  hal::SmpGripperConfig c;
-  c.module = static_cast<std::uint8_t>(p.gripper.module_id);
-  c.state_period_ns = ms_of(p.gripper.state_period_ms);
-  c.stale_timeout_ns = ms_of(p.gripper.stale_timeout_ms);
-  c.command_timeout_ns = ms_of(p.gripper.command_timeout_ms);
-  c.command_retries = static_cast<std::uint8_t>(p.gripper.command_retries);
-  c.force_constant_n_per_a = p.gripper.force_constant_n_per_a;
-  c.max_current_a = p.gripper.max_current_a;
-  c.max_opening_m = p.gripper.max_opening_m;
-  c.max_speed_m_s = p.gripper.max_speed_m_s;
-  return c;
-}
-
-hal::AllegroHandConfig hand_config(const Params& p) {
-  hal::AllegroHandConfig c;
-  c.device = static_cast<std::uint8_t>(p.hand.device_id);
-  c.period_ms = static_cast<std::uint16_t>(p.hand.period_ms);
-  c.stale_timeout_ns = ms_of(p.hand.stale_timeout_ms);
-  c.tactile_stale_timeout_ns = ms_of(p.hand.tactile_stale_timeout_ms);
-  c.init_timeout_ns = ms_of(p.hand.init_timeout_ms);
-  c.torque_limit = p.hand.torque_limit;
   return c;
 }
 
 hal::AtiFtConfig ft_config(const Params& p) {
-  hal::AtiFtConfig c;
-  c.base = static_cast<std::uint8_t>(p.ft.base_id);
-  c.stale_timeout_ns = ms_of(p.ft.stale_timeout_ms);
-  c.tare_samples = static_cast<std::uint16_t>(p.ft.tare_samples);
-  c.read_calibration = p.ft.read_calibration;
-  c.calibration_timeout_ns = ms_of(p.ft.calibration_timeout_ms);
+  hal::AtiFtConfig c = ft_driver_config(p);
   for (std::size_t r = 0; r < 6; ++r) {
     for (std::size_t k = 0; k < 6; ++k)
       c.calibration.matrix[r][k] = static_cast<float>(p.ft.matrix[r * 6 + k]);
@@ -78,7 +34,7 @@ hal::AtiFtConfig ft_config(const Params& p) {
 }
 
 SafetyConfig safety_config(const Params& p, const FirmwareBuses& b) {
-  SafetyConfig c;
+  SafetyConfig c = safety_supervisor_config(p);
   auto watch = [&c](DeviceSlot slot, bool on, DeviceRole role, std::int32_t timeout_ms) {
     c.devices[static_cast<std::size_t>(slot)] =
         DeviceWatchConfig{on, role, static_cast<double>(timeout_ms) * 1e-3};
@@ -87,91 +43,11 @@ SafetyConfig safety_config(const Params& p, const FirmwareBuses& b) {
   watch(DeviceSlot::kGripper, p.gripper.enabled, DeviceRole::kGripper, p.safety.gripper_timeout_ms);
   watch(DeviceSlot::kFtSensor, p.ft.enabled, DeviceRole::kFtSensor, p.safety.ft_timeout_ms);
   watch(DeviceSlot::kHand, p.hand.enabled, DeviceRole::kHand, p.safety.hand_timeout_ms);
-  c.q_min = to_joint_vec(p.arm.joint_min_rad);
-  c.q_max = to_joint_vec(p.arm.joint_max_rad);
-  c.qd_max = to_joint_vec(p.safety.qd_max_rad_s);
-  c.limit_debounce_samples = p.safety.limit_debounce_samples;
-  c.ft_enabled = p.ft.enabled;
-  c.ft_force_limit_n = p.safety.ft_force_limit_n;
-  c.ft_torque_limit_nm = p.safety.ft_torque_limit_nm;
-  c.ft_debounce_samples = p.safety.ft_debounce_samples;
   c.host_watchdog_enabled = p.host.enabled && p.host.watchdog_ms > 0;
   c.host_timeout_s =
       p.host.watchdog_ms > 0 ? static_cast<double>(p.host.watchdog_ms) * 1e-3 : 1.0;  // > 0 always
   c.bus_enabled = {p.arm.enabled && b.arm, p.hand.enabled && b.hand,
                    (p.gripper.enabled || p.ft.enabled) && b.tool, p.host.enabled && b.host};
-  c.bus_passive_is_fault = p.safety.bus_passive_is_fault;
-  c.max_stop_time_s = p.safety.max_stop_time_s;
-  c.require_reset_at_start = p.safety.require_reset_at_start;
-  return c;
-}
-
-TrajectoryConfig trajectory_config(const Params& p) {
-  TrajectoryConfig c;
-  c.ik.q_min = to_joint_vec(p.arm.joint_min_rad);
-  c.ik.q_max = to_joint_vec(p.arm.joint_max_rad);
-  c.joint_speed_max = to_joint_vec(p.motion.joint_speed_max_rad_s);
-  c.joint_accel_max = to_joint_vec(p.motion.joint_accel_max_rad_s2);
-  c.linear_speed_max_mps = p.motion.linear_speed_max_m_s;
-  c.linear_accel_max_mps2 = p.motion.linear_accel_max_m_s2;
-  c.angular_speed_max_rps = p.motion.angular_speed_max_rad_s;
-  c.angular_accel_max_rps2 = p.motion.angular_accel_max_rad_s2;
-  return c;
-}
-
-SequencerConfig sequencer_config(const Params& p) {
-  SequencerConfig c;
-  c.ik.q_min = to_joint_vec(p.arm.joint_min_rad);
-  c.ik.q_max = to_joint_vec(p.arm.joint_max_rad);
-  c.home_joints = to_joint_vec(p.sequencer.home_joints_rad);
-  c.opening_max_m = p.gripper.max_opening_m;
-  c.force_limit_max_n = p.gripper.force_limit_max_n;
-  c.lift_height_m = p.sequencer.lift_height_m;
-  c.approach_speed_scale = p.sequencer.approach_speed_scale;
-  c.power_overtravel_m = p.sequencer.power_overtravel_m;
-  c.power_backoff_m = p.sequencer.power_backoff_m;
-  c.pre_grasp_timeout_s = p.sequencer.pre_grasp_timeout_s;
-  c.approach_timeout_s = p.sequencer.approach_timeout_s;
-  c.close_timeout_s = p.sequencer.close_timeout_s;
-  c.visual_servo_enabled = p.servo.enabled;
-  c.refine_timeout_s = p.servo.refine_timeout_s;
-  c.refine_standoff_m = p.servo.refine_standoff_m;
-  return c;
-}
-
-ServoModuleConfig servo_config(const Params& p) {
-  ServoModuleConfig c;
-  c.enabled = p.servo.enabled;
-  VisualServoConfig& s = c.servo;
-  s.gain_at_goal = p.servo.gain_at_goal;
-  s.gain_far = p.servo.gain_far;
-  s.gain_slope = p.servo.gain_slope;
-  s.rotation_length_m = p.servo.rotation_length_m;
-  s.max_linear_mps = p.servo.max_linear_m_s;
-  s.max_angular_radps = p.servo.max_angular_rad_s;
-  s.min_quality = p.servo.min_quality;
-  s.max_measurement_age_s = p.servo.max_measurement_age_s;
-  s.future_tolerance_s = p.servo.future_tolerance_s;
-  s.hold_age_s = p.servo.hold_age_s;
-  s.vision_timeout_s = p.servo.vision_timeout_s;
-  s.converge_position_m = p.servo.converge_position_m;
-  s.converge_angle_rad = p.servo.converge_angle_rad;
-  s.converge_ticks = p.servo.converge_ticks;
-  c.jacobian_damping = p.servo.jacobian_damping;
-  return c;
-}
-
-ForceStopConfig force_stop_config(const Params& p) {
-  ForceStopConfig c;
-  c.stroke_m = p.gripper.max_opening_m;
-  c.speed_max_mps = p.gripper.max_speed_m_s;
-  c.closing_speed_mps = p.gripper.closing_speed_m_s;
-  c.opening_speed_mps = p.gripper.opening_speed_m_s;
-  c.force_limit_max_n = p.gripper.force_limit_max_n;
-  c.newton_per_amp = p.gripper.force_constant_n_per_a;
-  c.closed_width_m = p.gripper.closed_width_m;
-  c.contact_force_n = p.gripper.contact_force_n;
-  c.close_timeout_s = p.gripper.close_timeout_s;
   return c;
 }
 
@@ -179,15 +55,6 @@ ForceStopConfig force_stop_config(const Params& p) {
 template <typename Driver, typename Config>
 bool attach_driver(Driver& driver, const Config& config, hal::CanBus& bus, hal::FrameDispatcher& rx) {
   return driver.configure(config, bus) == Status::kOk && driver.add_routes(rx) == Status::kOk;
-}
-
-CollisionDetectorConfig collision_config(const Params& p) {
-  CollisionDetectorConfig c;
-  c.force_threshold_n = p.collision.force_threshold_n;
-  c.torque_threshold_nm = p.collision.torque_threshold_nm;
-  c.debounce_samples = p.collision.debounce_samples;
-  c.tare_samples = p.collision.tare_samples;
-  return c;
 }
 
 }  // namespace
@@ -259,21 +126,16 @@ Status Firmware::build(const FirmwareBuses& buses, ParamError* error) {
                          attach_driver(arm_, arm_config(p, base_period_ns() * arm_div), *buses.arm, arm_rx_)))
     return fail(error, "arm", "rejected by the CiA 402 driver");
   if (p.hand.enabled &&
-      !(open_rx(hand_rx_, *buses.hand) && attach_driver(hand_, hand_config(p), *buses.hand, hand_rx_)))
+      !(open_rx(hand_rx_, *buses.hand) && attach_driver(hand_, hand_driver_config(p), *buses.hand, hand_rx_)))
     return fail(error, "hand", "rejected by the Allegro driver");
   if ((p.gripper.enabled || p.ft.enabled) && !open_rx(tool_rx_, *buses.tool))
     return fail(error, "tool", "no room for the tool bus");
-  if (p.gripper.enabled && !attach_driver(gripper_, gripper_config(p), *buses.tool, tool_rx_))
+  if (p.gripper.enabled && !attach_driver(gripper_, gripper_driver_config(p), *buses.tool, tool_rx_))
     return fail(error, "gripper", "rejected by the SMP driver");
   if (p.ft.enabled && !attach_driver(ft_, ft_config(p), *buses.tool, tool_rx_))
     return fail(error, "ft", "rejected by the F/T driver (calibration?)");
   if (p.host.enabled) {
-    hal::HostLinkEndpointConfig hc;
-    hc.rx_id = static_cast<std::uint32_t>(p.host.rx_id);
-    hc.tx_id = static_cast<std::uint32_t>(p.host.tx_id);
-    hc.key = p.host.key;
-    hc.session = static_cast<std::uint32_t>(p.host.boot_nonce);
-    if (!(open_rx(host_rx_, *buses.host) && attach_driver(host_, hc, *buses.host, host_rx_)))
+    if (!(open_rx(host_rx_, *buses.host) && attach_driver(host_, host_link_config(p), *buses.host, host_rx_)))
       return fail(error, "host", "rejected by the host link");
   }
 

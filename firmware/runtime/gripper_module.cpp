@@ -20,9 +20,9 @@ Status GripperModule::apply(const GripperIntent& intent) {
     case GripperIntentKind::kOpen: {
       const double width =
           intent.width_m < 0.0 ? 0.0 : (intent.width_m > c.stroke_m ? c.stroke_m : intent.width_m);
-      const double speed = intent.speed_mps > 0.0 && intent.speed_mps <= c.speed_max_mps
-                               ? intent.speed_mps
-                               : c.opening_speed_mps;
+      const double speed = intent.speed_m_s > 0.0 && intent.speed_m_s <= c.speed_max_m_s
+                               ? intent.speed_m_s
+                               : c.opening_speed_m_s;
       return gripper_->move_pos(width, speed);
     }
     case GripperIntentKind::kStop:
@@ -54,7 +54,7 @@ void GripperModule::run(const Tick& tick) {
   ForceStopInput in;
   in.command = topics_->sequencer.latest().gripper;
   in.opening_m = fb.opening_m;
-  in.velocity_mps = fb.velocity_m_s;
+  in.velocity_m_s = fb.velocity_m_s;
   in.force_n = fb.force_n;
   in.blocked_impulse = fb.blocked_events != blocked_events_;
   in.reached_impulse = fb.reached_events != reached_events_;

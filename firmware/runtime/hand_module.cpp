@@ -92,10 +92,10 @@ Status HandModule::configure(const Params& params, hal::Hand& hand, hal::HostLin
   c.field.reconfiguration.max_small_failures = e.max_small_failures;
   c.vmc.arm_q_min = to_joint_vec(params.arm.joint_min_rad);
   c.vmc.arm_q_max = to_joint_vec(params.arm.joint_max_rad);
-  c.vmc.torque_limit_nm = params.hand.torque_limit;
+  c.vmc.torque_limit_n_m = params.hand.torque_limit;
   c.vmc.arm_weight = e.arm_weight;
-  c.vmc.kp_nm_per_rad = HandJointVec::Constant(e.joint_kp_nm_per_rad);
-  c.vmc.kd_nm_s_per_rad = HandJointVec::Constant(e.joint_kd_nm_s_per_rad);
+  c.vmc.kp_n_m_per_rad = HandJointVec::Constant(e.joint_kp_n_m_per_rad);
+  c.vmc.kd_n_m_s_per_rad = HandJointVec::Constant(e.joint_kd_n_m_s_per_rad);
   c.min_contact_force_n = e.min_contact_force_n;
   if (controller_.configure(c) != Status::kOk) return Status::kInvalid;
 
@@ -323,10 +323,10 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
   }
   hal::HandJoints tau{};
   const bool gripping = is_executing(phase_);  // the execution's grip feed-forward, within the torque limit
-  const double limit = controller_.vmc().config().torque_limit_nm;
+  const double limit = controller_.vmc().config().torque_limit_n_m;
   for (std::size_t j = 0; j < hal::kHandJoints; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    const double t = out_.hand_torque_nm(i) + (gripping ? execution_.grip_torque_nm()(i) : 0.0);
+    const double t = out_.hand_torque_n_m(i) + (gripping ? execution_.grip_torque_n_m()(i) : 0.0);
     tau[j] = std::fmin(std::fmax(t, -limit), limit);
   }
   (void)hand_->set_torques(tau);

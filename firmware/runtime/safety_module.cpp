@@ -122,10 +122,10 @@ void SafetyModule::run(const Tick& tick) {
     const CollisionOutput& c = topics_->collision.latest();
     if (c.tared) {
       in.ft_force_n = c.force_n;
-      in.ft_torque_nm = c.torque_nm;
+      in.ft_torque_n_m = c.torque_n_m;
     } else {
       in.ft_force_n = to_vec3(fb.wrench.force_n);
-      in.ft_torque_nm = to_vec3(fb.wrench.torque_nm);
+      in.ft_torque_n_m = to_vec3(fb.wrench.torque_n_m);
     }
     in.ft_valid = fb.last_update_ns != 0 && !fb.stale;
   }

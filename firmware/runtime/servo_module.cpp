@@ -91,7 +91,7 @@ void ServoModule::run(const Tick& tick) {
   stream.active = out.state != ServoState::kFault && out.state != ServoState::kIdle;
   if (stream.active) {
     Vec6 twist;
-    twist << out.linear_mps, out.angular_radps;
+    twist << out.linear_m_s, out.angular_rad_s;
     stream.qd_rad_s =
         twist_to_joint_velocity(kinematics_.jacobian(traj.q_target), twist, config_.jacobian_damping);
   }

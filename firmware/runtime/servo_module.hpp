@@ -21,14 +21,15 @@
 #include "firmware/control/visual_servo.hpp"
 #include "firmware/runtime/module.hpp"
 #include "firmware/runtime/topics.hpp"
+#include "hal/base/param_defaults.hpp"
 
 namespace gk::fw {
 
 struct ServoModuleConfig {
-  bool enabled = false;
+  bool enabled = param_defaults::servo::enabled;
   VisualServoConfig servo{};
-  ArmKinematicsConfig kinematics = ArmKinematicsConfig::ur5();  // the firmware's nominal model
-  double jacobian_damping = 0.01;                               // d, > 0
+  ArmKinematicsConfig kinematics = ArmKinematicsConfig::ur5();        // the firmware's nominal model
+  double jacobian_damping = param_defaults::servo::jacobian_damping;  // d, > 0
 };
 
 // Damped least squares: qd = J^T (J J^T + d^2 I)^-1 twist (twist = [linear m/s; angular rad/s], base frame).

@@ -24,21 +24,23 @@
 
 #include "hal/api/can_bus.hpp"
 #include "hal/api/devices/hand.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/devices/device_link.hpp"
 #include "hal/devices/frame_dispatcher.hpp"
 #include "hal/protocol/allegro.hpp"
 
 namespace gk::hal {
 
+// Defaults are the firmware parameters' (hand.*, hal/base/param_defaults.hpp).
 struct AllegroHandConfig {
-  std::uint8_t device = 0;
-  std::uint16_t period_ms = 3;
-  DurationNs stale_timeout_ns = ms(20);
-  DurationNs tactile_stale_timeout_ns = ms(50);
-  DurationNs init_timeout_ns = ms(500);
+  std::uint8_t device = param_defaults::hand::device_id;
+  std::uint16_t period_ms = param_defaults::hand::period_ms;
+  DurationNs stale_timeout_ns = ms(param_defaults::hand::stale_timeout_ms);
+  DurationNs tactile_stale_timeout_ns = ms(param_defaults::hand::tactile_stale_timeout_ms);
+  DurationNs init_timeout_ns = ms(param_defaults::hand::init_timeout_ms);
   std::uint8_t init_retries = 3;
   DurationNs info_poll_ns = ms(100);
-  double torque_limit = 0.6;
+  double torque_limit = param_defaults::hand::torque_limit;
   bool servo_on_at_start = true;
 };
 

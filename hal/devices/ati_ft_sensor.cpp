@@ -198,7 +198,7 @@ void AtiFtSensor::on_sample(const ft::GaugeSample& s, TimeNs now) {
   const Expected<ft::Wrench> w = ft::compute_ft(cal_, s, bias_);
   if (!w) return;
   feedback_.wrench.force_n = w->force;
-  feedback_.wrench.torque_nm = w->torque;
+  feedback_.wrench.torque_n_m = w->torque;
   feedback_.last_update_ns = now;
 }
 

@@ -19,18 +19,20 @@
 
 #include "hal/api/can_bus.hpp"
 #include "hal/api/devices/ft_sensor.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/devices/device_link.hpp"
 #include "hal/devices/frame_dispatcher.hpp"
 #include "hal/protocol/ati_ft.hpp"
 
 namespace gk::hal {
 
+// Defaults are the firmware parameters' (ft.*, hal/base/param_defaults.hpp).
 struct AtiFtConfig {
-  std::uint8_t base = proto::ati_ft::kDefaultBase;
-  DurationNs stale_timeout_ns = ms(10);
-  std::uint16_t tare_samples = 32;
-  bool read_calibration = true;
-  DurationNs calibration_timeout_ns = ms(200);
+  std::uint8_t base = param_defaults::ft::base_id;
+  DurationNs stale_timeout_ns = ms(param_defaults::ft::stale_timeout_ms);
+  std::uint16_t tare_samples = param_defaults::ft::tare_samples;
+  bool read_calibration = param_defaults::ft::read_calibration;
+  DurationNs calibration_timeout_ns = ms(param_defaults::ft::calibration_timeout_ms);
   std::uint8_t calibration_retries = 2;
   proto::ati_ft::Calibration calibration{};  // used when !read_calibration
 };

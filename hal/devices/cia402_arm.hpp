@@ -38,6 +38,7 @@
 
 #include "hal/api/can_bus.hpp"
 #include "hal/api/devices/arm.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/base/static_vector.hpp"
 #include "hal/devices/device_link.hpp"
 #include "hal/devices/frame_dispatcher.hpp"
@@ -45,21 +46,22 @@
 
 namespace gk::hal {
 
+// Defaults are the firmware parameters' (arm.*, hal/base/param_defaults.hpp).
 struct Cia402ArmConfig {
-  std::uint8_t first_node = 3;
+  std::uint8_t first_node = param_defaults::arm::first_node;
   DurationNs sync_period_ns = ms(4);
-  DurationNs boot_timeout_ns = seconds(5);
-  DurationNs sdo_timeout_ns = ms(50);
-  std::uint8_t sdo_retries = 3;
-  std::uint16_t heartbeat_producer_ms = 100;
-  DurationNs heartbeat_timeout_ns = ms(350);
-  std::uint16_t master_heartbeat_ms = 0;  // 0: no master heartbeat
-  std::uint8_t master_node = 127;
-  DurationNs tpdo_timeout_ns = ms(20);
-  DurationNs enable_timeout_ns = seconds(1);
-  double max_target_step_rad = 0.01;
-  ArmJoints joint_min_rad{-3.1, -3.1, -3.1, -3.1, -3.1, -3.1};
-  ArmJoints joint_max_rad{3.1, 3.1, 3.1, 3.1, 3.1, 3.1};
+  DurationNs boot_timeout_ns = ms(param_defaults::arm::boot_timeout_ms);
+  DurationNs sdo_timeout_ns = ms(param_defaults::arm::sdo_timeout_ms);
+  std::uint8_t sdo_retries = param_defaults::arm::sdo_retries;
+  std::uint16_t heartbeat_producer_ms = param_defaults::arm::heartbeat_producer_ms;
+  DurationNs heartbeat_timeout_ns = ms(param_defaults::arm::heartbeat_timeout_ms);
+  std::uint16_t master_heartbeat_ms = param_defaults::arm::master_heartbeat_ms;  // 0: no master heartbeat
+  std::uint8_t master_node = param_defaults::arm::master_node;
+  DurationNs tpdo_timeout_ns = ms(param_defaults::arm::tpdo_timeout_ms);
+  DurationNs enable_timeout_ns = ms(param_defaults::arm::enable_timeout_ms);
+  double max_target_step_rad = param_defaults::arm::max_target_step_rad;
+  ArmJoints joint_min_rad = param_defaults::arm::joint_min_rad;
+  ArmJoints joint_max_rad = param_defaults::arm::joint_max_rad;
   bool write_interpolation_period = true;
   bool write_pdo_mapping = false;
 };

@@ -26,21 +26,23 @@
 
 #include "hal/api/can_bus.hpp"
 #include "hal/api/devices/gripper.hpp"
+#include "hal/base/param_defaults.hpp"
 #include "hal/devices/device_link.hpp"
 #include "hal/devices/frame_dispatcher.hpp"
 
 namespace gk::hal {
 
+// Defaults are the firmware parameters' (gripper.*, hal/base/param_defaults.hpp).
 struct SmpGripperConfig {
-  std::uint8_t module = 12;
-  DurationNs state_period_ns = ms(10);
-  DurationNs stale_timeout_ns = ms(60);
-  DurationNs command_timeout_ns = ms(100);
-  std::uint8_t command_retries = 2;
-  double force_constant_n_per_a = 50.0;
-  double max_current_a = 4.0;
-  double max_opening_m = 0.069;
-  double max_speed_m_s = 0.082;
+  std::uint8_t module = param_defaults::gripper::module_id;
+  DurationNs state_period_ns = ms(param_defaults::gripper::state_period_ms);
+  DurationNs stale_timeout_ns = ms(param_defaults::gripper::stale_timeout_ms);
+  DurationNs command_timeout_ns = ms(param_defaults::gripper::command_timeout_ms);
+  std::uint8_t command_retries = param_defaults::gripper::command_retries;
+  double force_constant_n_per_a = param_defaults::gripper::force_constant_n_per_a;
+  double max_current_a = param_defaults::gripper::max_current_a;
+  double max_opening_m = param_defaults::gripper::max_opening_m;
+  double max_speed_m_s = param_defaults::gripper::max_speed_m_s;
 };
 
 enum class GripperFault : std::uint8_t { kNone = 0, kNoState, kModuleError, kRebooted };

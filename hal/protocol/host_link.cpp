@@ -223,7 +223,7 @@ Reject validate(const Telemetry& m) {
   c.finite(m.gripper_opening_m);
   c.finite(m.gripper_force_n);
   c.finite(m.wrench.force_n);
-  c.finite(m.wrench.torque_nm);
+  c.finite(m.wrench.torque_n_m);
   return c.r;
 }
 Reject validate(const ContactStream& m) {
@@ -335,7 +335,7 @@ void write(Writer& w, const Telemetry& m) {
   w.f32(m.gripper_opening_m);
   w.f32(m.gripper_force_n);
   w.vec3(m.wrench.force_n);
-  w.vec3(m.wrench.torque_nm);
+  w.vec3(m.wrench.torque_n_m);
 }
 void write(Writer& w, const ContactStream& m) {
   w.u8(m.count);
@@ -493,7 +493,7 @@ Reject read(std::span<const std::uint8_t> p, Telemetry& m) {
   m.gripper_opening_m = r.f32();
   m.gripper_force_n = r.f32();
   m.wrench.force_n = r.vec3();
-  m.wrench.torque_nm = r.vec3();
+  m.wrench.torque_n_m = r.vec3();
   return validate(m);
 }
 Reject read(std::span<const std::uint8_t> p, ContactStream& m) {

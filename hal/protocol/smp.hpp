@@ -132,8 +132,8 @@ inline Expected<hal::CanFrame> ack(std::uint8_t module) {
 inline Expected<hal::CanFrame> move_pos(std::uint8_t module, double position_m) {
   return encode_request(module, {0, cmd::kMovePos, position_m});
 }
-inline Expected<hal::CanFrame> move_vel(std::uint8_t module, double velocity_mps) {
-  return encode_request(module, {0, cmd::kMoveVel, velocity_mps});
+inline Expected<hal::CanFrame> move_vel(std::uint8_t module, double velocity_m_s) {
+  return encode_request(module, {0, cmd::kMoveVel, velocity_m_s});
 }
 inline Expected<hal::CanFrame> move_cur(std::uint8_t module, double current_a) {
   return encode_request(module, {0, cmd::kMoveCur, current_a});

@@ -150,7 +150,7 @@ void AllegroHand::send_tactile(std::uint8_t finger) {
   tip.device = config_.device;
   tip.finger = finger;
   tip.sequence = tactile_seq_[finger]++;
-  double force = r.normal_force_N;
+  double force = r.normal_force_n;
   if (r.contact) force += noise_.gaussian(config_.tactile_force_noise_n);
   tip.normal_force_n = std::max(0.0, force);
   tip.contact = r.contact && tip.normal_force_n > 0.0;

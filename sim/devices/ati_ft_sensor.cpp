@@ -79,7 +79,7 @@ void AtiFtSensor::send_sample() {
   const Wrench measured = plant_.ft_wrench();
   std::array<double, 6> w{};
   for (std::size_t i = 0; i < 6; ++i) {
-    const double noise = noise_.gaussian(i < 3 ? config_.force_noise_n : config_.torque_noise_nm);
+    const double noise = noise_.gaussian(i < 3 ? config_.force_noise_n : config_.torque_noise_n_m);
     w[i] = measured[static_cast<int>(i)] * (1.0 + config_.gain_error[i]) + config_.offset[i] + noise;
   }
   const ft::GaugeSample s = gauges_for(w);

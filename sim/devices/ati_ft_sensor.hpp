@@ -30,7 +30,7 @@ class Plant;
 struct AtiFtSensorConfig {
   std::uint8_t base = proto::ati_ft::kDefaultBase;
   double force_noise_n = 0.0;                // standard deviation per force axis
-  double torque_noise_nm = 0.0;              // standard deviation per torque axis
+  double torque_noise_n_m = 0.0;             // standard deviation per torque axis
   std::array<double, 6> offset{};            // added to the wrench (N, N*m): the unloaded reading
   std::array<double, 6> gain_error{};        // relative error of the real response per axis
   std::array<std::int16_t, 6> gauge_bias{};  // electrical zero of the gauges (counts)

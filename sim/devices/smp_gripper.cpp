@@ -61,7 +61,7 @@ std::uint8_t SmpGripper::state_bits() const {
 }
 
 void SmpGripper::hold_here() {
-  plant_.command_gripper_position(plant_.gripper_opening_m(), config_.max_velocity_mps,
+  plant_.command_gripper_position(plant_.gripper_opening_m(), config_.max_velocity_m_s,
                                   config_.nominal_current_a);
 }
 
@@ -75,11 +75,11 @@ void SmpGripper::start(Motion m, TimeNs now) {
       hold_here();
       break;
     case Motion::kReference:
-      plant_.command_gripper_position(max_opening_, config_.reference_velocity_mps,
+      plant_.command_gripper_position(max_opening_, config_.reference_velocity_m_s,
                                       config_.nominal_current_a);
       break;
     case Motion::kPosition:
-      plant_.command_gripper_position(target_, config_.max_velocity_mps, config_.nominal_current_a);
+      plant_.command_gripper_position(target_, config_.max_velocity_m_s, config_.nominal_current_a);
       break;
     case Motion::kVelocity:
       plant_.command_gripper_velocity(target_, config_.nominal_current_a);
@@ -89,7 +89,7 @@ void SmpGripper::start(Motion m, TimeNs now) {
       break;
     case Motion::kGrip: {
       const double direction = target_ >= 0.0 ? -1.0 : 1.0;  // positive current closes
-      plant_.command_gripper_velocity(direction * config_.grip_velocity_mps, std::fabs(target_));
+      plant_.command_gripper_velocity(direction * config_.grip_velocity_m_s, std::fabs(target_));
       break;
     }
     case Motion::kHold:
@@ -177,8 +177,8 @@ void SmpGripper::on_request(const smp::Request& r, TimeNs now) {
         return;
       }
       target_ = r.value;
-      const double t = trapezoid_time(std::fabs(r.value - position_m()), config_.max_velocity_mps,
-                                      config_.acceleration_mps2);
+      const double t = trapezoid_time(std::fabs(r.value - position_m()), config_.max_velocity_m_s,
+                                      config_.acceleration_m_s2);
       const Expected<hal::CanFrame> f = smp::move_time(config_.module, t);
       if (f) send(*f);
       start(Motion::kPosition, now);
@@ -186,7 +186,7 @@ void SmpGripper::on_request(const smp::Request& r, TimeNs now) {
     }
     case smp::cmd::kMoveVel:
       if (refuse_motion(r.command)) return;
-      if (std::fabs(r.value) > config_.max_velocity_mps * 1.001) {
+      if (std::fabs(r.value) > config_.max_velocity_m_s * 1.001) {
         reply_failed(r.command, smp::error::kTooFast);
         return;
       }
@@ -265,8 +265,8 @@ void SmpGripper::supervise(const Tick& tick) {
   const TimeNs t = tick.now_ns + tick.period_ns;
   const double opening = plant_.gripper_opening_m();
   const double v = plant_.gripper_velocity();
-  const double current = std::fabs(plant_.gripper_current_A());
-  const bool slow = std::fabs(v) < config_.blocked_velocity_mps;
+  const double current = std::fabs(plant_.gripper_current_a());
+  const bool slow = std::fabs(v) < config_.blocked_velocity_m_s;
   const DurationNs debounce = from_seconds(config_.blocked_time_s);
   // True once `condition` held for the debounce time.
   const auto debounced = [&](bool condition) {
@@ -302,7 +302,7 @@ void SmpGripper::supervise(const Tick& tick) {
       // Soft limits: the module stops at either end of its stroke (the motion counts as aborted).
       if ((target_ > 0.0 && opening >= max_opening_ - config_.position_tolerance_m) ||
           (target_ < 0.0 && opening <= config_.position_tolerance_m)) {
-        plant_.command_gripper_position(target_ > 0.0 ? max_opening_ : 0.0, config_.max_velocity_mps,
+        plant_.command_gripper_position(target_ > 0.0 ? max_opening_ : 0.0, config_.max_velocity_m_s,
                                         config_.nominal_current_a);
         impulse_blocked();
         hold_current_ = 0.0;

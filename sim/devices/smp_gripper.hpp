@@ -38,13 +38,13 @@ class Plant;
 
 struct SmpGripperConfig {
   std::uint8_t module = 12;
-  double max_velocity_mps = 0.082;  // MOVE_POS speed (PG70 rated) and MOVE_VEL limit
-  double acceleration_mps2 = 0.32;  // MOVE_POS trapezoid (for the reply time)
-  double reference_velocity_mps = 0.04;
-  double grip_velocity_mps = 0.05;  // MOVE_GRIP approach speed
+  double max_velocity_m_s = 0.082;  // MOVE_POS speed (PG70 rated) and MOVE_VEL limit
+  double acceleration_m_s2 = 0.32;  // MOVE_POS trapezoid (for the reply time)
+  double reference_velocity_m_s = 0.04;
+  double grip_velocity_m_s = 0.05;  // MOVE_GRIP approach speed
   double nominal_current_a = 2.0;   // current limit of MOVE_POS / MOVE_VEL
   double max_current_a = 3.5;       // MOVE_CUR / MOVE_GRIP clamp
-  double blocked_velocity_mps =
+  double blocked_velocity_m_s =
       0.002;  // below this for blocked_time_s (with the current at its limit) = blocked
   double blocked_time_s = 0.03;
   double position_tolerance_m = 0.0003;  // arrival

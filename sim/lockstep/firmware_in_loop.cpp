@@ -24,11 +24,11 @@ fw::Params firmware_params_for(const Scenario& scenario, const fw::Params& base)
   if (p.gripper.enabled) {
     const GripperConfig& g = scenario.plant.gripper;
     p.gripper.max_opening_m = g.max_opening_m;
-    p.gripper.max_speed_m_s = g.max_opening_rate_m_per_s;
-    p.gripper.max_current_a = std::min(g.max_current_A, scenario.gripper.max_current_a);
-    p.gripper.force_constant_n_per_a = g.force_constant_N_per_A;
+    p.gripper.max_speed_m_s = g.max_opening_rate_m_s;
+    p.gripper.max_current_a = std::min(g.max_current_a, scenario.gripper.max_current_a);
+    p.gripper.force_constant_n_per_a = g.force_constant_n_per_a;
     p.gripper.force_limit_max_n =
-        std::min(p.gripper.force_limit_max_n, p.gripper.max_current_a * g.force_constant_N_per_A);
+        std::min(p.gripper.force_limit_max_n, p.gripper.max_current_a * g.force_constant_n_per_a);
   }
   return p;
 }

@@ -345,11 +345,11 @@ void read_friction(const Reader& r, ContactMaterialConfig& m) {
 }
 
 void read_material(const Reader& r, ContactMaterialConfig& m) {
-  r.expect_object({"hertz_modulus_Pa", "foundation_Pa_per_m", "corner_stiffness_N_per_m",
+  r.expect_object({"hertz_modulus_pa", "foundation_pa_per_m", "corner_stiffness_n_per_m",
                    "dissipation_s_per_m", "mu_static", "mu_dynamic", "mu_viscous"});
-  r.opt("hertz_modulus_Pa", m.hertz_modulus_Pa, 1.0, 1e13);
-  r.opt("foundation_Pa_per_m", m.foundation_Pa_per_m, 1.0, 1e15);
-  r.opt("corner_stiffness_N_per_m", m.corner_stiffness_N_per_m, 1.0, 1e10);
+  r.opt("hertz_modulus_pa", m.hertz_modulus_pa, 1.0, 1e13);
+  r.opt("foundation_pa_per_m", m.foundation_pa_per_m, 1.0, 1e15);
+  r.opt("corner_stiffness_n_per_m", m.corner_stiffness_n_per_m, 1.0, 1e10);
   r.opt("dissipation_s_per_m", m.dissipation_s_per_m, 0.0, 100.0);
   r.opt("mu_static", m.mu_static, 0.0, 10.0);
   r.opt("mu_dynamic", m.mu_dynamic, 0.0, 10.0);
@@ -548,9 +548,9 @@ void read_sensors(const Reader& r, Scenario& s) {
       {"ft", "tactile", "joint_encoder_noise_rad", "hand_position_noise_rad", "gripper_position_noise_m"});
   if (r.has("ft")) {
     const Reader f = r.at("ft");
-    f.expect_object({"force_noise_n", "torque_noise_nm", "offset", "gain_error"});
+    f.expect_object({"force_noise_n", "torque_noise_n_m", "offset", "gain_error"});
     f.opt("force_noise_n", s.ft.force_noise_n, 0.0, 100.0);
-    f.opt("torque_noise_nm", s.ft.torque_noise_nm, 0.0, 10.0);
+    f.opt("torque_noise_n_m", s.ft.torque_noise_n_m, 0.0, 10.0);
     if (f.has("offset")) s.ft.offset = f.at("offset").numbers<6>();
     if (f.has("gain_error")) {
       s.ft.gain_error = f.at("gain_error").numbers<6>();
@@ -600,11 +600,11 @@ void read_devices(const Reader& r, Scenario& s) {
   }
   if (r.has("gripper")) {
     const Reader g = r.at("gripper");
-    g.expect_object({"module", "grip_velocity_mps", "reference_velocity_mps", "nominal_current_a",
+    g.expect_object({"module", "grip_velocity_m_s", "reference_velocity_m_s", "nominal_current_a",
                      "start_referenced", "blocked_time_s", "error_repeat_s"});
     g.opt_uint("module", s.gripper.module, 255);
-    g.opt("grip_velocity_mps", s.gripper.grip_velocity_mps, 1e-4, 1.0);
-    g.opt("reference_velocity_mps", s.gripper.reference_velocity_mps, 1e-4, 1.0);
+    g.opt("grip_velocity_m_s", s.gripper.grip_velocity_m_s, 1e-4, 1.0);
+    g.opt("reference_velocity_m_s", s.gripper.reference_velocity_m_s, 1e-4, 1.0);
     g.opt("nominal_current_a", s.gripper.nominal_current_a, 0.0, 100.0);
     g.opt("start_referenced", s.gripper.start_referenced);
     g.opt("blocked_time_s", s.gripper.blocked_time_s, 0.001, 10.0);
@@ -758,9 +758,9 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
   }
   if (r.has("contact")) {
     const Reader c = r.at("contact");
-    c.expect_object({"objects", "transition_velocity_m_per_s"});
+    c.expect_object({"objects", "transition_velocity_m_s"});
     if (c.has("objects")) read_material(c.at("objects"), s.plant.contact.objects);
-    c.opt("transition_velocity_m_per_s", s.plant.contact.transition_velocity_m_per_s, 1e-6, 1.0);
+    c.opt("transition_velocity_m_s", s.plant.contact.transition_velocity_m_s, 1e-6, 1.0);
   }
   if (r.has("objects")) {
     const Reader objs = r.at("objects");

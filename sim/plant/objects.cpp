@@ -108,8 +108,8 @@ ObjectConfig make_builtin_object(BuiltinObject kind, const Eigen::Isometry3d& po
                  sphere(0.02, at(0.022, 0, 0.068)),
                  ellipsoid(Eigen::Vector3d(0.014, 0.009, 0.005), at(0.045, 0, 0.066))};
       o.mass_kg = 0.03;
-      o.material.corner_stiffness_N_per_m = 1e4;  // soft rubber
-      o.material.hertz_modulus_Pa = 2e6;
+      o.material.corner_stiffness_n_per_m = 1e4;  // soft rubber
+      o.material.hertz_modulus_pa = 2e6;
       break;
   }
   return o;

@@ -278,8 +278,8 @@ static void set_servo(Plant::Impl& m, int j, const JointServo& servo) {
   c.servo = servo;
 }
 
-void Plant::set_joint_torque(int i, double tau_Nm) {
-  set_torque(*impl_, arm_joint(i), tau_Nm);
+void Plant::set_joint_torque(int i, double tau_n_m) {
+  set_torque(*impl_, arm_joint(i), tau_n_m);
 }
 void Plant::set_joint_servo(int i, const JointServo& servo) {
   set_servo(*impl_, arm_joint(i), servo);
@@ -307,8 +307,8 @@ JointServo Plant::suggest_joint_servo(int i, double bandwidth_hz, double damping
   return s;
 }
 
-void Plant::set_hand_joint_torque(int i, double tau_Nm) {
-  set_torque(*impl_, hand_joint(*impl_, i), tau_Nm);
+void Plant::set_hand_joint_torque(int i, double tau_n_m) {
+  set_torque(*impl_, hand_joint(*impl_, i), tau_n_m);
 }
 void Plant::set_hand_joint_servo(int i, const JointServo& servo) {
   set_servo(*impl_, hand_joint(*impl_, i), servo);
@@ -413,35 +413,34 @@ static double servo_reference_now(const Plant::Impl& m, const detail::GripperCom
   return travel >= std::abs(distance) ? g.target : g.ref0 + std::copysign(travel, distance);
 }
 
-void Plant::set_gripper_current(double current_A) {
+void Plant::set_gripper_current(double current_a) {
   const detail::GripperInfo& g = gripper_info(*impl_);
   detail::GripperCommand& c = impl_->actuators->upd_commands(impl_->upd_state()).gripper;
   c.mode = detail::GripperMode::kCurrent;
-  c.current = std::isfinite(current_A) ? std::clamp(current_A, -g.max_current, g.max_current) : 0.0;
+  c.current = std::isfinite(current_a) ? std::clamp(current_a, -g.max_current, g.max_current) : 0.0;
 }
 
-void Plant::command_gripper_velocity(double opening_rate_m_per_s, double current_limit_A) {
+void Plant::command_gripper_velocity(double opening_rate_m_s, double current_limit_a) {
   const detail::GripperInfo& g = gripper_info(*impl_);
   const double ref = servo_reference_now(*impl_, impl_->actuators->commands(impl_->state()).gripper);
   detail::GripperCommand& c = impl_->actuators->upd_commands(impl_->upd_state()).gripper;
   c.mode = detail::GripperMode::kVelocity;
-  c.rate =
-      std::isfinite(opening_rate_m_per_s) ? std::clamp(opening_rate_m_per_s, -g.max_rate, g.max_rate) : 0.0;
+  c.rate = std::isfinite(opening_rate_m_s) ? std::clamp(opening_rate_m_s, -g.max_rate, g.max_rate) : 0.0;
   c.current_limit =
-      std::isfinite(current_limit_A) ? std::clamp(std::abs(current_limit_A), 0.0, g.max_current) : 0.0;
+      std::isfinite(current_limit_a) ? std::clamp(std::abs(current_limit_a), 0.0, g.max_current) : 0.0;
   c.ref0 = ref;
   c.t0 = impl_->state().getTime();
 }
 
-void Plant::command_gripper_position(double opening_m, double max_rate_m_per_s, double current_limit_A) {
+void Plant::command_gripper_position(double opening_m, double max_rate_m_s, double current_limit_a) {
   const detail::GripperInfo& g = gripper_info(*impl_);
   const double ref = servo_reference_now(*impl_, impl_->actuators->commands(impl_->state()).gripper);
   detail::GripperCommand& c = impl_->actuators->upd_commands(impl_->upd_state()).gripper;
   c.mode = detail::GripperMode::kPosition;
   c.target = std::isfinite(opening_m) ? std::clamp(opening_m, 0.0, g.max_opening) : ref;
-  c.rate = std::isfinite(max_rate_m_per_s) ? std::clamp(std::abs(max_rate_m_per_s), 0.0, g.max_rate) : 0.0;
+  c.rate = std::isfinite(max_rate_m_s) ? std::clamp(std::abs(max_rate_m_s), 0.0, g.max_rate) : 0.0;
   c.current_limit =
-      std::isfinite(current_limit_A) ? std::clamp(std::abs(current_limit_A), 0.0, g.max_current) : 0.0;
+      std::isfinite(current_limit_a) ? std::clamp(std::abs(current_limit_a), 0.0, g.max_current) : 0.0;
   c.ref0 = ref;
   c.t0 = impl_->state().getTime();
 }
@@ -454,14 +453,14 @@ double Plant::gripper_velocity() const {
   gripper_info(*impl_);
   return impl_->actuators->gripper_rate(impl_->state());
 }
-double Plant::gripper_force_N() const {
+double Plant::gripper_force_n() const {
   gripper_info(*impl_);
   return -impl_->actuators->gripper_motor_force(impl_->realized(Stage::Velocity));
 }
-double Plant::gripper_current_A() const {
-  return gripper_force_N() / gripper_info(*impl_).force_constant;
+double Plant::gripper_current_a() const {
+  return gripper_force_n() / gripper_info(*impl_).force_constant;
 }
-double Plant::gripper_contact_force_N() const {
+double Plant::gripper_contact_force_n() const {
   gripper_info(*impl_);
   return impl_->contact_probes->pad_normal_force(impl_->realized(Stage::Velocity));
 }

@@ -48,7 +48,7 @@ struct JointServo {
 struct TactileReading {
   bool contact = false;
   Eigen::Vector3d location = Eigen::Vector3d::Zero();  // m, on the tip sphere, in the fingertip frame
-  double normal_force_N = 0;
+  double normal_force_n = 0;
 };
 
 struct StepStats {
@@ -83,7 +83,7 @@ class Plant {
   // --- Arm (joints 0..5) ---
   static constexpr int kArmJoints = ur5::kJoints;
   // Joint torque, clamped to the UR5 limit; holds until changed. Switches the joint to torque mode.
-  void set_joint_torque(int i, double tau_Nm);
+  void set_joint_torque(int i, double tau_n_m);
   // Plant-side servo (drive inner loop), evaluated continuously; holds until changed.
   void set_joint_servo(int i, const JointServo& servo);
   double joint_position(int i) const;  // rad, encoder reading (true angle - calibration offset)
@@ -108,20 +108,20 @@ class Plant {
 
   // --- Gripper (tool == kGripper) ---
   // Motor current (A): > 0 closes with grip force k_f * current per jaw, < 0 opens. Clamped to max.
-  void set_gripper_current(double current_A);
+  void set_gripper_current(double current_a);
   // Velocity servo: opening rate (m/s, > 0 opens), clamped to the rated speed, with a current limit (A).
-  void command_gripper_velocity(double opening_rate_m_per_s, double current_limit_A);
+  void command_gripper_velocity(double opening_rate_m_s, double current_limit_a);
   // Position servo: move to an opening at up to max_rate with a current limit.
-  void command_gripper_position(double opening_m, double max_rate_m_per_s, double current_limit_A);
+  void command_gripper_position(double opening_m, double max_rate_m_s, double current_limit_a);
   double gripper_opening_m() const;        // distance between the (undeformed) pad surfaces
   double gripper_velocity() const;         // opening rate, m/s
-  double gripper_current_A() const;        // motor current now, > 0 closing
-  double gripper_force_N() const;          // actuator grip force per jaw = k_f * current
-  double gripper_contact_force_N() const;  // normal force on the pads from contact (diagnostic)
+  double gripper_current_a() const;        // motor current now, > 0 closing
+  double gripper_force_n() const;          // actuator grip force per jaw = k_f * current
+  double gripper_contact_force_n() const;  // normal force on the pads from contact (diagnostic)
 
   // --- Hand (tool == kHand), joint 4 f + j ---
   static constexpr int kHandJoints = allegro::kJoints;
-  void set_hand_joint_torque(int i, double tau_Nm);
+  void set_hand_joint_torque(int i, double tau_n_m);
   void set_hand_joint_servo(int i, const JointServo& servo);
   double hand_joint_position(int i) const;
   double hand_joint_velocity(int i) const;

@@ -54,7 +54,7 @@ void require(bool ok, const std::string& what) {
 }
 
 void check_material(const ContactMaterialConfig& m, const std::string& where) {
-  require(m.hertz_modulus_Pa > 0 && m.foundation_Pa_per_m > 0 && m.corner_stiffness_N_per_m > 0,
+  require(m.hertz_modulus_pa > 0 && m.foundation_pa_per_m > 0 && m.corner_stiffness_n_per_m > 0,
           where + ": stiffnesses must be > 0");
   require(m.dissipation_s_per_m >= 0, where + ": dissipation must be >= 0");
   require(m.mu_dynamic >= 0 && m.mu_static >= m.mu_dynamic && m.mu_viscous >= 0,
@@ -62,7 +62,7 @@ void check_material(const ContactMaterialConfig& m, const std::string& where) {
 }
 
 void check_material(const ProbeMaterialConfig& m, const std::string& where) {
-  require(m.hertz_modulus_Pa > 0 && m.foundation_Pa_per_m > 0, where + ": stiffnesses must be > 0");
+  require(m.hertz_modulus_pa > 0 && m.foundation_pa_per_m > 0, where + ": stiffnesses must be > 0");
   require(m.dissipation_s_per_m >= 0, where + ": dissipation must be >= 0");
   require(m.mu_dynamic >= 0 && m.mu_static >= m.mu_dynamic && m.mu_viscous >= 0,
           where + ": friction needs mu_static >= mu_dynamic >= 0 and mu_viscous >= 0");
@@ -70,7 +70,7 @@ void check_material(const ProbeMaterialConfig& m, const std::string& where) {
 
 detail::ProbeMaterial probe_material(const ProbeMaterialConfig& m, bool sphere) {
   detail::ProbeMaterial p;
-  p.stiffness = sphere ? m.hertz_modulus_Pa : m.foundation_Pa_per_m;
+  p.stiffness = sphere ? m.hertz_modulus_pa : m.foundation_pa_per_m;
   p.dissipation = m.dissipation_s_per_m;
   p.mu_s = m.mu_static;
   p.mu_d = m.mu_dynamic;
@@ -118,7 +118,7 @@ void Plant::Impl::build() {
   require(c.integrator.max_step_s > 0, "integrator.max_step_s must be > 0");
   require(c.integrator.constraint_tolerance > 0, "integrator.constraint_tolerance must be > 0");
   require(c.gravity.allFinite(), "gravity must be finite");
-  require(c.contact.transition_velocity_m_per_s > 0, "contact.transition_velocity_m_per_s must be > 0");
+  require(c.contact.transition_velocity_m_s > 0, "contact.transition_velocity_m_s must be > 0");
   require(c.contact.stick_displacement_m > 0, "contact.stick_displacement_m must be > 0");
   require(c.contact.stick_damping_time_s >= 0, "contact.stick_damping_time_s must be >= 0");
   check_material(c.contact.objects, "contact.objects");
@@ -129,7 +129,7 @@ void Plant::Impl::build() {
   const double g = c.gravity.norm();
   Force::Gravity gravity(forces, matter, g > 0 ? UnitVec3(to_vec3(c.gravity)) : UnitVec3(-ZAxis), g);
   (void)gravity;
-  contact.setTransitionVelocity(c.contact.transition_velocity_m_per_s);
+  contact.setTransitionVelocity(c.contact.transition_velocity_m_s);
 
   // Table: a half-space (Simbody's occupies x > 0; turn it so its surface normal is +z).
   const ContactMaterialConfig& tm = c.contact.objects;
@@ -201,7 +201,7 @@ void Plant::Impl::build() {
   actuators = act;
   auto* probe_force = new detail::ProbeContactForce(
       matter, forces, probes, groups, materials, targets, c.contact.stick_displacement_m,
-      c.contact.stick_damping_time_s, c.contact.transition_velocity_m_per_s);
+      c.contact.stick_damping_time_s, c.contact.transition_velocity_m_s);
   Force::Custom probe_handle(forces, probe_force);
   contact_probes = probe_force;
 }
@@ -255,9 +255,9 @@ void Plant::Impl::build_gripper(MobilizedBody& housing, detail::GripperInfo& gri
                                 std::vector<detail::ProbeMaterial>& materials) {
   const GripperConfig& gc = config.gripper;
   check_material(gc.pad, "gripper.pad");
-  require(gc.max_opening_m > 0 && gc.max_opening_rate_m_per_s > 0 && gc.max_current_A > 0 &&
-              gc.force_constant_N_per_A > 0 && gc.servo_kp_N_per_m > 0 && gc.servo_kd_N_s_per_m >= 0 &&
-              gc.drive_damping_N_s_per_m >= 0,
+  require(gc.max_opening_m > 0 && gc.max_opening_rate_m_s > 0 && gc.max_current_a > 0 &&
+              gc.force_constant_n_per_a > 0 && gc.servo_kp_n_per_m > 0 && gc.servo_kd_n_s_per_m >= 0 &&
+              gc.drive_damping_n_s_per_m >= 0,
           "gripper stroke, rate, current, force constant and servo gains must be > 0");
   require(gc.pad_rows > 0 && gc.pad_cols > 0 && gc.pad_width_m > 0 && gc.pad_height_m > 0,
           "gripper pad grid must be non-empty");
@@ -323,13 +323,13 @@ void Plant::Impl::build_gripper(MobilizedBody& housing, detail::GripperInfo& gri
   }
 
   gripper.present = true;
-  gripper.force_constant = gc.force_constant_N_per_A;
-  gripper.max_current = gc.max_current_A;
-  gripper.max_rate = gc.max_opening_rate_m_per_s;
+  gripper.force_constant = gc.force_constant_n_per_a;
+  gripper.max_current = gc.max_current_a;
+  gripper.max_rate = gc.max_opening_rate_m_s;
   gripper.max_opening = gc.max_opening_m;
-  gripper.kp = gc.servo_kp_N_per_m;
-  gripper.kd = gc.servo_kd_N_s_per_m;
-  gripper.damping = gc.drive_damping_N_s_per_m;
+  gripper.kp = gc.servo_kp_n_per_m;
+  gripper.kd = gc.servo_kd_n_s_per_m;
+  gripper.damping = gc.drive_damping_n_s_per_m;
 }
 
 void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>& joints,
@@ -337,7 +337,7 @@ void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>
                              std::vector<detail::ProbeMaterial>& materials) {
   const HandConfig& hc = config.hand;
   check_material(hc.tip, "hand.tip");
-  require(hc.fingertip_radius_m > 0 && hc.torque_limit_Nm > 0 && hc.joint_stop_stiffness_Nm_per_rad >= 0,
+  require(hc.fingertip_radius_m > 0 && hc.torque_limit_n_m > 0 && hc.joint_stop_stiffness_n_m_per_rad >= 0,
           "hand fingertip radius and torque limit must be > 0");
   robot_bodies.push_back(palm.getMobilizedBodyIndex());
   // TCP: on the palm's inner face at the finger base height.
@@ -380,11 +380,11 @@ void Plant::Impl::build_hand(MobilizedBody& palm, std::vector<detail::JointInfo>
       robot_bodies.push_back(pin.getMobilizedBodyIndex());
       detail::JointInfo info;
       info.mobod = pin.getMobilizedBodyIndex();
-      info.torque_limit = hc.torque_limit_Nm;
+      info.torque_limit = hc.torque_limit_n_m;
       info.damping = hc.joint_damping[hj];
       joints.push_back(info);
-      if (hc.joint_stop_stiffness_Nm_per_rad > 0) {
-        Force::MobilityLinearStop stop(forces, pin, MobilizerQIndex(0), hc.joint_stop_stiffness_Nm_per_rad,
+      if (hc.joint_stop_stiffness_n_m_per_rad > 0) {
+        Force::MobilityLinearStop stop(forces, pin, MobilizerQIndex(0), hc.joint_stop_stiffness_n_m_per_rad,
                                        0.5, row.lower, row.upper);
         (void)stop;
       }
@@ -471,7 +471,7 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
                                                s.x() * s.x() + s.y() * s.y()) /
                                12;
           part.geometry = ContactGeometry::Brick(to_vec3(s / 2));
-          part.stiffness = oc.material.corner_stiffness_N_per_m;
+          part.stiffness = oc.material.corner_stiffness_n_per_m;
           part.mesh = make_box_mesh(s);
           t.kind = detail::TargetKind::kBox;
           t.size = to_vec3(s / 2);
@@ -485,7 +485,7 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
           part.volume = 4.0 / 3.0 * Pi * r * r * r;
           I_local.diagonal().setConstant(0.4 * r * r);
           part.geometry = ContactGeometry::Sphere(r);
-          part.stiffness = oc.material.hertz_modulus_Pa;
+          part.stiffness = oc.material.hertz_modulus_pa;
           part.mesh = make_ellipsoid_mesh(Eigen::Vector3d::Constant(r));
           t.kind = detail::TargetKind::kSphere;
           t.size = Vec3(r);
@@ -499,7 +499,7 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
                                                s.x() * s.x() + s.y() * s.y()) /
                                5;
           part.geometry = ContactGeometry::Ellipsoid(to_vec3(s));
-          part.stiffness = oc.material.hertz_modulus_Pa;
+          part.stiffness = oc.material.hertz_modulus_pa;
           part.mesh = make_ellipsoid_mesh(s);
           t.kind = detail::TargetKind::kEllipsoid;
           t.size = to_vec3(s);
@@ -617,7 +617,7 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
     for (std::size_t pi = 0; pi < parts.size(); ++pi) {
       if (oc.parts[pi].kind != ShapeKind::kSphere) continue;
       detail::ProbeMaterial hertz;
-      hertz.stiffness = m.hertz_modulus_Pa;
+      hertz.stiffness = m.hertz_modulus_pa;
       hertz.dissipation = m.dissipation_s_per_m;
       hertz.mu_s = m.mu_static;
       hertz.mu_d = m.mu_dynamic;
@@ -637,7 +637,7 @@ void Plant::Impl::build_objects(std::vector<detail::Target>& targets, std::vecto
     }
     // Support points of box, mesh and cylinder parts: one per support-mesh face, in the object frame.
     detail::ProbeMaterial support;
-    support.stiffness = m.foundation_Pa_per_m;
+    support.stiffness = m.foundation_pa_per_m;
     support.dissipation = m.dissipation_s_per_m;
     support.mu_s = m.mu_static;
     support.mu_d = m.mu_dynamic;

@@ -38,9 +38,9 @@ struct IntegratorConfig {
 // Compliant contact material of objects and the table (Simbody's CompliantContactSubsystem). Each
 // contact model reads its own stiffness; the table is much stiffer, so the object's values dominate.
 struct ContactMaterialConfig {
-  double hertz_modulus_Pa = 1e7;          // spheres, ellipsoids (Hertz, F = 4/3 E sqrt(R) x^1.5)
-  double foundation_Pa_per_m = 2e7;       // meshes, cylinders (elastic foundation: pressure per depth)
-  double corner_stiffness_N_per_m = 5e4;  // boxes on the table (penalty spring per contacting corner)
+  double hertz_modulus_pa = 1e7;          // spheres, ellipsoids (Hertz, F = 4/3 E sqrt(R) x^1.5)
+  double foundation_pa_per_m = 2e7;       // meshes, cylinders (elastic foundation: pressure per depth)
+  double corner_stiffness_n_per_m = 5e4;  // boxes on the table (penalty spring per contacting corner)
   double dissipation_s_per_m = 1.0;       // Hunt-Crossley c: F = F_elastic (1 + 1.5 c v)
   double mu_static = 0.5;                 // Coulomb friction; mu_static >= mu_dynamic
   double mu_dynamic = 0.5;
@@ -51,7 +51,7 @@ struct ContactConfig {
   ContactMaterialConfig objects;  // default material of object parts
   // Simbody's regularised Stribeck friction (object-table, object-object): slip speed at which static
   // friction is fully developed.
-  double transition_velocity_m_per_s = 0.01;
+  double transition_velocity_m_s = 0.01;
   // Robot pads and fingertips use an elasto-plastic friction model (true sticking, no creep): the
   // tangential spring reaches mu N at this pre-sliding displacement.
   double stick_displacement_m = 5e-4;
@@ -60,8 +60,8 @@ struct ContactConfig {
 
 // Material of a robot-side contact probe (pads, fingertips). Soft rubber against rigid objects.
 struct ProbeMaterialConfig {
-  double hertz_modulus_Pa = 2e6;       // for spherical probes (fingertips, jaw tips)
-  double foundation_Pa_per_m = 2.7e8;  // for pad sample points (pressure per depth)
+  double hertz_modulus_pa = 2e6;       // for spherical probes (fingertips, jaw tips)
+  double foundation_pa_per_m = 2.7e8;  // for pad sample points (pressure per depth)
   double dissipation_s_per_m = 1.0;
   double mu_static = 0.5;
   double mu_dynamic = 0.5;
@@ -101,13 +101,13 @@ struct GripperConfig {
   double jaw_mass_kg = 0.15;      // each, including the reflected drive inertia
   double finger_length_m = 0.07;  // jaw finger length beyond the housing, along tool z
   double max_opening_m = 0.069;   // 0 = closed
-  double max_opening_rate_m_per_s = 0.082;
-  double max_current_A = 3.5;
-  double force_constant_N_per_A = 200.0 / 3.5;  // grip force per jaw per ampere (200 N at 3.5 A)
-  double drive_damping_N_s_per_m = 5.0;         // viscous drive friction per jaw
+  double max_opening_rate_m_s = 0.082;
+  double max_current_a = 3.5;
+  double force_constant_n_per_a = 200.0 / 3.5;  // grip force per jaw per ampere (200 N at 3.5 A)
+  double drive_damping_n_s_per_m = 5.0;         // viscous drive friction per jaw
   // Servo of the velocity and position commands (per jaw force on the opening error).
-  double servo_kp_N_per_m = 1e4;
-  double servo_kd_N_s_per_m = 40.0;
+  double servo_kp_n_per_m = 1e4;
+  double servo_kd_n_s_per_m = 40.0;
   double initial_opening_m = 0.069;
   // Pads on the inner finger faces: a grid of sample points (elastic foundation).
   double pad_width_m = 0.025;   // along x
@@ -123,8 +123,8 @@ struct HandConfig {
   std::array<double, allegro::kJoints> joint_damping;  // Nm s/rad
   std::array<double, allegro::kJoints> armature;       // kg m^2, reflected motor inertia
   double fingertip_radius_m = allegro::kFingertipRadius;
-  double torque_limit_Nm = allegro::kTorqueLimit;
-  double joint_stop_stiffness_Nm_per_rad = 5.0;
+  double torque_limit_n_m = allegro::kTorqueLimit;
+  double joint_stop_stiffness_n_m_per_rad = 5.0;
   bool link_contact = true;  // spheres on the proximal and middle links, a pad grid on the palm
   ProbeMaterialConfig tip;
   HandConfig() {

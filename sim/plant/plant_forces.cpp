@@ -455,13 +455,13 @@ TactileReading ProbeContactForce::tactile(const State& s, int finger, const Tran
   Vec3 weighted(0);
   for_each_contact(s, [&](const ContactSample& c) {
     if (probes_[static_cast<std::size_t>(c.probe)].tactile != finger) return;
-    r.normal_force_N += c.normal_force;
+    r.normal_force_n += c.normal_force;
     weighted += c.normal_force * c.point_G;
   });
-  if (r.normal_force_N <= 0) return r;
+  if (r.normal_force_n <= 0) return r;
   r.contact = true;
   // Report the pressure centre projected onto the undeformed tip sphere, in the fingertip frame.
-  const Vec3 dir = ~X_G_tip.R() * (weighted / r.normal_force_N - X_G_tip.p());
+  const Vec3 dir = ~X_G_tip.R() * (weighted / r.normal_force_n - X_G_tip.p());
   double radius = 0;
   for (const Probe& p : probes_)
     if (p.tactile == finger) radius = p.radius;

@@ -50,5 +50,31 @@ with tempfile.TemporaryDirectory() as d:
     f.write_text("\n")
     expect("sim/devices -> hal/devices is forbidden", run("layers.py", t).returncode == 1)
 
+with tempfile.TemporaryDirectory() as d:
+    t = pathlib.Path(d)
+    (t / "sim/plant").mkdir(parents=True)
+    f = t / "sim/plant/u.hpp"
+    good = ["max_linear_m_s", "linear_accel_max_m_s2", "max_angular_rad_s", "force_constant_n_per_a",
+            "torque_limit_n_m", "gripper_force_n", "joint_kp_n_m_per_rad", "max_current_a", "sync_rate_hz",
+            "tcp_gain_per_s", "frames_per_s", "n_A", "area_A", "p_S", "angle_deg", "timestamps", "ramps"]
+    f.write_text("".join(f"double {n} = 0;\n" for n in good))
+    r = run("units.py", t)
+    expect("the unit convention passes", r.returncode == 0, r.stderr)
+    for bad in ["max_linear_mps", "linear_accel_max_mps2", "max_angular_radps", "angular_speed_max_rps",
+                "max_opening_rate_m_per_s", "force_constant_N_per_A", "torque_limit_Nm", "gripper_force_N",
+                "ft_torque_limit_nm", "joint_kp_nm_per_rad", "max_current_A", "hertz_modulus_Pa", "rate_Hz"]:
+        f.write_text(f"double {bad} = 0;\n")
+        r = run("units.py", t)
+        expect(f"units rejects {bad}", r.returncode == 1 and bad in r.stderr, r.stderr)
+    f.write_text("double max_linear_mps = 0;  // gk-allow(units): a test of the old name\n")
+    expect("justified units exemption passes", run("units.py", t).returncode == 0)
+    f.write_text("double max_linear_mps = 0;  // gk-allow(units):\n")
+    expect("units exemption without reason fails", run("units.py", t).returncode == 1)
+    (t / "config").mkdir()
+    (t / "config/c.json").write_text('{"ft": {"torque_noise_nm": 0.1}}\n')
+    f.write_text("\n")
+    r = run("units.py", t)
+    expect("units rejects an old JSON key", r.returncode == 1 and "torque_noise_nm" in r.stderr, r.stderr)
+
 print(f"{failures} failed")
 sys.exit(1 if failures else 0)

@@ -338,12 +338,12 @@ struct Cell {
     if (t_out.valid) q = t_out.q_target;
     const GripperIntent& g = g_out.intent;
     if (g.kind == GripperIntentKind::kMoveGrip) {
-      virtual_pos = std::max(virtual_pos - g.speed_mps * dt, 0.03 - g.force_limit_n / 20000.0);
+      virtual_pos = std::max(virtual_pos - g.speed_m_s * dt, 0.03 - g.force_limit_n / 20000.0);
       opening = std::max(virtual_pos, 0.03);
       force = virtual_pos < 0.03 ? 20000.0 * (0.03 - virtual_pos) : 0.0;
     } else if (g.kind == GripperIntentKind::kOpen) {
       force = 0.0;
-      opening = virtual_pos = std::min(opening + g.speed_mps * dt, g.width_m);
+      opening = virtual_pos = std::min(opening + g.speed_m_s * dt, g.width_m);
     }
     tick.now_ns += kPeriod;
     ++tick.index;

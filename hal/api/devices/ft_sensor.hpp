@@ -16,7 +16,7 @@ namespace gk::hal {
 
 struct Wrench {
   std::array<double, 3> force_n{};
-  std::array<double, 3> torque_nm{};
+  std::array<double, 3> torque_n_m{};
 };
 
 struct FtFeedback {

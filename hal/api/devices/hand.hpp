@@ -52,7 +52,7 @@ class Hand {
   virtual Status servo_on() = 0;
   virtual Status servo_off() = 0;
   // Joint torques, N·m. kInvalid if any value is not finite. Clamped to the configured limit.
-  virtual Status set_torques(const HandJoints& tau_nm) = 0;
+  virtual Status set_torques(const HandJoints& tau_n_m) = 0;
   // Clears the latched faults; a hand that rebooted or never answered is brought up again. The
   // firmware calls it on the host's reset only.
   virtual Status fault_reset() = 0;

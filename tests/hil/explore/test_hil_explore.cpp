@@ -247,7 +247,7 @@ TEST(HilExplore, CartonExplorationStaysLightOnTheWrist) {
   rig.run_until([&] {
     const fw::CollisionOutput& c = rig.fw().topics().collision.latest();
     max_force = std::fmax(max_force, c.force_magnitude_n);
-    max_torque = std::fmax(max_torque, c.torque_magnitude_nm);
+    max_torque = std::fmax(max_torque, c.torque_magnitude_n_m);
     const fw::TrajectoryOutput& tr = rig.fw().topics().trajectory.latest();
     const hal::ArmFeedback& a = rig.fw().arm_driver().feedback();
     if (tr.valid && tr.phase == fw::TrajectoryPhase::kStreaming) {

@@ -112,7 +112,7 @@ TEST(HilExploreHost, BoxAffordanceIsSentForExecutionAndTheFirmwareRunsIt) {
     "robot": {"tool": "hand", "initial_q": [3.14159265, -1.57079633, 1.57079633, -1.57079633, -1.57079633, 0.0]},
     "objects": [{"name": "carton", "box": [0.06, 0.1, 0.08], "mass_kg": 0.15, "pose": {"xyz": [0.487, 0.09, 0.0]},
                  "fixed": true}],
-    "sensors": {"ft": {"force_noise_n": 0.05, "torque_noise_nm": 0.002}, "tactile": {"force_noise_n": 0.01}},
+    "sensors": {"ft": {"force_noise_n": 0.05, "torque_noise_n_m": 0.002}, "tactile": {"force_noise_n": 0.01}},
     "devices": {"hand": {"comm_timeout_periods": 10}},
     "explore": {"object": "carton", "box": {"xyz": [0.49, 0.09, 0.045], "size": [0.08, 0.12, 0.09]},
                 "steps": 600, "interval_steps": 100, "release_after_explore": true, "hold_s": 2.0}

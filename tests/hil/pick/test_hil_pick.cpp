@@ -42,7 +42,7 @@ TEST_P(HilStablePick, PickedLiftedAndStable) {
   EXPECT_GT(rig.object_z(c.object) - z0, 0.09);
   EXPECT_GT(r.reported_lift_height_m, 0.09);
   EXPECT_NEAR(rig.sim().plant().gripper_opening_m(), c.width_m, 0.004);
-  EXPECT_GT(rig.sim().plant().gripper_contact_force_N(), 10.0);
+  EXPECT_GT(rig.sim().plant().gripper_contact_force_n(), 10.0);
   // The phases came in the sequencer's order.
   std::vector<hal::SequencerPhase> want = {hal::SequencerPhase::kPreGrasp, hal::SequencerPhase::kApproach,
                                            hal::SequencerPhase::kClose,    hal::SequencerPhase::kLift,

@@ -11,3 +11,7 @@ foreach(t test_fw_executive test_fw_params test_fw_firmware test_fw_servo_module
 endforeach()
 gk_test(test_fw_hand_module SOURCES test_hand_module.cpp DEPS gk_fw_runtime gk_test_support)
 gk_test(test_fw_affordance_plan SOURCES test_affordance_plan.cpp DEPS gk_fw_runtime gk_test_support)
+# docs/firmware.md's parameter table is the one generated from the schema.
+add_test(NAME params_docs_table
+  COMMAND ${Python3_EXECUTABLE} ${GK_PARAMS_GENERATOR} ${GK_PARAMS_SCHEMA} --doc ${PROJECT_SOURCE_DIR}/docs/firmware.md --check)
+set_tests_properties(params_docs_table PROPERTIES LABELS unit)

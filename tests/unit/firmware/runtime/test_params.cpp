@@ -13,6 +13,7 @@
 
 #include "firmware/runtime/config/config_loader.hpp"
 #include "firmware/runtime/params.hpp"
+#include "firmware/runtime/params_configs.hpp"
 
 namespace gk::fw {
 namespace {
@@ -268,6 +269,55 @@ TEST(Params, EveryParameterIsDocumented) {
     EXPECT_NE(doc.find(std::string("| `") + d.name + "` |"), std::string::npos)
         << d.name << " missing from docs/firmware.md";
   }
+}
+
+// The builders fill each mapped field from its parameter, and the config structs' own defaults are the
+// parameters' defaults: a driver or module configured without Params behaves like the default firmware.
+TEST(ConfigBuilders, ConfigDefaultsAreTheParameterDefaults) {
+  const Params defaults;
+  int fields = 0;
+#define GK_EXPECT_DEFAULT(function, field, param)                                                    \
+  {                                                                                                  \
+    using Config = decltype(function(defaults));                                                     \
+    EXPECT_TRUE(function(defaults).field == Config{}.field) << #function "()." #field " vs " #param; \
+    ++fields;                                                                                        \
+  }
+  GK_PARAM_CONFIG_DEFAULTS(GK_EXPECT_DEFAULT)
+#undef GK_EXPECT_DEFAULT
+  EXPECT_GT(fields, 80);
+}
+
+TEST(ConfigBuilders, FieldsFollowTheirParameters) {
+  Params p;
+  p.arm.max_target_step_rad = 0.02;
+  p.arm.boot_timeout_ms = 1234;
+  p.gripper.force_constant_n_per_a = 42.0;
+  p.servo.converge_ticks = 7;
+  p.arm.joint_min_rad[3] = -1.0;
+  p.host.boot_nonce = 99;
+  EXPECT_DOUBLE_EQ(arm_driver_config(p).max_target_step_rad, 0.02);
+  EXPECT_EQ(arm_driver_config(p).boot_timeout_ns, ms(1234));
+  EXPECT_DOUBLE_EQ(gripper_driver_config(p).force_constant_n_per_a, 42.0);
+  EXPECT_DOUBLE_EQ(force_stop_config(p).newton_per_amp, 42.0);
+  EXPECT_EQ(servo_config(p).servo.converge_ticks, 7);
+  EXPECT_DOUBLE_EQ(safety_supervisor_config(p).q_min[3], -1.0);
+  EXPECT_DOUBLE_EQ(trajectory_config(p).ik.q_min[3], -1.0);
+  EXPECT_EQ(host_link_config(p).session, 99u);
+}
+
+// Parameter names follow the unit-suffix convention; the older spellings are unknown parameters.
+TEST(ConfigLoader, RefusesRetiredUnitSpellings) {
+  const char* kOld[][2] = {
+      {R"({"safety": {"ft_torque_limit_nm": 10}})", "safety.ft_torque_limit_nm"},  // gk-allow(units): refused
+      {R"({"collision": {"torque_threshold_nm": 1}})",
+       "collision.torque_threshold_nm"},  // gk-allow(units): refused
+      {R"({"explore": {"joint_kp_nm_per_rad": 0.5}})",
+       "explore.joint_kp_nm_per_rad"},  // gk-allow(units): refused
+  };
+  for (const auto& old : kOld) expect_refused(old[0], old[1], "unknown parameter");
+  Params p;
+  ASSERT_TRUE(load_params_json(R"({"safety": {"ft_torque_limit_n_m": 11}})", p).ok);
+  EXPECT_DOUBLE_EQ(p.safety.ft_torque_limit_n_m, 11.0);
 }
 
 }  // namespace

@@ -46,8 +46,8 @@ TEST_F(FtTest, ReadsCalibrationThenConvertsGaugesToAWrench) {
   EXPECT_NEAR(w.force_n[0], 2.0, 1e-9);  // 2 x 100 / 100
   EXPECT_NEAR(w.force_n[1], -4.0, 1e-9);
   EXPECT_NEAR(w.force_n[2], 6.0, 1e-9);
-  EXPECT_NEAR(w.torque_nm[0], 0.0005, 1e-12);  // 0.5 x 1000 / 1000 N*mm
-  EXPECT_NEAR(w.torque_nm[2], 0.002, 1e-12);
+  EXPECT_NEAR(w.torque_n_m[0], 0.0005, 1e-12);  // 0.5 x 1000 / 1000 N*mm
+  EXPECT_NEAR(w.torque_n_m[2], 0.002, 1e-12);
   EXPECT_FALSE(sensor.feedback().saturated);
   EXPECT_GT(sensor.feedback().last_update_ns, 0);
 }
@@ -138,7 +138,7 @@ TEST_F(FtTest, ConfiguredCalibrationSkipsTheReads) {
   ASSERT_TRUE(start());
   fx.run(ms(3), stepper());
   EXPECT_EQ(fake.calibration_requests, 0);
-  EXPECT_NEAR(sensor.feedback().wrench.torque_nm[2], 6.0, 1e-9);
+  EXPECT_NEAR(sensor.feedback().wrench.torque_n_m[2], 6.0, 1e-9);
   c.calibration.counts_per_unit.force = 0;
   EXPECT_EQ(sensor.configure(c, fx.fw_bus()), Status::kInvalid);
 }

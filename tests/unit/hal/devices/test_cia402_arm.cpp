@@ -52,7 +52,13 @@ class ArmTest : public ::testing::Test {
 
   BusFixture fx{"arm"};
   std::array<std::unique_ptr<FakeDrive>, kArmJoints> drives;
-  Cia402ArmConfig config;
+  // A small step shows the per-cycle clamp within a few cycles; no master heartbeat unless a test asks.
+  Cia402ArmConfig config = [] {
+    Cia402ArmConfig c;
+    c.max_target_step_rad = 0.01;
+    c.master_heartbeat_ms = 0;
+    return c;
+  }();
   Cia402Arm arm;
 };
 

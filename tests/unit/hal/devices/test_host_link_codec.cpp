@@ -137,11 +137,11 @@ TEST(HostLinkCodec, VisionResetStatusTelemetryFaultRoundTrip) {
   t.gripper_opening_m = 0.03;
   t.gripper_force_n = 12.0;
   t.wrench.force_n = {1.0, 2.0, -3.0};
-  t.wrench.torque_nm = {0.1, 0.2, 0.3};
+  t.wrench.torque_n_m = {0.1, 0.2, 0.3};
   const auto to = std::get<hal::Telemetry>(round_trip(t));
   EXPECT_NEAR(to.arm_position_rad[5], -0.6, 1e-7);
   expect_near(to.wrench.force_n, t.wrench.force_n);
-  expect_near(to.wrench.torque_nm, t.wrench.torque_nm);
+  expect_near(to.wrench.torque_n_m, t.wrench.torque_n_m);
 
   hal::FaultReport f;
   f.code = 0x0201;

@@ -102,7 +102,7 @@ TEST(SimAllegroHand, InfoSerialRtrAndServoOnOff) {
   send_torques(m, 2.0);  // PWM 1200 clamp = 1.0 nominal; the plant limits to its 0.7 N*m
   m.step(2);
   EXPECT_NEAR(sim.hand()->commanded_torque(5), 1.0, 1e-3);
-  EXPECT_NEAR(std::fabs(sim.plant().hand_joint_torque(5)), sim.plant().config().hand.torque_limit_Nm, 1e-3);
+  EXPECT_NEAR(std::fabs(sim.plant().hand_joint_torque(5)), sim.plant().config().hand.torque_limit_n_m, 1e-3);
   m.send(al::encode_system_off());
   m.step(2);
   EXPECT_FALSE(info(m)->servo_on());

@@ -85,7 +85,7 @@ TEST(SimAtiFt, ReadsTheToolWeightThroughTheCalibration) {
 TEST(SimAtiFt, NoiseAndOffsetAreSeededAndAsConfigured) {
   Scenario s = base_scenario(ToolKind::kGripper);
   s.ft.force_noise_n = 0.5;
-  s.ft.torque_noise_nm = 0.01;
+  s.ft.torque_noise_n_m = 0.01;
   s.ft.offset = {2.0, -1.0, 0.0, 0.0, 0.0, 0.05};
   Simulator sim(s);
   FtMaster m(sim, "tool");

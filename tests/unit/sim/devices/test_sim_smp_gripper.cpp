@@ -106,7 +106,7 @@ TEST(SimSmpGripper, ReferencesThenGripsA50mmBoxAndReportsBlocked) {
   // It keeps squeezing: the jaws stay on the box with the grip force of 1 A.
   m.step(200);
   EXPECT_NEAR(sim.plant().gripper_opening_m(), 0.050, 0.001);
-  EXPECT_NEAR(sim.plant().gripper_force_N(), sim.plant().config().gripper.force_constant_N_per_A * 1.0, 2.0);
+  EXPECT_NEAR(sim.plant().gripper_force_n(), sim.plant().config().gripper.force_constant_n_per_a * 1.0, 2.0);
   const auto st = m.request(smp::get_state(kModule, 0.0));
   ASSERT_TRUE(st.has_value());
   EXPECT_TRUE(st->state & smp::state_bit::kReferenced);

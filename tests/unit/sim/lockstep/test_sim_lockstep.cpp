@@ -243,7 +243,7 @@ TEST(SimLockstep, ConfigurationErrorsAreOneLineSimErrors) {
   bad.bus_uris = {{"wheel", "inproc"}};
   EXPECT_THROW(Simulator(test::base_scenario(ToolKind::kGripper), bad), SimError);
   Scenario broken = test::base_scenario(ToolKind::kGripper);
-  broken.plant.gripper.max_current_A = -1;
+  broken.plant.gripper.max_current_a = -1;
   EXPECT_THROW(Simulator{broken}, SimError);
 }
 

@@ -122,7 +122,7 @@ TEST(EllipsoidContact, FingertipWhereSimbodysQueryThrewStepsWithoutAPlantFault) 
   ASSERT_GT(depth, 0.0);
   const TactileReading t = plant.fingertip_tactile(1);
   EXPECT_TRUE(t.contact);
-  EXPECT_GT(t.normal_force_N, 0.0);
+  EXPECT_GT(t.normal_force_n, 0.0);
 }
 
 // The same small ellipsoid 1 mm into the fingertip: a contact with the force and normal of the surface.
@@ -139,8 +139,8 @@ TEST(EllipsoidContact, FingertipPressedOnAnEllipsoidFeelsItAlongTheSurfaceNormal
   for (int k = 0; k < 300; ++k) ASSERT_EQ(plant.step(1e-3), Status::kOk) << plant.fault_reason();
   const TactileReading t = plant.fingertip_tactile(1);
   ASSERT_TRUE(t.contact);
-  EXPECT_GT(t.normal_force_N, 0.05);
-  EXPECT_LT(t.normal_force_N, 20.0);
+  EXPECT_GT(t.normal_force_n, 0.05);
+  EXPECT_LT(t.normal_force_n, 20.0);
   const Eigen::Vector3d down_in_tip =
       plant.fingertip_pose(1).linear().transpose() * Eigen::Vector3d(0, 0, -1);
   EXPECT_GT(t.location.normalized().dot(down_in_tip), 0.95);

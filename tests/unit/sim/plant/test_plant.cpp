@@ -198,8 +198,8 @@ TEST(Plant, GripperClosesOnABoxStopsAtItsWidthAndBuildsForce) {
   double contact_time = -1;
   for (int k = 0; k < 900; ++k) {
     ASSERT_EQ(plant.step(), Status::kOk) << plant.fault_reason();
-    const double f = plant.gripper_force_N();
-    if (contact_time < 0 && plant.gripper_contact_force_N() > 1.0) contact_time = plant.time();
+    const double f = plant.gripper_force_n();
+    if (contact_time < 0 && plant.gripper_contact_force_n() > 1.0) contact_time = plant.time();
     if (contact_time > 0 && plant.time() > contact_time + 0.02) {  // after the touch-down transient
       monotonic = monotonic && f >= last_force - 1e-6;
       last_force = f;
@@ -209,14 +209,14 @@ TEST(Plant, GripperClosesOnABoxStopsAtItsWidthAndBuildsForce) {
   EXPECT_TRUE(monotonic);
   EXPECT_NEAR(plant.gripper_opening_m(), 0.050, 1e-3);
   EXPECT_NEAR(plant.gripper_velocity(), 0.0, 1e-4);
-  const double kf = scene.config.gripper.force_constant_N_per_A;
-  EXPECT_NEAR(plant.gripper_force_N(), kf * current, 0.01 * kf * current);  // blocked: at the current limit
-  EXPECT_NEAR(plant.gripper_current_A(), current, 0.01);
-  EXPECT_NEAR(plant.gripper_contact_force_N(), plant.gripper_force_N(), 0.02 * plant.gripper_force_N());
+  const double kf = scene.config.gripper.force_constant_n_per_a;
+  EXPECT_NEAR(plant.gripper_force_n(), kf * current, 0.01 * kf * current);  // blocked: at the current limit
+  EXPECT_NEAR(plant.gripper_current_a(), current, 0.01);
+  EXPECT_NEAR(plant.gripper_contact_force_n(), plant.gripper_force_n(), 0.02 * plant.gripper_force_n());
   // Re-sending the same command (as a device does every cycle) keeps the force.
   plant.command_gripper_velocity(-0.05, current);
   run(plant, 0.01);
-  EXPECT_NEAR(plant.gripper_force_N(), kf * current, 0.01 * kf * current);
+  EXPECT_NEAR(plant.gripper_force_n(), kf * current, 0.01 * kf * current);
 }
 
 TEST(Plant, EmptyGripperClosesFullyAtRatedSpeed) {
@@ -227,7 +227,7 @@ TEST(Plant, EmptyGripperClosesFullyAtRatedSpeed) {
   EXPECT_NEAR(plant.gripper_velocity(), -0.082, 1e-3);
   run(plant, 1.0);
   EXPECT_NEAR(plant.gripper_opening_m(), 0.0, 5e-4);  // against the end stops (stiff springs)
-  EXPECT_NEAR(plant.gripper_force_N(), 2.0 * c.gripper.force_constant_N_per_A, 1.0);
+  EXPECT_NEAR(plant.gripper_force_n(), 2.0 * c.gripper.force_constant_n_per_a, 1.0);
   plant.command_gripper_position(0.03, 0.05, 2.0);
   run(plant, 1.0);
   EXPECT_NEAR(plant.gripper_opening_m(), 0.03, 2e-4);
@@ -267,8 +267,8 @@ TEST(Plant, GripFrictionHoldsOnlyAboveTheCoulombLimit) {
     run(plant, 0.1);
     plant.command_gripper_velocity(-0.05, current);
     run(plant, 0.9);
-    const double grip = plant.gripper_force_N();
-    ASSERT_NEAR(grip, current * scene.config.gripper.force_constant_N_per_A, 0.02 * grip);
+    const double grip = plant.gripper_force_n();
+    ASSERT_NEAR(grip, current * scene.config.gripper.force_constant_n_per_a, 0.02 * grip);
     const test::Joints lifted = test::dh_inverse(
         test::tool_down(scene.tcp + Eigen::Vector3d(0, 0, gripper_tcp_offset(scene.config) + 0.05)), scene.q);
     test::move_arm(plant, lifted, 0.5, 0.5);
@@ -341,7 +341,7 @@ TEST(Plant, PassiveSwingingArmDoesNotGainEnergy) {
   EXPECT_GT(swing, 0.5);         // it really swung
   EXPECT_LT(e_max - e0, 1e-3);   // J; never above the start
   EXPECT_GT(e_min - e0, -0.05);  // and loses little (RK3 at 1e-4 is slightly dissipative)
-  RecordProperty("energy_drift_J", std::to_string(plant.mechanical_energy() - e0));
+  RecordProperty("energy_drift_j", std::to_string(plant.mechanical_energy() - e0));
 }
 
 TEST(Plant, CalibrationErrorMovesTheRealEndEffectorAwayFromTheNominalModel) {
@@ -385,7 +385,7 @@ TEST(Plant, FingertipTactilePadReportsContactLocationAndNormalForce) {
   EXPECT_FALSE(probe.fingertip_tactile(1).contact);
   const TactileReading t = plant.fingertip_tactile(1);
   ASSERT_TRUE(t.contact);
-  EXPECT_GT(t.normal_force_N, 0.05);
+  EXPECT_GT(t.normal_force_n, 0.05);
   EXPECT_NEAR(t.location.norm(), r, 1e-9);  // on the pad surface
   // The contact is at the bottom of the tip: world -z seen in the fingertip frame.
   const Eigen::Vector3d down_in_tip =
@@ -394,7 +394,7 @@ TEST(Plant, FingertipTactilePadReportsContactLocationAndNormalForce) {
   for (int f : {0, 2, 3}) EXPECT_FALSE(plant.fingertip_tactile(f).contact) << "finger " << f;
   // The pad reads the same push the wrist sensor feels (the block pushes the hand up).
   const Eigen::Vector3d f = plant.ft_sensor_pose().linear() * plant.ft_wrench().head<3>();
-  EXPECT_NEAR(f.z() - tare.z(), t.normal_force_N, 0.05 * t.normal_force_N + 0.01);
+  EXPECT_NEAR(f.z() - tare.z(), t.normal_force_n, 0.05 * t.normal_force_n + 0.01);
 }
 
 TEST(Plant, HandJointServoTracksAndTorquesAreClamped) {
@@ -414,7 +414,7 @@ TEST(Plant, HandJointServoTracksAndTorquesAreClamped) {
                 c.hand.initial_q[static_cast<std::size_t>(i)] + (i % 4 == 0 ? 0.1 : 0.3), 5e-3)
         << "hand joint " << i;
   plant.set_hand_joint_torque(3, -5.0);
-  EXPECT_DOUBLE_EQ(plant.hand_joint_torque(3), -c.hand.torque_limit_Nm);
+  EXPECT_DOUBLE_EQ(plant.hand_joint_torque(3), -c.hand.torque_limit_n_m);
 }
 
 TEST(Plant, BadMeshFileIsAOneLineConfigurationError) {

@@ -30,7 +30,7 @@ struct Rig {
   }
   void step(const Vec3& extra_force = Vec3::Zero(), double noise_amp = 0.3) {
     in.force_n = bias + extra_force + Vec3(jitter(noise_amp), jitter(noise_amp), jitter(noise_amp));
-    in.torque_nm = tbias;
+    in.torque_n_m = tbias;
     in.valid = true;
     out = det.step(tick, in);
     tick.now_ns += kPeriod;

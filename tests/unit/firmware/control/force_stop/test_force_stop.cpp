@@ -41,7 +41,7 @@ struct JawSim {
     if (!stuck && in.kind == GripperIntentKind::kMoveGrip) {
       const double limit_pos =
           object_width >= 0.0 ? object_width - std::min(in.force_limit_n, force_cap) / stiffness : -1.0;
-      virtual_pos = std::max(virtual_pos - in.speed_mps * dt, std::max(in.width_m, limit_pos));
+      virtual_pos = std::max(virtual_pos - in.speed_m_s * dt, std::max(in.width_m, limit_pos));
       if (object_width >= 0.0 && virtual_pos < object_width) {
         opening = object_width;
         force = stiffness * (object_width - virtual_pos);
@@ -56,7 +56,7 @@ struct JawSim {
       }
     } else if (!stuck && in.kind == GripperIntentKind::kOpen) {
       force = 0.0;
-      opening = std::min(opening + in.speed_mps * dt, in.width_m);
+      opening = std::min(opening + in.speed_m_s * dt, in.width_m);
       virtual_pos = opening;
       if (opening >= in.width_m - 1e-12 && emit_reached && !reached_sent)
         reached_impulse = reached_sent = true;
@@ -83,7 +83,7 @@ struct Rig {
   }
   void step() {
     in.opening_m = jaw.opening;
-    in.velocity_mps = jaw.velocity;
+    in.velocity_m_s = jaw.velocity;
     in.force_n = jaw.force;
     in.blocked_impulse = jaw.blocked_impulse;
     in.reached_impulse = jaw.reached_impulse;
@@ -141,8 +141,8 @@ TEST_F(ForceStopTest, MoveGripIntentCarriesForceCurrentAndSpeed) {
   EXPECT_EQ(r.out.intent.kind, GripperIntentKind::kMoveGrip);
   EXPECT_DOUBLE_EQ(r.out.intent.force_limit_n, 80.0);
   EXPECT_DOUBLE_EQ(r.out.intent.current_limit_a, 80.0 / r.fs.config().newton_per_amp);
-  EXPECT_DOUBLE_EQ(r.out.intent.speed_mps, r.fs.config().closing_speed_mps);
-  EXPECT_LE(r.out.intent.speed_mps, 0.082);
+  EXPECT_DOUBLE_EQ(r.out.intent.speed_m_s, r.fs.config().closing_speed_m_s);
+  EXPECT_LE(r.out.intent.speed_m_s, 0.082);
 }
 
 TEST_F(ForceStopTest, BlockedImpulseStopsOnTheTickItArrives) {

@@ -49,7 +49,7 @@ struct Jaws {
     }
     if (in.kind == GripperIntentKind::kMoveGrip) {
       const double limit = object_width >= 0.0 ? object_width - in.force_limit_n / 20000.0 : 0.0;
-      virtual_pos = std::max(virtual_pos - in.speed_mps * dt, std::max(in.width_m, limit));
+      virtual_pos = std::max(virtual_pos - in.speed_m_s * dt, std::max(in.width_m, limit));
       if (object_width >= 0.0 && virtual_pos < object_width) {
         opening = object_width;
         force = 20000.0 * (object_width - virtual_pos);
@@ -59,7 +59,7 @@ struct Jaws {
       }
     } else if (in.kind == GripperIntentKind::kOpen) {
       force = 0.0;
-      opening = std::min(opening + in.speed_mps * dt, in.width_m);
+      opening = std::min(opening + in.speed_m_s * dt, in.width_m);
       virtual_pos = opening;
     }
     velocity = (opening - before) / dt;
@@ -134,7 +134,7 @@ struct Cell {
     si.joints_valid = true;
     si.arm_at_rest = t_out.phase == TrajectoryPhase::kHolding;
     si.ft_force_n = c_out.force_n;
-    si.ft_torque_nm = c_out.torque_nm;
+    si.ft_torque_n_m = c_out.torque_n_m;
     si.ft_valid = c_out.tared;
     si.estop = estop;
     si.reset_request_id = reset_id;
@@ -163,7 +163,7 @@ struct Cell {
     ForceStopInput gi;
     gi.command = q_out.gripper;
     gi.opening_m = jaws.opening;
-    gi.velocity_mps = jaws.velocity;
+    gi.velocity_m_s = jaws.velocity;
     gi.force_n = jaws.force;
     gi.valid = true;
     g_out = gripper.step(tick, gi);
@@ -173,7 +173,7 @@ struct Cell {
     if (surface && t_out.valid && tcp().position.z() < surface_z)
       f.z() += 5000.0 * (surface_z - tcp().position.z());
     ci.force_n = f;
-    ci.torque_nm = Vec3::Zero();
+    ci.torque_n_m = Vec3::Zero();
     ci.valid = true;
     ci.armed = q_out.collision.armed;
     ci.tare_request_id = q_out.collision.tare_request_id;
@@ -234,7 +234,7 @@ struct Cell {
       // Twist -> joint velocity, damped least squares on the nominal Jacobian.
       const Mat6 j = traj.ik().kinematics().jacobian(t_out.q_target);
       Vec6 twist;
-      twist << so.linear_mps, so.angular_radps;
+      twist << so.linear_m_s, so.angular_rad_s;
       stream.qd_rad_s = j.transpose() * (j * j.transpose() + 1e-4 * Mat6::Identity()).ldlt().solve(twist);
     }
   }

@@ -166,7 +166,7 @@ TEST_F(SafetySupervisorTest, EveryWatchRaisesItsOwnReasonCode) {
       {"joint velocity", [](SafetyInput& in) { in.qd(1) = -4.0; }, FaultCode::kJointVelocity, 1},
       {"joint torque", [](SafetyInput& in) { in.torque(5) = 40.0; }, FaultCode::kJointTorque, 5},
       {"ft force", [](SafetyInput& in) { in.ft_force_n = Vec3(0, 0, -150); }, FaultCode::kFtCollision, 0},
-      {"ft torque", [](SafetyInput& in) { in.ft_torque_nm = Vec3(12, 0, 0); }, FaultCode::kFtCollision, 1},
+      {"ft torque", [](SafetyInput& in) { in.ft_torque_n_m = Vec3(12, 0, 0); }, FaultCode::kFtCollision, 1},
       {"e-stop", [](SafetyInput& in) { in.estop = true; }, FaultCode::kEStop, 0},
       {"bus passive", [](SafetyInput& in) { in.buses[2] = BusState::kPassive; }, FaultCode::kBusPassive, 2},
       {"bus off", [](SafetyInput& in) { in.buses[0] = BusState::kBusOff; }, FaultCode::kBusOff, 0},

@@ -171,8 +171,8 @@ TEST_F(TrajectoryTest, CartesianMoveFollowsAStraightLineWithinSpeedLimits) {
     if (k > first) worst_speed = std::max(worst_speed, (h.p[k] - h.p[k - 1]).norm() / kDt);
   }
   EXPECT_LT(worst_dev, 1e-4);  // within the tracking tolerance of the line
-  EXPECT_LE(worst_speed, c.linear_speed_max_mps * (1 + 1e-3));
-  EXPECT_GT(worst_speed, 0.5 * c.linear_speed_max_mps);
+  EXPECT_LE(worst_speed, c.linear_speed_max_m_s * (1 + 1e-3));
+  EXPECT_GT(worst_speed, 0.5 * c.linear_speed_max_m_s);
   const JointVec vj = h.max_speed(first);
   for (int i = 0; i < kNumJoints; ++i) EXPECT_LE(vj(i), c.joint_speed_max(i) * c.joint_speed_margin);
 }
@@ -209,7 +209,7 @@ TEST_F(TrajectoryTest, StalledLoopDelaysTheMoveInsteadOfJumpingTheTarget) {
   h.tick.now_ns += 30 * kPeriod;  // the loop stalled for 30 ms
   h.step();
   const double jump = (h.out.tcp_target.position - before).norm();
-  EXPECT_LE(jump, c.linear_speed_max_mps * to_seconds(kMaxPathStepPeriods * kPeriod) + 1e-5);  // IK tolerance
+  EXPECT_LE(jump, c.linear_speed_max_m_s * to_seconds(kMaxPathStepPeriods * kPeriod) + 1e-5);  // IK tolerance
   EXPECT_GT(jump, 0.0);
   EXPECT_EQ(h.traj.counters().time_slips.value(), 1u);
   h.run_until_settled(10000);
@@ -338,7 +338,7 @@ TEST_F(TrajectoryTest, JointSpeedExcessFallsBackToJointSpaceBrake) {
   c.joint_speed_max = JointVec::Constant(0.3);  // slower joints than the Cartesian limits imply
   c.joint_accel_max = JointVec::Constant(6.0);
   c.joint_speed_margin = 1.0;
-  c.linear_speed_max_mps = 0.5;
+  c.linear_speed_max_m_s = 0.5;
   Harness h(c);
   Pose goal = h.out.tcp_target;
   goal.position.x() += 0.3;

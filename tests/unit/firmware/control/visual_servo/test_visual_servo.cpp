@@ -86,7 +86,7 @@ struct LoopResult {
   double final_angle_error_rad = 0.0;
   double open_loop_error_m = 0.0;  // nominal IK to the grasp pose, true FK error
   double start_error_m = 0.0;
-  double max_speed_mps = 0.0;
+  double max_speed_m_s = 0.0;
   std::uint32_t accepted = 0;
   std::uint32_t rejected = 0;
 };
@@ -143,7 +143,7 @@ class KinematicLoop {
       }
       // The arm follows the twist through the nominal Jacobian (damped least squares).
       Vec6 twist;
-      twist << out.linear_mps, out.angular_radps;
+      twist << out.linear_m_s, out.angular_rad_s;
       const Mat6 j = nominal.jacobian(q_);
       const Mat6 jjt = j * j.transpose() + 1e-6 * Mat6::Identity();
       const JointVec dq = j.transpose() * jjt.ldlt().solve(twist);
@@ -151,7 +151,7 @@ class KinematicLoop {
       q_ += dq * to_seconds(kPeriodNs);
       const double speed =
           (truth_.forward_pose(q_).position - before.position).norm() / to_seconds(kPeriodNs);
-      if (speed > r.max_speed_mps) r.max_speed_mps = speed;
+      if (speed > r.max_speed_m_s) r.max_speed_m_s = speed;
     }
     const Pose final_true = truth_.forward_pose(q_);
     r.final_position_error_m = (final_true.position - grasp.position).norm();
@@ -181,7 +181,7 @@ TEST_F(VisualServoTest, ConfigureRejectsBadValues) {
   c.hold_age_s = 2.0;  // must be below vision_timeout_s
   EXPECT_EQ(servo.configure(c), Status::kInvalid);
   c = VisualServoConfig{};
-  c.max_linear_mps = std::nan("");
+  c.max_linear_m_s = std::nan("");
   EXPECT_EQ(servo.configure(c), Status::kInvalid);
   c = VisualServoConfig{};
   c.converge_ticks = 0;
@@ -200,8 +200,8 @@ TEST_F(VisualServoTest, AdaptiveGainIsHighFarAndGentleNearTheGoal) {
 
 TEST_F(VisualServoTest, SaturatesLinearAndAngularVelocity) {
   VisualServoConfig c;
-  c.max_linear_mps = 0.05;
-  c.max_angular_radps = 0.2;
+  c.max_linear_m_s = 0.05;
+  c.max_angular_rad_s = 0.2;
   VisualServo servo(c);
   servo.start(0);
   VisualServoInput in;
@@ -211,9 +211,9 @@ TEST_F(VisualServoTest, SaturatesLinearAndAngularVelocity) {
   in.measurement.target = offset(Pose{}, Vec3(0.3, 0.4, 0.0), Vec3(0.0, 0.0, 1.0));
   const VisualServoOutput& out = servo.step(Tick{0, kPeriodNs, 0}, in);
   EXPECT_EQ(out.state, ServoState::kRunning);
-  EXPECT_NEAR(out.linear_mps.norm(), 0.05, 1e-12);
-  EXPECT_NEAR(out.angular_radps.norm(), 0.2, 1e-12);
-  EXPECT_NEAR(out.linear_mps.x() / out.linear_mps.y(), 0.75, 1e-9);  // direction kept
+  EXPECT_NEAR(out.linear_m_s.norm(), 0.05, 1e-12);
+  EXPECT_NEAR(out.angular_rad_s.norm(), 0.2, 1e-12);
+  EXPECT_NEAR(out.linear_m_s.x() / out.linear_m_s.y(), 0.75, 1e-9);  // direction kept
   EXPECT_NEAR(out.tcp_target.position.norm(), 0.05 * 1e-3, 1e-12);
 }
 
@@ -227,7 +227,7 @@ TEST_F(VisualServoTest, CalibrationErrorCorrectedWithin3s) {
   EXPECT_LE(r.converge_s, 3.0);
   EXPECT_LE(r.final_position_error_m, 0.003);
   EXPECT_LE(r.final_angle_error_rad, 2.0 * kDeg);
-  EXPECT_LE(r.max_speed_mps, 0.10 * 1.1);  // saturation (plus model error)
+  EXPECT_LE(r.max_speed_m_s, 0.10 * 1.1);  // saturation (plus model error)
   std::printf(
       "open_loop_error_m=%.4f start_error_m=%.4f servo_error_m=%.4f servo_error_rad=%.4f converge_s=%.3f\n",
       r.open_loop_error_m, r.start_error_m, r.final_position_error_m, r.final_angle_error_rad, r.converge_s);
@@ -260,8 +260,8 @@ TEST_F(VisualServoTest, StaleVisionHoldsThenFaults) {
   opt.duration_s = 0.3 + c.hold_age_s + 0.05;
   (void)loop.run(servo, opt);
   EXPECT_EQ(servo.output().state, ServoState::kHolding);
-  EXPECT_EQ(servo.output().linear_mps.norm(), 0.0);
-  EXPECT_EQ(servo.output().angular_radps.norm(), 0.0);
+  EXPECT_EQ(servo.output().linear_m_s.norm(), 0.0);
+  EXPECT_EQ(servo.output().angular_rad_s.norm(), 0.0);
   // Keep stepping without measurements: no motion, then the timeout fault.
   VisualServoInput in;
   TimeNs now = from_seconds(opt.duration_s);
@@ -269,7 +269,7 @@ TEST_F(VisualServoTest, StaleVisionHoldsThenFaults) {
   double fault_age = 0.0;
   for (int k = 0; k < 2000 && !faulted; ++k, now += kPeriodNs) {
     const VisualServoOutput& out = servo.step(Tick{now, kPeriodNs, 0}, in);
-    EXPECT_EQ(out.linear_mps.norm(), 0.0);
+    EXPECT_EQ(out.linear_m_s.norm(), 0.0);
     if (out.state == ServoState::kFault) {
       faulted = true;
       fault_age = out.measurement_age_s;
@@ -286,7 +286,7 @@ TEST_F(VisualServoTest, StaleVisionHoldsThenFaults) {
   in.measurement.quality = 1.0;
   in.measurement.target.position = Vec3(0.1, 0, 0);
   EXPECT_EQ(servo.step(Tick{now, kPeriodNs, 0}, in).state, ServoState::kFault);
-  EXPECT_EQ(servo.output().linear_mps.norm(), 0.0);
+  EXPECT_EQ(servo.output().linear_m_s.norm(), 0.0);
 }
 
 TEST_F(VisualServoTest, RejectsOldFutureLowQualityAndInvalidMeasurements) {
@@ -315,7 +315,7 @@ TEST_F(VisualServoTest, RejectsOldFutureLowQualityAndInvalidMeasurements) {
   (void)servo.step(Tick{now + ms(5), kPeriodNs, 0}, in);
   EXPECT_EQ(servo.output().accepted, 1u);
   EXPECT_EQ(servo.output().state, ServoState::kRunning);
-  EXPECT_GT(servo.output().linear_mps.x(), 0.0);
+  EXPECT_GT(servo.output().linear_m_s.x(), 0.0);
   // The same capture again is not newer: rejected.
   (void)servo.step(Tick{now + ms(6), kPeriodNs, 0}, in);
   EXPECT_EQ(servo.output().rejected, 5u);
@@ -337,7 +337,7 @@ TEST_F(VisualServoTest, ExtrapolatesTheErrorByCommandedMotionSinceCapture) {
   (void)servo.step(Tick{ms(40), kPeriodNs, 0}, in);
   double commanded = 0.0;
   for (int k = 41; k < 100; ++k) {
-    commanded += servo.output().linear_mps.x() * 1e-3;
+    commanded += servo.output().linear_m_s.x() * 1e-3;
     (void)servo.step(Tick{ms(k), kPeriodNs, 0}, none);
   }
   EXPECT_NEAR(servo.output().error_position_m.x(), 0.05 - commanded, 1e-9);

@@ -160,12 +160,12 @@ TEST_F(VmcTest, HandPdTracksTheIntegratedReferenceWithinTheTorqueLimit) {
   qdot_cmd(1) = 1.0;
   HandJointVec tau = pd.step(c, hand, q, HandJointVec::Zero(), qdot_cmd, 0.003);
   EXPECT_NEAR(pd.reference()(1), q(1) + 0.003, 1e-12);
-  EXPECT_NEAR(tau(1), c.kp_nm_per_rad(1) * 0.003 + c.kd_nm_s_per_rad(1) * 1.0, 1e-12);
+  EXPECT_NEAR(tau(1), c.kp_n_m_per_rad(1) * 0.003 + c.kd_n_m_s_per_rad(1) * 1.0, 1e-12);
   EXPECT_EQ(tau(0), 0.0);
   // The hand does not follow: the reference stops max_tracking_error ahead, the torque saturates.
   for (int i = 0; i < 1000; ++i) tau = pd.step(c, hand, q, HandJointVec::Zero(), qdot_cmd * 20.0, 0.003);
   EXPECT_NEAR(pd.reference()(1), q(1) + c.max_tracking_error_rad, 1e-12);
-  EXPECT_NEAR(tau(1), c.torque_limit_nm, 1e-12);
+  EXPECT_NEAR(tau(1), c.torque_limit_n_m, 1e-12);
   // Non-finite measurement: zero torque, reference re-synced next time.
   HandJointVec bad = q;
   bad(3) = NAN;
@@ -213,7 +213,7 @@ TEST_F(ControllerTest, ExplorerTickDrivesTheFingertipsIntoTheBoxInAKinematicLoop
     in.hand_q = qh;
     out = ctl->step(t, in);
     ASSERT_EQ(out.status, Status::kOk) << "tick " << i;
-    EXPECT_LE(out.hand_torque_nm.cwiseAbs().maxCoeff(), c.vmc.torque_limit_nm + 1e-12);
+    EXPECT_LE(out.hand_torque_n_m.cwiseAbs().maxCoeff(), c.vmc.torque_limit_n_m + 1e-12);
     EXPECT_TRUE(out.arm_q_target.allFinite());
     // Ideal joints: the commanded velocities happen.
     qa = out.arm_q_target;
@@ -240,7 +240,7 @@ TEST_F(ControllerTest, ExplorerTickDrivesTheFingertipsIntoTheBoxInAKinematicLoop
   in.hand_q(0) = NAN;
   out = ctl->step(t, in);
   EXPECT_EQ(out.status, Status::kInvalid);
-  EXPECT_EQ(out.hand_torque_nm.norm(), 0.0);
+  EXPECT_EQ(out.hand_torque_n_m.norm(), 0.0);
   EXPECT_EQ(out.arm_q_target, in.arm_q);
 }
 

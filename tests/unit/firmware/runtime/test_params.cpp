@@ -307,12 +307,14 @@ TEST(ConfigBuilders, FieldsFollowTheirParameters) {
 
 // Parameter names follow the unit-suffix convention; the older spellings are unknown parameters.
 TEST(ConfigLoader, RefusesRetiredUnitSpellings) {
+  // Each old name: the file, then the field the refusal names.
   const char* kOld[][2] = {
-      {R"({"safety": {"ft_torque_limit_nm": 10}})", "safety.ft_torque_limit_nm"},  // gk-allow(units): refused
-      {R"({"collision": {"torque_threshold_nm": 1}})",
-       "collision.torque_threshold_nm"},  // gk-allow(units): refused
-      {R"({"explore": {"joint_kp_nm_per_rad": 0.5}})",
-       "explore.joint_kp_nm_per_rad"},  // gk-allow(units): refused
+      {R"({"safety": {"ft_torque_limit_nm": 10}})",     // gk-allow(units): refused
+       "safety.ft_torque_limit_nm"},                    // gk-allow(units): refused
+      {R"({"collision": {"torque_threshold_nm": 1}})",  // gk-allow(units): refused
+       "collision.torque_threshold_nm"},                // gk-allow(units): refused
+      {R"({"explore": {"joint_kp_nm_per_rad": 0.5}})",  // gk-allow(units): refused
+       "explore.joint_kp_nm_per_rad"},                  // gk-allow(units): refused
   };
   for (const auto& old : kOld) expect_refused(old[0], old[1], "unknown parameter");
   Params p;

@@ -46,25 +46,26 @@ def offences(text):
                     break
 
 
-def main() -> int:
-    root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
+def scanned_files(root):
     me = pathlib.Path(__file__).resolve()
-    found = []
     for top in SCANNED:
         for path in sorted((root / top).rglob("*")):
-            if path.suffix not in SUFFIXES or not path.is_file() or path.resolve() == me:
-                continue
             rel = path.relative_to(root).as_posix()
-            if any(rel.startswith(e + "/") for e in EXEMPT):
-                continue
-            for lineno, name, hint in offences(path.read_text(errors="replace")):
-                found.append(f"{rel}:{lineno}: {name}: {hint}")
-    for f in found:
-        print(f"unit suffix: {f}", file=sys.stderr)
-    if found:
-        print(f"{len(found)} identifier(s) outside the unit-suffix convention (tools/check/units.py)", file=sys.stderr)
-        return 1
-    return 0
+            if path.suffix in SUFFIXES and path.is_file() and path.resolve() != me and \
+                    not any(rel.startswith(e + "/") for e in EXEMPT):
+                yield rel, path
+
+
+def main() -> int:
+    root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
+    count = 0
+    for rel, path in scanned_files(root):
+        for lineno, name, hint in offences(path.read_text(errors="replace")):
+            print(f"unit suffix: {rel}:{lineno}: {name}: {hint}", file=sys.stderr)
+            count += 1
+    if count:
+        print(f"{count} identifier(s) outside the unit-suffix convention (tools/check/units.py)", file=sys.stderr)
+    return 1 if count else 0
 
 
 if __name__ == "__main__":

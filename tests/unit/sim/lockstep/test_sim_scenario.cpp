@@ -107,6 +107,9 @@ TEST(SimScenario, FieldsMapOntoThePlantAndDevices) {
 TEST(SimScenario, MalformedScenariosGiveOneLineWithFileAndField) {
   const std::string unknown = error_of(R"({"robot": {"tool": "gripper", "initial_qq": [0,0,0,0,0,0]}})");
   EXPECT_EQ(unknown, "x.json: robot.initial_qq: unknown field");
+  // Keys end in lowercase units; other spellings are unknown fields.
+  EXPECT_EQ(error_of(R"({"sensors": {"ft": {"torque_noise_nm": 0.01}}})"),  // gk-allow(units): refused
+            "x.json: sensors.ft.torque_noise_nm: unknown field");           // gk-allow(units): refused
   EXPECT_EQ(error_of(R"({"robot": {"initial_q": [0, 0, 0]}})"),
             "x.json: robot.initial_q: expected an array of 6 numbers");
   EXPECT_EQ(error_of(R"({"objects": [{"box": [0.1, 0.1, 0.1]}, {"builtin": "teapot"}]})")

@@ -62,9 +62,9 @@ struct VisualServoConfig {
   double hold_age_s = param_defaults::servo::hold_age_s;  // no fresh measurement for this long: hold
   double vision_timeout_s =
       param_defaults::servo::vision_timeout_s;  // no fresh measurement for this long: fault
-  double converge_position_m = param_defaults::servo::converge_position_m;
-  double converge_angle_rad = param_defaults::servo::converge_angle_rad;
-  int converge_ticks = param_defaults::servo::converge_ticks;
+  double converge_position_m = 0.003;  // own default (unit tests); firmware: servo.converge_position_m
+  double converge_angle_rad = 2.0 * 3.14159265358979323846 / 180.0;
+  int converge_ticks = 50;
 };
 
 // One vision result (hal VisionMeasurement, copied field by field by the shell).

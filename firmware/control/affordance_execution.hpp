@@ -45,7 +45,7 @@
 //             slipping off alone is tolerated); lift_timeout_s -> kFailed kLiftFailed.
 //
 // The caller (the HandModule) owns one AffordanceExecution, keeps the phase, the status and the contact
-// debounce, and applies the returned ExecutionTransition (finish, then enter) and grip_torque_nm().
+// debounce, and applies the returned ExecutionTransition (finish, then enter) and grip_torque_n_m().
 // Units: m, s, rad, N, N m, base frame unless named palm. Real-time: step() is allocation-free, clock-free,
 // O(fingers) plus, in the plan stage, kPlanCandidatesPerTick palm candidates; start() is O(fingers).
 // Called at the hand rate (333 Hz).
@@ -164,7 +164,7 @@ class AffordanceExecution {
   // One hand tick in `phase` (kApproach, kClose, kLift or kHold), `elapsed_s` since the phase began.
   // `palm`, `x`: kinematics of the last tick; `in`: this tick's inputs (hand q, pad forces);
   // `in_contact`: debounced fingertip contact; `last`: the last controller output (null on the first tick).
-  // Fills `o` (velocity overrides, palm angular velocity, run_field false) and grip_torque_nm().
+  // Fills `o` (velocity overrides, palm angular velocity, run_field false) and grip_torque_n_m().
   // kApproach fails with kApproachTimeout when the stage has run longer than approach_timeout_s.
   ExecutionTransition step(ExecutionPhase phase, TimeNs now_ns, double elapsed_s, const Mat4& palm,
                            const std::array<Vec3, kRcpCount>& x, const PotentialFieldControllerInputs& in,
@@ -189,7 +189,7 @@ class AffordanceExecution {
   ExecutionTransition hold(const ExecutionTick& t, ControllerStepOptions& o);
 
   // Hand joint torques to add to the PD's this tick (grip feed-forward; zero outside close/lift/hold).
-  const HandJointVec& grip_torque_nm() const { return s_.grip_tau; }
+  const HandJointVec& grip_torque_n_m() const { return s_.grip_tau; }
   // TCP rise since the start of the lift (0 before).
   double lift_height_m() const { return s_.lift_height_m; }
   // The plan; complete once approach_stage() is past kPlan.

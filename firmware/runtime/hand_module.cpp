@@ -386,10 +386,10 @@ void HandModule::control(const Tick& tick, const PotentialFieldControllerInputs&
   }
   hal::HandJoints tau{};
   const bool gripping = is_executing(phase_);  // the execution's grip feed-forward, within the torque limit
-  const double limit = controller_.vmc().config().torque_limit_nm;
+  const double limit = controller_.vmc().config().torque_limit_n_m;
   for (std::size_t j = 0; j < hal::kHandJoints; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    const double t = out_.hand_torque_nm(i) + (gripping ? execution_.grip_torque_nm()(i) : 0.0);
+    const double t = out_.hand_torque_n_m(i) + (gripping ? execution_.grip_torque_n_m()(i) : 0.0);
     tau[j] = std::fmin(std::fmax(t, -limit), limit);
   }
   (void)hand_->set_torques(tau);

@@ -319,7 +319,7 @@ TEST(AffordanceExecutionClose, FreeTipsAdvanceToSqueezeTouchingTipsGripThenLift)
     EXPECT_GT(rel.normalized().dot(t.palm_rotation * p.inward_palm[f]), 0.999)
         << f << ": towards the squeeze goal, into the object";
   }
-  EXPECT_LT(r.exec.grip_torque_nm().norm(), kEps);  // nothing touches yet
+  EXPECT_LT(r.exec.grip_torque_n_m().norm(), kEps);  // nothing touches yet
   // Every used tip touches: no advance, the grip ramps in; lift once ramped (0.21 s) and settled.
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) r.touching[f] = p.used[f];
   int ticks = 0;
@@ -333,7 +333,7 @@ TEST(AffordanceExecutionClose, FreeTipsAdvanceToSqueezeTouchingTipsGripThenLift)
         EXPECT_LT(Rig::relative(t, step, f).norm(), kEps) << f;
       }
     if (ticks == 1) {
-      EXPECT_GT(r.exec.grip_torque_nm().norm(), 1e-4);
+      EXPECT_GT(r.exec.grip_torque_n_m().norm(), 1e-4);
     }
     ++ticks;
   }
@@ -347,7 +347,7 @@ TEST(AffordanceExecutionClose, FreeTipsAdvanceToSqueezeTouchingTipsGripThenLift)
   const FingertipKinematics k = r.hand().fingertip(kThumb, r.in.hand_q.segment<kHandJointsPerFinger>(b));
   const FingerJointVec expected =
       k.jacobian.transpose() * (ramp * r.config.grip_force_n * p.inward_palm[kThumb]);
-  EXPECT_LT((r.exec.grip_torque_nm().segment<kHandJointsPerFinger>(b) - expected).norm(), kEps);
+  EXPECT_LT((r.exec.grip_torque_n_m().segment<kHandJointsPerFinger>(b) - expected).norm(), kEps);
   // The lift holds the tips a little inside where they touched.
   for (std::size_t f = 0; f < static_cast<std::size_t>(kHandFingers); ++f) {
     if (!p.used[f]) continue;
@@ -416,8 +416,8 @@ TEST(AffordanceExecutionLift, RisesAtTheLiftSpeedToTheLiftHeightOrFails) {
   EXPECT_FALSE(r.exec.lift(t, o).change_phase);
   EXPECT_LT((o.velocity_m_s[kRcpTcp] - Vec3(0, 0, r.config.lift_speed_m_s)).norm(), kEps);
   EXPECT_NEAR(r.exec.lift_height_m(), 0.05, kEps);
-  EXPECT_GT(r.exec.grip_torque_nm().norm(), 1e-4);  // the grip holds
-  t = r.lifted(0.1 + 1e-9);                         // z - z0 at the lift height
+  EXPECT_GT(r.exec.grip_torque_n_m().norm(), 1e-4);  // the grip holds
+  t = r.lifted(0.1 + 1e-9);                          // z - z0 at the lift height
   ExecutionTransition tr = r.exec.lift(t, o);
   EXPECT_TRUE(tr.change_phase);
   EXPECT_FALSE(tr.finish);
@@ -429,7 +429,7 @@ TEST(AffordanceExecutionLift, RisesAtTheLiftSpeedToTheLiftHeightOrFails) {
   EXPECT_TRUE(tr.finish);
   EXPECT_EQ(tr.outcome, ExecutionOutcome::kLost);
   EXPECT_EQ(tr.phase, ExecutionPhase::kIdle);
-  EXPECT_LT(r.exec.grip_torque_nm().norm(), kEps);
+  EXPECT_LT(r.exec.grip_torque_n_m().norm(), kEps);
   // Not up after lift_timeout_s: kLiftFailed.
   r.touching[kThumb] = true;
   EXPECT_FALSE(r.exec.lift(r.lifted(0.05, r.config.lift_timeout_s - 0.01), o).finish);

@@ -66,3 +66,6 @@ foreach(folder IN LISTS GK_FOLDERS)
     add_subdirectory(${folder})
   endif()
 endforeach()
+
+# cmake --install: executables, libraries with their headers and CMake package, the config directory.
+include(install)

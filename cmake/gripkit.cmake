@@ -1,5 +1,8 @@
 # Helpers shared by every gripkit target.
 
+# Install directories (bin, lib, include, share) for the install rules of every folder.
+include(GNUInstallDirs)
+
 # Warnings on our own code.
 function(gk_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -9,21 +12,51 @@ function(gk_warnings target)
 endfunction()
 
 # A library of gripkit. Usage: gk_library(NAME SOURCES... [INTERFACE])
-# Include paths are rooted at the repository: #include "hal/base/status.hpp".
+# Include paths are rooted at the repository: #include "hal/base/status.hpp". Every library is installed
+# and exported (cmake/install.cmake) with its headers: those of its folder and of sub-folders without a
+# CMakeLists.txt of their own, and any generated header in the build tree listed in its sources.
 function(gk_library name)
   cmake_parse_arguments(ARG "INTERFACE;FIRMWARE" "" "SOURCES;DEPS;PUBLIC_DEPS" ${ARGN})
   if(ARG_INTERFACE)
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    set(scope INTERFACE)
     target_link_libraries(${name} INTERFACE ${ARG_DEPS} ${ARG_PUBLIC_DEPS})
   else()
     add_library(${name} STATIC ${ARG_SOURCES})
-    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    set(scope PUBLIC)
     target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_DEPS})
     gk_warnings(${name})
     if(ARG_FIRMWARE)
       gk_firmware_flags(${name})
     endif()
+  endif()
+  target_include_directories(${name} ${scope} $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_compile_features(${name} ${scope} cxx_std_20)
+  gk_library_headers(${name} ${scope})
+  set_property(GLOBAL APPEND PROPERTY GK_LIBRARIES ${name})
+endfunction()
+
+# The headers of the library made in the current folder, as its HEADERS file set (repository-rooted).
+function(gk_library_headers name scope)
+  file(GLOB_RECURSE headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+  file(GLOB_RECURSE own_lists ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
+  set(owned)
+  foreach(header IN LISTS headers)
+    set(mine TRUE)
+    foreach(list IN LISTS own_lists)
+      get_filename_component(dir ${list} DIRECTORY)
+      string(FIND "${header}" "${dir}/" at)
+      if(at EQUAL 0)
+        set(mine FALSE)
+      endif()
+    endforeach()
+    if(mine)
+      list(APPEND owned ${header})
+    endif()
+  endforeach()
+  set(headers ${owned})
+  if(headers)
+    target_sources(${name} ${scope} FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${headers})
   endif()
 endfunction()
 

@@ -1,9 +1,8 @@
 # sim/lockstep: the deterministic one-process harness (virtual time, in-process or external buses,
-# scenario loader). Scenario names resolve in the source tree's config/scenarios unless
-# $GRIPKIT_SCENARIO_DIR says otherwise.
+# scenario loader). Scenario names resolve in the config directory's scenarios/ (hal/platform/data_dir.hpp)
+# unless $GRIPKIT_SCENARIO_DIR says otherwise.
 find_package(nlohmann_json 3 REQUIRED)
 gk_library(gk_sim_lockstep
   SOURCES scenario.cpp bus_log.cpp external_bus.cpp simulator.cpp host_link_client.cpp firmware_in_loop.cpp grasp_script.cpp hil_session.cpp
   PUBLIC_DEPS gk_sim_devices gk_sim_plant gk_backend_inproc gk_hal_protocol gk_fw_runtime
-  DEPS gk_backends nlohmann_json::nlohmann_json)
-target_compile_definitions(gk_sim_lockstep PRIVATE GK_SCENARIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")
+  DEPS gk_backends gk_hal_platform nlohmann_json::nlohmann_json)

@@ -14,14 +14,11 @@
 #include <sstream>
 
 #include "hal/base/units.hpp"
+#include "hal/platform/data_dir.hpp"
 #include "sim/plant/allegro_data.hpp"
 #include "sim/plant/mesh_file.hpp"
 #include "sim/plant/objects.hpp"
 #include "sim/plant/ur5_data.hpp"
-
-#ifndef GK_SCENARIO_SOURCE_DIR
-#define GK_SCENARIO_SOURCE_DIR "config/scenarios"
-#endif
 
 namespace gk::sim {
 namespace fs = std::filesystem;
@@ -846,8 +843,7 @@ Scenario load_scenario_file(const std::string& path) {
 }
 
 std::string scenario_dir() {
-  if (const char* env = std::getenv("GRIPKIT_SCENARIO_DIR"); env != nullptr && *env != '\0') return env;
-  return GK_SCENARIO_SOURCE_DIR;
+  return hal::scenario_dir();
 }
 
 Scenario load_scenario(const std::string& name_or_path) {

@@ -146,7 +146,7 @@ Scenario load_scenario_file(const std::string& path);
 // A scenario by name (searched in scenario_dir()) or by file path (anything with a '/' or ending in .json).
 Scenario load_scenario(const std::string& name_or_path);
 
-// $GRIPKIT_SCENARIO_DIR if set, else the source tree's config/scenarios.
+// $GRIPKIT_SCENARIO_DIR if set, else the config directory's scenarios/ (hal/platform/data_dir.hpp).
 std::string scenario_dir();
 struct ScenarioInfo {
   std::string name;

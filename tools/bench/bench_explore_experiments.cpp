@@ -47,6 +47,7 @@
 #include <vector>
 
 #include "firmware/runtime/config/config_loader.hpp"
+#include "hal/platform/data_dir.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "tools/explore/explore_plot.hpp"
 #include "tools/explore/explore_report.hpp"
@@ -262,7 +263,7 @@ int main(int argc, char** argv) {
   app.add_flag("--all-figures", st.all_figures, "with --figures: one PNG per run");
   app.add_option("--only", only, "one experiment")->check(CLI::IsMember({"sphere", "receiver", "duck"}));
   app.add_option("--config", config,
-                 "firmware parameters (default: config/firmware/sim-cell.json of the tree)");
+                 "firmware parameters (default: firmware/sim-cell.json of the config directory)");
   app.add_option("--prior", st.prior,
                  "firmware mode: 'kinematic' starts the host's contact set with a kinematic run")
       ->check(CLI::IsMember({"kinematic"}));
@@ -270,15 +271,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (step_s > 0) st.step_s = step_s;
 
-#ifdef GK_BENCH_FIRMWARE_CONFIG
-  if (config.empty()) config = GK_BENCH_FIRMWARE_CONFIG;
-#endif
-  if (!config.empty()) {
-    const gk::fw::LoadResult lr = gk::fw::load_params_file(config.c_str(), st.params);
-    if (!lr.ok) {
-      std::fprintf(stderr, "bench_explore_experiments: --config %s: %s\n", config.c_str(), lr.message.data());
-      return 2;
-    }
+  if (config.empty()) config = gk::hal::config_path("firmware/sim-cell.json");
+  if (const gk::fw::LoadResult lr = gk::fw::load_params_file(config.c_str(), st.params); !lr.ok) {
+    std::fprintf(stderr, "bench_explore_experiments: --config %s: %s\n", config.c_str(), lr.message.data());
+    return 2;
   }
   if (!st.figures.empty()) std::filesystem::create_directories(st.figures);
   std::vector<ExploreMode> modes;

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "firmware/runtime/config/config_loader.hpp"
+#include "hal/platform/data_dir.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
@@ -279,7 +280,7 @@ int run(const Args& a) {
     }
   }
   gk::fw::Params params;
-  const std::string config = a.config.empty() ? std::string(GK_BENCH_FIRMWARE_CONFIG) : a.config;
+  const std::string config = a.config.empty() ? gk::hal::config_path("firmware/sim-cell.json") : a.config;
   if (const gk::fw::LoadResult r = gk::fw::load_params_file(config.c_str(), params); !r.ok) {
     std::fprintf(stderr, "bench_fault_matrix: --config %s: %s\n", config.c_str(), r.message.data());
     return 2;

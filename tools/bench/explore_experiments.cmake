@@ -3,8 +3,6 @@
 # gk_tool_explore is defined in tools/explore (added after tools/bench; resolved at generate time).
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/explore/CMakeLists.txt)
   add_executable(bench_explore_experiments ${CMAKE_CURRENT_LIST_DIR}/bench_explore_experiments.cpp)
-  target_link_libraries(bench_explore_experiments PRIVATE gk_tool_explore gk_fw_config CLI11::CLI11)
-  target_compile_definitions(bench_explore_experiments PRIVATE
-    GK_BENCH_FIRMWARE_CONFIG="${PROJECT_SOURCE_DIR}/config/firmware/sim-cell.json")
+  target_link_libraries(bench_explore_experiments PRIVATE gk_tool_explore gk_fw_config gk_hal_platform CLI11::CLI11)
   gk_warnings(bench_explore_experiments)
 endif()

@@ -3,9 +3,7 @@
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/explore/CMakeLists.txt)
   add_executable(bench_fault_matrix ${CMAKE_CURRENT_LIST_DIR}/bench_fault_matrix.cpp)
   target_link_libraries(bench_fault_matrix PRIVATE gk_tool_explore gk_vision_producer gk_servo_report gk_fw_config
-                        CLI11::CLI11 nlohmann_json::nlohmann_json)
-  target_compile_definitions(bench_fault_matrix PRIVATE
-    GK_BENCH_FIRMWARE_CONFIG="${PROJECT_SOURCE_DIR}/config/firmware/sim-cell.json")
+                        gk_hal_platform CLI11::CLI11 nlohmann_json::nlohmann_json)
   gk_warnings(bench_fault_matrix)
 endif()
 # The pick column of docs/fault-matrix.md, re-run and compared row by row with its JSON (lockstep is deterministic).

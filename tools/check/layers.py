@@ -26,7 +26,7 @@ ALLOWED = {
     "firmware/runtime": HAL_LOW + ["hal/devices", "firmware/control"],
     "sim/plant": ["hal/base"],
     "sim/devices": HAL_LOW + ["sim/plant"],
-    "sim/lockstep": HAL_LOW + ["hal/devices", "hal/backends/inproc", "hal/backends",
+    "sim/lockstep": HAL_LOW + ["hal/devices", "hal/backends/inproc", "hal/backends", "hal/platform",
                                 "firmware/control", "firmware/runtime", "sim/plant", "sim/devices"],
     "host": HAL_LOW + ["firmware/control"],
 }

@@ -16,16 +16,13 @@
 
 #include "hal/api/can_frame.hpp"
 #include "hal/api/can_timing.hpp"
+#include "hal/platform/data_dir.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "tools/gripkit/bench_commands.hpp"
 #include "tools/gripkit/bench_machine.hpp"
 #include "tools/gripkit/bench_replay.hpp"
 #include "tools/gripkit/command.hpp"
-
-#ifndef GK_BENCH_SOURCE_DIR
-#define GK_BENCH_SOURCE_DIR "."
-#endif
 
 namespace gk::tools::bench {
 
@@ -145,8 +142,7 @@ void run_bench_bus(const BusOptions& o) {
     throw UsageError("bench bus: --budget must be in (0, 100]");
   if (!(o.duration_s >= 0 && o.duration_s <= 1e5))
     throw UsageError("bench bus: --duration-s must be in [0, 1e5]");
-  const std::string schedule =
-      o.schedule.empty() ? std::string(GK_BENCH_SOURCE_DIR) + "/config/schedules/default.txt" : o.schedule;
+  const std::string schedule = o.schedule.empty() ? hal::config_path("schedules/default.txt") : o.schedule;
   const double budget = o.budget_percent / 100.0;
   json out;
   out["benchmark"] = "bus";

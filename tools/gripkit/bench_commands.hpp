@@ -45,7 +45,7 @@ struct TickOptions {
 void run_bench_tick(const TickOptions& options);
 
 struct BusOptions {
-  std::string schedule;  // default: config/schedules/default.txt of the source tree
+  std::string schedule;  // default: schedules/default.txt of the config directory (hal/platform/data_dir.hpp)
   std::vector<std::string> scenarios{"pick-box", "hand-sphere"};
   std::string config;
   double duration_s = 0.0;  // 0: each scenario's (the run stops 0.3 s after the grasp outcome)

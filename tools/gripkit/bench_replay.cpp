@@ -15,11 +15,8 @@
 #include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
+#include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
-
-#ifndef GK_BENCH_SOURCE_DIR
-#define GK_BENCH_SOURCE_DIR "."
-#endif
 
 namespace gk::tools::bench {
 
@@ -34,21 +31,8 @@ std::uint64_t Recording::frames() const {
   return n;
 }
 
-std::string default_firmware_config() {
-  if (const char* env = std::getenv("GRIPKIT_FIRMWARE_CONFIG"); env != nullptr && *env != '\0') return env;
-  const std::string path = std::string(GK_BENCH_SOURCE_DIR) + "/config/firmware/sim-cell.json";
-  return std::ifstream(path).good() ? path : std::string();
-}
-
 fw::Params load_firmware_params(const std::string& path, std::string* used) {
-  fw::Params p;
-  const std::string file = path.empty() ? default_firmware_config() : path;
-  if (!file.empty()) {
-    const fw::LoadResult r = fw::load_params_file(file.c_str(), p);
-    if (!r.ok) throw UsageError("--config " + file + ": " + r.message.data());
-  }
-  if (used) *used = file;
-  return p;
+  return load_cell_params(path, "", used);
 }
 
 namespace {

@@ -61,13 +61,12 @@ struct Recording {
 
 struct RecordOptions {
   std::string scenario = "pick-box";
-  std::string firmware_config;  // "" = $GRIPKIT_FIRMWARE_CONFIG or config/firmware/sim-cell.json
+  std::string firmware_config;  // "" = the cell's default (tools/gripkit/cell_config.hpp)
   double duration_s = 0.0;      // virtual seconds; 0 = the scenario's
 };
 
-// The firmware parameter file gripkit run would use ("" when none exists).
-std::string default_firmware_config();
-// Loads `path` (or the default) into params; throws UsageError (tools/gripkit/command.hpp) when refused.
+// Loads `path` (or the cell's default, tools/gripkit/cell_config.hpp) into params; throws UsageError
+// (tools/gripkit/command.hpp) when the file is missing or refused.
 fw::Params load_firmware_params(const std::string& path, std::string* used = nullptr);
 
 // Runs the scenario in lockstep and records it. Throws UsageError / Failure with one line.

@@ -18,4 +18,3 @@ target_sources(gripkit PRIVATE
 find_package(Threads REQUIRED)
 target_link_libraries(gripkit PRIVATE gk_tools_bench_stats gk_sim_lockstep gk_fw_runtime gk_fw_control gk_fw_config
   gk_test_support gk_hal_platform gk_opencv Threads::Threads)
-target_compile_definitions(gripkit PRIVATE GK_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -23,6 +23,7 @@
 #include "firmware/runtime/config/config_loader.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
+#include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
 #include "tools/gripkit/demo_session.hpp"
 
@@ -31,10 +32,6 @@ namespace {
 using gk::tools::Failure;
 using gk::tools::UsageError;
 using json = nlohmann::json;
-
-#ifndef GK_DEMO_FIRMWARE_CONFIG
-#define GK_DEMO_FIRMWARE_CONFIG "config/firmware/sim-cell.json"
-#endif
 
 struct DemoArgs {
   std::string objects = "zwieback,salt,sprayer";
@@ -85,17 +82,8 @@ void run_demo(const DemoArgs& a) {
   }
 
   gk::demo::DemoOptions opt;
-  std::string config = a.config;
-  if (config.empty()) {
-    if (const char* env = std::getenv("GRIPKIT_FIRMWARE_CONFIG"); env != nullptr && *env != '\0')
-      config = env;
-    else if (std::ifstream(GK_DEMO_FIRMWARE_CONFIG).good())
-      config = GK_DEMO_FIRMWARE_CONFIG;
-  }
-  if (!config.empty()) {
-    const gk::fw::LoadResult r = gk::fw::load_params_file(config.c_str(), opt.params);
-    if (!r.ok) throw UsageError(std::string("demo: --config ") + config + ": " + r.message.data());
-  }
+  std::string config;
+  opt.params = gk::tools::load_cell_params(a.config, "demo", &config);
   opt.seed = a.seed;
   opt.footprint_completion = !a.no_footprint;
   if (!(a.force_n > 0.0 && a.force_n <= 200.0)) throw UsageError("demo: --force must be in (0, 200] N");
@@ -108,7 +96,7 @@ void run_demo(const DemoArgs& a) {
       "plant;\n"
       "gripkit demo: the host plans from one noisy depth view and sends the grasp over the host link "
       "(ISO-TP)\n",
-      objects.size(), config.empty() ? "built-in parameters" : config.c_str());
+      objects.size(), config.c_str());
   std::fflush(stdout);
 
   json report;

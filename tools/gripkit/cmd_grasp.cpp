@@ -12,9 +12,9 @@
 // Before the grasp the host sends a Reset (the firmware moves nothing before one) unless --no-reset; a
 // grasp rejected because the arm or the supervisor was not ready yet is retried after a new reset.
 // The link is authenticated (docs/can-protocol.md): the key is host.key of the cell configuration
-// (--config FILE; default $GRIPKIT_FIRMWARE_CONFIG, else config/firmware/sim-cell.json, else the firmware
-// default), the session comes from the firmware's StatusReport; Heartbeats go out every 100 ms.
-// Once the firmware was seen, 1 s without a StatusReport (30 Hz normally) ends the run: outcome
+// (--config FILE; default $GRIPKIT_FIRMWARE_CONFIG, else firmware/sim-cell.json of the config directory,
+// hal/platform/data_dir.hpp), the session comes from the firmware's StatusReport; Heartbeats go out every 100
+// ms. Once the firmware was seen, 1 s without a StatusReport (30 Hz normally) ends the run: outcome
 // "firmware-lost".
 // Exit status: 0 a final outcome arrived (whatever it is; read the JSON), 1 no firmware answered, the
 // firmware fell silent, or no final outcome within --timeout, 2 bad input.

@@ -23,6 +23,7 @@
 #include "sim/lockstep/scenario.hpp"
 #include "tests/support/alloc_guard.hpp"
 #include "tools/explore/run_explore.hpp"
+#include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
 #include "tools/gripkit/run_servo_report.hpp"
 #include "tools/gripkit/vision_producer.hpp"
@@ -111,18 +112,6 @@ json pose_json(const gk::hal::Pose& p) {
   return {{"xyz", p.position_m}, {"wxyz", p.orientation_wxyz}};
 }
 
-#ifndef GK_FIRMWARE_CONFIG_DIR
-#define GK_FIRMWARE_CONFIG_DIR "config/firmware"
-#endif
-
-// The cell's firmware parameters: $GRIPKIT_FIRMWARE_CONFIG, else config/firmware/sim-cell.json of the source
-// tree when it exists, else the built-in defaults ("").
-std::string default_firmware_config() {
-  if (const char* env = std::getenv("GRIPKIT_FIRMWARE_CONFIG"); env != nullptr && *env != '\0') return env;
-  const std::string path = std::string(GK_FIRMWARE_CONFIG_DIR) + "/sim-cell.json";
-  return std::ifstream(path).good() ? path : std::string();
-}
-
 void list_faults() {
   std::printf("Fault specs: KIND[:TARGET]@START[-STOP][:PARAM], times in seconds of virtual time.\n");
   std::printf("Buses: arm (drives, nodes 3..8 or node3..node8), hand, tool (gripper, ft), host.\n\n");
@@ -183,11 +172,8 @@ void run(const RunArgs& a) {
     if (v > 0) continue;
     if (!gk::sim::add_fault(scenario, f, opt.corruptions, reserved, error)) throw UsageError("run: " + error);
   }
-  const std::string config = a.config.empty() ? default_firmware_config() : a.config;
-  if (!config.empty()) {
-    const gk::fw::LoadResult r = gk::fw::load_params_file(config.c_str(), opt.params);
-    if (!r.ok) throw UsageError(std::string("run: --config ") + config + ": " + r.message.data());
-  }
+  std::string config;
+  opt.params = gk::tools::load_cell_params(a.config, "run", &config);
   // Camera scenarios refine with the servo, unless --config or --servo says otherwise.
   if (const std::string e = gk::tools::apply_servo_mode(a.servo, !a.config.empty(), scenario, opt.params);
       !e.empty()) {
@@ -229,7 +215,7 @@ void run(const RunArgs& a) {
   if (!a.quiet) {
     std::printf("gripkit run: scenario %s (seed %llu, %.3f s virtual, firmware %s)\n", scenario.name.c_str(),
                 static_cast<unsigned long long>(session->sim().seed()), gk::to_seconds(session->end_ns()),
-                config.empty() ? "defaults" : config.c_str());
+                config.c_str());
     for (const std::string& w : reserved)
       std::printf("gripkit run: fault '%s' is reserved (no effect)\n", w.c_str());
     std::fflush(stdout);
@@ -353,7 +339,8 @@ void add_run(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "run",
       "lockstep HIL: firmware + emulated devices + Simbody plant in virtual time, grasp over the host link");
-  cmd->add_option("-s,--scenario", a->scenario, "scenario name (config/scenarios) or JSON file");
+  cmd->add_option("-s,--scenario", a->scenario,
+                  "scenario name (the config directory's scenarios/) or JSON file");
   cmd->add_option("--fault", a->faults,
                   "inject a fault KIND[:TARGET]@START[-STOP][:PARAM] (repeatable; --list-faults)")
       ->type_name("SPEC");
@@ -363,7 +350,7 @@ void add_run(CLI::App& app) {
   cmd->add_option("--log-dir", a->log_dir, "write every bus as a candump -L log DIR/<bus>.log");
   cmd->add_option("--config", a->config,
                   "firmware parameters (JSON, as gripkit-fw --config; default: "
-                  "$GRIPKIT_FIRMWARE_CONFIG or config/firmware/sim-cell.json)");
+                  "$GRIPKIT_FIRMWARE_CONFIG or firmware/sim-cell.json of the config directory)");
   cmd->add_option("--servo", a->servo,
                   "visual servo: auto (on for camera scenarios with a grasp, unless --config "
                   "is given: then its servo.enabled), on, off (e.g. the open-loop baseline)")

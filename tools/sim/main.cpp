@@ -22,6 +22,7 @@
 #include "hal/backends/bus_factory.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
+#include "tools/gripkit/config_dir_option.hpp"
 #include "tools/gripkit/sim_camera_streamer.hpp"
 
 namespace {
@@ -79,7 +80,9 @@ void print_progress(const gk::sim::Simulator& sim, const char* prefix) {
 int main(int argc, char** argv) {
   Args a;
   CLI::App app{"gripkit-sim: the simulated robot (Simbody plant + emulated CAN devices) as a process"};
-  app.add_option("-s,--scenario", a.scenario, "scenario name (in config/scenarios) or JSON file");
+  app.add_option("-s,--scenario", a.scenario,
+                 "scenario name (in the config directory's scenarios/) or JSON file");
+  gk::tools::add_config_dir_option(app);
   app.add_option("--bus", a.buses,
                  "NAME=URI for bus arm, hand, tool or host: udp://GROUP:PORT, socketcan://IFACE or inproc "
                  "(repeatable)")

@@ -1,0 +1,72 @@
+# Installation: `cmake --install BUILD --prefix P` gives
+#   P/bin/                      the executables (each installs itself: install(TARGETS ... RUNTIME))
+#   P/include/gripkit/          every library's headers, repository-rooted: P/include/gripkit/hal/base/status.hpp
+#   P/lib/                      the static libraries
+#   P/lib/cmake/gripkit/        gripkitConfig.cmake: find_package(gripkit CONFIG) -> gripkit::<target>
+#   P/share/gripkit/config/     firmware/, scenarios/, schedules/, objects/ (hal/platform/data_dir.hpp)
+#   P/share/doc/gripkit/        LICENSE, README.md
+# Libraries are collected by gk_library (cmake/gripkit.cmake); the rules are written once every folder
+# has been added, so targets made anywhere in the tree are covered.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+set(GK_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/gripkit)
+set(GK_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/gripkit)
+set(GK_INSTALL_CONFIGDIR ${CMAKE_INSTALL_DATADIR}/gripkit/config)
+
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${GK_INSTALL_CONFIGDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# Generated headers in the build tree that a library lists in its sources, installed at their path
+# relative to the build tree's root (a header generated as BUILD/firmware/runtime/x.hpp is included as
+# "firmware/runtime/x.hpp" and installed as include/gripkit/firmware/runtime/x.hpp).
+function(gk_install_generated_headers lib)
+  get_target_property(sources ${lib} SOURCES)
+  get_target_property(dir ${lib} BINARY_DIR)
+  if(NOT sources)
+    return()
+  endif()
+  foreach(source IN LISTS sources)
+    if(NOT source MATCHES "\\.(hpp|h)$")
+      continue()
+    endif()
+    if(NOT IS_ABSOLUTE "${source}")
+      set(source ${dir}/${source})
+    endif()
+    string(FIND "${source}" "${PROJECT_BINARY_DIR}/" at)
+    if(NOT at EQUAL 0)
+      continue()
+    endif()
+    file(RELATIVE_PATH rel ${PROJECT_BINARY_DIR} ${source})
+    get_filename_component(rel_dir ${rel} DIRECTORY)
+    install(FILES ${source} DESTINATION ${GK_INSTALL_INCLUDEDIR}/${rel_dir})
+  endforeach()
+endfunction()
+
+function(gk_install_libraries)
+  get_property(libs GLOBAL PROPERTY GK_LIBRARIES)
+  foreach(lib IN LISTS libs)
+    get_target_property(sets ${lib} INTERFACE_HEADER_SETS)
+    set(file_sets)
+    foreach(set IN LISTS sets)
+      list(APPEND file_sets FILE_SET ${set} DESTINATION ${GK_INSTALL_INCLUDEDIR})
+    endforeach()
+    install(TARGETS ${lib} EXPORT gripkitTargets
+      ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+      ${file_sets}
+      INCLUDES DESTINATION ${GK_INSTALL_INCLUDEDIR})
+    gk_install_generated_headers(${lib})
+  endforeach()
+  install(EXPORT gripkitTargets NAMESPACE gripkit:: DESTINATION ${GK_INSTALL_CMAKEDIR})
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/gripkitConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/gripkitConfig.cmake INSTALL_DESTINATION ${GK_INSTALL_CMAKEDIR}
+    PATH_VARS GK_INSTALL_INCLUDEDIR GK_INSTALL_CONFIGDIR)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/gripkitConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/gripkitConfig.cmake ${PROJECT_BINARY_DIR}/gripkitConfigVersion.cmake
+    DESTINATION ${GK_INSTALL_CMAKEDIR})
+  # gk_opencv is an imported target of this tree (cmake/opencv.cmake); consumers make their own.
+  install(FILES ${PROJECT_SOURCE_DIR}/cmake/opencv.cmake DESTINATION ${GK_INSTALL_CMAKEDIR}
+    RENAME gripkit-opencv.cmake)
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL gk_install_libraries)

@@ -17,10 +17,37 @@ set(GK_INSTALL_CONFIGDIR ${CMAKE_INSTALL_DATADIR}/gripkit/config)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${GK_INSTALL_CONFIGDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
-# Generated headers in the build tree that a library lists in its sources, installed at their path
-# relative to the build tree's root (a header generated as BUILD/firmware/runtime/x.hpp is included as
-# "firmware/runtime/x.hpp" and installed as include/gripkit/firmware/runtime/x.hpp).
+# Generated headers. A library's include directory inside the build tree is a root of generated headers:
+# it becomes a build-only include directory and every header below it is installed under
+# include/gripkit at its path relative to that root (BUILD/gen/hal/base/x.hpp with include directory
+# BUILD/gen -> include/gripkit/hal/base/x.hpp, included as "hal/base/x.hpp" in both trees). A header in
+# the build tree that the library lists in its sources is installed at its path relative to the build
+# tree's root (BUILD/firmware/runtime/y.hpp -> include/gripkit/firmware/runtime/y.hpp).
+function(gk_in_build_tree path out)
+  string(FIND "${path}/" "${PROJECT_BINARY_DIR}/" at)
+  if(at EQUAL 0 AND NOT path MATCHES "\\$<")
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
 function(gk_install_generated_headers lib)
+  get_target_property(includes ${lib} INTERFACE_INCLUDE_DIRECTORIES)
+  if(includes)
+    set(rewritten)
+    foreach(dir IN LISTS includes)
+      gk_in_build_tree("${dir}" generated)
+      if(generated)
+        install(DIRECTORY ${dir}/ DESTINATION ${GK_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "CMakeFiles" EXCLUDE)
+        list(APPEND rewritten "$<BUILD_INTERFACE:${dir}>")
+      else()
+        list(APPEND rewritten "${dir}")
+      endif()
+    endforeach()
+    set_property(TARGET ${lib} PROPERTY INTERFACE_INCLUDE_DIRECTORIES "${rewritten}")
+  endif()
   get_target_property(sources ${lib} SOURCES)
   get_target_property(dir ${lib} BINARY_DIR)
   if(NOT sources)
@@ -33,13 +60,12 @@ function(gk_install_generated_headers lib)
     if(NOT IS_ABSOLUTE "${source}")
       set(source ${dir}/${source})
     endif()
-    string(FIND "${source}" "${PROJECT_BINARY_DIR}/" at)
-    if(NOT at EQUAL 0)
-      continue()
+    gk_in_build_tree("${source}" generated)
+    if(generated)
+      file(RELATIVE_PATH rel ${PROJECT_BINARY_DIR} ${source})
+      get_filename_component(rel_dir ${rel} DIRECTORY)
+      install(FILES ${source} DESTINATION ${GK_INSTALL_INCLUDEDIR}/${rel_dir})
     endif()
-    file(RELATIVE_PATH rel ${PROJECT_BINARY_DIR} ${source})
-    get_filename_component(rel_dir ${rel} DIRECTORY)
-    install(FILES ${source} DESTINATION ${GK_INSTALL_INCLUDEDIR}/${rel_dir})
   endforeach()
 endfunction()
 
@@ -51,11 +77,11 @@ function(gk_install_libraries)
     foreach(set IN LISTS sets)
       list(APPEND file_sets FILE_SET ${set} DESTINATION ${GK_INSTALL_INCLUDEDIR})
     endforeach()
+    gk_install_generated_headers(${lib})
     install(TARGETS ${lib} EXPORT gripkitTargets
       ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
       ${file_sets}
       INCLUDES DESTINATION ${GK_INSTALL_INCLUDEDIR})
-    gk_install_generated_headers(${lib})
   endforeach()
   install(EXPORT gripkitTargets NAMESPACE gripkit:: DESTINATION ${GK_INSTALL_CMAKEDIR})
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/gripkitConfig.cmake.in

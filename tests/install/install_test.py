@@ -34,7 +34,8 @@ def check(cond, what):
 
 
 def main():
-    cmake, build, source = (pathlib.Path(a).resolve() for a in sys.argv[1:4])
+    cmake = sys.argv[1]
+    build, source = (pathlib.Path(a).resolve() for a in sys.argv[2:4])
     bunny = pathlib.Path(sys.argv[4]) if len(sys.argv) > 4 else None
     env = {k: v for k, v in os.environ.items() if not k.startswith("GRIPKIT_")}
     with tempfile.TemporaryDirectory(prefix="gk-install-") as tmp:

@@ -15,7 +15,7 @@ inline void add_config_dir_option(CLI::App& app) {
          "config directory holding firmware/, scenarios/, schedules/, objects/ (default: "
          "$GRIPKIT_DATA_DIR/config, else ../share/gripkit/config next to the executable)")
       ->type_name("DIR")
-      ->check(CLI::ExistingDirectory);
+      ->check(CLI::ExistingDirectory.description(""));
 }
 
 }  // namespace gk::tools

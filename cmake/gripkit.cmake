@@ -14,7 +14,7 @@ endfunction()
 # A library of gripkit. Usage: gk_library(NAME SOURCES... [INTERFACE])
 # Include paths are rooted at the repository: #include "hal/base/status.hpp". Every library is installed
 # and exported (cmake/install.cmake) with its headers: those of its folder and of sub-folders without a
-# CMakeLists.txt of their own, and any generated header in the build tree listed in its sources.
+# CMakeLists.txt of their own, and the generated ones (cmake/install.cmake says which).
 function(gk_library name)
   cmake_parse_arguments(ARG "INTERFACE;FIRMWARE" "" "SOURCES;DEPS;PUBLIC_DEPS" ${ARGN})
   if(ARG_INTERFACE)

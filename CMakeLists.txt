@@ -70,3 +70,6 @@ foreach(folder IN LISTS GK_FOLDERS)
     add_subdirectory(${folder})
   endif()
 endforeach()
+
+# cmake --install: executables, libraries with their headers and CMake package, the config directory.
+include(install)

@@ -51,9 +51,11 @@ add_custom_target(gk_check_firmware_rules ALL
 set(GK_FOLDERS
   hal/base hal/api hal/protocol hal/devices
   hal/backends/inproc hal/backends/udp hal/backends/socketcan hal/backends hal/platform
+  support/alloc_counter
   firmware/control firmware/runtime
   sim/plant sim/devices sim/lockstep
   host
+  sim/session sim/scenarios
   tools
   tests)
 if(GK_FUZZ_ONLY)

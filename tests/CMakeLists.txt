@@ -21,3 +21,6 @@ add_test(NAME check.firmware_rules
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check/firmware_rules.py ${PROJECT_SOURCE_DIR})
 add_test(NAME check.self_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/check/test_checks.py
   ${PROJECT_SOURCE_DIR})
+add_test(NAME check.layers_tools
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/check/test_layers_tools.py
+  ${PROJECT_SOURCE_DIR})

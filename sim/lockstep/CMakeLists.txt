@@ -7,3 +7,5 @@ gk_library(gk_sim_lockstep
   PUBLIC_DEPS gk_sim_devices gk_sim_plant gk_backend_inproc gk_hal_protocol gk_fw_runtime
   DEPS gk_backends nlohmann_json::nlohmann_json)
 target_compile_definitions(gk_sim_lockstep PRIVATE GK_SCENARIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")
+# The fault-spec grammar shared by every fault parser; the host bring-up shared by every host task.
+target_sources(gk_sim_lockstep PRIVATE fault_spec.cpp bring_up.cpp)

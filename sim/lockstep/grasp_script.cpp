@@ -7,7 +7,10 @@ namespace gk::sim {
 
 GraspScript::GraspScript(const GraspScriptOptions& options, std::vector<hal::GraspCommand> commands,
                          std::function<bool(fw::GraspReason)> next_on)
-    : options_(options), commands_(std::move(commands)), next_on_(std::move(next_on)) {}
+    : options_(options),
+      commands_(std::move(commands)),
+      next_on_(std::move(next_on)),
+      bring_up_({options.reset_fallback_s, options.reset_wait_s}) {}
 
 void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
   const TimeNs now = tick.now_ns;
@@ -16,22 +19,8 @@ void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
     phases_.push_back({to_seconds(st->time_ns), st->phase});
   if (st) reported_lift_ = std::max(reported_lift_, static_cast<double>(st->lift_height_m));
   switch (step_) {
-    case Step::kWaitStatus:
-      if (st) {
-        first_status_ = now;
-        step_ = Step::kWaitArm;
-      }
-      break;
-    case Step::kWaitArm: {
-      bool arm = false;
-      if (const auto& t = host.last_telemetry()) {
-        for (double q : t->arm_position_rad) arm = arm || q != 0.0;
-      }
-      if (arm || now - first_status_ >= from_seconds(options_.reset_fallback_s)) reset(host, now);
-      break;
-    }
-    case Step::kResetWait:
-      if (now - reset_at_ >= from_seconds(options_.reset_wait_s)) {
+    case Step::kBringUp:
+      if (bring_up_.tick(now, host)) {
         if (commands_.empty()) {
           step_ = Step::kIdle;
         } else {
@@ -50,7 +39,8 @@ void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
           const bool not_ready =
               reason == fw::GraspReason::kSafetyNotReady || reason == fw::GraspReason::kArmNotReady;
           if (not_ready && attempts() < static_cast<std::uint32_t>(options_.max_attempts)) {
-            reset(host, now);
+            bring_up_.reset(host, now);
+            step_ = Step::kBringUp;
             break;
           }
           if (next_on_ && next_on_(reason) && next_ + 1 < commands_.size()) {
@@ -68,12 +58,6 @@ void GraspScript::tick(const Tick& tick, HostLinkClient& host) {
     case Step::kDone:
       break;
   }
-}
-
-void GraspScript::reset(HostLinkClient& host, TimeNs now) {
-  host.send(hal::ResetCommand{++resets_});
-  reset_at_ = now;
-  step_ = Step::kResetWait;
 }
 
 void GraspScript::send(HostLinkClient& host, TimeNs now, const std::optional<hal::StatusReport>& st) {

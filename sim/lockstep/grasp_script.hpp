@@ -1,9 +1,8 @@
 #pragma once
 // The host side of a lockstep grasp: what a planner PC does on the host link, using only what arrives over
 // it.
-//   1. wait for the firmware's first StatusReport, then for Telemetry with arm positions (the drives stream
-//      TPDOs: bring-up done), at most reset_fallback_s;
-//   2. send a ResetCommand (the firmware moves nothing before a first reset), wait reset_wait_s;
+//   1.-2. bring-up and the first reset (bring_up.hpp): first StatusReport, arm Telemetry (at most
+//      reset_fallback_s), ResetCommand, wait reset_wait_s;
 //   3. send the current GraspCommand (id = first_id + commands sent so far); without commands, stop (idle);
 //   4. wait for that command's final StatusReport, produced at least 40 ms after the command was sent (older
 //      reports may still carry the previous outcome).
@@ -20,6 +19,7 @@
 
 #include "firmware/control/grasp_sequencer.hpp"
 #include "hal/api/devices/host_messages.hpp"
+#include "sim/lockstep/bring_up.hpp"
 #include "sim/lockstep/firmware_in_loop.hpp"
 #include "sim/lockstep/host_link_client.hpp"
 
@@ -63,21 +63,20 @@ class GraspScript final : public HostTask {
     return phases_.empty() ? hal::SequencerPhase::kIdle : phases_.back().phase;
   }
   std::uint32_t attempts() const { return static_cast<std::uint32_t>(sent_.size()); }
-  std::uint32_t resets() const { return resets_; }
+  std::uint32_t resets() const { return bring_up_.resets(); }
   double reported_lift_m() const { return reported_lift_; }  // highest StatusReport::lift_height_m
 
  private:
-  enum class Step : std::uint8_t { kWaitStatus, kWaitArm, kResetWait, kWaitOutcome, kIdle, kDone };
-  void reset(HostLinkClient& host, TimeNs now);
+  enum class Step : std::uint8_t { kBringUp, kWaitOutcome, kIdle, kDone };
   void send(HostLinkClient& host, TimeNs now, const std::optional<hal::StatusReport>& st);
 
   GraspScriptOptions options_;
   std::vector<hal::GraspCommand> commands_;
   std::function<bool(fw::GraspReason)> next_on_;
   std::size_t next_ = 0;
-  Step step_ = Step::kWaitStatus;
-  TimeNs first_status_ = 0, reset_at_ = 0, outcome_at_ = 0, status_time_at_send_ = 0;
-  std::uint32_t resets_ = 0;
+  BringUp bring_up_;
+  Step step_ = Step::kBringUp;
+  TimeNs outcome_at_ = 0, status_time_at_send_ = 0;
   std::vector<SentGrasp> sent_;
   std::optional<hal::StatusReport> final_;
   std::vector<HilPhase> phases_;

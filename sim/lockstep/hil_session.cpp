@@ -45,70 +45,9 @@ hal::GraspCommand grasp_command_for(const Scenario& scenario, const Plant& plant
 // ---------------------------------------------------------------------------------------------------
 // Fault specs
 
-namespace {
-
-// "5ms" -> "0.005", "2s" -> "2"; anything else unchanged.
-std::string with_seconds(const std::string& v) {
-  auto strip = [&](std::size_t n, double scale) -> std::string {
-    const std::string num = v.substr(0, v.size() - n);
-    char* end = nullptr;
-    const double d = std::strtod(num.c_str(), &end);
-    if (num.empty() || *end != '\0') return v;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.9g", d * scale);
-    return buf;
-  };
-  if (v.size() > 2 && v.compare(v.size() - 2, 2, "ms") == 0) return strip(2, 1e-3);
-  if (v.size() > 1 && v.back() == 's') return strip(1, 1.0);
-  return v;
-}
-
-struct SplitSpec {
-  std::string kind, target, times, param;
-  bool has_param = false;
-};
-
-bool split_spec(const std::string& text, SplitSpec& out) {
-  const std::size_t at = text.find('@');
-  if (at == std::string::npos) return false;
-  const std::string head = text.substr(0, at);
-  std::string tail = text.substr(at + 1);
-  const std::size_t colon = head.find(':');
-  out.kind = head.substr(0, colon);
-  out.target = colon == std::string::npos ? std::string() : head.substr(colon + 1);
-  const std::size_t pcolon = tail.find(':');
-  out.has_param = pcolon != std::string::npos;
-  out.param = out.has_param ? tail.substr(pcolon + 1) : std::string();
-  out.times = out.has_param ? tail.substr(0, pcolon) : tail;
-  return true;
-}
-
-bool parse_times(const std::string& t, double& start, double& stop) {
-  std::size_t dash = std::string::npos;
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    if (t[i] == '-' && t[i - 1] != 'e' && t[i - 1] != 'E') {
-      dash = i;
-      break;
-    }
-  }
-  char* end = nullptr;
-  const std::string a = t.substr(0, dash);
-  start = std::strtod(a.c_str(), &end);
-  if (a.empty() || *end != '\0' || !(start >= 0.0) || !(start <= kMaxFaultTimeS)) return false;
-  stop = -1.0;
-  if (dash != std::string::npos) {
-    const std::string b = t.substr(dash + 1);
-    stop = std::strtod(b.c_str(), &end);
-    if (b.empty() || *end != '\0' || !(stop > start) || !(stop <= kMaxFaultTimeS)) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 bool parse_value_corruption(const std::string& text, ValueCorruption& out, std::string& error) {
-  SplitSpec s;
-  if (!split_spec(text, s) || s.kind != "corrupt" || (s.param != "nan" && s.param != "range")) return false;
+  const FaultSpecParts s = split_fault_spec(text);
+  if (!s.has_time || s.kind != "corrupt" || (s.param != "nan" && s.param != "range")) return false;
   ValueCorruption c;
   c.text = text;
   const std::size_t dot = s.target.find('.');
@@ -117,11 +56,11 @@ bool parse_value_corruption(const std::string& text, ValueCorruption& out, std::
   c.mode = s.param == "nan" ? ValueCorruption::Mode::kNan : ValueCorruption::Mode::kRange;
   double start = 0.0, stop = -1.0;
   if (c.bus != "arm" && c.bus != "tool") {
-    error = "fault '" + text + "': value corruption (nan/range) applies to bus arm or tool";
+    error = fault_error(text, "value corruption (nan/range) applies to bus arm or tool");
     return true;
   }
-  if (!parse_times(s.times, start, stop)) {
-    error = "fault '" + text + "': bad time (START[-STOP] in seconds, 0..1e6)";
+  if (parse_fault_times(s.times, start, stop) != FaultTimesError::kNone) {
+    error = fault_error(text, "bad time (START[-STOP] in seconds, 0..1e6)");
     return true;
   }
   c.start_ns = from_seconds(start);
@@ -170,35 +109,25 @@ bool add_fault(Scenario& scenario, const std::string& spec, std::vector<ValueCor
     corruptions.push_back(vc);
     return true;
   }
-  SplitSpec s;
-  if (split_spec(spec, s) && s.kind == "vision-stale") {
+  if (const FaultSpecParts s = split_fault_spec(spec); s.has_time && s.kind == "vision-stale") {
     double a = 0, b = 0;
-    if (!s.target.empty() || !parse_times(s.times, a, b)) {
-      error = "fault '" + spec + "': expected vision-stale@T[:S]";
+    if (!s.target.empty() || parse_fault_times(s.times, a, b) != FaultTimesError::kNone) {
+      error = fault_error(spec, "expected vision-stale@T[:S]");
       return false;
     }
     reserved.push_back(spec);
     return true;
   }
-  // Unit suffixes on the parameter (5ms), then the scenario's own parser.
-  std::string text = spec;
-  if (split_spec(spec, s) && s.has_param) {
-    text = s.kind + (s.target.empty() ? "" : ":" + s.target) + "@" + s.times + ":" + with_seconds(s.param);
-  }
+  // The command line may write a PARAM in seconds with a unit suffix (5ms).
   FaultEvent ev;
-  if (!parse_fault(text, ev, error)) {
-    error = "fault '" + spec +
-            "': " + error.substr(error.find("': ") == std::string::npos ? 0 : error.find("': ") + 3);
-    return false;
-  }
+  if (!parse_fault(spec, FaultUnits::kSecondsOrSuffix, ev, error)) return false;
   if (ev.kind == FaultEvent::Kind::kBus || ev.kind == FaultEvent::Kind::kReboot) {
     const auto& names = simulator_bus_names();
     if (std::find(names.begin(), names.end(), ev.bus) == names.end()) {
-      error = "fault '" + spec + "': unknown bus '" + ev.bus + "' (arm, hand, tool, host)";
+      error = fault_error(spec, "unknown bus '" + ev.bus + "' (arm, hand, tool, host)");
       return false;
     }
   }
-  ev.text = spec;
   scenario.faults.push_back(std::move(ev));
   return true;
 }

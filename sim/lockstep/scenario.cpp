@@ -34,17 +34,6 @@ namespace inproc = hal::inproc;
 
 namespace {
 
-bool parse_double(std::string_view s, double& out) {
-  if (s.empty()) return false;
-  const std::string str(s);
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(str.c_str(), &end);
-  if (errno != 0 || end != str.c_str() + str.size() || !std::isfinite(v)) return false;
-  out = v;
-  return true;
-}
-
 bool parse_uint(std::string_view s, std::uint32_t& out) {
   int base = 10;
   if (s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X')) {
@@ -85,18 +74,18 @@ constexpr KindInfo kKinds[] = {
 }  // namespace
 
 bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
+  return parse_fault(text, FaultUnits::kSeconds, out, error);
+}
+
+bool parse_fault(std::string_view text, FaultUnits units, FaultEvent& out, std::string& error) {
   const auto fail = [&](const std::string& why) {
-    error = "fault '" + std::string(text) + "': " + why;
+    error = fault_error(text, why);
     return false;
   };
-  const std::size_t at = text.find('@');
-  if (at == std::string_view::npos) return fail("expected KIND[:TARGET]@TIME[:PARAM]");
-  const std::string_view head = text.substr(0, at);
-  std::string_view tail = text.substr(at + 1);
-  const std::size_t colon = head.find(':');
-  const std::string_view kind_name = head.substr(0, colon);
-  const std::string_view target =
-      colon == std::string_view::npos ? std::string_view{} : head.substr(colon + 1);
+  const FaultSpecParts parts = split_fault_spec(text);
+  if (!parts.has_time) return fail("expected KIND[:TARGET]@TIME[:PARAM]");
+  const std::string_view kind_name = parts.kind;
+  const std::string_view target = parts.target;
   const KindInfo* info = nullptr;
   for (const KindInfo& k : kKinds) {
     if (kind_name == k.name || kind_name == k.alias) info = &k;
@@ -109,8 +98,7 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
   ev.text = std::string(text);
   ev.kind = info->kind;
   if (info->kind == FaultEvent::Kind::kBus || info->kind == FaultEvent::Kind::kReboot) {
-    if (colon == std::string_view::npos || target.empty())
-      return fail("needs a target: KIND:BUS[.NODE]@TIME");
+    if (!parts.has_target || target.empty()) return fail("needs a target: KIND:BUS[.NODE]@TIME");
     const std::size_t dot = target.find('.');
     ev.bus = std::string(target.substr(0, dot));
     if (dot != std::string_view::npos) {
@@ -124,30 +112,26 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
   } else if (!target.empty()) {
     return fail("estop takes no target");
   }
-  // Time: START[-STOP], then an optional :PARAM.
-  std::string_view param;
-  const std::size_t pcolon = tail.find(':');
-  if (pcolon != std::string_view::npos) {
-    param = tail.substr(pcolon + 1);
-    tail = tail.substr(0, pcolon);
-    if (param.empty()) return fail("empty parameter after ':'");
-  }
+  // Time: START[-STOP], then an optional :PARAM (in kSecondsOrSuffix, "5ms" and "2s" are seconds too).
+  if (parts.has_param && parts.param.empty()) return fail("empty parameter after ':'");
+  const std::string param_text = units == FaultUnits::kSecondsOrSuffix && parts.has_param
+                                     ? fault_param_seconds(parts.param)
+                                     : parts.param;
+  const std::string_view param = param_text;
   double start = 0.0, stop = -1.0;
-  std::size_t dash = std::string_view::npos;  // START-STOP separator (not the sign of an exponent)
-  for (std::size_t i = 1; i < tail.size(); ++i) {
-    if (tail[i] == '-' && tail[i - 1] != 'e' && tail[i - 1] != 'E') {
-      dash = i;
+  switch (parse_fault_times(parts.times, start, stop)) {
+    case FaultTimesError::kNone:
       break;
-    }
-  }
-  if (!parse_double(tail.substr(0, dash), start) || start < 0.0) return fail("bad start time (seconds >= 0)");
-  if (start > kMaxFaultTimeS) return fail("start time beyond " + std::string(kMaxFaultTimeText) + " s");
-  if (dash != std::string_view::npos) {
-    if (!parse_double(tail.substr(dash + 1), stop) || stop <= start)
+    case FaultTimesError::kBadStart:
+      return fail("bad start time (seconds >= 0)");
+    case FaultTimesError::kStartBeyond:
+      return fail("start time beyond " + std::string(kMaxFaultTimeText) + " s");
+    case FaultTimesError::kBadStop:
       return fail("bad stop time (seconds > start)");
-    if (stop > kMaxFaultTimeS) return fail("stop time beyond " + std::string(kMaxFaultTimeText) + " s");
+    case FaultTimesError::kStopBeyond:
+      return fail("stop time beyond " + std::string(kMaxFaultTimeText) + " s");
   }
-  if (info->kind == FaultEvent::Kind::kReboot && dash != std::string_view::npos) {
+  if (info->kind == FaultEvent::Kind::kReboot && stop >= 0.0) {
     return fail("a reboot is one instant: reboot:BUS[.NODE]@TIME");
   }
   ev.start_ns = from_seconds(start);
@@ -161,14 +145,14 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
       if (!param.empty()) return fail("takes no parameter");
       break;
     case KindInfo::Param::kProbability:
-      if (!param.empty() && (!parse_double(param, value) || value < 0.0 || value > 1.0)) {
+      if (!param.empty() && (!parse_fault_number(param, value) || value < 0.0 || value > 1.0)) {
         return fail("parameter must be a probability in [0, 1]");
       }
       spec.probability = param.empty() ? 1.0 : value;
       break;
     case KindInfo::Param::kDuration:
       if (!param.empty()) {
-        if (!parse_double(param, value) || value <= 0.0)
+        if (!parse_fault_number(param, value) || value <= 0.0)
           return fail("parameter must be a duration in seconds > 0");
         if (value > kMaxFaultTimeS) return fail("duration beyond " + std::string(kMaxFaultTimeText) + " s");
         if (stop >= 0.0) return fail("give either START-STOP or a duration, not both");
@@ -178,7 +162,7 @@ bool parse_fault(std::string_view text, FaultEvent& out, std::string& error) {
       }
       break;
     case KindInfo::Param::kDelay:
-      if (param.empty() || !parse_double(param, value) || value <= 0.0 || value > 10.0) {
+      if (param.empty() || !parse_fault_number(param, value) || value <= 0.0 || value > 10.0) {
         return fail("delay needs a delay in seconds (0 < d <= 10)");
       }
       spec.delay_ns = from_seconds(value);

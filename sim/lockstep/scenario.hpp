@@ -21,6 +21,7 @@
 #include "sim/devices/ati_ft_sensor.hpp"
 #include "sim/devices/cia402_drive.hpp"
 #include "sim/devices/smp_gripper.hpp"
+#include "sim/lockstep/fault_spec.hpp"
 #include "sim/plant/plant_config.hpp"
 
 namespace gk::sim {
@@ -30,7 +31,7 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// One injected fault, written KIND[:TARGET]@START[-STOP][:PARAM] (times in seconds):
+// One injected fault, written KIND[:TARGET]@START[-STOP][:PARAM] (fault_spec.hpp; times in seconds):
 //   bus faults (on an in-process bus; TARGET = BUS or BUS.NODE, NODE an endpoint name or number):
 //     drop:arm@1.0:0.1        every receiver on bus arm loses each frame with probability 0.1
 //     burst:hand@2.0:0.05     every delivery on bus hand lost for 0.05 s (PARAM = duration)
@@ -59,13 +60,12 @@ struct FaultEvent {
   TimeNs start_ns = 0;
   TimeNs stop_ns = hal::inproc::kForever;
 };
-// Fault times and durations are at most this many seconds (the longest scenario duration_s).
-inline constexpr double kMaxFaultTimeS = 1e6;
-inline constexpr const char* kMaxFaultTimeText = "1e6";
-
 // Parses one fault. Returns false and sets `error` (one line) for anything malformed, including an
 // unknown KIND. Bus names are not checked here.
 bool parse_fault(std::string_view text, FaultEvent& out, std::string& error);
+// PARAM in plain seconds (scenario files), or also with a unit suffix "5ms" / "2s" (the command line).
+enum class FaultUnits : std::uint8_t { kSeconds, kSecondsOrSuffix };
+bool parse_fault(std::string_view text, FaultUnits units, FaultEvent& out, std::string& error);
 
 // The grasp the firmware scenario runner executes: TCP poses in world, gripper width and force.
 struct GraspSpec {
@@ -77,7 +77,7 @@ struct GraspSpec {
   double force_n = 0.0;  // grip force
 };
 
-// Tactile exploration (issue 7; host side in tools/explore): the rough object box the host starts the
+// Tactile exploration (issue 7; host side in sim/scenarios/explore): the rough object box the host starts the
 // firmware's exploration with (base = world frame of the plant here: the arm base sits at the origin unless
 // robot.base_pose moves it; the host converts), the budget and the supervisor's interval in control steps
 // (of step_s virtual seconds each: DESIGN 8E's T = 0.04 s), and whether the fixed object is released after
@@ -94,9 +94,10 @@ struct ExploreSpec {
   double hold_s = 2.0;                 // lifted and held this long = success
 };
 
-// The stereo head for visual servoing (`camera` block; issue 6, producer in tools/gripkit/vision_producer):
-// a pinhole pair at `eye` looking at `target` (world, image up = world z), the right camera `baseline_m`
-// to the left camera's +x. Rendering settings as sim/devices/stereo_camera.hpp.
+// The stereo head for visual servoing (`camera` block; issue 6, producer in
+// sim/scenarios/vision/vision_producer): a pinhole pair at `eye` looking at `target` (world, image up = world
+// z), the right camera `baseline_m` to the left camera's +x. Rendering settings as
+// sim/devices/stereo_camera.hpp.
 struct CameraSpec {
   bool present = false;
   Eigen::Vector3d eye = Eigen::Vector3d(0.0, -0.6, 0.8);

@@ -15,28 +15,15 @@
 #include "firmware/runtime/config/config_loader.hpp"
 #include "firmware/runtime/fault_codes.hpp"
 #include "sim/lockstep/hil_session.hpp"
+#include "sim/session/tick_alloc_counter.hpp"
 #include "tests/support/alloc_guard.hpp"
 
 namespace gk::hiltest {
 
 inline constexpr std::uint64_t kMinTicks = 10'000;
 
-class GuardHooks final : public sim::FirmwareTickHooks {
- public:
-  void before_firmware_tick(const Tick&) override { guard_.emplace(); }
-  void after_firmware_tick(const Tick&) override {
-    allocations_ += guard_->allocations();
-    guard_.reset();
-    ++ticks_;
-  }
-  std::uint64_t allocations() const { return allocations_; }
-  std::uint64_t ticks() const { return ticks_; }
-
- private:
-  std::optional<test::AllocGuard> guard_;
-  std::uint64_t allocations_ = 0;
-  std::uint64_t ticks_ = 0;
-};
+// The allocation guard in every firmware tick.
+using GuardHooks = sim::TickAllocationCounter;
 
 inline fw::Params cell_params() {
   fw::Params p;

@@ -1,3 +1,4 @@
-add_library(gk_test_support STATIC alloc_guard.cpp)
-target_include_directories(gk_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gk_test_support PUBLIC Eigen3::Eigen)
+# gk_test_support: the test helpers on top of gk_alloc_counter (tests/support/alloc_guard.hpp).
+add_library(gk_test_support INTERFACE)
+target_include_directories(gk_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(gk_test_support INTERFACE gk_alloc_counter)

@@ -15,8 +15,8 @@
 //             scenario's direction), the exploration box moved with it;
 //   receiver  explore-receiver with the handset at 8 orientations about the vertical (0, 45, .. 315 deg);
 //   duck      explore-duck as it is.
-// Mode firmware: lockstep HIL with the real firmware's hand explorer, the host side of tools/explore, the
-// object released after exploration and the best affordance executed; success = lifted and held for the
+// Mode firmware: lockstep HIL with the real firmware's hand explorer, the host side of sim/scenarios/explore,
+// the object released after exploration and the best affordance executed; success = lifted and held for the
 // scenario's hold_s (plant ground truth). Mode kinematic: host/tactile's kinematic explorer on the same
 // object surface and start positions (no physics: affordances are not executed). Per run: contacts, faces,
 // pairs, valid and executable affordances, best score, outcome, success, lift (ground truth), the
@@ -48,9 +48,9 @@
 
 #include "firmware/runtime/config/config_loader.hpp"
 #include "sim/lockstep/scenario.hpp"
-#include "tools/explore/explore_plot.hpp"
-#include "tools/explore/explore_report.hpp"
-#include "tools/explore/explore_session.hpp"
+#include "sim/scenarios/explore/explore_plot.hpp"
+#include "sim/scenarios/explore/explore_report.hpp"
+#include "sim/scenarios/explore/explore_session.hpp"
 
 namespace {
 

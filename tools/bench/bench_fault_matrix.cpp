@@ -36,9 +36,10 @@
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
-#include "tools/explore/explore_session.hpp"
-#include "tools/gripkit/run_servo_report.hpp"
-#include "tools/gripkit/vision_producer.hpp"
+#include "sim/scenarios/explore/explore_session.hpp"
+#include "sim/scenarios/servo/run_servo_report.hpp"
+#include "sim/scenarios/vision/vision_producer.hpp"
+#include "sim/session/fault_plan.hpp"
 
 namespace {
 
@@ -119,24 +120,21 @@ std::optional<std::pair<double, double>> phase_window(const RunOutcome& clean, c
 
 RunOutcome run_grasp(const Family& f, const gk::fw::Params& base, const std::string& fault, bool servo) {
   gk::sim::Scenario scenario = gk::sim::load_scenario(f.scenario);
-  gk::sim::HilOptions opt;
-  opt.params = base;
-  gk::tools::VisionFaults vision_faults;
-  std::vector<std::string> reserved;
+  gk::sim::FaultPlan faults;
   if (!fault.empty()) {
     std::string error;
-    const int v = gk::tools::parse_vision_fault(fault, vision_faults, error);
-    if (v < 0 || (v == 0 && !gk::sim::add_fault(scenario, fault, opt.corruptions, reserved, error))) {
-      throw std::invalid_argument(error);
-    }
+    if (!gk::sim::add_fault(scenario, faults, fault, error)) throw std::invalid_argument(error);
   }
+  gk::sim::HilOptions opt;
+  opt.params = base;
+  opt.corruptions = faults.corruptions;
   if (servo) {
-    const std::string e = gk::tools::apply_servo_mode("on", false, scenario, opt.params);
+    const std::string e = gk::sim::apply_servo_mode("on", false, scenario, opt.params);
     if (!e.empty()) throw std::invalid_argument(e);
   }
   gk::sim::HilSession session(scenario, opt);
-  std::unique_ptr<gk::tools::VisionProducer> vision;
-  if (servo) vision = gk::tools::attach_vision(session, vision_faults);
+  std::unique_ptr<gk::sim::VisionProducer> vision;
+  if (servo) vision = gk::sim::attach_vision(session, faults.vision);
   const gk::sim::HilResult r = session.run();
   RunOutcome o;
   o.outcome = gk::sim::outcome_name(r);

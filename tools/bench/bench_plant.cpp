@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "sim/plant/nominal_arm.hpp"  // nominal DH kinematics and IK
 #include "sim/plant/objects.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/plant/ur5_data.hpp"
-#include "tests/unit/sim/plant/plant_test_support.hpp"  // nominal DH kinematics and IK
 
 namespace {
 
@@ -28,11 +28,11 @@ using gk::sim::BuiltinObject;
 using gk::sim::IntegratorKind;
 using gk::sim::Plant;
 using gk::sim::PlantConfig;
-using gk::sim::test::dh_forward;
-using gk::sim::test::Joints;
+using gk::sim::nominal::dh_forward;
+using gk::sim::nominal::Joints;
 
 Joints ik_tool_down(const Eigen::Vector3d& flange, const Joints& seed) {
-  return gk::sim::test::dh_inverse(gk::sim::test::tool_down(flange), seed);
+  return gk::sim::nominal::dh_inverse(gk::sim::nominal::tool_down(flange), seed);
 }
 
 constexpr double kG = 9.80665;

@@ -23,7 +23,7 @@
 #include "firmware/control/vmc.hpp"
 #include "host/tactile/kinematic_explorer.hpp"
 #ifdef GK_BENCH_ALLOC_GUARD
-#include "tests/support/alloc_guard.hpp"
+#include "support/alloc_counter/alloc_counter.hpp"
 #endif
 
 namespace {
@@ -37,7 +37,7 @@ constexpr gk::DurationNs kPeriod = 3'000'000;
 template <typename F>
 double allocations(F&& f, int n = 10'000) {
 #ifdef GK_BENCH_ALLOC_GUARD
-  gk::test::AllocGuard guard;
+  gk::AllocGuard guard;
   for (int i = 0; i < n; ++i) f(i);
   return static_cast<double>(guard.allocations());
 #else

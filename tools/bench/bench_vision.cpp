@@ -28,7 +28,7 @@
 #include "sim/devices/stereo_camera.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/plant/plant.hpp"
-#include "tools/gripkit/vision_producer.hpp"
+#include "sim/scenarios/vision/vision_producer.hpp"
 
 namespace {
 
@@ -59,8 +59,8 @@ int tracker(int frames, const std::string& json_out, const std::string& figures)
     // Around the scenario's start (the arm over the table, tool down), perturbed per pose.
     for (double& q : s.plant.arm.initial_q) q += p == 0 ? 0.0 : dq(rng);
     gk::sim::Plant plant(s.plant);
-    gk::sim::StereoCamera cam(gk::tools::camera_config_for(s, 100 + static_cast<std::uint64_t>(p)));
-    gk::host::VisionPipeline pipe(gk::tools::calibration_for(s, cam.config()));
+    gk::sim::StereoCamera cam(gk::sim::camera_config_for(s, 100 + static_cast<std::uint64_t>(p)));
+    gk::host::VisionPipeline pipe(gk::sim::calibration_for(s, cam.config()));
     const Eigen::Isometry3d truth = s.plant.arm.base_pose.inverse() * plant.end_effector_pose();
     for (int k = 0; k < 5; ++k) {
       auto t0 = std::chrono::steady_clock::now();

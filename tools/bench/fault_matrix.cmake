@@ -1,8 +1,8 @@
 # bench_fault_matrix: every fault kind x pick/servo/explore x approach/close/lift, lockstep (docs/fault-matrix.md).
-# gk_tool_explore, gk_vision_producer and gk_servo_report are defined later (resolved at generate time).
-if(EXISTS ${PROJECT_SOURCE_DIR}/tools/explore/CMakeLists.txt)
+# gk_sim_explore, gk_sim_vision and gk_sim_servo are sim/scenarios/{explore,vision,servo}.
+if(EXISTS ${PROJECT_SOURCE_DIR}/sim/scenarios/explore/CMakeLists.txt)
   add_executable(bench_fault_matrix ${CMAKE_CURRENT_LIST_DIR}/bench_fault_matrix.cpp)
-  target_link_libraries(bench_fault_matrix PRIVATE gk_tool_explore gk_vision_producer gk_servo_report gk_fw_config
+  target_link_libraries(bench_fault_matrix PRIVATE gk_sim_explore gk_sim_vision gk_sim_servo gk_fw_config
                         CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_definitions(bench_fault_matrix PRIVATE
     GK_BENCH_FIRMWARE_CONFIG="${PROJECT_SOURCE_DIR}/config/firmware/sim-cell.json")

@@ -15,7 +15,7 @@
 
 #include "host/tactile/affordances.hpp"
 #include "host/tactile/kinematic_explorer.hpp"
-#include "tools/explore/plot_view.hpp"
+#include "sim/scenarios/explore/plot_view.hpp"
 
 namespace {
 

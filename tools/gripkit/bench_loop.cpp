@@ -19,7 +19,7 @@
 #include "hal/platform/clock.hpp"
 #include "hal/platform/periodic_thread.hpp"
 #include "hal/platform/realtime.hpp"
-#include "tests/support/alloc_guard.hpp"
+#include "support/alloc_counter/alloc_counter.hpp"
 #include "tools/gripkit/bench_commands.hpp"
 #include "tools/gripkit/bench_cyclictest.hpp"
 #include "tools/gripkit/bench_machine.hpp"
@@ -69,7 +69,7 @@ struct Segment {
   hal::PeriodicThread* thread = nullptr;
   std::uint64_t periods = 0;
   std::uint64_t done = 0;
-  std::optional<test::AllocGuard> guard;  // armed from the first tick to the last
+  std::optional<gk::AllocGuard> guard;  // armed from the first tick to the last
   std::uint64_t allocations = 0;
   rusage usage_first{}, usage_last{};  // the thread's faults and context switches, first to last tick
 

@@ -19,7 +19,8 @@
 #include "hal/platform/realtime.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/scenario.hpp"
-#include "tests/support/alloc_guard.hpp"
+#include "sim/session/tick_alloc_counter.hpp"
+#include "support/alloc_counter/alloc_counter.hpp"
 #include "tools/gripkit/bench_commands.hpp"
 #include "tools/gripkit/bench_machine.hpp"
 #include "tools/gripkit/bench_plot.hpp"
@@ -77,24 +78,14 @@ class FifoWindow {
 
 // Counts heap allocations inside each firmware tick (armed only around Firmware::tick, as gripkit run),
 // with the tick in the FIFO window.
-class TickHooks final : public sim::FirmwareTickHooks {
+class FifoHooks final : public sim::FirmwareTickHooks {
  public:
-  explicit TickHooks(FifoWindow& fifo) : fifo_(fifo) {}
-  void before_firmware_tick(const Tick&) override {
-    fifo_.enter();
-    guard_.emplace();
-  }
-  void after_firmware_tick(const Tick&) override {
-    count_ += guard_->allocations();
-    guard_.reset();
-    fifo_.leave();
-  }
-  std::uint64_t count() const { return count_; }
+  explicit FifoHooks(FifoWindow& fifo) : fifo_(fifo) {}
+  void before_firmware_tick(const Tick&) override { fifo_.enter(); }
+  void after_firmware_tick(const Tick&) override { fifo_.leave(); }
 
  private:
   FifoWindow& fifo_;
-  std::optional<test::AllocGuard> guard_;
-  std::uint64_t count_ = 0;
 };
 
 json run_configuration(const std::string& scenario_name, const TickOptions& o, FifoWindow& fifo,
@@ -110,7 +101,8 @@ json run_configuration(const std::string& scenario_name, const TickOptions& o, F
   opt.params = load_firmware_params(o.config, &config);
   opt.duration_s = static_cast<double>(o.ticks) * scenario.tick_s;
   opt.stop_at_outcome = false;
-  TickHooks counter(fifo);
+  FifoHooks fifo_hooks(fifo);
+  sim::TickAllocationCounter counter(&fifo_hooks);  // the FIFO window around the guarded tick
   opt.hooks = &counter;
   std::unique_ptr<sim::HilSession> session;
   try {
@@ -134,7 +126,7 @@ json run_configuration(const std::string& scenario_name, const TickOptions& o, F
     modules.push_back(m);
     all_ran = all_ran && e.runs > 0;
   }
-  *allocations = counter.count();
+  *allocations = counter.allocations();
   json j;
   j["configuration"] = f.params().hand.enabled ? "hand" : "gripper";
   j["scenario"] = scenario.name;
@@ -145,7 +137,7 @@ json run_configuration(const std::string& scenario_name, const TickOptions& o, F
   j["every_module_ran"] = all_ran;
   j["total"] = cost_json(ex.tick_cost());
   j["overruns"] = ex.overruns();
-  j["heap_allocations_after_configure"] = counter.count();
+  j["heap_allocations_after_configure"] = counter.allocations();
   j["lockstep_rtf"] = std::round(r.real_time_factor * 100.0) / 100.0;
   return j;
 }
@@ -174,7 +166,7 @@ json potential_field_point(fw::PotentialField& pf, int n, int steps, FifoWindow&
   fw::PotentialFieldOutputs last;
   {
     fifo.enter();  // the steps of one source count: at most a few hundred ms at FIFO
-    test::AllocGuard guard;
+    gk::AllocGuard guard;
     for (int s = 0; s < steps; ++s) {
       const Tick t{static_cast<TimeNs>(s) * ms(1), ms(1), static_cast<std::uint64_t>(s)};
       const TimeNs a = hal::monotonic_ns();
@@ -216,7 +208,7 @@ void run_bench_tick(const TickOptions& o) {
       {"ticks", o.ticks},
       {"cost_clock", "CLOCK_MONOTONIC through fw::TimeSource (the executive's cost hook)"},
       {"percentiles", "fw::CostStats: upper edge of a log-linear bucket (8 per octave: within 12.5%)"},
-      {"allocation_counting", std::string(test::counting_method()) + ", armed around every Firmware::tick"}};
+      {"allocation_counting", std::string(gk::counting_method()) + ", armed around every Firmware::tick"}};
   out["load_before"] = load_snapshot();
   json configs = json::array();
   json points = json::array();

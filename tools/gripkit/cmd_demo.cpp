@@ -23,8 +23,8 @@
 #include "firmware/runtime/config/config_loader.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
+#include "sim/scenarios/demo/demo_session.hpp"
 #include "tools/gripkit/command.hpp"
-#include "tools/gripkit/demo_session.hpp"
 
 namespace {
 

@@ -1,2 +1,3 @@
-# gripkit run on explore scenarios (issue 7): the exploration session of tools/explore (gk_tool_explore).
-target_link_libraries(gripkit PRIVATE gk_tool_explore)
+# gripkit run on explore scenarios: the options and output of run_explore.cpp over gk_sim_explore.
+target_sources(gripkit PRIVATE ${CMAKE_CURRENT_LIST_DIR}/run_explore.cpp)
+target_link_libraries(gripkit PRIVATE gk_sim_explore)

@@ -21,33 +21,19 @@
 #include "firmware/runtime/time_source.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/scenario.hpp"
-#include "tests/support/alloc_guard.hpp"
-#include "tools/explore/run_explore.hpp"
+#include "sim/scenarios/servo/run_servo_report.hpp"
+#include "sim/scenarios/vision/vision_producer.hpp"
+#include "sim/session/fault_plan.hpp"
+#include "sim/session/tick_alloc_counter.hpp"
+#include "support/alloc_counter/alloc_counter.hpp"
 #include "tools/gripkit/command.hpp"
-#include "tools/gripkit/run_servo_report.hpp"
-#include "tools/gripkit/vision_producer.hpp"
+#include "tools/gripkit/run_explore.hpp"
 
 namespace {
 
 using gk::tools::Failure;
 using gk::tools::UsageError;
 using json = nlohmann::json;
-
-// Counts heap allocations inside each firmware tick (the guard is armed only around Firmware::tick: the
-// plant and the host-side client allocate and are not firmware).
-class AllocationCounter final : public gk::sim::FirmwareTickHooks {
- public:
-  void before_firmware_tick(const gk::Tick&) override { guard_.emplace(); }
-  void after_firmware_tick(const gk::Tick&) override {
-    count_ += guard_->allocations();
-    guard_.reset();
-  }
-  std::uint64_t count() const { return count_; }
-
- private:
-  std::optional<gk::test::AllocGuard> guard_;
-  std::uint64_t count_ = 0;
-};
 
 class SteadyClock final : public gk::fw::TimeSource {
  public:
@@ -126,11 +112,7 @@ std::string default_firmware_config() {
 void list_faults() {
   std::printf("Fault specs: KIND[:TARGET]@START[-STOP][:PARAM], times in seconds of virtual time.\n");
   std::printf("Buses: arm (drives, nodes 3..8 or node3..node8), hand, tool (gripper, ft), host.\n\n");
-  for (const auto& k : gk::sim::fault_kinds()) {
-    if (std::string(k.name) != "vision-stale") std::printf("  %-38s %s\n", k.syntax, k.help);  // listed below
-  }
-  for (const auto& k : gk::tools::vision_fault_kinds())
-    std::printf("  %-38s %s\n", k.syntax, k.help);  // camera scenarios
+  for (const auto& k : gk::sim::all_fault_kinds()) std::printf("  %-38s %s\n", k.syntax, k.help);
   std::printf(
       "\nExamples: silent:tool.gripper@6.0  busoff:arm@5.0  delay:tool@2.0:5ms  estop@7.5  "
       "corrupt:tool.ft@6.0:range\n");
@@ -173,23 +155,20 @@ void run(const RunArgs& a) {
   } catch (const gk::sim::ScenarioError& e) {
     throw UsageError(std::string("run: ") + e.what());
   }
-  gk::sim::HilOptions opt;
-  std::vector<std::string> reserved;
-  gk::tools::VisionFaults vision_faults;
+  gk::sim::FaultPlan faults;
   for (const std::string& f : a.faults) {
     std::string error;
-    const int v = gk::tools::parse_vision_fault(f, vision_faults, error);
-    if (v < 0) throw UsageError("run: " + error);
-    if (v > 0) continue;
-    if (!gk::sim::add_fault(scenario, f, opt.corruptions, reserved, error)) throw UsageError("run: " + error);
+    if (!gk::sim::add_fault(scenario, faults, f, error)) throw UsageError("run: " + error);
   }
+  gk::sim::HilOptions opt;
+  opt.corruptions = faults.corruptions;
   const std::string config = a.config.empty() ? default_firmware_config() : a.config;
   if (!config.empty()) {
     const gk::fw::LoadResult r = gk::fw::load_params_file(config.c_str(), opt.params);
     if (!r.ok) throw UsageError(std::string("run: --config ") + config + ": " + r.message.data());
   }
   // Camera scenarios refine with the servo, unless --config or --servo says otherwise.
-  if (const std::string e = gk::tools::apply_servo_mode(a.servo, !a.config.empty(), scenario, opt.params);
+  if (const std::string e = gk::sim::apply_servo_mode(a.servo, !a.config.empty(), scenario, opt.params);
       !e.empty()) {
     throw UsageError("run: " + e);
   }
@@ -197,13 +176,13 @@ void run(const RunArgs& a) {
   opt.sim.log_dir = a.log_dir;
   opt.duration_s = a.duration;
   opt.grasp = !a.no_grasp;
-  AllocationCounter allocations;
+  gk::sim::TickAllocationCounter allocations;  // heap allocations inside each firmware tick
   opt.hooks = &allocations;
   check_expect_name(a.expect, gk::explore::runs_exploration(scenario));
-  if (gk::explore::runs_exploration(scenario)) {  // tactile exploration (tools/explore/run_explore.hpp)
+  if (gk::explore::runs_exploration(scenario)) {  // tactile exploration (tools/gripkit/run_explore.hpp)
     const std::string outcome = gk::explore::run_explore(
         scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet, a.log_dir},
-        &allocations, [&allocations] { return allocations.count(); });
+        &allocations, [&allocations] { return allocations.allocations(); });
     return check_expected(a.expect, outcome);
   }
 
@@ -217,20 +196,20 @@ void run(const RunArgs& a) {
     }
     throw Failure("run: " + what);
   }
-  std::unique_ptr<gk::tools::VisionProducer> vision;  // vision host agent (camera scenarios)
+  std::unique_ptr<gk::sim::VisionProducer> vision;  // vision host agent (camera scenarios)
   try {
-    vision = gk::tools::attach_vision(*session, vision_faults);
+    vision = gk::sim::attach_vision(*session, faults.vision);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("run: ") + e.what());
   }
-  const auto servo_report = gk::tools::attach_servo_report(*session);  // ground-truth servo figures
+  const auto servo_report = gk::sim::attach_servo_report(*session);  // ground-truth servo figures
   SteadyClock clock;
   session->firmware().set_time_source(&clock);
   if (!a.quiet) {
     std::printf("gripkit run: scenario %s (seed %llu, %.3f s virtual, firmware %s)\n", scenario.name.c_str(),
                 static_cast<unsigned long long>(session->sim().seed()), gk::to_seconds(session->end_ns()),
                 config.empty() ? "defaults" : config.c_str());
-    for (const std::string& w : reserved)
+    for (const std::string& w : faults.reserved)
       std::printf("gripkit run: fault '%s' is reserved (no effect)\n", w.c_str());
     std::fflush(stdout);
   }
@@ -285,8 +264,8 @@ void run(const RunArgs& a) {
   j["wall_s"] = r.wall_s;
   j["real_time_factor"] = r.real_time_factor;
   j["plant_wall_s"] = r.plant_wall_s;
-  j["heap_allocations_after_configure"] = allocations.count();
-  j["allocation_counting"] = std::string(gk::test::counting_method()) + ", armed around every Firmware::tick";
+  j["heap_allocations_after_configure"] = allocations.allocations();
+  j["allocation_counting"] = std::string(gk::counting_method()) + ", armed around every Firmware::tick";
   j["tick_cost_us"] = {{"p50", static_cast<double>(cost.percentile_ns(0.5)) * 1e-3},
                        {"p99", static_cast<double>(cost.percentile_ns(0.99)) * 1e-3},
                        {"max", static_cast<double>(cost.max_ns()) * 1e-3},
@@ -318,7 +297,7 @@ void run(const RunArgs& a) {
                           {"load", b.load}});
   }
   j["injected_faults"] = a.faults;
-  j["reserved_faults"] = reserved;
+  j["reserved_faults"] = faults.reserved;
   j["corrupted_frames"] = r.corrupted_frames;
   j["plant_fault"] = session->sim().plant_faulted() ? session->sim().plant_fault() : "";
   j["warnings"] = session->sim().warnings();
@@ -336,7 +315,7 @@ void run(const RunArgs& a) {
         "%llu heap allocations in firmware ticks\n",
         gk::sim::outcome_name(r).c_str(), j["reason"].get<std::string>().c_str(), r.duration_s,
         static_cast<unsigned long long>(r.ticks), r.real_time_factor, r.lift_height_m, r.faults.size(),
-        static_cast<unsigned long long>(allocations.count()));
+        static_cast<unsigned long long>(allocations.allocations()));
     for (const auto& f : r.faults) {
       std::printf("gripkit run:   fault %s %s (%s) at %.3f s\n", hex16(f.code).c_str(), f.name.c_str(),
                   gk::sim::to_string(f.device), f.time_s);

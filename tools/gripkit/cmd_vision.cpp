@@ -37,15 +37,15 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "hal/backends/bus_factory.hpp"
+#include "host/vision/camera_stream.hpp"
 #include "host/vision/vision_pipeline.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/host_link_client.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/plant/plant.hpp"
-#include "tools/gripkit/camera_stream.hpp"
+#include "sim/scenarios/vision/vision_producer.hpp"
 #include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
-#include "tools/gripkit/vision_producer.hpp"
 
 namespace {
 
@@ -159,7 +159,7 @@ class Sender {
     client_ = std::make_unique<gk::sim::HostLinkClient>(*opened_.bus, hc);
   }
   void poll() {
-    const std::int64_t now = gk::tools::monotonic_ns();
+    const std::int64_t now = gk::host::monotonic_ns();
     client_->poll(now);
     const auto& st = client_->last_status();
     if (st && st->time_ns != last_status_) {
@@ -226,7 +226,7 @@ void run_vision(const VisionArgs& a) {
     if (!l.calibration) throw UsageError("vision: calibration refused: " + l.error);
     calib = *l.calibration;
   } else if (scenario && scenario->camera.present) {
-    calib = gk::tools::calibration_for(*scenario, gk::tools::camera_config_for(*scenario, 1));
+    calib = gk::sim::calibration_for(*scenario, gk::sim::camera_config_for(*scenario, 1));
   } else {
     throw UsageError("vision: needs --calibration FILE or a --scenario with a camera block");
   }
@@ -243,11 +243,11 @@ void run_vision(const VisionArgs& a) {
     const gk::sim::Plant plant(scenario->plant);
     target = gk::sim::grasp_command_for(*scenario, plant, 1).grasp;
     have_target = true;
-    object_from_target = gk::tools::planned_object_from_target(*scenario, target);
+    object_from_target = gk::sim::planned_object_from_target(*scenario, target);
   }
   // The object constellation is searched when the target comes from it (as gripkit run's producer does).
-  gk::host::VisionPipeline pipeline(calib, object_from_target ? gk::tools::pipeline_config_for(*scenario)
-                                                              : gk::host::VisionPipelineConfig{});
+  gk::host::VisionPipeline pipeline(
+      calib, object_from_target ? gk::sim::pipeline_config_for(*scenario) : gk::host::VisionPipelineConfig{});
   std::unique_ptr<Sender> sender;
   if (!a.bus.empty()) {
     if (!have_target) throw UsageError("vision: --bus needs a target: --target or a --scenario with a grasp");
@@ -258,7 +258,7 @@ void run_vision(const VisionArgs& a) {
   // Source.
   const bool socket = a.camera.rfind("unix:", 0) == 0;
   std::vector<PairFile> files;
-  gk::tools::CameraStreamClient stream;
+  gk::host::CameraStreamClient stream;
   if (socket) {
     std::string error;
     if (!stream.connect(a.camera.substr(5), &error)) throw Failure("vision: " + error);
@@ -276,20 +276,20 @@ void run_vision(const VisionArgs& a) {
   std::signal(SIGTERM, on_vision_stop);
   json frames = json::array();
   std::vector<double> tracker_ms;
-  const std::int64_t start = gk::tools::monotonic_ns();
+  const std::int64_t start = gk::host::monotonic_ns();
   const auto deadline =
       a.duration_s > 0.0 ? start + static_cast<std::int64_t>(a.duration_s * 1e9) : INT64_MAX;
   std::uint64_t n = 0;
   std::size_t next_file = 0;
   std::string first_bad_file;  // directory source: the first image that does not decode or has no partner
-  while (!g_vision_stop && (a.max_frames == 0 || n < a.max_frames) && gk::tools::monotonic_ns() < deadline) {
+  while (!g_vision_stop && (a.max_frames == 0 || n < a.max_frames) && gk::host::monotonic_ns() < deadline) {
     if (sender) sender->poll();
     cv::Mat left, right;
     std::string name;
     std::int64_t capture = 0;
     std::optional<gk::host::VisionFrameResult> pre;  // a frame refused before the pipeline
     if (socket) {
-      gk::tools::StreamFrame f;
+      gk::host::StreamFrame f;
       std::string error;
       const int got = stream.read(&f, 5, &error);
       if (got == 0) continue;
@@ -307,7 +307,7 @@ void run_vision(const VisionArgs& a) {
       name = p.name;
       capture = start + static_cast<std::int64_t>(static_cast<double>(n) / a.rate_hz * 1e9);
       if (sender) {  // pace the directory at --rate
-        while (gk::tools::monotonic_ns() < capture && !g_vision_stop) {
+        while (gk::host::monotonic_ns() < capture && !g_vision_stop) {
           sender->poll();
           std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }

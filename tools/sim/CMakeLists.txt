@@ -2,6 +2,6 @@
 add_executable(gripkit-sim main.cpp)
 target_include_directories(gripkit-sim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gripkit-sim PRIVATE gk_sim_lockstep gk_backends CLI11::CLI11)
-# --camera-socket: the stereo camera streamer (tools/gripkit/cmd_vision.cmake).
-target_link_libraries(gripkit-sim PRIVATE gk_vision_producer)
+# --camera-socket: the stereo camera streamer (sim/scenarios/vision).
+target_link_libraries(gripkit-sim PRIVATE gk_sim_vision)
 gk_warnings(gripkit-sim)

@@ -22,7 +22,7 @@
 #include "hal/backends/bus_factory.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
-#include "tools/gripkit/sim_camera_streamer.hpp"
+#include "sim/scenarios/vision/sim_camera_streamer.hpp"
 
 namespace {
 
@@ -38,7 +38,7 @@ struct Args {
   std::string scenario;
   std::vector<std::string> buses;
   bool realtime = false;
-  std::string camera_socket;  // stream the scenario's stereo camera here (tools/gripkit/camera_stream.hpp)
+  std::string camera_socket;  // stream the scenario's stereo camera here (host/vision/camera_stream.hpp)
   std::optional<double> duration;
   std::optional<std::uint64_t> seed;
   std::string log_dir;
@@ -159,11 +159,11 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     gk::sim::Simulator sim(scenario, opt);
-    std::unique_ptr<gk::tools::SimCameraStreamer> camera;
+    std::unique_ptr<gk::sim::SimCameraStreamer> camera;
     if (!a.camera_socket.empty()) {
       if (!scenario.camera.present)
         return usage_error("--camera-socket: scenario " + scenario.name + " has no camera block");
-      camera = std::make_unique<gk::tools::SimCameraStreamer>(scenario, sim.seed());
+      camera = std::make_unique<gk::sim::SimCameraStreamer>(scenario, sim.seed());
       std::string error;
       if (!camera->start(a.camera_socket, &error)) return usage_error("--camera-socket: " + error);
     }

@@ -1,8 +1,8 @@
-# The main demo's path for the zwieback box, end to end in lockstep HIL (gk_demo_session from
-# tools/gripkit/cmd_demo.cmake): sensor view -> boxes -> plan -> GraspCommand over the host link -> firmware +
+# The main demo's path for the zwieback box, end to end in lockstep HIL (gk_sim_demo,
+# sim/scenarios/demo): sensor view -> boxes -> plan -> GraspCommand over the host link -> firmware +
 # plant; lifted and stable, with the firmware ticks under the allocation guard.
-if(TARGET gk_demo_session)
-  gk_test(test_hil_demo SOURCES test_hil_demo.cpp DEPS gk_demo_session gk_fw_config gk_test_support LABELS hil TIMEOUT 120)
+if(TARGET gk_sim_demo)
+  gk_test(test_hil_demo SOURCES test_hil_demo.cpp DEPS gk_sim_demo gk_fw_config gk_test_support LABELS hil TIMEOUT 120)
   target_compile_definitions(test_hil_demo PRIVATE GK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 # CLI contract of `gripkit demo` (needs the gripkit executable).

@@ -7,25 +7,12 @@
 #include <string>
 
 #include "firmware/runtime/config/config_loader.hpp"
-#include "tests/support/alloc_guard.hpp"
-#include "tools/gripkit/demo_session.hpp"
+#include "sim/scenarios/demo/demo_session.hpp"
+#include "sim/session/tick_alloc_counter.hpp"
 
 namespace {
 
-class GuardHooks final : public gk::sim::FirmwareTickHooks {
- public:
-  void before_firmware_tick(const gk::Tick&) override { guard_.emplace(); }
-  void after_firmware_tick(const gk::Tick&) override {
-    allocations += guard_->allocations();
-    guard_.reset();
-    ++ticks;
-  }
-  std::uint64_t allocations = 0;
-  std::uint64_t ticks = 0;
-
- private:
-  std::optional<gk::test::AllocGuard> guard_;
-};
+using GuardHooks = gk::sim::TickAllocationCounter;  // the allocation guard in every firmware tick
 
 TEST(HilDemo, ZwiebackBoxIsPlannedFromTheSensorViewLiftedAndStable) {
   gk::demo::DemoOptions o;
@@ -74,8 +61,8 @@ TEST(HilDemo, ZwiebackBoxIsPlannedFromTheSensorViewLiftedAndStable) {
   EXPECT_LT(hil["jaw_axis_error_at_close_deg"].get<double>(), 3.0);
 
   // The firmware never allocated in a tick.
-  EXPECT_GT(hooks.ticks, 5000u);
-  EXPECT_EQ(hooks.allocations, 0u);
+  EXPECT_GT(hooks.ticks(), 5000u);
+  EXPECT_EQ(hooks.allocations(), 0u);
 }
 
 }  // namespace

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "host/tactile/affordances.hpp"
-#include "tools/explore/explore_session.hpp"
+#include "sim/scenarios/explore/explore_session.hpp"
 
 #include "sim/lockstep/host_link_client.hpp"
 #include "tests/hil/hil_rig.hpp"

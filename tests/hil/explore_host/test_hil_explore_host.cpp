@@ -1,4 +1,4 @@
-// Lockstep HIL, host side of tactile exploration (issue 7): tools/explore's ExploreHostTask runs the
+// Lockstep HIL, host side of tactile exploration (issue 7): sim/scenarios/explore's ExploreHostTask runs the
 // exploration supervisor over the host link against the real firmware (HandModule explorer), the emulated
 // Allegro hand and the Simbody plant. The allocation guard is armed around every firmware tick.
 #include <gtest/gtest.h>
@@ -13,28 +13,16 @@
 #include "firmware/runtime/config/config_loader.hpp"
 #include "hal/protocol/candump.hpp"
 #include "sim/lockstep/scenario.hpp"
-#include "tests/support/alloc_guard.hpp"
-#include "tools/explore/explore_report.hpp"
-#include "tools/explore/explore_session.hpp"
+#include "sim/scenarios/explore/explore_report.hpp"
+#include "sim/scenarios/explore/explore_session.hpp"
+#include "sim/session/tick_alloc_counter.hpp"
 
 namespace gk::explore {
 namespace {
 
 const std::string kSource = GK_SOURCE_DIR;
 
-class AllocationCounter final : public sim::FirmwareTickHooks {
- public:
-  void before_firmware_tick(const Tick&) override { guard_.emplace(); }
-  void after_firmware_tick(const Tick&) override {
-    count_ += guard_->allocations();
-    guard_.reset();
-  }
-  std::uint64_t count() const { return count_; }
-
- private:
-  std::optional<test::AllocGuard> guard_;
-  std::uint64_t count_ = 0;
-};
+using AllocationCounter = sim::TickAllocationCounter;  // the allocation guard in every firmware tick
 
 ExploreRunOptions cell_options(AllocationCounter* hooks) {
   ExploreRunOptions o;
@@ -101,7 +89,7 @@ TEST(HilExploreHost, SphereContactsFromTheStreamLieOnTheSurfaceAndGiveFaces) {
   EXPECT_FALSE(r.flow->analyses().empty());
   EXPECT_TRUE(r.outcome.released);
   EXPECT_TRUE(r.faults.empty()) << r.faults.front();
-  EXPECT_EQ(allocations.count(), 0u);
+  EXPECT_EQ(allocations.allocations(), 0u);
 }
 
 TEST(HilExploreHost, BoxAffordanceIsSentForExecutionAndTheFirmwareRunsIt) {
@@ -154,7 +142,7 @@ TEST(HilExploreHost, BoxAffordanceIsSentForExecutionAndTheFirmwareRunsIt) {
   const std::set<std::string> results{"held", "lost", "dropped", "not-lifted", "timeout"};
   EXPECT_TRUE(results.count(r.outcome.result)) << r.outcome.result;
   EXPECT_EQ(r.outcome.success, r.outcome.result == "held");
-  EXPECT_EQ(allocations.count(), 0u);
+  EXPECT_EQ(allocations.allocations(), 0u);
 }
 
 TEST(HilExploreHost, FirmwareExplorationOfTheCartonAloneGivesSideContactsAndAValidPair) {
@@ -195,7 +183,7 @@ TEST(HilExploreHost, FirmwareExplorationOfTheCartonAloneGivesSideContactsAndAVal
   EXPECT_TRUE(a.valid);
   EXPECT_GE(a.score, 4.0);
   EXPECT_NEAR(a.width_m, 0.06, 0.006);
-  EXPECT_EQ(allocations.count(), 0u);
+  EXPECT_EQ(allocations.allocations(), 0u);
 }
 
 TEST(HilExploreHost, LogDirWritesEveryBusAsACandumpLog) {
@@ -228,7 +216,7 @@ TEST(HilExploreHost, LogDirWritesEveryBusAsACandumpLog) {
       EXPECT_GE(lines, 10u) << bus;
     }
   }
-  EXPECT_EQ(allocations.count(), 0u);
+  EXPECT_EQ(allocations.allocations(), 0u);
   fs::remove_all(dir);
 }
 

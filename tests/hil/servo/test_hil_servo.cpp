@@ -8,7 +8,7 @@
 //  - TruthVision (here): the plant's true flange pose in the arm base frame plus noise as the hand, the
 //    GraspCommand's grasp pose as the target, at 30 Hz, stamped with the capture time (lockstep: the
 //    firmware clock is virtual time); optional frame drops, delivery latency and occlusion (no measurement).
-//  - tools/gripkit VisionProducer: the rendered stereo pair through host/vision's pipeline.
+//  - sim/scenarios/vision VisionProducer: the rendered stereo pair through host/vision's pipeline.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,8 +18,8 @@
 #include <memory>
 #include <random>
 
+#include "sim/scenarios/vision/vision_producer.hpp"
 #include "tests/hil/hil_rig.hpp"
-#include "tools/gripkit/vision_producer.hpp"
 
 namespace gk::hiltest {
 namespace {
@@ -110,7 +110,7 @@ struct ServoRun {
     o.hooks = &hooks;
     session = std::make_unique<sim::HilSession>(scenario, o);
     if (producer == Producer::kTruth) truth = std::make_unique<TruthVision>(*session, vo);
-    if (producer == Producer::kCamera) camera = tools::attach_vision(*session, tools::VisionFaults{});
+    if (producer == Producer::kCamera) camera = sim::attach_vision(*session, sim::VisionFaults{});
   }
   ~ServoRun() {
     camera.reset();
@@ -154,7 +154,7 @@ struct ServoRun {
   GuardHooks hooks;
   std::unique_ptr<sim::HilSession> session;
   std::unique_ptr<TruthVision> truth;
-  std::unique_ptr<tools::VisionProducer> camera;
+  std::unique_ptr<sim::VisionProducer> camera;
 };
 
 void expect_clean(const ServoRun& run, const sim::HilResult& r) {
@@ -276,7 +276,7 @@ TEST(HilServo, RealVisionPipelineConvergesToo) {
   ServoRun run(true, Producer::kCamera);
   ASSERT_NE(run.camera, nullptr);
   const Refined f = refine(run);
-  const tools::VisionProducerStats st = run.camera->stats();
+  const sim::VisionProducerStats st = run.camera->stats();
   std::printf(
       "camera: open loop %.2f mm %.2f deg -> servo %.2f mm %.2f deg in %.2f s (measurements %llu, tracker "
       "%.1f ms)\n",

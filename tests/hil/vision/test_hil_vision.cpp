@@ -11,9 +11,9 @@
 #include "firmware/runtime/config/config_loader.hpp"
 #include "host/vision/vision_pipeline.hpp"
 #include "sim/lockstep/hil_session.hpp"
-#include "tools/gripkit/vision_producer.hpp"
+#include "sim/scenarios/vision/vision_producer.hpp"
 
-namespace gk::tools {
+namespace gk::sim {
 namespace {
 
 struct Arrival {
@@ -120,4 +120,4 @@ TEST(HilVision, FaultSpecs) {
 }
 
 }  // namespace
-}  // namespace gk::tools
+}  // namespace gk::sim

@@ -1,6 +1,6 @@
-# tools/explore: object surface, flow action -> ExploreCommand, the exploration JSON report and PNG (kinematic
+# sim/scenarios/explore: object surface, flow action -> ExploreCommand, the exploration JSON report and PNG (kinematic
 # runs of the explore scenarios; the firmware-in-the-loop run is tests/hil/explore_host).
-if(TARGET gk_tool_explore OR EXISTS ${PROJECT_SOURCE_DIR}/tools/explore/CMakeLists.txt)
-  gk_test(test_tool_explore SOURCES test_explore_report.cpp DEPS gk_tool_explore LABELS tools TIMEOUT 120)
+if(TARGET gk_sim_explore)
+  gk_test(test_tool_explore SOURCES test_explore_report.cpp DEPS gk_sim_explore LABELS tools TIMEOUT 120)
   target_compile_definitions(test_tool_explore PRIVATE GK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

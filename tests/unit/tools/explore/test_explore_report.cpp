@@ -1,4 +1,4 @@
-// tools/explore: the object surface (ground truth and kinematic surface), the wire form of the flow's
+// sim/scenarios/explore: the object surface (ground truth and kinematic surface), the wire form of the flow's
 // actions, and the exploration report's JSON and PNG on kinematic runs of the explore scenarios.
 #include <gtest/gtest.h>
 
@@ -8,11 +8,11 @@
 
 #include "sim/lockstep/scenario.hpp"
 #include "sim/plant/objects.hpp"
-#include "tools/explore/explore_plot.hpp"
-#include "tools/explore/explore_report.hpp"
-#include "tools/explore/explore_session.hpp"
-#include "tools/explore/explore_task.hpp"
-#include "tools/explore/object_surface.hpp"
+#include "sim/scenarios/explore/explore_plot.hpp"
+#include "sim/scenarios/explore/explore_report.hpp"
+#include "sim/scenarios/explore/explore_session.hpp"
+#include "sim/scenarios/explore/explore_task.hpp"
+#include "sim/scenarios/explore/object_surface.hpp"
 
 namespace gk::explore {
 namespace {

@@ -1,10 +1,10 @@
-// gripkit run --servo MODE (tools/gripkit/run_servo_report.hpp): auto turns the servo on for a camera
+// gripkit run --servo MODE (sim/scenarios/servo/run_servo_report.hpp): auto turns the servo on for a camera
 // scenario with a grasp unless the firmware config was explicit; on / off force it; anything else refused.
 #include <gtest/gtest.h>
 
-#include "tools/gripkit/run_servo_report.hpp"
+#include "sim/scenarios/servo/run_servo_report.hpp"
 
-namespace gk::tools {
+namespace gk::sim {
 namespace {
 
 TEST(ServoMode, AutoOnOffAndExplicitConfig) {
@@ -35,4 +35,4 @@ TEST(ServoMode, AutoOnOffAndExplicitConfig) {
 }
 
 }  // namespace
-}  // namespace gk::tools
+}  // namespace gk::sim

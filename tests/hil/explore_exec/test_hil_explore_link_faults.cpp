@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "sim/lockstep/hil_session.hpp"
+#include "sim/scenarios/explore/explore_session.hpp"
 #include "tests/hil/hil_rig.hpp"
-#include "tools/explore/explore_session.hpp"
 
 namespace gk::hiltest {
 namespace {

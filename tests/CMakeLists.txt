@@ -32,3 +32,6 @@ add_test(NAME check.firmware_rules
 add_test(NAME check.units COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check/units.py ${PROJECT_SOURCE_DIR})
 add_test(NAME check.self_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/check/test_checks.py
   ${PROJECT_SOURCE_DIR})
+add_test(NAME check.layers_tools
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/check/test_layers_tools.py
+  ${PROJECT_SOURCE_DIR})

@@ -13,7 +13,7 @@
 
 #include "host/link/vocabulary.hpp"
 #include "host/tactile/affordances.hpp"
-#include "tools/explore/explore_session.hpp"
+#include "sim/scenarios/explore/explore_session.hpp"
 
 #include "host/link/host_link_client.hpp"
 #include "tests/hil/hil_rig.hpp"

@@ -2,7 +2,7 @@
 
 namespace gk::sim {
 
-bool BringUp::tick(TimeNs now, HostLinkClient& host) {
+bool BringUp::tick(TimeNs now, host::link::HostLinkClient& host) {
   switch (stage_) {
     case Stage::kWaitStatus:
       if (host.last_status()) {
@@ -28,7 +28,7 @@ bool BringUp::tick(TimeNs now, HostLinkClient& host) {
   return false;
 }
 
-void BringUp::reset(HostLinkClient& host, TimeNs now) {
+void BringUp::reset(host::link::HostLinkClient& host, TimeNs now) {
   host.send(hal::ResetCommand{++resets_});
   reset_ns_ = now;
   stage_ = Stage::kResetWait;

@@ -10,7 +10,7 @@
 #include <cstdint>
 
 #include "hal/base/time.hpp"
-#include "sim/lockstep/host_link_client.hpp"
+#include "host/link/host_link_client.hpp"
 
 namespace gk::sim {
 
@@ -25,9 +25,9 @@ class BringUp {
 
   // Advances one host tick at `now`; true when ready (the reset wait has passed), from the tick that
   // finds it passed on.
-  bool tick(TimeNs now, HostLinkClient& host);
+  bool tick(TimeNs now, host::link::HostLinkClient& host);
   // Sends ResetCommand{resets() + 1} now and waits reset_wait_s again.
-  void reset(HostLinkClient& host, TimeNs now);
+  void reset(host::link::HostLinkClient& host, TimeNs now);
 
   bool ready() const { return stage_ == Stage::kReady; }
   std::uint32_t resets() const { return resets_; }

@@ -62,7 +62,8 @@ void GraspScript::tick(const Tick& tick, host::link::HostLinkClient& host) {
   }
 }
 
-void GraspScript::send(host::link::HostLinkClient& host, TimeNs now, const std::optional<hal::StatusReport>& st) {
+void GraspScript::send(host::link::HostLinkClient& host, TimeNs now,
+                       const std::optional<hal::StatusReport>& st) {
   hal::GraspCommand c = commands_[next_];
   c.id = options_.first_id + static_cast<std::uint32_t>(sent_.size());
   status_time_at_send_ = st ? st->time_ns : 0;

@@ -37,8 +37,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "hal/backends/bus_factory.hpp"
-#include "host/vision/camera_stream.hpp"
 #include "host/link/host_link_client.hpp"
+#include "host/vision/camera_stream.hpp"
 #include "host/vision/vision_pipeline.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/scenario.hpp"

@@ -11,3 +11,4 @@ foreach(t test_fw_executive test_fw_params test_fw_firmware test_fw_servo_module
 endforeach()
 gk_test(test_fw_hand_module SOURCES test_hand_module.cpp DEPS gk_fw_runtime gk_test_support)
 gk_test(test_fw_affordance_plan SOURCES test_affordance_plan.cpp DEPS gk_fw_runtime gk_test_support)
+gk_test(test_fw_feedback_gap SOURCES test_feedback_gap.cpp DEPS gk_fw_runtime)

@@ -15,3 +15,4 @@ gk_test(test_fw_conversions SOURCES test_conversions.cpp DEPS gk_fw_runtime gk_h
 add_test(NAME params_docs_table
   COMMAND ${Python3_EXECUTABLE} ${GK_PARAMS_GENERATOR} ${GK_PARAMS_SCHEMA} --doc ${PROJECT_SOURCE_DIR}/docs/firmware.md --check)
 set_tests_properties(params_docs_table PROPERTIES LABELS unit)
+gk_test(test_fw_feedback_gap SOURCES test_feedback_gap.cpp DEPS gk_fw_runtime)

@@ -114,6 +114,19 @@ def start_cell(sim_exe, fw_exe, src):
     return sim, fw
 
 
+def stop_cell(fw, sim, sim_signal=signal.SIGTERM, buses=()):
+    """Shuts the observer buses, stops gripkit-fw with SIGTERM and the simulator with sim_signal, prints both
+    logs; returns gripkit-fw's exit code."""
+    for b in buses:
+        if b is not None:
+            b.shutdown()
+    fw_rc = fw.stop(signal.SIGTERM)
+    sim.stop(sim_signal)
+    print(fw.text())
+    print(sim.text())
+    return fw_rc
+
+
 def grasp(gripkit, out, timeout="45", extra=()):
     argv = [gripkit, "grasp", "--bus", f"host=udp://{GROUP}:{HOST_PORT}", "--pose", POSE, "--width", WIDTH, "--force",
             FORCE, "--timeout", timeout, "--json", out, *extra]
@@ -138,10 +151,7 @@ def mode_pick(sim_exe, fw_exe, gripkit, src, tmp):
               f"every sequencer phase seen over the link ({phases})")
         check(fw.wait_line("sequencer done, outcome success", 2) is not None, "gripkit-fw logged the success")
     finally:
-        fw_rc = fw.stop(signal.SIGTERM)
-        sim.stop(signal.SIGTERM)
-        print(fw.text())
-        print(sim.text())
+        fw_rc = stop_cell(fw, sim)
     check(fw_rc == 0, f"gripkit-fw shut down cleanly on SIGTERM (exit {fw_rc})")
     check("gripkit-fw: stopped after" in fw.text() and "wake-up latency" in fw.text(),
           "gripkit-fw printed its final timing figures")
@@ -205,13 +215,7 @@ def mode_kill_sim(sim_exe, fw_exe, gripkit, src, tmp):
         check(r2.get("status", {}).get("active_faults", 0) > 0, "the faults stay latched (the reset was refused)")
         check(fw.p.poll() is None, "gripkit-fw still running")
     finally:
-        for b in (arm, tool):
-            if b is not None:
-                b.shutdown()
-        fw_rc = fw.stop(signal.SIGTERM)
-        sim.stop(signal.SIGKILL)
-        print(fw.text())
-        print(sim.text())
+        fw_rc = stop_cell(fw, sim, signal.SIGKILL, (arm, tool))
     check(fw_rc == 0, f"gripkit-fw shut down cleanly on SIGTERM (exit {fw_rc})")
 
 
@@ -311,12 +315,7 @@ def mode_restart_sim(sim_exe, fw_exe, gripkit, src, tmp):
         r = json.load(open(out2))
         check(rc == 0 and r["outcome"] == "stable", f"after the reset the same pick succeeds ({r['outcome']}, {r['reason']})")
     finally:
-        if arm is not None:
-            arm.shutdown()
-        fw_rc = fw.stop(signal.SIGTERM)
-        sim.stop(signal.SIGTERM)
-        print(fw.text())
-        print(sim.text())
+        fw_rc = stop_cell(fw, sim, buses=(arm,))
     check(fw_rc == 0, f"gripkit-fw shut down cleanly on SIGTERM (exit {fw_rc})")
 
 

@@ -5,18 +5,12 @@
 #include <string>
 
 #include "sim/lockstep/scenario.hpp"
+#include "tests/unit/sim/lockstep/scenario_error.hpp"
 
 namespace gk::sim {
 namespace {
 
-std::string error_of(const std::string& json) {
-  try {
-    parse_scenario(json, "x.json");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 std::string fault_error(const char* spec) {
   FaultEvent ev;

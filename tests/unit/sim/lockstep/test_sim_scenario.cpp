@@ -5,6 +5,7 @@
 #include <set>
 
 #include "sim/lockstep/scenario.hpp"
+#include "tests/unit/sim/lockstep/scenario_error.hpp"
 
 namespace gk::sim {
 namespace {
@@ -12,14 +13,7 @@ namespace {
 namespace inproc = hal::inproc;
 const std::string kDir = std::string(GK_SOURCE_DIR) + "/config/scenarios";
 
-std::string error_of(const std::string& json) {
-  try {
-    parse_scenario(json, "x.json");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 TEST(SimScenario, EveryShippedScenarioLoads) {
   const auto all = list_scenarios(kDir);

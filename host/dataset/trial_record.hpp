@@ -94,7 +94,7 @@ struct TrialRecord {
 std::uint64_t trial_key(const std::string& object_id, HypothesisSource source, std::uint64_t seed,
                         std::uint32_t index);
 
-// True when every field but none is equal (labels, contacts and inputs; bitwise for doubles).
+// True when every field is equal (inputs, labels and contacts; doubles compared bitwise).
 bool same_trial(const TrialRecord& a, const TrialRecord& b);
 
 const char* to_string(Effector e);

@@ -547,4 +547,32 @@ double Plant::object_mass(int index) const {
   return object_info(*impl_, index).mass;
 }
 
+std::vector<RobotContact> Plant::robot_contacts(int index) const {
+  (void)object_info(*impl_, index);  // range check
+  const Impl& m = *impl_;
+  std::vector<RobotContact> out;
+  for (const detail::RobotProbeContact& c : m.contact_probes->robot_contacts(m.realized(Stage::Velocity), index)) {
+    RobotContact r;
+    r.point = Eigen::Vector3d(c.point_G[0], c.point_G[1], c.point_G[2]);
+    r.normal = Eigen::Vector3d(c.normal_G[0], c.normal_G[1], c.normal_G[2]);
+    r.force_n = -Eigen::Vector3d(c.force_on_probe_G[0], c.force_on_probe_G[1], c.force_on_probe_G[2]);
+    r.jaw = c.pad;
+    r.fingertip = c.tactile;
+    out.push_back(r);
+  }
+  return out;
+}
+
+void Plant::set_gravity(const Eigen::Vector3d& gravity_m_s2) {
+  if (!gravity_m_s2.allFinite()) throw std::invalid_argument("plant: gravity must be finite");
+  Impl& m = *impl_;
+  m.gravity.setGravityVector(m.upd_state(), Vec3(gravity_m_s2.x(), gravity_m_s2.y(), gravity_m_s2.z()));
+  m.reinitialize_integrator();
+}
+
+Eigen::Vector3d Plant::gravity() const {
+  const Vec3 g = impl_->gravity.getGravityVector(impl_->state());
+  return Eigen::Vector3d(g[0], g[1], g[2]);
+}
+
 }  // namespace gk::sim

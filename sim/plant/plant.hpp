@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "hal/base/status.hpp"
 #include "sim/plant/plant_config.hpp"
@@ -49,6 +50,15 @@ struct TactileReading {
   bool contact = false;
   Eigen::Vector3d location = Eigen::Vector3d::Zero();  // m, on the tip sphere, in the fingertip frame
   double normal_force_n = 0;
+};
+
+// One robot-object contact sample, world frame.
+struct RobotContact {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // m, middle of the overlap
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, the object's outward surface normal
+  Eigen::Vector3d force_n = Eigen::Vector3d::Zero();  // applied to the object (normal + friction), N
+  int jaw = -1;        // gripper pad 0 or 1, else -1
+  int fingertip = -1;  // hand fingertip 0..3 (tip sphere), else -1 (links, palm)
 };
 
 struct StepStats {
@@ -147,6 +157,16 @@ class Plant {
   // The object's closed surface in the object frame (for point clouds and rendering).
   const SurfaceMesh& object_surface(int index) const;
   double object_mass(int index) const;
+  // Every contact between the robot (pads, fingertips, hand links and palm) and object `index` now: one
+  // entry per touching probe (a pad sample point or a sphere), for labels and diagnostics.
+  std::vector<RobotContact> robot_contacts(int index) const;
+
+  // --- Environment ---
+  // The gravity vector acting on every body (m/s^2, world). Changing it is the same as accelerating and
+  // tilting the whole cell (the shake test of a grasp trial); the emulated drives keep feeding forward
+  // the configured gravity, as a real drive knows nothing of the change.
+  void set_gravity(const Eigen::Vector3d& gravity_m_s2);
+  Eigen::Vector3d gravity() const;
 
   struct Impl;
 

@@ -127,8 +127,7 @@ void Plant::Impl::build() {
             "arm.calibration.link_length_scale must be > 0");
 
   const double g = c.gravity.norm();
-  Force::Gravity gravity(forces, matter, g > 0 ? UnitVec3(to_vec3(c.gravity)) : UnitVec3(-ZAxis), g);
-  (void)gravity;
+  gravity = Force::Gravity(forces, matter, g > 0 ? UnitVec3(to_vec3(c.gravity)) : UnitVec3(-ZAxis), g);
   contact.setTransitionVelocity(c.contact.transition_velocity_m_s);
 
   // Table: a half-space (Simbody's occupies x > 0; turn it so its surface normal is +z).

@@ -333,6 +333,7 @@ void ProbeContactForce::for_each_contact(const State& s, Visit&& visit) const {
         c.normal_G = X_GS.R() * n_S;
         c.point_G = X_GS * (q_S - Vec3(n_S) * (depth / 2));
         c.velocity_G = pk.station_velocity(c.point_G) - tk.station_velocity(c.point_G);
+        c.probe_object = g.object;
         const double depth_rate = -SimTK::dot(c.velocity_G, c.normal_G);
 
         const ProbeMaterial& m = materials_[static_cast<std::size_t>(probe.material)];
@@ -448,6 +449,18 @@ void ProbeContactForce::post_step(State& s) const {
             [](const std::pair<int, Vec3>& a, const std::pair<int, Vec3>& b) { return a.first < b.first; });
   if (!changed && next.points.size() == old.points.size()) return;  // nothing placed, slid or lifted
   Value<Anchors>::updDowncast(forces_.updDiscreteVariable(s, anchors_ix_)).upd() = std::move(next);
+}
+
+std::vector<RobotProbeContact> ProbeContactForce::robot_contacts(const State& s, int object) const {
+  const Anchors& a = anchors(s);
+  std::vector<RobotProbeContact> out;
+  for_each_contact(s, [&](const ContactSample& c) {
+    if (c.probe_object >= 0 || targets_[static_cast<std::size_t>(c.target)].object != object) return;
+    const Probe& p = probes_[static_cast<std::size_t>(c.probe)];
+    out.push_back({c.point_G, Vec3(c.normal_G), c.normal_force * Vec3(c.normal_G) + friction(a, c), p.pad,
+                   p.tactile});
+  });
+  return out;
 }
 
 TactileReading ProbeContactForce::tactile(const State& s, int finger, const Transform& X_G_tip) const {

@@ -56,6 +56,9 @@ ALLOWED = {
     "sim/scenarios/explore": SCENARIO_BASE + ["host/tactile", "host/decomposition"],
     "sim/scenarios/demo": SCENARIO_BASE + ["host/pipeline", "host/perception", "host/decomposition",
                                            "host/grasp", "host/quality"],
+    # sim/trials: grasp trials (objects, hypothesis sources, the runner and its labels).
+    "sim/trials": SCENARIO_BASE + ["host/dataset", "host/quality", "host/grasp", "host/perception",
+                                   "host/decomposition"],
 }
 # tools/ may include anything but tests/; tests/ may include anything.
 FREE = ["tools", "tests"]

@@ -184,6 +184,14 @@ struct ContactSample {
   double elastic = 0;       // elastic normal force, N
   double normal_force = 0;  // with Hunt-Crossley dissipation, N (> 0)
   SimTK::Vec3 velocity_G;   // probe material point minus target material point, at point_G
+  int probe_object = -1;    // object owning the probe (its support points), -1 for the robot
+};
+
+// A robot probe touching an object (ProbeContactForce::robot_contacts).
+struct RobotProbeContact {
+  SimTK::Vec3 point_G, normal_G;  // normal from the object towards the probe
+  SimTK::Vec3 force_on_probe_G;   // normal + friction, N
+  int pad = -1, tactile = -1;
 };
 
 struct Anchors {
@@ -208,6 +216,8 @@ class ProbeContactForce : public SimTK::Force::Custom::Implementation {
 
   TactileReading tactile(const SimTK::State& s, int finger, const SimTK::Transform& X_G_tip) const;
   double pad_normal_force(const SimTK::State& s) const;  // mean over the two jaws
+  // Robot probes touching object `object` (Target::object). State realized to Velocity.
+  std::vector<RobotProbeContact> robot_contacts(const SimTK::State& s, int object) const;
   // What the first failed force evaluation threw (empty if none), for the plant's fault reason.
   const std::string& first_error() const { return first_error_; }
   const std::vector<Probe>& probes() const { return probes_; }
@@ -295,6 +305,7 @@ struct Plant::Impl {
   detail::ProbeContactForce* contact_probes = nullptr;  // owned by the force subsystem
   int hand_joint_base = -1;                             // index of hand joint 0 in the actuator joint list
 
+  SimTK::Force::Gravity gravity;  // handle; the element is owned by the force subsystem
   std::unique_ptr<SimTK::Integrator> integrator;
   StepStats stats;
   std::string fault;

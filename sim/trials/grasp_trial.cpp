@@ -1,0 +1,203 @@
+#include "sim/trials/grasp_trial.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "firmware/control/ik_dls.hpp"
+#include "firmware/runtime/params_configs.hpp"
+#include "host/link/wire_pose.hpp"
+#include "sim/lockstep/hil_session.hpp"
+#include "sim/plant/plant.hpp"
+#include "sim/trials/contact_labels.hpp"
+
+namespace gk::sim::trials {
+
+namespace {
+
+using host::dataset::TrialRecord;
+
+// grasp_command_for() opens the jaws to width + this margin.
+constexpr double kOpeningMargin = 0.012;
+
+host::dataset::Pose to_record_pose(const Eigen::Isometry3d& t) {
+  host::dataset::Pose p;
+  p.xyz = {t.translation().x(), t.translation().y(), t.translation().z()};
+  Eigen::Quaterniond q(t.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  p.wxyz = {q.w(), q.x(), q.y(), q.z()};
+  return p;
+}
+
+Eigen::Isometry3d pre_grasp_of(const TrialGrasp& g) {
+  Eigen::Isometry3d pre = g.grasp;
+  pre.translation() -= g.approach_distance_m * g.grasp.linear().col(2);
+  return pre;
+}
+
+// The object relative to the TCP now.
+Eigen::Isometry3d object_in_tcp(const Plant& plant, int object) {
+  return plant.tcp_pose().inverse() * plant.object_pose(object);
+}
+
+}  // namespace
+
+TrialRunner::TrialRunner(const TrialOptions& options) : options_(options) {
+  PlantConfig robot;  // the cell's default gripper, no objects: where its TCP sits on the flange
+  robot.tool = ToolKind::kGripper;
+  const Plant plant(robot);
+  flange_to_tcp_ = plant.end_effector_pose().inverse() * plant.tcp_pose();
+  base_in_world_ = robot.arm.base_pose;
+}
+
+std::optional<std::array<double, 6>> TrialRunner::arm_joints_for(
+    const Eigen::Isometry3d& tcp_in_world) const {
+  host::link::CommandFrames frames;
+  frames.base_in_world = base_in_world_;
+  frames.flange_to_tcp = flange_to_tcp_;
+  const hal::Pose wire = host::link::to_wire_pose(tcp_in_world, frames);
+  fw::Pose target;
+  target.position = fw::Vec3(wire.position_m[0], wire.position_m[1], wire.position_m[2]);
+  target.orientation = fw::Quat(wire.orientation_wxyz[0], wire.orientation_wxyz[1], wire.orientation_wxyz[2],
+                                wire.orientation_wxyz[3]);
+  fw::IkDls ik;
+  if (ik.configure(fw::sequencer_config(options_.params).ik) != Status::kOk) return std::nullopt;
+  const fw::JointVec seed = Eigen::Map<const fw::JointVec>(options_.params.sequencer.home_joints_rad.data());
+  const fw::IkResult r = ik.solve(target, seed);
+  if (r.status != Status::kOk) return std::nullopt;
+  std::array<double, 6> q{};
+  for (int i = 0; i < 6; ++i) q[static_cast<std::size_t>(i)] = r.q[i];
+  return q;
+}
+
+TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp, std::uint64_t seed) {
+  TrialRecord rec;
+  rec.object_id = object.id;
+  rec.seed = seed;
+  rec.effector = host::dataset::Effector::kGripper;
+  rec.source = grasp.source;
+  rec.parent_index = grasp.parent_index;
+  rec.object_pose = to_record_pose(object.config.pose);
+  rec.object_mass_kg = object.config.mass_kg;
+  rec.object_friction = object.config.material.mu_static;
+  rec.object_size_m = object.size_m;
+  const Eigen::Isometry3d pre = pre_grasp_of(grasp);
+  rec.grasp_pose = to_record_pose(grasp.grasp);
+  rec.pregrasp_pose = to_record_pose(pre);
+  rec.grasp_type = static_cast<std::uint8_t>(hal::GraspType::kParallelJaw);
+  rec.approach_distance_m = grasp.approach_distance_m;
+  rec.force_limit_n = grasp.force_n;
+  rec.has_face = grasp.has_face;
+  rec.box_size_m = grasp.box_size_m;
+  rec.projection = grasp.projection;
+
+  Scenario scn;
+  scn.name = "trial";
+  scn.source = "<trial>";
+  scn.seed = seed;
+  scn.duration_s = options_.max_virtual_s;
+  scn.plant.tool = ToolKind::kGripper;
+  const double stroke = scn.plant.gripper.max_opening_m;
+  const double opening = grasp.opening_m > 0.0 ? std::min(grasp.opening_m, stroke) : stroke;
+  rec.opening_m = opening;
+  scn.plant.gripper.initial_opening_m = opening;
+  scn.plant.objects = {object.config};
+  scn.plant.objects.front().name = object.id;
+
+  // The arm starts at the pre-grasp; home is the pre-grasp raised by the lift height.
+  const double lift = options_.params.sequencer.lift_height_m;
+  Eigen::Isometry3d home_tcp = pre;
+  home_tcp.translation().z() += lift;
+  const auto q_pre = arm_joints_for(pre);
+  const auto q_grasp = arm_joints_for(grasp.grasp);
+  const auto q_home = arm_joints_for(home_tcp);
+  if (!q_pre || !q_grasp || !q_home) {
+    rec.outcome = static_cast<std::uint8_t>(hal::GraspOutcome::kRejected);
+    rec.reason = static_cast<std::uint8_t>(hal::GraspReason::kJointLimits);
+    return rec;
+  }
+  scn.plant.arm.initial_q = *q_pre;
+  scn.grasp.present = true;
+  scn.grasp.object = object.id;
+  scn.grasp.pre_grasp = pre;
+  scn.grasp.grasp = grasp.grasp;
+  scn.grasp.width_m = std::max(1e-4, opening - kOpeningMargin);
+  scn.grasp.force_n = grasp.force_n;
+
+  HilOptions ho;
+  ho.params = options_.params;
+  ho.params.sequencer.home_joints_rad = *q_home;
+  ho.params.sequencer.approach_speed_scale = options_.approach_speed_scale;
+  ho.sim.seed = seed;
+  ho.reset_wait_s = options_.reset_wait_s;
+  ho.settle_s = 0.0;
+  ho.hooks = options_.hooks;
+  HilSession session(scn, ho);
+  Plant& plant = session.sim().plant();
+  const int obj = plant.find_object(object.id);
+  const double z0 = plant.object_pose(obj).translation().z();
+
+  bool closed = false;
+  Eigen::Isometry3d rel_close = Eigen::Isometry3d::Identity();
+  auto held_now = [&] {
+    const double rise = plant.object_pose(obj).translation().z() - z0;
+    const double moved = (object_in_tcp(plant, obj).translation() - rel_close.translation()).norm();
+    return closed && rise >= options_.lift_fraction * lift && moved < options_.held_slip_m;
+  };
+  while (!session.done()) {
+    const fw::SequencerPhase before = session.firmware().topics().sequencer.latest().phase;
+    session.step();
+    const fw::SequencerPhase phase = session.firmware().topics().sequencer.latest().phase;
+    if (before == fw::SequencerPhase::kClose && phase != fw::SequencerPhase::kClose) {
+      rec.stop_opening_m = plant.gripper_opening_m();
+      if (phase == fw::SequencerPhase::kLift) {
+        closed = true;
+        rel_close = object_in_tcp(plant, obj);
+        const ContactLabels labels =
+            contact_labels(plant.robot_contacts(obj), plant.object_pose(obj), plant.object_surface(obj),
+                           object.config.material.mu_static);
+        rec.contacts = labels.contacts;
+        rec.eps_l1 = labels.eps_l1;
+        rec.vol_l1 = labels.vol_l1;
+        rec.force_closure = labels.force_closure;
+      }
+    }
+    if (phase == fw::SequencerPhase::kLift || phase == fw::SequencerPhase::kVerify)
+      rec.lift_height_m = std::max(rec.lift_height_m, plant.object_pose(obj).translation().z() - z0);
+  }
+  const HilResult result = session.result();
+  rec.outcome = static_cast<std::uint8_t>(result.finished ? result.outcome : hal::GraspOutcome::kNone);
+  rec.reason = static_cast<std::uint8_t>(result.reason);
+  rec.force_stop = closed;
+  rec.lifted = closed && rec.lift_height_m >= options_.lift_fraction * lift;
+  rec.home_held = result.finished && result.outcome == hal::GraspOutcome::kStable && held_now();
+
+  if (rec.home_held) {
+    const Eigen::Vector3d g0 = plant.gravity();
+    const Eigen::Matrix3d axes = plant.tcp_pose().linear();
+    const ShakeConfig& sc = options_.shake;
+    const TimeNs start = session.sim().now();
+    TimeNs next_update = start;
+    int stage = 0;
+    while (stage < kShakeStages) {
+      const TimeNs now = session.sim().now();
+      const double t = to_seconds(now - start);
+      if (now >= next_update) {
+        plant.set_gravity(shake_gravity(sc, axes, g0, t));
+        next_update += from_seconds(sc.update_s);
+      }
+      session.step();
+      if (to_seconds(session.sim().now() - start) >= shake_stage_end_s(sc, stage)) {
+        if (held_now()) rec.shake_axes_held = static_cast<std::uint8_t>(rec.shake_axes_held | (1u << stage));
+        ++stage;
+      }
+    }
+    plant.set_gravity(g0);
+    rec.shake_held = rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
+  }
+  if (closed) rec.slip_m = (object_in_tcp(plant, obj).translation() - rel_close.translation()).norm();
+  rec.virtual_s = to_seconds(session.sim().now());
+  return rec;
+}
+
+}  // namespace gk::sim::trials

@@ -1,0 +1,93 @@
+#pragma once
+// One grasp trial with the firmware in the loop, in lockstep (sim/lockstep HilSession: the real firmware,
+// the emulated CAN devices and the Simbody plant, the host on the host link).
+//
+// A short trial starts at the pre-grasp: the arm is placed there by IK (the firmware's own solver and
+// joint limits), with the jaws already at the grasp's opening, so there is no transit. The firmware's
+// home posture is the pre-grasp raised by the lift height, so "return home" is a short move. The host
+// sends one GraspCommand (approach, close with force-stop, lift, verify, home, re-verify). When the
+// firmware reports the grasp stable, the shake test runs (shake_test.hpp) while the firmware holds.
+//
+// Labels (ground truth from the plant; the firmware never sees it):
+//   force_stop     the close ended blocked on the object (the jaws stopped before fully closed);
+//   lifted         the object rose by at least lift_fraction x the lift height during lift and verify;
+//   home_held      after the return home the firmware reported the grasp stable and the object is held;
+//   shake_held     held after every shake stage (shake_axes_held: one bit per stage);
+//   slip_m         object displacement relative to the TCP from the end of the close to the end of the
+//                  trial;
+//   contacts, eps_l1, vol_l1, force_closure: contact_labels.hpp, taken at the end of the close.
+// "Held": the object is at least lift_fraction x lift height above its start and has moved less than
+// held_slip_m relative to the TCP since the close.
+// An unreachable pre-grasp or grasp (IK) is not run: outcome rejected, reason joint-limits.
+//
+// Deterministic: the same inputs and seed give the same record. Not real-time code; one trial at a time
+// per TrialRunner (not thread-safe); separate runners may run in separate threads.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "firmware/runtime/params.hpp"
+#include "hal/api/devices/host_messages.hpp"
+#include "host/dataset/trial_record.hpp"
+#include "sim/lockstep/firmware_in_loop.hpp"
+#include "sim/plant/plant_config.hpp"
+#include "sim/trials/shake_test.hpp"
+
+namespace gk::sim::trials {
+
+// The object of a trial: its parts and material (ObjectConfig::pose = the resting pose on the table).
+struct TrialObject {
+  std::string id;
+  ObjectConfig config;
+  double size_m = 0.0;  // longest side of its bounding box
+};
+
+// What is tried. TCP frame: z = approach (towards the object), y = closing direction of the jaws.
+struct TrialGrasp {
+  Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();  // TCP at the grasp, world
+  double approach_distance_m = 0.06;                        // pre-grasp = grasp - distance * z
+  double opening_m = 0.0;                                   // jaw opening before the close; 0 = full stroke
+  double force_n = 40.0;                                    // grip force limit
+  host::dataset::HypothesisSource source = host::dataset::HypothesisSource::kRandom;
+  std::int64_t parent_index = -1;
+  // The hypothesis' face (box sources).
+  bool has_face = false;
+  std::array<double, 3> box_size_m{};
+  std::array<float, host::dataset::kProjectionCells> projection{};
+};
+
+struct TrialOptions {
+  fw::Params params;                  // the cell's firmware parameters (trial settings are applied on top)
+  double approach_speed_scale = 1.0;  // sequencer.approach_speed_scale during trials
+  double reset_wait_s = 0.1;          // after the host's reset, before the grasp
+  double max_virtual_s = 15.0;        // a trial that has not ended by then is cut (outcome incomplete)
+  double lift_fraction = 0.5;
+  double held_slip_m = 0.03;
+  ShakeConfig shake;
+  FirmwareTickHooks* hooks = nullptr;  // e.g. the allocation guard (sim/session/tick_alloc_counter.hpp)
+};
+
+class TrialRunner {
+ public:
+  explicit TrialRunner(const TrialOptions& options);
+
+  // Runs one gripper trial. Fills the object, grasp and label fields of the record and seed; the caller
+  // sets key, index, source bookkeeping it owns (object_id is set from the object).
+  host::dataset::TrialRecord run(const TrialObject& object, const TrialGrasp& grasp, std::uint64_t seed);
+
+  // Joint angles (rad) that put the gripper's TCP at `tcp_in_world` (IK from the firmware's home posture),
+  // or nothing when unreachable.
+  std::optional<std::array<double, 6>> arm_joints_for(const Eigen::Isometry3d& tcp_in_world) const;
+
+  const TrialOptions& options() const { return options_; }
+  const Eigen::Isometry3d& flange_to_tcp() const { return flange_to_tcp_; }
+
+ private:
+  TrialOptions options_;
+  Eigen::Isometry3d flange_to_tcp_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d base_in_world_ = Eigen::Isometry3d::Identity();
+};
+
+}  // namespace gk::sim::trials

@@ -1,0 +1,120 @@
+// One grasp trial in lockstep HIL: the real firmware, the emulated devices and the Simbody plant, started
+// at the pre-grasp. Labels of a held box, a missed grasp and a slippery object; the same seed gives the
+// same record; no heap in any firmware tick.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "firmware/runtime/config/config_loader.hpp"
+#include "sim/session/tick_alloc_counter.hpp"
+#include "sim/trials/grasp_trial.hpp"
+
+namespace {
+
+using gk::sim::trials::TrialGrasp;
+using gk::sim::trials::TrialObject;
+using gk::sim::trials::TrialOptions;
+using gk::sim::trials::TrialRunner;
+
+TrialOptions cell_options() {
+  TrialOptions o;
+  const std::string cell = std::string(GK_SOURCE_DIR) + "/config/firmware/sim-cell.json";
+  const gk::fw::LoadResult loaded = gk::fw::load_params_file(cell.c_str(), o.params);
+  EXPECT_TRUE(loaded.ok) << loaded.message.data();
+  return o;
+}
+
+// A 55 x 80 x 100 mm box standing on the table at (0.5, 0).
+TrialObject box(double mu = 0.5) {
+  TrialObject o;
+  o.id = "box";
+  gk::sim::ShapeConfig part;
+  part.kind = gk::sim::ShapeKind::kBox;
+  part.size = Eigen::Vector3d(0.08, 0.055, 0.10);
+  o.config.parts = {part};
+  o.config.mass_kg = 0.2;
+  o.config.material.mu_static = o.config.material.mu_dynamic = mu;
+  o.config.pose = Eigen::Translation3d(0.5, 0.0, 0.05) * Eigen::Isometry3d::Identity();
+  o.size_m = 0.10;
+  return o;
+}
+
+// Top-down: TCP z = world -z, jaws closing along world y, pads 25 mm below the top face.
+TrialGrasp top_down(double x = 0.5, double y = 0.0) {
+  TrialGrasp g;
+  Eigen::Matrix3d r;
+  r.col(0) = -Eigen::Vector3d::UnitX();
+  r.col(1) = Eigen::Vector3d::UnitY();
+  r.col(2) = -Eigen::Vector3d::UnitZ();
+  g.grasp.linear() = r;
+  g.grasp.translation() = Eigen::Vector3d(x, y, 0.075);
+  g.opening_m = 0.069;
+  return g;
+}
+
+TEST(HilTrials, TopDownBoxGraspIsHeldThroughLiftHomeAndShake) {
+  TrialOptions o = cell_options();
+  gk::sim::TickAllocationCounter guard;
+  o.hooks = &guard;
+  TrialRunner runner(o);
+  const auto r = runner.run(box(), top_down(), 1);
+  EXPECT_EQ(r.outcome, static_cast<std::uint8_t>(gk::hal::GraspOutcome::kStable));
+  EXPECT_TRUE(r.force_stop);
+  EXPECT_NEAR(r.stop_opening_m, 0.055, 0.004);
+  EXPECT_TRUE(r.lifted);
+  EXPECT_GT(r.lift_height_m, 0.08);
+  EXPECT_TRUE(r.home_held);
+  EXPECT_TRUE(r.shake_held) << "stages held: " << int(r.shake_axes_held);
+  EXPECT_LT(r.slip_m, 0.01);
+  ASSERT_FALSE(r.contacts.empty());
+  EXPECT_TRUE(r.force_closure);
+  EXPECT_GT(r.eps_l1, 0.0);
+  EXPECT_GT(r.vol_l1, 0.0);
+  // Both jaws touch; contact normals are the box's side faces (+-y of the object frame).
+  int jaw[2] = {0, 0};
+  for (const auto& c : r.contacts) {
+    ASSERT_TRUE(c.link == 0 || c.link == 1);
+    ++jaw[c.link];
+    EXPECT_NEAR(std::abs(c.normal[1]), 1.0, 0.05);
+  }
+  EXPECT_GT(jaw[0], 0);
+  EXPECT_GT(jaw[1], 0);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_GT(guard.ticks(), 1000u);
+  std::printf("trial: virtual %.3f s\n", r.virtual_s);
+}
+
+TEST(HilTrials, GraspBesideTheBoxClosesEmpty) {
+  TrialRunner runner(cell_options());
+  const auto r = runner.run(box(), top_down(0.5, 0.12), 1);
+  EXPECT_EQ(r.outcome, static_cast<std::uint8_t>(gk::hal::GraspOutcome::kEmpty));
+  EXPECT_FALSE(r.force_stop);
+  EXPECT_FALSE(r.lifted);
+  EXPECT_FALSE(r.home_held);
+  EXPECT_FALSE(r.shake_held);
+  EXPECT_TRUE(r.contacts.empty());
+  EXPECT_FALSE(r.force_closure);
+}
+
+TEST(HilTrials, UnreachableGraspIsRejectedWithoutARun) {
+  TrialRunner runner(cell_options());
+  const auto r = runner.run(box(), top_down(2.5, 0.0), 1);
+  EXPECT_EQ(r.outcome, static_cast<std::uint8_t>(gk::hal::GraspOutcome::kRejected));
+  EXPECT_EQ(r.reason, static_cast<std::uint8_t>(gk::hal::GraspReason::kJointLimits));
+  EXPECT_EQ(r.virtual_s, 0.0);
+}
+
+TEST(HilTrials, SameSeedGivesTheSameLabels) {
+  TrialRunner runner(cell_options());
+  const auto a = runner.run(box(0.3), top_down(0.5, 0.01), 5);
+  const auto b = runner.run(box(0.3), top_down(0.5, 0.01), 5);
+  EXPECT_EQ(a.outcome, b.outcome);
+  EXPECT_EQ(a.lift_height_m, b.lift_height_m);
+  EXPECT_EQ(a.slip_m, b.slip_m);
+  EXPECT_EQ(a.shake_axes_held, b.shake_axes_held);
+  EXPECT_EQ(a.eps_l1, b.eps_l1);
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (std::size_t i = 0; i < a.contacts.size(); ++i) EXPECT_EQ(a.contacts[i].force_n, b.contacts[i].force_n);
+}
+
+}  // namespace

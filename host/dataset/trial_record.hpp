@@ -67,8 +67,15 @@ struct TrialRecord {
 
   // The hypothesis' face (box sources; zeros and has_face false for the others).
   bool has_face = false;
-  std::array<double, 3> box_size_m{};                // the box the face belongs to, along its axes
-  std::array<float, kProjectionCells> projection{};  // row-major 15x15 depth grid of the face, m (0 = empty)
+  std::array<double, 3> box_size_m{};  // the box the face belongs to, along its axes
+  // Row-major 15x15 grid of the face's 2.5D projection: min depth / box depth along the normal, in [0, 1];
+  // 1 where no point (host/decomposition ProjectionImage::grid).
+  std::array<float, kProjectionCells> projection{};
+
+  // The source's filters (box planner: task, visibility, occlusion, graspability, reachability; random and
+  // perturbed grasps: aperture and reachability). A grasp that fails them is still run, for the tables.
+  bool passed_filters = false;
+  std::uint8_t rejected_by = 0;  // bit per filter that rejected it (host/grasp FilterKind order)
 
   // Dynamic labels (firmware in the loop).
   std::uint8_t outcome = 0;          // hal::GraspOutcome of the sequence

@@ -5,4 +5,8 @@ gk_library(gk_sim_trials
     shake_test.cpp
     contact_labels.cpp
     grasp_trial.cpp
-  PUBLIC_DEPS gk_sim_lockstep gk_host_quality gk_fw_runtime)
+    object_points.cpp
+    random_grasps.cpp
+    perturbed_grasps.cpp
+    box_grasps.cpp
+  PUBLIC_DEPS gk_sim_lockstep gk_host_pipeline gk_host_quality gk_fw_runtime)

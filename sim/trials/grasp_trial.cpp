@@ -18,6 +18,8 @@ using host::dataset::TrialRecord;
 
 // grasp_command_for() opens the jaws to width + this margin.
 constexpr double kOpeningMargin = 0.012;
+// host/grasp FilterKind::kReachability as a TrialRecord::rejected_by bit.
+constexpr std::uint8_t kReachabilityBit = 1u << 4;
 
 host::dataset::Pose to_record_pose(const Eigen::Isometry3d& t) {
   host::dataset::Pose p;
@@ -77,6 +79,8 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   rec.effector = host::dataset::Effector::kGripper;
   rec.source = grasp.source;
   rec.parent_index = grasp.parent_index;
+  rec.passed_filters = grasp.passed_filters;
+  rec.rejected_by = grasp.rejected_by;
   rec.object_pose = to_record_pose(object.config.pose);
   rec.object_mass_kg = object.config.mass_kg;
   rec.object_friction = object.config.material.mu_static;
@@ -112,6 +116,8 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   const auto q_grasp = arm_joints_for(grasp.grasp);
   const auto q_home = arm_joints_for(home_tcp);
   if (!q_pre || !q_grasp || !q_home) {
+    rec.passed_filters = false;
+    rec.rejected_by = static_cast<std::uint8_t>(rec.rejected_by | kReachabilityBit);
     rec.outcome = static_cast<std::uint8_t>(hal::GraspOutcome::kRejected);
     rec.reason = static_cast<std::uint8_t>(hal::GraspReason::kJointLimits);
     return rec;

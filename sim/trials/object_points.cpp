@@ -1,0 +1,38 @@
+#include "sim/trials/object_points.hpp"
+
+#include "sim/plant/plant.hpp"
+
+namespace gk::sim::trials {
+
+SurfaceMesh object_surface(const TrialObject& object) {
+  // The plant builds every part's surface; a plant with the object alone is the one place that knows how.
+  PlantConfig c;
+  c.tool = ToolKind::kNone;
+  c.objects = {object.config};
+  c.objects.front().pose = Eigen::Isometry3d::Identity();
+  c.objects.front().pose.translation().z() = 1.0;  // clear of the table
+  const Plant plant(c);
+  return plant.object_surface(0);
+}
+
+std::vector<Eigen::Vector3d> object_points_in_world(const TrialObject& object) {
+  const SurfaceMesh s = object_surface(object);
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(s.vertices.size());
+  for (const Eigen::Vector3d& v : s.vertices) out.push_back(object.config.pose * v);
+  return out;
+}
+
+host::TriangleMesh object_mesh_in_world(const TrialObject& object) {
+  const SurfaceMesh s = object_surface(object);
+  host::TriangleMesh m;
+  m.vertices.resize(3, static_cast<Eigen::Index>(s.vertices.size()));
+  for (std::size_t i = 0; i < s.vertices.size(); ++i)
+    m.vertices.col(static_cast<Eigen::Index>(i)) = object.config.pose * s.vertices[i];
+  m.triangles.resize(3, static_cast<Eigen::Index>(s.faces.size()));
+  for (std::size_t i = 0; i < s.faces.size(); ++i)
+    m.triangles.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3i(s.faces[i][0], s.faces[i][1], s.faces[i][2]);
+  return m;
+}
+
+}  // namespace gk::sim::trials

@@ -90,12 +90,21 @@ struct TrialRecord {
   bool force_closure = false;
 };
 
-// Deterministic key of a trial (FNV-1a over the fields); the same inputs give the same key everywhere.
+// Deterministic key of a trial: 64-bit FNV-1a over the bytes of object_id, one 0 byte, the source byte,
+// the seed (8 bytes) and the index (4 bytes), integers little-endian. The same inputs give the same key
+// everywhere.
 std::uint64_t trial_key(const std::string& object_id, HypothesisSource source, std::uint64_t seed,
                         std::uint32_t index);
 
 // True when every field is equal (inputs, labels and contacts; doubles compared bitwise).
 bool same_trial(const TrialRecord& a, const TrialRecord& b);
+
+// Name of the first field where a and b differ, "" when same_trial: the field's dataset name in the file
+// (docs/datasets.md), "contacts" when the contact counts differ, "contacts/<field>" for a contact's field.
+std::string first_difference(const TrialRecord& a, const TrialRecord& b);
+
+// "object_id/source/seed/index (key 0x...)" of a record, for messages.
+std::string describe_trial(const TrialRecord& r);
 
 const char* to_string(Effector e);
 const char* to_string(HypothesisSource s);

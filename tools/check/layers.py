@@ -47,6 +47,7 @@ ALLOWED = {
     "host/pipeline": HOST_BASE + ["host/perception", "host/decomposition", "host/grasp", "host/quality"],
     "host/tactile": HOST_BASE + ["host/decomposition"],
     "host/vision": HOST_BASE,
+    "host/dataset": HOST_BASE,
     # sim/session: the lockstep session framework; sim/scenarios/<feature>: one session per feature, joining
     # the simulator with the host planners ("sim/scenarios" is the rule of a feature not listed here).
     "sim/session": SIM_ALL + ["support/alloc_counter"],

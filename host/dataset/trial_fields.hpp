@@ -58,6 +58,10 @@ void visit_trial_fields(Visit&& visit) {
   visit(
       "projection", [](auto& r) -> auto& { return r.projection; });
   visit(
+      "passed_filters", [](auto& r) -> auto& { return r.passed_filters; });
+  visit(
+      "rejected_by", [](auto& r) -> auto& { return r.rejected_by; });
+  visit(
       "outcome", [](auto& r) -> auto& { return r.outcome; });
   visit(
       "reason", [](auto& r) -> auto& { return r.reason; });

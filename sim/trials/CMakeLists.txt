@@ -9,4 +9,5 @@ gk_library(gk_sim_trials
     random_grasps.cpp
     perturbed_grasps.cpp
     box_grasps.cpp
-  PUBLIC_DEPS gk_sim_lockstep gk_host_pipeline gk_host_quality gk_fw_runtime)
+    trial_set.cpp
+  PUBLIC_DEPS gk_sim_lockstep gk_host_dataset gk_host_pipeline gk_host_quality gk_fw_runtime)

@@ -86,7 +86,8 @@ void BoxGrasps::prepare(const TrialObject& object, std::uint64_t seed) {
     if (!proj.empty()) std::copy(proj.grid.begin(), proj.grid.end(), g.projection.begin());
     grasps_.push_back(g);
   }
-  if (grasps_.empty()) failure_ = "the box planner made no hypotheses (" + plan.plan.rejection_summary() + ")";
+  if (grasps_.empty())
+    failure_ = "the box planner made no hypotheses (" + plan.plan.rejection_summary() + ")";
 }
 
 }  // namespace gk::sim::trials

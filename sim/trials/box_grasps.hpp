@@ -24,14 +24,15 @@ struct BoxGraspConfig {
 
 class BoxGrasps final : public GraspSource {
  public:
-  BoxGrasps(const TrialRunner& runner, const BoxGraspConfig& config = {}) : runner_(runner), config_(config) {}
+  BoxGrasps(const TrialRunner& runner, const BoxGraspConfig& config = {})
+      : runner_(runner), config_(config) {}
   host::dataset::HypothesisSource kind() const override { return host::dataset::HypothesisSource::kBox; }
   void prepare(const TrialObject& object, std::uint64_t seed) override;
   std::size_t size() const override { return grasps_.size(); }
   TrialGrasp grasp(std::size_t index) const override { return grasps_.at(index); }
 
-  // Why the last prepare() gave no grasps (no points seen, no boxes), else empty.
-  const std::string& failure() const { return failure_; }
+  // No points seen, no boxes or no hypotheses.
+  std::string failure() const override { return failure_; }
 
  private:
   const TrialRunner& runner_;

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
 
 #include "host/dataset/trial_record.hpp"
 #include "sim/trials/grasp_trial.hpp"
@@ -27,6 +28,8 @@ class GraspSource {
   virtual std::size_t size() const = 0;
   // Grasp `index` < size() of the prepared sequence.
   virtual TrialGrasp grasp(std::size_t index) const = 0;
+  // Why the last prepare() gave a short sequence (e.g. the planner saw no object), else empty.
+  virtual std::string failure() const { return {}; }
 };
 
 }  // namespace gk::sim::trials

@@ -9,6 +9,7 @@ SurfaceMesh object_surface(const TrialObject& object) {
   PlantConfig c;
   c.tool = ToolKind::kNone;
   c.objects = {object.config};
+  c.objects.front().name = object.id.empty() ? std::string("object") : object.id;
   c.objects.front().pose = Eigen::Isometry3d::Identity();
   c.objects.front().pose.translation().z() = 1.0;  // clear of the table
   const Plant plant(c);
@@ -31,7 +32,8 @@ host::TriangleMesh object_mesh_in_world(const TrialObject& object) {
     m.vertices.col(static_cast<Eigen::Index>(i)) = object.config.pose * s.vertices[i];
   m.triangles.resize(3, static_cast<Eigen::Index>(s.faces.size()));
   for (std::size_t i = 0; i < s.faces.size(); ++i)
-    m.triangles.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3i(s.faces[i][0], s.faces[i][1], s.faces[i][2]);
+    m.triangles.col(static_cast<Eigen::Index>(i)) =
+        Eigen::Vector3i(s.faces[i][0], s.faces[i][1], s.faces[i][2]);
   return m;
 }
 

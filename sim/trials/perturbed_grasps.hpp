@@ -24,6 +24,7 @@ class PerturbedGrasps final : public GraspSource {
   void prepare(const TrialObject& object, std::uint64_t seed) override;
   std::size_t size() const override { return parents_->size() == 0 ? 0 : kUnbounded; }
   TrialGrasp grasp(std::size_t index) const override;
+  std::string failure() const override { return parents_->failure(); }
 
   const GraspSource& parents() const { return *parents_; }
 

@@ -17,8 +17,8 @@ struct RandomGraspConfig {
   double depth_min_m = 0.005;
   double depth_max_m = 0.045;
   double approach_distance_m = 0.06;
-  double stroke_m = 0.069;        // jaw opening (the PG70's full stroke)
-  double pad_height_m = 0.030;    // along the approach, centred on the TCP
+  double stroke_m = 0.069;      // jaw opening (the PG70's full stroke)
+  double pad_height_m = 0.030;  // along the approach, centred on the TCP
   double force_n = 40.0;
 };
 

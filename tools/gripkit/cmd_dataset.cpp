@@ -191,6 +191,9 @@ void setup_stats(CLI::App& cmd) {
 
 // The subcommands of `gripkit dataset`, one row each.
 const DatasetCommand kDatasetCommands[] = {
+    {"generate",
+     "Run labelled grasp trials with the firmware in the loop (resumable, shardable) into a trial file",
+     gk::tools::setup_dataset_generate},
     {"merge", "Union of trial files by key, sorted; the same key with different content is an error",
      setup_merge},
     {"diff",
@@ -204,7 +207,7 @@ const DatasetCommand kDatasetCommands[] = {
 };
 
 void add_dataset(CLI::App& app) {
-  auto* dataset = app.add_subcommand("dataset", "Grasp-trial dataset files (HDF5): merge, diff, stats");
+  auto* dataset = app.add_subcommand("dataset", "Grasp-trial datasets (HDF5): generate, merge, diff, stats");
   dataset->require_subcommand(1);
   for (const DatasetCommand& c : kDatasetCommands) c.setup(*dataset->add_subcommand(c.name, c.description));
 }

@@ -15,4 +15,7 @@ struct DatasetCommand {
   void (*setup)(CLI::App& sub);
 };
 
+// `gripkit dataset generate` (dataset_generate.cpp).
+void setup_dataset_generate(CLI::App& sub);
+
 }  // namespace gk::tools

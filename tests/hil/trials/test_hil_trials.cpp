@@ -3,11 +3,14 @@
 // same record; no heap in any firmware tick.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "firmware/runtime/config/config_loader.hpp"
 #include "sim/session/tick_alloc_counter.hpp"
 #include "sim/trials/grasp_trial.hpp"
+#include "sim/trials/trial_set.hpp"
 
 namespace {
 
@@ -115,6 +118,53 @@ TEST(HilTrials, SameSeedGivesTheSameLabels) {
   EXPECT_EQ(a.eps_l1, b.eps_l1);
   ASSERT_EQ(a.contacts.size(), b.contacts.size());
   for (std::size_t i = 0; i < a.contacts.size(); ++i) EXPECT_EQ(a.contacts[i].force_n, b.contacts[i].force_n);
+}
+
+}  // namespace
+
+namespace {
+
+gk::sim::trials::TrialSetSpec random_set(std::size_t shard_index, std::size_t shard_count) {
+  gk::sim::trials::TrialSetSpec s;
+  s.objects = {box()};
+  s.source = gk::host::dataset::HypothesisSource::kRandom;
+  s.trials_per_object = 6;
+  s.seed = 11;
+  s.shard_index = shard_index;
+  s.shard_count = shard_count;
+  return s;
+}
+
+TEST(HilTrialSet, ShardsPartitionTheSetAndTheirUnionIsTheFullRun) {
+  gk::sim::trials::TrialSet full(random_set(0, 1), cell_options());
+  ASSERT_EQ(full.planned().size(), 6u);
+  std::vector<gk::host::dataset::TrialRecord> serial;
+  for (const auto& t : full.planned()) serial.push_back(full.run(t));
+
+  std::vector<gk::host::dataset::TrialRecord> sharded;
+  for (std::size_t i = 0; i < 2; ++i) {
+    gk::sim::trials::TrialSet shard(random_set(i, 2), cell_options());
+    EXPECT_EQ(shard.total(), 6u);
+    EXPECT_EQ(shard.planned().size(), 3u);
+    for (const auto& t : shard.planned()) sharded.push_back(shard.run(t));
+  }
+  std::sort(sharded.begin(), sharded.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
+  ASSERT_EQ(sharded.size(), serial.size());
+  for (std::size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_EQ(serial[i].index, i);
+    EXPECT_TRUE(gk::host::dataset::same_trial(serial[i], sharded[i])) << "trial " << i;
+  }
+}
+
+TEST(HilTrialSet, RandomGraspsOnABoxGiveSuccessesAndFailures) {
+  gk::sim::trials::TrialSet set(random_set(0, 1), cell_options());
+  int held = 0, failed = 0;
+  for (const auto& t : set.planned()) {
+    const auto r = set.run(t);
+    (r.home_held ? held : failed) += 1;
+  }
+  EXPECT_GT(failed, 0);
+  std::printf("random grasps on the box: %d held, %d failed\n", held, failed);
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ ALLOWED = {
     "sim/scenarios/demo": SCENARIO_BASE + ["host/pipeline", "host/perception", "host/decomposition",
                                            "host/grasp", "host/quality"],
     # sim/trials: grasp trials (objects, hypothesis sources, the runner and its labels).
-    "sim/trials": SCENARIO_BASE + ["host/dataset", "host/quality", "host/grasp", "host/perception",
+    "sim/trials": SCENARIO_BASE + ["host/dataset", "host/quality", "host/grasp", "host/perception", "host/pipeline",
                                    "host/decomposition"],
 }
 # tools/ may include anything but tests/; tests/ may include anything.

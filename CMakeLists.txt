@@ -59,7 +59,7 @@ set(GK_FOLDERS
   firmware/control firmware/runtime
   sim/plant sim/devices sim/lockstep
   host
-  sim/session sim/scenarios
+  sim/session sim/scenarios sim/trials
   tools
   tests)
 if(GK_FUZZ_ONLY)

@@ -86,6 +86,11 @@ std::string scenario_dir() {
   return config_path("scenarios");
 }
 
+std::string object_dir() {
+  if (const std::string dir = env("GRIPKIT_OBJECT_DIR"); !dir.empty()) return dir;
+  return config_path("objects");
+}
+
 std::string cell_config_file() {
   if (const std::string file = env("GRIPKIT_FIRMWARE_CONFIG"); !file.empty()) return file;
   return config_path("firmware/sim-cell.json");

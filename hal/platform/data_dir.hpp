@@ -27,6 +27,9 @@ std::string config_path(std::string_view relative);
 // Scenario files: $GRIPKIT_SCENARIO_DIR if set, else config_path("scenarios").
 std::string scenario_dir();
 
+// Object files of grasp trials (docs/objects.md): $GRIPKIT_OBJECT_DIR if set, else config_path("objects").
+std::string object_dir();
+
 // The simulated cell's firmware parameters: $GRIPKIT_FIRMWARE_CONFIG if set, else
 // config_path("firmware/sim-cell.json").
 std::string cell_config_file();

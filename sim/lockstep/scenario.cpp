@@ -339,6 +339,62 @@ void read_material(const Reader& r, ContactMaterialConfig& m) {
   if (r.has("mu_static") || r.has("mu_dynamic")) check_friction(r, m);
 }
 
+// The shape keys of an object entry (exactly one of box, sphere, cylinder, ellipsoid, mesh; mesh_scale);
+// the caller checks the entry's other keys.
+ObjectShape read_shape(const Reader& r, const std::string& base_dir) {
+  int n_shapes = 0;
+  for (const char* key : {"box", "sphere", "cylinder", "ellipsoid", "mesh"}) n_shapes += r.has(key) ? 1 : 0;
+  if (n_shapes != 1) r.fail("give exactly one of box, sphere, cylinder, ellipsoid, mesh");
+  if (r.has("mesh_scale") && !r.has("mesh")) r.at("mesh_scale").fail("only for a mesh");
+  ObjectShape out;
+  ShapeConfig& shape = out.shape;
+  if (r.has("box")) {
+    const auto s = r.at("box").numbers<3>();
+    if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0) r.at("box").fail("box extents must be > 0");
+    shape.kind = ShapeKind::kBox;
+    shape.size = Eigen::Vector3d(s[0], s[1], s[2]);
+    shape.pose.translation() = Eigen::Vector3d(0, 0, s[2] / 2);  // origin at the bottom face centre
+    out.volume_m3 = s[0] * s[1] * s[2];
+  } else if (r.has("sphere")) {
+    const double radius = r.at("sphere").number(1e-4, 10.0);
+    shape.kind = ShapeKind::kSphere;
+    shape.size = Eigen::Vector3d(radius, radius, radius);
+    shape.pose.translation() = Eigen::Vector3d(0, 0, radius);
+    out.volume_m3 = 4.0 / 3.0 * units::kPi * radius * radius * radius;
+  } else if (r.has("cylinder")) {
+    const Reader c = r.at("cylinder");
+    c.expect_object({"radius", "length"});
+    if (!c.has("radius") || !c.has("length")) c.fail("needs radius and length");
+    const double radius = c.at("radius").number(1e-4, 10.0);
+    const double length = c.at("length").number(1e-4, 10.0);
+    shape.kind = ShapeKind::kCylinder;
+    shape.size = Eigen::Vector3d(radius, radius, length);
+    shape.pose.translation() = Eigen::Vector3d(0, 0, length / 2);
+    out.volume_m3 = units::kPi * radius * radius * length;
+  } else if (r.has("ellipsoid")) {
+    const auto s = r.at("ellipsoid").numbers<3>();
+    if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0) r.at("ellipsoid").fail("semi-axes must be > 0");
+    shape.kind = ShapeKind::kEllipsoid;
+    shape.size = Eigen::Vector3d(s[0], s[1], s[2]);
+    shape.pose.translation() = Eigen::Vector3d(0, 0, s[2]);
+    out.volume_m3 = 4.0 / 3.0 * units::kPi * s[0] * s[1] * s[2];
+  } else {
+    const std::string file = r.at("mesh").string();
+    if (file.empty()) r.at("mesh").fail("empty mesh path");
+    shape.kind = ShapeKind::kMesh;
+    const fs::path p(file);
+    shape.mesh_file = p.is_absolute() ? file : (fs::path(base_dir) / p).lexically_normal().string();
+    if (!fs::exists(shape.mesh_file)) r.at("mesh").fail("mesh file '" + shape.mesh_file + "' does not exist");
+    if (r.has("mesh_scale")) shape.mesh_scale = r.at("mesh_scale").number(1e-9, 1e6);
+    // Read now, so a bad mesh is bad input of the scenario; the plant reads the file again.
+    const MeshLoadResult loaded = load_mesh_file(shape.mesh_file, shape.mesh_scale);
+    if (!loaded.ok()) r.at("mesh").fail(loaded.error);
+    out.mesh = loaded.mesh;
+    out.volume_m3 = compute_mass_properties(loaded.mesh).volume;
+  }
+  return out;
+}
+
 // `lowest_z` is set for an object from a mesh file (its lowest vertex in world z), else left alone.
 ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& base_dir, double& lowest_z) {
   r.expect_object({"name", "builtin", "box", "sphere", "cylinder", "ellipsoid", "mesh", "mesh_scale",
@@ -362,61 +418,21 @@ ObjectConfig read_object(const Reader& r, std::size_t index, const std::string& 
     }
     obj = make_builtin_object(*which, pose, name);
   } else {
-    ShapeConfig shape;
-    double volume = 0.0;
-    double mesh_lowest_z = std::numeric_limits<double>::infinity();  // a mesh file's lowest vertex, world z
-    if (r.has("box")) {
-      const auto s = r.at("box").numbers<3>();
-      if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0) r.at("box").fail("box extents must be > 0");
-      shape.kind = ShapeKind::kBox;
-      shape.size = Eigen::Vector3d(s[0], s[1], s[2]);
-      shape.pose.translation() = Eigen::Vector3d(0, 0, s[2] / 2);  // origin at the bottom face centre
-      volume = s[0] * s[1] * s[2];
-    } else if (r.has("sphere")) {
-      const double radius = r.at("sphere").number(1e-4, 10.0);
-      shape.kind = ShapeKind::kSphere;
-      shape.size = Eigen::Vector3d(radius, radius, radius);
-      shape.pose.translation() = Eigen::Vector3d(0, 0, radius);
-      volume = 4.0 / 3.0 * units::kPi * radius * radius * radius;
-    } else if (r.has("cylinder")) {
-      const Reader c = r.at("cylinder");
-      c.expect_object({"radius", "length"});
-      if (!c.has("radius") || !c.has("length")) c.fail("needs radius and length");
-      const double radius = c.at("radius").number(1e-4, 10.0);
-      const double length = c.at("length").number(1e-4, 10.0);
-      shape.kind = ShapeKind::kCylinder;
-      shape.size = Eigen::Vector3d(radius, radius, length);
-      shape.pose.translation() = Eigen::Vector3d(0, 0, length / 2);
-      volume = units::kPi * radius * radius * length;
-    } else if (r.has("ellipsoid")) {
-      const auto s = r.at("ellipsoid").numbers<3>();
-      if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0) r.at("ellipsoid").fail("semi-axes must be > 0");
-      shape.kind = ShapeKind::kEllipsoid;
-      shape.size = Eigen::Vector3d(s[0], s[1], s[2]);
-      shape.pose.translation() = Eigen::Vector3d(0, 0, s[2]);
-      volume = 4.0 / 3.0 * units::kPi * s[0] * s[1] * s[2];
-    } else {
-      const std::string file = r.at("mesh").string();
-      if (file.empty()) r.at("mesh").fail("empty mesh path");
-      shape.kind = ShapeKind::kMesh;
-      const fs::path p(file);
-      shape.mesh_file = p.is_absolute() ? file : (fs::path(base_dir) / p).lexically_normal().string();
-      if (!fs::exists(shape.mesh_file))
-        r.at("mesh").fail("mesh file '" + shape.mesh_file + "' does not exist");
-      if (r.has("mesh_scale")) shape.mesh_scale = r.at("mesh_scale").number(1e-9, 1e6);
-      // Read now, so a bad mesh is bad input of the scenario; the plant reads the file again.
-      const MeshLoadResult loaded = load_mesh_file(shape.mesh_file, shape.mesh_scale);
-      if (!loaded.ok()) r.at("mesh").fail(loaded.error);
-      for (const Eigen::Vector3d& v : loaded.mesh.vertices)
-        mesh_lowest_z = std::min(mesh_lowest_z, (pose * shape.pose * v).z());
-    }
+    const ObjectShape parsed = read_shape(r, base_dir);
+    const ShapeConfig& shape = parsed.shape;
+    const double volume = shape.kind == ShapeKind::kMesh ? 0.0 : parsed.volume_m3;
     obj.parts.push_back(shape);
     obj.pose = pose;
     obj.name = name;
     // Default density of a household object (about 500 kg/m^3) when no mass is given.
     obj.mass_kg = volume > 0 ? std::clamp(500.0 * volume, 0.005, 20.0) : 0.1;
     if (shape.kind == ShapeKind::kMesh && !r.has("mass_kg")) r.fail("a mesh object needs mass_kg");
-    if (shape.kind == ShapeKind::kMesh) lowest_z = mesh_lowest_z;
+    if (shape.kind == ShapeKind::kMesh) {
+      // A mesh file's lowest vertex, world z.
+      lowest_z = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& v : parsed.mesh.vertices)
+        lowest_z = std::min(lowest_z, (pose * shape.pose * v).z());
+    }
   }
   if (obj.name.empty()) obj.name = "object" + std::to_string(index);
   if (r.has("mass_kg")) obj.mass_kg = r.at("mass_kg").number(1e-4, 1000.0);
@@ -708,6 +724,22 @@ void read_explore(const Reader& r, Scenario& s) {
 }
 
 }  // namespace
+
+ObjectShape parse_object_part(const json& part, const std::string& source, const std::string& path,
+                              const std::string& base_dir) {
+  const Reader r(part, path, source);
+  r.expect_object({"box", "sphere", "cylinder", "ellipsoid", "mesh", "mesh_scale", "pose"});
+  ObjectShape out = read_shape(r, base_dir);
+  if (r.has("pose")) out.shape.pose = read_pose(r.at("pose")) * out.shape.pose;
+  return out;
+}
+
+void parse_object_material(const json& object, const std::string& source, const std::string& path,
+                           ContactMaterialConfig& material) {
+  const Reader r(object, path, source);
+  if (r.has("material")) read_material(r.at("material"), material);
+  if (r.has("friction")) read_friction(r.at("friction"), material);
+}
 
 Scenario parse_scenario(std::string_view json_text, const std::string& source, const std::string& base_dir) {
   json j;

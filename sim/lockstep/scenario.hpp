@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -135,6 +136,25 @@ struct Scenario {
   ExploreSpec explore;
   CameraSpec camera;
 };
+
+// One part of an object as scenario objects write it: exactly one of box [x, y, z] (full extents), sphere
+// RADIUS, cylinder {radius, length} (axis z), ellipsoid [a, b, c] (semi-axes) or mesh "FILE" (+ mesh_scale),
+// with the part's origin at the centre of the shape's bottom (a mesh keeps its file's origin).
+struct ObjectShape {
+  ShapeConfig shape;     // shape.pose: the shape in the part's (or object's) frame
+  double volume_m3 = 0;  // enclosed volume (a mesh: of its loaded, scaled surface)
+  SurfaceMesh mesh;      // a mesh file's loaded, scaled surface; empty for the other shapes
+};
+// One entry of an object's part list: the shape keys above and an optional pose {xyz, rpy} of the part in
+// the object frame (composed into shape.pose). `path` names the entry in errors ("parts[2]"); mesh paths
+// are relative to `base_dir`. Throws ScenarioError "SOURCE: PATH.FIELD: problem"; unknown keys are errors.
+ObjectShape parse_object_part(const nlohmann::json& part, const std::string& source, const std::string& path,
+                              const std::string& base_dir);
+// The "material" block and the "friction" field (a number, or {mu_static, mu_dynamic, mu_viscous}) of an
+// object entry, as in scenarios, applied to `material` when present (material first). Other keys of
+// `object` are not checked here.
+void parse_object_material(const nlohmann::json& object, const std::string& source, const std::string& path,
+                           ContactMaterialConfig& material);
 
 // The bus names of the simulator (docs/simulator.md): arm (CiA 402 drives), hand (Allegro), tool
 // (SMP gripper + F/T sensor), host (host link, no emulated device).

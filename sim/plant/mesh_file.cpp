@@ -226,7 +226,7 @@ std::string check_counts(const std::string& path) {
 
 }  // namespace
 
-MeshLoadResult load_mesh_file(const std::string& path, double scale) {
+MeshLoadResult read_mesh_file(const std::string& path, double scale) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return failure(path, "file not found");
   if (!std::filesystem::is_regular_file(path, ec)) return failure(path, "not a regular file");
@@ -273,6 +273,13 @@ MeshLoadResult load_mesh_file(const std::string& path, double scale) {
     }
   }
   if (mesh.faces.empty()) return failure(path, "no triangles in file");
+  return result;
+}
+
+MeshLoadResult load_mesh_file(const std::string& path, double scale) {
+  MeshLoadResult result = read_mesh_file(path, scale);
+  if (!result.ok()) return result;
+  SurfaceMesh& mesh = result.mesh;
   if (compute_mass_properties(mesh).volume < 0) flip_faces(mesh);
   if (const std::string problem = check_closed_mesh(mesh); !problem.empty()) return failure(path, problem);
   return result;

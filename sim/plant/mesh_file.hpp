@@ -18,4 +18,8 @@ struct MeshLoadResult {
 // inside out is flipped). Contact needs a closed surface to tell inside from outside.
 MeshLoadResult load_mesh_file(const std::string& path, double scale = 1.0);
 
+// The same reading without the surface checks: every triangle of the file, scaled, as it is (possibly
+// open, with holes or inside out), for repair tools.
+MeshLoadResult read_mesh_file(const std::string& path, double scale = 1.0);
+
 }  // namespace gk::sim

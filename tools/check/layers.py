@@ -56,6 +56,9 @@ ALLOWED = {
     "sim/scenarios/explore": SCENARIO_BASE + ["host/tactile", "host/decomposition"],
     "sim/scenarios/demo": SCENARIO_BASE + ["host/pipeline", "host/perception", "host/decomposition",
                                            "host/grasp", "host/quality"],
+    # sim/trials: grasp trials (object set, trial runner) over the session framework and the host planners.
+    "sim/trials": SCENARIO_BASE + ["host/dataset", "host/quality", "host/grasp", "host/perception",
+                                   "host/decomposition"],
 }
 # tools/ may include anything but tests/; tests/ may include anything.
 FREE = ["tools", "tests"]

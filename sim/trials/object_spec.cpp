@@ -228,9 +228,10 @@ std::vector<ObjectSpec> load_objects(const std::string& list, const ObjectDefaul
     items.push_back(b == std::string::npos ? std::string() : item.substr(b, e - b + 1));
   }
   if (items.empty()) items.emplace_back();
+  for (const std::string& it : items)
+    if (it.empty()) throw ObjectError("'" + list + "': empty item in the object list");
   std::vector<ObjectSpec> out;
   for (const std::string& it : items) {
-    if (it.empty()) throw ObjectError("'" + list + "': empty item in the object list");
     std::error_code ec;
     if (!fs::is_directory(it, ec)) {
       out.push_back(load_object(it, d));

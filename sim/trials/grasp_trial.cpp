@@ -142,6 +142,13 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   Plant& plant = session.sim().plant();
   const int obj = plant.find_object(object.id);
   const double z0 = plant.object_pose(obj).translation().z();
+  if (!plant.robot_contacts(obj).empty()) {
+    // The arm placed at the pre-grasp already touches the object: no motion would be a fair trial.
+    rec.passed_filters = false;
+    rec.outcome = static_cast<std::uint8_t>(hal::GraspOutcome::kCollision);
+    rec.reason = static_cast<std::uint8_t>(hal::GraspReason::kUnexpectedContact);
+    return rec;
+  }
 
   bool closed = false;
   Eigen::Isometry3d rel_close = Eigen::Isometry3d::Identity();

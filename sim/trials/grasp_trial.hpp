@@ -18,7 +18,9 @@
 //   contacts, eps_l1, vol_l1, force_closure: contact_labels.hpp, taken at the end of the close.
 // "Held": the object is at least lift_fraction x lift height above its start and has moved less than
 // held_slip_m relative to the TCP since the close.
-// An unreachable pre-grasp or grasp (IK) is not run: outcome rejected, reason joint-limits.
+// An unreachable pre-grasp or grasp (IK) is not run: outcome rejected, reason joint-limits; nor is one whose
+// pre-grasp already touches the object: outcome collision, reason unexpected-contact. Both fail the
+// filters.
 //
 // Deterministic: the same inputs and seed give the same record. Not real-time code; one trial at a time
 // per TrialRunner (not thread-safe); separate runners may run in separate threads.
@@ -47,7 +49,7 @@ struct TrialObject {
 // What is tried. TCP frame: z = approach (towards the object), y = closing direction of the jaws.
 struct TrialGrasp {
   Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();  // TCP at the grasp, world
-  double approach_distance_m = 0.06;                        // pre-grasp = grasp - distance * z
+  double approach_distance_m = 0.05;                        // pre-grasp = grasp - distance * z
   double opening_m = 0.0;                                   // jaw opening before the close; 0 = full stroke
   double force_n = 40.0;                                    // grip force limit
   host::dataset::HypothesisSource source = host::dataset::HypothesisSource::kRandom;
@@ -61,10 +63,13 @@ struct TrialGrasp {
 };
 
 struct TrialOptions {
-  fw::Params params;                  // the cell's firmware parameters (trial settings are applied on top)
-  double approach_speed_scale = 1.0;  // sequencer.approach_speed_scale during trials
-  double reset_wait_s = 0.1;          // after the host's reset, before the grasp
-  double max_virtual_s = 15.0;        // a trial that has not ended by then is cut (outcome incomplete)
+  fw::Params params;  // the cell's firmware parameters (trial settings are applied on top)
+  // sequencer.approach_speed_scale during trials: the firmware's default (the cell's 0.12 guards against
+  // the real-time simulator's stalls, which lockstep has not; faster approaches exceed the joint limits of
+  // the line tracking on some random approaches).
+  double approach_speed_scale = 0.3;
+  double reset_wait_s = 0.1;    // after the host's reset, before the grasp
+  double max_virtual_s = 15.0;  // a trial that has not ended by then is cut (outcome incomplete)
   double lift_fraction = 0.5;
   double held_slip_m = 0.03;
   ShakeConfig shake;

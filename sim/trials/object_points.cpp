@@ -1,8 +1,19 @@
 #include "sim/trials/object_points.hpp"
 
 #include "sim/plant/plant.hpp"
+#include "sim/trials/rest_pose.hpp"
 
 namespace gk::sim::trials {
+
+TrialObject trial_object(const ObjectSpec& spec) {
+  TrialObject o;
+  o.id = spec.id;
+  o.config = spec.config;
+  o.config.name = spec.id;
+  o.config.pose = rest_pose(spec, kTrialObjectX, kTrialObjectY, 0.0);
+  o.size_m = spec.size_m;
+  return o;
+}
 
 SurfaceMesh object_surface(const TrialObject& object) {
   // The plant builds every part's surface; a plant with the object alone is the one place that knows how.
@@ -14,14 +25,6 @@ SurfaceMesh object_surface(const TrialObject& object) {
   c.objects.front().pose.translation().z() = 1.0;  // clear of the table
   const Plant plant(c);
   return plant.object_surface(0);
-}
-
-std::vector<Eigen::Vector3d> object_points_in_world(const TrialObject& object) {
-  const SurfaceMesh s = object_surface(object);
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(s.vertices.size());
-  for (const Eigen::Vector3d& v : s.vertices) out.push_back(object.config.pose * v);
-  return out;
 }
 
 host::TriangleMesh object_mesh_in_world(const TrialObject& object) {

@@ -29,12 +29,33 @@ double width_across_jaws(const std::vector<Eigen::Vector3d>& points, const Eigen
   return hi >= lo ? hi - lo : 0.0;
 }
 
+double line_entry(const SurfaceMesh& surface, const Eigen::Vector3d& centre,
+                  const Eigen::Vector3d& direction) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& f : surface.faces) {
+    const Eigen::Vector3d& v0 = surface.vertices[static_cast<std::size_t>(f[0])];
+    const Eigen::Vector3d e1 = surface.vertices[static_cast<std::size_t>(f[1])] - v0;
+    const Eigen::Vector3d e2 = surface.vertices[static_cast<std::size_t>(f[2])] - v0;
+    const Eigen::Vector3d p = direction.cross(e2);
+    const double det = e1.dot(p);
+    if (std::abs(det) < 1e-14) continue;
+    const Eigen::Vector3d s = centre - v0;
+    const double u = s.dot(p) / det;
+    if (u < 0.0 || u > 1.0) continue;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double v = direction.dot(q) / det;
+    if (v < 0.0 || u + v > 1.0) continue;
+    best = std::min(best, e2.dot(q) / det);
+  }
+  return std::isfinite(best) ? best : 0.0;
+}
+
 void RandomGrasps::prepare(const TrialObject& object, std::uint64_t seed) {
   seed_ = derive_seed(seed, "random-grasps:" + object.id);
-  points_ = object_points_in_world(object);
-  centroid_ = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : points_) centroid_ += p;
-  if (!points_.empty()) centroid_ /= static_cast<double>(points_.size());
+  surface_ = object_surface(object);
+  for (Eigen::Vector3d& v : surface_.vertices) v = object.config.pose * v;
+  // The centre of the enclosed volume (the surface's own centroid for a union of overlapping parts).
+  centroid_ = compute_mass_properties(surface_).centroid;
 }
 
 TrialGrasp RandomGrasps::grasp(std::size_t index) const {
@@ -50,19 +71,18 @@ TrialGrasp RandomGrasps::grasp(std::size_t index) const {
   const double roll = kTwoPi * rng.uniform();
   const Eigen::Vector3d y = std::cos(roll) * e1 + std::sin(roll) * e2;
   const double depth = rng.uniform(config_.depth_min_m, config_.depth_max_m);
-  double entry = 0.0;  // the object's first extent along a, from the centroid
-  for (const Eigen::Vector3d& p : points_) entry = std::min(entry, (p - centroid_).dot(a));
+  const double entry = line_entry(surface_, centroid_, a);
 
   TrialGrasp g;
   g.grasp.linear().col(0) = y.cross(a);
   g.grasp.linear().col(1) = y;
   g.grasp.linear().col(2) = a;
   g.grasp.translation() = centroid_ + (entry + depth) * a;
-  g.approach_distance_m = config_.approach_distance_m;
+  g.approach_distance_m = depth + config_.standoff_m;
   g.opening_m = config_.stroke_m;
   g.force_n = config_.force_n;
   g.source = kind();
-  const bool fits = width_across_jaws(points_, g.grasp, config_.pad_height_m) < config_.stroke_m;
+  const bool fits = width_across_jaws(surface_.vertices, g.grasp, config_.pad_height_m) < config_.stroke_m;
   g.passed_filters = fits;
   g.rejected_by = fits ? 0 : static_cast<std::uint8_t>(1u << 3);  // FilterKind::kGraspability
   return g;

@@ -21,6 +21,7 @@
 
 #include "firmware/runtime/config/config_loader.hpp"
 #include "host/dataset/trial_file.hpp"
+#include "sim/trials/object_points.hpp"
 #include "sim/trials/object_spec.hpp"
 #include "sim/trials/trial_set.hpp"
 #include "tools/gripkit/cell_config.hpp"
@@ -118,15 +119,19 @@ void run_generate(const GenerateArgs& a) {
   if (!tr::parse_shard(a.shard, spec.shard_index, spec.shard_count))
     throw UsageError("dataset generate: --shard " + a.shard + ": expected I/N with 0 <= I < N");
 
-  tr::ObjectDefaults defaults;
+  gk::sim::ObjectDefaults defaults;
   defaults.size_m = a.object_size_m;
-  std::vector<tr::ObjectSpec> specs;
+  std::vector<gk::sim::ObjectSpec> specs;
   try {
-    specs = tr::load_objects(a.objects, defaults);
-  } catch (const tr::ObjectError& e) {
+    specs = gk::sim::load_objects(a.objects, defaults);
+  } catch (const gk::sim::ObjectError& e) {
     throw UsageError(std::string("dataset generate: ") + e.what());
   }
-  for (const tr::ObjectSpec& s : specs) spec.objects.push_back(tr::trial_object(s));
+  try {
+    for (const gk::sim::ObjectSpec& s : specs) spec.objects.push_back(tr::trial_object(s));
+  } catch (const gk::sim::ObjectError& e) {
+    throw gk::tools::Failure(std::string("dataset generate: ") + e.what());
+  }
 
   tr::TrialOptions options;
   options.params = gk::tools::load_cell_params(a.config, "dataset generate");

@@ -64,7 +64,7 @@ def main():
     fixture = sys.argv[1]
     with tempfile.TemporaryDirectory() as tmp:
         path = pathlib.Path(tmp) / "trials.h5"
-        subprocess.run([fixture, str(path), "--objects", "box,mug", "--seeds", "2", "--per", "3", "--nan"],
+        subprocess.run([fixture, "--out", str(path), "--objects", "box,mug", "--seeds", "2", "--per", "3", "--nan"],
                        check=True)
         with h5py.File(path, "r") as f:
             check(f.attrs["format"] == "gripkit grasp trials", "format attribute")

@@ -43,11 +43,11 @@ def main():
         tmp = pathlib.Path(tmp_name)
         objects = ["--objects", "box,mug,cup", "--seeds", "2", "--per", "3"]  # 54 trials
         serial = tmp / "serial.h5"
-        check(run(fixture, serial, *objects).returncode == 0, "fixture writes the serial file")
+        check(run(fixture, "--out", serial, *objects).returncode == 0, "fixture writes the serial file")
         shards = []
         for i in range(3):
             shards.append(tmp / f"shard-{i}.h5")
-            check(run(fixture, shards[-1], *objects, "--shard", f"{i}/3").returncode == 0, f"fixture shard {i}")
+            check(run(fixture, "--out", shards[-1], *objects, "--shard", f"{i}/3").returncode == 0, f"fixture shard {i}")
 
         # --help everywhere.
         r = run(gripkit, "dataset", "--help")
@@ -79,7 +79,7 @@ def main():
 
         # Conflicts and differences.
         flipped = tmp / "flipped.h5"
-        run(fixture, flipped, *objects, "--flip-lifted", "0")
+        run(fixture, "--out", flipped, *objects, "--flip-lifted", "0")
         before = merged.read_bytes()
         r = run(gripkit, "dataset", "merge", serial, flipped, "--out", merged)
         one_line_error(r, 2, "differs in lifted between", "merge conflict")

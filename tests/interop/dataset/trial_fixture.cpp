@@ -1,6 +1,6 @@
 // Writes a trial file of deterministic sample records (tests/unit/host/dataset/trial_fixtures.hpp) for the
 // dataset interop and CLI tests.
-//   trial_fixture OUT [--objects a,b] [--seeds N] [--per N] [--shard I/N] [--flip-lifted K] [--nan]
+//   trial_fixture --out OUT [--objects a,b] [--seeds N] [--per N] [--shard I/N] [--flip-lifted K] [--nan]
 // --shard keeps the records whose position in the run is I modulo N; --flip-lifted K inverts the lifted
 // label of record K (a conflicting copy); --nan stores NaN in record 0's slip_m and projection[17].
 #include <CLI/CLI.hpp>
@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   std::string shard;
   long flip = -1;
   bool nan = false;
-  app.add_option("out", out, "Trial file to write")->required();
+  app.add_option("--out", out, "Trial file to write")->required();
   app.add_option("--objects", objects, "Object ids")->delimiter(',');
   app.add_option("--seeds", seeds, "Seeds 1..N per object and source");
   app.add_option("--per", per, "Trials per (object, source, seed)");

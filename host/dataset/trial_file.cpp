@@ -330,6 +330,33 @@ Handle open_group(const fs::path& path, hid_t file, const char* name) {
   return group;
 }
 
+// Bytes of one row of a table as stored uncompressed (a string column counts one byte).
+template <class Row, class Visitor>
+hsize_t raw_row_bytes(Visitor visit_fields) {
+  hsize_t bytes = 0;
+  visit_fields([&](const char*, auto get) {
+    using Field = std::remove_cvref_t<decltype(get(std::declval<Row&>()))>;
+    if constexpr (std::is_same_v<Field, std::string>) {
+      bytes += 1;
+    } else {
+      bytes += Element<Field>::width * sizeof(Stored<typename Element<Field>::type>);
+    }
+  });
+  return bytes;
+}
+
+// Refuses a row count whose uncompressed data could not come from a file of this size (deflate expands at
+// most about 1032 times), before anything is allocated for it.
+void check_rows_fit(const fs::path& path, const char* table, hsize_t rows, hsize_t row_bytes) {
+  constexpr hsize_t kMaxInflation = 1100;
+  constexpr hsize_t kSlackBytes = 1 << 20;
+  std::error_code ec;
+  const hsize_t file_bytes = fs::file_size(path, ec);
+  if (ec) fail(path, "cannot stat the file: " + ec.message());
+  if (rows > (kMaxInflation * file_bytes + kSlackBytes) / row_bytes)
+    fail(path, std::string(table) + " claims " + std::to_string(rows) + " rows, more than the file can hold");
+}
+
 hsize_t row_count(const fs::path& path, hid_t group) {
   const Handle ds(H5Dopen2(group, "key", H5P_DEFAULT), H5Dclose);
   if (!ds.valid()) fail(path, "no dataset /trials/key");
@@ -362,6 +389,7 @@ TrialFile read_hdf5(const fs::path& path) {
   out.generator = read_string_attribute(path, file.get(), "generator", "no generator attribute");
   const Handle group = open_group(path, file.get(), "/trials");
   const hsize_t n = row_count(path, group.get());
+  check_rows_fit(path, "/trials", n, raw_row_bytes<TrialRecord>([](auto&& v) { visit_trial_fields(v); }));
   out.trials.resize(n);
   visit_trial_fields(
       [&](const char* name, auto get) { read_column(path, group.get(), "/trials/", name, out.trials, get); });
@@ -370,6 +398,8 @@ TrialFile read_hdf5(const fs::path& path) {
   if (offsets[0] != 0 || !std::is_sorted(offsets.begin(), offsets.end()))
     fail(path, "dataset /trials/contact_offset does not start at 0 and rise");
   const Handle contact_group = open_group(path, file.get(), "/contacts");
+  check_rows_fit(path, "/contacts", offsets[n],
+                 raw_row_bytes<TrialContact>([](auto&& v) { visit_contact_fields(v); }));
   std::vector<TrialContact> contacts(offsets[n]);
   visit_contact_fields([&](const char* name, auto get) {
     read_column(path, contact_group.get(), "/contacts/", name, contacts, get);

@@ -74,8 +74,7 @@ void run_diff(const DiffArgs& a) {
     std::printf("diff: %s and %s hold the same %zu trials\n", a.a.c_str(), a.b.c_str(), fa.trials.size());
     return;
   }
-  std::printf("diff: %s\n", difference.c_str());
-  gk::tools::exit_code() = 1;
+  throw gk::tools::Failure(a.a + " and " + a.b + " differ: " + difference);
 }
 
 void setup_diff(CLI::App& cmd) {

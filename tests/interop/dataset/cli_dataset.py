@@ -87,10 +87,9 @@ def main():
               "conflict names the trial and both files")
         check(merged.read_bytes() == before, "a failed merge leaves the output unchanged")
         r = run(gripkit, "dataset", "diff", serial, flipped)
-        check(r.returncode == 1 and "box/box/1/0" in r.stdout and "differs in lifted" in r.stdout,
-              f"diff names the first difference: {r.stdout.strip()}")
+        one_line_error(r, 1, "box/box/1/0 (key 0x35b7cef2e13d6ed3) differs in lifted", "diff names the first difference")
         r = run(gripkit, "dataset", "diff", serial, shards[0])
-        check(r.returncode == 1 and "not in" in r.stdout, f"diff names a missing trial: {r.stdout.strip()}")
+        one_line_error(r, 1, f"is in {serial}, not in {shards[0]}", "diff names a missing trial")
 
         # stats against counts made here.
         r = run(gripkit, "dataset", "stats", merged)

@@ -159,6 +159,21 @@ TEST_F(TrialFileTest, RefusesAnInconsistentLayout) {
   EXPECT_EQ(error_of(path), path.string() + ": no dataset /trials/lifted");
 }
 
+// A dataset extended far beyond what the file holds (unwritten chunks cost nothing) is refused before
+// its rows are allocated.
+TEST_F(TrialFileTest, RefusesARowCountTheFileCannotHold) {
+  const fs::path path = dir_ / "huge.h5";
+  write_trial_file(path, testing::sample_run({"box"}, 1, 2), "g");
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(file, "/trials/key", H5P_DEFAULT);
+  const hsize_t rows[1] = {1'000'000'000'000ull};
+  ASSERT_GE(H5Dset_extent(ds, rows), 0);
+  H5Dclose(ds);
+  H5Fclose(file);
+  EXPECT_EQ(error_of(path),
+            path.string() + ": /trials claims 1000000000000 rows, more than the file can hold");
+}
+
 // A writer killed before the rename leaves FILE.tmp behind; FILE keeps the previous content and the next
 // write replaces both.
 TEST_F(TrialFileTest, ALeftoverTmpDoesNotReplaceTheFile) {

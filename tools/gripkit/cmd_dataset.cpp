@@ -1,4 +1,5 @@
 // gripkit dataset: merge, compare and summarise grasp-trial files.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -110,38 +111,52 @@ std::string interval(const ds::Proportion& p) {
   return text;
 }
 
+// The statistics as rows of cells: a header, one row per group, the totals.
+std::vector<std::vector<std::string>> stats_rows(const ds::TrialStats& s, const std::string& total_name) {
+  std::vector<std::vector<std::string>> rows;
+  rows.push_back({"object", "source", "effector", "n"});
+  for (const ds::Label l : ds::kLabels) rows.back().push_back(ds::to_string(l));
+  const auto add = [&](const std::string& object, const char* source, const char* effector,
+                       const ds::LabelRates& r) {
+    rows.push_back({object, source, effector, std::to_string(r.count)});
+    for (const ds::Proportion& p : r.rates) rows.back().push_back(interval(p));
+  };
+  for (const ds::GroupStats& g : s.groups)
+    add(g.object_id, ds::to_string(g.source), ds::to_string(g.effector), g.labels);
+  add(total_name, "", "", s.total);
+  return rows;
+}
+
 void print_text(const std::string& file, const ds::TrialStats& s) {
   std::printf("stats: %s: %zu trials in %zu groups (rate [Wilson 95%% interval])\n", file.c_str(),
               s.total.count, s.groups.size());
-  std::printf("%-20s %-12s %-8s %6s", "object", "source", "effector", "n");
-  for (const ds::Label l : ds::kLabels) std::printf("  %-22s", ds::to_string(l));
-  std::printf("\n");
-  const auto row = [](const std::string& object, const char* source, const char* effector,
-                      const ds::LabelRates& r) {
-    std::printf("%-20s %-12s %-8s %6zu", object.c_str(), source, effector, r.count);
-    for (const ds::Proportion& p : r.rates) std::printf("  %-22s", interval(p).c_str());
-    std::printf("\n");
-  };
-  for (const ds::GroupStats& g : s.groups)
-    row(g.object_id, ds::to_string(g.source), ds::to_string(g.effector), g.labels);
-  row("total", "", "", s.total);
+  const auto rows = stats_rows(s, "total");
+  std::vector<std::size_t> width(rows.front().size(), 0);
+  for (const auto& row : rows)
+    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size());
+  for (const auto& row : rows) {
+    std::string line;
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      const std::string pad(width[c] - row[c].size(), ' ');
+      line += c == 0 ? "" : "  ";
+      line += c == 3 ? pad + row[c] : row[c] + pad;  // n right-aligned
+    }
+    std::printf("%s\n", line.substr(0, line.find_last_not_of(' ') + 1).c_str());
+  }
 }
 
 void print_markdown(const ds::TrialStats& s) {
-  std::printf("| object | source | effector | n |");
-  for (const ds::Label l : ds::kLabels) std::printf(" %s |", ds::to_string(l));
-  std::printf("\n|---|---|---|---:|");
-  for (std::size_t l = 0; l < ds::kLabels.size(); ++l) std::printf("---|");
-  std::printf("\n");
-  const auto row = [](const std::string& object, const char* source, const char* effector,
-                      const ds::LabelRates& r) {
-    std::printf("| %s | %s | %s | %zu |", object.c_str(), source, effector, r.count);
-    for (const ds::Proportion& p : r.rates) std::printf(" %s |", interval(p).c_str());
-    std::printf("\n");
-  };
-  for (const ds::GroupStats& g : s.groups)
-    row(g.object_id, ds::to_string(g.source), ds::to_string(g.effector), g.labels);
-  row("**total**", "", "", s.total);
+  const auto rows = stats_rows(s, "**total**");
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    std::string line = "|";
+    for (const std::string& cell : rows[r]) line += " " + cell + " |";
+    std::printf("%s\n", line.c_str());
+    if (r == 0) {
+      std::string rule = "|---|---|---|---:|";
+      for (std::size_t l = 0; l < ds::kLabels.size(); ++l) rule += "---|";
+      std::printf("%s\n", rule.c_str());
+    }
+  }
 }
 
 void run_stats(const StatsArgs& a) {

@@ -205,12 +205,16 @@ TEST_F(TrialFileTest, AFailedWriteLeavesTheFileUnchanged) {
   expect_same(first, kept.trials);
 }
 
-// A checkpointing writer killed at arbitrary moments: FILE is always one complete version.
+// A checkpointing writer killed at arbitrary moments, most of them inside a write (FILE.tmp exists): FILE is
+// always one complete version.
 TEST_F(TrialFileTest, AKilledWriterKeepsACompleteFile) {
   const fs::path path = dir_ / "checkpoint.h5";
+  fs::path tmp = path;
+  tmp += ".tmp";
   const std::vector<TrialRecord> small = testing::sample_run({"box"}, 2, 20);
   const std::vector<TrialRecord> large = testing::sample_run({"box", "mug", "cup"}, 2, 20);
   write_trial_file(path, small, "small");
+  int killed_inside_a_write = 0;
   for (int round = 0; round < 6; ++round) {
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
@@ -223,15 +227,20 @@ TEST_F(TrialFileTest, AKilledWriterKeepsACompleteFile) {
         }
       }
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(7 + 11 * round));
+    // Let a few writes complete, then kill as soon as a write is under way.
+    std::this_thread::sleep_for(std::chrono::milliseconds(5 + 9 * round));
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!fs::exists(tmp) && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
     ASSERT_TRUE(WIFSIGNALED(status)) << "the writer failed on its own";
+    killed_inside_a_write += fs::exists(tmp) ? 1 : 0;
     const TrialFile back = read_trial_file(path);
     ASSERT_TRUE(back.generator == "small" || back.generator == "large");
     expect_same(back.generator == "small" ? small : large, back.trials);
   }
+  EXPECT_GT(killed_inside_a_write, 0) << "no kill landed inside a write: the test proved nothing";
 }
 
 }  // namespace

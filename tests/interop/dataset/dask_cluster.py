@@ -107,6 +107,9 @@ def main():
             check(r.returncode == 1 and "shard 0/2 failed" in r.stderr and "shard 1/2 failed" in r.stderr
                   and "not expected" in r.stderr and not (tmp / "bad.h5").exists(),
                   f"a failing generate is exit 1 naming each shard and its stderr: {r.stderr.strip()[:300]!r}")
+            r = run(driver, "--scheduler", f"tcp://127.0.0.1:{free_port()}", "--connect-timeout", "2", "--shards",
+                    "2", "--out", tmp / "x.h5", "--gripkit", gripkit, "--", *generate)
+            check(r.returncode == 2 and "cannot reach the scheduler" in r.stderr, "an unreachable scheduler is exit 2")
             r = run(driver, "--shards", "2", "--out", tmp / "x.h5", "--", "--shard", "0/2")
             check(r.returncode == 2, "--shard after -- is refused")
         finally:

@@ -82,8 +82,13 @@ void write_stats_png(const TrialStats& stats, const std::filesystem::path& path)
     y += group_height();
   }
   draw_group(img, "all trials", stats.total, y);
-  if (!cv::imwrite(path.string(), img, {cv::IMWRITE_PNG_COMPRESSION, 9}))
-    throw std::runtime_error(path.string() + ": cannot write the PNG");
+  bool written = false;
+  try {
+    written = cv::imwrite(path.string(), img, {cv::IMWRITE_PNG_COMPRESSION, 9});
+  } catch (const cv::Exception&) {
+    written = false;  // e.g. no writer for the file's extension
+  }
+  if (!written) throw std::runtime_error(path.string() + ": cannot write the PNG");
 }
 
 }  // namespace gk::host::dataset

@@ -8,7 +8,7 @@
 
 namespace gk::host::dataset {
 
-// Writes the chart to `path`. Throws std::runtime_error when the PNG cannot be written.
+// Writes the chart to `path` (a .png name). Throws std::runtime_error when it cannot be written.
 void write_stats_png(const TrialStats& stats, const std::filesystem::path& path);
 
 }  // namespace gk::host::dataset

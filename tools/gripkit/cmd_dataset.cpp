@@ -199,7 +199,13 @@ void setup_stats(CLI::App& cmd) {
                    "Print JSON: {file, schema_version, generator, groups: [{object_id, source, effector, "
                    "count, rates: {LABEL: {successes, rate, low, high}}}], total}");
   cmd.add_flag("--markdown", args->markdown, "Print a Markdown table")->excludes(json);
-  cmd.add_option("--png", args->png, "Also write a chart of the rates with their intervals to this PNG");
+  cmd.add_option("--png", args->png, "Also write a chart of the rates with their intervals to this PNG")
+      ->check(
+          [](const std::string& p) {
+            return std::filesystem::path(p).extension() == ".png" ? std::string()
+                                                                  : p + ": not a .png file name";
+          },
+          "FILE.png");
   cmd.callback([args] { run_stats(*args); });
 }
 

@@ -124,6 +124,10 @@ def main():
         data = png.read_bytes() if png.exists() else b""
         check(r.returncode == 0 and data[:8] == b"\x89PNG\r\n\x1a\n" and int.from_bytes(data[16:20], "big") == 960,
               "stats --png writes a 960 px wide PNG")
+        one_line_error(run(gripkit, "dataset", "stats", merged, "--png", tmp / "chart.jpg"), 2, "not a .png file name",
+                       "stats --png of another extension")
+        one_line_error(run(gripkit, "dataset", "stats", merged, "--png", tmp / "no" / "chart.png"), 2,
+                       "cannot write the PNG", "stats --png into a missing folder")
         check(run(gripkit, "dataset", "stats", merged, "--json", "--markdown").returncode == 2,
               "--json with --markdown is exit 2")
 

@@ -114,6 +114,15 @@ Handle string_type(std::size_t size) {
   return type;
 }
 
+// File access without HDF5's flock: a trial file is never changed in place (written whole, then renamed),
+// and cluster file systems that refuse flock (NFS, Lustre) would fail every open.
+Handle file_access(const fs::path& path) {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.valid() || H5Pset_file_locking(fapl.get(), false, true) < 0)
+    fail(path, "cannot set up the file access");
+  return fapl;
+}
+
 // ---- writing ----
 
 // Creates dataset `name` in `loc`, rows x width (1-D when width is 1), chunked + shuffled + deflated, and
@@ -192,7 +201,8 @@ Handle create_group(const fs::path& path, hid_t file, const char* name) {
 }
 
 void write_hdf5(const fs::path& path, const std::vector<TrialRecord>& trials, const std::string& generator) {
-  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  const Handle fapl = file_access(path);
+  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
   if (!file.valid()) fail(path, "cannot create the file");
   write_string_attribute(path, file.get(), "format", kFormat);
   write_int_attribute(path, file.get(), "schema_version", kTrialSchemaVersion);
@@ -376,7 +386,8 @@ void check_record(const fs::path& path, const TrialRecord& r) {
 }
 
 TrialFile read_hdf5(const fs::path& path) {
-  const Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  const Handle fapl = file_access(path);
+  const Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
   if (!file.valid()) fail(path, "cannot open the HDF5 file");
   if (read_string_attribute(path, file.get(), "format", "not a gripkit trial file (no format attribute)") !=
       kFormat)

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "host/dataset/trial_file.hpp"
+#include "tests/unit/host/dataset/temp_dir_test.hpp"
 #include "tests/unit/host/dataset/trial_fixtures.hpp"
 
 namespace gk::host::dataset {
@@ -19,17 +20,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TrialFileTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("gk_trial_file_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+using TrialFileTest = testing::TempDirTest;
+
+// The name a write goes through before its rename.
+fs::path tmp_of(const fs::path& path) {
+  fs::path tmp = path;
+  tmp += ".tmp";
+  return tmp;
+}
 
 void expect_same(const std::vector<TrialRecord>& a, const std::vector<TrialRecord>& b) {
   ASSERT_EQ(a.size(), b.size());
@@ -75,7 +73,7 @@ TEST_F(TrialFileTest, RoundTripsEveryField) {
   EXPECT_EQ(back.trials[5].object_id, "box");
   EXPECT_EQ(back.trials[3].source, HypothesisSource::kStrategy2d);
   EXPECT_EQ(back.trials[3].contacts.back().link, -5);
-  EXPECT_FALSE(fs::exists(dir_ / "trials.h5.tmp"));
+  EXPECT_FALSE(fs::exists(tmp_of(path)));
 }
 
 TEST_F(TrialFileTest, RoundTripsAnEmptyFileAndNoContactsAtAll) {
@@ -180,8 +178,7 @@ TEST_F(TrialFileTest, ALeftoverTmpDoesNotReplaceTheFile) {
   const fs::path path = dir_ / "run.h5";
   const std::vector<TrialRecord> first = testing::sample_run({"box"}, 1, 3);
   write_trial_file(path, first, "first");
-  fs::path tmp = path;
-  tmp += ".tmp";
+  const fs::path tmp = tmp_of(path);
   std::ofstream(tmp) << "half a file";
   const TrialFile kept = read_trial_file(path);
   EXPECT_EQ(kept.generator, "first");
@@ -196,8 +193,7 @@ TEST_F(TrialFileTest, AFailedWriteLeavesTheFileUnchanged) {
   const fs::path path = dir_ / "run.h5";
   const std::vector<TrialRecord> first = testing::sample_run({"box"}, 1, 2);
   write_trial_file(path, first, "first");
-  fs::path tmp = path;
-  tmp += ".tmp";
+  const fs::path tmp = tmp_of(path);
   fs::create_directory(tmp);  // FILE.tmp cannot be created as a file
   EXPECT_THROW(write_trial_file(path, testing::sample_run({"mug"}, 1, 2), "second"), TrialFileError);
   const TrialFile kept = read_trial_file(path);
@@ -209,8 +205,7 @@ TEST_F(TrialFileTest, AFailedWriteLeavesTheFileUnchanged) {
 // always one complete version.
 TEST_F(TrialFileTest, AKilledWriterKeepsACompleteFile) {
   const fs::path path = dir_ / "checkpoint.h5";
-  fs::path tmp = path;
-  tmp += ".tmp";
+  const fs::path tmp = tmp_of(path);
   const std::vector<TrialRecord> small = testing::sample_run({"box"}, 2, 20);
   const std::vector<TrialRecord> large = testing::sample_run({"box", "mug", "cup"}, 2, 20);
   write_trial_file(path, small, "small");

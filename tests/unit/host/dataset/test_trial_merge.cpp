@@ -1,6 +1,5 @@
 // Merging trial files: union, equal duplicates, conflicts, order; and the record diff.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -9,6 +8,7 @@
 
 #include "host/dataset/trial_diff.hpp"
 #include "host/dataset/trial_merge.hpp"
+#include "tests/unit/host/dataset/temp_dir_test.hpp"
 #include "tests/unit/host/dataset/trial_fixtures.hpp"
 
 namespace gk::host::dataset {
@@ -16,20 +16,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TrialMergeTest : public ::testing::Test {
+class TrialMergeTest : public testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("gk_trial_merge_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path write(const std::string& name, const std::vector<TrialRecord>& trials) {
     write_trial_file(dir_ / name, trials, name);
     return dir_ / name;
   }
-  fs::path dir_;
 };
 
 std::string merge_error(const std::vector<fs::path>& inputs, const fs::path& out) {

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "host/dataset/trial_file.hpp"
+#include "tests/unit/host/dataset/temp_dir_test.hpp"
 #include "tests/unit/host/dataset/trial_fixtures.hpp"
 
 namespace gk::host::dataset {
@@ -19,17 +20,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TrialFileTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("gk_trial_file_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+using TrialFileTest = testing::TempDirTest;
+
+// The name a write goes through before its rename.
+fs::path tmp_of(const fs::path& path) {
+  fs::path tmp = path;
+  tmp += ".tmp";
+  return tmp;
+}
 
 void expect_same(const std::vector<TrialRecord>& a, const std::vector<TrialRecord>& b) {
   ASSERT_EQ(a.size(), b.size());
@@ -75,7 +73,7 @@ TEST_F(TrialFileTest, RoundTripsEveryField) {
   EXPECT_EQ(back.trials[5].object_id, "box");
   EXPECT_EQ(back.trials[3].source, HypothesisSource::kStrategy2d);
   EXPECT_EQ(back.trials[3].contacts.back().link, -5);
-  EXPECT_FALSE(fs::exists(dir_ / "trials.h5.tmp"));
+  EXPECT_FALSE(fs::exists(tmp_of(path)));
 }
 
 TEST_F(TrialFileTest, RoundTripsAnEmptyFileAndNoContactsAtAll) {
@@ -159,14 +157,28 @@ TEST_F(TrialFileTest, RefusesAnInconsistentLayout) {
   EXPECT_EQ(error_of(path), path.string() + ": no dataset /trials/lifted");
 }
 
+// A dataset extended far beyond what the file holds (unwritten chunks cost nothing) is refused before
+// its rows are allocated.
+TEST_F(TrialFileTest, RefusesARowCountTheFileCannotHold) {
+  const fs::path path = dir_ / "huge.h5";
+  write_trial_file(path, testing::sample_run({"box"}, 1, 2), "g");
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(file, "/trials/key", H5P_DEFAULT);
+  const hsize_t rows[1] = {1'000'000'000'000ull};
+  ASSERT_GE(H5Dset_extent(ds, rows), 0);
+  H5Dclose(ds);
+  H5Fclose(file);
+  EXPECT_EQ(error_of(path),
+            path.string() + ": /trials claims 1000000000000 rows, more than the file can hold");
+}
+
 // A writer killed before the rename leaves FILE.tmp behind; FILE keeps the previous content and the next
 // write replaces both.
 TEST_F(TrialFileTest, ALeftoverTmpDoesNotReplaceTheFile) {
   const fs::path path = dir_ / "run.h5";
   const std::vector<TrialRecord> first = testing::sample_run({"box"}, 1, 3);
   write_trial_file(path, first, "first");
-  fs::path tmp = path;
-  tmp += ".tmp";
+  const fs::path tmp = tmp_of(path);
   std::ofstream(tmp) << "half a file";
   const TrialFile kept = read_trial_file(path);
   EXPECT_EQ(kept.generator, "first");
@@ -181,8 +193,7 @@ TEST_F(TrialFileTest, AFailedWriteLeavesTheFileUnchanged) {
   const fs::path path = dir_ / "run.h5";
   const std::vector<TrialRecord> first = testing::sample_run({"box"}, 1, 2);
   write_trial_file(path, first, "first");
-  fs::path tmp = path;
-  tmp += ".tmp";
+  const fs::path tmp = tmp_of(path);
   fs::create_directory(tmp);  // FILE.tmp cannot be created as a file
   EXPECT_THROW(write_trial_file(path, testing::sample_run({"mug"}, 1, 2), "second"), TrialFileError);
   const TrialFile kept = read_trial_file(path);
@@ -190,12 +201,15 @@ TEST_F(TrialFileTest, AFailedWriteLeavesTheFileUnchanged) {
   expect_same(first, kept.trials);
 }
 
-// A checkpointing writer killed at arbitrary moments: FILE is always one complete version.
+// A checkpointing writer killed at arbitrary moments, most of them inside a write (FILE.tmp exists): FILE is
+// always one complete version.
 TEST_F(TrialFileTest, AKilledWriterKeepsACompleteFile) {
   const fs::path path = dir_ / "checkpoint.h5";
+  const fs::path tmp = tmp_of(path);
   const std::vector<TrialRecord> small = testing::sample_run({"box"}, 2, 20);
   const std::vector<TrialRecord> large = testing::sample_run({"box", "mug", "cup"}, 2, 20);
   write_trial_file(path, small, "small");
+  int killed_inside_a_write = 0;
   for (int round = 0; round < 6; ++round) {
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
@@ -208,15 +222,20 @@ TEST_F(TrialFileTest, AKilledWriterKeepsACompleteFile) {
         }
       }
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(7 + 11 * round));
+    // Let a few writes complete, then kill as soon as a write is under way.
+    std::this_thread::sleep_for(std::chrono::milliseconds(5 + 9 * round));
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!fs::exists(tmp) && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
     ASSERT_TRUE(WIFSIGNALED(status)) << "the writer failed on its own";
+    killed_inside_a_write += fs::exists(tmp) ? 1 : 0;
     const TrialFile back = read_trial_file(path);
     ASSERT_TRUE(back.generator == "small" || back.generator == "large");
     expect_same(back.generator == "small" ? small : large, back.trials);
   }
+  EXPECT_GT(killed_inside_a_write, 0) << "no kill landed inside a write: the test proved nothing";
 }
 
 }  // namespace

@@ -20,18 +20,16 @@ endif()
 
 # tools/gripkit-dask on a dask-scheduler and two dask-workers on 127.0.0.1 (python3-distributed): shards
 # merged equal the serial run. The fixture case runs trial_fixture as the workers' `dataset generate`; the
-# generate case runs the real `gripkit dataset generate` with GK_DASK_GENERATE_ARGS and reports itself
-# skipped while `gripkit dataset --help` lists no generate.
-set(GK_DASK_GENERATE_ARGS "" CACHE STRING "Arguments of `gripkit dataset generate` in the interop.dataset.dask_generate test")
+# generate case runs the real `gripkit dataset generate` (box-planner trials on the zwieback box) with the
+# firmware in the loop.
 if(TARGET gripkit)
   add_test(NAME interop.dataset.dask_fixture
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dask_cluster.py ${PROJECT_SOURCE_DIR}/tools/gripkit-dask
             $<TARGET_FILE:gripkit> --fixture $<TARGET_FILE:trial_fixture> -- --objects box,mug,cup --seeds 2 --per 5)
   set_tests_properties(interop.dataset.dask_fixture PROPERTIES TIMEOUT 300 LABELS "interop;dataset;dask")
-  separate_arguments(gk_dask_generate_args UNIX_COMMAND "${GK_DASK_GENERATE_ARGS}")
   add_test(NAME interop.dataset.dask_generate
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dask_cluster.py ${PROJECT_SOURCE_DIR}/tools/gripkit-dask
-            $<TARGET_FILE:gripkit> --skip-without-generate -- ${gk_dask_generate_args})
-  set_tests_properties(interop.dataset.dask_generate PROPERTIES TIMEOUT 900 LABELS "interop;dataset;dask"
-                       SKIP_RETURN_CODE 77)
+            $<TARGET_FILE:gripkit> -- --objects ${PROJECT_SOURCE_DIR}/config/objects/zwieback.json --source box
+            --trials 8 --seed 2 -q)
+  set_tests_properties(interop.dataset.dask_generate PROPERTIES TIMEOUT 900 LABELS "interop;dataset;dask;hil")
 endif()

@@ -7,8 +7,7 @@ file, then `gripkit dataset diff` against the merged file: exit 0), the same wit
 a failing generate is exit 1 naming each shard with its stderr.
 With --fixture FIXTURE the workers' `gripkit dataset generate` is trial_fixture (sample records, no
 simulator) and everything else the real gripkit; without it, the real `gripkit dataset generate`.
-With --skip-without-generate the test exits 77 (skipped) when `gripkit dataset --help` lists no generate.
-Usage: dask_cluster.py DRIVER GRIPKIT [--fixture TRIAL_FIXTURE | --skip-without-generate] -- GENERATE ARGS...
+Usage: dask_cluster.py DRIVER GRIPKIT [--fixture TRIAL_FIXTURE] -- GENERATE ARGS...
 """
 import os
 import pathlib
@@ -56,11 +55,6 @@ def main():
     ours, generate = argv[:at], argv[at + 1:]
     driver, real_gripkit = ours[0], ours[1]
     fixture = ours[ours.index("--fixture") + 1] if "--fixture" in ours else None
-    if "--skip-without-generate" in ours:
-        listing = subprocess.run([real_gripkit, "dataset", "--help"], text=True, capture_output=True).stdout
-        if not any(line.split()[:1] == ["generate"] for line in listing.splitlines()):
-            print("skipped: `gripkit dataset --help` lists no generate")
-            sys.exit(77)
     procs = []
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = pathlib.Path(tmp_name)

@@ -4,6 +4,8 @@
 #   P/lib/                      the static libraries
 #   P/lib/cmake/gripkit/        gripkitConfig.cmake: find_package(gripkit CONFIG) -> gripkit::<target>
 #   P/share/gripkit/config/     firmware/, scenarios/, schedules/, objects/ (hal/platform/data_dir.hpp)
+#   P/share/gripkit/data/meshes/ the meshes the object files refer to (config/objects/*.json name them as
+#                               ../../data/meshes/..., which resolves in both trees)
 #   P/share/doc/gripkit/        LICENSE, README.md
 # Libraries are collected by gk_library (cmake/gripkit.cmake); the rules are written once every folder
 # has been added, so targets made anywhere in the tree are covered.
@@ -15,6 +17,8 @@ set(GK_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/gripkit)
 set(GK_INSTALL_CONFIGDIR ${CMAKE_INSTALL_DATADIR}/gripkit/config)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${GK_INSTALL_CONFIGDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/meshes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gripkit/data/meshes
+  FILES_MATCHING PATTERN "*.ply" PATTERN "README.md")
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # Generated headers. A library's include directory inside the build tree is a root of generated headers:

@@ -21,8 +21,17 @@ using json = nlohmann::json;
 
 namespace {
 
+constexpr double kMaxObjectSizeM = 2.0;
+
+// Messages are one line even when a file's keys or strings hold control characters.
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
 [[noreturn]] void fail(const std::string& source, const std::string& why) {
-  throw ObjectError(source + ": " + why);
+  throw ObjectError(one_line(source + ": " + why));
 }
 
 double number_in(const json& j, const std::string& source, const char* key, double lo, double hi) {
@@ -148,7 +157,7 @@ ObjectSpec parse_object(const std::string& json_text, const std::string& source,
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number beyond double
     std::string what = e.what();
     std::replace(what.begin(), what.end(), '\n', ' ');
     fail(source, "not valid JSON: " + what);
@@ -169,7 +178,7 @@ ObjectSpec parse_object(const std::string& json_text, const std::string& source,
   if (j.contains("mass_kg") && j.contains("density_kg_m3"))
     fail(source, "give at most one of mass_kg, density_kg_m3");
   const bool sized = j.contains("size_m");
-  const double size_m = sized ? number_in(j, source, "size_m", 0.005, 2.0) : d.size_m;
+  const double size_m = sized ? number_in(j, source, "size_m", 0.005, kMaxObjectSizeM) : d.size_m;
   ObjectConfig& o = spec.config;
   try {
     if (j.contains("parts")) {
@@ -198,8 +207,10 @@ ObjectSpec parse_object(const std::string& json_text, const std::string& source,
     o.material.mu_static = o.material.mu_dynamic = d.friction;
     parse_object_material(j, source, "", o.material);
   } catch (const ScenarioError& e) {
-    throw ObjectError(e.what());
+    throw ObjectError(one_line(e.what()));
   }
+  const double extent = object_bounds(o).sizes().maxCoeff();
+  if (!(extent <= kMaxObjectSizeM)) fail(source, "the object is larger than 2 m");
   o.name = spec.id;
   o.pose = Eigen::Isometry3d::Identity();
   apply_mass(spec, j.contains("mass_kg") ? &j.at("mass_kg") : nullptr,

@@ -171,10 +171,14 @@ TEST(ObjectSpec, BadInputGivesOneLineNamingTheFileAndTheProblem) {
   const std::string unknown =
       dir.write("u.json", R"({"parts": [{"box": [0.1, 0.1, 0.1]}], "colour": "red"})");
   EXPECT_EQ(load_error(unknown), unknown + ": colour: unknown field");
+  const std::string odd_key =
+      dir.write("v.json", R"({"parts": [{"box": [0.1, 0.1, 0.1], "a\nb": 1}], "c\nd": 1})");
+  EXPECT_EQ(load_error(odd_key), odd_key + ": c d: unknown field");
   const std::string part_field =
       dir.write("p.json", R"({"parts": [{"box": [0.1, 0.1, 0.1], "mass_kg": 1}]})");
   EXPECT_EQ(load_error(part_field), part_field + ": parts[0].mass_kg: unknown field");
   EXPECT_NE(err("j.json", "{").find(": not valid JSON: "), std::string::npos);
+  EXPECT_NE(err("big.json", R"({"size_m": 1e999})").find(": not valid JSON: "), std::string::npos);
   EXPECT_NE(err("k.json", R"({"parts": []})").find("parts: expected a non-empty array"), std::string::npos);
   EXPECT_NE(err("l.json", R"({"parts": [{"box": [0.1, 0.1, 0.1]}], "mass_kg": 1, "density_kg_m3": 2})")
                 .find("at most one of mass_kg, density_kg_m3"),
@@ -182,6 +186,8 @@ TEST(ObjectSpec, BadInputGivesOneLineNamingTheFileAndTheProblem) {
   EXPECT_NE(
       err("m.json", R"({"parts": [{"box": [0.1, 0.1, -1]}]})").find("parts[0].box: box extents must be > 0"),
       std::string::npos);
+  EXPECT_NE(err("s.json", R"({"parts": [{"ellipsoid": [1e200, 1e200, 1e200]}]})").find("larger than 2 m"),
+            std::string::npos);
   EXPECT_NE(err("n.json", R"({"primitive": {"kind": "torus"}})").find("unknown kind 'torus'"),
             std::string::npos);
   EXPECT_NE(err("o.json", R"({"id": "a b", "parts": [{"sphere": 0.1}]})").find("id 'a b'"),

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <utility>
 #include <vector>
 
 namespace gk::sim {
@@ -134,7 +135,31 @@ MeshRepairResult repair_mesh(const SurfaceMesh& raw, const MeshRepairOptions& op
   return r;
 }
 
-std::string write_ply(const SurfaceMesh& mesh, const std::string& path) {
+std::string write_ply(const SurfaceMesh& input, const std::string& path) {
+  // assimp 5.2 skips whitespace and NUL bytes after end_header, eating the first data byte when it is one
+  // of them (the low mantissa byte of the first x): a vertex whose first byte is safe goes first, and if
+  // there is none (a cube of 80 mm: every x is +-0.04, bytes 0a d7 23 3d), the first x moves by float ulps.
+  SurfaceMesh mesh = input;
+  const auto unsafe = [](float x) {
+    unsigned char b[sizeof(x)];
+    std::memcpy(b, &x, sizeof(x));
+    return b[0] == 0 || b[0] == ' ' || (b[0] >= '\t' && b[0] <= '\r');
+  };
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (unsafe(static_cast<float>(mesh.vertices[i].x()))) continue;
+    if (i != 0) {
+      std::swap(mesh.vertices[0], mesh.vertices[i]);
+      const int k = static_cast<int>(i);
+      for (auto& f : mesh.faces)
+        for (int& v : f) v = v == 0 ? k : v == k ? 0 : v;
+    }
+    break;
+  }
+  if (!mesh.vertices.empty()) {
+    float x = static_cast<float>(mesh.vertices[0].x());
+    for (int n = 0; n < 16 && unsafe(x); ++n) x = std::nextafter(x, 2 * x + 1);
+    mesh.vertices[0].x() = x;
+  }
   std::ofstream out(path, std::ios::binary);
   if (!out) return "cannot open for writing";
   out << "ply\nformat binary_little_endian 1.0\ncomment gripkit objects import\n"

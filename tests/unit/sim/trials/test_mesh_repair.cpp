@@ -75,6 +75,13 @@ TEST(MeshRepair, UpAxisAndSizeAndThePlyRoundTrip) {
   EXPECT_EQ(back.mesh.faces.size(), r.mesh.faces.size());
   EXPECT_NEAR(compute_mass_properties(back.mesh).volume, compute_mass_properties(r.mesh).volume, 1e-9);
   EXPECT_EQ(write_ply(r.mesh, dir.path() + "/no/such/dir/x.ply"), "cannot open for writing");
+  // A first x of -0.04 (float bytes 0a d7 23 bd) starts the data with a newline byte.
+  const SurfaceMesh cube = make_box_mesh(Eigen::Vector3d(0.08, 0.08, 0.08));
+  ASSERT_EQ(cube.vertices[0].x(), -0.04);
+  ASSERT_EQ(write_ply(cube, dir.path() + "/cube.ply"), "");
+  const MeshLoadResult cube_back = load_mesh_file(dir.path() + "/cube.ply");
+  ASSERT_TRUE(cube_back.ok()) << cube_back.error;
+  EXPECT_NEAR(compute_mass_properties(cube_back.mesh).volume, 0.08 * 0.08 * 0.08, 1e-9);
   EXPECT_EQ(load_object(ply).id, "box");
 }
 

@@ -7,7 +7,7 @@
    box decomposition of a sampled L-shape (and of the bunny cloud when given) is right.
 3. The installed `gripkit run --scenario pick-box`, run in an empty temporary directory with no GRIPKIT_*
    variables, reads P's config and lifts the box (outcome stable); the installed gripkit-sim lists P's
-   scenarios.
+   scenarios; the installed `gripkit objects list` loads P's object set with its meshes.
 4. A missing cell config (GRIPKIT_DATA_DIR or --config-dir on a copy without firmware/sim-cell.json) is
    exit 2 naming the file.
 Usage: install_test.py CMAKE BUILD_DIR SOURCE_DIR [BUNNY_CLOUD]
@@ -86,6 +86,12 @@ def main():
               f"pick-box lifts the box (outcome {out['outcome']}, lift {out['lift_height_m']} m)")
         r = run([prefix / "bin/gripkit-sim", "--list-scenarios"], env=env, cwd=cwd)
         check(r.returncode == 0 and "pick-box" in r.stdout, "installed gripkit-sim lists the installed scenarios")
+        r = run([prefix / "bin/gripkit", "objects", "list", "--json", "-"], env=env, cwd=cwd)
+        check(r.returncode == 0, f"installed gripkit objects list (exit {r.returncode}) {r.stderr.strip()}")
+        objects = {o["id"]: o for o in json.loads(r.stdout)}
+        check(len(objects) >= 12 and objects.get("bunny", {}).get("triangles", 0) > 0,
+              "installed gripkit objects list finds the installed objects and their meshes")
+        check(str(source) not in r.stdout, "the installed objects come from the installed tree")
 
         # A missing cell config is an error naming the file, through GRIPKIT_DATA_DIR and --config-dir.
         data = tmp / "data"

@@ -2,11 +2,10 @@
 // virtual time alone and with one object resting on the table: analytic objects, and a mesh decimated to a
 // range of face budgets. Prints wall time per virtual second and the object's share of it, the figures
 // behind kMeshTriangleBudget (docs/objects.md).
-// Usage: bench_object_cost [MESH] (default: ../shared/data/meshes/stanford-bunny.obj if present, else the
-// repository's data/meshes/stanford-bunny.ply).
+// Usage: bench_object_cost [MESH [UP]]: MESH (default data/meshes/stanford-bunny.ply, 2998 faces) is
+// decimated to each budget below its face count; UP (x, y or z, default z) is its up axis.
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -45,11 +44,9 @@ gk::sim::ObjectSpec spec_of(gk::sim::ObjectConfig config) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  namespace fs = std::filesystem;
-  std::string mesh_path =
-      argc > 1 ? argv[1] : std::string(GK_SOURCE_DIR) + "/../shared/data/meshes/stanford-bunny.obj";
-  const bool source_obj = fs::exists(mesh_path);
-  if (!source_obj) mesh_path = std::string(GK_SOURCE_DIR) + "/data/meshes/stanford-bunny.ply";
+  const std::string mesh_path =
+      argc > 1 ? argv[1] : std::string(GK_SOURCE_DIR) + "/data/meshes/stanford-bunny.ply";
+  const std::string up = argc > 2 ? argv[2] : "z";
   gk::sim::PlantConfig empty;
   empty.tool = gk::sim::ToolKind::kNone;
   const double base = wall_per_virtual(empty);
@@ -75,10 +72,10 @@ int main(int argc, char** argv) {
   }
   std::printf("mesh %s (%zu faces)\n", mesh_path.c_str(), raw.mesh.faces.size());
   for (const std::size_t faces : {250, 500, 1000, 2000, 4000, 8000, 16000, 32000}) {
-    if (faces > raw.mesh.faces.size() * 2) break;
+    if (faces > raw.mesh.faces.size()) break;
     gk::sim::MeshRepairOptions opt;
     opt.max_faces = faces;
-    opt.up = source_obj ? gk::sim::UpAxis::kY : gk::sim::UpAxis::kZ;
+    opt.up = up == "x" ? gk::sim::UpAxis::kX : up == "y" ? gk::sim::UpAxis::kY : gk::sim::UpAxis::kZ;
     opt.size_m = 0.12;
     const gk::sim::MeshRepairResult r = gk::sim::repair_mesh(raw.mesh, opt);
     if (!r.ok()) {

@@ -7,19 +7,11 @@ gripkit=$1
 python=${2:-python3}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/../../support/cli_expect.sh"
 
 "$gripkit" demo --help >"$dir/help" 2>&1 || fail "--help exit $?"
 for opt in --objects --out --seed --json; do grep -q -- "$opt" "$dir/help" || fail "--help does not list $opt"; done
 
-expect_exit() {  # expect_exit CODE PATTERN ARGS...
-  local code=$1 pattern=$2
-  shift 2
-  "$gripkit" "$@" >"$dir/out" 2>"$dir/err"
-  local got=$?
-  [ "$got" -eq "$code" ] || fail "exit $got (want $code) for: $* ; stderr: $(cat "$dir/err")"
-  if [ -n "$pattern" ]; then grep -q -- "$pattern" "$dir/err" || fail "stderr lacks '$pattern' for: $* ; got: $(cat "$dir/err")"; fi
-}
 expect_exit 2 "unknown object 'mug'" demo --objects zwieback,mug
 expect_exit 2 "--force" demo --objects zwieback --force 0
 expect_exit 2 "" demo --seed nope

@@ -6,7 +6,7 @@ gripkit=$1
 python=${2:-python3}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/../../../support/cli_expect.sh"
 
 # A 0.06 x 0.05 x 0.08 m box standing on z = 0 (surface samples).
 "$python" - "$dir/box.xyz" <<'PY'
@@ -26,14 +26,6 @@ PY
 grep -q -- "--task" "$dir/help" || fail "--help does not list --task"
 grep -q -- "--no-filter" "$dir/help" || fail "--help does not list --no-filter"
 
-expect_exit() {  # expect_exit CODE PATTERN ARGS...
-  local code=$1 pattern=$2
-  shift 2
-  "$gripkit" "$@" >"$dir/out" 2>"$dir/err"
-  local got=$?
-  [ "$got" -eq "$code" ] || fail "exit $got (want $code) for: $* ; stderr: $(cat "$dir/err")"
-  if [ -n "$pattern" ]; then grep -q -- "$pattern" "$dir/err" || fail "stderr lacks '$pattern' for: $* ; got: $(cat "$dir/err")"; fi
-}
 expect_exit 2 "no-such.xyz" plan --input "$dir/no-such.xyz" --task pick
 expect_exit 2 "" plan --input "$dir/box.xyz" --task fetch
 expect_exit 2 "--viewpoint" plan --input "$dir/box.xyz" --viewpoint 1,2

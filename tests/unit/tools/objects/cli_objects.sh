@@ -8,7 +8,7 @@ source_dir=$2
 python=${3:-python3}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/../../../support/cli_expect.sh"
 objects="$source_dir/config/objects"
 
 for sub in list check render import; do
@@ -54,17 +54,11 @@ for q in quads:
         n += 3
 open(sys.argv[1], "w").write("\n".join(lines) + "\n")
 PY
-expect_exit() {  # expect_exit CODE PATTERN ARGS...
-  local code=$1 pattern=$2
-  shift 2
-  "$gripkit" "$@" >"$dir/out" 2>"$dir/err"
-  local got=$?
-  [ "$got" -eq "$code" ] || fail "exit $got (want $code) for: $* ; stderr: $(cat "$dir/err")"
-  if [ -n "$pattern" ]; then grep -q -- "$pattern" "$dir/err" || fail "stderr lacks '$pattern' for: $* ; got: $(cat "$dir/err")"; fi
-  [ "$(wc -l <"$dir/err")" -le 1 ] || fail "more than one line on stderr for: $*"
-}
+one_line() { [ "$(wc -l <"$dir/err")" -le 1 ] || fail "more than one line on stderr: $(cat "$dir/err")"; }
 expect_exit 2 "open.obj: not a closed surface" objects list -o "$dir/open.obj"
+one_line
 expect_exit 2 "no-such.json: cannot open" objects list -o "$dir/no-such.json"
+one_line
 expect_exit 2 "" objects import "$dir/no-such.obj" "$dir/x.ply"
 expect_exit 2 "holes" objects import "$dir/open.obj" "$dir/x.ply" --no-fill
 expect_exit 0 "" objects import "$dir/open.obj" "$dir/cube.ply" --size 0.08 --json "$dir/import.json"

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -34,14 +33,16 @@ std::string one_line(std::string text) {
   throw ObjectError(one_line(source + ": " + why));
 }
 
-double number_in(const json& j, const std::string& source, const char* key, double lo, double hi) {
+// j[key], a number in [lo, hi]; `where` prefixes the key in messages ("primitive.").
+double number_in(const json& j, const std::string& source, const char* key, double lo, double hi,
+                 const char* where = "") {
   const json& v = j.at(key);
   if (!v.is_number() || !std::isfinite(v.get<double>()))
-    fail(source, std::string(key) + ": expected a number");
+    fail(source, std::string(where) + key + ": expected a number");
   const double x = v.get<double>();
   if (x < lo || x > hi) {
     std::ostringstream o;
-    o << key << ": must be in [" << lo << ", " << hi << "]";
+    o << where << key << ": must be in [" << lo << ", " << hi << "]";
     fail(source, o.str());
   }
   return x;
@@ -69,19 +70,19 @@ void check_mesh_part(const ShapeConfig& part, const std::string& source, const s
   }
 }
 
-// Mass from the density, or the density from a given mass.
-void apply_mass(ObjectSpec& spec, const json* mass_kg, const json* density, const std::string& source,
-                const ObjectDefaults& d) {
+// Mass from the object file's mass_kg or density_kg_m3 (`object` may be null: a bare mesh), else from the
+// default density.
+void apply_mass(ObjectSpec& spec, const json* object, const std::string& source, const ObjectDefaults& d) {
   const double volume = object_volume(spec.config);
   if (!(volume > 0)) fail(source, "the object encloses no volume");
-  if (mass_kg != nullptr) {
-    spec.config.mass_kg = number_in(json{{"mass_kg", *mass_kg}}, source, "mass_kg", 1e-4, 1000.0);
+  if (object != nullptr && object->contains("mass_kg")) {
+    spec.config.mass_kg = number_in(*object, source, "mass_kg", 1e-4, 1000.0);
     spec.density_kg_m3 = spec.config.mass_kg / volume;
     return;
   }
-  spec.density_kg_m3 =
-      density != nullptr ? number_in(json{{"density_kg_m3", *density}}, source, "density_kg_m3", 1.0, 20000.0)
-                         : d.density_kg_m3;
+  spec.density_kg_m3 = object != nullptr && object->contains("density_kg_m3")
+                           ? number_in(*object, source, "density_kg_m3", 1.0, 20000.0)
+                           : d.density_kg_m3;
   spec.config.mass_kg = spec.density_kg_m3 * volume;
   if (spec.config.mass_kg < 1e-4 || spec.config.mass_kg > 1000.0) {
     std::ostringstream o;
@@ -109,7 +110,7 @@ ObjectSpec load_bare_mesh(const std::string& path, const ObjectDefaults& d) {
   spec.config.parts = {std::move(part)};
   spec.config.name = spec.id;
   spec.config.material.mu_static = spec.config.material.mu_dynamic = d.friction;
-  apply_mass(spec, nullptr, nullptr, path, d);
+  apply_mass(spec, nullptr, path, d);
   update_object_figures(spec);
   return spec;
 }
@@ -128,9 +129,11 @@ ObjectConfig read_primitive(const json& p, const std::string& source, double siz
       fail(source, "primitive." + it.key() + ": unknown field");
   }
   if (!p.contains("kind")) fail(source, "primitive: needs kind (box, cylinder, l, u, cup)");
-  const PrimitiveKind kind = primitive_kind_from(string_in(p, source, "kind"), source);
-  const double aspect = p.contains("aspect") ? number_in(p, source, "aspect", 0.1, 10.0) : 1.0;
-  const double concavity = p.contains("concavity") ? number_in(p, source, "concavity", 0.0, 0.9) : 0.5;
+  if (!p.at("kind").is_string()) fail(source, "primitive.kind: expected a string");
+  const PrimitiveKind kind = primitive_kind_from(p.at("kind").get<std::string>(), source);
+  const double aspect = p.contains("aspect") ? number_in(p, source, "aspect", 0.1, 10.0, "primitive.") : 1.0;
+  const double concavity =
+      p.contains("concavity") ? number_in(p, source, "concavity", 0.0, 0.9, "primitive.") : 0.5;
   std::uint64_t seed = 1;
   if (p.contains("seed")) {
     if (!p.at("seed").is_number_unsigned()) fail(source, "primitive.seed: expected a non-negative integer");
@@ -213,8 +216,7 @@ ObjectSpec parse_object(const std::string& json_text, const std::string& source,
   if (!(extent <= kMaxObjectSizeM)) fail(source, "the object is larger than 2 m");
   o.name = spec.id;
   o.pose = Eigen::Isometry3d::Identity();
-  apply_mass(spec, j.contains("mass_kg") ? &j.at("mass_kg") : nullptr,
-             j.contains("density_kg_m3") ? &j.at("density_kg_m3") : nullptr, source, d);
+  apply_mass(spec, &j, source, d);
   update_object_figures(spec);
   return spec;
 }

@@ -188,6 +188,9 @@ TEST(ObjectSpec, BadInputGivesOneLineNamingTheFileAndTheProblem) {
       std::string::npos);
   EXPECT_NE(err("s.json", R"({"parts": [{"ellipsoid": [1e200, 1e200, 1e200]}]})").find("larger than 2 m"),
             std::string::npos);
+  EXPECT_NE(
+      err("w.json", R"({"primitive": {"kind": "l", "aspect": 20}})").find("primitive.aspect: must be in"),
+      std::string::npos);
   EXPECT_NE(err("n.json", R"({"primitive": {"kind": "torus"}})").find("unknown kind 'torus'"),
             std::string::npos);
   EXPECT_NE(err("o.json", R"({"id": "a b", "parts": [{"sphere": 0.1}]})").find("id 'a b'"),

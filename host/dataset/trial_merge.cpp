@@ -24,7 +24,7 @@ MergeSummary merge_trial_files(const std::vector<std::filesystem::path>& inputs,
     TrialFile file = read_trial_file(inputs[f]);
     summary.read += file.trials.size();
     for (TrialRecord& r : file.trials) {
-      if (r.key != trial_key(r.object_id, r.source, r.seed, r.index))
+      if (r.key != trial_key(r.object_id, r.effector, r.source, r.seed, r.index))
         throw TrialFileError(inputs[f].string() + ": trial " + describe_trial(r) +
                              ": key is not the trial key of its object, source, seed and index");
       const auto [it, inserted] = seen.try_emplace(r.key, merged.size(), f);

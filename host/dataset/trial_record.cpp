@@ -35,11 +35,12 @@ bool bitwise_equal(const T& a, const T& b) {
 
 }  // namespace
 
-std::uint64_t trial_key(const std::string& object_id, HypothesisSource source, std::uint64_t seed,
-                        std::uint32_t index) {
+std::uint64_t trial_key(const std::string& object_id, Effector effector, HypothesisSource source,
+                        std::uint64_t seed, std::uint32_t index) {
   std::uint64_t h = kFnvOffset;
   for (const char c : object_id) fnv_byte(h, static_cast<std::uint8_t>(c));
   fnv_byte(h, 0);
+  fnv_byte(h, static_cast<std::uint8_t>(effector));
   fnv_byte(h, static_cast<std::uint8_t>(source));
   fnv_le(h, seed, 8);
   fnv_le(h, index, 4);

@@ -42,7 +42,7 @@ struct TrialContact {
 };
 
 struct TrialRecord {
-  // Identity. key = trial_key(object_id, source, seed, index): the resume and merge key.
+  // Identity. key = trial_key(object_id, effector, source, seed, index): the resume and merge key.
   std::uint64_t key = 0;
   std::string object_id;  // ObjectSpec id (file stem unless given)
   std::uint64_t seed = 0;
@@ -97,11 +97,11 @@ struct TrialRecord {
   bool force_closure = false;
 };
 
-// Deterministic key of a trial: 64-bit FNV-1a over the bytes of object_id, one 0 byte, the source byte,
-// the seed (8 bytes) and the index (4 bytes), integers little-endian. The same inputs give the same key
-// everywhere.
-std::uint64_t trial_key(const std::string& object_id, HypothesisSource source, std::uint64_t seed,
-                        std::uint32_t index);
+// Deterministic key of a trial: 64-bit FNV-1a over the bytes of object_id, one 0 byte, the effector byte,
+// the source byte, the seed (8 bytes) and the index (4 bytes), integers little-endian. The same inputs give
+// the same key everywhere.
+std::uint64_t trial_key(const std::string& object_id, Effector effector, HypothesisSource source,
+                        std::uint64_t seed, std::uint32_t index);
 
 // True when every field is equal (inputs, labels and contacts; doubles compared bitwise).
 bool same_trial(const TrialRecord& a, const TrialRecord& b);

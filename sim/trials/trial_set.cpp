@@ -73,7 +73,8 @@ TrialSet::TrialSet(const TrialSetSpec& spec, const TrialOptions& options) : spec
     for (std::size_t i = 0; i < n; ++i, ++number) {
       if (number % spec_.shard_count != spec_.shard_index) continue;
       const auto index = static_cast<std::uint32_t>(i);
-      planned_.push_back({oi, index, host::dataset::trial_key(object.id, spec_.source, spec_.seed, index)});
+      planned_.push_back(
+          {oi, index, host::dataset::trial_key(object.id, spec_.effector, spec_.source, spec_.seed, index)});
     }
     sources_.push_back(std::move(source));
   }

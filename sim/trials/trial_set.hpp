@@ -3,9 +3,9 @@
 // source's sequence is shorter: the box planner makes a finite number of hypotheses), one seed.
 // The trials are numbered object-major; shard I of N holds the trials whose number n has n mod N == I, so
 // the shards of a set partition it and their union is the whole set. Each trial's key is
-// host::dataset::trial_key(object, source, seed, index) and its plant seed derives from the set's seed and
-// the key: a trial's record does not depend on the shard, the order or the resume point.
-// Not real-time code; one TrialSet per thread.
+// host::dataset::trial_key(object, effector, source, seed, index) and its plant seed derives from the set's
+// seed and the key: a trial's record does not depend on the shard, the order or the resume point. Not
+// real-time code; one TrialSet per thread.
 
 #include <cstdint>
 #include <memory>
@@ -20,6 +20,7 @@ namespace gk::sim::trials {
 
 struct TrialSetSpec {
   std::vector<TrialObject> objects;  // ids unique, each at its resting pose
+  host::dataset::Effector effector = host::dataset::Effector::kGripper;
   host::dataset::HypothesisSource source = host::dataset::HypothesisSource::kRandom;
   std::size_t trials_per_object = 10;
   std::uint64_t seed = 1;

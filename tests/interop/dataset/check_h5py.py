@@ -27,7 +27,7 @@ TRIALS = {
     "grasp_pose_wxyz": ("f8", (4,)), "pregrasp_pose_xyz": ("f8", (3,)), "pregrasp_pose_wxyz": ("f8", (4,)),
     "grasp_type": ("u1", ()), "opening_m": ("f8", ()), "approach_distance_m": ("f8", ()),
     "force_limit_n": ("f8", ()), "has_face": ("u1", ()), "box_size_m": ("f8", (3,)),
-    "projection": ("f4", (225,)), "outcome": ("u1", ()), "reason": ("u1", ()), "force_stop": ("u1", ()),
+    "projection": ("f4", (225,)), "passed_filters": ("u1", ()), "rejected_by": ("u1", ()), "outcome": ("u1", ()), "reason": ("u1", ()), "force_stop": ("u1", ()),
     "stop_opening_m": ("f8", ()), "lifted": ("u1", ()), "lift_height_m": ("f8", ()), "shake_held": ("u1", ()),
     "shake_axes_held": ("u1", ()), "slip_m": ("f8", ()), "home_held": ("u1", ()), "virtual_s": ("f8", ()),
     "eps_l1": ("f8", ()), "vol_l1": ("f8", ()), "force_closure": ("u1", ()), "contact_offset": ("u8", ()),
@@ -82,10 +82,10 @@ def main():
             ids = [s.decode() for s in t["object_id"]]
             check(ids == ["box"] * 18 + ["mug"] * 18, "object ids in run order")
             keys_ok = all(
-                int(t["key"][i]) == fnv1a(ids[i].encode() + b"\0" + bytes([int(t["source"][i])])
+                int(t["key"][i]) == fnv1a(ids[i].encode() + b"\0" + bytes([int(t["effector"][i]), int(t["source"][i])])
                                           + struct.pack("<QI", int(t["seed"][i]), int(t["index"][i])))
                 for i in range(N))
-            check(keys_ok, "every key is FNV-1a of object_id, source, seed, index")
+            check(keys_ok, "every key is FNV-1a of object_id, effector, source, seed, index")
             check(sorted(set(t["source"].tolist())) == [0, 1, 2], "sources box, random, perturb")
             check(offsets[0] == 0 and bool(np.all(np.diff(offsets.astype(np.int64)) >= 0)), "offsets rise from 0")
             counts = np.diff(offsets.astype(np.int64))

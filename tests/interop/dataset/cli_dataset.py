@@ -87,7 +87,7 @@ def main():
               "conflict names the trial and both files")
         check(merged.read_bytes() == before, "a failed merge leaves the output unchanged")
         r = run(gripkit, "dataset", "diff", serial, flipped)
-        one_line_error(r, 1, "box/box/1/0 (key 0x35b7cef2e13d6ed3) differs in lifted", "diff names the first difference")
+        one_line_error(r, 1, "box/box/1/0 (key 0xea15a2dac9c73477) differs in lifted", "diff names the first difference")
         r = run(gripkit, "dataset", "diff", serial, shards[0])
         one_line_error(r, 1, f"is in {serial}, not in {shards[0]}", "diff names a missing trial")
 

@@ -12,21 +12,23 @@ namespace gk::host::dataset {
 namespace {
 
 TEST(TrialKey, IsFnv1aOfTheIdentity) {
-  // 64-bit FNV-1a over "box" 0x00, source, seed (8 bytes LE), index (4 bytes LE), computed independently.
-  EXPECT_EQ(trial_key("box", HypothesisSource::kBox, 1, 0), 0x35b7cef2e13d6ed3ull);
-  EXPECT_EQ(trial_key("mug", HypothesisSource::kPerturb, 42, 7), 0x156e19e709cb51ebull);
-  EXPECT_EQ(trial_key("", HypothesisSource::kRandom, 0, 0), 0xfe01f85aad8fe61aull);
+  // 64-bit FNV-1a over "box" 0x00, effector, source, seed (8 bytes LE), index (4 bytes LE), computed
+  // independently.
+  EXPECT_EQ(trial_key("box", Effector::kGripper, HypothesisSource::kBox, 1, 0), 0xea15a2dac9c73477ull);
+  EXPECT_EQ(trial_key("mug", Effector::kGripper, HypothesisSource::kPerturb, 42, 7), 0x786d0c9c2254240bull);
+  EXPECT_EQ(trial_key("", Effector::kGripper, HypothesisSource::kRandom, 0, 0), 0x9ebf426a77c7b0c4ull);
 }
 
 TEST(TrialKey, EveryIdentityFieldChangesIt) {
-  const std::uint64_t k = trial_key("box", HypothesisSource::kBox, 1, 0);
-  EXPECT_NE(k, trial_key("box2", HypothesisSource::kBox, 1, 0));
-  EXPECT_NE(k, trial_key("box", HypothesisSource::kRandom, 1, 0));
-  EXPECT_NE(k, trial_key("box", HypothesisSource::kBox, 2, 0));
-  EXPECT_NE(k, trial_key("box", HypothesisSource::kBox, 1, 1));
+  const std::uint64_t k = trial_key("box", Effector::kGripper, HypothesisSource::kBox, 1, 0);
+  EXPECT_NE(k, trial_key("box2", Effector::kGripper, HypothesisSource::kBox, 1, 0));
+  EXPECT_NE(k, trial_key("box", Effector::kHand, HypothesisSource::kBox, 1, 0));
+  EXPECT_NE(k, trial_key("box", Effector::kGripper, HypothesisSource::kRandom, 1, 0));
+  EXPECT_NE(k, trial_key("box", Effector::kGripper, HypothesisSource::kBox, 2, 0));
+  EXPECT_NE(k, trial_key("box", Effector::kGripper, HypothesisSource::kBox, 1, 1));
   // The separator keeps ("ab", ...) and ("a", ...) with a shifted byte apart.
-  EXPECT_NE(trial_key("a", HypothesisSource::kRandom, 0, 0),
-            trial_key("a\x01", HypothesisSource::kBox, 0, 0));
+  EXPECT_NE(trial_key("a", Effector::kGripper, HypothesisSource::kRandom, 0, 0),
+            trial_key("a\x01", Effector::kGripper, HypothesisSource::kBox, 0, 0));
 }
 
 TEST(SameTrial, EqualRecordsAreTheSameTrial) {
@@ -116,7 +118,7 @@ TEST(TrialRecordNames, EnumsAndDescription) {
   EXPECT_STREQ(to_string(HypothesisSource::kEdgeContour), "edge_contour");
   EXPECT_STREQ(to_string(HypothesisSource::kStrategy2d), "strategy_2d");
   const TrialRecord r = testing::sample_trial("box", HypothesisSource::kBox, 1, 0);
-  EXPECT_EQ(describe_trial(r), "box/box/1/0 (key 0x35b7cef2e13d6ed3)");
+  EXPECT_EQ(describe_trial(r), "box/box/1/0 (key 0xea15a2dac9c73477)");
 }
 
 }  // namespace

@@ -13,12 +13,12 @@ namespace gk::host::dataset::testing {
 inline TrialRecord sample_trial(const std::string& object_id, HypothesisSource source, std::uint64_t seed,
                                 std::uint32_t index) {
   TrialRecord r;
-  r.key = trial_key(object_id, source, seed, index);
+  r.effector = (index % 2 == 0) ? Effector::kGripper : Effector::kHand;
+  r.key = trial_key(object_id, r.effector, source, seed, index);
   r.object_id = object_id;
   r.seed = seed;
   r.index = index;
   r.source = source;
-  r.effector = (index % 2 == 0) ? Effector::kGripper : Effector::kHand;
   r.parent_index = source == HypothesisSource::kPerturb ? static_cast<std::int64_t>(index / 2) : -1;
   const double u = static_cast<double>(r.key % 1000) / 1000.0;  // in [0, 1), differs between trials
   r.object_pose = {{0.4 + 0.1 * u, -0.2, 0.05}, {std::sqrt(1.0 - 0.25 * u * u), 0.0, 0.0, 0.5 * u}};

@@ -150,8 +150,8 @@ HilSession::HilSession(const Scenario& scenario, const HilOptions& options)
   script_ = std::make_unique<GraspScript>(so_script, std::move(commands));
   loop_->set_host_task(script_.get());
   if (scenario_.grasp.present && !scenario_.grasp.object.empty()) {
-    object_ = sim_->plant().find_object(scenario_.grasp.object);
-    if (object_ >= 0) object_z0_ = sim_->plant().object_pose(object_).translation().z();
+    const int object = sim_->plant().find_object(scenario_.grasp.object);
+    if (object >= 0) lift_.emplace(sim_->plant(), object);
   }
   end_ns_ = from_seconds(options_.duration_s.value_or(scenario_.duration_s));
 }
@@ -162,12 +162,13 @@ HilSession::~HilSession() {
 
 Status HilSession::step() {
   const Status s = sim_->step();
-  if (object_ >= 0) {
+  const Plant& plant = sim_->plant();
+  if (lift_) {
     const fw::SequencerPhase p = firmware().topics().sequencer.latest().phase;
-    if (p == fw::SequencerPhase::kLift || p == fw::SequencerPhase::kVerify) {
-      lift_max_ = std::max(lift_max_, sim_->plant().object_pose(object_).translation().z() - object_z0_);
-    }
+    lift_->set_window(p == fw::SequencerPhase::kLift || p == fw::SequencerPhase::kVerify);
+    lift_->sample(plant, sim_->now());
   }
+  for (GroundTruthProbe* probe : probes_) probe->sample(plant, sim_->now());
   return s;
 }
 
@@ -218,8 +219,10 @@ HilResult HilSession::result() const {
     r.faults.push_back(std::move(h));
   }
   r.phases = s.phases();
-  r.lift_height_m = lift_max_;
-  if (object_ >= 0) r.final_rise_m = sim_->plant().object_pose(object_).translation().z() - object_z0_;
+  if (lift_) {
+    r.lift_height_m = lift_->lift_m();
+    r.final_rise_m = lift_->final_rise_m();
+  }
   r.reported_lift_height_m = s.reported_lift_m();
   const SimulatorStats& st = sim_->stats();
   r.duration_s = st.sim_s;

@@ -16,8 +16,9 @@
 // Without a grasp block (or with HilOptions::grasp false) the script stops after step 2.
 // The run ends settle_s after the final outcome, or at the duration.
 //
-// Ground truth (from the plant, for the result only; the firmware never sees it): the grasped object's
-// rise above its initial height.
+// Ground truth (from the plant, for the result only; the firmware never sees it): a LiftProbe
+// (ground_truth.hpp) on the grasped object, its window open while the firmware's sequencer is in lift or
+// verify, and any probe added with add_probe(), all sampled after every step.
 // Errors: the constructor throws SimError / ScenarioError (one line). Not real-time code.
 
 #include <cstdint>
@@ -31,6 +32,7 @@
 #include "hal/api/devices/host_messages.hpp"
 #include "sim/lockstep/firmware_in_loop.hpp"
 #include "sim/lockstep/grasp_script.hpp"
+#include "sim/lockstep/ground_truth.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
 
@@ -146,6 +148,10 @@ class HilSession {
   const hal::GraspCommand& grasp_command() const { return command_; }
   // The latest phase the host saw.
   hal::SequencerPhase host_phase() const;
+  // The grasped object's lift (null without a grasp block naming a plant object).
+  const LiftProbe* lift_probe() const { return lift_ ? &*lift_ : nullptr; }
+  // `probe` is sampled after every step from now on. It must outlive the session (or the last step).
+  void add_probe(GroundTruthProbe& probe) { probes_.push_back(&probe); }
 
  private:
   Scenario scenario_;
@@ -154,9 +160,8 @@ class HilSession {
   std::unique_ptr<FirmwareInLoop> loop_;
   std::unique_ptr<GraspScript> script_;
   hal::GraspCommand command_{};
-  int object_ = -1;
-  double object_z0_ = 0.0;
-  double lift_max_ = 0.0;
+  std::optional<LiftProbe> lift_;
+  std::vector<GroundTruthProbe*> probes_;
   TimeNs end_ns_ = 0;
 };
 

@@ -20,12 +20,6 @@ double ObjectRise::rise_m(const Plant& plant) const {
   return plant.object_pose(object_).translation().z() - start_z_m_;
 }
 
-void LiftProbe::restart(const Plant& plant) {
-  rise_.restart(plant);
-  lift_m_ = 0.0;
-  final_rise_m_ = 0.0;
-}
-
 void LiftProbe::sample(const Plant& plant, TimeNs) {
   final_rise_m_ = rise_.rise_m(plant);
   if (window_open_) lift_m_ = std::max(lift_m_, final_rise_m_);

@@ -55,8 +55,8 @@ class LiftProbe final : public GroundTruthProbe {
 
   // Samples taken while the window is closed update only the final rise (open by default).
   void set_window(bool open) { window_open_ = open; }
-  // The start height becomes the object's height now; the figures start again.
-  void restart(const Plant& plant);
+  // The start height becomes the object's height now (the figures so far stand).
+  void restart(const Plant& plant) { rise_.restart(plant); }
 
   void sample(const Plant& plant, TimeNs now_ns) override;
   std::vector<GroundTruthFigure> figures() const override;  // lift_m, final_rise_m

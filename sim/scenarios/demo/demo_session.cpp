@@ -22,6 +22,7 @@
 #include "host/pipeline/pick_report.hpp"
 #include "host/pipeline/sensor_view.hpp"
 #include "sim/lockstep/grasp_script.hpp"
+#include "sim/lockstep/ground_truth.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
 
@@ -290,11 +291,13 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   auto current_hypothesis = [&]() { return script.sent().empty() ? -1 : ids[script.sent().back().index]; };
   loop.set_host_task(&script);
   const int obj = 0;
-  const double z0 = plant.object_pose(obj).translation().z();
   const TimeNs end = from_seconds(options.duration_s.value_or(scenario.duration_s));
-  double lift = 0.0;
+  // Ground truth: the rise during lift and verify and at the end; the object's move in the gripper from the
+  // start of the lift to the end (after lift, verify, home and re-verify; home turns the wrist, so the rise
+  // alone says little).
+  sim::LiftProbe lift(plant, obj);
+  sim::SlipProbe slip(obj);
   bool close_seen = false;
-  std::optional<Eigen::Isometry3d> tcp_T_object_at_lift;  // the object in the gripper when the lift starts
   double tcp_error = std::nan(""), jaw_axis_error_deg = std::nan("");
   const DurationNs every = options.progress_s > 0.0 ? from_seconds(options.progress_s) : 0;
   TimeNs next_progress = every;
@@ -303,10 +306,10 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     if (script.done() && simulator.now() - script.outcome_at_ns() >= from_seconds(options.settle_s)) break;
     simulator.step();
     const hal::SequencerPhase phase = script.phase();
-    if (lifting(phase)) lift = std::max(lift, plant.object_pose(obj).translation().z() - z0);
-    if (phase == hal::SequencerPhase::kLift && !tcp_T_object_at_lift) {
-      tcp_T_object_at_lift = plant.tcp_pose().inverse() * plant.object_pose(obj);
-    }
+    lift.set_window(lifting(phase));
+    lift.sample(plant, simulator.now());
+    if (phase == hal::SequencerPhase::kLift) slip.mark(plant);
+    slip.sample(plant, simulator.now());
     if (phase == hal::SequencerPhase::kClose && !close_seen && current_hypothesis() >= 0) {
       // Where the jaws are when the firmware closes them, against the planned grasp (ground truth).
       close_seen = true;
@@ -319,7 +322,7 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     if (every > 0 && simulator.now() >= next_progress) {
       next_progress += every;
       say("t=" + fmt("%5.1f s", to_seconds(simulator.now())) + " phase " + link::to_string(phase) +
-          ", object z " + fmt("%+.3f m", plant.object_pose(obj).translation().z() - z0) + ", TCP z " +
+          ", object z " + fmt("%+.3f m", lift.final_rise_m()) + ", TCP z " +
           fmt("%.3f m", plant.tcp_pose().translation().z()) + ", rtf " +
           fmt("%.2f", simulator.stats().real_time_factor()));
     }
@@ -327,8 +330,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   r.run_wall_s = wall_since(t0);
   r.sim_s = to_seconds(simulator.now());
   loop.set_host_task(nullptr);
-  r.lift_m = lift;
-  r.final_rise_m = plant.object_pose(obj).translation().z() - z0;
+  r.lift_m = lift.lift_m();
+  r.final_rise_m = lift.final_rise_m();
   for (const sim::SentGrasp& g : script.sent()) {
     r.commands.push_back({g.id, ids[g.index], to_seconds(g.sent_ns),
                           g.answered ? link::to_string(g.outcome) : "incomplete",
@@ -341,16 +344,10 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     r.outcome = "incomplete";
     r.reason = "no final outcome within " + fmt("%.1f s", to_seconds(end));
   }
-  // Ground truth of the hold: how far the object moved in the gripper from the start of the lift to the end
-  // (after lift, verify, home and re-verify; home turns the wrist, so the rise alone says little).
-  if (tcp_T_object_at_lift) {
-    const Eigen::Isometry3d now = plant.tcp_pose().inverse() * plant.object_pose(obj);
-    const Eigen::Isometry3d d = tcp_T_object_at_lift->inverse() * now;
-    r.slip_m = (now.translation() - tcp_T_object_at_lift->translation()).norm();
-    r.slip_deg = Eigen::AngleAxisd(d.rotation()).angle() * 180.0 / 3.14159265358979323846;
-  }
+  r.slip_m = slip.slip_m().value_or(0.0);
+  r.slip_deg = slip.slip_deg().value_or(0.0);
   const bool stable = script.final_status() && script.final_status()->outcome == hal::GraspOutcome::kStable;
-  const bool held = r.lift_m >= kMinLiftM && r.final_rise_m >= kMinFinalRiseM && tcp_T_object_at_lift &&
+  const bool held = r.lift_m >= kMinLiftM && r.final_rise_m >= kMinFinalRiseM && slip.marked() &&
                     r.slip_m <= kMaxSlipM && r.slip_deg <= kMaxSlipDeg;
   r.picked = stable && held;
   if (!r.picked) {

@@ -8,6 +8,7 @@
 #include "firmware/control/safety_supervisor.hpp"
 #include "host/link/vocabulary.hpp"
 #include "host/tactile/kinematic_explorer.hpp"
+#include "sim/lockstep/ground_truth.hpp"
 #include "sim/lockstep/simulator.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/scenarios/explore/object_surface.hpp"
@@ -176,9 +177,9 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
   const double budget_s = static_cast<double>(fc.steps + fc.settle_steps) * step_s;
   const TimeNs end_ns =
       from_seconds(o.duration_s.value_or(5.0 + budget_s + o.execute_timeout_s + s.explore.hold_s));
-  double z0 = plant.object_pose(obj).translation().z();
-  TimeNs held_since = -1;  // -1: not lifted and held now
-  Eigen::Isometry3d tcp_T_obj = Eigen::Isometry3d::Identity();
+  // Ground truth after Execute: the rise above the height at release, and the hold.
+  sim::LiftProbe lift(plant, obj);
+  sim::HoldProbe hold(plant, obj, sim::HoldCriteria{o.lift_threshold_m, o.hold_drift_m, s.explore.hold_s});
   std::optional<TimeNs> final_seen;
   TimeNs next_progress = from_seconds(o.progress_s);
   ExploreOutcomeInfo& out = r.outcome;
@@ -196,28 +197,16 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
         now - *task.stopped_ns() >= ms(50)) {
       (void)plant.set_object_fixed(oc.name, false);
       out.released = true;
-      z0 = plant.object_pose(obj).translation().z();
+      lift.restart(plant);
+      hold.restart(plant);
     }
     // Ground truth after Execute.
     if (task.executed_ns()) {
-      const Eigen::Isometry3d obj_pose = plant.object_pose(obj);
-      const double rise = obj_pose.translation().z() - z0;
-      out.lift_m = std::max(out.lift_m, rise);
-      const Eigen::Isometry3d rel = plant.tcp_pose().inverse() * obj_pose;
-      const bool lifted = rise >= o.lift_threshold_m;
-      if (lifted && held_since < 0) {
-        held_since = now;
-        tcp_T_obj = rel;
-      }
-      if (held_since >= 0) {
-        const bool with_hand = (rel.translation() - tcp_T_obj.translation()).norm() <= o.hold_drift_m;
-        if (!lifted || !with_hand) {
-          held_since = -1;
-        } else {
-          out.held_s = std::max(out.held_s, to_seconds(now - held_since));
-        }
-      }
-      if (out.held_s >= s.explore.hold_s) {
+      lift.sample(plant, now);
+      hold.sample(plant, now);
+      out.lift_m = lift.lift_m();
+      out.held_s = hold.held_s();
+      if (hold.held()) {
         out.success = true;
         out.result = "held";
         break;
@@ -226,7 +215,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
       const bool final =
           es && es->command_id == task.executed_id() && es->outcome != hal::ExploreOutcome::kNone;
       if (final && !final_seen) final_seen = now;
-      if (final_seen && now - *final_seen >= from_seconds(0.5) && held_since < 0) break;
+      if (final_seen && now - *final_seen >= from_seconds(0.5) && !hold.holding()) break;
       if (now - *task.executed_ns() >= from_seconds(o.execute_timeout_s)) {
         out.result = "timeout";
         break;
@@ -288,7 +277,7 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
     } else if (out.lift_m < o.lift_threshold_m) {
       out.result = "not-lifted";
     } else {
-      out.result = held_since >= 0 ? "timeout" : (out.held_s > 0.0 ? "dropped" : "lost");
+      out.result = hold.holding() ? "timeout" : (out.held_s > 0.0 ? "dropped" : "lost");
     }
     if (out.detail.empty()) {
       out.detail = fmt("object rose %.3f m, held %.2f s of %.2f s", out.lift_m, out.held_s, s.explore.hold_s);

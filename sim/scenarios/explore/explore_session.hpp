@@ -6,7 +6,8 @@
 //    ExploreHostTask (explore_task.hpp) on the host link. When the flow sends Stop, the object is released
 //    if the scenario says release_after_explore; after Execute the plant's ground truth judges the grasp:
 //    success = the object rose at least lift_threshold_m above its height at release and stayed with the
-//    hand (object-in-TCP pose change below hold_drift_m) for hold_s without a break.
+//    hand (object-in-TCP position change below hold_drift_m) for hold_s without a break (the LiftProbe and
+//    HoldProbe of sim/lockstep/ground_truth.hpp).
 //  - kKinematic: no plant physics. host/tactile's KinematicExplorer moves the five RCPs by the firmware's
 //    potential field (x += v dt) against the object's surface (ObjectSurface of the scenario's object),
 //    starting where the plant puts the fingertips and the TCP at the scenario's initial configuration; the

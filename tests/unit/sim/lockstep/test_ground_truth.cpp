@@ -69,13 +69,15 @@ TEST(LiftProbe, HighestRiseInTheWindowAndRiseAtTheLatestSample) {
   EXPECT_EQ(f[1].name, "final_rise_m");
   EXPECT_NEAR(f[1].value.value(), 0.03, 1e-9);
 
-  // A new start height: the rise counts from there, the figures start again.
+  // A new start height: the rise counts from there, the highest rise so far stands.
   lift.restart(plant);
-  EXPECT_DOUBLE_EQ(lift.lift_m(), 0.0);
-  move_box(plant, 0.4, 0.2, 0.05);
   lift.sample(plant, ms(4));
-  EXPECT_NEAR(lift.lift_m(), 0.02, 1e-9);
-  EXPECT_NEAR(lift.final_rise_m(), 0.02, 1e-9);
+  EXPECT_NEAR(lift.final_rise_m(), 0.0, 1e-12);
+  EXPECT_NEAR(lift.lift_m(), 0.05, 1e-9);
+  move_box(plant, 0.4, 0.2, 0.09);
+  lift.sample(plant, ms(5));
+  EXPECT_NEAR(lift.lift_m(), 0.06, 1e-9);
+  EXPECT_NEAR(lift.final_rise_m(), 0.06, 1e-9);
 }
 
 TEST(LiftProbe, AFallingObjectNeverLifts) {

@@ -138,6 +138,7 @@ class HilSession {
   Simulator& sim() { return *sim_; }
   const Simulator& sim() const { return *sim_; }
   FirmwareInLoop& loop() { return *loop_; }
+  const FirmwareInLoop& loop() const { return *loop_; }
   fw::Firmware& firmware() { return loop_->firmware(); }
   const fw::Firmware& firmware() const { return loop_->firmware(); }
   host::link::HostLinkClient& host() { return loop_->host(); }

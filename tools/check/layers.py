@@ -53,6 +53,7 @@ ALLOWED = {
     "sim/scenarios": SCENARIO_BASE,
     "sim/scenarios/vision": SCENARIO_BASE + ["host/vision"],
     "sim/scenarios/servo": SCENARIO_BASE + ["sim/scenarios/vision"],
+    "sim/scenarios/grasp": SCENARIO_BASE + ["sim/scenarios/vision", "sim/scenarios/servo"],
     "sim/scenarios/explore": SCENARIO_BASE + ["host/tactile", "host/decomposition"],
     "sim/scenarios/demo": SCENARIO_BASE + ["host/pipeline", "host/perception", "host/decomposition",
                                            "host/grasp", "host/quality"],

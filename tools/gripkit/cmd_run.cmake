@@ -1,3 +1,3 @@
-# gripkit run: lockstep HIL (firmware in the loop, host-link client, Simbody plant), firmware parameter files,
-# and the allocation guard counting heap use inside every firmware tick.
-target_link_libraries(gripkit PRIVATE gk_sim_lockstep gk_fw_runtime gk_fw_config gk_alloc_counter gk_sim_session)
+# gripkit run: the grasp run (gk_sim_grasp: lockstep HIL with faults, allocation guard, vision and servo
+# figures, its report), firmware parameter files and the fault plan of the command line.
+target_link_libraries(gripkit PRIVATE gk_sim_grasp gk_sim_lockstep gk_fw_runtime gk_fw_config gk_sim_session)

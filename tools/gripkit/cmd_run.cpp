@@ -1,6 +1,8 @@
 // gripkit run: lockstep HIL. The real firmware (the code gripkit-fw runs), the emulated devices and the
 // Simbody plant on in-process buses in virtual time; a host-side client sends the scenario's grasp over
 // the host link (ISO-TP on the host bus) and waits for the outcome. See docs/hil.md.
+// This file parses the arguments, runs sim/scenarios/grasp's GraspRun (or the exploration of an explore
+// scenario, run_explore.hpp) and writes its report.
 //
 //   gripkit run --scenario pick-box --json out.json [--fault SPEC]... [--seed N] [--duration S]
 //               [--log-dir DIR] [--config FIRMWARE.json] [--servo auto|on|off] [--progress S] [-q]
@@ -8,43 +10,28 @@
 // Exit status: 0 the run completed (whatever the grasp outcome; read the JSON), 1 run-time failure or,
 // with --expect OUTCOME, an outcome other than OUTCOME, 2 bad input (unknown scenario, bad fault spec,
 // refused firmware parameters...).
-#include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "firmware/runtime/config/config_loader.hpp"
-#include "firmware/runtime/time_source.hpp"
 #include "host/link/vocabulary.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/lockstep/scenario.hpp"
+#include "sim/scenarios/grasp/grasp_run.hpp"
 #include "sim/scenarios/servo/run_servo_report.hpp"
-#include "sim/scenarios/vision/vision_producer.hpp"
 #include "sim/session/fault_plan.hpp"
-#include "sim/session/tick_alloc_counter.hpp"
-#include "support/alloc_counter/alloc_counter.hpp"
+#include "sim/session/run_report.hpp"
 #include "tools/gripkit/cell_config.hpp"
 #include "tools/gripkit/command.hpp"
+#include "tools/gripkit/json_output.hpp"
 #include "tools/gripkit/run_explore.hpp"
 
 namespace {
 
 using gk::tools::Failure;
 using gk::tools::UsageError;
-using json = nlohmann::json;
-
-class SteadyClock final : public gk::fw::TimeSource {
- public:
-  gk::TimeNs now_ns() override {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-  }
-};
 
 struct RunArgs {
   std::string scenario;
@@ -84,21 +71,6 @@ void check_expected(const std::string& expect, const std::string& outcome) {
   if (!expect.empty() && outcome != expect) throw Failure("run: outcome " + outcome + ", expected " + expect);
 }
 
-std::string hex16(std::uint32_t v) {
-  char b[16];
-  std::snprintf(b, sizeof b, "0x%04X", v);
-  return b;
-}
-std::string hex64(std::uint64_t v) {
-  char b[24];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
-  return b;
-}
-
-json pose_json(const gk::hal::Pose& p) {
-  return {{"xyz", p.position_m}, {"wxyz", p.orientation_wxyz}};
-}
-
 void list_faults() {
   std::printf("Fault specs: KIND[:TARGET]@START[-STOP][:PARAM], times in seconds of virtual time.\n");
   std::printf("Buses: arm (drives, nodes 3..8 or node3..node8), hand, tool (gripper, ft), host.\n\n");
@@ -121,6 +93,22 @@ void print_progress(const gk::sim::HilSession& s) {
   std::fflush(stdout);
 }
 
+void print_summary(const gk::sim::HilResult& r, std::uint64_t heap_allocations) {
+  std::printf(
+      "gripkit run: %s (%s) after %.3f s virtual, %llu ticks, rtf %.2f, lift %.3f m, %zu fault(s), "
+      "%llu heap allocations in firmware ticks\n",
+      gk::sim::outcome_name(r).c_str(), r.finished ? r.reason_name.c_str() : "none", r.duration_s,
+      static_cast<unsigned long long>(r.ticks), r.real_time_factor, r.lift_height_m, r.faults.size(),
+      static_cast<unsigned long long>(heap_allocations));
+  for (const auto& f : r.faults) {
+    std::printf("gripkit run:   fault %s %s (%s) at %.3f s\n", gk::sim::hex_code(f.code).c_str(),
+                f.name.c_str(), gk::host::link::to_string(f.device), f.time_s);
+  }
+  for (const auto& b : r.buses) {
+    if (!b.log_path.empty()) std::printf("gripkit run: log %s\n", b.log_path.c_str());
+  }
+}
+
 void run(const RunArgs& a) {
   if (a.list_scenarios) {
     for (const gk::sim::ScenarioInfo& s : gk::sim::list_scenarios()) {
@@ -139,6 +127,7 @@ void run(const RunArgs& a) {
   if (!(a.progress_s >= 0.0 && a.progress_s <= 1e6))
     throw UsageError("run: --progress must be in [0, 1e6] s");
 
+  // Parse: the scenario with the fault specs, the firmware parameters with the servo mode.
   gk::sim::Scenario scenario;
   try {
     scenario = gk::sim::load_scenario(a.scenario);
@@ -150,8 +139,7 @@ void run(const RunArgs& a) {
     std::string error;
     if (!gk::sim::add_fault(scenario, faults, f, error)) throw UsageError("run: " + error);
   }
-  gk::sim::HilOptions opt;
-  opt.corruptions = faults.corruptions;
+  gk::sim::GraspRunOptions opt;
   std::string config;
   opt.params = gk::tools::load_cell_params(a.config, "run", &config);
   // Camera scenarios refine with the servo, unless --config or --servo says otherwise.
@@ -159,158 +147,50 @@ void run(const RunArgs& a) {
       !e.empty()) {
     throw UsageError("run: " + e);
   }
-  opt.sim.seed = a.seed;
-  opt.sim.log_dir = a.log_dir;
+  opt.seed = a.seed;
+  opt.log_dir = a.log_dir;
   opt.duration_s = a.duration;
   opt.grasp = !a.no_grasp;
-  gk::sim::TickAllocationCounter allocations;  // heap allocations inside each firmware tick
-  opt.hooks = &allocations;
+  opt.injected_faults = a.faults;
   check_expect_name(a.expect, gk::explore::runs_exploration(scenario));
   if (gk::explore::runs_exploration(scenario)) {  // tactile exploration (tools/gripkit/run_explore.hpp)
     const std::string outcome = gk::explore::run_explore(
-        scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet, a.log_dir},
-        &allocations, [&allocations] { return allocations.allocations(); });
+        scenario, opt.params, {a.json_out, a.seed, a.duration, a.progress_s, a.quiet, a.log_dir});
     return check_expected(a.expect, outcome);
   }
 
-  std::unique_ptr<gk::sim::HilSession> session;
+  // Run.
+  std::unique_ptr<gk::sim::GraspRun> grasp;
   try {
-    session = std::make_unique<gk::sim::HilSession>(scenario, opt);
+    grasp = std::make_unique<gk::sim::GraspRun>(scenario, faults, opt);
   } catch (const gk::sim::SimError& e) {
     const std::string what = e.what();
     if (what.find("parameters refused") != std::string::npos || what.find("fault '") != std::string::npos) {
       throw UsageError("run: " + what);
     }
     throw Failure("run: " + what);
-  }
-  std::unique_ptr<gk::sim::VisionProducer> vision;  // vision host agent (camera scenarios)
-  try {
-    vision = gk::sim::attach_vision(*session, faults.vision);
   } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("run: ") + e.what());
+    throw UsageError(std::string("run: ") + e.what());  // vision faults the scenario cannot take
   }
-  const auto servo_report = gk::sim::attach_servo_report(*session);  // ground-truth servo figures
-  SteadyClock clock;
-  session->firmware().set_time_source(&clock);
   if (!a.quiet) {
     std::printf("gripkit run: scenario %s (seed %llu, %.3f s virtual, firmware %s)\n", scenario.name.c_str(),
-                static_cast<unsigned long long>(session->sim().seed()), gk::to_seconds(session->end_ns()),
-                config.c_str());
+                static_cast<unsigned long long>(grasp->session().sim().seed()),
+                gk::to_seconds(grasp->session().end_ns()), config.c_str());
     for (const std::string& w : faults.reserved)
       std::printf("gripkit run: fault '%s' is reserved (no effect)\n", w.c_str());
     std::fflush(stdout);
   }
   gk::sim::HilResult r;
   try {
-    r = session->run(a.quiet ? std::function<void(const gk::sim::HilSession&)>{} : print_progress,
-                     a.progress_s);
+    r = grasp->run(a.quiet ? std::function<void(const gk::sim::HilSession&)>{} : print_progress,
+                   a.progress_s);
   } catch (const gk::sim::SimError& e) {
     throw UsageError(std::string("run: ") + e.what());  // a fault naming an unknown endpoint (first step)
   }
 
-  const gk::fw::Firmware& fw = session->firmware();
-  const auto& cost = fw.executive().tick_cost();
-  json j;
-  j["scenario"] = scenario.name;
-  j["scenario_file"] = scenario.source;
-  j["seed"] = session->sim().seed();
-  j["outcome"] = gk::sim::outcome_name(r);
-  j["reason"] = r.finished ? r.reason_name : "none";
-  j["faults"] = json::array();
-  for (const auto& f : r.faults) {
-    j["faults"].push_back({{"code", hex16(f.code)},
-                           {"name", f.name},
-                           {"device", gk::host::link::to_string(f.device)},
-                           {"detail", f.detail},
-                           {"device_error", hex16(f.device_error)},
-                           {"time_s", f.time_s}});
-  }
-  {
-    // The authenticated host link as both ends count it (docs/can-protocol.md, host link security).
-    const auto& host = session->host();
-    const gk::hal::HostLinkAuth fw_auth = session->firmware().host_endpoint().auth();
-    j["host_link"] = {{"session", fw_auth.session},
-                      {"host_counter", fw_auth.host_counter},
-                      {"firmware_rejected",
-                       {{"bad_mac", fw_auth.bad_mac},
-                        {"stale_counter", fw_auth.stale_counter},
-                        {"wrong_session", fw_auth.wrong_session}}},
-                      {"heartbeats_sent", host.counters().heartbeats_sent},
-                      {"commands_sent", host.counters().commands_sent},
-                      {"host_rejected",
-                       {{"bad_mac", host.counters().bad_mac},
-                        {"stale_counter", host.counters().stale_counter},
-                        {"wrong_session", host.counters().wrong_session}}}};
-  }
-  j["lift_height_m"] = r.lift_height_m;
-  j["final_rise_m"] = r.final_rise_m;
-  j["reported_lift_height_m"] = r.reported_lift_height_m;
-  j["duration_s"] = r.duration_s;
-  j["ticks"] = r.ticks;
-  j["firmware_ticks"] = session->loop().firmware_ticks();
-  j["wall_s"] = r.wall_s;
-  j["real_time_factor"] = r.real_time_factor;
-  j["plant_wall_s"] = r.plant_wall_s;
-  j["heap_allocations_after_configure"] = allocations.allocations();
-  j["allocation_counting"] = std::string(gk::counting_method()) + ", armed around every Firmware::tick";
-  j["tick_cost_us"] = {{"p50", static_cast<double>(cost.percentile_ns(0.5)) * 1e-3},
-                       {"p99", static_cast<double>(cost.percentile_ns(0.99)) * 1e-3},
-                       {"max", static_cast<double>(cost.max_ns()) * 1e-3},
-                       {"mean", static_cast<double>(cost.mean_ns()) * 1e-3}};
-  if (scenario.grasp.present) {
-    const auto& c = session->grasp_command();
-    j["grasp"] = {{"sent_s", r.grasp_sent_s},
-                  {"attempts", r.attempts},
-                  {"resets", r.resets},
-                  {"outcome_time_s", r.outcome_time_s},
-                  {"command",
-                   {{"pre_grasp", pose_json(c.pre_grasp)},
-                    {"grasp", pose_json(c.grasp)},
-                    {"approach", c.approach},
-                    {"opening_m", c.opening_m},
-                    {"force_limit_n", c.force_limit_n}}}};
-  }
-  j["phases"] = json::array();
-  for (const auto& p : r.phases)
-    j["phases"].push_back({{"time_s", p.time_s}, {"phase", gk::host::link::to_string(p.phase)}});
-  j["bus_logs"] = json::object();
-  j["buses"] = json::array();
-  for (const auto& b : r.buses) {
-    if (!b.log_path.empty()) j["bus_logs"][b.name] = b.log_path;
-    j["buses"].push_back({{"name", b.name},
-                          {"digest", hex64(b.digest)},
-                          {"lines", b.lines},
-                          {"frames", b.frames},
-                          {"load", b.load}});
-  }
-  j["injected_faults"] = a.faults;
-  j["reserved_faults"] = faults.reserved;
-  j["corrupted_frames"] = r.corrupted_frames;
-  j["plant_fault"] = session->sim().plant_faulted() ? session->sim().plant_fault() : "";
-  j["warnings"] = session->sim().warnings();
-  if (vision) j["vision"] = vision->to_json(true);
-  j["servo_enabled"] = opt.params.servo.enabled;
-  if (servo_report) servo_report->write(j);
-
-  std::ofstream out(a.json_out);
-  if (!out) throw Failure("run: cannot write '" + a.json_out + "'");
-  out << j.dump(2) << "\n";
-  if (!out) throw Failure("run: cannot write '" + a.json_out + "'");
-  if (!a.quiet) {
-    std::printf(
-        "gripkit run: %s (%s) after %.3f s virtual, %llu ticks, rtf %.2f, lift %.3f m, %zu fault(s), "
-        "%llu heap allocations in firmware ticks\n",
-        gk::sim::outcome_name(r).c_str(), j["reason"].get<std::string>().c_str(), r.duration_s,
-        static_cast<unsigned long long>(r.ticks), r.real_time_factor, r.lift_height_m, r.faults.size(),
-        static_cast<unsigned long long>(allocations.allocations()));
-    for (const auto& f : r.faults) {
-      std::printf("gripkit run:   fault %s %s (%s) at %.3f s\n", hex16(f.code).c_str(), f.name.c_str(),
-                  gk::host::link::to_string(f.device), f.time_s);
-    }
-    for (const auto& b : r.buses) {
-      if (!b.log_path.empty()) std::printf("gripkit run: log %s\n", b.log_path.c_str());
-    }
-  }
+  // Write.
+  gk::tools::write_json_file(a.json_out, grasp->report(r), "run");
+  if (!a.quiet) print_summary(r, grasp->heap_allocations());
   check_expected(a.expect, gk::sim::outcome_name(r));
 }
 

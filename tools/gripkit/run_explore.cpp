@@ -1,13 +1,14 @@
 #include "tools/gripkit/run_explore.hpp"
 
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "sim/scenarios/explore/explore_plot.hpp"
 #include "sim/scenarios/explore/explore_report.hpp"
 #include "sim/scenarios/explore/explore_session.hpp"
+#include "sim/session/tick_alloc_counter.hpp"
 #include "tools/gripkit/command.hpp"
+#include "tools/gripkit/json_output.hpp"
 
 namespace gk::explore {
 namespace {
@@ -49,9 +50,8 @@ bool runs_exploration(const sim::Scenario& scenario) {
   return scenario.explore.present;
 }
 
-std::string run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args,
-                        sim::FirmwareTickHooks* hooks,
-                        const std::function<std::uint64_t()>& heap_allocations) {
+std::string run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args) {
+  sim::TickAllocationCounter allocations;  // heap allocations inside each firmware tick
   ExploreRunOptions o;
   o.mode = cli().mode == "kinematic" ? ExploreMode::kKinematic : ExploreMode::kFirmware;
   o.params = params;
@@ -60,7 +60,7 @@ std::string run_explore(const sim::Scenario& scenario, const fw::Params& params,
   o.step_s = cli().step_s;
   o.kinematic_prior = cli().prior == "kinematic";
   o.duration_s = args.duration_s;
-  o.hooks = hooks;
+  o.hooks = &allocations;
   if (!args.log_dir.empty() && o.mode == ExploreMode::kKinematic) {
     throw tools::UsageError(
         "run: --log-dir needs --explore-mode firmware (the kinematic explorer has no buses)");
@@ -88,14 +88,11 @@ std::string run_explore(const sim::Scenario& scenario, const fw::Params& params,
     if (what.find("parameters refused") != std::string::npos) throw tools::UsageError("run: " + what);
     throw tools::Failure("run: " + what);
   }
-  nlohmann::json j = explore_json(r);
-  j["scenario_file"] = scenario.source;
-  if (o.mode == ExploreMode::kFirmware && heap_allocations)
-    j["heap_allocations_after_configure"] = heap_allocations();
-  std::ofstream out(args.json_out);
-  if (!out) throw tools::Failure("run: cannot write '" + args.json_out + "'");
-  out << j.dump(2) << "\n";
-  if (!out) throw tools::Failure("run: cannot write '" + args.json_out + "'");
+  ReportOptions report;
+  report.scenario_file = scenario.source;
+  if (o.mode == ExploreMode::kFirmware) report.heap_allocations = allocations.allocations();
+  const nlohmann::json j = explore_json(r, report);
+  tools::write_json_file(args.json_out, j, "run");
   if (!cli().png.empty()) {
     std::string error;
     const std::string caption = scenario.name + " (" + to_string(o.mode) +

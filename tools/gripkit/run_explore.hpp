@@ -13,7 +13,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 
@@ -38,10 +37,8 @@ struct RunExploreArgs {
 
 // True when `gripkit run` should run this scenario as an exploration.
 bool runs_exploration(const sim::Scenario& scenario);
-// Runs it and writes the JSON; `heap_allocations` (optional) gives the firmware-tick allocation count
-// after the run (its hooks are `hooks`). Returns the outcome (the JSON's outcome.result).
-std::string run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args,
-                        sim::FirmwareTickHooks* hooks,
-                        const std::function<std::uint64_t()>& heap_allocations);
+// Runs it (firmware mode: with the allocation guard around every firmware tick) and writes the JSON.
+// Returns the outcome (the JSON's outcome.result).
+std::string run_explore(const sim::Scenario& scenario, const fw::Params& params, const RunExploreArgs& args);
 
 }  // namespace gk::explore

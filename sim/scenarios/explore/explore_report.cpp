@@ -4,6 +4,7 @@
 
 #include "host/link/host_link_client.hpp"
 #include "host/link/vocabulary.hpp"
+#include "sim/session/run_report.hpp"
 
 namespace gk::explore {
 namespace {
@@ -58,7 +59,12 @@ bool same_pair(const host::GraspAffordance& a, const host::GraspAffordance& b) {
 
 nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& options) {
   json j;
-  j["scenario"] = r.scenario;
+  sim::RunReport common;
+  common.scenario = r.scenario;
+  common.scenario_file = options.scenario_file;
+  if (options.heap_allocations) common.allocations = sim::RunAllocations{*options.heap_allocations, ""};
+  common.warnings = r.warnings;
+  sim::write_run_report(common, j);
   j["object"] = r.object;
   j["mode"] = to_string(r.mode);
   j["steps"] = r.steps;
@@ -173,12 +179,9 @@ nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& opti
   const Eigen::Quaterniond q(r.object_pose_base.linear());
   j["object_pose_base"] = {{"xyz", vec(r.object_pose_base.translation())},
                            {"wxyz", json::array({q.w(), q.x(), q.y(), q.z()})}};
-  j["timing"] = {{"sim_s", r.sim_s},
-                 {"wall_s", r.wall_s},
-                 {"real_time_factor", r.real_time_factor},
-                 {"firmware_ticks", r.firmware_ticks}};
+  j["timing"] = sim::timing_section_json(
+      sim::RunTiming{r.sim_s, r.wall_s, r.real_time_factor, 0.0, 0, r.firmware_ticks});
   j["faults"] = r.faults;
-  j["warnings"] = r.warnings;
   return j;
 }
 

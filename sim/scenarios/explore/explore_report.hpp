@@ -21,10 +21,16 @@
 //   status_changes [{time_s, phase, outcome, reason, command_id}]   (firmware ExploreStatus)
 //   object_pose_base {xyz, wxyz}, timing {sim_s, wall_s, real_time_factor, firmware_ticks}, faults (firmware
 //   FaultReports), warnings
+//   scenario_file, heap_allocations_after_configure (when ReportOptions has them)
+// scenario, scenario_file, heap_allocations_after_configure and warnings are the run report's
+// (sim/session/run_report.hpp).
 // Not real-time code.
 
 #include <cstddef>
+#include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 
 #include "sim/scenarios/explore/explore_session.hpp"
 
@@ -33,6 +39,8 @@ namespace gk::explore {
 struct ReportOptions {
   bool points = true;  // the contact points
   std::size_t max_affordances = 50;
+  std::optional<std::string> scenario_file;       // written when set
+  std::optional<std::uint64_t> heap_allocations;  // heap_allocations_after_configure, written when set
 };
 
 nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& options = {});

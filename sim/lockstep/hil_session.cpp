@@ -123,6 +123,17 @@ bool add_fault(Scenario& scenario, const std::string& spec, std::vector<ValueCor
   return true;
 }
 
+HilFault to_hil_fault(const hal::FaultReport& f) {
+  HilFault h;
+  h.code = f.code;
+  h.name = host::link::fault_name(f.code);
+  h.device = f.device;
+  h.detail = f.detail;
+  h.device_error = f.device_error;
+  h.time_s = to_seconds(f.time_ns);
+  return h;
+}
+
 std::string outcome_name(const HilResult& r) {
   return r.finished ? host::link::to_string(r.outcome) : "incomplete";
 }
@@ -208,16 +219,7 @@ HilResult HilSession::result() const {
   r.grasp_sent_s = s.sent().empty() ? 0.0 : to_seconds(s.sent().back().sent_ns);
   r.attempts = s.attempts();
   r.resets = s.resets();
-  for (const hal::FaultReport& f : host().faults()) {
-    HilFault h;
-    h.code = f.code;
-    h.name = host::link::fault_name(f.code);
-    h.device = f.device;
-    h.detail = f.detail;
-    h.device_error = f.device_error;
-    h.time_s = to_seconds(f.time_ns);
-    r.faults.push_back(std::move(h));
-  }
+  for (const hal::FaultReport& f : host().faults()) r.faults.push_back(to_hil_fault(f));
   r.phases = s.phases();
   if (lift_) {
     r.lift_height_m = lift_->lift_m();

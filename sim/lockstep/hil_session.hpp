@@ -117,6 +117,9 @@ struct HilResult {
   std::uint64_t corrupted_frames = 0;
 };
 
+// A FaultReport as the host received it, with its names.
+HilFault to_hil_fault(const hal::FaultReport& f);
+
 // The outcome name for reports: the wire outcome, or "incomplete" when none arrived.
 std::string outcome_name(const HilResult& r);
 

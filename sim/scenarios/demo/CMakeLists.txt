@@ -3,4 +3,4 @@
 find_package(nlohmann_json 3 REQUIRED)
 gk_library(gk_sim_demo
   SOURCES demo_session.cpp
-  PUBLIC_DEPS gk_host_pipeline gk_sim_lockstep gk_fw_runtime nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS gk_host_pipeline gk_sim_session gk_sim_lockstep gk_fw_runtime nlohmann_json::nlohmann_json)

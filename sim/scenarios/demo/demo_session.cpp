@@ -25,6 +25,7 @@
 #include "sim/lockstep/ground_truth.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
+#include "sim/session/run_report.hpp"
 
 namespace gk::demo {
 namespace {
@@ -133,9 +134,11 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
 
   json report;
   report["object"] = object.key;
-  report["scenario"] = scenario.name;
-  report["scenario_file"] = scenario.source;
-  report["seed"] = seed;
+  sim::RunReport common;  // the run report's scenario, scenario_file and seed; the rest is the demo's
+  common.scenario = scenario.name;
+  common.scenario_file = scenario.source;
+  common.seed = seed;
+  sim::write_run_report(common, report);
 
   // 1. One sensor view of the object on the table (world frame = the plant's; the arm base is `base`).
   auto t0 = std::chrono::steady_clock::now();
@@ -380,30 +383,19 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     }
     cmds.push_back(j);
   }
-  json faults = json::array();
-  for (const hal::FaultReport& f : loop.host().faults()) {
-    char hex[8];
-    std::snprintf(hex, sizeof hex, "0x%04X", f.code);
-    faults.push_back({{"code", hex},
-                      {"name", link::fault_name(f.code)},
-                      {"device", link::to_string(f.device)},
-                      {"detail", f.detail},
-                      {"device_error", f.device_error},
-                      {"time_s", to_seconds(f.time_ns)}});
-  }
+  std::vector<sim::HilFault> hil_faults;
+  for (const hal::FaultReport& f : loop.host().faults()) hil_faults.push_back(sim::to_hil_fault(f));
+  const json faults = sim::faults_json(hil_faults, sim::DeviceErrorForm::kNumber);
   if (!faults.empty() && !r.picked) {
     r.failure += "; first fault " + faults.front()["name"].get<std::string>() + " (" +
                  faults.front()["device"].get<std::string>() + ") at " +
                  fmt("%.2f s", faults.front()["time_s"].get<double>());
   }
-  json phases = json::array();
-  for (const sim::HilPhase& p : script.phases())
-    phases.push_back({{"time_s", p.time_s}, {"phase", link::to_string(p.phase)}});
   report["commands"] = cmds;
   report["hil"] = {{"outcome", r.outcome},
                    {"reason", r.reason},
                    {"outcome_time_s", script.final_status() ? to_seconds(script.outcome_at_ns()) : -1.0},
-                   {"phases", phases},
+                   {"phases", sim::phases_json(script.phases())},
                    {"faults", faults},
                    {"lift_m", r.lift_m},
                    {"final_rise_m", r.final_rise_m},
@@ -412,11 +404,9 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
                    {"tcp_error_at_close_m", std::isfinite(tcp_error) ? json(tcp_error) : json(nullptr)},
                    {"jaw_axis_error_at_close_deg",
                     std::isfinite(jaw_axis_error_deg) ? json(jaw_axis_error_deg) : json(nullptr)},
-                   {"sim_s", r.sim_s},
-                   {"wall_s", r.run_wall_s},
-                   {"real_time_factor", simulator.stats().real_time_factor()},
-                   {"firmware_ticks", loop.firmware_ticks()},
                    {"plant_fault", simulator.plant_faulted() ? simulator.plant_fault() : ""}};
+  report["hil"].update(sim::timing_section_json(sim::RunTiming{
+      r.sim_s, r.run_wall_s, simulator.stats().real_time_factor(), 0.0, 0, loop.firmware_ticks()}));
   report["picked"] = r.picked;
   report["failure"] = r.failure;
   report["summary"] = summary_line(r);

@@ -88,10 +88,10 @@ std::string run_explore(const sim::Scenario& scenario, const fw::Params& params,
     if (what.find("parameters refused") != std::string::npos) throw tools::UsageError("run: " + what);
     throw tools::Failure("run: " + what);
   }
-  ReportOptions report;
-  report.scenario_file = scenario.source;
-  if (o.mode == ExploreMode::kFirmware) report.heap_allocations = allocations.allocations();
-  const nlohmann::json j = explore_json(r, report);
+  ExploreRunFields run;
+  run.scenario_file = scenario.source;
+  if (o.mode == ExploreMode::kFirmware) run.heap_allocations = allocations.allocations();
+  const nlohmann::json j = explore_json(r, {}, run);
   tools::write_json_file(args.json_out, j, "run");
   if (!cli().png.empty()) {
     std::string error;

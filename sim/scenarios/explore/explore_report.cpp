@@ -57,12 +57,13 @@ bool same_pair(const host::GraspAffordance& a, const host::GraspAffordance& b) {
 
 }  // namespace
 
-nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& options) {
+nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& options,
+                            const ExploreRunFields& run) {
   json j;
   sim::RunReport common;
   common.scenario = r.scenario;
-  common.scenario_file = options.scenario_file;
-  if (options.heap_allocations) common.allocations = sim::RunAllocations{*options.heap_allocations, ""};
+  common.scenario_file = run.scenario_file;
+  if (run.heap_allocations) common.allocations = sim::RunAllocations{*run.heap_allocations, ""};
   common.warnings = r.warnings;
   sim::write_run_report(common, j);
   j["object"] = r.object;

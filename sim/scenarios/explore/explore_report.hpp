@@ -21,7 +21,7 @@
 //   status_changes [{time_s, phase, outcome, reason, command_id}]   (firmware ExploreStatus)
 //   object_pose_base {xyz, wxyz}, timing {sim_s, wall_s, real_time_factor, firmware_ticks}, faults (firmware
 //   FaultReports), warnings
-//   scenario_file, heap_allocations_after_configure (when ReportOptions has them)
+//   scenario_file, heap_allocations_after_configure (when ExploreRunFields has them)
 // scenario, scenario_file, heap_allocations_after_configure and warnings are the run report's
 // (sim/session/run_report.hpp).
 // Not real-time code.
@@ -39,10 +39,15 @@ namespace gk::explore {
 struct ReportOptions {
   bool points = true;  // the contact points
   std::size_t max_affordances = 50;
-  std::optional<std::string> scenario_file;       // written when set
-  std::optional<std::uint64_t> heap_allocations;  // heap_allocations_after_configure, written when set
 };
 
-nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& options = {});
+// What the run adds to the report (each written when set).
+struct ExploreRunFields {
+  std::optional<std::string> scenario_file;
+  std::optional<std::uint64_t> heap_allocations;  // heap_allocations_after_configure
+};
+
+nlohmann::json explore_json(const ExploreRunResult& r, const ReportOptions& options = {},
+                            const ExploreRunFields& run = {});
 
 }  // namespace gk::explore

@@ -12,8 +12,8 @@
 //   5. the real firmware executes it against the emulated devices and the Simbody plant in virtual time;
 //      the host reads the outcome (StatusReport) and the plant gives the ground truth (lift height).
 // The object counts as picked only when the firmware reports `stable` AND the plant shows it held in the
-// gripper (ground truth: lifted, still up at the end, little slip in the jaws): a firmware verdict alone
-// is not trusted.
+// gripper (ground truth: lifted, still up at the end, little slip in the jaws; a LiftProbe and a SlipProbe,
+// sim/lockstep/ground_truth.hpp): a firmware verdict alone is not trusted.
 // This is tools/ code: it uses the simulator (sim/lockstep) and the host pipeline. Not real-time.
 
 #include <Eigen/Core>

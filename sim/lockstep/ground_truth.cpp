@@ -1,5 +1,7 @@
 #include "sim/lockstep/ground_truth.hpp"
 
+#include <algorithm>
+
 namespace gk::sim {
 namespace {
 

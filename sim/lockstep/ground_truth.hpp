@@ -4,13 +4,12 @@
 //   LiftProbe   the object's highest rise above its start height (over the samples taken while the window
 //               is open) and its rise at the latest sample;
 //   HoldProbe   how long the object has been at least a rise above its start height and moving with the TCP
-//               (its pose in the TCP frame within a drift of where it was when the hold began);
+//               (its position in the TCP frame within a drift of where it was when the hold began);
 //   SlipProbe   the object's displacement in the TCP frame from a start mark to the latest sample.
 // Units: m, s, deg as the figure names say. Not real-time code (reads poses from Simbody); not thread-safe.
 // Ownership: a probe keeps an object index, never the plant: every call passes the plant it reads.
 
 #include <Eigen/Geometry>
-#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>

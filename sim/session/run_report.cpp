@@ -23,6 +23,12 @@ std::string hex_code(std::uint32_t code) {
   return b;
 }
 
+std::string fault_line(const HilFault& f) {
+  char at[48];
+  std::snprintf(at, sizeof at, "%.3f s", f.time_s);
+  return f.name + " (" + host::link::to_string(f.device) + ") at " + at;
+}
+
 json faults_json(const std::vector<HilFault>& faults, DeviceErrorForm form) {
   json out = json::array();
   for (const HilFault& f : faults) {

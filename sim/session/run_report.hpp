@@ -76,5 +76,7 @@ nlohmann::json phases_json(const std::vector<HilPhase>& phases);
 nlohmann::json timing_section_json(const RunTiming& t);
 // "0x%04X" (fault and device error codes)
 std::string hex_code(std::uint32_t code);
+// A fault in one line: "NAME (DEVICE) at T.TTT s"
+std::string fault_line(const HilFault& f);
 
 }  // namespace gk::sim

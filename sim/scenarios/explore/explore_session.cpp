@@ -12,6 +12,7 @@
 #include "sim/lockstep/simulator.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/scenarios/explore/object_surface.hpp"
+#include "sim/session/run_report.hpp"
 
 namespace gk::explore {
 namespace {
@@ -266,10 +267,8 @@ ExploreRunResult run_firmware(const sim::Scenario& s, const ExploreRunOptions& o
     out.firmware_lift_m = es->lift_height_m;
   }
   for (const std::string& e : task.errors()) r.warnings.push_back(e);
-  for (const hal::FaultReport& f : loop.host().faults()) {
-    r.faults.push_back(std::string(host::link::fault_name(f.code)) + " (" + host::link::to_string(f.device) +
-                       ") at " + fmt("%.3f s", to_seconds(f.time_ns)));
-  }
+  for (const hal::FaultReport& f : loop.host().faults())
+    r.faults.push_back(sim::fault_line(sim::to_hil_fault(f)));
   if (out.result.empty()) {
     if (!task.executed_ns()) {
       out.result = "timeout";

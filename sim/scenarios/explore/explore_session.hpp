@@ -97,7 +97,7 @@ struct ExploreRunResult {
   ContactGroundTruth ground_truth;
   ExploreOutcomeInfo outcome;
   Eigen::Isometry3d object_pose_base = Eigen::Isometry3d::Identity();  // at the start
-  std::vector<std::string> faults;  // firmware FaultReports: "name (device) at T s"
+  std::vector<std::string> faults;  // firmware FaultReports: "name (device) at T s" (sim::fault_line)
   std::vector<std::string> warnings;
   double sim_s = 0.0, wall_s = 0.0, real_time_factor = 0.0;
   std::uint64_t firmware_ticks = 0;

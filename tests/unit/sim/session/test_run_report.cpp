@@ -96,6 +96,7 @@ TEST(RunReport, SectionPieces) {
             json({{"sim_s", 3.0}, {"wall_s", 1.5}, {"real_time_factor", 2.0}, {"firmware_ticks", 2999}}));
   EXPECT_EQ(hex_code(0x5), "0x0005");
   EXPECT_EQ(hex_code(0xBEEF), "0xBEEF");
+  EXPECT_EQ(fault_line(fault()), "device-stale (arm) at 2.500 s");
   EXPECT_TRUE(faults_json({}).is_array());
   EXPECT_TRUE(phases_json({}).is_array());
 }

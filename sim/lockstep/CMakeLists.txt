@@ -7,5 +7,6 @@ gk_library(gk_sim_lockstep
   PUBLIC_DEPS gk_host_link gk_sim_devices gk_sim_plant gk_backend_inproc gk_hal_protocol gk_fw_runtime
     nlohmann_json::nlohmann_json
   DEPS gk_backends gk_hal_platform)
-# The fault-spec grammar shared by every fault parser; the host bring-up shared by every host task.
-target_sources(gk_sim_lockstep PRIVATE fault_spec.cpp bring_up.cpp)
+# The fault-spec grammar shared by every fault parser; the host bring-up shared by every host task; the
+# ground-truth probes every session samples.
+target_sources(gk_sim_lockstep PRIVATE fault_spec.cpp bring_up.cpp ground_truth.cpp)

@@ -22,8 +22,10 @@
 #include "host/pipeline/pick_report.hpp"
 #include "host/pipeline/sensor_view.hpp"
 #include "sim/lockstep/grasp_script.hpp"
+#include "sim/lockstep/ground_truth.hpp"
 #include "sim/lockstep/scenario.hpp"
 #include "sim/lockstep/simulator.hpp"
+#include "sim/session/run_report.hpp"
 
 namespace gk::demo {
 namespace {
@@ -132,9 +134,11 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
 
   json report;
   report["object"] = object.key;
-  report["scenario"] = scenario.name;
-  report["scenario_file"] = scenario.source;
-  report["seed"] = seed;
+  sim::RunReport common;  // the run report's scenario, scenario_file and seed; the rest is the demo's
+  common.scenario = scenario.name;
+  common.scenario_file = scenario.source;
+  common.seed = seed;
+  sim::write_run_report(common, report);
 
   // 1. One sensor view of the object on the table (world frame = the plant's; the arm base is `base`).
   auto t0 = std::chrono::steady_clock::now();
@@ -290,11 +294,13 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   auto current_hypothesis = [&]() { return script.sent().empty() ? -1 : ids[script.sent().back().index]; };
   loop.set_host_task(&script);
   const int obj = 0;
-  const double z0 = plant.object_pose(obj).translation().z();
   const TimeNs end = from_seconds(options.duration_s.value_or(scenario.duration_s));
-  double lift = 0.0;
+  // Ground truth: the rise during lift and verify and at the end; the object's move in the gripper from the
+  // start of the lift to the end (after lift, verify, home and re-verify; home turns the wrist, so the rise
+  // alone says little).
+  sim::LiftProbe lift(plant, obj);
+  sim::SlipProbe slip(obj);
   bool close_seen = false;
-  std::optional<Eigen::Isometry3d> tcp_T_object_at_lift;  // the object in the gripper when the lift starts
   double tcp_error = std::nan(""), jaw_axis_error_deg = std::nan("");
   const DurationNs every = options.progress_s > 0.0 ? from_seconds(options.progress_s) : 0;
   TimeNs next_progress = every;
@@ -303,10 +309,10 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     if (script.done() && simulator.now() - script.outcome_at_ns() >= from_seconds(options.settle_s)) break;
     simulator.step();
     const hal::SequencerPhase phase = script.phase();
-    if (lifting(phase)) lift = std::max(lift, plant.object_pose(obj).translation().z() - z0);
-    if (phase == hal::SequencerPhase::kLift && !tcp_T_object_at_lift) {
-      tcp_T_object_at_lift = plant.tcp_pose().inverse() * plant.object_pose(obj);
-    }
+    lift.set_window(lifting(phase));
+    lift.sample(plant, simulator.now());
+    if (phase == hal::SequencerPhase::kLift) slip.mark(plant);
+    slip.sample(plant, simulator.now());
     if (phase == hal::SequencerPhase::kClose && !close_seen && current_hypothesis() >= 0) {
       // Where the jaws are when the firmware closes them, against the planned grasp (ground truth).
       close_seen = true;
@@ -319,7 +325,7 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     if (every > 0 && simulator.now() >= next_progress) {
       next_progress += every;
       say("t=" + fmt("%5.1f s", to_seconds(simulator.now())) + " phase " + link::to_string(phase) +
-          ", object z " + fmt("%+.3f m", plant.object_pose(obj).translation().z() - z0) + ", TCP z " +
+          ", object z " + fmt("%+.3f m", lift.final_rise_m()) + ", TCP z " +
           fmt("%.3f m", plant.tcp_pose().translation().z()) + ", rtf " +
           fmt("%.2f", simulator.stats().real_time_factor()));
     }
@@ -327,8 +333,8 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
   r.run_wall_s = wall_since(t0);
   r.sim_s = to_seconds(simulator.now());
   loop.set_host_task(nullptr);
-  r.lift_m = lift;
-  r.final_rise_m = plant.object_pose(obj).translation().z() - z0;
+  r.lift_m = lift.lift_m();
+  r.final_rise_m = lift.final_rise_m();
   for (const sim::SentGrasp& g : script.sent()) {
     r.commands.push_back({g.id, ids[g.index], to_seconds(g.sent_ns),
                           g.answered ? link::to_string(g.outcome) : "incomplete",
@@ -341,16 +347,10 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     r.outcome = "incomplete";
     r.reason = "no final outcome within " + fmt("%.1f s", to_seconds(end));
   }
-  // Ground truth of the hold: how far the object moved in the gripper from the start of the lift to the end
-  // (after lift, verify, home and re-verify; home turns the wrist, so the rise alone says little).
-  if (tcp_T_object_at_lift) {
-    const Eigen::Isometry3d now = plant.tcp_pose().inverse() * plant.object_pose(obj);
-    const Eigen::Isometry3d d = tcp_T_object_at_lift->inverse() * now;
-    r.slip_m = (now.translation() - tcp_T_object_at_lift->translation()).norm();
-    r.slip_deg = Eigen::AngleAxisd(d.rotation()).angle() * 180.0 / 3.14159265358979323846;
-  }
+  r.slip_m = slip.slip_m().value_or(0.0);
+  r.slip_deg = slip.slip_deg().value_or(0.0);
   const bool stable = script.final_status() && script.final_status()->outcome == hal::GraspOutcome::kStable;
-  const bool held = r.lift_m >= kMinLiftM && r.final_rise_m >= kMinFinalRiseM && tcp_T_object_at_lift &&
+  const bool held = r.lift_m >= kMinLiftM && r.final_rise_m >= kMinFinalRiseM && slip.marked() &&
                     r.slip_m <= kMaxSlipM && r.slip_deg <= kMaxSlipDeg;
   r.picked = stable && held;
   if (!r.picked) {
@@ -383,30 +383,19 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
     }
     cmds.push_back(j);
   }
-  json faults = json::array();
-  for (const hal::FaultReport& f : loop.host().faults()) {
-    char hex[8];
-    std::snprintf(hex, sizeof hex, "0x%04X", f.code);
-    faults.push_back({{"code", hex},
-                      {"name", link::fault_name(f.code)},
-                      {"device", link::to_string(f.device)},
-                      {"detail", f.detail},
-                      {"device_error", f.device_error},
-                      {"time_s", to_seconds(f.time_ns)}});
-  }
+  std::vector<sim::HilFault> hil_faults;
+  for (const hal::FaultReport& f : loop.host().faults()) hil_faults.push_back(sim::to_hil_fault(f));
+  const json faults = sim::faults_json(hil_faults, sim::DeviceErrorForm::kNumber);
   if (!faults.empty() && !r.picked) {
     r.failure += "; first fault " + faults.front()["name"].get<std::string>() + " (" +
                  faults.front()["device"].get<std::string>() + ") at " +
                  fmt("%.2f s", faults.front()["time_s"].get<double>());
   }
-  json phases = json::array();
-  for (const sim::HilPhase& p : script.phases())
-    phases.push_back({{"time_s", p.time_s}, {"phase", link::to_string(p.phase)}});
   report["commands"] = cmds;
   report["hil"] = {{"outcome", r.outcome},
                    {"reason", r.reason},
                    {"outcome_time_s", script.final_status() ? to_seconds(script.outcome_at_ns()) : -1.0},
-                   {"phases", phases},
+                   {"phases", sim::phases_json(script.phases())},
                    {"faults", faults},
                    {"lift_m", r.lift_m},
                    {"final_rise_m", r.final_rise_m},
@@ -415,11 +404,9 @@ DemoResult run_demo_object(const DemoObject& object, const DemoOptions& options)
                    {"tcp_error_at_close_m", std::isfinite(tcp_error) ? json(tcp_error) : json(nullptr)},
                    {"jaw_axis_error_at_close_deg",
                     std::isfinite(jaw_axis_error_deg) ? json(jaw_axis_error_deg) : json(nullptr)},
-                   {"sim_s", r.sim_s},
-                   {"wall_s", r.run_wall_s},
-                   {"real_time_factor", simulator.stats().real_time_factor()},
-                   {"firmware_ticks", loop.firmware_ticks()},
                    {"plant_fault", simulator.plant_faulted() ? simulator.plant_fault() : ""}};
+  report["hil"].update(sim::timing_section_json(sim::RunTiming{
+      r.sim_s, r.run_wall_s, simulator.stats().real_time_factor(), 0.0, 0, loop.firmware_ticks()}));
   report["picked"] = r.picked;
   report["failure"] = r.failure;
   report["summary"] = summary_line(r);

@@ -6,6 +6,7 @@
 #include "firmware/control/ik_dls.hpp"
 #include "firmware/runtime/params_configs.hpp"
 #include "host/link/wire_pose.hpp"
+#include "sim/lockstep/ground_truth.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/trials/contact_labels.hpp"
@@ -35,11 +36,6 @@ Eigen::Isometry3d pre_grasp_of(const TrialGrasp& g) {
   Eigen::Isometry3d pre = g.grasp;
   pre.translation() -= g.approach_distance_m * g.grasp.linear().col(2);
   return pre;
-}
-
-// The object relative to the TCP now.
-Eigen::Isometry3d object_in_tcp(const Plant& plant, int object) {
-  return plant.tcp_pose().inverse() * plant.object_pose(object);
 }
 
 }  // namespace
@@ -141,7 +137,9 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   HilSession session(scn, ho);
   Plant& plant = session.sim().plant();
   const int obj = plant.find_object(object.id);
-  const double z0 = plant.object_pose(obj).translation().z();
+  const ObjectRise rise(plant, obj);
+  SlipProbe slip(obj);  // marked at the end of the close
+  session.add_probe(slip);
   if (!plant.robot_contacts(obj).empty()) {
     // The arm placed at the pre-grasp already touches the object: no motion would be a fair trial.
     rec.passed_filters = false;
@@ -151,11 +149,9 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   }
 
   bool closed = false;
-  Eigen::Isometry3d rel_close = Eigen::Isometry3d::Identity();
   auto held_now = [&] {
-    const double rise = plant.object_pose(obj).translation().z() - z0;
-    const double moved = (object_in_tcp(plant, obj).translation() - rel_close.translation()).norm();
-    return closed && rise >= options_.lift_fraction * lift && moved < options_.held_slip_m;
+    return closed && rise.rise_m(plant) >= options_.lift_fraction * lift &&
+           slip.slip_m().value_or(0.0) < options_.held_slip_m;
   };
   while (!session.done()) {
     const fw::SequencerPhase before = session.firmware().topics().sequencer.latest().phase;
@@ -165,7 +161,7 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
       rec.stop_opening_m = plant.gripper_opening_m();
       if (phase == fw::SequencerPhase::kLift) {
         closed = true;
-        rel_close = object_in_tcp(plant, obj);
+        slip.mark(plant);
         const ContactLabels labels =
             contact_labels(plant.robot_contacts(obj), plant.object_pose(obj), plant.object_surface(obj),
                            object.config.material.mu_static);
@@ -175,13 +171,12 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
         rec.force_closure = labels.force_closure;
       }
     }
-    if (phase == fw::SequencerPhase::kLift || phase == fw::SequencerPhase::kVerify)
-      rec.lift_height_m = std::max(rec.lift_height_m, plant.object_pose(obj).translation().z() - z0);
   }
   const HilResult result = session.result();
   rec.outcome = static_cast<std::uint8_t>(result.finished ? result.outcome : hal::GraspOutcome::kNone);
   rec.reason = static_cast<std::uint8_t>(result.reason);
   rec.force_stop = closed;
+  rec.lift_height_m = session.lift_probe()->lift_m();
   rec.lifted = closed && rec.lift_height_m >= options_.lift_fraction * lift;
   rec.home_held = result.finished && result.outcome == hal::GraspOutcome::kStable && held_now();
 
@@ -208,7 +203,7 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
     plant.set_gravity(g0);
     rec.shake_held = rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
   }
-  if (closed) rec.slip_m = (object_in_tcp(plant, obj).translation() - rel_close.translation()).norm();
+  rec.slip_m = slip.slip_m().value_or(0.0);
   rec.virtual_s = to_seconds(session.sim().now());
   return rec;
 }

@@ -17,7 +17,8 @@
 //                  trial;
 //   contacts, eps_l1, vol_l1, force_closure: contact_labels.hpp, taken at the end of the close.
 // "Held": the object is at least lift_fraction x lift height above its start and has moved less than
-// held_slip_m relative to the TCP since the close.
+// held_slip_m relative to the TCP since the close (sim/lockstep/ground_truth.hpp: the session's LiftProbe,
+// an ObjectRise and a SlipProbe marked at the end of the close).
 // An unreachable pre-grasp or grasp (IK) is not run: outcome rejected, reason joint-limits; nor is one whose
 // pre-grasp already touches the object: outcome collision, reason unexpected-contact. Both fail the
 // filters.

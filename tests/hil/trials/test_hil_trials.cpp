@@ -156,15 +156,23 @@ TEST(HilTrialSet, ShardsPartitionTheSetAndTheirUnionIsTheFullRun) {
   }
 }
 
-TEST(HilTrialSet, RandomGraspsOnABoxGiveSuccessesAndFailures) {
+TEST(HilTrialSet, RandomGraspLabelsAreConsistent) {
+  // Most random grasps on the box miss or collide; whatever happens, the labels follow the trial's order.
   gk::sim::trials::TrialSet set(random_set(0, 1), cell_options());
-  int held = 0, failed = 0;
+  int failed = 0;
   for (const auto& t : set.planned()) {
     const auto r = set.run(t);
-    (r.home_held ? held : failed) += 1;
+    SCOPED_TRACE(t.index);
+    if (r.lifted) EXPECT_TRUE(r.force_stop);
+    if (r.home_held) EXPECT_TRUE(r.lifted);
+    if (r.shake_held) EXPECT_TRUE(r.home_held);
+    if (!r.force_stop) EXPECT_TRUE(r.contacts.empty() && !r.force_closure);
+    if (r.force_closure) EXPECT_GT(r.eps_l1, 0.0);
+    EXPECT_EQ(r.source, gk::host::dataset::HypothesisSource::kRandom);
+    EXPECT_EQ(r.key, t.key);
+    failed += r.home_held ? 0 : 1;
   }
   EXPECT_GT(failed, 0);
-  std::printf("random grasps on the box: %d held, %d failed\n", held, failed);
 }
 
 }  // namespace

@@ -163,11 +163,11 @@ TEST(HilTrialSet, RandomGraspLabelsAreConsistent) {
   for (const auto& t : set.planned()) {
     const auto r = set.run(t);
     SCOPED_TRACE(t.index);
-    if (r.lifted) EXPECT_TRUE(r.force_stop);
-    if (r.home_held) EXPECT_TRUE(r.lifted);
-    if (r.shake_held) EXPECT_TRUE(r.home_held);
-    if (!r.force_stop) EXPECT_TRUE(r.contacts.empty() && !r.force_closure);
-    if (r.force_closure) EXPECT_GT(r.eps_l1, 0.0);
+    EXPECT_TRUE(!r.lifted || r.force_stop);
+    EXPECT_TRUE(!r.home_held || r.lifted);
+    EXPECT_TRUE(!r.shake_held || r.home_held);
+    EXPECT_TRUE(r.force_stop || (r.contacts.empty() && !r.force_closure));
+    EXPECT_TRUE(!r.force_closure || r.eps_l1 > 0.0);
     EXPECT_EQ(r.source, gk::host::dataset::HypothesisSource::kRandom);
     EXPECT_EQ(r.key, t.key);
     failed += r.home_held ? 0 : 1;

@@ -38,6 +38,32 @@ Eigen::Isometry3d pre_grasp_of(const TrialGrasp& g) {
   return pre;
 }
 
+// Runs the shake test on the session (the plant's gravity along the TCP axes now), then restores the
+// gravity. Returns a bit per stage whose end found the object held.
+template <class Held>
+std::uint8_t run_shake_test(HilSession& session, const ShakeConfig& config, const Held& held) {
+  Plant& plant = session.sim().plant();
+  const Eigen::Vector3d g0 = plant.gravity();
+  const Eigen::Matrix3d axes = plant.tcp_pose().linear();
+  const TimeNs start = session.sim().now();
+  TimeNs next_update = start;
+  std::uint8_t bits = 0;
+  for (int stage = 0; stage < kShakeStages;) {
+    const TimeNs now = session.sim().now();
+    if (now >= next_update) {
+      plant.set_gravity(shake_gravity(config, axes, g0, to_seconds(now - start)));
+      next_update += from_seconds(config.update_s);
+    }
+    session.step();
+    if (to_seconds(session.sim().now() - start) >= shake_stage_end_s(config, stage)) {
+      if (held()) bits = static_cast<std::uint8_t>(bits | (1u << stage));
+      ++stage;
+    }
+  }
+  plant.set_gravity(g0);
+  return bits;
+}
+
 }  // namespace
 
 TrialRunner::TrialRunner(const TrialOptions& options) : options_(options) {
@@ -181,26 +207,7 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   rec.home_held = result.finished && result.outcome == hal::GraspOutcome::kStable && held_now();
 
   if (rec.home_held) {
-    const Eigen::Vector3d g0 = plant.gravity();
-    const Eigen::Matrix3d axes = plant.tcp_pose().linear();
-    const ShakeConfig& sc = options_.shake;
-    const TimeNs start = session.sim().now();
-    TimeNs next_update = start;
-    int stage = 0;
-    while (stage < kShakeStages) {
-      const TimeNs now = session.sim().now();
-      const double t = to_seconds(now - start);
-      if (now >= next_update) {
-        plant.set_gravity(shake_gravity(sc, axes, g0, t));
-        next_update += from_seconds(sc.update_s);
-      }
-      session.step();
-      if (to_seconds(session.sim().now() - start) >= shake_stage_end_s(sc, stage)) {
-        if (held_now()) rec.shake_axes_held = static_cast<std::uint8_t>(rec.shake_axes_held | (1u << stage));
-        ++stage;
-      }
-    }
-    plant.set_gravity(g0);
+    rec.shake_axes_held = run_shake_test(session, options_.shake, held_now);
     rec.shake_held = rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
   }
   rec.slip_m = slip.slip_m().value_or(0.0);

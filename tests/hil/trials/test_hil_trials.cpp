@@ -87,6 +87,23 @@ TEST(HilTrials, TopDownBoxGraspIsHeldThroughLiftHomeAndShake) {
   std::printf("trial: virtual %.3f s\n", r.virtual_s);
 }
 
+TEST(HilTrials, ALooseGripHoldsStillButNotThroughTheShake) {
+  // mu 0.2, 0.5 kg, 15 N per jaw: 6 N of friction carries the 4.9 N weight at rest, not 0.5 kg x (g + 5
+  // m/s^2).
+  TrialObject o = box(0.2);
+  o.config.mass_kg = 0.7;
+  TrialGrasp g = top_down();
+  g.force_n = 15.0;
+  TrialRunner runner(cell_options());
+  const auto r = runner.run(o, g, 1);
+  EXPECT_TRUE(r.force_stop);
+  EXPECT_TRUE(r.lifted);
+  EXPECT_TRUE(r.home_held);
+  EXPECT_FALSE(r.shake_held) << "stages held: " << int(r.shake_axes_held);
+  EXPECT_NE(r.shake_axes_held, 0x3f);
+  EXPECT_GT(r.slip_m, 0.01);
+}
+
 TEST(HilTrials, GraspBesideTheBoxClosesEmpty) {
   TrialRunner runner(cell_options());
   const auto r = runner.run(box(), top_down(0.5, 0.12), 1);

@@ -88,8 +88,8 @@ TEST(HilTrials, TopDownBoxGraspIsHeldThroughLiftHomeAndShake) {
 }
 
 TEST(HilTrials, ALooseGripHoldsStillButNotThroughTheShake) {
-  // mu 0.2, 0.5 kg, 15 N per jaw: 6 N of friction carries the 4.9 N weight at rest, not 0.5 kg x (g + 5
-  // m/s^2).
+  // Object mu 0.2 against the pads' 0.5 (0.29 combined), 0.7 kg, 15 N per jaw: 8.6 N of friction carries
+  // the 6.9 N weight at rest, not 0.7 kg x (g + 5 m/s^2) = 10.4 N.
   TrialObject o = box(0.2);
   o.config.mass_kg = 0.7;
   TrialGrasp g = top_down();

@@ -207,6 +207,7 @@ Status Plant::step(double dt) noexcept {
   try {
     const double t_end = m.integrator->getTime() + dt;
     const long long before = m.integrator->getNumStepsTaken();
+    const long long realized_before = m.integrator->getNumRealizations();
     while (m.integrator->getTime() < t_end) {
       const SimTK::Integrator::SuccessfulStepStatus status = m.integrator->stepTo(t_end);
       if (status == SimTK::Integrator::EndOfSimulation)
@@ -214,6 +215,7 @@ Status Plant::step(double dt) noexcept {
             SimTK::Integrator::getTerminationReasonString(m.integrator->getTerminationReason()));
     }
     m.stats.integrator_steps += m.integrator->getNumStepsTaken() - before;
+    m.stats.realizations += m.integrator->getNumRealizations() - realized_before;
     State& s = m.upd_state();
     m.actuators->post_step(s);
     m.contact_probes->post_step(s);

@@ -64,6 +64,7 @@ struct RobotContact {
 struct StepStats {
   long long steps = 0;             // step() calls
   long long integrator_steps = 0;  // internal steps taken
+  long long realizations = 0;      // system realizations by the integrator (force evaluations): the cost
   double wall_s = 0;               // wall-clock time spent in step()
   double sim_s = 0;                // simulated time advanced
   double real_time_factor() const { return wall_s > 0 ? sim_s / wall_s : 0; }

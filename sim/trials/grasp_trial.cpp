@@ -40,15 +40,16 @@ Eigen::Isometry3d pre_grasp_of(const TrialGrasp& g) {
 
 // Runs the shake test on the session (the plant's gravity along the TCP axes now), then restores the
 // gravity. Returns a bit per stage whose end found the object held.
-template <class Held>
-std::uint8_t run_shake_test(HilSession& session, const ShakeConfig& config, const Held& held) {
+template <class Held, class OverBudget>
+std::uint8_t run_shake_test(HilSession& session, const ShakeConfig& config, const Held& held,
+                            const OverBudget& over_budget) {
   Plant& plant = session.sim().plant();
   const Eigen::Vector3d g0 = plant.gravity();
   const Eigen::Matrix3d axes = plant.tcp_pose().linear();
   const TimeNs start = session.sim().now();
   TimeNs next_update = start;
   std::uint8_t bits = 0;
-  for (int stage = 0; stage < kShakeStages;) {
+  for (int stage = 0; stage < kShakeStages && !over_budget();) {
     const TimeNs now = session.sim().now();
     if (now >= next_update) {
       plant.set_gravity(shake_gravity(config, axes, g0, to_seconds(now - start)));
@@ -174,12 +175,14 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
     return rec;
   }
 
+  const long long realized0 = plant.stats().realizations;
+  auto over_budget = [&] { return plant.stats().realizations - realized0 > options_.max_realizations; };
   bool closed = false;
   auto held_now = [&] {
     return closed && rise.rise_m(plant) >= options_.lift_fraction * lift &&
            slip.slip_m().value_or(0.0) < options_.held_slip_m;
   };
-  while (!session.done()) {
+  while (!session.done() && !over_budget()) {
     const fw::SequencerPhase before = session.firmware().topics().sequencer.latest().phase;
     session.step();
     const fw::SequencerPhase phase = session.firmware().topics().sequencer.latest().phase;
@@ -199,19 +202,23 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
     }
   }
   const HilResult result = session.result();
-  rec.outcome = static_cast<std::uint8_t>(result.finished ? result.outcome : hal::GraspOutcome::kNone);
+  const bool cut = over_budget();
+  rec.outcome =
+      static_cast<std::uint8_t>(result.finished && !cut ? result.outcome : hal::GraspOutcome::kNone);
   rec.reason = static_cast<std::uint8_t>(result.reason);
   rec.force_stop = closed;
   rec.lift_height_m = session.lift_probe()->lift_m();
   rec.lifted = closed && rec.lift_height_m >= options_.lift_fraction * lift;
-  rec.home_held = result.finished && result.outcome == hal::GraspOutcome::kStable && held_now();
+  rec.home_held = !cut && result.finished && result.outcome == hal::GraspOutcome::kStable && held_now();
 
   if (rec.home_held) {
-    rec.shake_axes_held = run_shake_test(session, options_.shake, held_now);
-    rec.shake_held = rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
+    rec.shake_axes_held = run_shake_test(session, options_.shake, held_now, over_budget);
+    rec.shake_held = !over_budget() && rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
   }
   rec.slip_m = slip.slip_m().value_or(0.0);
   rec.virtual_s = to_seconds(session.sim().now());
+  std::fprintf(stderr, "COST steps %lld realizations %lld virtual %.3f\n", plant.stats().integrator_steps,
+               plant.stats().realizations - realized0, rec.virtual_s);  // DEBUG
   return rec;
 }
 

@@ -70,7 +70,11 @@ struct TrialOptions {
   // the line tracking on some random approaches).
   double approach_speed_scale = 0.3;
   double reset_wait_s = 0.1;    // after the host's reset, before the grasp
-  double max_virtual_s = 15.0;  // a trial that has not ended by then is cut (outcome incomplete)
+  double max_virtual_s = 15.0;  // a trial that has not ended by then is cut (outcome none)
+  // A trial whose plant needs more force evaluations than this is cut too (outcome none): stiff contact on
+  // a mesh can slow the integrator twentyfold (a whole held trial takes about 40000). A count, so the
+  // cut is deterministic.
+  long long max_realizations = 80000;
   double lift_fraction = 0.5;
   double held_slip_m = 0.03;
   ShakeConfig shake;

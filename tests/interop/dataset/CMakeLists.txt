@@ -30,6 +30,6 @@ if(TARGET gripkit)
   add_test(NAME interop.dataset.dask_generate
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dask_cluster.py ${PROJECT_SOURCE_DIR}/tools/gripkit-dask
             $<TARGET_FILE:gripkit> -- --objects ${PROJECT_SOURCE_DIR}/config/objects/zwieback.json --source box
-            --trials 8 --seed 2 -q)
+            --trials 24 --seed 2 -q)
   set_tests_properties(interop.dataset.dask_generate PROPERTIES TIMEOUT 900 LABELS "interop;dataset;dask;hil")
 endif()

@@ -104,6 +104,17 @@ TEST(HilTrials, ALooseGripHoldsStillButNotThroughTheShake) {
   EXPECT_GT(r.slip_m, 0.01);
 }
 
+TEST(HilTrials, ATrialOverItsCostCapIsCutWithoutLabels) {
+  TrialOptions o = cell_options();
+  o.max_realizations = 2000;  // a held trial needs about 40000 force evaluations
+  TrialRunner runner(o);
+  const auto r = runner.run(box(), top_down(), 1);
+  EXPECT_EQ(r.outcome, static_cast<std::uint8_t>(gk::hal::GraspOutcome::kNone));
+  EXPECT_FALSE(r.home_held);
+  EXPECT_FALSE(r.shake_held);
+  EXPECT_LT(r.virtual_s, 2.0);
+}
+
 TEST(HilTrials, GraspBesideTheBoxClosesEmpty) {
   TrialRunner runner(cell_options());
   const auto r = runner.run(box(), top_down(0.5, 0.12), 1);

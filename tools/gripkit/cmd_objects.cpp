@@ -10,14 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "hal/platform/data_dir.hpp"
 #include "sim/plant/mesh_file.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/trials/mesh_repair.hpp"
 #include "sim/trials/object_spec.hpp"
 #include "sim/trials/rest_pose.hpp"
 #include "tools/gripkit/command.hpp"
-#include "tools/gripkit/config_dir_option.hpp"
 #include "tools/gripkit/object_sheet.hpp"
 
 namespace {
@@ -222,7 +220,6 @@ void add_objects(CLI::App& app) {
   auto* objects = app.add_subcommand(
       "objects", "The object set of grasp trials: list, check, render, import (docs/objects.md)");
   objects->require_subcommand(1);
-  gk::tools::add_config_dir_option(*objects);
 
   auto la = std::make_shared<SetArgs>();
   auto* list = objects->add_subcommand("list",

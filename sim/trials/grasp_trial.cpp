@@ -217,8 +217,6 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   }
   rec.slip_m = slip.slip_m().value_or(0.0);
   rec.virtual_s = to_seconds(session.sim().now());
-  std::fprintf(stderr, "COST steps %lld realizations %lld virtual %.3f\n", plant.stats().integrator_steps,
-               plant.stats().realizations - realized0, rec.virtual_s);  // DEBUG
   return rec;
 }
 

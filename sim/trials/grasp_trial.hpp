@@ -71,10 +71,10 @@ struct TrialOptions {
   double approach_speed_scale = 0.3;
   double reset_wait_s = 0.1;    // after the host's reset, before the grasp
   double max_virtual_s = 15.0;  // a trial that has not ended by then is cut (outcome none)
-  // A trial whose plant needs more force evaluations than this is cut too (outcome none): stiff contact on
-  // a mesh can slow the integrator twentyfold (a whole held trial takes about 40000). A count, so the
-  // cut is deterministic.
-  long long max_realizations = 80000;
+  // A trial whose plant needs more force evaluations than this is cut too (outcome none). A held box
+  // trial takes about 40000, a cup (stiffer contact of many parts) up to about 150000; stiff contact on a
+  // fine mesh feature can take a million. A count, so the cut is deterministic.
+  long long max_realizations = 250000;
   double lift_fraction = 0.5;
   double held_slip_m = 0.03;
   ShakeConfig shake;

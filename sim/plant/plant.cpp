@@ -553,7 +553,8 @@ std::vector<RobotContact> Plant::robot_contacts(int index) const {
   (void)object_info(*impl_, index);  // range check
   const Impl& m = *impl_;
   std::vector<RobotContact> out;
-  for (const detail::RobotProbeContact& c : m.contact_probes->robot_contacts(m.realized(Stage::Velocity), index)) {
+  for (const detail::RobotProbeContact& c :
+       m.contact_probes->robot_contacts(m.realized(Stage::Velocity), index)) {
     RobotContact r;
     r.point = Eigen::Vector3d(c.point_G[0], c.point_G[1], c.point_G[2]);
     r.normal = Eigen::Vector3d(c.normal_G[0], c.normal_G[1], c.normal_G[2]);

@@ -54,10 +54,10 @@ struct TactileReading {
 
 // One robot-object contact sample, world frame.
 struct RobotContact {
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // m, middle of the overlap
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    // m, middle of the overlap
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, the object's outward surface normal
   Eigen::Vector3d force_n = Eigen::Vector3d::Zero();  // applied to the object (normal + friction), N
-  int jaw = -1;        // gripper pad 0 or 1, else -1
+  int jaw = -1;                                       // gripper pad 0 or 1, else -1
   int fingertip = -1;  // hand fingertip 0..3 (tip sphere), else -1 (links, palm)
 };
 

@@ -457,8 +457,8 @@ std::vector<RobotProbeContact> ProbeContactForce::robot_contacts(const State& s,
   for_each_contact(s, [&](const ContactSample& c) {
     if (c.probe_object >= 0 || targets_[static_cast<std::size_t>(c.target)].object != object) return;
     const Probe& p = probes_[static_cast<std::size_t>(c.probe)];
-    out.push_back({c.point_G, Vec3(c.normal_G), c.normal_force * Vec3(c.normal_G) + friction(a, c), p.pad,
-                   p.tactile});
+    out.push_back(
+        {c.point_G, Vec3(c.normal_G), c.normal_force * Vec3(c.normal_G) + friction(a, c), p.pad, p.tactile});
   });
   return out;
 }

@@ -77,14 +77,15 @@ class Progress {
     last_line_s_ = elapsed;
     const std::size_t run = done - skipped;
     const double rate = elapsed > 0 ? static_cast<double>(run) / elapsed : 0.0;
-    const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0.0;
+    char eta[32] = "?";  // no trial run yet: no rate to estimate from
+    if (rate > 0) std::snprintf(eta, sizeof eta, "%.0f s", static_cast<double>(total_ - done) / rate);
     const int width = 30;
     const int filled = total_ > 0
                            ? static_cast<int>(width * static_cast<double>(done) / static_cast<double>(total_))
                            : width;
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(width, ' ');
-    std::fprintf(stderr, "%s[%s] %zu/%zu trials  %.2f trials/s  ETA %.0f s%s", tty_ ? "\r" : "", bar.c_str(),
+    std::fprintf(stderr, "%s[%s] %zu/%zu trials  %.2f trials/s  ETA %s%s", tty_ ? "\r" : "", bar.c_str(),
                  done, total_, rate, eta, tty_ ? "" : "\n");
     if (tty_ && done >= total_) std::fprintf(stderr, "\n");
     std::fflush(stderr);

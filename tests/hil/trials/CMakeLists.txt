@@ -10,3 +10,14 @@ if(TARGET gripkit)
   add_test(NAME cli.dataset_unseen COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dataset_unseen.py $<TARGET_FILE:gripkit>)
   set_tests_properties(cli.dataset_unseen PROPERTIES TIMEOUT 600 LABELS "hil;cli;dataset")
 endif()
+# tools/bench/bench_trials (the force-closure tables and throughput of docs/grasp-trials.md) on two trials per
+# source of one object, into the build folder.
+if(TARGET gripkit)
+  add_test(NAME bench.trials_smoke
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/bench/bench_trials --gripkit $<TARGET_FILE:gripkit>
+            --objects ${PROJECT_SOURCE_DIR}/config/objects/zwieback.json --random 2 --box-max 2 --skip-bench
+            --work ${CMAKE_CURRENT_BINARY_DIR}/trials-smoke --md ${CMAKE_CURRENT_BINARY_DIR}/trials-smoke/grasp-trials.md
+            --json ${CMAKE_CURRENT_BINARY_DIR}/trials-smoke/grasp-trials.json)
+  set_tests_properties(bench.trials_smoke PROPERTIES TIMEOUT 300 LABELS "hil;bench"
+                       PASS_REGULAR_EXPRESSION "bench_trials: wrote")
+endif()

@@ -84,6 +84,8 @@ void visit_trial_fields(Visit&& visit) {
   visit(
       "virtual_s", [](auto& r) -> auto& { return r.virtual_s; });
   visit(
+      "force_evaluations", [](auto& r) -> auto& { return r.force_evaluations; });
+  visit(
       "eps_l1", [](auto& r) -> auto& { return r.eps_l1; });
   visit(
       "vol_l1", [](auto& r) -> auto& { return r.vol_l1; });

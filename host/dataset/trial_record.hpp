@@ -13,7 +13,7 @@
 namespace gk::host::dataset {
 
 // Version of the record layout; the file format carries it and readers refuse other versions.
-inline constexpr int kTrialSchemaVersion = 1;
+inline constexpr int kTrialSchemaVersion = 2;
 // Cells per side of a face projection grid (the box planner's 2.5D projection of the face's points).
 inline constexpr int kProjectionSize = 15;
 inline constexpr int kProjectionCells = kProjectionSize * kProjectionSize;
@@ -78,10 +78,12 @@ struct TrialRecord {
   std::uint8_t rejected_by = 0;  // bit per filter that rejected it (host/grasp FilterKind order)
 
   // Dynamic labels (firmware in the loop).
-  std::uint8_t outcome = 0;          // hal::GraspOutcome of the sequence
-  std::uint8_t reason = 0;           // hal::GraspReason of the final status
+  // The firmware's final status: gripper hal::GraspOutcome / GraspReason of the sequence; hand
+  // hal::ExploreOutcome / ExploreReason of the execution. 0 (none) when the trial was cut.
+  std::uint8_t outcome = 0;
+  std::uint8_t reason = 0;
   bool force_stop = false;           // the jaws/fingers stopped on the object before fully closed
-  double stop_opening_m = 0.0;       // opening when the close ended
+  double stop_opening_m = 0.0;       // jaw opening (hand: thumb-to-finger tip distance) when the close ended
   bool lifted = false;               // the object rose with the effector by the lift check height
   double lift_height_m = 0.0;        // highest rise of the object
   bool shake_held = false;           // still held after the whole shake test
@@ -89,6 +91,7 @@ struct TrialRecord {
   double slip_m = 0.0;               // object displacement relative to the TCP, close -> end of shake
   bool home_held = false;            // still held after the return home
   double virtual_s = 0.0;            // virtual time of the trial
+  std::int64_t force_evaluations = 0;  // the plant's force evaluations: the trial's deterministic cost
 
   // Static labels from the contact set at the close (GWS, L1, 8-edge friction cones).
   std::vector<TrialContact> contacts;

@@ -549,12 +549,12 @@ double Plant::object_mass(int index) const {
   return object_info(*impl_, index).mass;
 }
 
-std::vector<RobotContact> Plant::robot_contacts(int index) const {
-  (void)object_info(*impl_, index);  // range check
-  const Impl& m = *impl_;
+namespace {
+// Robot probe contacts with target object `object` (-1: the table).
+std::vector<RobotContact> probe_contacts(const Plant::Impl& m, int object) {
   std::vector<RobotContact> out;
   for (const detail::RobotProbeContact& c :
-       m.contact_probes->robot_contacts(m.realized(Stage::Velocity), index)) {
+       m.contact_probes->robot_contacts(m.realized(Stage::Velocity), object)) {
     RobotContact r;
     r.point = Eigen::Vector3d(c.point_G[0], c.point_G[1], c.point_G[2]);
     r.normal = Eigen::Vector3d(c.normal_G[0], c.normal_G[1], c.normal_G[2]);
@@ -564,6 +564,16 @@ std::vector<RobotContact> Plant::robot_contacts(int index) const {
     out.push_back(r);
   }
   return out;
+}
+}  // namespace
+
+std::vector<RobotContact> Plant::robot_contacts(int index) const {
+  (void)object_info(*impl_, index);  // range check
+  return probe_contacts(*impl_, index);
+}
+
+std::vector<RobotContact> Plant::robot_table_contacts() const {
+  return probe_contacts(*impl_, -1);
 }
 
 void Plant::set_gravity(const Eigen::Vector3d& gravity_m_s2) {

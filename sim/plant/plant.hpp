@@ -161,6 +161,8 @@ class Plant {
   // Every contact between the robot (pads, fingertips, hand links and palm) and object `index` now: one
   // entry per touching probe (a pad sample point or a sphere), for labels and diagnostics.
   std::vector<RobotContact> robot_contacts(int index) const;
+  // The same for the robot against the table.
+  std::vector<RobotContact> robot_table_contacts() const;
 
   // --- Environment ---
   // The gravity vector acting on every body (m/s^2, world). Changing it is the same as accelerating and

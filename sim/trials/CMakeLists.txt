@@ -12,6 +12,8 @@ gk_library(gk_sim_trials
     shake_test.cpp
     contact_labels.cpp
     grasp_trial.cpp
+    hand_grasp.cpp
+    hand_trial.cpp
     random_grasps.cpp
     perturbed_grasps.cpp
     box_grasps.cpp

@@ -10,17 +10,11 @@
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/trials/contact_labels.hpp"
+#include "sim/trials/trial_steps.hpp"
 
 namespace gk::sim::trials {
 
-namespace {
-
-using host::dataset::TrialRecord;
-
-// grasp_command_for() opens the jaws to width + this margin.
-constexpr double kOpeningMargin = 0.012;
-// host/grasp FilterKind::kReachability as a TrialRecord::rejected_by bit.
-constexpr std::uint8_t kReachabilityBit = 1u << 4;
+namespace detail {
 
 host::dataset::Pose to_record_pose(const Eigen::Isometry3d& t) {
   host::dataset::Pose p;
@@ -32,44 +26,51 @@ host::dataset::Pose to_record_pose(const Eigen::Isometry3d& t) {
   return p;
 }
 
+host::dataset::TrialRecord start_record(const TrialObject& object, const TrialGrasp& grasp,
+                                        std::uint64_t seed, host::dataset::Effector effector) {
+  host::dataset::TrialRecord rec;
+  rec.object_id = object.id;
+  rec.seed = seed;
+  rec.effector = effector;
+  rec.source = grasp.source;
+  rec.parent_index = grasp.parent_index;
+  rec.passed_filters = grasp.passed_filters;
+  rec.rejected_by = grasp.rejected_by;
+  rec.object_pose = to_record_pose(object.config.pose);
+  rec.object_mass_kg = object.config.mass_kg;
+  rec.object_friction = object.config.material.mu_static;
+  rec.object_size_m = object.size_m;
+  rec.grasp_pose = to_record_pose(grasp.grasp);
+  rec.approach_distance_m = grasp.approach_distance_m;
+  rec.force_limit_n = grasp.force_n;
+  rec.has_face = grasp.has_face;
+  rec.box_size_m = grasp.box_size_m;
+  rec.projection = grasp.projection;
+  return rec;
+}
+
+}  // namespace detail
+
+namespace {
+
+using host::dataset::TrialRecord;
+
+// grasp_command_for() opens the jaws to width + this margin.
+constexpr double kOpeningMargin = 0.012;
+// host/grasp FilterKind::kReachability as a TrialRecord::rejected_by bit.
+constexpr std::uint8_t kReachabilityBit = 1u << 4;
+
 Eigen::Isometry3d pre_grasp_of(const TrialGrasp& g) {
   Eigen::Isometry3d pre = g.grasp;
   pre.translation() -= g.approach_distance_m * g.grasp.linear().col(2);
   return pre;
 }
 
-// Runs the shake test on the session (the plant's gravity along the TCP axes now), then restores the
-// gravity. Returns a bit per stage whose end found the object held.
-template <class Held, class OverBudget>
-std::uint8_t run_shake_test(HilSession& session, const ShakeConfig& config, const Held& held,
-                            const OverBudget& over_budget) {
-  Plant& plant = session.sim().plant();
-  const Eigen::Vector3d g0 = plant.gravity();
-  const Eigen::Matrix3d axes = plant.tcp_pose().linear();
-  const TimeNs start = session.sim().now();
-  TimeNs next_update = start;
-  std::uint8_t bits = 0;
-  for (int stage = 0; stage < kShakeStages && !over_budget();) {
-    const TimeNs now = session.sim().now();
-    if (now >= next_update) {
-      plant.set_gravity(shake_gravity(config, axes, g0, to_seconds(now - start)));
-      next_update += from_seconds(config.update_s);
-    }
-    session.step();
-    if (to_seconds(session.sim().now() - start) >= shake_stage_end_s(config, stage)) {
-      if (held()) bits = static_cast<std::uint8_t>(bits | (1u << stage));
-      ++stage;
-    }
-  }
-  plant.set_gravity(g0);
-  return bits;
-}
-
 }  // namespace
 
 TrialRunner::TrialRunner(const TrialOptions& options) : options_(options) {
-  PlantConfig robot;  // the cell's default gripper, no objects: where its TCP sits on the flange
-  robot.tool = ToolKind::kGripper;
+  PlantConfig robot;  // the cell's default effector, no objects: where its TCP sits on the flange
+  robot.tool = options.effector == host::dataset::Effector::kHand ? ToolKind::kHand : ToolKind::kGripper;
   const Plant plant(robot);
   flange_to_tcp_ = plant.end_effector_pose().inverse() * plant.tcp_pose();
   base_in_world_ = robot.arm.base_pose;
@@ -96,27 +97,15 @@ std::optional<std::array<double, 6>> TrialRunner::arm_joints_for(
 }
 
 TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp, std::uint64_t seed) {
-  TrialRecord rec;
-  rec.object_id = object.id;
-  rec.seed = seed;
-  rec.effector = host::dataset::Effector::kGripper;
-  rec.source = grasp.source;
-  rec.parent_index = grasp.parent_index;
-  rec.passed_filters = grasp.passed_filters;
-  rec.rejected_by = grasp.rejected_by;
-  rec.object_pose = to_record_pose(object.config.pose);
-  rec.object_mass_kg = object.config.mass_kg;
-  rec.object_friction = object.config.material.mu_static;
-  rec.object_size_m = object.size_m;
+  return options_.effector == host::dataset::Effector::kHand ? run_hand(object, grasp, seed)
+                                                             : run_gripper(object, grasp, seed);
+}
+
+TrialRecord TrialRunner::run_gripper(const TrialObject& object, const TrialGrasp& grasp, std::uint64_t seed) {
+  TrialRecord rec = detail::start_record(object, grasp, seed, host::dataset::Effector::kGripper);
   const Eigen::Isometry3d pre = pre_grasp_of(grasp);
-  rec.grasp_pose = to_record_pose(grasp.grasp);
-  rec.pregrasp_pose = to_record_pose(pre);
+  rec.pregrasp_pose = detail::to_record_pose(pre);
   rec.grasp_type = static_cast<std::uint8_t>(hal::GraspType::kParallelJaw);
-  rec.approach_distance_m = grasp.approach_distance_m;
-  rec.force_limit_n = grasp.force_n;
-  rec.has_face = grasp.has_face;
-  rec.box_size_m = grasp.box_size_m;
-  rec.projection = grasp.projection;
 
   Scenario scn;
   scn.name = "trial";
@@ -167,22 +156,21 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   const ObjectRise rise(plant, obj);
   SlipProbe slip(obj);  // marked at the end of the close
   session.add_probe(slip);
-  if (!plant.robot_contacts(obj).empty()) {
-    // The arm placed at the pre-grasp already touches the object: no motion would be a fair trial.
+  if (!plant.robot_contacts(obj).empty() || !plant.robot_table_contacts().empty()) {
+    // The arm placed at the pre-grasp already touches the object or the table: no fair trial.
     rec.passed_filters = false;
     rec.outcome = static_cast<std::uint8_t>(hal::GraspOutcome::kCollision);
     rec.reason = static_cast<std::uint8_t>(hal::GraspReason::kUnexpectedContact);
     return rec;
   }
 
-  const long long realized0 = plant.stats().realizations;
-  auto over_budget = [&] { return plant.stats().realizations - realized0 > options_.max_realizations; };
+  const detail::CostBudget budget(plant, options_.max_realizations);
   bool closed = false;
   auto held_now = [&] {
     return closed && rise.rise_m(plant) >= options_.lift_fraction * lift &&
            slip.slip_m().value_or(0.0) < options_.held_slip_m;
   };
-  while (!session.done() && !over_budget()) {
+  while (!session.done() && !budget.over()) {
     const fw::SequencerPhase before = session.firmware().topics().sequencer.latest().phase;
     session.step();
     const fw::SequencerPhase phase = session.firmware().topics().sequencer.latest().phase;
@@ -202,7 +190,7 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
     }
   }
   const HilResult result = session.result();
-  const bool cut = over_budget();
+  const bool cut = budget.over();
   rec.outcome =
       static_cast<std::uint8_t>(result.finished && !cut ? result.outcome : hal::GraspOutcome::kNone);
   rec.reason = static_cast<std::uint8_t>(result.reason);
@@ -212,11 +200,12 @@ TrialRecord TrialRunner::run(const TrialObject& object, const TrialGrasp& grasp,
   rec.home_held = !cut && result.finished && result.outcome == hal::GraspOutcome::kStable && held_now();
 
   if (rec.home_held) {
-    rec.shake_axes_held = run_shake_test(session, options_.shake, held_now, over_budget);
-    rec.shake_held = !over_budget() && rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
+    rec.shake_axes_held = detail::run_shake_test(session, options_.shake, held_now, budget);
+    rec.shake_held = !budget.over() && rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
   }
   rec.slip_m = slip.slip_m().value_or(0.0);
   rec.virtual_s = to_seconds(session.sim().now());
+  rec.force_evaluations = budget.used();
   return rec;
 }
 

@@ -47,7 +47,15 @@ bool parse_shard(const std::string& text, std::size_t& index, std::size_t& count
   return true;
 }
 
-TrialSet::TrialSet(const TrialSetSpec& spec, const TrialOptions& options) : spec_(spec), runner_(options) {
+namespace {
+TrialOptions for_effector(TrialOptions options, host::dataset::Effector effector) {
+  options.effector = effector;
+  return options;
+}
+}  // namespace
+
+TrialSet::TrialSet(const TrialSetSpec& spec, const TrialOptions& options)
+    : spec_(spec), runner_(for_effector(options, spec.effector)) {
   if (spec_.objects.empty()) throw std::invalid_argument("trial set: no objects");
   if (spec_.shard_count == 0 || spec_.shard_index >= spec_.shard_count)
     throw std::invalid_argument("trial set: shard index must be below the shard count");

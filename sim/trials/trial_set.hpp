@@ -43,9 +43,9 @@ bool parse_shard(const std::string& text, std::size_t& index, std::size_t& count
 
 class TrialSet {
  public:
-  // Prepares the source for every object (the box source plans on a view of each). Throws
-  // std::invalid_argument for a bad spec (no objects, duplicate ids, bad shard, a source without a
-  // generator).
+  // The runner uses `options` with the spec's effector. Prepares the source for every object (the box source
+  // plans on a view of each). Throws std::invalid_argument for a bad spec (no objects, duplicate ids, bad
+  // shard, a source without a generator).
   TrialSet(const TrialSetSpec& spec, const TrialOptions& options);
 
   // This shard's trials, in order.

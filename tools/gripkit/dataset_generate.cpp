@@ -108,13 +108,12 @@ void run_generate(const GenerateArgs& a) {
   if (a.trials == 0) throw UsageError("dataset generate: --trials must be at least 1");
   if (a.effector != "gripper" && a.effector != "hand")
     throw UsageError("dataset generate: --effector " + a.effector + ": expected gripper or hand");
-  if (a.effector == "hand")
-    throw UsageError("dataset generate: --effector hand: hand trials are not available in this build");
   if (!(a.object_size_m > 0.005 && a.object_size_m < 1.0))
     throw UsageError("dataset generate: --object-size must be in (0.005, 1) m");
   if (!(a.checkpoint_s > 0.0)) throw UsageError("dataset generate: --checkpoint-s must be > 0");
   tr::TrialSetSpec spec;
   spec.source = parse_source(a.source);
+  spec.effector = a.effector == "hand" ? ds::Effector::kHand : ds::Effector::kGripper;
   spec.trials_per_object = a.trials;
   spec.seed = a.seed;
   if (!tr::parse_shard(a.shard, spec.shard_index, spec.shard_count))

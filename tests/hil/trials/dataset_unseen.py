@@ -5,6 +5,7 @@ with a tapered shoulder, written as OBJ), passed as a bare mesh. Checks:
   - a re-run gives identical labels (gripkit dataset diff: exit 0);
   - shards 0/2 and 1/2, merged, equal the full run;
   - a resumed run skips every trial already in the file;
+  - hand trials of the same hypotheses run, hold some and a re-run gives identical labels;
   - bad input is exit 2 with one line.
 Usage: dataset_unseen.py GRIPKIT
 """
@@ -101,10 +102,23 @@ def main():
         check(resumed.get("ran") == 0 and resumed.get("skipped") == summary.get("ran"),
               f"a resumed run skips the trials in the file ({resumed.get('ran')} run, {resumed.get('skipped')} skipped)")
 
+        hand = [*common, "--effector", "hand"]
+        for name in ("hand", "hand-rerun"):
+            r = run(gripkit, "dataset", "generate", *hand, "--out", tmp / f"{name}.h5", "-q")
+            check(r.returncode == 0, f"{name}: generate hand trials")
+        with h5py.File(tmp / "hand.h5", "r") as f:
+            effector = set(f["trials/effector"][:])
+            force_stop = list(f["trials/force_stop"][:])
+        check(effector == {1}, f"hand trials are marked effector 1 ({effector})")
+        check(any(force_stop), f"the hand closes on the bottle ({sum(force_stop)} of {len(force_stop)})")
+        r = run(gripkit, "dataset", "diff", tmp / "hand.h5", tmp / "hand-rerun.h5")
+        check(r.returncode == 0, f"a hand re-run gives identical labels: {r.stdout.strip()}")
+
         for bad, why in [(["--objects", tmp / "missing.obj", "--source", "box"], "missing mesh"),
                          (["--objects", mesh, "--source", "nope"], "unknown source"),
                          (["--objects", mesh, "--source", "box", "--shard", "2/2"], "bad shard"),
-                         (["--objects", mesh, "--source", "box", "--trials", "0"], "no trials")]:
+                         (["--objects", mesh, "--source", "box", "--trials", "0"], "no trials"),
+                         (["--objects", mesh, "--source", "box", "--effector", "claw"], "unknown effector")]:
             args = ["--trials", "1", "--out", tmp / "bad.h5"] if "--trials" not in bad else ["--out", tmp / "bad.h5"]
             r = run(gripkit, "dataset", "generate", *args, *[str(b) for b in bad])
             lines = [line for line in r.stderr.splitlines() if line.strip()]

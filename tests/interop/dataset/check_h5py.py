@@ -30,6 +30,7 @@ TRIALS = {
     "projection": ("f4", (225,)), "passed_filters": ("u1", ()), "rejected_by": ("u1", ()), "outcome": ("u1", ()), "reason": ("u1", ()), "force_stop": ("u1", ()),
     "stop_opening_m": ("f8", ()), "lifted": ("u1", ()), "lift_height_m": ("f8", ()), "shake_held": ("u1", ()),
     "shake_axes_held": ("u1", ()), "slip_m": ("f8", ()), "home_held": ("u1", ()), "virtual_s": ("f8", ()),
+    "force_evaluations": ("i8", ()),
     "eps_l1": ("f8", ()), "vol_l1": ("f8", ()), "force_closure": ("u1", ()), "contact_offset": ("u8", ()),
 }
 CONTACTS = {"position_m": ("f8", (3,)), "normal": ("f8", (3,)), "force_n": ("f8", (3,)), "link": ("i4", ())}
@@ -68,7 +69,7 @@ def main():
                        check=True)
         with h5py.File(path, "r") as f:
             check(f.attrs["format"] == "gripkit grasp trials", "format attribute")
-            check(int(f.attrs["schema_version"]) == 1, "schema_version attribute is 1")
+            check(int(f.attrs["schema_version"]) == 2, "schema_version attribute is 2")
             check(str(f.attrs["generator"]).startswith("trial_fixture "), "generator attribute")
             check(set(f["trials"].keys()) == set(TRIALS), "exactly the documented /trials datasets")
             check(set(f["contacts"].keys()) == set(CONTACTS), "exactly the documented /contacts datasets")

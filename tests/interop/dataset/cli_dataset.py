@@ -137,12 +137,12 @@ def main():
         foreign = tmp / "foreign.h5"
         with h5py.File(foreign, "w") as f:
             f["x"] = np.arange(3)
-        v2 = tmp / "v2.h5"
+        v2 = tmp / "v3.h5"
         v2.write_bytes(serial.read_bytes())
         with h5py.File(v2, "r+") as f:
-            f.attrs["schema_version"] = np.int32(2)
+            f.attrs["schema_version"] = np.int32(3)
         bad = [(tmp / "missing.h5", "no such file"), (text, "not an HDF5 file"),
-               (foreign, "not a gripkit trial file"), (v2, "trial schema version 2, this gripkit reads version 1")]
+               (foreign, "not a gripkit trial file"), (v2, "trial schema version 3, this gripkit reads version 2")]
         for path, needle in bad:
             one_line_error(run(gripkit, "dataset", "stats", path), 2, needle, f"stats {path.name}")
             one_line_error(run(gripkit, "dataset", "merge", serial, path, "--out", tmp / "o.h5"), 2, needle,

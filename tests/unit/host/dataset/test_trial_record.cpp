@@ -82,6 +82,7 @@ TEST(SameTrial, NamesEveryChangedField) {
       {"slip_m", [](TrialRecord& r) { r.slip_m = 3.0; }},
       {"home_held", [](TrialRecord& r) { r.home_held = !r.home_held; }},
       {"virtual_s", [](TrialRecord& r) { r.virtual_s = 0.0; }},
+      {"force_evaluations", [](TrialRecord& r) { r.force_evaluations = 12345; }},
       {"eps_l1", [](TrialRecord& r) { r.eps_l1 = -1.0; }},
       {"vol_l1", [](TrialRecord& r) { r.vol_l1 = -1.0; }},
       {"force_closure", [](TrialRecord& r) { r.force_closure = !r.force_closure; }},

@@ -1,0 +1,163 @@
+// TrialRunner::run_hand: the hand trial of grasp_trial.hpp (the gripper trial is in grasp_trial.cpp).
+
+#include "sim/lockstep/ground_truth.hpp"
+#include "sim/lockstep/hil_session.hpp"
+#include "sim/plant/plant.hpp"
+#include "sim/trials/contact_labels.hpp"
+#include "sim/trials/grasp_trial.hpp"
+#include "sim/trials/hand_grasp.hpp"
+#include "sim/trials/object_points.hpp"
+#include "sim/trials/trial_steps.hpp"
+
+namespace gk::sim::trials {
+
+namespace {
+
+using host::dataset::TrialRecord;
+
+constexpr std::uint32_t kExecuteId = 1;
+constexpr int kThumb = 3, kMiddle = 1;
+// host/grasp FilterKind bits of TrialRecord::rejected_by.
+constexpr std::uint8_t kGraspabilityBit = 1u << 3, kReachabilityBit = 1u << 4;
+
+hal::Vec3 to_wire(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+std::uint8_t byte(hal::ExploreOutcome o) {
+  return static_cast<std::uint8_t>(o);
+}
+std::uint8_t byte(hal::ExploreReason r) {
+  return static_cast<std::uint8_t>(r);
+}
+
+}  // namespace
+
+TrialRecord TrialRunner::run_hand(const TrialObject& object, const TrialGrasp& grasp, std::uint64_t seed) {
+  TrialRecord rec = detail::start_record(object, grasp, seed, host::dataset::Effector::kHand);
+  rec.grasp_type = static_cast<std::uint8_t>(hal::GraspType::kPinch);
+
+  SurfaceMesh surface = object_surface(object);
+  for (Eigen::Vector3d& v : surface.vertices) v = object.config.pose * v;
+  const std::optional<HandGrasp> hand = hand_grasp_for(grasp.grasp, surface, options_.hand);
+  if (!hand) {  // the closing line misses the object: no contact point for the fingers
+    rec.passed_filters = false;
+    rec.rejected_by = static_cast<std::uint8_t>(rec.rejected_by | kGraspabilityBit);
+    rec.outcome = byte(hal::ExploreOutcome::kRejected);
+    rec.reason = byte(hal::ExploreReason::kNoFingerAssigned);
+    return rec;
+  }
+  if (!hand->fits) {
+    rec.passed_filters = false;
+    rec.rejected_by = static_cast<std::uint8_t>(rec.rejected_by | kGraspabilityBit);
+  }
+  rec.opening_m = hand->span_m;
+  rec.pregrasp_pose = detail::to_record_pose(hand->start);
+  const auto q_start = arm_joints_for(hand->start);
+  if (!q_start) {
+    rec.passed_filters = false;
+    rec.rejected_by = static_cast<std::uint8_t>(rec.rejected_by | kReachabilityBit);
+    rec.outcome = byte(hal::ExploreOutcome::kRejected);
+    rec.reason = byte(hal::ExploreReason::kTargetUnreachable);
+    return rec;
+  }
+
+  Scenario scn;
+  scn.name = "trial";
+  scn.source = "<trial>";
+  scn.seed = seed;
+  scn.duration_s = options_.max_virtual_s;
+  scn.plant.tool = ToolKind::kHand;
+  scn.plant.arm.initial_q = *q_start;
+  scn.plant.objects = {object.config};
+  scn.plant.objects.front().name = object.id;
+
+  HilOptions ho;
+  ho.params = options_.params;
+  ho.params.sequencer.home_joints_rad = *q_start;
+  ho.sim.seed = seed;
+  ho.reset_wait_s = options_.reset_wait_s;
+  ho.grasp = false;
+  ho.hooks = options_.hooks;
+  HilSession session(scn, ho);
+  Plant& plant = session.sim().plant();
+  const int obj = plant.find_object(object.id);
+  const ObjectRise rise(plant, obj);
+  LiftProbe lift_probe(plant, obj);
+  SlipProbe slip(obj);  // marked at the end of the close
+  session.add_probe(lift_probe);
+  session.add_probe(slip);
+  if (!plant.robot_contacts(obj).empty() || !plant.robot_table_contacts().empty()) {
+    // The hand placed at the start already touches the object or the table: no fair trial.
+    rec.passed_filters = false;
+    rec.outcome = byte(hal::ExploreOutcome::kRejected);
+    rec.reason = byte(hal::ExploreReason::kTargetUnreachable);
+    return rec;
+  }
+
+  const detail::CostBudget budget(plant, options_.max_realizations);
+  const double lift = options_.params.sequencer.lift_height_m;
+  bool closed = false;
+  auto held_now = [&] {
+    return closed && rise.rise_m(plant) >= options_.lift_fraction * lift &&
+           slip.slip_m().value_or(0.0) < options_.held_slip_m;
+  };
+
+  // Bring-up and reset (the session's host script), then the execution, targets in the arm base frame.
+  std::optional<TimeNs> ready_ns;
+  while (!session.done() && !budget.over()) {
+    session.step();
+    if (!ready_ns && session.firmware().topics().safety.latest().allow_motion) ready_ns = session.sim().now();
+    if (ready_ns && to_seconds(session.sim().now() - *ready_ns) >= options_.reset_wait_s) break;
+  }
+  const Eigen::Isometry3d world_to_base = scn.plant.arm.base_pose.inverse();
+  hal::ExploreCommand cmd;
+  cmd.id = kExecuteId;
+  cmd.mode = hal::ExploreMode::kExecute;
+  cmd.affordance.fingers[kThumb] = {to_wire(world_to_base * hand->thumb_m), true};
+  cmd.affordance.fingers[kMiddle] = {to_wire(world_to_base * hand->finger_m), true};
+  cmd.affordance.approach = to_wire(world_to_base.linear() * hand->approach);
+  cmd.affordance.lift_height_m = lift;
+  const bool sent = ready_ns && session.host().send(cmd);
+
+  hal::ExplorePhase phase = hal::ExplorePhase::kIdle;
+  std::optional<hal::ExploreStatus> final_status;
+  while (sent && !session.done() && !budget.over() && !final_status) {
+    session.step();
+    const std::optional<hal::ExploreStatus>& st = session.host().last_explore_status();
+    if (!st || st->command_id != kExecuteId) continue;
+    if (phase == hal::ExplorePhase::kClose && st->phase != hal::ExplorePhase::kClose) {
+      rec.stop_opening_m = (plant.fingertip_pose(kThumb).translation() - plant.fingertip_pose(kMiddle).translation()).norm();
+      if (st->phase == hal::ExplorePhase::kLift) {
+        closed = true;
+        slip.mark(plant);
+        const ContactLabels labels =
+            contact_labels(plant.robot_contacts(obj), plant.object_pose(obj), plant.object_surface(obj),
+                           object.config.material.mu_static);
+        rec.contacts = labels.contacts;
+        rec.eps_l1 = labels.eps_l1;
+        rec.vol_l1 = labels.vol_l1;
+        rec.force_closure = labels.force_closure;
+      }
+    }
+    phase = st->phase;
+    if (st->outcome != hal::ExploreOutcome::kNone) final_status = st;
+  }
+  const bool cut = budget.over() || !final_status;
+  rec.outcome = cut ? byte(hal::ExploreOutcome::kNone) : byte(final_status->outcome);
+  rec.reason = final_status ? byte(final_status->reason) : byte(hal::ExploreReason::kNone);
+  rec.force_stop = closed;
+  rec.lift_height_m = lift_probe.lift_m();
+  rec.lifted = closed && rec.lift_height_m >= options_.lift_fraction * lift;
+  rec.home_held = !cut && final_status->outcome == hal::ExploreOutcome::kHeld && held_now();
+  if (rec.home_held) {
+    rec.shake_axes_held = detail::run_shake_test(session, options_.shake, held_now, budget);
+    rec.shake_held = !budget.over() && rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
+  }
+  rec.slip_m = slip.slip_m().value_or(0.0);
+  rec.virtual_s = to_seconds(session.sim().now());
+  rec.force_evaluations = budget.used();
+  return rec;
+}
+
+}  // namespace gk::sim::trials

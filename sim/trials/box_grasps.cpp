@@ -15,14 +15,14 @@ namespace gk::sim::trials {
 namespace {
 
 // The PG70 as the planner models it: the cell's gripper datasheet, the TCP where the plant has it.
-host::pipeline::GripperGeometry gripper_geometry(const TrialRunner& runner) {
+host::pipeline::GripperGeometry gripper_geometry(const Eigen::Isometry3d& flange_to_tcp) {
   const PlantConfig cell;
   host::pipeline::GripperGeometry g;
   g.stroke_m = cell.gripper.max_opening_m;
   g.finger_length_m = cell.gripper.finger_length_m;
   g.pad_height_m = cell.gripper.pad_height_m;
   g.pad_width_m = cell.gripper.pad_width_m;
-  g.tcp_offset_m = runner.flange_to_tcp().translation().z();
+  g.tcp_offset_m = flange_to_tcp.translation().z();
   return g;
 }
 
@@ -34,6 +34,9 @@ std::uint8_t rejection_bits(const host::grasp::GraspHypothesis& h) {
 }
 
 }  // namespace
+
+BoxGrasps::BoxGrasps(const BoxGraspConfig& config)
+    : config_(config), flange_to_tcp_(cell_flange_to_tcp(host::dataset::Effector::kGripper)) {}
 
 void BoxGrasps::prepare(const TrialObject& object, std::uint64_t seed) {
   grasps_.clear();
@@ -52,13 +55,13 @@ void BoxGrasps::prepare(const TrialObject& object, std::uint64_t seed) {
     failure_ = e.what();
     return;
   }
-  const host::pipeline::GripperGeometry gripper = gripper_geometry(runner_);
+  const host::pipeline::GripperGeometry gripper = gripper_geometry(flange_to_tcp_);
   const host::pipeline::PickPlannerConfig pc =
       host::pipeline::pick_config(gripper, base, view.camera.position, -sensed.table.offset);
   const host::pipeline::PickPlan plan = host::pipeline::plan_pick(sensed.object, pc);
   host::link::CommandFrames frames;
   frames.base_in_world = base;
-  frames.flange_to_tcp = runner_.flange_to_tcp();
+  frames.flange_to_tcp = flange_to_tcp_;
   host::pipeline::CommandOptions co;
   co.stroke_m = gripper.stroke_m;
   co.force_limit_n = config_.force_n;

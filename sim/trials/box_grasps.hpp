@@ -7,7 +7,7 @@
 // box's extents; `valid_only` keeps the ranked valid ones, best first.
 // The camera sits where gripkit demo's does (in the arm base frame). Deterministic per (object, seed).
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -24,8 +24,7 @@ struct BoxGraspConfig {
 
 class BoxGrasps final : public GraspSource {
  public:
-  BoxGrasps(const TrialRunner& runner, const BoxGraspConfig& config = {})
-      : runner_(runner), config_(config) {}
+  explicit BoxGrasps(const BoxGraspConfig& config = {});
   host::dataset::HypothesisSource kind() const override { return host::dataset::HypothesisSource::kBox; }
   void prepare(const TrialObject& object, std::uint64_t seed) override;
   std::size_t size() const override { return grasps_.size(); }
@@ -35,8 +34,8 @@ class BoxGrasps final : public GraspSource {
   std::string failure() const override { return failure_; }
 
  private:
-  const TrialRunner& runner_;
   BoxGraspConfig config_;
+  Eigen::Isometry3d flange_to_tcp_;  // the gripper's, whatever the trial's effector
   std::vector<TrialGrasp> grasps_;
   std::string failure_;
 };

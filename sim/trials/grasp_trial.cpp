@@ -68,12 +68,16 @@ Eigen::Isometry3d pre_grasp_of(const TrialGrasp& g) {
 
 }  // namespace
 
-TrialRunner::TrialRunner(const TrialOptions& options) : options_(options) {
-  PlantConfig robot;  // the cell's default effector, no objects: where its TCP sits on the flange
-  robot.tool = options.effector == host::dataset::Effector::kHand ? ToolKind::kHand : ToolKind::kGripper;
+Eigen::Isometry3d cell_flange_to_tcp(host::dataset::Effector effector) {
+  PlantConfig robot;  // the cell's default effector, no objects
+  robot.tool = effector == host::dataset::Effector::kHand ? ToolKind::kHand : ToolKind::kGripper;
   const Plant plant(robot);
-  flange_to_tcp_ = plant.end_effector_pose().inverse() * plant.tcp_pose();
-  base_in_world_ = robot.arm.base_pose;
+  return plant.end_effector_pose().inverse() * plant.tcp_pose();
+}
+
+TrialRunner::TrialRunner(const TrialOptions& options)
+    : options_(options), flange_to_tcp_(cell_flange_to_tcp(options.effector)) {
+  base_in_world_ = PlantConfig().arm.base_pose;
 }
 
 std::optional<std::array<double, 6>> TrialRunner::arm_joints_for(

@@ -101,6 +101,9 @@ struct TrialOptions {
   FirmwareTickHooks* hooks = nullptr;  // e.g. the allocation guard (sim/session/tick_alloc_counter.hpp)
 };
 
+// Where the effector's TCP sits on the flange in the cell's default plant.
+Eigen::Isometry3d cell_flange_to_tcp(host::dataset::Effector effector);
+
 class TrialRunner {
  public:
   explicit TrialRunner(const TrialOptions& options);

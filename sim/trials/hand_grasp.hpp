@@ -28,16 +28,16 @@ struct HandGraspConfig {
 };
 
 struct HandGrasp {
-  Eigen::Vector3d thumb_m = Eigen::Vector3d::Zero();   // thumb target, world
-  Eigen::Vector3d finger_m = Eigen::Vector3d::Zero();  // middle-finger target, world
-  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();  // unit, world
+  Eigen::Vector3d thumb_m = Eigen::Vector3d::Zero();        // thumb target, world
+  Eigen::Vector3d finger_m = Eigen::Vector3d::Zero();       // middle-finger target, world
+  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();      // unit, world
   Eigen::Isometry3d start = Eigen::Isometry3d::Identity();  // TCP at the start of the trial
-  double span_m = 0.0;                                        // |finger - thumb|
-  bool fits = false;                                          // span_m <= max_span_m
+  double span_m = 0.0;                                      // |finger - thumb|
+  bool fits = false;                                        // span_m <= max_span_m
 };
 
-// The hand grasp of the TCP pose `grasp` (TrialGrasp::grasp) on `surface_world` (the object's closed surface, world frame), or nothing when
-// the closing line misses the object.
+// The hand grasp of the TCP pose `grasp` (TrialGrasp::grasp) on `surface_world` (the object's closed surface,
+// world frame), or nothing when the closing line misses the object.
 std::optional<HandGrasp> hand_grasp_for(const Eigen::Isometry3d& grasp, const SurfaceMesh& surface_world,
                                         const HandGraspConfig& config = {});
 

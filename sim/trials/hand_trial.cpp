@@ -127,7 +127,8 @@ TrialRecord TrialRunner::run_hand(const TrialObject& object, const TrialGrasp& g
     const std::optional<hal::ExploreStatus>& st = session.host().last_explore_status();
     if (!st || st->command_id != kExecuteId) continue;
     if (phase == hal::ExplorePhase::kClose && st->phase != hal::ExplorePhase::kClose) {
-      rec.stop_opening_m = (plant.fingertip_pose(kThumb).translation() - plant.fingertip_pose(kMiddle).translation()).norm();
+      rec.stop_opening_m =
+          (plant.fingertip_pose(kThumb).translation() - plant.fingertip_pose(kMiddle).translation()).norm();
       if (st->phase == hal::ExplorePhase::kLift) {
         closed = true;
         slip.mark(plant);

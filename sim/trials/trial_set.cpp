@@ -14,16 +14,16 @@ namespace gk::sim::trials {
 
 using host::dataset::HypothesisSource;
 
-std::unique_ptr<GraspSource> make_grasp_source(HypothesisSource kind, const TrialRunner& runner) {
+std::unique_ptr<GraspSource> make_grasp_source(HypothesisSource kind) {
   switch (kind) {
     case HypothesisSource::kBox:
-      return std::make_unique<BoxGrasps>(runner);
+      return std::make_unique<BoxGrasps>();
     case HypothesisSource::kRandom:
       return std::make_unique<RandomGrasps>();
     case HypothesisSource::kPerturb: {
       BoxGraspConfig parents;
       parents.valid_only = true;
-      return std::make_unique<PerturbedGrasps>(std::make_unique<BoxGrasps>(runner, parents));
+      return std::make_unique<PerturbedGrasps>(std::make_unique<BoxGrasps>(parents));
     }
     case HypothesisSource::kEdgeContour:
     case HypothesisSource::kStrategy2d:
@@ -65,7 +65,7 @@ TrialSet::TrialSet(const TrialSetSpec& spec, const TrialOptions& options)
       throw std::invalid_argument("trial set: duplicate object id '" + o.id + "'");
   std::size_t number = 0;
   for (std::size_t oi = 0; oi < spec_.objects.size(); ++oi) {
-    std::unique_ptr<GraspSource> source = make_grasp_source(spec_.source, runner_);
+    std::unique_ptr<GraspSource> source = make_grasp_source(spec_.source);
     if (!source)
       throw std::invalid_argument(std::string("trial set: source ") + host::dataset::to_string(spec_.source) +
                                   " has no generator");

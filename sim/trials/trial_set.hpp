@@ -34,9 +34,9 @@ struct PlannedTrial {
   std::uint64_t key = 0;
 };
 
-// The source of `kind` for the cell of `runner`. kEdgeContour and kStrategy2d have no generator yet: null.
-std::unique_ptr<GraspSource> make_grasp_source(host::dataset::HypothesisSource kind,
-                                               const TrialRunner& runner);
+// The source of `kind` (the box planner plans for the gripper, whatever the effector: the same hypotheses
+// are tried with both). kEdgeContour and kStrategy2d have no generator yet: null.
+std::unique_ptr<GraspSource> make_grasp_source(host::dataset::HypothesisSource kind);
 
 // Parses "I/N" (0 <= I < N). False for anything else.
 bool parse_shard(const std::string& text, std::size_t& index, std::size_t& count);

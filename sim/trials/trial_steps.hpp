@@ -17,8 +17,8 @@ namespace gk::sim::trials::detail {
 host::dataset::Pose to_record_pose(const Eigen::Isometry3d& t);
 
 // A record with the identity, object and grasp inputs of a trial filled in (labels at their defaults).
-host::dataset::TrialRecord start_record(const TrialObject& object, const TrialGrasp& grasp, std::uint64_t seed,
-                                        host::dataset::Effector effector);
+host::dataset::TrialRecord start_record(const TrialObject& object, const TrialGrasp& grasp,
+                                        std::uint64_t seed, host::dataset::Effector effector);
 
 // The plant's force evaluations since construction against the trial's cap (TrialOptions::max_realizations).
 class CostBudget {

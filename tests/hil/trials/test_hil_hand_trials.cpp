@@ -65,10 +65,11 @@ TEST(HilHandTrials, TopDownPinchOfALightBoxIsHeldThroughLiftAndShake) {
   gk::sim::trials::TrialObject b = box();
   b.config.mass_kg = 0.1;
   const auto r = runner.run(b, top_down(), 1);
-  std::printf("hand trial: outcome %d reason %d, lift %.3f m, slip %.4f m, shake %#x, %zu contacts, virtual %.2f s, "
-              "%lld force evaluations\n",
-              r.outcome, r.reason, r.lift_height_m, r.slip_m, r.shake_axes_held, r.contacts.size(), r.virtual_s,
-              static_cast<long long>(r.force_evaluations));
+  std::printf(
+      "hand trial: outcome %d reason %d, lift %.3f m, slip %.4f m, shake %#x, %zu contacts, virtual %.2f s, "
+      "%lld force evaluations\n",
+      r.outcome, r.reason, r.lift_height_m, r.slip_m, r.shake_axes_held, r.contacts.size(), r.virtual_s,
+      static_cast<long long>(r.force_evaluations));
   EXPECT_EQ(r.effector, gk::host::dataset::Effector::kHand);
   EXPECT_EQ(r.outcome, byte(ExploreOutcome::kHeld));
   EXPECT_TRUE(r.passed_filters);

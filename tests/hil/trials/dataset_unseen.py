@@ -110,7 +110,8 @@ def main():
             effector = set(f["trials/effector"][:])
             force_stop = list(f["trials/force_stop"][:])
         check(effector == {1}, f"hand trials are marked effector 1 ({effector})")
-        check(any(force_stop), f"the hand closes on the bottle ({sum(force_stop)} of {len(force_stop)})")
+        check(any(force_stop) and not all(force_stop),
+              f"the hand closes on the bottle in some trials, not all ({sum(force_stop)} of {len(force_stop)})")
         r = run(gripkit, "dataset", "diff", tmp / "hand.h5", tmp / "hand-rerun.h5")
         check(r.returncode == 0, f"a hand re-run gives identical labels: {r.stdout.strip()}")
 

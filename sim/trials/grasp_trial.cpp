@@ -49,6 +49,52 @@ host::dataset::TrialRecord start_record(const TrialObject& object, const TrialGr
   return rec;
 }
 
+PlantLabels::PlantLabels(HilSession& session, int object, const TrialObject& spec,
+                         const TrialOptions& options)
+    : session_(session),
+      object_(object),
+      mu_(spec.config.material.mu_static),
+      options_(options),
+      lift_m_(options.params.sequencer.lift_height_m),
+      rise_(session.sim().plant(), object),
+      slip_(object),
+      budget_(session.sim().plant(), options.max_realizations) {
+  session_.add_probe(slip_);
+}
+
+void PlantLabels::closed(host::dataset::TrialRecord& rec) {
+  const Plant& plant = session_.sim().plant();
+  closed_ = true;
+  slip_.mark(plant);
+  const ContactLabels labels = contact_labels(plant.robot_contacts(object_), plant.object_pose(object_),
+                                              plant.object_surface(object_), mu_);
+  rec.contacts = labels.contacts;
+  rec.eps_l1 = labels.eps_l1;
+  rec.vol_l1 = labels.vol_l1;
+  rec.force_closure = labels.force_closure;
+}
+
+bool PlantLabels::held() const {
+  return closed_ && rise_.rise_m(session_.sim().plant()) >= options_.lift_fraction * lift_m_ &&
+         slip_.slip_m().value_or(0.0) < options_.held_slip_m;
+}
+
+void PlantLabels::finish(host::dataset::TrialRecord& rec, bool cut, bool firmware_held,
+                         double highest_rise_m) {
+  rec.force_stop = closed_;
+  rec.lift_height_m = highest_rise_m;
+  rec.lifted = closed_ && highest_rise_m >= options_.lift_fraction * lift_m_;
+  rec.home_held = !cut && firmware_held && held();
+  if (rec.home_held) {
+    rec.shake_axes_held = run_shake_test(
+        session_, options_.shake, [this] { return held(); }, budget_);
+    rec.shake_held = !budget_.over() && rec.shake_axes_held == (1u << kShakeStages) - 1 && held();
+  }
+  rec.slip_m = slip_.slip_m().value_or(0.0);
+  rec.virtual_s = to_seconds(session_.sim().now());
+  rec.force_evaluations = budget_.used();
+}
+
 }  // namespace detail
 
 namespace {
@@ -57,8 +103,7 @@ using host::dataset::TrialRecord;
 
 // grasp_command_for() opens the jaws to width + this margin.
 constexpr double kOpeningMargin = 0.012;
-// host/grasp FilterKind::kReachability as a TrialRecord::rejected_by bit.
-constexpr std::uint8_t kReachabilityBit = 1u << 4;
+using detail::kReachabilityBit;
 
 Eigen::Isometry3d pre_grasp_of(const TrialGrasp& g) {
   Eigen::Isometry3d pre = g.grasp;
@@ -157,9 +202,7 @@ TrialRecord TrialRunner::run_gripper(const TrialObject& object, const TrialGrasp
   HilSession session(scn, ho);
   Plant& plant = session.sim().plant();
   const int obj = plant.find_object(object.id);
-  const ObjectRise rise(plant, obj);
-  SlipProbe slip(obj);  // marked at the end of the close
-  session.add_probe(slip);
+  detail::PlantLabels labels(session, obj, object, options_);
   if (!plant.robot_contacts(obj).empty() || !plant.robot_table_contacts().empty()) {
     // The arm placed at the pre-grasp already touches the object or the table: no fair trial.
     rec.passed_filters = false;
@@ -168,48 +211,20 @@ TrialRecord TrialRunner::run_gripper(const TrialObject& object, const TrialGrasp
     return rec;
   }
 
-  const detail::CostBudget budget(plant, options_.max_realizations);
-  bool closed = false;
-  auto held_now = [&] {
-    return closed && rise.rise_m(plant) >= options_.lift_fraction * lift &&
-           slip.slip_m().value_or(0.0) < options_.held_slip_m;
-  };
-  while (!session.done() && !budget.over()) {
+  while (!session.done() && !labels.over_budget()) {
     const fw::SequencerPhase before = session.firmware().topics().sequencer.latest().phase;
     session.step();
     const fw::SequencerPhase phase = session.firmware().topics().sequencer.latest().phase;
     if (before == fw::SequencerPhase::kClose && phase != fw::SequencerPhase::kClose) {
       rec.stop_opening_m = plant.gripper_opening_m();
-      if (phase == fw::SequencerPhase::kLift) {
-        closed = true;
-        slip.mark(plant);
-        const ContactLabels labels =
-            contact_labels(plant.robot_contacts(obj), plant.object_pose(obj), plant.object_surface(obj),
-                           object.config.material.mu_static);
-        rec.contacts = labels.contacts;
-        rec.eps_l1 = labels.eps_l1;
-        rec.vol_l1 = labels.vol_l1;
-        rec.force_closure = labels.force_closure;
-      }
+      if (phase == fw::SequencerPhase::kLift) labels.closed(rec);
     }
   }
   const HilResult result = session.result();
-  const bool cut = budget.over();
-  rec.outcome =
-      static_cast<std::uint8_t>(result.finished && !cut ? result.outcome : hal::GraspOutcome::kNone);
+  const bool cut = labels.over_budget() || !result.finished;
+  rec.outcome = static_cast<std::uint8_t>(cut ? hal::GraspOutcome::kNone : result.outcome);
   rec.reason = static_cast<std::uint8_t>(result.reason);
-  rec.force_stop = closed;
-  rec.lift_height_m = session.lift_probe()->lift_m();
-  rec.lifted = closed && rec.lift_height_m >= options_.lift_fraction * lift;
-  rec.home_held = !cut && result.finished && result.outcome == hal::GraspOutcome::kStable && held_now();
-
-  if (rec.home_held) {
-    rec.shake_axes_held = detail::run_shake_test(session, options_.shake, held_now, budget);
-    rec.shake_held = !budget.over() && rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
-  }
-  rec.slip_m = slip.slip_m().value_or(0.0);
-  rec.virtual_s = to_seconds(session.sim().now());
-  rec.force_evaluations = budget.used();
+  labels.finish(rec, cut, result.outcome == hal::GraspOutcome::kStable, session.lift_probe()->lift_m());
   return rec;
 }
 

@@ -3,7 +3,6 @@
 #include "sim/lockstep/ground_truth.hpp"
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/plant/plant.hpp"
-#include "sim/trials/contact_labels.hpp"
 #include "sim/trials/grasp_trial.hpp"
 #include "sim/trials/hand_grasp.hpp"
 #include "sim/trials/object_points.hpp"
@@ -17,8 +16,8 @@ using host::dataset::TrialRecord;
 
 constexpr std::uint32_t kExecuteId = 1;
 constexpr int kThumb = 3, kMiddle = 1;
-// host/grasp FilterKind bits of TrialRecord::rejected_by.
-constexpr std::uint8_t kGraspabilityBit = 1u << 3, kReachabilityBit = 1u << 4;
+using detail::kGraspabilityBit;
+using detail::kReachabilityBit;
 
 hal::Vec3 to_wire(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
@@ -82,11 +81,9 @@ TrialRecord TrialRunner::run_hand(const TrialObject& object, const TrialGrasp& g
   HilSession session(scn, ho);
   Plant& plant = session.sim().plant();
   const int obj = plant.find_object(object.id);
-  const ObjectRise rise(plant, obj);
+  detail::PlantLabels labels(session, obj, object, options_);
   LiftProbe lift_probe(plant, obj);
-  SlipProbe slip(obj);  // marked at the end of the close
   session.add_probe(lift_probe);
-  session.add_probe(slip);
   if (!plant.robot_contacts(obj).empty() || !plant.robot_table_contacts().empty()) {
     // The hand placed at the start already touches the object or the table: no fair trial.
     rec.passed_filters = false;
@@ -95,17 +92,9 @@ TrialRecord TrialRunner::run_hand(const TrialObject& object, const TrialGrasp& g
     return rec;
   }
 
-  const detail::CostBudget budget(plant, options_.max_realizations);
-  const double lift = options_.params.sequencer.lift_height_m;
-  bool closed = false;
-  auto held_now = [&] {
-    return closed && rise.rise_m(plant) >= options_.lift_fraction * lift &&
-           slip.slip_m().value_or(0.0) < options_.held_slip_m;
-  };
-
   // Bring-up and reset (the session's host script), then the execution, targets in the arm base frame.
   std::optional<TimeNs> ready_ns;
-  while (!session.done() && !budget.over()) {
+  while (!session.done() && !labels.over_budget()) {
     session.step();
     if (!ready_ns && session.firmware().topics().safety.latest().allow_motion) ready_ns = session.sim().now();
     if (ready_ns && to_seconds(session.sim().now() - *ready_ns) >= options_.reset_wait_s) break;
@@ -117,47 +106,28 @@ TrialRecord TrialRunner::run_hand(const TrialObject& object, const TrialGrasp& g
   cmd.affordance.fingers[kThumb] = {to_wire(world_to_base * hand->thumb_m), true};
   cmd.affordance.fingers[kMiddle] = {to_wire(world_to_base * hand->finger_m), true};
   cmd.affordance.approach = to_wire(world_to_base.linear() * hand->approach);
-  cmd.affordance.lift_height_m = lift;
+  cmd.affordance.lift_height_m = options_.params.sequencer.lift_height_m;
   const bool sent = ready_ns && session.host().send(cmd);
 
   hal::ExplorePhase phase = hal::ExplorePhase::kIdle;
   std::optional<hal::ExploreStatus> final_status;
-  while (sent && !session.done() && !budget.over() && !final_status) {
+  while (sent && !session.done() && !labels.over_budget() && !final_status) {
     session.step();
     const std::optional<hal::ExploreStatus>& st = session.host().last_explore_status();
     if (!st || st->command_id != kExecuteId) continue;
     if (phase == hal::ExplorePhase::kClose && st->phase != hal::ExplorePhase::kClose) {
       rec.stop_opening_m =
           (plant.fingertip_pose(kThumb).translation() - plant.fingertip_pose(kMiddle).translation()).norm();
-      if (st->phase == hal::ExplorePhase::kLift) {
-        closed = true;
-        slip.mark(plant);
-        const ContactLabels labels =
-            contact_labels(plant.robot_contacts(obj), plant.object_pose(obj), plant.object_surface(obj),
-                           object.config.material.mu_static);
-        rec.contacts = labels.contacts;
-        rec.eps_l1 = labels.eps_l1;
-        rec.vol_l1 = labels.vol_l1;
-        rec.force_closure = labels.force_closure;
-      }
+      if (st->phase == hal::ExplorePhase::kLift) labels.closed(rec);
     }
     phase = st->phase;
     if (st->outcome != hal::ExploreOutcome::kNone) final_status = st;
   }
-  const bool cut = budget.over() || !final_status;
+  const bool cut = labels.over_budget() || !final_status;
   rec.outcome = cut ? byte(hal::ExploreOutcome::kNone) : byte(final_status->outcome);
   rec.reason = final_status ? byte(final_status->reason) : byte(hal::ExploreReason::kNone);
-  rec.force_stop = closed;
-  rec.lift_height_m = lift_probe.lift_m();
-  rec.lifted = closed && rec.lift_height_m >= options_.lift_fraction * lift;
-  rec.home_held = !cut && final_status->outcome == hal::ExploreOutcome::kHeld && held_now();
-  if (rec.home_held) {
-    rec.shake_axes_held = detail::run_shake_test(session, options_.shake, held_now, budget);
-    rec.shake_held = !budget.over() && rec.shake_axes_held == (1u << kShakeStages) - 1 && held_now();
-  }
-  rec.slip_m = slip.slip_m().value_or(0.0);
-  rec.virtual_s = to_seconds(session.sim().now());
-  rec.force_evaluations = budget.used();
+  labels.finish(rec, cut, final_status && final_status->outcome == hal::ExploreOutcome::kHeld,
+                lift_probe.lift_m());
   return rec;
 }
 

@@ -35,10 +35,10 @@
 // SlipProbe marked at the end of the close).
 // A start pose (gripper: the pre-grasp; hand: the descent start) or grasp the arm cannot reach (IK) is not
 // run: outcome rejected, reason joint-limits; nor is one whose start already touches the object or the
-// table: outcome
-// collision, reason unexpected-contact. For the hand both are outcome rejected, reason target-unreachable.
-// Both fail the filters. A hand grasp whose closing line misses the object or
-// spans more than the hand's opposition fails the graspability filter and is run all the same.
+// table: outcome collision, reason unexpected-contact. For the hand both are outcome rejected, reason
+// target-unreachable. Both fail the filters. A hand grasp whose closing line misses the object is not run
+// either (outcome rejected, reason no-finger-assigned); one spanning more than the hand's opposition fails
+// the graspability filter and is run all the same.
 //
 // Deterministic: the same inputs and seed give the same record. Not real-time code; one trial at a time
 // per TrialRunner (not thread-safe); separate runners may run in separate threads.

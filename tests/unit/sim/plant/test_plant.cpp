@@ -219,6 +219,39 @@ TEST(Plant, GripperClosesOnABoxStopsAtItsWidthAndBuildsForce) {
   EXPECT_NEAR(plant.gripper_force_n(), kf * current, 0.01 * kf * current);
 }
 
+// The grasp scene's box as a triangle mesh (the probes' mesh path, with its clearance cull: pads that start
+// 19 mm away and close at 50 mm/s must still touch when the analytic box's pads do).
+TEST(Plant, GripperClosesOnAMeshBoxAsOnTheAnalyticBox) {
+  auto close_on = [](bool mesh) {
+    GraspScene scene = make_grasp_scene();
+    if (mesh) {
+      ShapeConfig& part = scene.config.objects.front().parts.front();
+      const Eigen::Vector3d h = part.size / 2;
+      part.kind = ShapeKind::kMesh;
+      for (int i = 0; i < 8; ++i)
+        part.mesh.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
+                                        (i & 4) ? h.z() : -h.z());
+      part.mesh.faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                         {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+    }
+    Plant plant(scene.config);
+    run(plant, 0.1);
+    plant.command_gripper_velocity(-0.05, 1.0);
+    double contact_time = -1;
+    for (int k = 0; k < 700; ++k) {
+      EXPECT_EQ(plant.step(), Status::kOk) << plant.fault_reason();
+      if (contact_time < 0 && plant.gripper_contact_force_n() > 1.0) contact_time = plant.time();
+    }
+    return std::make_pair(contact_time, plant.gripper_opening_m());
+  };
+  const auto [t_box, w_box] = close_on(false);
+  const auto [t_mesh, w_mesh] = close_on(true);
+  EXPECT_GT(t_box, 0.3);
+  EXPECT_NEAR(t_mesh, t_box, 0.003);
+  EXPECT_NEAR(w_mesh, 0.050, 1e-3);
+  EXPECT_NEAR(w_mesh, w_box, 2e-4);
+}
+
 TEST(Plant, EmptyGripperClosesFullyAtRatedSpeed) {
   PlantConfig c;
   Plant plant(c);

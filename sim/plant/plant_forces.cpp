@@ -19,10 +19,6 @@ using SimTK::Vector_;
 
 namespace {
 
-// Below this much clearance a mesh probe is always queried (MeshClearance): rounding in the exact query
-// can never find a contact the cull skipped.
-constexpr double kClearanceMarginM = 1e-6;
-
 double clamp_abs(double x, double limit) {
   return std::max(-limit, std::min(limit, x));
 }
@@ -192,7 +188,6 @@ ProbeContactForce::ProbeContactForce(const SimTK::SimbodyMatterSubsystem& matter
   for (ProbeGroup& g : groups_) g.slot = slot_of(g.body);
   for (Target& t : targets_) t.slot = slot_of(t.body);
   kinematics_.resize(bodies_.size());
-  mesh_clearance_.resize(probes_.size() * targets_.size());
   for (const ProbeMaterial& m : materials_)
     for (const Target& t : targets_)
       friction_table_.push_back({combine(m.mu_s, t.mu_s), combine(m.mu_d, t.mu_d), combine(m.mu_v, t.mu_v)});
@@ -317,16 +312,10 @@ void ProbeContactForce::for_each_contact(const State& s, Visit&& visit) const {
         const Vec3 p_S = X_SP * probe.p_B;
         const bool sphere = probe.kind == ProbeKind::kSphere;
         if (plane && p_S[2] >= (sphere ? probe.radius : 0.0)) continue;  // the common case: above the table
-        MeshClearance* clear = nullptr;
-        if (t.kind == TargetKind::kMesh) {
-          clear = &mesh_clearance_[static_cast<std::size_t>(key(pi, ti))];
-          if (clear->clearance > 0 && (p_S - clear->p_S).norm() < clear->clearance) continue;
-        }
         bool inside = false;
         UnitVec3 n_S;
         const Vec3 q_S = nearest(t, p_S, inside, n_S);
         const double dist = (p_S - q_S).norm();
-        if (clear) *clear = {p_S, inside ? 0.0 : dist - (sphere ? probe.radius : 0.0) - kClearanceMarginM};
         double depth = 0;
         if (sphere)
           depth = inside ? probe.radius + dist : probe.radius - dist;

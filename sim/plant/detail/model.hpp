@@ -262,15 +262,6 @@ class ProbeContactForce : public SimTK::Force::Custom::Implementation {
   double transition_velocity_;
   std::vector<SimTK::MobilizedBodyIndex> bodies_;
   mutable std::vector<Kinematics> kinematics_;  // scratch, one per entry of bodies_
-  // Mesh targets: the last exact query of each (probe, target) pair that found the probe clear of the
-  // surface, as a cull. The distance to a surface changes by at most how far the point moved, so a probe
-  // that moved less than `clearance` (its distance then, less its radius and a 1 um margin) since cannot
-  // touch, and skipping it gives the very forces the query would. Key: key(probe, target).
-  struct MeshClearance {
-    SimTK::Vec3 p_S = SimTK::Vec3(0);  // probe centre or point, target shape frame
-    double clearance = 0;              // <= 0: none recorded
-  };
-  mutable std::vector<MeshClearance> mesh_clearance_;
   mutable SimTK::DiscreteVariableIndex anchors_ix_;
   mutable std::string first_error_;
 };

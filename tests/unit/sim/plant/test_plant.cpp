@@ -219,8 +219,8 @@ TEST(Plant, GripperClosesOnABoxStopsAtItsWidthAndBuildsForce) {
   EXPECT_NEAR(plant.gripper_force_n(), kf * current, 0.01 * kf * current);
 }
 
-// The grasp scene's box as a triangle mesh (the probes' mesh path, with its clearance cull: pads that start
-// 19 mm away and close at 50 mm/s must still touch when the analytic box's pads do).
+// The grasp scene's box as a triangle mesh (the probes' mesh path: pads that start 19 mm away and close at
+// 50 mm/s touch when the analytic box's pads do, and stop at the same width).
 TEST(Plant, GripperClosesOnAMeshBoxAsOnTheAnalyticBox) {
   auto close_on = [](bool mesh) {
     GraspScene scene = make_grasp_scene();

@@ -95,6 +95,30 @@ void PlantLabels::finish(host::dataset::TrialRecord& rec, bool cut, bool firmwar
   rec.force_evaluations = budget_.used();
 }
 
+Scenario trial_scenario(const TrialObject& object, ToolKind tool, std::uint64_t seed,
+                        const TrialOptions& options) {
+  Scenario scn;
+  scn.name = "trial";
+  scn.source = "<trial>";
+  scn.seed = seed;
+  scn.duration_s = options.max_virtual_s;
+  scn.plant.tool = tool;
+  scn.plant.objects = {object.config};
+  scn.plant.objects.front().name = object.id;
+  return scn;
+}
+
+HilOptions trial_session_options(const TrialOptions& options, const std::array<double, 6>& home_q,
+                                 std::uint64_t seed) {
+  HilOptions ho;
+  ho.params = options.params;
+  ho.params.sequencer.home_joints_rad = home_q;
+  ho.sim.seed = seed;
+  ho.reset_wait_s = options.reset_wait_s;
+  ho.hooks = options.hooks;
+  return ho;
+}
+
 }  // namespace detail
 
 namespace {
@@ -156,18 +180,11 @@ TrialRecord TrialRunner::run_gripper(const TrialObject& object, const TrialGrasp
   rec.pregrasp_pose = detail::to_record_pose(pre);
   rec.grasp_type = static_cast<std::uint8_t>(hal::GraspType::kParallelJaw);
 
-  Scenario scn;
-  scn.name = "trial";
-  scn.source = "<trial>";
-  scn.seed = seed;
-  scn.duration_s = options_.max_virtual_s;
-  scn.plant.tool = ToolKind::kGripper;
+  Scenario scn = detail::trial_scenario(object, ToolKind::kGripper, seed, options_);
   const double stroke = scn.plant.gripper.max_opening_m;
   const double opening = grasp.opening_m > 0.0 ? std::min(grasp.opening_m, stroke) : stroke;
   rec.opening_m = opening;
   scn.plant.gripper.initial_opening_m = opening;
-  scn.plant.objects = {object.config};
-  scn.plant.objects.front().name = object.id;
 
   // The arm starts at the pre-grasp; home is the pre-grasp raised by the lift height.
   const double lift = options_.params.sequencer.lift_height_m;
@@ -191,14 +208,9 @@ TrialRecord TrialRunner::run_gripper(const TrialObject& object, const TrialGrasp
   scn.grasp.width_m = std::max(1e-4, opening - kOpeningMargin);
   scn.grasp.force_n = grasp.force_n;
 
-  HilOptions ho;
-  ho.params = options_.params;
-  ho.params.sequencer.home_joints_rad = *q_home;
+  HilOptions ho = detail::trial_session_options(options_, *q_home, seed);
   ho.params.sequencer.approach_speed_scale = options_.approach_speed_scale;
-  ho.sim.seed = seed;
-  ho.reset_wait_s = options_.reset_wait_s;
   ho.settle_s = 0.0;
-  ho.hooks = options_.hooks;
   HilSession session(scn, ho);
   Plant& plant = session.sim().plant();
   const int obj = plant.find_object(object.id);

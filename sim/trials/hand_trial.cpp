@@ -61,23 +61,10 @@ TrialRecord TrialRunner::run_hand(const TrialObject& object, const TrialGrasp& g
     return rec;
   }
 
-  Scenario scn;
-  scn.name = "trial";
-  scn.source = "<trial>";
-  scn.seed = seed;
-  scn.duration_s = options_.max_virtual_s;
-  scn.plant.tool = ToolKind::kHand;
+  Scenario scn = detail::trial_scenario(object, ToolKind::kHand, seed, options_);
   scn.plant.arm.initial_q = *q_start;
-  scn.plant.objects = {object.config};
-  scn.plant.objects.front().name = object.id;
-
-  HilOptions ho;
-  ho.params = options_.params;
-  ho.params.sequencer.home_joints_rad = *q_start;
-  ho.sim.seed = seed;
-  ho.reset_wait_s = options_.reset_wait_s;
+  HilOptions ho = detail::trial_session_options(options_, *q_start, seed);
   ho.grasp = false;
-  ho.hooks = options_.hooks;
   HilSession session(scn, ho);
   Plant& plant = session.sim().plant();
   const int obj = plant.find_object(object.id);

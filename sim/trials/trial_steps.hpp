@@ -24,6 +24,15 @@ host::dataset::Pose to_record_pose(const Eigen::Isometry3d& t);
 host::dataset::TrialRecord start_record(const TrialObject& object, const TrialGrasp& grasp,
                                         std::uint64_t seed, host::dataset::Effector effector);
 
+// The lockstep scenario of a trial: `object` alone on the table, the effector `tool`, no grasp block, cut at
+// options.max_virtual_s.
+Scenario trial_scenario(const TrialObject& object, ToolKind tool, std::uint64_t seed,
+                        const TrialOptions& options);
+// The session of a trial: the cell's parameters with the firmware's home at `home_q`, the trial's seed,
+// reset wait and hooks.
+HilOptions trial_session_options(const TrialOptions& options, const std::array<double, 6>& home_q,
+                                 std::uint64_t seed);
+
 // The plant's force evaluations since construction against the trial's cap (TrialOptions::max_realizations).
 class CostBudget {
  public:

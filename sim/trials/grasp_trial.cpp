@@ -10,6 +10,7 @@
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/trials/contact_labels.hpp"
+#include "sim/trials/shake_test.hpp"
 #include "sim/trials/trial_steps.hpp"
 
 namespace gk::sim::trials {
@@ -48,6 +49,37 @@ host::dataset::TrialRecord start_record(const TrialObject& object, const TrialGr
   rec.projection = grasp.projection;
   return rec;
 }
+
+namespace {
+
+// Runs the shake test on the session while the firmware holds (the plant's gravity along the TCP axes at
+// the start), then restores the gravity. Returns a bit per stage whose end found held() true.
+template <class Held>
+std::uint8_t run_shake_test(HilSession& session, const ShakeConfig& config, const Held& held,
+                            const CostBudget& budget) {
+  Plant& plant = session.sim().plant();
+  const Eigen::Vector3d g0 = plant.gravity();
+  const Eigen::Matrix3d axes = plant.tcp_pose().linear();
+  const TimeNs start = session.sim().now();
+  TimeNs next_update = start;
+  std::uint8_t bits = 0;
+  for (int stage = 0; stage < kShakeStages && !budget.over();) {
+    const TimeNs now = session.sim().now();
+    if (now >= next_update) {
+      plant.set_gravity(shake_gravity(config, axes, g0, to_seconds(now - start)));
+      next_update += from_seconds(config.update_s);
+    }
+    session.step();
+    if (to_seconds(session.sim().now() - start) >= shake_stage_end_s(config, stage)) {
+      if (held()) bits = static_cast<std::uint8_t>(bits | (1u << stage));
+      ++stage;
+    }
+  }
+  plant.set_gravity(g0);
+  return bits;
+}
+
+}  // namespace
 
 PlantLabels::PlantLabels(HilSession& session, int object, const TrialObject& spec,
                          const TrialOptions& options)

@@ -1,7 +1,7 @@
 #pragma once
 // Steps shared by the gripper trial (grasp_trial.cpp) and the hand trial (hand_trial.cpp): the record's
-// inputs, the cost budget, the shake test on a running session and the ground-truth labels. Internal to
-// sim/trials; not real-time code.
+// inputs, the trial's scenario and session, the cost budget and the ground-truth labels (with the shake
+// test). Internal to sim/trials; not real-time code.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -11,7 +11,6 @@
 #include "sim/lockstep/hil_session.hpp"
 #include "sim/plant/plant.hpp"
 #include "sim/trials/grasp_trial.hpp"
-#include "sim/trials/shake_test.hpp"
 
 namespace gk::sim::trials::detail {
 
@@ -46,33 +45,6 @@ class CostBudget {
   long long start_;
   long long max_;
 };
-
-// Runs the shake test on the session while the firmware holds (the plant's gravity along the TCP axes at
-// the start), then restores the gravity. Returns a bit per stage whose end found held() true.
-template <class Held>
-std::uint8_t run_shake_test(HilSession& session, const ShakeConfig& config, const Held& held,
-                            const CostBudget& budget) {
-  Plant& plant = session.sim().plant();
-  const Eigen::Vector3d g0 = plant.gravity();
-  const Eigen::Matrix3d axes = plant.tcp_pose().linear();
-  const TimeNs start = session.sim().now();
-  TimeNs next_update = start;
-  std::uint8_t bits = 0;
-  for (int stage = 0; stage < kShakeStages && !budget.over();) {
-    const TimeNs now = session.sim().now();
-    if (now >= next_update) {
-      plant.set_gravity(shake_gravity(config, axes, g0, to_seconds(now - start)));
-      next_update += from_seconds(config.update_s);
-    }
-    session.step();
-    if (to_seconds(session.sim().now() - start) >= shake_stage_end_s(config, stage)) {
-      if (held()) bits = static_cast<std::uint8_t>(bits | (1u << stage));
-      ++stage;
-    }
-  }
-  plant.set_gravity(g0);
-  return bits;
-}
 
 // The labels both trials take from the plant (grasp_trial.hpp): the contact set at the close, "held", and
 // the end of the trial with its shake test. Construct it right after the session, before any step; it

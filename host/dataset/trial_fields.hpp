@@ -52,11 +52,25 @@ void visit_trial_fields(Visit&& visit) {
   visit(
       "force_limit_n", [](auto& r) -> auto& { return r.force_limit_n; });
   visit(
-      "has_face", [](auto& r) -> auto& { return r.has_face; });
+      "has_face", [](auto& r) -> auto& { return r.face.has_face; });
   visit(
-      "box_size_m", [](auto& r) -> auto& { return r.box_size_m; });
+      "box_size_m", [](auto& r) -> auto& { return r.face.box_size_m; });
   visit(
-      "projection", [](auto& r) -> auto& { return r.projection; });
+      "projection", [](auto& r) -> auto& { return r.face.projection; });
+  visit(
+      "face_size_m", [](auto& r) -> auto& { return r.face.face_size_m; });
+  visit(
+      "closing_axis", [](auto& r) -> auto& { return r.face.closing_axis; });
+  visit(
+      "planner_rank", [](auto& r) -> auto& { return r.face.planner_rank; });
+  visit(
+      "planner_score", [](auto& r) -> auto& { return r.face.planner_score; });
+  visit(
+      "planner_eps_l1", [](auto& r) -> auto& { return r.face.planner_eps_l1; });
+  visit(
+      "planner_vol_l1", [](auto& r) -> auto& { return r.face.planner_vol_l1; });
+  visit(
+      "planner_force_closure", [](auto& r) -> auto& { return r.face.planner_force_closure; });
   visit(
       "passed_filters", [](auto& r) -> auto& { return r.passed_filters; });
   visit(

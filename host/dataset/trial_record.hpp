@@ -6,6 +6,7 @@
 // docs/datasets.md), learning reads it. Not real-time code.
 
 #include <array>
+#include <limits>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,7 +14,7 @@
 namespace gk::host::dataset {
 
 // Version of the record layout; the file format carries it and readers refuse other versions.
-inline constexpr int kTrialSchemaVersion = 2;
+inline constexpr int kTrialSchemaVersion = 3;
 // Cells per side of a face projection grid (the box planner's 2.5D projection of the face's points).
 inline constexpr int kProjectionSize = 15;
 inline constexpr int kProjectionCells = kProjectionSize * kProjectionSize;
@@ -31,6 +32,28 @@ enum class HypothesisSource : std::uint8_t {
 struct Pose {
   std::array<double, 3> xyz{};                     // m
   std::array<double, 4> wxyz{1.0, 0.0, 0.0, 0.0};  // unit quaternion, w >= 0
+};
+
+// The box face a hypothesis goes through, as the box planner saw it (box sources; zeros, NaN and
+// has_face false for the others).
+struct GraspFace {
+  bool has_face = false;
+  std::array<double, 3> box_size_m{};  // the box the face belongs to, along its axes
+  // Row-major 15x15 grid of the face's 2.5D projection: min depth / box depth along the normal, in [0, 1];
+  // 1 where no point (host/decomposition ProjectionImage::grid).
+  std::array<float, kProjectionCells> projection{};
+  // The face in the grid's frame: its sides along the grid's u (columns) and v (rows) axes and the box depth
+  // along the face normal (the grid's depth normalisation), m.
+  std::array<double, 3> face_size_m{};
+  std::uint8_t closing_axis = 0;  // the jaws close along 0 +u, 1 +v, 2 -u, 3 -v of the face
+  // The box planner's view of it (box sources; NaN and -1 for the others and for hypotheses the filters
+  // rejected before scoring): rank among the valid hypotheses (0 = best), ranking score, and the L1 grasp
+  // quality and force closure of the jaw contacts on the box model.
+  std::int32_t planner_rank = -1;
+  double planner_score = std::numeric_limits<double>::quiet_NaN();
+  double planner_eps_l1 = std::numeric_limits<double>::quiet_NaN();
+  double planner_vol_l1 = std::numeric_limits<double>::quiet_NaN();
+  bool planner_force_closure = false;
 };
 
 // One contact between the robot and the object at the end of the close, object frame.
@@ -65,12 +88,7 @@ struct TrialRecord {
   double approach_distance_m = 0.0;  // pre-grasp -> grasp along the approach
   double force_limit_n = 0.0;
 
-  // The hypothesis' face (box sources; zeros and has_face false for the others).
-  bool has_face = false;
-  std::array<double, 3> box_size_m{};  // the box the face belongs to, along its axes
-  // Row-major 15x15 grid of the face's 2.5D projection: min depth / box depth along the normal, in [0, 1];
-  // 1 where no point (host/decomposition ProjectionImage::grid).
-  std::array<float, kProjectionCells> projection{};
+  GraspFace face;  // the hypothesis' face (box sources)
 
   // The source's filters (box planner: task, visibility, occlusion, graspability, reachability; random and
   // perturbed grasps: aperture and reachability). A grasp that fails them is still run, for the tables.

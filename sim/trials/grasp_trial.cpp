@@ -44,9 +44,7 @@ host::dataset::TrialRecord start_record(const TrialObject& object, const TrialGr
   rec.grasp_pose = to_record_pose(grasp.grasp);
   rec.approach_distance_m = grasp.approach_distance_m;
   rec.force_limit_n = grasp.force_n;
-  rec.has_face = grasp.has_face;
-  rec.box_size_m = grasp.box_size_m;
-  rec.projection = grasp.projection;
+  rec.face = grasp.face;
   return rec;
 }
 

@@ -75,10 +75,7 @@ struct TrialGrasp {
   std::int64_t parent_index = -1;
   bool passed_filters = true;    // the source's filters (TrialRecord::passed_filters)
   std::uint8_t rejected_by = 0;  // bit per host/grasp FilterKind that rejected it
-  // The hypothesis' face (box sources).
-  bool has_face = false;
-  std::array<double, 3> box_size_m{};
-  std::array<float, host::dataset::kProjectionCells> projection{};
+  host::dataset::GraspFace face;  // the hypothesis' face (box sources)
 };
 
 struct TrialOptions {

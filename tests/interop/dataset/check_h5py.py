@@ -27,7 +27,9 @@ TRIALS = {
     "grasp_pose_wxyz": ("f8", (4,)), "pregrasp_pose_xyz": ("f8", (3,)), "pregrasp_pose_wxyz": ("f8", (4,)),
     "grasp_type": ("u1", ()), "opening_m": ("f8", ()), "approach_distance_m": ("f8", ()),
     "force_limit_n": ("f8", ()), "has_face": ("u1", ()), "box_size_m": ("f8", (3,)),
-    "projection": ("f4", (225,)), "passed_filters": ("u1", ()), "rejected_by": ("u1", ()), "outcome": ("u1", ()), "reason": ("u1", ()), "force_stop": ("u1", ()),
+    "projection": ("f4", (225,)), "face_size_m": ("f8", (3,)), "closing_axis": ("u1", ()),
+    "planner_rank": ("i4", ()), "planner_score": ("f8", ()), "planner_eps_l1": ("f8", ()), "planner_vol_l1": ("f8", ()),
+    "planner_force_closure": ("u1", ()), "passed_filters": ("u1", ()), "rejected_by": ("u1", ()), "outcome": ("u1", ()), "reason": ("u1", ()), "force_stop": ("u1", ()),
     "stop_opening_m": ("f8", ()), "lifted": ("u1", ()), "lift_height_m": ("f8", ()), "shake_held": ("u1", ()),
     "shake_axes_held": ("u1", ()), "slip_m": ("f8", ()), "home_held": ("u1", ()), "virtual_s": ("f8", ()),
     "force_evaluations": ("i8", ()),
@@ -69,7 +71,7 @@ def main():
                        check=True)
         with h5py.File(path, "r") as f:
             check(f.attrs["format"] == "gripkit grasp trials", "format attribute")
-            check(int(f.attrs["schema_version"]) == 2, "schema_version attribute is 2")
+            check(int(f.attrs["schema_version"]) == 3, "schema_version attribute is 3")
             check(str(f.attrs["generator"]).startswith("trial_fixture "), "generator attribute")
             check(set(f["trials"].keys()) == set(TRIALS), "exactly the documented /trials datasets")
             check(set(f["contacts"].keys()) == set(CONTACTS), "exactly the documented /contacts datasets")

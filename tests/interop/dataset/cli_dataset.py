@@ -140,9 +140,9 @@ def main():
         v2 = tmp / "v3.h5"
         v2.write_bytes(serial.read_bytes())
         with h5py.File(v2, "r+") as f:
-            f.attrs["schema_version"] = np.int32(3)
+            f.attrs["schema_version"] = np.int32(4)
         bad = [(tmp / "missing.h5", "no such file"), (text, "not an HDF5 file"),
-               (foreign, "not a gripkit trial file"), (v2, "trial schema version 3, this gripkit reads version 2")]
+               (foreign, "not a gripkit trial file"), (v2, "trial schema version 4, this gripkit reads version 3")]
         for path, needle in bad:
             one_line_error(run(gripkit, "dataset", "stats", path), 2, needle, f"stats {path.name}")
             one_line_error(run(gripkit, "dataset", "merge", serial, path, "--out", tmp / "o.h5"), 2, needle,

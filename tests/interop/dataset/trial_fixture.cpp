@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   std::vector<ds::TrialRecord> run = ds::testing::sample_run(objects, seeds, per);
   if (nan && !run.empty()) {
     run[0].slip_m = std::numeric_limits<double>::quiet_NaN();
-    run[0].projection[17] = std::numeric_limits<float>::quiet_NaN();
+    run[0].face.projection[17] = std::numeric_limits<float>::quiet_NaN();
   }
   if (flip >= 0 && static_cast<std::size_t>(flip) < run.size())
     run[static_cast<std::size_t>(flip)].lifted = !run[static_cast<std::size_t>(flip)].lifted;

@@ -47,7 +47,7 @@ TEST_F(TrialFileTest, RoundTripsEveryField) {
   std::vector<TrialRecord> trials = testing::sample_run({"box", "mug_\xc3\xa9"}, 2, 5);
   // Corner values: NaN and infinities, -0.0, extreme integers, an empty contact list, a long id.
   trials[0].slip_m = std::numeric_limits<double>::quiet_NaN();
-  trials[0].projection[17] = std::numeric_limits<float>::quiet_NaN();
+  trials[0].face.projection[17] = std::numeric_limits<float>::quiet_NaN();
   trials[0].eps_l1 = -std::numeric_limits<double>::infinity();
   trials[1].lift_height_m = -0.0;
   trials[1].seed = std::numeric_limits<std::uint64_t>::max();
@@ -65,7 +65,7 @@ TEST_F(TrialFileTest, RoundTripsEveryField) {
   expect_same(trials, back.trials);
   // Spot checks independent of same_trial.
   EXPECT_TRUE(std::isnan(back.trials[0].slip_m));
-  EXPECT_TRUE(std::isnan(back.trials[0].projection[17]));
+  EXPECT_TRUE(std::isnan(back.trials[0].face.projection[17]));
   EXPECT_TRUE(std::signbit(back.trials[1].lift_height_m));
   EXPECT_EQ(back.trials[1].seed, std::numeric_limits<std::uint64_t>::max());
   EXPECT_TRUE(back.trials[2].contacts.empty());

@@ -31,11 +31,18 @@ inline TrialRecord sample_trial(const std::string& object_id, HypothesisSource s
   r.opening_m = 0.08 - 0.01 * u;
   r.approach_distance_m = 0.1;
   r.force_limit_n = 20.0 + static_cast<double>(seed % 7);
-  r.has_face = source == HypothesisSource::kBox;
-  if (r.has_face) {
-    r.box_size_m = {0.05, 0.04 + 0.01 * u, 0.03};
+  r.face.has_face = source == HypothesisSource::kBox;
+  if (r.face.has_face) {
+    r.face.box_size_m = {0.05, 0.04 + 0.01 * u, 0.03};
     for (int c = 0; c < kProjectionCells; ++c)
-      r.projection[static_cast<std::size_t>(c)] = (c % 7 == 0) ? 0.0f : 0.001f * static_cast<float>(c % 31);
+      r.face.projection[static_cast<std::size_t>(c)] = (c % 7 == 0) ? 0.0f : 0.001f * static_cast<float>(c % 31);
+    r.face.face_size_m = {0.04 + 0.01 * u, 0.05, 0.03};
+    r.face.closing_axis = static_cast<std::uint8_t>(index % 4);
+    r.face.planner_rank = index % 2 == 0 ? static_cast<std::int32_t>(index / 2) : -1;
+    r.face.planner_score = 0.1 * u;
+    r.face.planner_eps_l1 = 0.01 * u;
+    r.face.planner_vol_l1 = 0.001 * u;
+    r.face.planner_force_closure = index % 3 != 0;
   }
   r.outcome = static_cast<std::uint8_t>(1 + index % 3);
   r.reason = static_cast<std::uint8_t>(index % 5);

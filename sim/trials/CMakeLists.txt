@@ -18,5 +18,5 @@ gk_library(gk_sim_trials
     perturbed_grasps.cpp
     box_grasps.cpp
     trial_set.cpp
-  PUBLIC_DEPS gk_sim_lockstep gk_sim_plant gk_host_dataset gk_host_pipeline gk_host_quality gk_fw_runtime
+  PUBLIC_DEPS gk_sim_lockstep gk_sim_plant gk_host_dataset gk_host_learn gk_host_pipeline gk_host_quality gk_fw_runtime
   DEPS gk_hal_platform nlohmann_json::nlohmann_json)

@@ -1,8 +1,8 @@
 #include "sim/trials/box_grasps.hpp"
 
-#include <algorithm>
 #include <exception>
 
+#include "host/learn/grasp_features.hpp"
 #include "host/link/wire_pose.hpp"
 #include "host/pipeline/grasp_command.hpp"
 #include "host/pipeline/pick_planner.hpp"
@@ -82,24 +82,7 @@ void BoxGrasps::prepare(const TrialObject& object, std::uint64_t seed) {
     g.source = kind();
     g.passed_filters = h.valid();
     g.rejected_by = rejection_bits(h);
-    const host::Box& box = plan.tree.box(h.box);
-    const host::Face& face = box.faces[static_cast<std::size_t>(h.face)];
-    host::dataset::GraspFace& f = g.face;
-    f.has_face = true;
-    f.box_size_m = {box.extents.x(), box.extents.y(), box.extents.z()};
-    if (!face.projection.empty())
-      std::copy(face.projection.grid.begin(), face.projection.grid.end(), f.projection.begin());
-    f.face_size_m = {face.dimensions.x(), face.dimensions.y(), face.projection.max_depth};
-    f.closing_axis = static_cast<std::uint8_t>(h.orientation);
-    const auto ranked = std::find(plan.plan.ranking.begin(), plan.plan.ranking.end(), h.id);
-    if (ranked != plan.plan.ranking.end())
-      f.planner_rank = static_cast<std::int32_t>(ranked - plan.plan.ranking.begin());
-    if (h.score.evaluated) {
-      f.planner_score = h.score.total;
-      f.planner_eps_l1 = h.score.epsilon;
-      f.planner_vol_l1 = h.score.volume;
-      f.planner_force_closure = h.score.force_closure;
-    }
+    g.face = host::learn::grasp_face(plan.tree.box(h.box), h, plan.plan.ranking);
     grasps_.push_back(g);
   }
   if (grasps_.empty())

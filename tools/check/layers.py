@@ -48,6 +48,7 @@ ALLOWED = {
     "host/tactile": HOST_BASE + ["host/decomposition"],
     "host/vision": HOST_BASE,
     "host/dataset": HOST_BASE,
+    "host/learn": HOST_BASE + ["host/dataset", "host/decomposition", "host/grasp", "host/quality"],
     # sim/session: the lockstep session framework; sim/scenarios/<feature>: one session per feature, joining
     # the simulator with the host planners ("sim/scenarios" is the rule of a feature not listed here).
     "sim/session": SIM_ALL + ["support/alloc_counter"],
@@ -60,7 +61,7 @@ ALLOWED = {
                                            "host/grasp", "host/quality"],
     # sim/trials: grasp trials (object set, grasp sources, the trial runner and its labels) over the session
     # framework and the host planners.
-    "sim/trials": SCENARIO_BASE + ["host/dataset", "host/quality", "host/grasp", "host/perception",
+    "sim/trials": SCENARIO_BASE + ["host/dataset", "host/learn", "host/quality", "host/grasp", "host/perception",
                                    "host/pipeline", "host/decomposition"],
 }
 # tools/ may include anything but tests/; tests/ may include anything.

@@ -5,6 +5,7 @@
 //                [--no-filter NAME]... [--json OUT] ...
 // Exit: 0 with at least one valid hypothesis, 1 when every hypothesis was rejected (the message and
 // the JSON say which filter removed each), 2 for bad input.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -17,6 +18,8 @@
 
 #include "host/decomposition/fit_and_split.hpp"
 #include "host/grasp/grasp_planner.hpp"
+#include "host/learn/grasp_features.hpp"
+#include "host/learn/grasp_model.hpp"
 #include "host/perception/cloud_io.hpp"
 #include "host/pipeline/pick_report.hpp"
 #include "tools/gripkit/command.hpp"
@@ -45,8 +48,42 @@ struct PlanOptions {
   int restarts = 8;
   unsigned seed = 1;
   std::string outermost = "centroid";
+  std::string ranker = "heuristic";
+  std::string model;
   int top = 5;
 };
+
+namespace learn = gk::host::learn;
+
+// Re-orders result.ranking (the valid hypotheses) by a trained model's score, best first; ties keep the
+// planner's order. --ranker a4 needs an a4-mlp model, learned a success-mlp or cnn one.
+void rerank(grasp::PlanResult& result, const gk::host::BoxTree& tree, const PlanOptions& o) {
+  if (o.model.empty()) throw UsageError("plan: --ranker " + o.ranker + " needs --model FILE");
+  learn::GraspModel model = [&] {
+    try {
+      return learn::GraspModel::load(o.model);
+    } catch (const learn::ModelError& e) {
+      throw UsageError(e.what());
+    }
+  }();
+  const bool a4 = model.kind() == learn::ModelKind::kA4Mlp;
+  if (a4 != (o.ranker == "a4")) {
+    throw UsageError("plan: --ranker " + o.ranker + " needs " + (a4 ? "a success-mlp or cnn" : "an a4-mlp") +
+                     " model, " + o.model + " is " + learn::to_string(model.kind()));
+  }
+  std::vector<learn::FeatureRow> rows;
+  for (int id : result.ranking) {
+    const grasp::GraspHypothesis& h = result.hypotheses[static_cast<size_t>(id)];
+    rows.push_back(learn::grasp_features(learn::grasp_face(tree.box(h.box), h, result.ranking), h.grasp,
+                                         h.opening_width));
+  }
+  const std::vector<learn::Prediction> p = model.predict(rows);
+  std::vector<std::pair<double, int>> scored;
+  for (size_t i = 0; i < p.size(); ++i) scored.emplace_back(model.score(p[i]), result.ranking[i]);
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (size_t i = 0; i < scored.size(); ++i) result.ranking[i] = scored[i].second;
+}
 
 std::vector<double> parse_numbers(const std::string& text, const std::string& what, size_t min_count,
                                   size_t max_count) {
@@ -169,7 +206,8 @@ void run_plan(const PlanOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("decomposition: ") + e.what());
   }
-  const grasp::PlanResult result = grasp::plan_grasps(tree, config);
+  grasp::PlanResult result = grasp::plan_grasps(tree, config);
+  if (o.ranker != "heuristic") rerank(result, tree, o);
 
   std::vector<int> rank_of(result.hypotheses.size(), -1);
   for (size_t i = 0; i < result.ranking.size(); ++i)
@@ -229,6 +267,7 @@ void run_plan(const PlanOptions& o) {
         {"filters", filters},
         {"valid", result.ranking.size()},
         {"ranking", result.ranking},
+        {"ranker", o.ranker},
         {"hypotheses", hyps}};
     const std::string text = doc.dump(2) + "\n";
     if (o.json_out == "-") {
@@ -244,8 +283,9 @@ void run_plan(const PlanOptions& o) {
                cloud.source.c_str(), grasp::to_string(config.task));
   std::fprintf(out, "decomposition: gain %.3f, %zu boxes, %zu leaves; task box %d; table %s\n", o.gain,
                tree.boxes.size(), result.leaves.size(), result.target_box, table_text.c_str());
-  std::fprintf(out, "hypotheses: %zu generated, %zu valid; rejected by %s\n", result.hypotheses.size(),
-               result.ranking.size(), result.rejection_summary().c_str());
+  std::fprintf(out, "hypotheses: %zu generated, %zu valid; rejected by %s; ranked by %s\n",
+               result.hypotheses.size(), result.ranking.size(), result.rejection_summary().c_str(),
+               o.ranker == "heuristic" ? "the planner's score" : o.model.c_str());
   if (result.ranking.empty()) {
     for (const auto& h : result.hypotheses) {
       std::fprintf(out, "  #%d box %d face %d orient %d: %s: %s%s\n", h.id, h.box, h.face, h.orientation,
@@ -305,6 +345,12 @@ void add_plan(CLI::App& app) {
   cmd->add_option("--restarts", opts->restarts, "IK random restarts")->capture_default_str();
   cmd->add_option("--seed", opts->seed, "IK restart seed")->capture_default_str();
   cmd->add_option("--top", opts->top, "Ranked hypotheses to print")->capture_default_str();
+  cmd->add_option(
+         "--ranker", opts->ranker,
+         "heuristic (the planner's score), a4 (the 228-30-3 network's rule) or learned (a success model)")
+      ->check(CLI::IsMember({"heuristic", "a4", "learned"}))
+      ->capture_default_str();
+  cmd->add_option("--model", opts->model, "Model file of gripkit learn train, for --ranker a4 or learned");
   cmd->callback([opts] { run_plan(*opts); });
 }
 

@@ -197,7 +197,21 @@ struct EvalArgs {
   double fraction = 0.2;
   std::string json;
   std::string png;
+  std::string scores;
 };
+
+// One line per example: key, object, seed, whether the planner ranked it, success, the model's score.
+void write_scores_csv(const std::string& path, const std::vector<hl::GraspExample>& ex, const std::vector<double>& s) {
+  std::ofstream out(path);
+  out << "key,object_id,seed,planner_rank,success,score\n";
+  char line[64];
+  for (std::size_t i = 0; i < ex.size(); ++i) {
+    std::snprintf(line, sizeof line, "%.9g", s[i]);
+    out << ex[i].key << ',' << ex[i].object_id << ',' << ex[i].seed << ',' << ex[i].planner_rank << ','
+        << (ex[i].success ? 1 : 0) << ',' << line << '\n';
+  }
+  if (!out) throw Failure("learn eval: cannot write '" + path + "'");
+}
 
 void run_eval(const EvalArgs& a) {
   const hl::Candidates cand = candidates_of(a.candidates);
@@ -209,6 +223,7 @@ void run_eval(const EvalArgs& a) {
                                                  {"analytic eps", hl::analytic_eps_scores(ex)},
                                                  {hl::to_string(m.kind()), model_scores(m, ex)}};
   const std::vector<tl::RankerRow> rows = tl::compare_rankers(ex, rankers, cand, a.fraction);
+  if (!a.scores.empty()) write_scores_csv(a.scores, ex, rankers.back().scores);
   std::printf("learn eval: %s (%s) on %zu examples, candidates %s\n%s", a.model.c_str(),
               hl::to_string(m.kind()), ex.size(), a.candidates.c_str(),
               tl::rows_markdown(rows, a.fraction).c_str());
@@ -240,6 +255,7 @@ void setup_eval(CLI::App& cmd) {
       ->capture_default_str();
   cmd.add_option("--json", a->json, "Write the comparison as JSON to this file");
   cmd.add_option("--png", a->png, "Write ROC and precision-recall curves to this PNG");
+  cmd.add_option("--scores", a->scores, "Write every example's key, labels and model score to this CSV");
   cmd.callback([a] { run_eval(*a); });
 }
 

@@ -379,6 +379,8 @@ BoxTree decompose(const Eigen::Matrix3Xd& cloud, const DecomposeOptions& options
   if (!cloud.allFinite()) throw std::invalid_argument("decompose: non-finite point");
   if (!(options.gain > 0.0 && options.gain <= 1.0))
     throw std::invalid_argument("decompose: gain must be in (0, 1]");
+  if (!(options.min_thickness_m >= 0.0) || !std::isfinite(options.min_thickness_m))
+    throw std::invalid_argument("decompose: min_thickness_m must be finite and >= 0");
   if (cloud.cols() > std::numeric_limits<std::uint32_t>::max())
     throw std::invalid_argument("decompose: cloud too large");
   BoxTree tree;
@@ -433,18 +435,20 @@ BoxTree decompose(const Eigen::Matrix3Xd& cloud, const DecomposeOptions& options
       std::size_t try_dropped = 0;
       std::vector<Box> try_kids;
       double try_volume = 0.0;
+      bool too_thin = false;
       for (auto& h : half) {
         if (h.size() < options.min_points) {
           try_dropped += h.size();
           continue;
         }
         Box b = make_box(fit(cloud, h, options.mvbb, scratch));
+        too_thin = too_thin || b.extents.minCoeff() < options.min_thickness_m;
         b.num_points = h.size();
         b.point_indices = std::move(h);
         try_volume += b.volume;
         try_kids.push_back(std::move(b));
       }
-      if (try_kids.empty() || !(try_volume < split_volume)) continue;
+      if (too_thin || try_kids.empty() || !(try_volume < split_volume)) continue;
       split_volume = try_volume;
       kids = std::move(try_kids);
       dropped = try_dropped;

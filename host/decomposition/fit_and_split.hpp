@@ -28,6 +28,10 @@ struct DecomposeOptions {
                                       // larger side are not cut from
   int projection_grid = 40;           // raster cells along the larger side of a face projection
   int max_depth = 10;                 // boxes at this level are not split further
+  // A cut whose kept half would get a box thinner than this (m) along any axis is not taken. Such a box
+  // is a surface, not a volume: its (near) zero volume makes any split that peels it off look like a
+  // gain (an exactly planar layer, e.g. an object's footprint on the table, would always be split off).
+  double min_thickness_m = 0.002;
   // 1 (the published method): the cut with the lowest area ratio over the three projections is fitted. 2 or
   // 3: the best cut of each of that many projections (by area ratio) is fitted and the one with the smallest
   // V(C1) + V(C2) is kept (still independent of t).
@@ -74,8 +78,9 @@ BoxCut best_cut(const Eigen::Matrix3Xd& cloud, const std::vector<std::uint32_t>&
                 const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& extents,
                 const DecomposeOptions& options = {}, std::array<BoxCut, 3>* per_projection = nullptr);
 
-// Builds the tree. Throws std::invalid_argument for an empty or non-finite cloud or a gain outside
-// (0, 1]. Leaves are annotated (occlusion, blocked edges, projections) per options.faces.
+// Builds the tree. Throws std::invalid_argument for an empty or non-finite cloud, a gain outside
+// (0, 1] or a negative or non-finite min_thickness_m. Leaves are annotated (occlusion, blocked edges,
+// projections) per options.faces.
 BoxTree decompose(const Eigen::Matrix3Xd& cloud, const DecomposeOptions& options = {});
 
 // The tree as it would have been built with gain t <= tree.build_gain: boxes below the new leaves are

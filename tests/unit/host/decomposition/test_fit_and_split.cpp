@@ -1,9 +1,12 @@
-// Fit-and-split: shapes that must (not) split, t monotonicity and replay, dropped halves, geometry
-// conventions, face annotation.
+// Fit-and-split: shapes that must (not) split, t monotonicity and replay, dropped halves, no flat boxes,
+// geometry conventions, face annotation.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <vector>
 
 #include "host/decomposition/fit_and_split.hpp"
 #include "host/perception/cloud_io.hpp"
@@ -143,6 +146,40 @@ TEST(FitAndSplit, HalvesWithTooFewPointsAreDropped) {
   EXPECT_EQ(decompose(pts, o).leaves().size(), 2u);
 }
 
+TEST(FitAndSplit, AnExactlyPlanarLayerIsNotSplitOffAsAFlatBox) {
+  // What one view of a cylinder (r 13 mm, 55 mm tall) gives: the top and the half of the mantle turned to
+  // the camera, nothing in the 6 mm above the table; under it the footprint, a flat disc at z = 0.
+  Eigen::Isometry3d up = Eigen::Isometry3d::Identity();
+  up.translation() = Eigen::Vector3d(0.0, 0.0, 0.0275);
+  const Eigen::Matrix3Xd surface = sampled(synthetic::cylinder(0.013, 0.055, 48, up), 3000, 5);
+  std::vector<Eigen::Vector3d> pts;
+  for (Eigen::Index i = 0; i < surface.cols(); ++i) {
+    const Eigen::Vector3d p = surface.col(i);
+    if (p.z() > 0.054 || (p.z() > 0.006 && p.y() < 0.0)) pts.push_back(p);
+  }
+  const std::size_t seen = pts.size();
+  for (double x = -0.012; x <= 0.012; x += 0.003) {
+    for (double y = -0.012; y <= 0.012; y += 0.003) {
+      if (x * x + y * y <= 0.013 * 0.013) pts.emplace_back(x, y, 0.0);
+    }
+  }
+  ASSERT_GT(pts.size() - seen, 50u);
+  Eigen::Matrix3Xd cloud(3, static_cast<Eigen::Index>(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) cloud.col(static_cast<Eigen::Index>(i)) = pts[i];
+  auto thinnest_leaf = [](const BoxTree& tree) {
+    double thinnest = INFINITY;
+    for (BoxId id : tree.leaves()) thinnest = std::min(thinnest, tree.box(id).extents.minCoeff());
+    return thinnest;
+  };
+  DecomposeOptions o;
+  const BoxTree tree = decompose(cloud, o);
+  expect_leaves_contain_their_points(tree);
+  EXPECT_GE(thinnest_leaf(tree), 0.002);
+  // Without the floor the layer's zero volume makes peeling it off pass the gain test.
+  o.min_thickness_m = 0.0;
+  EXPECT_LT(thinnest_leaf(decompose(cloud, o)), 1e-9);
+}
+
 TEST(FitAndSplit, DeterministicAndValidatesInput) {
   const Eigen::Matrix3Xd pts = sampled(synthetic::l_shape(), 6000, 9);
   const BoxTree a = decompose(pts), b = decompose(pts);
@@ -155,6 +192,9 @@ TEST(FitAndSplit, DeterministicAndValidatesInput) {
   DecomposeOptions bad;
   bad.gain = 1.5;
   EXPECT_THROW(decompose(pts, bad), std::invalid_argument);
+  DecomposeOptions negative;
+  negative.min_thickness_m = -0.001;
+  EXPECT_THROW(decompose(pts, negative), std::invalid_argument);
 }
 
 TEST(BoxGeometry, FacesCornersAndEdgesFollowTheConventions) {

@@ -42,7 +42,7 @@ TEST(ViewDecomposition, TheFootprintIsNotSplitOffAsAFlatBox) {
   ASSERT_GT(v.footprint_points, 50u);
   const gk::host::DecomposeOptions o = pick_options();
   const gk::host::BoxTree tree = gk::host::decompose(v.object, o);
-  EXPECT_GE(thinnest_leaf(tree), o.min_thickness_m);
+  EXPECT_GE(thinnest_leaf(tree), 0.002);
   // The footprint stays in a box that reaches above the table: the box the planner grasps has the
   // object's height, not the table's.
   std::size_t footprint_leaves = 0;

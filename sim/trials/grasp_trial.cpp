@@ -214,7 +214,10 @@ TrialRecord TrialRunner::run_gripper(const TrialObject& object, const TrialGrasp
   const double stroke = scn.plant.gripper.max_opening_m;
   const double opening = grasp.opening_m > 0.0 ? std::min(grasp.opening_m, stroke) : stroke;
   rec.opening_m = opening;
-  scn.plant.gripper.initial_opening_m = opening;
+  // The jaws start fully open, where the firmware's bring-up reference run leaves them; the pre-grasp step
+  // then opens them to the grasp's opening. Starting them at the opening would race the reference run,
+  // which drives to full open first and refuses motion until it is done.
+  scn.plant.gripper.initial_opening_m = stroke;
 
   // The arm starts at the pre-grasp; home is the pre-grasp raised by the lift height.
   const double lift = options_.params.sequencer.lift_height_m;

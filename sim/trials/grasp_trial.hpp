@@ -4,8 +4,9 @@
 // Allegro hand.
 //
 // Gripper. A short trial starts at the pre-grasp: the arm is placed there by IK (the firmware's own solver
-// and joint limits), with the jaws already at the grasp's opening, so there is no transit. The firmware's
-// home posture is the pre-grasp raised by the lift height, so "return home" is a short move. The host
+// and joint limits), with the jaws fully open as the bring-up's reference run leaves them (the pre-grasp
+// step sets the grasp's opening), so there is no transit. The firmware's home posture is the pre-grasp
+// raised by the lift height, so "return home" is a short move. The host
 // sends one GraspCommand (approach, close with force-stop, lift, verify, home, re-verify). When the
 // firmware reports the grasp stable, the shake test runs (shake_test.hpp) while the firmware holds.
 //

@@ -54,6 +54,19 @@ TEST(HilTrials, TopDownBoxGraspIsHeldThroughLiftHomeAndShake) {
   std::printf("trial: virtual %.3f s\n", r.virtual_s);
 }
 
+// A planner's opening (object width + clearance, well below the stroke) is set by the pre-grasp step after
+// the bring-up's reference run, not refused while that run is still opening the jaws.
+TEST(HilTrials, APartOpeningIsSetAfterTheReferenceRun) {
+  TrialRunner runner(cell_options());
+  TrialGrasp g = top_down();
+  g.opening_m = 0.058;
+  const auto r = runner.run(box(), g, 1);
+  EXPECT_DOUBLE_EQ(r.opening_m, 0.058);
+  EXPECT_EQ(r.outcome, static_cast<std::uint8_t>(gk::hal::GraspOutcome::kStable))
+      << "reason " << int(r.reason);
+  EXPECT_TRUE(r.home_held);
+}
+
 TEST(HilTrials, ALooseGripHoldsStillButNotThroughTheShake) {
   // Object mu 0.2 against the pads' 0.5 (0.29 combined), 0.7 kg, 15 N per jaw: 8.6 N of friction carries
   // the 6.9 N weight at rest, not 0.7 kg x (g + 5 m/s^2) = 10.4 N.

@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "tools/gripkit/png_image.hpp"
+
 namespace gk::tools::bench {
 
 namespace {
@@ -33,16 +35,6 @@ std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
   return b;
-}
-
-void save(const std::string& path, const cv::Mat& img) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, img);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) throw std::runtime_error("cannot write '" + path + "'");
 }
 
 }  // namespace
@@ -141,7 +133,7 @@ void write_latency_png(const std::string& path, const std::string& title,
     cv::line(img, {kLeft, ly - 5}, {kLeft + 30, ly - 5}, c, 3);
     text(img, legend, {kLeft + 38, ly}, 0.45);
   }
-  save(path, img);
+  write_png_image(path, img);
 }
 
 void write_line_png(const std::string& path, const std::string& title, const std::string& x_label,
@@ -194,7 +186,7 @@ void write_line_png(const std::string& path, const std::string& title, const std
     cv::line(img, {kLeft + 20, ly - 5}, {kLeft + 50, ly - 5}, c, 3);
     text(img, s.label, {kLeft + 58, ly}, 0.5);
   }
-  save(path, img);
+  write_png_image(path, img);
 }
 
 }  // namespace gk::tools::bench

@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "tools/gripkit/png_image.hpp"
+
 namespace gk::tools::learn {
 
 namespace {
@@ -89,13 +91,7 @@ void write_panels_png(const std::string& path, const std::string& title, const s
               cv::Scalar(255, 255, 255));
   for (std::size_t i = 0; i < panels.size(); ++i) draw_panel(img, static_cast<int>(i) * kPanelW, panels[i]);
   text(img, title, {kLeft, 32}, 0.65, 2);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, img);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) throw std::runtime_error("cannot write '" + path + "'");
+  write_png_image(path, img);
 }
 
 }  // namespace gk::tools::learn

@@ -12,27 +12,13 @@ Usage: dataset_unseen.py GRIPKIT
 import json
 import math
 import pathlib
-import subprocess
 import sys
 import tempfile
 
 import h5py
 
-failures = []
-
-
-def check(cond, what):
-    print(("ok: " if cond else "FAIL: ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-
-
-def run(*cmd):
-    r = subprocess.run([str(c) for c in cmd], text=True, capture_output=True, timeout=600)
-    print("+", " ".join(str(c) for c in cmd), "->", r.returncode, flush=True)
-    if r.returncode not in (0, 2):
-        print(r.stdout + r.stderr, flush=True)
-    return r
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "support"))
+from cli_checks import check, finish, run  # noqa: E402
 
 
 def write_bottle(path):
@@ -124,9 +110,7 @@ def main():
             r = run(gripkit, "dataset", "generate", *args, *[str(b) for b in bad])
             lines = [line for line in r.stderr.splitlines() if line.strip()]
             check(r.returncode == 2 and len(lines) == 1, f"{why}: exit 2 with one line ({r.returncode}, {lines})")
-    if failures:
-        print(f"{len(failures)} check(s) failed")
-        sys.exit(1)
+    finish()
     print("PASS")
 
 

@@ -9,32 +9,14 @@ Usage: cli_dataset.py GRIPKIT TRIAL_FIXTURE
 """
 import json
 import pathlib
-import subprocess
 import sys
 import tempfile
 
 import h5py
 import numpy as np
 
-failures = []
-
-
-def check(cond, what):
-    print(("ok: " if cond else "FAIL: ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-
-
-def run(*cmd):
-    r = subprocess.run([str(c) for c in cmd], text=True, capture_output=True)
-    print("+", " ".join(str(c) for c in cmd), "->", r.returncode, flush=True)
-    return r
-
-
-def one_line_error(r, code, needle, what):
-    lines = r.stderr.strip().splitlines()
-    check(r.returncode == code and len(lines) == 1 and needle in lines[0],
-          f"{what}: exit {r.returncode} (want {code}), stderr {r.stderr.strip()!r} names {needle!r}")
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "support"))
+from cli_checks import check, finish, one_line_error, run  # noqa: E402
 
 
 def main():
@@ -152,9 +134,7 @@ def main():
         check(run(gripkit, "dataset", "merge", serial).returncode == 2, "merge without --out is exit 2")
         one_line_error(run(gripkit, "dataset", "merge", serial, "--out", tmp / "no" / "dir.h5"), 2, "dir.h5",
                        "merge into a missing folder")
-    if failures:
-        print(f"{len(failures)} checks failed", file=sys.stderr)
-        sys.exit(1)
+    finish()
 
 
 if __name__ == "__main__":

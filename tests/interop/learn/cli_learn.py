@@ -11,7 +11,6 @@ import csv
 import json
 import pathlib
 import random
-import subprocess
 import sys
 import tempfile
 
@@ -19,25 +18,8 @@ import h5py
 import numpy as np
 import torch
 
-failures = []
-
-
-def check(cond, what):
-    print(("ok: " if cond else "FAIL: ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-
-
-def run(*cmd):
-    r = subprocess.run([str(c) for c in cmd], text=True, capture_output=True)
-    print("+", " ".join(str(c) for c in cmd), "->", r.returncode, flush=True)
-    return r
-
-
-def one_line_error(r, needle, what):
-    lines = r.stderr.strip().splitlines()
-    check(r.returncode == 2 and len(lines) == 1 and needle in lines[0],
-          f"{what}: exit {r.returncode} (want 2), stderr {r.stderr.strip()!r} names {needle!r}")
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "support"))
+from cli_checks import check, finish, one_line_error, run  # noqa: E402
 
 
 def features(t):
@@ -93,14 +75,14 @@ def main():
         check(run(gripkit, "learn").returncode == 2, "learn without a subcommand is exit 2")
 
         model = tmp / "m.pt"
-        one_line_error(run(gripkit, "learn", "train", "--dataset", tmp / "none.h5", "--model", "success-mlp", "--out", model),
+        one_line_error(run(gripkit, "learn", "train", "--dataset", tmp / "none.h5", "--model", "success-mlp", "--out", model), 2,
                        "none.h5", "a missing dataset")
-        one_line_error(run(gripkit, "learn", "train", "--dataset", data, "--model", "svm", "--out", model),
+        one_line_error(run(gripkit, "learn", "train", "--dataset", data, "--model", "svm", "--out", model), 2,
                        "unknown model 'svm'", "an unknown model kind")
         one_line_error(run(gripkit, "learn", "train", "--dataset", data, "--model", "cnn", "--out", model,
-                           "--exclude-object", "teapot"), "no trial of object 'teapot'", "excluding an absent object")
+                           "--exclude-object", "teapot"), 2, "no trial of object 'teapot'", "excluding an absent object")
         (tmp / "junk.pt").write_text("not a model\n")
-        one_line_error(run(gripkit, "learn", "eval", "--dataset", data, "--model", tmp / "junk.pt"),
+        one_line_error(run(gripkit, "learn", "eval", "--dataset", data, "--model", tmp / "junk.pt"), 2,
                        "not a readable gripkit grasp model", "a model file that is not one")
 
         r = run(gripkit, "learn", "train", "--dataset", data, "--model", "success-mlp", "--out", model, "--epochs", "4",
@@ -156,12 +138,10 @@ def main():
         check(r.returncode == 0 and f"ranked by {model}" in r.stdout, "plan ranks with a success model")
         r = run(gripkit, "plan", "--input", cloud, "--ranker", "a4", "--model", a4, "--json", tmp / "plan.json")
         check(r.returncode == 0 and json.loads((tmp / "plan.json").read_text())["ranker"] == "a4", "plan ranks with a4")
-        one_line_error(run(gripkit, "plan", "--input", cloud, "--ranker", "learned"), "needs --model", "a ranker without model")
-        one_line_error(run(gripkit, "plan", "--input", cloud, "--ranker", "a4", "--model", model), "needs an a4-mlp",
+        one_line_error(run(gripkit, "plan", "--input", cloud, "--ranker", "learned"), 2, "needs --model", "a ranker without model")
+        one_line_error(run(gripkit, "plan", "--input", cloud, "--ranker", "a4", "--model", model), 2, "needs an a4-mlp",
                        "a success model for the a4 ranker")
-    if failures:
-        print(f"{len(failures)} failures")
-        sys.exit(1)
+    finish()
 
 
 if __name__ == "__main__":

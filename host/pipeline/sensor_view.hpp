@@ -10,8 +10,9 @@
 // has a much smaller two-box cover than one box). Objects that stand on the table occupy the table under
 // them, so the object's points are completed with their projections onto the table plane (voxel-thinned):
 // the footprint closes the shell from below (what PCL's polygonal-prism extraction assumes too). It adds no
-// point above the table and none outside the object's footprint as seen from above.
-// Deterministic for a given seed. Not real-time (allocates).
+// point above the table and none outside the object's footprint as seen from above. The footprint is an
+// exactly planar layer; the decomposition does not split it off as a box of zero thickness
+// (DecomposeOptions::min_thickness_m). Deterministic for a given seed. Not real-time (allocates).
 
 #include <cstddef>
 #include <cstdint>

@@ -6,8 +6,8 @@
 // docs/datasets.md), learning reads it. Not real-time code.
 
 #include <array>
-#include <limits>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 

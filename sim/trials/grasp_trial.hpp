@@ -74,8 +74,8 @@ struct TrialGrasp {
   double force_n = 40.0;                                    // grip force limit
   host::dataset::HypothesisSource source = host::dataset::HypothesisSource::kRandom;
   std::int64_t parent_index = -1;
-  bool passed_filters = true;    // the source's filters (TrialRecord::passed_filters)
-  std::uint8_t rejected_by = 0;  // bit per host/grasp FilterKind that rejected it
+  bool passed_filters = true;     // the source's filters (TrialRecord::passed_filters)
+  std::uint8_t rejected_by = 0;   // bit per host/grasp FilterKind that rejected it
   host::dataset::GraspFace face;  // the hypothesis' face (box sources)
 };
 

@@ -201,7 +201,8 @@ struct EvalArgs {
 };
 
 // One line per example: key, object, seed, whether the planner ranked it, success, the model's score.
-void write_scores_csv(const std::string& path, const std::vector<hl::GraspExample>& ex, const std::vector<double>& s) {
+void write_scores_csv(const std::string& path, const std::vector<hl::GraspExample>& ex,
+                      const std::vector<double>& s) {
   std::ofstream out(path);
   out << "key,object_id,seed,planner_rank,success,score\n";
   char line[64];

@@ -35,7 +35,8 @@ inline TrialRecord sample_trial(const std::string& object_id, HypothesisSource s
   if (r.face.has_face) {
     r.face.box_size_m = {0.05, 0.04 + 0.01 * u, 0.03};
     for (int c = 0; c < kProjectionCells; ++c)
-      r.face.projection[static_cast<std::size_t>(c)] = (c % 7 == 0) ? 0.0f : 0.001f * static_cast<float>(c % 31);
+      r.face.projection[static_cast<std::size_t>(c)] =
+          (c % 7 == 0) ? 0.0f : 0.001f * static_cast<float>(c % 31);
     r.face.face_size_m = {0.04 + 0.01 * u, 0.05, 0.03};
     r.face.closing_axis = static_cast<std::uint8_t>(index % 4);
     r.face.planner_rank = index % 2 == 0 ? static_cast<std::int32_t>(index / 2) : -1;

@@ -72,7 +72,10 @@ TEST(SameTrial, NamesEveryChangedField) {
       {"box_size_m", [](TrialRecord& r) { r.face.box_size_m[1] = 9.0; }},
       {"projection", [](TrialRecord& r) { r.face.projection[224] = 0.5f; }},
       {"face_size_m", [](TrialRecord& r) { r.face.face_size_m[2] = 0.5; }},
-      {"closing_axis", [](TrialRecord& r) { r.face.closing_axis = 3; }},
+      {"closing_axis",
+       [](TrialRecord& r) {
+         r.face.closing_axis = static_cast<std::uint8_t>((r.face.closing_axis + 1) % 4);
+       }},
       {"planner_rank", [](TrialRecord& r) { r.face.planner_rank = 17; }},
       {"planner_score", [](TrialRecord& r) { r.face.planner_score = 0.25; }},
       {"planner_eps_l1", [](TrialRecord& r) { r.face.planner_eps_l1 = 0.125; }},

@@ -138,7 +138,7 @@ def main():
         check(r.returncode == 0 and f"ranked by {model}" in r.stdout, "plan ranks with a success model")
         r = run(gripkit, "plan", "--input", cloud, "--ranker", "a4", "--model", a4, "--json", tmp / "plan.json")
         check(r.returncode == 0 and json.loads((tmp / "plan.json").read_text())["ranker"] == "a4", "plan ranks with a4")
-        shipped = pathlib.Path(__file__).resolve().parents[3] / "data/models/box-face-cnn.pt"
+        shipped = pathlib.Path(__file__).resolve().parents[3] / "data/models/box-face-success.pt"
         r = run(gripkit, "plan", "--input", cloud, "--ranker", "learned", "--model", shipped)
         check(r.returncode == 0 and "ranked by" in r.stdout, "the shipped model still loads and ranks")
         one_line_error(run(gripkit, "plan", "--input", cloud, "--ranker", "learned"), 2, "needs --model", "a ranker without model")

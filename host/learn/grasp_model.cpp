@@ -343,14 +343,16 @@ std::vector<Prediction> GraspModel::predict(const std::vector<FeatureRow>& rows)
   const torch::Tensor y = m.net->forward((feature_tensor(rows) - m.input_mean) / m.input_std).contiguous();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const auto a = y.accessor<float, 2>();
+  const float eps_std = m.target_std[0].item<float>(), eps_mean = m.target_mean[0].item<float>();
+  const float vol_std = m.target_std[1].item<float>(), vol_mean = m.target_mean[1].item<float>();
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto r = static_cast<std::int64_t>(i);
     Prediction& p = out[i];
     if (predicts_success(m.kind)) {
       p = {nan, nan, nan, 1.0f / (1.0f + std::exp(-a[r][0]))};
     } else {
-      p.eps_l1 = a[r][0] * m.target_std[0].item<float>() + m.target_mean[0].item<float>();
-      p.vol_l1 = a[r][1] * m.target_std[1].item<float>() + m.target_mean[1].item<float>();
+      p.eps_l1 = a[r][0] * eps_std + eps_mean;
+      p.vol_l1 = a[r][1] * vol_std + vol_mean;
       p.force_closure = 1.0f / (1.0f + std::exp(-a[r][2]));
       p.success = nan;
     }
